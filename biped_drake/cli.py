@@ -1,0 +1,123 @@
+"""Command-line interface: `biped-drake COMMAND --help` (also `python -m biped_drake`).
+
+Exit codes: 0 success; 2 bad input (config, arguments, unreachable posture); 3 no feasible
+result (a failed solve); 4 the robot fell.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import math
+import sys
+from pathlib import Path
+
+EXIT_BAD_INPUT = 2
+EXIT_INFEASIBLE = 3
+EXIT_FELL = 4
+
+
+class CliError(Exception):
+    def __init__(self, message: str, code: int = EXIT_BAD_INPUT):
+        super().__init__(message)
+        self.code = code
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (value > 0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"{text} must be a positive number")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="biped-drake",
+        description="Design, optimize, simulate and evaluate the semi-active biped on Drake.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    stand = sub.add_parser("stand", help="hold posture 1 under PD + gravity feedforward and report drift and slip",
+                           description="Simulate the biped standing in posture 1 (both feet flat, l_step apart) "
+                                       "under PD + static feedforward, and report fall, drift, slip and speed.")
+    stand.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
+    stand.add_argument("--dim", choices=("sagittal", "3d"), default="3d", help="model dimension (default 3d)")
+    stand.add_argument("--springs", choices=("none", "linear", "composite"), default=None,
+                       help="spring model (default: the config's springs.mode)")
+    stand.add_argument("--duration", type=_positive_float, default=3.0, help="simulated time, s (default 3)")
+    stand.add_argument("--out", default=None, help="folder for stand.json (written atomically)")
+    stand.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
+    stand.add_argument("--meshcat", action="store_true", help="show the run in Meshcat (localhost)")
+    stand.add_argument("--html", default=None, help="write a standalone Meshcat recording to this file")
+    stand.set_defaults(run=_cmd_stand)
+    return parser
+
+
+def _load(path):
+    from .config import load_config
+    return load_config(path)
+
+
+def _meshcat(args):
+    if not (getattr(args, "meshcat", False) or getattr(args, "html", None)):
+        return None
+    from pydrake.geometry import StartMeshcat
+    meshcat = StartMeshcat()
+    print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr)
+    return meshcat
+
+
+def _save_html(meshcat, path):
+    if meshcat is not None and path:
+        from .io import write_atomic
+        write_atomic(path, meshcat.StaticHtml())
+        print(f"wrote {path}", file=sys.stderr)
+
+
+def _cmd_stand(args) -> int:
+    from .standing import run_standing
+    from .io import write_json
+
+    config = _load(args.config)
+    meshcat = _meshcat(args)
+    result = run_standing(config, dim=args.dim, springs=args.springs, duration_s=args.duration, meshcat=meshcat)
+    m = result.metrics
+    if args.out:
+        path = write_json(Path(args.out) / "stand.json", m)
+        if not args.json:
+            print(f"wrote {path}")
+    _save_html(meshcat, args.html)
+    if args.json:
+        print(json.dumps(m))
+    else:
+        print(f"stand {m['dim']} springs={m['springs']} {m['duration_s']:.2f} s: fell={m['fell']} "
+              f"pelvis drift {1e3 * m['max_pelvis_drift_m']:.3f} mm, foot slip {1e3 * m['max_foot_slip_m']:.3f} mm, "
+              f"real-time factor {m['real_time_factor']:.2f}")
+    if m["fell"]:
+        print(f"error: the robot fell while standing (pelvis down to {m['min_pelvis_height_m']:.3f} m)", file=sys.stderr)
+        return EXIT_FELL
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    logging.getLogger("drake").setLevel(logging.ERROR)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    from .config import ConfigError
+    from .model import ModelError
+    from .postures import PostureError
+    from .springs import SpringSizingError
+    try:
+        return args.run(args)
+    except (ConfigError, ModelError, PostureError, SpringSizingError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except CliError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return e.code
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130

@@ -1,0 +1,402 @@
+"""Typed configuration of the semi-active biped (the paper's numbers plus our assumptions).
+
+Every field states its unit and its source: a table or equation of the paper
+(`shared/paper/semi_active_biped.md`), or "assumption" with the reason. Configs are YAML files
+loaded with `pydrake.common.yaml.yaml_load_typed`; `load_config` adds the checks that name the
+offending field (unknown key, wrong type, out-of-range value) and raises `ConfigError`.
+"""
+
+
+
+import dataclasses as dc
+import hashlib
+import math
+import typing
+from pathlib import Path
+
+import yaml
+from pydrake.common.yaml import yaml_load_typed, yaml_dump_typed
+
+LEG_JOINTS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
+PITCH_JOINTS = ("ankle_pitch", "knee", "hip_pitch")
+LEGS = ("left", "right")
+
+
+class ConfigError(ValueError):
+    """A config value is malformed or out of range; the message names file, field and rule."""
+
+
+@dc.dataclass
+class LinkParams:
+    """One link of Table I. Frame at the link's lower joint, x lateral, y forward, z up."""
+
+    length_m: float = 0.1  # m, Table I l_i
+    mass_kg: float = 0.25  # kg, Table I m_i
+    com_m: list[float] = dc.field(default_factory=lambda: [0.0, -0.01, 0.01])  # m, Table I r_c,i
+
+
+@dc.dataclass
+class RobotParams:
+    """Table I of the paper (kinematic and mass data) and section V joint damping."""
+
+    shank: LinkParams = dc.field(  # Table I, i = 1
+        default_factory=lambda: LinkParams(0.1, 0.25, [0.0, -0.01, 0.01]))
+    thigh: LinkParams = dc.field(  # Table I, i = 2
+        default_factory=lambda: LinkParams(0.1, 0.24, [0.0, -0.01, 0.085]))
+    pelvis: LinkParams = dc.field(  # Table I, i = 3 (length = distance between the hips)
+        default_factory=lambda: LinkParams(0.09, 0.19, [0.045, -0.01, 0.025]))
+    small_link_mass_kg: float = 0.002  # kg, assumption: each of the 3 intermediate links per leg
+    foot_mass_kg: float = 0.01  # kg, assumption: the paper neglects the foot's weight
+    joint_damping_Nms_per_rad: float = 0.488  # N*m*s/rad, section V (identified on the prototype)
+
+
+@dc.dataclass
+class FootParams:
+    """Foot sole and contact. The paper gives no foot data (it neglects the foot)."""
+
+    length_m: float = 0.07  # m, along y; assumption (a small-biped foot)
+    width_m: float = 0.05  # m, along x; assumption
+    ankle_height_m: float = 0.015  # m, ankle axes above the sole; assumption (matches the URDF)
+    contact_sphere_radius_m: float = 0.002  # m, one sphere at each sole corner; assumption
+    mu_static: float = 1.05  # 1, section V (identified on the prototype)
+    point_contact_stiffness_N_per_m: float = 1.0e5  # N/m per corner; assumption: stiff floor
+    dissipation_time_s: float = 0.01  # s, SAP relaxation time; assumption
+
+
+@dc.dataclass
+class GaitTiming:
+    """Posture instants of one step (Fig. 2) and the step length (section V)."""
+
+    t1_s: float = 0.0  # s, posture 1: SSP starts (section V)
+    t3_s: float = 0.5  # s, posture 3: swing foot lands, DSP starts (section V)
+    t4_s: float = 1.0  # s, posture 4: control passes to the front leg (section V)
+    t5_s: float = 1.5  # s, posture 5 = posture 1 with legs exchanged (section V)
+    step_length_m: float = 0.08  # m, distance between the ankles in DSP (section V, l_step)
+
+    @property
+    def step_duration_s(self) -> float:
+        """Duration of one step t5 - t1 in s (the paper's 'walking cycle', eq. 15)."""
+        return self.t5_s - self.t1_s
+
+
+@dc.dataclass
+class TableIIPosture:
+    """Active-leg angles of Table II, in degrees as printed ("X/180 rad" read as X deg, DESIGN).
+
+    The paper's signs; `biped_drake.postures` maps them onto the URDF joints
+    (ankle_pitch = theta_1p, knee = theta_2p, hip_pitch = -theta_3p).
+    """
+
+    theta1_pitch_deg: float = 0.0  # deg, ankle pitch
+    theta2_pitch_deg: float = 0.0  # deg, knee
+    theta3_pitch_deg: float = 0.0  # deg, hip pitch
+    theta1_roll_deg: float = 0.0  # deg, ankle roll
+    theta3_roll_deg: float = 0.0  # deg, hip roll
+
+
+@dc.dataclass
+class PostureParams:
+    """Targets and margins of the quasi-static postures 1, 3, 5 (section III-2)."""
+
+    posture1: TableIIPosture = dc.field(  # Table II, posture 1
+        default_factory=lambda: TableIIPosture(18.0, 33.1, -20.0, 22.5, 22.5))
+    posture3: TableIIPosture = dc.field(  # Table II, posture 3
+        default_factory=lambda: TableIIPosture(13.9, 30.8, -0.65, 22.5, 22.5))
+    com_margin_m: float = 0.01  # m, COM at least this far inside the active foot; assumption
+    min_knee_flexion_deg: float = 5.0  # deg, keeps every knee off its singular straight pose; assumption
+
+
+@dc.dataclass
+class JointValues:
+    """One number per joint type, applied to both legs (the springs are physical and tied)."""
+
+    hip_yaw: float = 0.0
+    hip_roll: float = 0.0
+    hip_pitch: float = 0.0
+    knee: float = 0.0
+    ankle_pitch: float = 0.0
+    ankle_roll: float = 0.0
+
+    def as_dict(self) -> dict[str, float]:
+        return {name: float(getattr(self, name)) for name in LEG_JOINTS}
+
+
+@dc.dataclass
+class CompositeParams:
+    """Appended springs of eq. (18) on the pitch joints, sized by eq. (19) (section V)."""
+
+    activation_margin_deg: float = 2.0  # deg, activation angle this far from posture 3, on the loaded side; assumption ("close to posture 3")
+    activation_angles_deg: dict[str, float] = dc.field(default_factory=dict)  # deg, explicit per pitch joint, overrides the margin rule
+    k_prime_Nm_per_rad: dict[str, float] = dc.field(default_factory=dict)  # N*m/rad, explicit per pitch joint, overrides eq. (19)
+
+
+@dc.dataclass
+class SpringParams:
+    """Torsional springs in parallel with every joint motor (section II, eq. 2)."""
+
+    mode: str = "linear"  # none | linear | composite (eq. 18)
+    stiffness_Nm_per_rad: JointValues = dc.field(  # N*m/rad; assumption until optimised (issue: optimal gaits)
+        default_factory=lambda: JointValues(hip_yaw=0.5, hip_roll=0.5, hip_pitch=0.5, knee=0.5,
+                                            ankle_pitch=0.5, ankle_roll=0.5))
+    rest_angle_rule: str = "average_postures_1_3"  # average_postures_1_3 (section V) | explicit
+    rest_angles_deg: JointValues = dc.field(default_factory=JointValues)  # deg, used by 'explicit' and for roll/yaw joints
+    stiffness_bounds_Nm_per_rad: list[float] = dc.field(default_factory=lambda: [0.0, 3.0])  # N*m/rad, paper's K bounds (section IV); assumption: values not given
+    stiffness_grid_points: int = 4  # points per pitch joint on the K grid (section IV); assumption
+    composite: CompositeParams = dc.field(default_factory=CompositeParams)
+
+
+@dc.dataclass
+class MotorParams:
+    """DC gearmotor per joint (section VI: 'DC motors with gear reduction'; the paper names none).
+
+    Default: Pololu item 4845, "47:1 Metal Gearmotor 25Dx67L mm HP 12V" (46.85:1 spur gearbox).
+    Its published figures at 12 V: no-load 220 rpm and 0.3 A, stall 15 kg*cm (1.47 N*m) and 5.0 A.
+    Derived: R = 12 V / 5.0 A; k_t = (12 V - 0.3 A * R) / (220 rpm * 46.85) at the motor shaft;
+    efficiency = 1.47 N*m / (k_t * (5.0 - 0.3) A * 46.85). Assumption: the paper's motors are unknown.
+    """
+
+    name: str = "Pololu 4845: 47:1 Metal Gearmotor 25Dx67L mm HP 12V"
+    supply_voltage_V: float = 12.0  # V, datasheet nominal
+    winding_resistance_ohm: float = 2.4  # ohm, 12 V / 5.0 A stall (datasheet)
+    torque_constant_Nm_per_A: float = 0.01045  # N*m/A (= V*s/rad) at the motor shaft, from the no-load point
+    gear_ratio: float = 46.85  # 1, datasheet
+    gearbox_efficiency: float = 0.64  # 1, from the stall torque (see docstring)
+    no_load_current_A: float = 0.3  # A, datasheet (drawn only while the motor is powered and turning)
+
+
+@dc.dataclass
+class ControllerParams:
+    """PD + feedforward (section VI) and the semi-active hand-over."""
+
+    kp_Nm_per_rad: JointValues = dc.field(  # N*m/rad; assumption (tuned in simulation)
+        default_factory=lambda: JointValues(hip_yaw=10.0, hip_roll=10.0, hip_pitch=10.0, knee=10.0,
+                                            ankle_pitch=10.0, ankle_roll=10.0))
+    kd_Nms_per_rad: JointValues = dc.field(  # N*m*s/rad; assumption
+        default_factory=lambda: JointValues(hip_yaw=0.1, hip_roll=0.1, hip_pitch=0.1, knee=0.1,
+                                            ankle_pitch=0.1, ankle_roll=0.1))
+    handover_fraction_of_cycle: float = 0.015  # 1, section VI: gains cross within 1.5 % of a cycle (one step)
+    first_active_leg: str = "left"  # left | right: the leg powered in the first SSP (Fig. 2)
+
+
+@dc.dataclass
+class SimulationParams:
+    """Discrete plant (SAP) and the fall detector."""
+
+    time_step_s: float = 1.0e-3  # s, plant update period; assumption
+    fall_pelvis_height_m: float = 0.12  # m, pelvis below this is a fall; assumption (hip height ~0.18 m)
+
+
+@dc.dataclass
+class OptimizationParams:
+    """Section IV of the paper."""
+
+    polynomial_order: int = 7  # eq. (16), section V
+    samples_per_step: int = 31  # N equally spaced instants in [t1, t5] (section IV); assumption
+
+
+@dc.dataclass
+class BipedConfig:
+    """Everything a run needs; `configs/paper.yaml` is the paper's default."""
+
+    robot: RobotParams = dc.field(default_factory=RobotParams)
+    foot: FootParams = dc.field(default_factory=FootParams)
+    timing: GaitTiming = dc.field(default_factory=GaitTiming)
+    postures: PostureParams = dc.field(default_factory=PostureParams)
+    springs: SpringParams = dc.field(default_factory=SpringParams)
+    motor: MotorParams = dc.field(default_factory=MotorParams)
+    controller: ControllerParams = dc.field(default_factory=ControllerParams)
+    simulation: SimulationParams = dc.field(default_factory=SimulationParams)
+    optimization: OptimizationParams = dc.field(default_factory=OptimizationParams)
+
+    def hash(self) -> str:
+        """Short SHA-256 of the canonical YAML dump; identifies the config in artifacts."""
+        return hashlib.sha256(dump_config(self).encode()).hexdigest()[:16]
+
+
+def default_config_path() -> Path:
+    """`configs/paper.yaml` of the source tree, else the copy shipped in the package."""
+    source_tree = Path(__file__).resolve().parent.parent / "configs" / "paper.yaml"
+    if source_tree.is_file():
+        return source_tree
+    from importlib import resources
+    return Path(str(resources.files("biped_drake.configs") / "paper.yaml"))
+
+
+def dump_config(config: BipedConfig) -> str:
+    return yaml_dump_typed(config)
+
+
+def load_config(path: str | Path | None = None) -> BipedConfig:
+    """Load and validate a YAML config (default: configs/paper.yaml). Raises ConfigError."""
+    path = Path(path) if path is not None else default_config_path()
+    if not path.is_file():
+        raise ConfigError(f"{path}: config file not found")
+    text = path.read_text()
+    return config_from_yaml(text, source=str(path))
+
+
+def config_from_yaml(text: str, *, source: str = "<string>") -> BipedConfig:
+    try:
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{source}: not valid YAML: {str(e).splitlines()[0]}") from None
+    if raw is None:
+        raw = {}
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{source}: top level must be a mapping of sections")
+    _check_schema(raw, BipedConfig, "", source)
+    try:
+        config = yaml_load_typed(schema=BipedConfig, data=text)
+    except Exception as e:  # the schema check above should have caught it; keep one line
+        raise ConfigError(f"{source}: {str(e).splitlines()[0]}") from None
+    validate_config(config, source=source)
+    return config
+
+
+def _check_schema(raw: typing.Any, schema: type, prefix: str, source: str) -> None:
+    """Unknown keys and wrong types, with the dotted field name."""
+    hints = typing.get_type_hints(schema)
+    names = {f.name for f in dc.fields(schema)}
+    for key, value in raw.items():
+        field = f"{prefix}{key}"
+        if key not in names:
+            raise ConfigError(f"{source}: {field}: unknown field (known: {', '.join(sorted(names))})")
+        _check_type(value, hints[key], field, source)
+
+
+def _check_type(value: typing.Any, hint: typing.Any, field: str, source: str) -> None:
+    def bad(expected: str) -> typing.NoReturn:
+        raise ConfigError(f"{source}: {field} = {value!r}: expected {expected}")
+
+    origin = typing.get_origin(hint)
+    if dc.is_dataclass(hint):
+        if not isinstance(value, dict):
+            bad(f"a mapping of {hint.__name__} fields")
+        _check_schema(value, hint, f"{field}.", source)
+    elif hint is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            bad("a number")
+        if not math.isfinite(float(value)):
+            bad("a finite number")
+    elif hint is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            bad("an integer")
+    elif hint is str:
+        if not isinstance(value, str):
+            bad("a string")
+    elif hint is bool:
+        if not isinstance(value, bool):
+            bad("true or false")
+    elif origin is list:
+        (item,) = typing.get_args(hint)
+        if not isinstance(value, list):
+            bad("a list")
+        for i, v in enumerate(value):
+            _check_type(v, item, f"{field}[{i}]", source)
+    elif origin is dict:
+        _, item = typing.get_args(hint)
+        if not isinstance(value, dict):
+            bad("a mapping")
+        for k, v in value.items():
+            _check_type(v, item, f"{field}.{k}", source)
+
+
+def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
+    """Range checks; the first violation raises ConfigError naming the field."""
+
+    def fail(field: str, value: typing.Any, rule: str) -> typing.NoReturn:
+        raise ConfigError(f"{source}: {field} = {value!r}: {rule}")
+
+    def positive(field: str, value: float) -> None:
+        if not value > 0:
+            fail(field, value, "must be > 0")
+
+    r = config.robot
+    for name in ("shank", "thigh", "pelvis"):
+        link = getattr(r, name)
+        positive(f"robot.{name}.length_m", link.length_m)
+        positive(f"robot.{name}.mass_kg", link.mass_kg)
+        if len(link.com_m) != 3:
+            fail(f"robot.{name}.com_m", link.com_m, "must have 3 entries (x, y, z)")
+    positive("robot.small_link_mass_kg", r.small_link_mass_kg)
+    positive("robot.foot_mass_kg", r.foot_mass_kg)
+    if r.joint_damping_Nms_per_rad < 0:
+        fail("robot.joint_damping_Nms_per_rad", r.joint_damping_Nms_per_rad, "damping must be >= 0")
+
+    f = config.foot
+    for name in ("length_m", "width_m", "ankle_height_m", "contact_sphere_radius_m",
+                 "point_contact_stiffness_N_per_m", "dissipation_time_s"):
+        positive(f"foot.{name}", getattr(f, name))
+    if not f.mu_static > 0:
+        fail("foot.mu_static", f.mu_static, "friction coefficient must be > 0")
+    if f.contact_sphere_radius_m >= f.ankle_height_m:
+        fail("foot.contact_sphere_radius_m", f.contact_sphere_radius_m, "must be < foot.ankle_height_m")
+
+    t = config.timing
+    if not (t.t1_s < t.t3_s < t.t4_s < t.t5_s):
+        fail("timing", [t.t1_s, t.t3_s, t.t4_s, t.t5_s], "must satisfy t1_s < t3_s < t4_s < t5_s")
+    positive("timing.step_length_m", t.step_length_m)
+
+    p = config.postures
+    if p.com_margin_m < 0:
+        fail("postures.com_margin_m", p.com_margin_m, "must be >= 0")
+    if p.com_margin_m >= f.length_m / 2:
+        fail("postures.com_margin_m", p.com_margin_m, "must be < half of foot.length_m")
+
+    s = config.springs
+    if s.mode not in ("none", "linear", "composite"):
+        fail("springs.mode", s.mode, "must be one of none, linear, composite")
+    for joint, k in s.stiffness_Nm_per_rad.as_dict().items():
+        if k < 0:
+            fail(f"springs.stiffness_Nm_per_rad.{joint}", k, "stiffness must be >= 0")
+    if s.rest_angle_rule not in ("average_postures_1_3", "explicit"):
+        fail("springs.rest_angle_rule", s.rest_angle_rule, "must be average_postures_1_3 or explicit")
+    lo_hi = s.stiffness_bounds_Nm_per_rad
+    if len(lo_hi) != 2 or not (0 <= lo_hi[0] < lo_hi[1]):
+        fail("springs.stiffness_bounds_Nm_per_rad", lo_hi, "must be [low, high] with 0 <= low < high")
+    if s.stiffness_grid_points < 1:
+        fail("springs.stiffness_grid_points", s.stiffness_grid_points, "must be >= 1")
+    c = s.composite
+    if c.activation_margin_deg <= 0:
+        fail("springs.composite.activation_margin_deg", c.activation_margin_deg, "must be > 0")
+    for table, name in ((c.activation_angles_deg, "activation_angles_deg"), (c.k_prime_Nm_per_rad, "k_prime_Nm_per_rad")):
+        for joint, value in table.items():
+            if joint not in PITCH_JOINTS:
+                fail(f"springs.composite.{name}.{joint}", value, f"joint must be one of {', '.join(PITCH_JOINTS)}")
+    for joint, value in c.k_prime_Nm_per_rad.items():
+        if value < 0:
+            fail(f"springs.composite.k_prime_Nm_per_rad.{joint}", value, "stiffness must be >= 0")
+
+    m = config.motor
+    for name in ("supply_voltage_V", "winding_resistance_ohm", "torque_constant_Nm_per_A", "gear_ratio"):
+        positive(f"motor.{name}", getattr(m, name))
+    if not 0 < m.gearbox_efficiency <= 1:
+        fail("motor.gearbox_efficiency", m.gearbox_efficiency, "must be in (0, 1]")
+    if m.no_load_current_A < 0:
+        fail("motor.no_load_current_A", m.no_load_current_A, "must be >= 0")
+
+    ctrl = config.controller
+    for joint, k in ctrl.kp_Nm_per_rad.as_dict().items():
+        if k < 0:
+            fail(f"controller.kp_Nm_per_rad.{joint}", k, "gain must be >= 0")
+    for joint, k in ctrl.kd_Nms_per_rad.as_dict().items():
+        if k < 0:
+            fail(f"controller.kd_Nms_per_rad.{joint}", k, "gain must be >= 0")
+    if not 0 < ctrl.handover_fraction_of_cycle < 0.5:
+        fail("controller.handover_fraction_of_cycle", ctrl.handover_fraction_of_cycle, "must be in (0, 0.5)")
+    window = ctrl.handover_fraction_of_cycle * t.step_duration_s
+    if window / 2 > min(t.t4_s - t.t3_s, t.t5_s - t.t4_s):
+        fail("controller.handover_fraction_of_cycle", ctrl.handover_fraction_of_cycle,
+             "hand-over window must fit inside the double support phase")
+    if ctrl.first_active_leg not in LEGS:
+        fail("controller.first_active_leg", ctrl.first_active_leg, "must be left or right")
+
+    sim = config.simulation
+    positive("simulation.time_step_s", sim.time_step_s)
+    positive("simulation.fall_pelvis_height_m", sim.fall_pelvis_height_m)
+
+    o = config.optimization
+    if o.polynomial_order < 1:
+        fail("optimization.polynomial_order", o.polynomial_order, "must be >= 1")
+    if o.samples_per_step < 4:
+        fail("optimization.samples_per_step", o.samples_per_step, "must be >= 4")

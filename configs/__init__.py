@@ -1,0 +1,1 @@
+"""Config files shipped as the package data `biped_drake.configs` (see pyproject.toml)."""

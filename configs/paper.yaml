@@ -1,0 +1,111 @@
+# The paper's biped ("Optimal Design and Implementation of an Energy-Efficient, Semi-Active
+# Biped"), as read in shared/DESIGN.md. Units: SI (m, kg, s, N*m), angles in degrees where the
+# field name says _deg. Each value: its unit and source (Table/section/eq. of the paper, or
+# "assumption" with why). Schema and checks: biped_drake/config.py.
+robot:
+  shank:                        # Table I, i = 1 (frame at the ankle, x lateral, y forward, z up)
+    length_m: 0.1               # m, Table I l_1
+    mass_kg: 0.25               # kg, Table I m_1
+    com_m: [0.0, -0.01, 0.01]   # m, Table I r_c,1 from the ankle
+  thigh:                        # Table I, i = 2 (frame at the knee)
+    length_m: 0.1               # m, Table I l_2
+    mass_kg: 0.24               # kg, Table I m_2
+    com_m: [0.0, -0.01, 0.085]  # m, Table I r_c,2 from the knee
+  pelvis:                       # Table I, i = 3 (frame at the left hip; length = hip to hip)
+    length_m: 0.09              # m, Table I l_3
+    mass_kg: 0.19               # kg, Table I m_3
+    com_m: [0.045, -0.01, 0.025]  # m, Table I r_c,3 from the left hip
+  small_link_mass_kg: 0.002     # kg, assumption: each intermediate (yaw, roll, ankle) link
+  foot_mass_kg: 0.01            # kg, assumption: the paper neglects the foot's weight
+  joint_damping_Nms_per_rad: 0.488  # N*m*s/rad, section V (identified on the prototype)
+
+foot:
+  length_m: 0.07                # m, along y; assumption (not in the paper)
+  width_m: 0.05                 # m, along x; assumption
+  ankle_height_m: 0.015         # m, ankle axes above the sole; assumption
+  contact_sphere_radius_m: 0.002  # m, a contact sphere at each sole corner; assumption
+  mu_static: 1.05               # 1, section V
+  point_contact_stiffness_N_per_m: 100000.0  # N/m per corner; assumption: stiff floor
+  dissipation_time_s: 0.01      # s, SAP relaxation time; assumption
+
+timing:
+  t1_s: 0.0                     # s, posture 1, section V
+  t3_s: 0.5                     # s, posture 3, section V
+  t4_s: 1.0                     # s, posture 4 (control hand-over), section V
+  t5_s: 1.5                     # s, posture 5, section V
+  step_length_m: 0.08           # m, l_step: distance between the ankles in DSP, section V
+
+postures:
+  posture1:                     # Table II posture 1, degrees (printed "X/180", unit rad)
+    theta1_pitch_deg: 18.0
+    theta2_pitch_deg: 33.1
+    theta3_pitch_deg: -20.0
+    theta1_roll_deg: 22.5
+    theta3_roll_deg: 22.5
+  posture3:                     # Table II posture 3, degrees
+    theta1_pitch_deg: 13.9
+    theta2_pitch_deg: 30.8
+    theta3_pitch_deg: -0.65
+    theta1_roll_deg: 22.5
+    theta3_roll_deg: 22.5
+  com_margin_m: 0.01            # m, COM this far inside the active sole at postures 1, 3; assumption
+  min_knee_flexion_deg: 5.0     # deg, keeps knees off the singular straight pose; assumption
+
+springs:
+  mode: linear                  # none | linear | composite (eq. 18)
+  stiffness_Nm_per_rad:         # N*m/rad, both legs equal; assumption until optimized
+    hip_yaw: 0.5
+    hip_roll: 0.5
+    hip_pitch: 0.5
+    knee: 0.5
+    ankle_pitch: 0.5
+    ankle_roll: 0.5
+  rest_angle_rule: average_postures_1_3  # section V: pitch rest = mean of postures 1 and 3 | explicit
+  rest_angles_deg:              # deg; all joints with 'explicit', roll and yaw joints always
+    hip_yaw: 0.0
+    hip_roll: 0.0
+    hip_pitch: 0.0
+    knee: 0.0
+    ankle_pitch: 0.0
+    ankle_roll: 0.0
+  stiffness_bounds_Nm_per_rad: [0.0, 3.0]  # N*m/rad, K bounds of section IV; assumption (not given)
+  stiffness_grid_points: 4      # points per pitch joint on the K grid, section IV; assumption
+  composite:                    # eq. (18)-(19), pitch joints only
+    activation_margin_deg: 2.0  # deg, activation angle this far from posture 3 on the loaded side; assumption
+    activation_angles_deg: {}   # deg, explicit per pitch joint (overrides the margin rule)
+    k_prime_Nm_per_rad: {}      # N*m/rad, explicit per pitch joint (overrides eq. 19)
+
+motor:                          # Pololu 4845 (47:1 25D HP 12 V gearmotor); assumption: paper names none
+  name: "Pololu 4845: 47:1 Metal Gearmotor 25Dx67L mm HP 12V"
+  supply_voltage_V: 12.0        # V, datasheet
+  winding_resistance_ohm: 2.4   # ohm, 12 V / 5.0 A stall current (datasheet)
+  torque_constant_Nm_per_A: 0.01045  # N*m/A at the motor, from 220 rpm, 0.3 A no-load at 12 V
+  gear_ratio: 46.85             # 1, datasheet
+  gearbox_efficiency: 0.64      # 1, from the 15 kg*cm (1.47 N*m) stall torque
+  no_load_current_A: 0.3        # A, datasheet
+
+controller:                     # PD + feedforward, section VI
+  kp_Nm_per_rad:                # N*m/rad; assumption (tuned in simulation)
+    hip_yaw: 10.0
+    hip_roll: 10.0
+    hip_pitch: 10.0
+    knee: 10.0
+    ankle_pitch: 10.0
+    ankle_roll: 10.0
+  kd_Nms_per_rad:               # N*m*s/rad; assumption
+    hip_yaw: 0.1
+    hip_roll: 0.1
+    hip_pitch: 0.1
+    knee: 0.1
+    ankle_pitch: 0.1
+    ankle_roll: 0.1
+  handover_fraction_of_cycle: 0.015  # 1, section VI: 1.5 % of a cycle (one step, 1.5 s)
+  first_active_leg: left        # left | right, Fig. 2
+
+simulation:
+  time_step_s: 0.001            # s, discrete SAP plant; assumption
+  fall_pelvis_height_m: 0.12    # m, pelvis lower than this is a fall; assumption
+
+optimization:
+  polynomial_order: 7           # eq. (16), section V
+  samples_per_step: 31          # N instants in [t1, t5], section IV; assumption

@@ -1,0 +1,516 @@
+<?xml version="1.0"?>
+<!--
+  semi_active_biped.urdf: the 12-DOF biped of "Optimal Design and Implementation of an
+  Energy-Efficient, Semi-Active Biped" (paper in shared/paper), Table I.
+
+  Frames: x lateral (to the robot's right), y forward, z up (the paper's Fig. 3).
+  Zero configuration: legs straight and vertical, feet flat, pelvis level.
+  Link frames of thigh and shank sit at their upper joint; Table I gives each centre of mass
+  from the link's LOWER joint (z along the link, up), so the COM offsets below are
+  Table I's r_c re-expressed from the upper joint: z_here = r_cz - l_i.
+
+  Joint sign convention (documented in biped_drake/model.py, used everywhere):
+    hip_pitch   axis +x : positive = flexion (thigh swings forward)
+    knee        axis -x : positive = flexion (shank swings backward)
+    ankle_pitch axis +x : positive = dorsiflexion (shank leans forward over a flat foot)
+    hip_roll, ankle_roll axis +y; hip_yaw axis +z.
+  Springs, the floating base or sagittal constraint, and contact parameters are added by
+  biped_drake.model.AddBipedMultibody from the config: this file carries only what is fixed.
+  Damping 0.488 N*m*s/rad on every joint: section V (identified on the prototype).
+  Effort limit 1.47 N*m and velocity limit 23 rad/s: the stall torque (15 kg*cm) and no-load
+  speed (220 rpm) of the default gearmotor (configs/paper.yaml, motor: Pololu 4845, 47:1 HP 12V);
+  assumption: the paper does not name its motors.
+-->
+<robot name="semi_active_biped">
+  <material name="pelvis_blue"><color rgba="0.20 0.35 0.70 1"/></material>
+  <material name="left_orange"><color rgba="0.90 0.50 0.15 1"/></material>
+  <material name="right_green"><color rgba="0.25 0.65 0.35 1"/></material>
+  <material name="joint_grey"><color rgba="0.35 0.35 0.35 1"/></material>
+  <material name="foot_dark"><color rgba="0.15 0.15 0.15 1"/></material>
+
+  <link name="pelvis">
+    <!-- frame: midpoint of the two hip joints, which are 0.09 m apart (Table I l_3). -->
+    <inertial>
+      <!-- mass: 0.19 kg, Table I m_3 -->
+      <!-- origin (COM): Table I r_c,3 = (0.045, -0.01, 0.025) m from the left hip joint; the left hip is at x = -0.045, so x = 0 here -->
+      <!-- inertia: assumption: uniform box 0.09 x 0.03 x 0.03 m -->
+      <origin xyz="0 -0.01 0.025" rpy="0 0 0"/>
+      <mass value="0.19"/>
+      <inertia ixx="2.850000e-05" ixy="0" ixz="0" iyy="1.425000e-04" iyz="0" izz="1.425000e-04"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 -0.01 0.025" rpy="0 0 0"/>
+      <geometry><box size="0.09 0.03 0.03"/></geometry>
+      <material name="pelvis_blue"/>
+    </visual>
+  </link>
+
+  <!-- ================= left leg ================= -->
+  <link name="left_hip_yaw_link">
+    <inertial>
+      <!-- mass: assumption: 2 g near-massless intermediate link (the paper lumps it into the links of Table I); keeps the mass matrix well conditioned -->
+      <!-- origin (COM): assumption: at the joint axis -->
+      <!-- inertia: assumption: 1 cm cube of that mass -->
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0.002"/>
+      <inertia ixx="3.333333e-08" ixy="0" ixz="0" iyy="3.333333e-08" iyz="0" izz="3.333333e-08"/>
+    </inertial>
+  </link>
+  <joint name="left_hip_yaw" type="revolute">
+    <!-- origin: hip at x = -0.045 m: half of Table I l_3 = 0.09 m -->
+    <!-- limits: assumption: +-45 deg; effort, velocity: see header -->
+    <origin xyz="-0.045 0 0" rpy="0 0 0"/>
+    <parent link="pelvis"/>
+    <child link="left_hip_yaw_link"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-0.785398" upper="0.785398" effort="1.47" velocity="23.0"/>
+    <dynamics damping="0.488" friction="0"/>
+  </joint>
+  <transmission name="left_hip_yaw_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="left_hip_yaw">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="left_hip_yaw_motor">
+      <!-- the gearbox is in the motor model (config); torque here is at the joint -->
+      <mechanicalReduction>1</mechanicalReduction>
+    </actuator>
+  </transmission>
+  <link name="left_hip_roll_link">
+    <inertial>
+      <!-- mass: assumption: 2 g near-massless intermediate link (the paper lumps it into the links of Table I); keeps the mass matrix well conditioned -->
+      <!-- origin (COM): assumption: at the joint axis -->
+      <!-- inertia: assumption: 1 cm cube of that mass -->
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0.002"/>
+      <inertia ixx="3.333333e-08" ixy="0" ixz="0" iyy="3.333333e-08" iyz="0" izz="3.333333e-08"/>
+    </inertial>
+  </link>
+  <joint name="left_hip_roll" type="revolute">
+    <!-- origin: assumption: hip yaw, roll and pitch axes intersect (Fig. 1 schematic) -->
+    <!-- limits: assumption: +-45 deg; effort, velocity: see header -->
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <parent link="left_hip_yaw_link"/>
+    <child link="left_hip_roll_link"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-0.785398" upper="0.785398" effort="1.47" velocity="23.0"/>
+    <dynamics damping="0.488" friction="0"/>
+  </joint>
+  <transmission name="left_hip_roll_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="left_hip_roll">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="left_hip_roll_motor">
+      <!-- the gearbox is in the motor model (config); torque here is at the joint -->
+      <mechanicalReduction>1</mechanicalReduction>
+    </actuator>
+  </transmission>
+  <link name="left_thigh">
+    <inertial>
+      <!-- mass: 0.24 kg, Table I m_2 -->
+      <!-- origin (COM): Table I r_c,2 = (0, -0.01, 0.085) m from the knee; the knee is 0.1 m below (l_2), so z = 0.085 - 0.1 -->
+      <!-- inertia: assumption: uniform box 0.03 x 0.03 x 0.06 m -->
+      <origin xyz="0 -0.01 -0.015" rpy="0 0 0"/>
+      <mass value="0.24"/>
+      <inertia ixx="9.000000e-05" ixy="0" ixz="0" iyy="9.000000e-05" iyz="0" izz="3.600000e-05"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 -0.05" rpy="0 0 0"/>
+      <geometry><cylinder length="0.1" radius="0.008"/></geometry>
+      <material name="left_orange"/>
+    </visual>
+    <visual>
+      <origin xyz="0 -0.01 -0.015" rpy="0 0 0"/>
+      <geometry><box size="0.03 0.03 0.04"/></geometry>
+      <material name="left_orange"/>
+    </visual>
+  </link>
+  <joint name="left_hip_pitch" type="revolute">
+    <!-- origin: assumption: hip axes intersect -->
+    <!-- limits: assumption: +-90 deg; effort, velocity: see header -->
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <parent link="left_hip_roll_link"/>
+    <child link="left_thigh"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-1.570796" upper="1.570796" effort="1.47" velocity="23.0"/>
+    <dynamics damping="0.488" friction="0"/>
+  </joint>
+  <transmission name="left_hip_pitch_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="left_hip_pitch">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="left_hip_pitch_motor">
+      <!-- the gearbox is in the motor model (config); torque here is at the joint -->
+      <mechanicalReduction>1</mechanicalReduction>
+    </actuator>
+  </transmission>
+  <link name="left_shank">
+    <inertial>
+      <!-- mass: 0.25 kg, Table I m_1 -->
+      <!-- origin (COM): Table I r_c,1 = (0, -0.01, 0.01) m from the ankle; the ankle is 0.1 m below (l_1), so z = 0.01 - 0.1 -->
+      <!-- inertia: assumption: uniform box 0.03 x 0.03 x 0.06 m -->
+      <origin xyz="0 -0.01 -0.09" rpy="0 0 0"/>
+      <mass value="0.25"/>
+      <inertia ixx="9.375000e-05" ixy="0" ixz="0" iyy="9.375000e-05" iyz="0" izz="3.750000e-05"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 -0.05" rpy="0 0 0"/>
+      <geometry><cylinder length="0.1" radius="0.007"/></geometry>
+      <material name="left_orange"/>
+    </visual>
+    <visual>
+      <origin xyz="0 -0.01 -0.085" rpy="0 0 0"/>
+      <geometry><box size="0.03 0.03 0.03"/></geometry>
+      <material name="left_orange"/>
+    </visual>
+  </link>
+  <joint name="left_knee" type="revolute">
+    <!-- origin: 0.1 m below the hip: Table I l_2 (thigh length) -->
+    <!-- limits: assumption: -5..120 deg (a knee does not hyperextend far); effort, velocity: see header -->
+    <origin xyz="0 0 -0.1" rpy="0 0 0"/>
+    <parent link="left_thigh"/>
+    <child link="left_shank"/>
+    <axis xyz="-1 0 0"/>
+    <limit lower="-0.087266" upper="2.094395" effort="1.47" velocity="23.0"/>
+    <dynamics damping="0.488" friction="0"/>
+  </joint>
+  <transmission name="left_knee_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="left_knee">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="left_knee_motor">
+      <!-- the gearbox is in the motor model (config); torque here is at the joint -->
+      <mechanicalReduction>1</mechanicalReduction>
+    </actuator>
+  </transmission>
+  <link name="left_ankle_link">
+    <inertial>
+      <!-- mass: assumption: 2 g near-massless intermediate link (the paper lumps it into the links of Table I); keeps the mass matrix well conditioned -->
+      <!-- origin (COM): assumption: at the joint axis -->
+      <!-- inertia: assumption: 1 cm cube of that mass -->
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0.002"/>
+      <inertia ixx="3.333333e-08" ixy="0" ixz="0" iyy="3.333333e-08" iyz="0" izz="3.333333e-08"/>
+    </inertial>
+  </link>
+  <joint name="left_ankle_pitch" type="revolute">
+    <!-- origin: 0.1 m below the knee: Table I l_1 (shank length) -->
+    <!-- limits: assumption: +-60 deg; effort, velocity: see header -->
+    <origin xyz="0 0 -0.1" rpy="0 0 0"/>
+    <parent link="left_shank"/>
+    <child link="left_ankle_link"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-1.047198" upper="1.047198" effort="1.47" velocity="23.0"/>
+    <dynamics damping="0.488" friction="0"/>
+  </joint>
+  <transmission name="left_ankle_pitch_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="left_ankle_pitch">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="left_ankle_pitch_motor">
+      <!-- the gearbox is in the motor model (config); torque here is at the joint -->
+      <mechanicalReduction>1</mechanicalReduction>
+    </actuator>
+  </transmission>
+  <link name="left_foot">
+    <!-- frame: the ankle joints' common point; the sole is 0.015 m below it
+         (assumption: ankle height; the paper neglects the foot's size and weight). Foot
+         0.07 m long (y) x 0.05 m wide (x): assumption, the config default foot.size. -->
+    <inertial>
+      <!-- mass: assumption: 10 g (the paper neglects the foot's weight) -->
+      <!-- origin (COM): assumption: sole plate centre -->
+      <!-- inertia: assumption: uniform plate -->
+      <origin xyz="0 0 -0.0125" rpy="0 0 0"/>
+      <mass value="0.01"/>
+      <inertia ixx="4.104167e-06" ixy="0" ixz="0" iyy="2.104167e-06" iyz="0" izz="6.166667e-06"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 -0.0125" rpy="0 0 0"/>
+      <geometry><box size="0.05 0.07 0.005"/></geometry>
+      <material name="foot_dark"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0 -0.0075" rpy="0 0 0"/>
+      <geometry><box size="0.012 0.012 0.01"/></geometry>
+      <material name="joint_grey"/>
+    </visual>
+    <collision name="left_foot_corner_0">
+      <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
+      <origin xyz="-0.025 -0.035 -0.013" rpy="0 0 0"/>
+      <geometry><sphere radius="0.002"/></geometry>
+    </collision>
+    <collision name="left_foot_corner_1">
+      <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
+      <origin xyz="0.025 -0.035 -0.013" rpy="0 0 0"/>
+      <geometry><sphere radius="0.002"/></geometry>
+    </collision>
+    <collision name="left_foot_corner_2">
+      <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
+      <origin xyz="-0.025 0.035 -0.013" rpy="0 0 0"/>
+      <geometry><sphere radius="0.002"/></geometry>
+    </collision>
+    <collision name="left_foot_corner_3">
+      <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
+      <origin xyz="0.025 0.035 -0.013" rpy="0 0 0"/>
+      <geometry><sphere radius="0.002"/></geometry>
+    </collision>
+  </link>
+  <joint name="left_ankle_roll" type="revolute">
+    <!-- origin: assumption: ankle pitch and roll axes intersect -->
+    <!-- limits: assumption: +-45 deg; effort, velocity: see header -->
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <parent link="left_ankle_link"/>
+    <child link="left_foot"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-0.785398" upper="0.785398" effort="1.47" velocity="23.0"/>
+    <dynamics damping="0.488" friction="0"/>
+  </joint>
+  <transmission name="left_ankle_roll_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="left_ankle_roll">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="left_ankle_roll_motor">
+      <!-- the gearbox is in the motor model (config); torque here is at the joint -->
+      <mechanicalReduction>1</mechanicalReduction>
+    </actuator>
+  </transmission>
+  <!-- ================= right leg ================= -->
+  <link name="right_hip_yaw_link">
+    <inertial>
+      <!-- mass: assumption: 2 g near-massless intermediate link (the paper lumps it into the links of Table I); keeps the mass matrix well conditioned -->
+      <!-- origin (COM): assumption: at the joint axis -->
+      <!-- inertia: assumption: 1 cm cube of that mass -->
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0.002"/>
+      <inertia ixx="3.333333e-08" ixy="0" ixz="0" iyy="3.333333e-08" iyz="0" izz="3.333333e-08"/>
+    </inertial>
+  </link>
+  <joint name="right_hip_yaw" type="revolute">
+    <!-- origin: hip at x = +0.045 m: half of Table I l_3 = 0.09 m -->
+    <!-- limits: assumption: +-45 deg; effort, velocity: see header -->
+    <origin xyz="0.045 0 0" rpy="0 0 0"/>
+    <parent link="pelvis"/>
+    <child link="right_hip_yaw_link"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-0.785398" upper="0.785398" effort="1.47" velocity="23.0"/>
+    <dynamics damping="0.488" friction="0"/>
+  </joint>
+  <transmission name="right_hip_yaw_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="right_hip_yaw">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="right_hip_yaw_motor">
+      <!-- the gearbox is in the motor model (config); torque here is at the joint -->
+      <mechanicalReduction>1</mechanicalReduction>
+    </actuator>
+  </transmission>
+  <link name="right_hip_roll_link">
+    <inertial>
+      <!-- mass: assumption: 2 g near-massless intermediate link (the paper lumps it into the links of Table I); keeps the mass matrix well conditioned -->
+      <!-- origin (COM): assumption: at the joint axis -->
+      <!-- inertia: assumption: 1 cm cube of that mass -->
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0.002"/>
+      <inertia ixx="3.333333e-08" ixy="0" ixz="0" iyy="3.333333e-08" iyz="0" izz="3.333333e-08"/>
+    </inertial>
+  </link>
+  <joint name="right_hip_roll" type="revolute">
+    <!-- origin: assumption: hip yaw, roll and pitch axes intersect (Fig. 1 schematic) -->
+    <!-- limits: assumption: +-45 deg; effort, velocity: see header -->
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <parent link="right_hip_yaw_link"/>
+    <child link="right_hip_roll_link"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-0.785398" upper="0.785398" effort="1.47" velocity="23.0"/>
+    <dynamics damping="0.488" friction="0"/>
+  </joint>
+  <transmission name="right_hip_roll_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="right_hip_roll">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="right_hip_roll_motor">
+      <!-- the gearbox is in the motor model (config); torque here is at the joint -->
+      <mechanicalReduction>1</mechanicalReduction>
+    </actuator>
+  </transmission>
+  <link name="right_thigh">
+    <inertial>
+      <!-- mass: 0.24 kg, Table I m_2 -->
+      <!-- origin (COM): Table I r_c,2 = (0, -0.01, 0.085) m from the knee; the knee is 0.1 m below (l_2), so z = 0.085 - 0.1 -->
+      <!-- inertia: assumption: uniform box 0.03 x 0.03 x 0.06 m -->
+      <origin xyz="0 -0.01 -0.015" rpy="0 0 0"/>
+      <mass value="0.24"/>
+      <inertia ixx="9.000000e-05" ixy="0" ixz="0" iyy="9.000000e-05" iyz="0" izz="3.600000e-05"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 -0.05" rpy="0 0 0"/>
+      <geometry><cylinder length="0.1" radius="0.008"/></geometry>
+      <material name="right_green"/>
+    </visual>
+    <visual>
+      <origin xyz="0 -0.01 -0.015" rpy="0 0 0"/>
+      <geometry><box size="0.03 0.03 0.04"/></geometry>
+      <material name="right_green"/>
+    </visual>
+  </link>
+  <joint name="right_hip_pitch" type="revolute">
+    <!-- origin: assumption: hip axes intersect -->
+    <!-- limits: assumption: +-90 deg; effort, velocity: see header -->
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <parent link="right_hip_roll_link"/>
+    <child link="right_thigh"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-1.570796" upper="1.570796" effort="1.47" velocity="23.0"/>
+    <dynamics damping="0.488" friction="0"/>
+  </joint>
+  <transmission name="right_hip_pitch_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="right_hip_pitch">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="right_hip_pitch_motor">
+      <!-- the gearbox is in the motor model (config); torque here is at the joint -->
+      <mechanicalReduction>1</mechanicalReduction>
+    </actuator>
+  </transmission>
+  <link name="right_shank">
+    <inertial>
+      <!-- mass: 0.25 kg, Table I m_1 -->
+      <!-- origin (COM): Table I r_c,1 = (0, -0.01, 0.01) m from the ankle; the ankle is 0.1 m below (l_1), so z = 0.01 - 0.1 -->
+      <!-- inertia: assumption: uniform box 0.03 x 0.03 x 0.06 m -->
+      <origin xyz="0 -0.01 -0.09" rpy="0 0 0"/>
+      <mass value="0.25"/>
+      <inertia ixx="9.375000e-05" ixy="0" ixz="0" iyy="9.375000e-05" iyz="0" izz="3.750000e-05"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 -0.05" rpy="0 0 0"/>
+      <geometry><cylinder length="0.1" radius="0.007"/></geometry>
+      <material name="right_green"/>
+    </visual>
+    <visual>
+      <origin xyz="0 -0.01 -0.085" rpy="0 0 0"/>
+      <geometry><box size="0.03 0.03 0.03"/></geometry>
+      <material name="right_green"/>
+    </visual>
+  </link>
+  <joint name="right_knee" type="revolute">
+    <!-- origin: 0.1 m below the hip: Table I l_2 (thigh length) -->
+    <!-- limits: assumption: -5..120 deg (a knee does not hyperextend far); effort, velocity: see header -->
+    <origin xyz="0 0 -0.1" rpy="0 0 0"/>
+    <parent link="right_thigh"/>
+    <child link="right_shank"/>
+    <axis xyz="-1 0 0"/>
+    <limit lower="-0.087266" upper="2.094395" effort="1.47" velocity="23.0"/>
+    <dynamics damping="0.488" friction="0"/>
+  </joint>
+  <transmission name="right_knee_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="right_knee">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="right_knee_motor">
+      <!-- the gearbox is in the motor model (config); torque here is at the joint -->
+      <mechanicalReduction>1</mechanicalReduction>
+    </actuator>
+  </transmission>
+  <link name="right_ankle_link">
+    <inertial>
+      <!-- mass: assumption: 2 g near-massless intermediate link (the paper lumps it into the links of Table I); keeps the mass matrix well conditioned -->
+      <!-- origin (COM): assumption: at the joint axis -->
+      <!-- inertia: assumption: 1 cm cube of that mass -->
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0.002"/>
+      <inertia ixx="3.333333e-08" ixy="0" ixz="0" iyy="3.333333e-08" iyz="0" izz="3.333333e-08"/>
+    </inertial>
+  </link>
+  <joint name="right_ankle_pitch" type="revolute">
+    <!-- origin: 0.1 m below the knee: Table I l_1 (shank length) -->
+    <!-- limits: assumption: +-60 deg; effort, velocity: see header -->
+    <origin xyz="0 0 -0.1" rpy="0 0 0"/>
+    <parent link="right_shank"/>
+    <child link="right_ankle_link"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-1.047198" upper="1.047198" effort="1.47" velocity="23.0"/>
+    <dynamics damping="0.488" friction="0"/>
+  </joint>
+  <transmission name="right_ankle_pitch_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="right_ankle_pitch">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="right_ankle_pitch_motor">
+      <!-- the gearbox is in the motor model (config); torque here is at the joint -->
+      <mechanicalReduction>1</mechanicalReduction>
+    </actuator>
+  </transmission>
+  <link name="right_foot">
+    <!-- frame: the ankle joints' common point; the sole is 0.015 m below it
+         (assumption: ankle height; the paper neglects the foot's size and weight). Foot
+         0.07 m long (y) x 0.05 m wide (x): assumption, the config default foot.size. -->
+    <inertial>
+      <!-- mass: assumption: 10 g (the paper neglects the foot's weight) -->
+      <!-- origin (COM): assumption: sole plate centre -->
+      <!-- inertia: assumption: uniform plate -->
+      <origin xyz="0 0 -0.0125" rpy="0 0 0"/>
+      <mass value="0.01"/>
+      <inertia ixx="4.104167e-06" ixy="0" ixz="0" iyy="2.104167e-06" iyz="0" izz="6.166667e-06"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 -0.0125" rpy="0 0 0"/>
+      <geometry><box size="0.05 0.07 0.005"/></geometry>
+      <material name="foot_dark"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0 -0.0075" rpy="0 0 0"/>
+      <geometry><box size="0.012 0.012 0.01"/></geometry>
+      <material name="joint_grey"/>
+    </visual>
+    <collision name="right_foot_corner_0">
+      <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
+      <origin xyz="-0.025 -0.035 -0.013" rpy="0 0 0"/>
+      <geometry><sphere radius="0.002"/></geometry>
+    </collision>
+    <collision name="right_foot_corner_1">
+      <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
+      <origin xyz="0.025 -0.035 -0.013" rpy="0 0 0"/>
+      <geometry><sphere radius="0.002"/></geometry>
+    </collision>
+    <collision name="right_foot_corner_2">
+      <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
+      <origin xyz="-0.025 0.035 -0.013" rpy="0 0 0"/>
+      <geometry><sphere radius="0.002"/></geometry>
+    </collision>
+    <collision name="right_foot_corner_3">
+      <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
+      <origin xyz="0.025 0.035 -0.013" rpy="0 0 0"/>
+      <geometry><sphere radius="0.002"/></geometry>
+    </collision>
+  </link>
+  <joint name="right_ankle_roll" type="revolute">
+    <!-- origin: assumption: ankle pitch and roll axes intersect -->
+    <!-- limits: assumption: +-45 deg; effort, velocity: see header -->
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <parent link="right_ankle_link"/>
+    <child link="right_foot"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-0.785398" upper="0.785398" effort="1.47" velocity="23.0"/>
+    <dynamics damping="0.488" friction="0"/>
+  </joint>
+  <transmission name="right_ankle_roll_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="right_ankle_roll">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="right_ankle_roll_motor">
+      <!-- the gearbox is in the motor model (config); torque here is at the joint -->
+      <mechanicalReduction>1</mechanicalReduction>
+    </actuator>
+  </transmission>
+</robot>
