@@ -15,7 +15,7 @@ from .schedule import BOTH, Phase
 def smoothstep5(s: np.ndarray | float):
     """0 for s <= 0, 1 for s >= 1, 6 s^5 - 15 s^4 + 10 s^3 between (C2-smooth)."""
     s = np.clip(s, 0.0, 1.0)
-    return s * s * s * (s * (6.0 * s - 15.0) + 10.0)
+    return np.clip(s * s * s * (s * (6.0 * s - 15.0) + 10.0), 0.0, 1.0)  # rounding can pass 1
 
 
 def handover_gains(time_in_step: float, active_leg: int, fsm: int, *, timing: GaitTiming,

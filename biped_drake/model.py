@@ -107,11 +107,13 @@ class BipedHandles:
 
 def AddBipedMultibody(builder: DiagramBuilder, config: BipedConfig, *, dim: str = "3d",
                       springs: str | None = None, spring_set=None,
-                      time_step: float | None = None) -> BipedHandles:
+                      time_step: float | None = None,
+                      pelvis_height_m: float | None = None) -> BipedHandles:
     """Add the biped to `builder`: discrete SAP plant + scene graph, ground, springs; finalized.
 
     `springs` defaults to config.springs.mode; `spring_set` (a `springs.SpringSet`) defaults to
     the config's resolved springs. `time_step` 0 gives a continuous plant (tests).
+    `pelvis_height_m` places the welded pelvis of dim "fixed" (default: feet just on the floor).
     """
     from .springs import CompositeSpring, resolve_spring_set
 
@@ -126,8 +128,8 @@ def AddBipedMultibody(builder: DiagramBuilder, config: BipedConfig, *, dim: str 
     plant, scene_graph = AddMultibodyPlant(plant_config, builder)
     if springs != "none" and spring_set is None:
         spring_set = resolve_spring_set(config)
-    handles = add_biped_to_plant(plant, config, dim=dim, springs=springs,
-                                 spring_set=spring_set, scene_graph=scene_graph)
+    handles = add_biped_to_plant(plant, config, dim=dim, springs=springs, spring_set=spring_set,
+                                 scene_graph=scene_graph, pelvis_height_m=pelvis_height_m)
     plant.Finalize()
     check_actuator_order(handles)
     if springs == "composite":

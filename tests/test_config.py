@@ -1,0 +1,69 @@
+"""Config loading and validation: one line naming the field, exit code 2."""
+
+import subprocess
+import sys
+
+import pytest
+
+from biped_drake.config import BipedConfig, ConfigError, config_from_yaml, load_config
+
+
+def test_paper_yaml_is_the_default(config):
+    assert config == BipedConfig()
+    assert config.timing.t3_s == 0.5 and config.foot.mu_static == 1.05
+
+
+@pytest.mark.parametrize("text, field", [
+    ("robot: {shank: {mass_kg: -1.0}}", "robot.shank.mass_kg"),
+    ("robot: {thigh: {length_m: 0.0}}", "robot.thigh.length_m"),
+    ("timing: {t3_s: 1.2}", "timing"),
+    ("timing: {t5_s: 0.9}", "timing"),
+    ("springs: {stiffness_Nm_per_rad: {knee: -3.0}}", "springs.stiffness_Nm_per_rad.knee"),
+    ("foot: {mu_static: 0.0}", "foot.mu_static"),
+    ("foot: {mu_static: -1.0}", "foot.mu_static"),
+    ("springs: {modee: linear}", "springs.modee"),
+    ("sprungs: {}", "sprungs"),
+    ("robot: {shank: {mass_kg: heavy}}", "robot.shank.mass_kg"),
+    ("timing: {t1_s: [0]}", "timing.t1_s"),
+    ("springs: {mode: nonlinear}", "springs.mode"),
+    ("optimization: {polynomial_order: 7.5}", "optimization.polynomial_order"),
+    ("controller: {handover_fraction_of_cycle: 0.9}", "controller.handover_fraction_of_cycle"),
+])
+def test_bad_value_names_the_field(text, field):
+    with pytest.raises(ConfigError) as info:
+        config_from_yaml(text, source="bad.yaml")
+    message = str(info.value)
+    assert message.startswith(f"bad.yaml: {field}"), message
+    assert "\n" not in message
+
+
+def test_negative_stiffness_message_reads_as_documented():
+    with pytest.raises(ConfigError, match=r"^bad.yaml: springs.stiffness_Nm_per_rad.knee = -3.0: stiffness must be >= 0$"):
+        config_from_yaml("springs: {stiffness_Nm_per_rad: {knee: -3.0}}", source="bad.yaml")
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "biped_drake", *args], capture_output=True, text=True, timeout=300)
+
+
+def test_cli_bad_config_exits_2_with_one_line(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("springs:\n  stiffness_Nm_per_rad:\n    knee: -3.0\n")
+    out = run_cli("stand", "--config", str(bad), "--duration", "0.1", "--out", str(tmp_path / "out"))
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1, out.stderr
+    assert "springs.stiffness_Nm_per_rad.knee = -3.0: stiffness must be >= 0" in lines[0]
+    assert not (tmp_path / "out").exists(), "no output may be written for a bad config"
+
+
+def test_cli_missing_config_exits_2_naming_the_path(tmp_path):
+    missing = tmp_path / "nope.yaml"
+    out = run_cli("stand", "--config", str(missing))
+    assert out.returncode == 2
+    assert str(missing) in out.stderr and len(out.stderr.strip().splitlines()) == 1, out.stderr
+
+
+def test_load_config_missing_file(tmp_path):
+    with pytest.raises(ConfigError, match="not found"):
+        load_config(tmp_path / "missing.yaml")
