@@ -1,0 +1,173 @@
+"""The Gait artifact: the one thing the optimizer hands to the simulator and the evaluator.
+
+Files: `NAME.npz` (arrays, schema below) and `NAME.yaml` (a human-readable summary). Both are
+written atomically. Arrays are on the knot grid of one step (left leg active until t4, starting
+at posture 1 with the left foot at y = 0); phase boundaries appear twice (once per phase).
+
+  time (N,) s; phase (N,) int (0 SSP, 1 DSP1, 2 DSP2); q, v, a (N, 9) sagittal coordinates
+  [pelvis y, z, pitch; left hip, knee, ankle; right hip, knee, ankle] in m, rad, and their rates;
+  tau (N, 6) joint torques in actuator order (zero where a motor is off), N*m;
+  wrench_left, wrench_right (N, 3) ground wrench (m_x N*m, f_y N, f_z N) at the ankle point;
+  phase_times (4,) t1, t3, t4, t5 s; stiffness, rest_rad, k_prime, activation_rad, side (3,)
+  for ankle_pitch, knee, hip_pitch; powered (3, 6) bool: which motors are on in each phase.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import io
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from .config import PITCH_JOINTS
+from .io import write_atomic
+from .springs import AppendedSpring, SpringSet
+
+SCHEMA = "biped_drake.gait/1"
+JOINT_ORDER = ("left_hip_pitch", "left_knee", "left_ankle_pitch", "right_hip_pitch", "right_knee", "right_ankle_pitch")
+PHASE_NAMES = ("SSP", "DSP1", "DSP2")
+
+
+class GaitFileError(ValueError):
+    """A gait file is missing, corrupt or of another kind."""
+
+
+@dc.dataclass
+class Gait:
+    time: np.ndarray
+    phase: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    tau: np.ndarray
+    wrench_left: np.ndarray
+    wrench_right: np.ndarray
+    phase_times: np.ndarray
+    powered: np.ndarray
+    springs: SpringSet
+    info: dict = dc.field(default_factory=dict)  # method, solver, seeds, J, evaluation, ...
+
+    @property
+    def step_duration(self) -> float:
+        return float(self.phase_times[3] - self.phase_times[0])
+
+    def wrench(self, leg: str) -> np.ndarray:
+        return self.wrench_left if leg == "left" else self.wrench_right
+
+    def phase_slice(self, index: int) -> np.ndarray:
+        return np.flatnonzero(self.phase == index)
+
+    # --- files -------------------------------------------------------------------------------
+    def save(self, stem: str | Path) -> tuple[Path, Path]:
+        stem = Path(stem)
+        s = self.springs
+        arrays = dict(
+            schema=np.array(SCHEMA), time=self.time, phase=self.phase, q=self.q, v=self.v, a=self.a,
+            tau=self.tau, wrench_left=self.wrench_left, wrench_right=self.wrench_right,
+            phase_times=self.phase_times, powered=self.powered,
+            spring_mode=np.array(s.mode),
+            stiffness=np.array([s.stiffness[j] for j in PITCH_JOINTS]),
+            rest_rad=np.array([s.rest_rad[j] for j in PITCH_JOINTS]),
+            frontal_stiffness=np.array([s.stiffness.get(j, 0.0) for j in ("hip_yaw", "hip_roll", "ankle_roll")]),
+            frontal_rest_rad=np.array([s.rest_rad.get(j, 0.0) for j in ("hip_yaw", "hip_roll", "ankle_roll")]),
+            k_prime=np.array([s.appended[j].k_prime_Nm_per_rad if j in s.appended else 0.0 for j in PITCH_JOINTS]),
+            activation_rad=np.array([s.appended[j].activation_rad if j in s.appended else 0.0 for j in PITCH_JOINTS]),
+            side=np.array([s.appended[j].side if j in s.appended else 1 for j in PITCH_JOINTS]),
+            info_json=np.array(json.dumps(self.info)),
+        )
+        buffer = io.BytesIO()
+        np.savez_compressed(buffer, **arrays)
+        npz = write_atomic(stem.with_suffix(".npz"), buffer.getvalue())
+        summary = {"schema": SCHEMA, **self.info, "springs": s.as_summary(),
+                   "phase_times_s": [float(t) for t in self.phase_times], "arrays": npz.name}
+        yml = write_atomic(stem.with_suffix(".yaml"), yaml.safe_dump(_plain(summary), sort_keys=False))
+        return npz, yml
+
+    @classmethod
+    def load(cls, path: str | Path) -> "Gait":
+        path = Path(path)
+        if path.suffix == ".yaml":
+            path = path.with_suffix(".npz")
+        if not path.is_file():
+            raise GaitFileError(f"{path}: gait file not found")
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                data = {k: z[k] for k in z.files}
+        except Exception as e:
+            raise GaitFileError(f"{path}: not a readable gait file ({type(e).__name__}: {e})") from None
+        if "schema" not in data or str(data["schema"]) != SCHEMA:
+            raise GaitFileError(f"{path}: not a biped_drake gait (schema {data.get('schema', 'missing')!s}, want {SCHEMA})")
+        try:
+            mode = str(data["spring_mode"])
+            stiffness = {j: float(k) for j, k in zip(PITCH_JOINTS, data["stiffness"])}
+            rest = {j: float(r) for j, r in zip(PITCH_JOINTS, data["rest_rad"])}
+            for j, k, r in zip(("hip_yaw", "hip_roll", "ankle_roll"), data["frontal_stiffness"], data["frontal_rest_rad"]):
+                stiffness[j], rest[j] = float(k), float(r)
+            appended = {}
+            if mode == "composite":
+                appended = {j: AppendedSpring(float(kp), float(act), int(sd)) for j, kp, act, sd in
+                            zip(PITCH_JOINTS, data["k_prime"], data["activation_rad"], data["side"])}
+            gait = cls(time=data["time"], phase=data["phase"].astype(int), q=data["q"], v=data["v"], a=data["a"],
+                       tau=data["tau"], wrench_left=data["wrench_left"], wrench_right=data["wrench_right"],
+                       phase_times=data["phase_times"], powered=data["powered"].astype(bool),
+                       springs=SpringSet(mode, stiffness, rest, appended), info=json.loads(str(data["info_json"])))
+        except (KeyError, ValueError) as e:
+            raise GaitFileError(f"{path}: gait file is incomplete or corrupt ({e})") from None
+        n = len(gait.time)
+        for name in ("phase", "q", "v", "a", "tau", "wrench_left", "wrench_right"):
+            if len(getattr(gait, name)) != n:
+                raise GaitFileError(f"{path}: array {name} has {len(getattr(gait, name))} rows, time has {n}")
+        return gait
+
+    # --- sampling -----------------------------------------------------------------------------
+    def sample(self, t: float):
+        """(phase, q, v, a) at time t in [t1, t5] by cubic Hermite interpolation within the phase."""
+        t = float(np.clip(t, self.phase_times[0], self.phase_times[3]))
+        p = int(np.searchsorted(self.phase_times[1:3], t, side="right"))
+        idx = self.phase_slice(p)
+        times = self.time[idx]
+        k = int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(idx) - 2))
+        i0, i1 = idx[k], idx[k + 1]
+        h = times[k + 1] - times[k]
+        s = (t - times[k]) / h
+        q = hermite(self.q[i0], self.v[i0], self.q[i1], self.v[i1], h, s)
+        v = hermite(self.v[i0], self.a[i0], self.v[i1], self.a[i1], h, s)
+        a = hermite_derivative(self.v[i0], self.a[i0], self.v[i1], self.a[i1], h, s)
+        return p, q, v, a
+
+
+def hermite(p0, m0, p1, m1, h, s):
+    """Cubic Hermite value at s in [0, 1] on an interval of length h (m: slopes per second)."""
+    h00 = 2 * s**3 - 3 * s**2 + 1
+    h10 = s**3 - 2 * s**2 + s
+    h01 = -2 * s**3 + 3 * s**2
+    h11 = s**3 - s**2
+    return h00 * p0 + h10 * h * m0 + h01 * p1 + h11 * h * m1
+
+
+def hermite_derivative(p0, m0, p1, m1, h, s):
+    d00 = 6 * s**2 - 6 * s
+    d10 = 3 * s**2 - 4 * s + 1
+    d01 = -6 * s**2 + 6 * s
+    d11 = 3 * s**2 - 2 * s
+    return (d00 * p0 + d01 * p1) / h + d10 * m0 + d11 * m1
+
+
+def _plain(obj):
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, (np.floating, float)):
+        return float(obj) if math.isfinite(obj) else str(obj)
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    if isinstance(obj, np.ndarray):
+        return _plain(obj.tolist())
+    return obj
