@@ -48,7 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
     stand.add_argument("--springs", choices=("none", "linear", "composite"), default=None,
                        help="spring model (default: the config's springs.mode)")
     stand.add_argument("--duration", type=_positive_float, default=3.0, help="simulated time, s (default 3)")
-    stand.add_argument("--out", default=None, help="folder for stand.json (written atomically)")
+    stand.add_argument("--out", default=None, help="folder for stand.json and stand.png (written atomically)")
     stand.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
     stand.add_argument("--meshcat", action="store_true", help="show the run in Meshcat (localhost)")
     stand.add_argument("--html", default=None, help="write a standalone Meshcat recording to this file")
@@ -86,9 +86,10 @@ def _cmd_stand(args) -> int:
     result = run_standing(config, dim=args.dim, springs=args.springs, duration_s=args.duration, meshcat=meshcat)
     m = result.metrics
     if args.out:
-        path = write_json(Path(args.out) / "stand.json", m)
+        from .plots import plot_standing
+        paths = [write_json(Path(args.out) / "stand.json", m), plot_standing(result, Path(args.out) / "stand.png")]
         if not args.json:
-            print(f"wrote {path}")
+            print("wrote " + ", ".join(str(p) for p in paths))
     _save_html(meshcat, args.html)
     if args.json:
         print(json.dumps(m))

@@ -103,7 +103,7 @@ class PostureParams:
     posture3: TableIIPosture = dc.field(  # Table II, posture 3
         default_factory=lambda: TableIIPosture(13.9, 30.8, -0.65, 22.5, 22.5))
     com_margin_m: float = 0.01  # m, COM at least this far inside the active foot; assumption
-    min_knee_flexion_deg: float = 5.0  # deg, keeps every knee off its singular straight pose; assumption
+    min_knee_flexion_deg: float = 30.0  # deg, knees bent at least this much at postures 1, 3, 5; assumption (README: passive swing)
 
 
 @dc.dataclass
@@ -125,7 +125,7 @@ class JointValues:
 class CompositeParams:
     """Appended springs of eq. (18) on the pitch joints, sized by eq. (19) (section V)."""
 
-    activation_margin_deg: float = 2.0  # deg, activation angle this far from posture 3, on the loaded side; assumption ("close to posture 3")
+    activation_margin_deg: float = 5.0  # deg, activation angle this far from posture 3, on the loaded side; assumption ("close to posture 3"; 2 deg overloads the motors at posture 1)
     activation_angles_deg: dict[str, float] = dc.field(default_factory=dict)  # deg, explicit per pitch joint, overrides the margin rule
     k_prime_Nm_per_rad: dict[str, float] = dc.field(default_factory=dict)  # N*m/rad, explicit per pitch joint, overrides eq. (19)
 
@@ -192,6 +192,10 @@ class OptimizationParams:
 
     polynomial_order: int = 7  # eq. (16), section V
     samples_per_step: int = 31  # N equally spaced instants in [t1, t5] (section IV); assumption
+    intervals: list[int] = dc.field(default_factory=lambda: [12, 5, 5])  # collocation intervals in SSP, DSP1, DSP2; assumption
+    ssp_lengthen_factors: list[float] = dc.field(default_factory=lambda: [1.0, 1.5, 2.0])  # SSP durations tried, x (t3 - t1), first feasible kept (section IV's lengthening rule); assumption
+    swing_clearance_m: float = 0.005  # m, swing sole at least this x sin(pi s) above the floor in SSP (eq. 13 made strict); assumption
+    solver: str = "snopt"  # snopt | ipopt
 
 
 @dc.dataclass
@@ -400,3 +404,11 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("optimization.polynomial_order", o.polynomial_order, "must be >= 1")
     if o.samples_per_step < 4:
         fail("optimization.samples_per_step", o.samples_per_step, "must be >= 4")
+    if len(o.intervals) != 3 or min(o.intervals) < 2:
+        fail("optimization.intervals", o.intervals, "must be three integers >= 2 (SSP, DSP1, DSP2)")
+    if not o.ssp_lengthen_factors or min(o.ssp_lengthen_factors) < 1.0:
+        fail("optimization.ssp_lengthen_factors", o.ssp_lengthen_factors, "must be a non-empty list of factors >= 1")
+    if o.swing_clearance_m < 0:
+        fail("optimization.swing_clearance_m", o.swing_clearance_m, "must be >= 0")
+    if o.solver not in ("snopt", "ipopt"):
+        fail("optimization.solver", o.solver, "must be snopt or ipopt")

@@ -20,7 +20,7 @@ from copy import deepcopy
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.multibody.math import SpatialForce_
-from pydrake.multibody.tree import MultibodyForces_
+from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces_
 
 from .config import LEGS, PITCH_JOINTS, BipedConfig
 from .model import make_biped_plant
@@ -126,6 +126,21 @@ class SagittalDynamics:
         # rotation about x: R = [[1,0,0],[0,c,-s],[0,s,c]]; small-angle-safe atan2 is not
         # AutoDiff-friendly here, so return sin(pitch) which is zero exactly when flat
         return np.array([p[1], p[2], R[2, 1]])
+
+    def foot_motion(self, q, v, a, leg: str):
+        """Foot frame (ankle point) pitch rate, y and z velocity, and the same accelerations."""
+        T = AutoDiffXd if any(_is_autodiff(x) for x in (q, v, a)) else float
+        impl = self._impl[T]
+        plant, context = impl.plant, impl.context
+        plant.SetPositions(context, _as(T, q))
+        plant.SetVelocities(context, _as(T, v))
+        frame, world = impl.foot_frames[leg], plant.world_frame()
+        J = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, frame, np.zeros(3), world, world)
+        bias = plant.CalcBiasSpatialAcceleration(context, JacobianWrtVariable.kV, frame, np.zeros(3), world, world)
+        rows = [0, 4, 5]
+        vel = (J @ _as(T, v))[rows]
+        acc = (J @ _as(T, a))[rows] + np.concatenate([bias.rotational(), bias.translational()])[rows]
+        return np.concatenate([vel, acc])
 
     def sole_heights(self, q, leg: str):
         """World z of the heel and toe of `leg`'s sole, m."""

@@ -171,3 +171,20 @@ def _plain(obj):
     if isinstance(obj, np.ndarray):
         return _plain(obj.tolist())
     return obj
+
+
+def quintic(p0, v0, a0, p1, v1, a1, h, s):
+    """Quintic Hermite through (p, v, a) at both ends: (value, first, second derivative) at s."""
+    # basis in s on [0, 1]; derivatives scaled by 1/h
+    s2, s3, s4, s5 = s * s, s**3, s**4, s**5
+    H = np.array([1 - 10 * s3 + 15 * s4 - 6 * s5, s - 6 * s3 + 8 * s4 - 3 * s5, 0.5 * (s2 - 3 * s3 + 3 * s4 - s5),
+                  10 * s3 - 15 * s4 + 6 * s5, -4 * s3 + 7 * s4 - 3 * s5, 0.5 * (s3 - 2 * s4 + s5)])
+    dH = np.array([-30 * s2 + 60 * s3 - 30 * s4, 1 - 18 * s2 + 32 * s3 - 15 * s4, s - 4.5 * s2 + 6 * s3 - 2.5 * s4,
+                   30 * s2 - 60 * s3 + 30 * s4, -12 * s2 + 28 * s3 - 15 * s4, 1.5 * s2 - 4 * s3 + 2.5 * s4])
+    ddH = np.array([-60 * s + 180 * s2 - 120 * s3, -36 * s + 96 * s2 - 60 * s3, 1 - 9 * s + 18 * s2 - 10 * s3,
+                    60 * s - 180 * s2 + 120 * s3, -24 * s + 84 * s2 - 60 * s3, 3 * s - 12 * s2 + 10 * s3])
+    coeffs = [p0, h * v0, h * h * a0, p1, h * v1, h * h * a1]
+    value = sum(c * b for c, b in zip(coeffs, H))
+    first = sum(c * b for c, b in zip(coeffs, dH)) / h
+    second = sum(c * b for c, b in zip(coeffs, ddH)) / (h * h)
+    return value, first, second

@@ -167,44 +167,60 @@ def _with_appended(problem: StepProblem, springs: SpringSet) -> SpringSet:
     return out
 
 
-def optimize_collocation(config: BipedConfig, *, solver: str = "snopt", spring_mode: str = "linear",
-                         seed: int = 0, starts: int = 3, free_rest_angles: bool = False,
-                         intervals=(12, 6, 6), warm_start: Gait | None = None, progress=None) -> Gait:
+def optimize_collocation(config: BipedConfig, *, solver: str | None = None, spring_mode: str = "linear",
+                         seed: int = 0, starts: int = 1, free_rest_angles: bool = False,
+                         intervals=None, warm_start: Gait | None = None, progress=None) -> Gait:
     """The whole step in one program; spring constants (and rest angles) as decision variables.
 
-    Multi-start: start 0 is the posture blend, starts 1.. add N(0, 0.05 rad) noise from `seed`.
-    Composite springs (section V): first the linear optimum, then k' by eq. (19) and a re-solve
-    with the appended springs in the dynamics.
+    Durations: the SSP lasts (t3 - t1) x each of `optimization.ssp_lengthen_factors` in turn
+    (the DSP durations stay) until a solve succeeds. Multi-start: start 0 is the posture blend,
+    starts 1.. add N(0, 0.05 rad) noise drawn from `seed`. Composite springs (section V): the
+    linear optimum first, then k' by eq. (19) and a re-solve with the appended springs.
+    Raises OptimizationError (with the best infeasible gait) when nothing succeeds.
     """
     if spring_mode not in ("linear", "composite"):
         raise ValueError(f"spring_mode = {spring_mode!r}: must be linear or composite")
+    solver = solver or config.optimization.solver
+    intervals = tuple(intervals or config.optimization.intervals)
     start_time = time.perf_counter()
     problem = StepProblem.make(config, "linear")
-    linear = _collocation_solve(problem, problem.springs, solver=solver, seed=seed, starts=starts,
-                                free_rest_angles=free_rest_angles, intervals=intervals,
-                                warm_start=warm_start, progress=progress)
-    gait = linear
-    if spring_mode == "composite":
-        composite = _with_appended(problem, linear.springs)
+    t = config.timing
+    tried = []
+    gait = None
+    for factor in config.optimization.ssp_lengthen_factors:
+        durations = ((t.t3_s - t.t1_s) * factor, t.t4_s - t.t3_s, t.t5_s - t.t4_s)
+        gait = _collocation_solve(problem, problem.springs, solver=solver, seed=seed, starts=starts,
+                                  free_rest_angles=free_rest_angles, intervals=intervals, durations=durations,
+                                  warm_start=warm_start, progress=progress)
+        tried.append({"ssp_s": durations[0], "success": gait.info["solver_success"],
+                      "J": gait.info["J_optimizer"]})
+        if gait.info["solver_success"]:
+            break
+    if gait.info["solver_success"] and spring_mode == "composite":
+        composite = _with_appended(problem, gait.springs)
         gait = _collocation_solve(problem, composite, solver=solver, seed=seed, starts=1,
-                                  free_rest_angles=False, intervals=intervals, warm_start=linear,
-                                  progress=progress, fix_appended=True)
+                                  free_rest_angles=False, intervals=intervals, durations=durations,
+                                  warm_start=gait, progress=progress)
     gait.info.update({"method": "collocation", "solver": solver, "seed": seed, "starts": starts,
-                      "wall_time_s": time.perf_counter() - start_time, "config_hash": config.hash(),
-                      "intervals": list(intervals), "free_rest_angles": free_rest_angles})
+                      "spring_mode": spring_mode, "wall_time_s": time.perf_counter() - start_time,
+                      "config_hash": config.hash(), "intervals": list(intervals),
+                      "free_rest_angles": free_rest_angles, "durations_s": list(durations),
+                      "durations_tried": tried})
     return gait
 
 
 def _collocation_solve(problem: StepProblem, springs: SpringSet, *, solver, seed, starts, free_rest_angles,
-                       intervals, warm_start, progress, fix_appended=False) -> Gait:
+                       intervals, durations, warm_start, progress, restarts: int = 2) -> Gait:
     config = problem.config
-    phases = step_phases(config, problem.dyn, intervals=intervals, passive_powered=SEMI_ACTIVE_PASSIVE_POWERED)
+    phases = step_phases(config, problem.dyn, durations=durations, intervals=intervals,
+                         passive_powered=SEMI_ACTIVE_PASSIVE_POWERED)
     rng = np.random.default_rng(seed)
     best = None
+    options = TranscriptionOptions(free_rest_angles=free_rest_angles,
+                                   clearance_m=config.optimization.swing_clearance_m)
     for start in range(starts):
-        tr = StepTranscription(problem.dyn, config, phases, springs=springs,
-                               options=TranscriptionOptions(free_rest_angles=free_rest_angles),
-                               foot_y=problem.foot_y)
+        tr = StepTranscription(problem.dyn, config, phases, springs=springs, options=options,
+                               foot_y=problem.foot_y, fixed_knots=[(0, 0), (0, -1), (2, -1)])
         tr.fix_state(0, 0, problem.posture_q(1), np.zeros(problem.dyn.nv))
         tr.fix_state(0, -1, problem.posture_q(3), np.zeros(problem.dyn.nv))
         tr.fix_state(2, -1, problem.posture_q(5), np.zeros(problem.dyn.nv))
@@ -213,12 +229,18 @@ def _collocation_solve(problem: StepProblem, springs: SpringSet, *, solver, seed
         else:
             guess = initial_guess(problem, tr, rng if start > 0 else None, noise=0.05)
         result = tr.solve(solver, guess)
+        for _ in range(restarts):  # a warm restart often clears a small residual infeasibility
+            if result.is_success():
+                break
+            again = tr.solve(solver, result.GetSolution())
+            if again.is_success() or _violation(tr, again) < _violation(tr, result):
+                result = again
+        violation = _violation(tr, result)
         cost = result.get_optimal_cost() if result.is_success() else math.inf
         if progress is not None:
             progress(start, cost, result.is_success())
-        if best is None or (result.is_success() and cost < best[0]) or (best[0] == math.inf and not result.is_success()
-                                                                         and _violation(tr, result) < best[3]):
-            best = (cost, tr, result, _violation(tr, result))
+        if best is None or cost < best[0] or (math.isinf(cost) and math.isinf(best[0]) and violation < best[3]):
+            best = (cost, tr, result, violation)
     cost, tr, result, violation = best
     solved = solved_springs(problem, tr, result, springs)
     info = {"J_optimizer": float(result.get_optimal_cost()), "J_phases_optimizer": phase_costs(tr, result),

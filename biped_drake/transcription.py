@@ -76,6 +76,7 @@ class PhaseVars:
     f: dict  # leg -> (n+1, 3)
     fm: dict  # leg -> (n, 3)
     cost_terms: list = dc.field(default_factory=list)
+    smoothing_terms: list = dc.field(default_factory=list)
 
 
 def hermite_mid(qk, vk, ak, qk1, vk1, ak1, h):
@@ -95,6 +96,7 @@ class TranscriptionOptions:
     min_normal_force_N: float = 0.0
     spring_variables: bool = True  # K of the pitch joints as decision variables
     free_rest_angles: bool = False
+    jerk_weight: float = 0.0  # cost weight on (a_{k+1} - a_k)^2 h, N^2*m^2*s^5/rad^2; off by default (experimental)
     torque_limit_scale: float = 1.0  # motor torque bound = scale x URDF effort limit
 
 
@@ -102,8 +104,10 @@ class StepTranscription:
     """Build the program for a list of consecutive phases; see the module docstring."""
 
     def __init__(self, dyn: SagittalDynamics, config: BipedConfig, phases: list[PhaseSpec], *,
-                 springs, options: TranscriptionOptions, foot_y: dict):
+                 springs, options: TranscriptionOptions, foot_y: dict, fixed_knots=()):
+        """`fixed_knots`: (phase, knot) pairs whose q and v the caller will fix (`fix_state`)."""
         self.dyn = dyn
+        self.fixed_knots = {(p, k if k >= 0 else phases[p].intervals + 1 + k) for p, k in fixed_knots}
         self.foot_y = dict(foot_y)  # leg -> y of its ankle while that foot is on the ground, m
         self.config = config
         self.phases = phases
@@ -191,6 +195,7 @@ class StepTranscription:
 
     def _add_phase(self, pv: PhaseVars) -> None:
         prog, dyn, spec = self.prog, self.dyn, pv.spec
+        phase_index = len(self.vars) - 1
         nq, nv = dyn.nq, dyn.nv
         n, h = spec.intervals, spec.h
         np_ = len(spec.powered)
@@ -272,6 +277,15 @@ class StepTranscription:
                 prog.AddConstraint(mid_heights, [c * s] * 2, [np.inf] * 2,
                                    np.concatenate([pv.q[k], pv.v[k], pv.q[k + 1], pv.v[k + 1]]),
                                    description=f"SSP clearance mid {k}")
+        # smoothness: a small cost on the change of acceleration between knots. In double
+        # support the closed chain leaves the knot accelerations free to zig-zag (the foot
+        # wrenches absorb them); this removes that freedom without changing the optimum much.
+        w_jerk = self.options.jerk_weight
+        if w_jerk > 0:
+            for k in range(n):
+                diff = np.concatenate([pv.a[k + 1], pv.a[k]])
+                Q = np.block([[np.eye(nv), -np.eye(nv)], [-np.eye(nv), np.eye(nv)]]) * (2.0 * w_jerk * h)
+                pv.smoothing_terms.append(prog.AddQuadraticCost(Q, np.zeros(2 * nv), diff))
         # cost: J = integral of |tau_powered|^2 (eq. 15), Simpson's rule per interval
         if np_:
             for k in range(n):

@@ -49,7 +49,7 @@ postures:
     theta1_roll_deg: 22.5
     theta3_roll_deg: 22.5
   com_margin_m: 0.01            # m, COM this far inside the active sole at postures 1, 3; assumption
-  min_knee_flexion_deg: 5.0     # deg, keeps knees off the singular straight pose; assumption
+  min_knee_flexion_deg: 30.0    # deg, knees bent at least this much at postures 1, 3, 5; assumption (README: passive swing)
 
 springs:
   mode: linear                  # none | linear | composite (eq. 18)
@@ -71,7 +71,7 @@ springs:
   stiffness_bounds_Nm_per_rad: [0.0, 3.0]  # N*m/rad, K bounds of section IV; assumption (not given)
   stiffness_grid_points: 4      # points per pitch joint on the K grid, section IV; assumption
   composite:                    # eq. (18)-(19), pitch joints only
-    activation_margin_deg: 2.0  # deg, activation angle this far from posture 3 on the loaded side; assumption
+    activation_margin_deg: 5.0  # deg, activation angle this far from posture 3 on the loaded side; assumption (2 deg gives a k' so stiff that posture 1 needs more than the motor stall torque)
     activation_angles_deg: {}   # deg, explicit per pitch joint (overrides the margin rule)
     k_prime_Nm_per_rad: {}      # N*m/rad, explicit per pitch joint (overrides eq. 19)
 
@@ -109,3 +109,7 @@ simulation:
 optimization:
   polynomial_order: 7           # eq. (16), section V
   samples_per_step: 31          # N instants in [t1, t5], section IV; assumption
+  intervals: [12, 5, 5]         # collocation intervals in SSP, DSP1, DSP2; assumption
+  ssp_lengthen_factors: [1.0, 1.5, 2.0]  # SSP durations tried (x 0.5 s), first feasible kept; section IV's lengthening rule
+  swing_clearance_m: 0.005      # m, swing sole >= this x sin(pi s) in SSP (eq. 13 made strict); assumption
+  solver: snopt                 # snopt | ipopt (both in the drake wheel)

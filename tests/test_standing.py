@@ -53,5 +53,6 @@ def test_cli_stand_json_and_help(tmp_path):
     for key in ("fell", "max_pelvis_drift_m", "max_foot_slip_m", "real_time_factor"):
         assert key in m, key
     assert json.loads((tmp_path / "stand.json").read_text()) == m
+    assert (tmp_path / "stand.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     help_text = subprocess.run([sys.executable, "-m", "biped_drake", "--help"], capture_output=True, text=True).stdout
     assert "stand" in help_text

@@ -1,0 +1,186 @@
+"""Independent gait evaluator: the proof of a gait, not the solver's word.
+
+It resamples a Gait (cubic Hermite within each phase) at `oversample` points per knot
+interval and, at every sample, re-solves eq. (2) for the ground wrenches and the powered
+torques by linear algebra: the wrenches must balance the pelvis rows exactly; in double support
+the remaining freedom (the feet's internal force) is used to relieve the unpowered joints;
+what the unpowered joints would still need is the "passive torque" (zero for a truly
+semi-active gait). Then it checks sections III's constraints on those numbers.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .config import BipedConfig
+from .dynamics import SagittalDynamics
+from .gait import PHASE_NAMES, Gait, hermite, hermite_derivative, quintic
+from .statics import foot_wrench_jacobian
+
+CONTACTS = {0: ("left",), 1: ("left", "right"), 2: ("left", "right")}
+
+
+def _wrench_columns(dyn: SagittalDynamics, q, leg: str) -> np.ndarray:
+    plant = dyn.handles.plant
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, q)
+    J = foot_wrench_jacobian(dyn.handles, context, leg)
+    return J.T[:, [0, 4, 5]]  # generalized force of (m_x, f_y, f_z) at the ankle point
+
+
+def solve_sample(dyn: SagittalDynamics, gait: Gait, phase: int, q, v, a):
+    """(powered torques (6,), wrenches {leg: (3,)}, passive torques (6,)) at one sample."""
+    springs = gait.springs
+    appended = springs.appended if springs.mode == "composite" else None
+    r0 = dyn.residual(q, v, a, np.zeros(6), {}, springs.stiffness, springs.rest_rad, appended)
+    legs = CONTACTS[phase]
+    G = np.hstack([_wrench_columns(dyn, q, leg) for leg in legs])
+    powered = np.flatnonzero(gait.powered[phase])
+    joint_rows = 3 + np.arange(6)  # the planar base owns rows 0..2; joints follow in actuator order
+    unpowered_rows = np.array([joint_rows[i] for i in range(6) if i not in powered], dtype=int)
+    base = np.arange(3)
+    # exact base rows: G_b F = r0_b; minimise |(r0 - G F)_unpowered| over the rest
+    Gb = G[base]
+    F0, *_ = np.linalg.lstsq(Gb, r0[base], rcond=None)
+    _, s, Vt = np.linalg.svd(Gb)
+    rank = int(np.sum(s > 1e-10 * s[0]))
+    N = Vt[rank:].T
+    if N.size and unpowered_rows.size:
+        Gu = G[unpowered_rows]
+        y, *_ = np.linalg.lstsq(Gu @ N, r0[unpowered_rows] - Gu @ F0, rcond=None)
+        F = F0 + N @ y
+    else:
+        F = F0
+    rest = r0 - G @ F
+    u = np.zeros(6)
+    u[powered] = rest[joint_rows[powered]]
+    passive = np.zeros(6)
+    passive[[i for i in range(6) if i not in powered]] = rest[unpowered_rows]
+    wrenches = {leg: F[3 * i:3 * i + 3] for i, leg in enumerate(legs)}
+    return u, wrenches, passive
+
+
+def interpolate(gait: Gait, i0: int, i1: int, h: float, s: float, scheme: str):
+    """(q, v, a) between knots i0, i1. "quintic": one quintic through (q, v, a) at both knots,
+    so that v and a are q's own derivatives; "hermite": q cubic from (q, v), v cubic from (v, a)
+    (the transcription's own curves)."""
+    if scheme == "quintic":
+        return quintic(gait.q[i0], gait.v[i0], gait.a[i0], gait.q[i1], gait.v[i1], gait.a[i1], h, s)
+    q = hermite(gait.q[i0], gait.v[i0], gait.q[i1], gait.v[i1], h, s)
+    v = hermite(gait.v[i0], gait.a[i0], gait.v[i1], gait.a[i1], h, s)
+    a = hermite_derivative(gait.v[i0], gait.a[i0], gait.v[i1], gait.a[i1], h, s)
+    return q, v, a
+
+
+def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | None = None,
+                  oversample: int = 10, scheme: str = "hermite") -> dict:
+    """Report of section III's constraints on a densely resampled gait; see module docstring."""
+    dyn = dyn or SagittalDynamics(config)
+    foot = config.foot
+    L2 = foot.length_m / 2
+    ha = foot.ankle_height_m
+    mu = foot.mu_static
+    l_step = config.timing.step_length_m
+    foot_y = {"left": 0.0, "right": l_step}
+    samples = []
+    for p in range(3):
+        idx = gait.phase_slice(p)
+        t = gait.time[idx]
+        fine = np.concatenate([np.linspace(t[k], t[k + 1], oversample, endpoint=False) for k in range(len(t) - 1)] + [t[-1:]])
+        for ti in fine:
+            samples.append((p, ti))
+    rows = []
+    for p, t in samples:
+        # sample within the phase p (boundary instants belong to both phases)
+        idx = gait.phase_slice(p)
+        times = gait.time[idx]
+        k = int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(idx) - 2))
+        i0, i1 = idx[k], idx[k + 1]
+        h = times[k + 1] - times[k]
+        s = (t - times[k]) / h
+        q, v, a = interpolate(gait, i0, i1, h, s, scheme)
+        u, wrenches, passive = solve_sample(dyn, gait, p, q, v, a)
+        row = {"phase": p, "t": t, "u": u, "passive": passive, "wrenches": wrenches, "q": q}
+        legs = CONTACTS[p]
+        fz = sum(w[2] for w in wrenches.values())
+        num = sum(foot_y[leg] * w[2] + w[0] - ha * w[1] for leg, w in wrenches.items())
+        row["zmp_y"] = num / fz if fz > 1e-9 else math.nan
+        ys = [foot_y[leg] for leg in legs]
+        lo, hi = min(ys) - L2, max(ys) + L2
+        row["zmp_margin"] = min(row["zmp_y"] - lo, hi - row["zmp_y"]) if fz > 1e-9 else -math.inf
+        row["friction"] = max(abs(w[1]) / w[2] if w[2] > 1e-9 else math.inf for w in wrenches.values())
+        row["min_fn"] = min(w[2] for w in wrenches.values())
+        row["cop_margin"] = min(L2 - abs((w[0] - ha * w[1]) / w[2]) if w[2] > 1e-9 else -math.inf
+                                for w in wrenches.values())
+        row["stance_drift"] = max(float(np.max(np.abs(dyn.foot_pose(q, leg) - [foot_y[leg], ha, 0.0])))
+                                  for leg in legs)
+        if p == 0:
+            row["clearance"] = float(np.min(dyn.sole_heights(q, "right")))
+        rows.append(row)
+
+    peak_active = max(float(np.max(np.abs(r["u"]))) for r in rows)
+    max_passive = max(float(np.max(np.abs(r["passive"]))) for r in rows)
+    t_ssp = gait.phase_times[:2]
+    span = t_ssp[1] - t_ssp[0]
+    inside = [r["clearance"] for r in rows if r["phase"] == 0 and t_ssp[0] + 0.02 * span < r["t"] < t_ssp[1] - 0.02 * span]
+    J_phases = {}
+    for p in range(3):
+        pr = [r for r in rows if r["phase"] == p]
+        tt = np.array([r["t"] for r in pr])
+        uu = np.array([float(np.sum(r["u"] ** 2)) for r in pr])
+        J_phases[PHASE_NAMES[p]] = float(np.trapezoid(uu, tt))
+    # continuity at t3, t4 (phase boundary knots) and speeds at the postures
+    cont = 0.0
+    for p in range(2):
+        a_end, b_start = gait.phase_slice(p)[-1], gait.phase_slice(p + 1)[0]
+        cont = max(cont, float(np.max(np.abs(gait.q[a_end] - gait.q[b_start]))),
+                   float(np.max(np.abs(gait.v[a_end] - gait.v[b_start]))))
+    first, t3_end, t3_start, last = 0, gait.phase_slice(0)[-1], gait.phase_slice(1)[0], len(gait.time) - 1
+    posture_speed = max(float(np.max(np.abs(gait.v[i]))) for i in (first, t3_end, t3_start, last))
+    q1 = gait.q[first].copy()
+    q5_expected = dyn.mirror(q1)
+    q5_expected[0] += l_step
+    periodicity = max(float(np.max(np.abs(gait.q[last] - q5_expected))),
+                      float(np.max(np.abs(gait.v[last] - dyn.mirror_v(gait.v[first])))))
+    report = {
+        "samples": len(rows),
+        "oversample": oversample,
+        "interpolation": scheme,
+        "max_passive_torque_Nm": max_passive,
+        "max_active_torque_Nm": peak_active,
+        "max_passive_torque_ratio": max_passive / peak_active if peak_active > 0 else math.inf,
+        "min_clearance_m": float(min(inside)) if inside else math.nan,
+        "max_friction_ratio": max(r["friction"] for r in rows),
+        "min_normal_force_N": min(r["min_fn"] for r in rows),
+        "min_zmp_margin_m": min(r["zmp_margin"] for r in rows),
+        "min_cop_margin_m": min(r["cop_margin"] for r in rows),
+        "max_stance_foot_drift": max(r["stance_drift"] for r in rows),
+        "max_continuity_error": cont,
+        "max_posture_speed": posture_speed,
+        "periodicity_error": periodicity,
+        "J": float(sum(J_phases.values())),
+        "J_phases": J_phases,
+    }
+    checks = [
+        ("passive_torque", report["max_passive_torque_ratio"] <= 0.02),
+        ("clearance", report["min_clearance_m"] > 0),
+        ("friction", report["max_friction_ratio"] <= mu),
+        ("normal_force", report["min_normal_force_N"] >= -1e-6),
+        ("zmp", report["min_zmp_margin_m"] >= 0),
+        ("continuity", report["max_continuity_error"] <= 1e-6),
+        ("posture_speed", report["max_posture_speed"] <= 1e-6),
+        ("periodicity", report["periodicity_error"] <= 1e-6),
+    ]
+    failing = [name for name, ok in checks if not ok]
+    report["feasible"] = not failing
+    report["first_failing_check"] = failing[0] if failing else None
+    report["failing_checks"] = failing
+    report["_rows"] = rows
+    return report
+
+
+def public(report: dict) -> dict:
+    """The report without its per-sample rows (for JSON / YAML)."""
+    return {k: v for k, v in report.items() if not k.startswith("_")}
