@@ -196,6 +196,7 @@ class OptimizationParams:
     ssp_lengthen_factors: list[float] = dc.field(default_factory=lambda: [1.0, 1.5, 2.0])  # SSP durations tried, x (t3 - t1), first feasible kept (section IV's lengthening rule); assumption
     swing_clearance_m: float = 0.005  # m, swing sole at least this x sin(pi s) above the floor in SSP (eq. 13 made strict); assumption
     solver: str = "snopt"  # snopt | ipopt
+    contact_scheme: str = "position"  # position | posa (see biped_drake/transcription.py)
 
 
 @dc.dataclass

@@ -142,6 +142,17 @@ class SagittalDynamics:
         acc = (J @ _as(T, a))[rows] + np.concatenate([bias.rotational(), bias.translational()])[rows]
         return np.concatenate([vel, acc])
 
+    def foot_jacobian(self, q, leg: str):
+        """3 x nv map from v to the foot's (pitch rate, y velocity, z velocity)."""
+        T = AutoDiffXd if _is_autodiff(q) else float
+        impl = self._impl[T]
+        plant, context = impl.plant, impl.context
+        plant.SetPositions(context, _as(T, q))
+        world = plant.world_frame()
+        J = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, impl.foot_frames[leg],
+                                              np.zeros(3), world, world)
+        return J[[0, 4, 5], :]
+
     def sole_heights(self, q, leg: str):
         """World z of the heel and toe of `leg`'s sole, m."""
         impl = self._impl_for(q)

@@ -169,7 +169,8 @@ def _with_appended(problem: StepProblem, springs: SpringSet) -> SpringSet:
 
 def optimize_collocation(config: BipedConfig, *, solver: str | None = None, spring_mode: str = "linear",
                          seed: int = 0, starts: int = 1, free_rest_angles: bool = False,
-                         intervals=None, warm_start: Gait | None = None, progress=None) -> Gait:
+                         intervals=None, warm_start: Gait | None = None, progress=None,
+                         foot_acceleration: bool = False) -> Gait:
     """The whole step in one program; spring constants (and rest angles) as decision variables.
 
     Durations: the SSP lasts (t3 - t1) x each of `optimization.ssp_lengthen_factors` in turn
@@ -191,7 +192,7 @@ def optimize_collocation(config: BipedConfig, *, solver: str | None = None, spri
         durations = ((t.t3_s - t.t1_s) * factor, t.t4_s - t.t3_s, t.t5_s - t.t4_s)
         gait = _collocation_solve(problem, problem.springs, solver=solver, seed=seed, starts=starts,
                                   free_rest_angles=free_rest_angles, intervals=intervals, durations=durations,
-                                  warm_start=warm_start, progress=progress)
+                                  warm_start=warm_start, progress=progress, foot_acceleration=foot_acceleration)
         tried.append({"ssp_s": durations[0], "success": gait.info["solver_success"],
                       "J": gait.info["J_optimizer"]})
         if gait.info["solver_success"]:
@@ -210,14 +211,17 @@ def optimize_collocation(config: BipedConfig, *, solver: str | None = None, spri
 
 
 def _collocation_solve(problem: StepProblem, springs: SpringSet, *, solver, seed, starts, free_rest_angles,
-                       intervals, durations, warm_start, progress, restarts: int = 2) -> Gait:
+                       intervals, durations, warm_start, progress, restarts: int = 2,
+                       foot_acceleration: bool = False) -> Gait:
     config = problem.config
     phases = step_phases(config, problem.dyn, durations=durations, intervals=intervals,
                          passive_powered=SEMI_ACTIVE_PASSIVE_POWERED)
     rng = np.random.default_rng(seed)
     best = None
     options = TranscriptionOptions(free_rest_angles=free_rest_angles,
-                                   clearance_m=config.optimization.swing_clearance_m)
+                                   clearance_m=config.optimization.swing_clearance_m,
+                                   foot_acceleration=foot_acceleration,
+                                   contact_scheme=config.optimization.contact_scheme)
     for start in range(starts):
         tr = StepTranscription(problem.dyn, config, phases, springs=springs, options=options,
                                foot_y=problem.foot_y, fixed_knots=[(0, 0), (0, -1), (2, -1)])

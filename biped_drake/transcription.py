@@ -96,6 +96,11 @@ class TranscriptionOptions:
     min_normal_force_N: float = 0.0
     spring_variables: bool = True  # K of the pitch joints as decision variables
     free_rest_angles: bool = False
+    foot_acceleration: bool = False  # also hold the contact feet's acceleration at zero at the knots
+    # "position": contact feet fixed at knots and midpoints (positions only);
+    # "posa": fixed in position, velocity and acceleration at the knots, with velocity-correction
+    # slacks gamma at the midpoints (Posa, Kuindersma, Tedrake 2016) so the set stays regular
+    contact_scheme: str = "position"
     jerk_weight: float = 0.0  # cost weight on (a_{k+1} - a_k)^2 h, N^2*m^2*s^5/rad^2; off by default (experimental)
     torque_limit_scale: float = 1.0  # motor torque bound = scale x URDF effort limit
 
@@ -244,15 +249,43 @@ class StepTranscription:
             # Hermite-Simpson q-defect: the q-cubic's midpoint slope equals the v-cubic's value
             qm_slope = 1.5 * (pv.q[k + 1] - pv.q[k]) / h - 0.25 * (pv.v[k] + pv.v[k + 1])
             vm = 0.5 * (pv.v[k] + pv.v[k + 1]) + h / 8.0 * (pv.a[k] - pv.a[k + 1])
-            prog.AddLinearEqualityConstraint(qm_slope - vm, np.zeros(nq))
-            # and the v-cubic is consistent with the knot accelerations' midpoint
+            if self.options.contact_scheme == "posa" and legs:
+                gamma = prog.NewContinuousVariables(3 * len(legs), f"gamma_{spec.name}_{k}")
+
+                def q_defect(x):
+                    qk, vk, ak = x[:nq], x[nq:2 * nq], x[2 * nq:3 * nq]
+                    qk1, vk1, ak1 = x[3 * nq:4 * nq], x[4 * nq:5 * nq], x[5 * nq:6 * nq]
+                    g = x[6 * nq:]
+                    qm, vmid, _ = hermite_mid(qk, vk, ak, qk1, vk1, ak1, h)
+                    slope = 1.5 * (qk1 - qk) / h - 0.25 * (vk + vk1)
+                    correction = sum(dyn.foot_jacobian(qm, leg).T @ g[3 * i:3 * i + 3] for i, leg in enumerate(legs))
+                    return slope - vmid - correction
+                prog.AddConstraint(q_defect, np.zeros(nq), np.zeros(nq),
+                                   np.concatenate([pv.q[k], pv.v[k], pv.a[k], pv.q[k + 1], pv.v[k + 1], pv.a[k + 1], gamma]),
+                                   description=f"{spec.name} q-defect mid {k}")
+            else:
+                prog.AddLinearEqualityConstraint(qm_slope - vm, np.zeros(nq))
         # feet on the ground stay put (no slip), flat
         for leg in legs:
             target = self.foot_target(leg)
+            posa = self.options.contact_scheme == "posa"
             for k in range(n + 1):
-                prog.AddConstraint(lambda q, leg=leg: dyn.foot_pose(q, leg), target, target, pv.q[k],
-                                   description=f"{spec.name} {leg} foot fixed knot {k}")
-            for k in range(n):
+                implied = (phase_index, k) in self.fixed_knots or (k == 0 and phase_index > 0)
+                if not (posa and implied):
+                    prog.AddConstraint(lambda q, leg=leg: dyn.foot_pose(q, leg), target, target, pv.q[k],
+                                       description=f"{spec.name} {leg} foot fixed knot {k}")
+                if posa:
+                    rows = slice(3, 6) if implied else slice(0, 6)
+                    prog.AddConstraint(
+                        lambda x, leg=leg, rows=rows: dyn.foot_motion(x[:nq], x[nq:nq + nv], x[nq + nv:], leg)[rows],
+                        np.zeros(rows.stop - rows.start), np.zeros(rows.stop - rows.start),
+                        np.concatenate([pv.q[k], pv.v[k], pv.a[k]]), description=f"{spec.name} {leg} foot still knot {k}")
+                elif self.options.foot_acceleration:
+                    prog.AddConstraint(
+                        lambda x, leg=leg: dyn.foot_motion(x[:nq], x[nq:nq + nv], x[nq + nv:], leg)[3:],
+                        np.zeros(3), np.zeros(3), np.concatenate([pv.q[k], pv.v[k], pv.a[k]]),
+                        description=f"{spec.name} {leg} foot acceleration knot {k}")
+            for k in range(n if not posa else 0):
                 def mid_pose(x, leg=leg):
                     qm = 0.5 * (x[:nq] + x[2 * nq:3 * nq]) + h / 8.0 * (x[nq:2 * nq] - x[3 * nq:])
                     return dyn.foot_pose(qm, leg)
