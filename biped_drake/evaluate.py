@@ -16,7 +16,7 @@ import numpy as np
 
 from .config import BipedConfig
 from .dynamics import SagittalDynamics
-from .gait import PHASE_NAMES, Gait, hermite, hermite_derivative, quintic
+from .gait import PHASE_NAMES, Gait
 from .statics import foot_wrench_jacobian
 
 CONTACTS = {0: ("left",), 1: ("left", "right"), 2: ("left", "right")}
@@ -62,21 +62,11 @@ def solve_sample(dyn: SagittalDynamics, gait: Gait, phase: int, q, v, a):
     return u, wrenches, passive
 
 
-def interpolate(gait: Gait, i0: int, i1: int, h: float, s: float, scheme: str):
-    """(q, v, a) between knots i0, i1. "quintic": one quintic through (q, v, a) at both knots,
-    so that v and a are q's own derivatives; "hermite": q cubic from (q, v), v cubic from (v, a)
-    (the transcription's own curves)."""
-    if scheme == "quintic":
-        return quintic(gait.q[i0], gait.v[i0], gait.a[i0], gait.q[i1], gait.v[i1], gait.a[i1], h, s)
-    q = hermite(gait.q[i0], gait.v[i0], gait.q[i1], gait.v[i1], h, s)
-    v = hermite(gait.v[i0], gait.a[i0], gait.v[i1], gait.a[i1], h, s)
-    a = hermite_derivative(gait.v[i0], gait.a[i0], gait.v[i1], gait.a[i1], h, s)
-    return q, v, a
-
-
 def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | None = None,
                   oversample: int = 10, scheme: str = "hermite") -> dict:
-    """Report of section III's constraints on a densely resampled gait; see module docstring."""
+    """Report of section III's constraints on a densely resampled gait; see module docstring.
+
+    `scheme` is the interpolation between knots (`Gait.sample`)."""
     dyn = dyn or SagittalDynamics(config)
     foot = config.foot
     L2 = foot.length_m / 2
@@ -92,15 +82,8 @@ def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | No
         for ti in fine:
             samples.append((p, ti))
     rows = []
-    for p, t in samples:
-        # sample within the phase p (boundary instants belong to both phases)
-        idx = gait.phase_slice(p)
-        times = gait.time[idx]
-        k = int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(idx) - 2))
-        i0, i1 = idx[k], idx[k + 1]
-        h = times[k + 1] - times[k]
-        s = (t - times[k]) / h
-        q, v, a = interpolate(gait, i0, i1, h, s, scheme)
+    for p, t in samples:  # a boundary instant is sampled in both of its phases
+        _, q, v, a = gait.sample(t, phase=p, scheme=scheme)
         u, wrenches, passive = solve_sample(dyn, gait, p, q, v, a)
         row = {"phase": p, "t": t, "u": u, "passive": passive, "wrenches": wrenches, "q": q}
         legs = CONTACTS[p]
@@ -165,7 +148,7 @@ def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | No
     }
     checks = [
         ("passive_torque", report["max_passive_torque_ratio"] <= 0.02),
-        ("clearance", report["min_clearance_m"] > 0),
+        ("clearance", report["min_clearance_m"] > 1e-6),  # above the floor by more than 1 um
         ("friction", report["max_friction_ratio"] <= mu),
         ("normal_force", report["min_normal_force_N"] >= -1e-6),
         ("zmp", report["min_zmp_margin_m"] >= 0),

@@ -124,19 +124,26 @@ class Gait:
         return gait
 
     # --- sampling -----------------------------------------------------------------------------
-    def sample(self, t: float):
-        """(phase, q, v, a) at time t in [t1, t5] by cubic Hermite interpolation within the phase."""
+    def sample(self, t: float, *, phase: int | None = None, scheme: str = "hermite"):
+        """(phase, q, v, a) at time t within `phase` (default: the phase holding t).
+
+        scheme "hermite": q cubic from (q, v), v cubic from (v, a) (the transcription's curves);
+        "quintic": one quintic through (q, v, a) at both knots (v, a are q's own derivatives).
+        """
         t = float(np.clip(t, self.phase_times[0], self.phase_times[3]))
-        p = int(np.searchsorted(self.phase_times[1:3], t, side="right"))
+        p = int(np.searchsorted(self.phase_times[1:3], t, side="right")) if phase is None else phase
         idx = self.phase_slice(p)
         times = self.time[idx]
         k = int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(idx) - 2))
         i0, i1 = idx[k], idx[k + 1]
         h = times[k + 1] - times[k]
         s = (t - times[k]) / h
-        q = hermite(self.q[i0], self.v[i0], self.q[i1], self.v[i1], h, s)
-        v = hermite(self.v[i0], self.a[i0], self.v[i1], self.a[i1], h, s)
-        a = hermite_derivative(self.v[i0], self.a[i0], self.v[i1], self.a[i1], h, s)
+        if scheme == "quintic":
+            q, v, a = quintic(self.q[i0], self.v[i0], self.a[i0], self.q[i1], self.v[i1], self.a[i1], h, s)
+        else:
+            q = hermite(self.q[i0], self.v[i0], self.q[i1], self.v[i1], h, s)
+            v = hermite(self.v[i0], self.a[i0], self.v[i1], self.a[i1], h, s)
+            a = hermite_derivative(self.v[i0], self.a[i0], self.v[i1], self.a[i1], h, s)
         return p, q, v, a
 
 

@@ -208,33 +208,22 @@ class StepTranscription:
         extra = self._extra_vars()
         appended = self.springs.appended if self.springs.mode == "composite" else None
 
-        def knot_residual(x):
-            q, v, a = x[:nq], x[nq:nq + nv], x[nq + nv:nq + 2 * nv]
-            i = nq + 2 * nv
-            up = x[i:i + np_]
-            i += np_
+        def residual_with(q, v, a, tail):
+            """eq. (2) at (q, v, a); tail = [powered torques, wrenches by contact leg, K, rest]."""
+            up, i = tail[:np_], np_
             wrenches = {}
             for leg in legs:
-                wrenches[leg] = x[i:i + 3]
+                wrenches[leg] = tail[i:i + 3]
                 i += 3
-            K, rest = self._split_extra(x[i:])
-            k, r = self._spring_args(K, rest)
+            k, r = self._spring_args(*self._split_extra(tail[i:]))
             return dyn.residual(q, v, a, self._full_u(spec, up), wrenches, k, r, appended)
 
+        def knot_residual(x):
+            return residual_with(x[:nq], x[nq:nq + nv], x[nq + nv:nq + 2 * nv], x[nq + 2 * nv:])
+
         def mid_residual(x):
-            qk, vk, ak = x[:nq], x[nq:2 * nq], x[2 * nq:3 * nq]
-            qk1, vk1, ak1 = x[3 * nq:4 * nq], x[4 * nq:5 * nq], x[5 * nq:6 * nq]
-            i = 6 * nq
-            qm, vm, am = hermite_mid(qk, vk, ak, qk1, vk1, ak1, h)
-            up = x[i:i + np_]
-            i += np_
-            wrenches = {}
-            for leg in legs:
-                wrenches[leg] = x[i:i + 3]
-                i += 3
-            K, rest = self._split_extra(x[i:])
-            k, r = self._spring_args(K, rest)
-            return dyn.residual(qm, vm, am, self._full_u(spec, up), wrenches, k, r, appended)
+            qm, vm, am = hermite_mid(*(x[i * nq:(i + 1) * nq] for i in range(6)), h)
+            return residual_with(qm, vm, am, x[6 * nq:])
 
         zeros = np.zeros(nv)
         for k in range(n + 1):
