@@ -62,6 +62,17 @@ def solve_sample(dyn: SagittalDynamics, gait: Gait, phase: int, q, v, a):
     return u, wrenches, passive
 
 
+def project_on_contacts(dyn: SagittalDynamics, q, v, a, legs):
+    """Least-change v, a with the contact feet still: v - J+ J v, a - J+ (J a + Jdot v).
+
+    Returns (v, a, size of the foot acceleration removed in m/s^2 or rad/s^2)."""
+    J = np.vstack([dyn.foot_jacobian(q, leg) for leg in legs])
+    pinv = np.linalg.pinv(J)
+    v = v - pinv @ (J @ v)
+    foot_acc = np.concatenate([dyn.foot_motion(q, v, a, leg)[3:] for leg in legs])
+    return v, a - pinv @ foot_acc, float(np.max(np.abs(foot_acc)))
+
+
 def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | None = None,
                   oversample: int = 10, scheme: str = "hermite") -> dict:
     """Report of section III's constraints on a densely resampled gait; see module docstring.
@@ -84,8 +95,12 @@ def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | No
     rows = []
     for p, t in samples:  # a boundary instant is sampled in both of its phases
         _, q, v, a = gait.sample(t, phase=p, scheme=scheme)
+        # the interpolant between knots leaves the contact feet's velocity and acceleration
+        # slightly off zero; project them back (reported, so it is not hidden)
+        v, a, contact_acc = project_on_contacts(dyn, q, v, a, CONTACTS[p])
         u, wrenches, passive = solve_sample(dyn, gait, p, q, v, a)
-        row = {"phase": p, "t": t, "u": u, "passive": passive, "wrenches": wrenches, "q": q}
+        row = {"phase": p, "t": t, "u": u, "passive": passive, "wrenches": wrenches, "q": q,
+               "contact_acc": contact_acc}
         legs = CONTACTS[p]
         fz = sum(w[2] for w in wrenches.values())
         num = sum(foot_y[leg] * w[2] + w[0] - ha * w[1] for leg, w in wrenches.items())
@@ -140,6 +155,7 @@ def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | No
         "min_zmp_margin_m": min(r["zmp_margin"] for r in rows),
         "min_cop_margin_m": min(r["cop_margin"] for r in rows),
         "max_stance_foot_drift": max(r["stance_drift"] for r in rows),
+        "max_contact_acceleration_projected": max(r["contact_acc"] for r in rows),
         "max_continuity_error": cont,
         "max_posture_speed": posture_speed,
         "periodicity_error": periodicity,

@@ -101,6 +101,7 @@ class TranscriptionOptions:
     # "posa": fixed in position, velocity and acceleration at the knots, with velocity-correction
     # slacks gamma at the midpoints (Posa, Kuindersma, Tedrake 2016) so the set stays regular
     contact_scheme: str = "position"
+    max_acceleration: float = np.inf  # bound on every knot acceleration (rad/s^2, m/s^2)
     jerk_weight: float = 0.0  # cost weight on (a_{k+1} - a_k)^2 h, N^2*m^2*s^5/rad^2; off by default (experimental)
     torque_limit_scale: float = 1.0  # motor torque bound = scale x URDF effort limit
 
@@ -154,6 +155,8 @@ class StepTranscription:
             self.vars.append(pv)
             for k in range(n + 1):
                 prog.AddBoundingBoxConstraint(q_lo, q_hi, pv.q[k])
+                if np.isfinite(options.max_acceleration):
+                    prog.AddBoundingBoxConstraint(-options.max_acceleration, options.max_acceleration, pv.a[k])
             lim = effort[list(spec.powered)]
             for row in list(pv.u) + list(pv.um):
                 prog.AddBoundingBoxConstraint(-lim, lim, row)
