@@ -22,7 +22,7 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.multibody.math import SpatialForce_
 from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces_
 
-from .config import LEGS, PITCH_JOINTS, BipedConfig
+from .config import LEGS, BipedConfig
 from .model import make_biped_plant
 
 SAGITTAL_JOINTS = tuple(f"{leg}_{j}" for leg in LEGS for j in ("hip_pitch", "knee", "ankle_pitch"))
@@ -168,32 +168,23 @@ class SagittalDynamics:
 
     # --- helpers ----------------------------------------------------------------------------
     def mirror(self, q):
-        """Legs exchanged (the base is unchanged)."""
-        out = np.array(q, copy=True)
-        for leg, other in (("left", "right"), ("right", "left")):
-            for j in ("hip_pitch", "knee", "ankle_pitch"):
-                out[self.q_index[f"{leg}_{j}"]] = q[self.q_index[f"{other}_{j}"]]
-        return out
+        """Positions with the legs exchanged (the base is unchanged)."""
+        return self._swap_legs(q, self.q_index)
 
     def mirror_v(self, v):
-        out = np.array(v, copy=True)
-        for leg, other in (("left", "right"), ("right", "left")):
-            for j in ("hip_pitch", "knee", "ankle_pitch"):
-                out[self.v_index[f"{leg}_{j}"]] = v[self.v_index[f"{other}_{j}"]]
+        """Velocities with the legs exchanged."""
+        return self._swap_legs(v, self.v_index)
+
+    @staticmethod
+    def _swap_legs(x, index):
+        out = np.array(x, copy=True)
+        for j in ("hip_pitch", "knee", "ankle_pitch"):
+            out[index[f"left_{j}"]], out[index[f"right_{j}"]] = x[index[f"right_{j}"]], x[index[f"left_{j}"]]
         return out
 
     def leg_joint_indices(self, leg: str) -> list[int]:
         """Indices into the actuator order of `leg`'s joints."""
         return [i for i, n in enumerate(self.joint_names) if n.startswith(leg + "_")]
-
-    def forward_acceleration(self, q, v, u, k: dict, rest: dict, appended=None):
-        """a with no contact (flight): solves M a = rhs from the residual (second method for tests)."""
-        plant = self.handles.plant
-        context = self._impl[float].context
-        plant.SetPositions(context, q)
-        M = plant.CalcMassMatrix(context)
-        r0 = self.residual(q, v, np.zeros(self.nv), u, {}, k, rest, appended)
-        return np.linalg.solve(M, -r0)
 
 
 def _is_autodiff(x) -> bool:

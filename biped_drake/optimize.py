@@ -21,10 +21,10 @@ import numpy as np
 
 from .config import PITCH_JOINTS, BipedConfig
 from .dynamics import SagittalDynamics
-from .gait import PHASE_NAMES, Gait
+from .gait import Gait
 from .postures import solve_postures
 from .springs import SpringSet, resolve_spring_set, size_appended_springs
-from .transcription import StepTranscription, TranscriptionOptions, hermite_mid, step_phases
+from .transcription import StepTranscription, TranscriptionOptions, step_phases
 
 SEMI_ACTIVE_PASSIVE_POWERED = ("ankle_pitch",)
 METHODS = ("collocation", "paper")

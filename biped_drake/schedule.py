@@ -12,7 +12,7 @@ from __future__ import annotations
 import enum
 import math
 
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 from .config import LEGS, GaitTiming
 

@@ -18,7 +18,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from .config import LEG_JOINTS, LEGS, PITCH_JOINTS, BipedConfig
+from .config import PITCH_JOINTS, BipedConfig
 
 
 class SpringSizingError(ValueError):
@@ -42,9 +42,6 @@ class SpringSet:
     stiffness: dict[str, float]
     rest_rad: dict[str, float]
     appended: dict[str, AppendedSpring] = dc.field(default_factory=dict)
-
-    def without_appended(self) -> "SpringSet":
-        return dc.replace(self, mode="linear" if self.mode == "composite" else self.mode, appended={})
 
     def as_summary(self) -> dict:
         out = {
@@ -186,6 +183,3 @@ def size_appended_springs(config: BipedConfig, springs: SpringSet, postures) -> 
         out[j] = AppendedSpring(k_prime, q_act, side)
     return out
 
-
-def stiffness_summary_by_joint(springs: SpringSet) -> dict[str, float]:
-    return {f"{leg}_{j}": springs.stiffness[j] for leg in LEGS for j in LEG_JOINTS}

@@ -3,7 +3,6 @@
 import math
 from copy import deepcopy
 
-import numpy as np
 import pytest
 
 from biped_drake.model import make_biped_plant
