@@ -53,6 +53,23 @@ def build_parser() -> argparse.ArgumentParser:
     stand.add_argument("--meshcat", action="store_true", help="show the run in Meshcat (localhost)")
     stand.add_argument("--html", default=None, help="write a standalone Meshcat recording to this file")
     stand.set_defaults(run=_cmd_stand)
+
+    opt = sub.add_parser("optimize", help="optimal gait and spring constants for one step (work in progress)",
+                         description="Solve one semi-active step and its spring constants (section IV) with the "
+                                     "simultaneous collocation, check it with the independent evaluator at 10x "
+                                     "resampling, and save the Gait (.npz + .yaml). Exit 3 when the gait is not "
+                                     "feasible (it is still saved, marked infeasible). The paper's sequential "
+                                     "method is not built yet.")
+    opt.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
+    opt.add_argument("--method", choices=("collocation",), default="collocation", help="optimizer (default collocation)")
+    opt.add_argument("--solver", choices=("snopt", "ipopt"), default=None, help="NLP solver (default: optimization.solver)")
+    opt.add_argument("--springs", choices=("linear", "composite"), default="linear", help="spring model (default linear)")
+    opt.add_argument("--seed", type=int, default=0, help="seed of the multi-start noise (default 0)")
+    opt.add_argument("--starts", type=int, default=1, help="number of starts (default 1)")
+    opt.add_argument("--free-rest-angles", action="store_true", help="rest angles of the pitch springs as decision variables")
+    opt.add_argument("--out", default="results", help="folder for the gait files (default results)")
+    opt.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    opt.set_defaults(run=_cmd_optimize)
     return parser
 
 
@@ -100,6 +117,55 @@ def _cmd_stand(args) -> int:
     if m["fell"]:
         print(f"error: the robot fell while standing (pelvis down to {m['min_pelvis_height_m']:.3f} m)", file=sys.stderr)
         return EXIT_FELL
+    return 0
+
+
+def _cmd_optimize(args) -> int:
+    import math as _math
+
+    from .evaluate import evaluate_gait, public
+    from .gait import _plain
+    from .optimize import optimize_collocation
+
+    if args.starts < 1:
+        raise CliError(f"--starts = {args.starts}: must be >= 1")
+    config = _load(args.config)
+    gait = optimize_collocation(config, solver=args.solver, spring_mode=args.springs, seed=args.seed,
+                                starts=args.starts, free_rest_angles=args.free_rest_angles)
+    report = public(evaluate_gait(gait, config))
+    gait.info["evaluation"] = report
+    gait.info["feasible"] = bool(report["feasible"])
+    stem = Path(args.out) / f"gait_{args.method}_{args.springs}"
+    npz, _ = gait.save(stem)
+    s = gait.springs
+    summary = {
+        "method": args.method, "solver": gait.info["solver"], "J": report["J"], "J_phases": report["J_phases"],
+        "J_optimizer": gait.info["J_optimizer"], "solver_success": gait.info["solver_success"],
+        "springs": s.as_summary(), "durations_s": gait.info["durations_s"],
+        "wall_time_s": gait.info["wall_time_s"], "gait_file": str(npz),
+        "evaluation": {k: report[k] for k in (
+            "feasible", "first_failing_check", "max_passive_torque_Nm", "max_passive_torque_ratio", "min_clearance_m",
+            "max_friction_ratio", "min_zmp_margin_m", "max_continuity_error", "max_posture_speed", "periodicity_error")},
+    }
+    if args.json:
+        print(json.dumps(_plain(summary)))
+    else:
+        e = summary["evaluation"]
+        print(f"{args.method} ({summary['solver']}): J = {summary['J']:.4f} N^2*m^2*s (evaluator), "
+              f"solver success {summary['solver_success']}, {summary['wall_time_s']:.1f} s; wrote {npz}")
+        print(f"  feasible {e['feasible']}: passive torque {100 * e['max_passive_torque_ratio']:.2f} % of peak, "
+              f"clearance {1e3 * e['min_clearance_m']:.2f} mm, friction {e['max_friction_ratio']:.3f}, "
+              f"ZMP margin {1e3 * e['min_zmp_margin_m']:.2f} mm")
+    if not report["feasible"]:
+        value = report.get({"passive_torque": "max_passive_torque_ratio", "clearance": "min_clearance_m",
+                            "friction": "max_friction_ratio", "normal_force": "min_normal_force_N",
+                            "zmp": "min_zmp_margin_m", "continuity": "max_continuity_error",
+                            "posture_speed": "max_posture_speed", "periodicity": "periodicity_error"}
+                           [report["first_failing_check"]])
+        shown = f"{value:.4g}" if isinstance(value, float) and _math.isfinite(value) else str(value)
+        print(f"error: no feasible gait: the evaluator's first failing check is {report['first_failing_check']} "
+              f"({shown}); the best result is saved as {npz}, marked infeasible", file=sys.stderr)
+        return EXIT_INFEASIBLE
     return 0
 
 
