@@ -17,17 +17,8 @@ import numpy as np
 from .config import BipedConfig
 from .dynamics import SagittalDynamics
 from .gait import PHASE_NAMES, Gait
-from .statics import foot_wrench_jacobian
 
 CONTACTS = {0: ("left",), 1: ("left", "right"), 2: ("left", "right")}
-
-
-def _wrench_columns(dyn: SagittalDynamics, q, leg: str) -> np.ndarray:
-    plant = dyn.handles.plant
-    context = plant.CreateDefaultContext()
-    plant.SetPositions(context, q)
-    J = foot_wrench_jacobian(dyn.handles, context, leg)
-    return J.T[:, [0, 4, 5]]  # generalized force of (m_x, f_y, f_z) at the ankle point
 
 
 def solve_sample(dyn: SagittalDynamics, gait: Gait, phase: int, q, v, a):
@@ -36,7 +27,8 @@ def solve_sample(dyn: SagittalDynamics, gait: Gait, phase: int, q, v, a):
     appended = springs.appended if springs.mode == "composite" else None
     r0 = dyn.residual(q, v, a, np.zeros(6), {}, springs.stiffness, springs.rest_rad, appended)
     legs = CONTACTS[phase]
-    G = np.hstack([_wrench_columns(dyn, q, leg) for leg in legs])
+    # generalized force of each foot's (m_x, f_y, f_z) at its ankle point
+    G = np.hstack([dyn.foot_jacobian(q, leg).T for leg in legs])
     powered = np.flatnonzero(gait.powered[phase])
     joint_rows = 3 + np.arange(6)  # the planar base owns rows 0..2; joints follow in actuator order
     unpowered_rows = np.array([joint_rows[i] for i in range(6) if i not in powered], dtype=int)

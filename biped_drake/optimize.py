@@ -233,13 +233,14 @@ def _collocation_solve(problem: StepProblem, springs: SpringSet, *, solver, seed
         else:
             guess = initial_guess(problem, tr, rng if start > 0 else None, noise=0.05)
         result = tr.solve(solver, guess)
+        violation = _violation(tr, result)
         for _ in range(restarts):  # a warm restart often clears a small residual infeasibility
             if result.is_success():
                 break
             again = tr.solve(solver, result.GetSolution())
-            if again.is_success() or _violation(tr, again) < _violation(tr, result):
-                result = again
-        violation = _violation(tr, result)
+            again_violation = _violation(tr, again)
+            if again.is_success() or again_violation < violation:
+                result, violation = again, again_violation
         cost = result.get_optimal_cost() if result.is_success() else math.inf
         if progress is not None:
             progress(start, cost, result.is_success())

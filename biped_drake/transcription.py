@@ -346,20 +346,20 @@ class StepTranscription:
 
     # --- solving -------------------------------------------------------------------------------
     def solve(self, solver: str, guess: np.ndarray | None = None, *, major_iterations: int = 3000):
-        if solver == "snopt":
-            s = SnoptSolver()
-            opts = SolverOptions()
-            opts.SetOption(s.solver_id(), "Major iterations limit", major_iterations)
-            opts.SetOption(s.solver_id(), "Major optimality tolerance", 1e-6)
-            opts.SetOption(s.solver_id(), "Major feasibility tolerance", 1e-7)
-            opts.SetOption(s.solver_id(), "Iterations limit", 1000000)
-        elif solver == "ipopt":
-            s = IpoptSolver()
-            opts = SolverOptions()
-            opts.SetOption(s.solver_id(), "max_iter", major_iterations)
-            opts.SetOption(s.solver_id(), "tol", 1e-8)
-            opts.SetOption(s.solver_id(), "constr_viol_tol", 1e-9)
-            opts.SetOption(s.solver_id(), "print_level", 0)
-        else:
+        if solver not in _SOLVER_OPTIONS:
             raise ValueError(f"solver = {solver!r}: must be snopt or ipopt")
+        make, options = _SOLVER_OPTIONS[solver]
+        s = make()
+        opts = SolverOptions()
+        for name, value in options(major_iterations).items():
+            opts.SetOption(s.solver_id(), name, value)
         return s.Solve(self.prog, guess, opts)
+
+
+_SOLVER_OPTIONS = {
+    "snopt": (SnoptSolver, lambda iterations: {
+        "Major iterations limit": iterations, "Major optimality tolerance": 1e-6,
+        "Major feasibility tolerance": 1e-7, "Iterations limit": 1000000}),
+    "ipopt": (IpoptSolver, lambda iterations: {
+        "max_iter": iterations, "tol": 1e-8, "constr_viol_tol": 1e-9, "print_level": 0}),
+}
