@@ -54,22 +54,44 @@ def build_parser() -> argparse.ArgumentParser:
     stand.add_argument("--html", default=None, help="write a standalone Meshcat recording to this file")
     stand.set_defaults(run=_cmd_stand)
 
-    opt = sub.add_parser("optimize", help="optimal gait and spring constants for one step (work in progress)",
-                         description="Solve one semi-active step and its spring constants (section IV) with the "
-                                     "simultaneous collocation, check it with the independent evaluator at 10x "
-                                     "resampling, and save the Gait (.npz + .yaml). Exit 3 when the gait is not "
-                                     "feasible (it is still saved, marked infeasible). The paper's sequential "
-                                     "method is not built yet.")
+    opt = sub.add_parser("optimize", help="optimal step and spring constants (section IV), checked by the evaluator",
+                         description="Solve one semi-active step and its spring constants (section IV), check it with "
+                                     "the independent evaluator (the plant's dynamics at 10x resampling), and save the "
+                                     "Gait (.npz + .yaml, atomic). Methods: simultaneous (every phase, K and the rest "
+                                     "angles in one program, ZMP enforced; default), collocation (Hermite-Simpson "
+                                     "transcription, experimental: README). Exit 3 when no feasible step is found.")
     opt.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
-    opt.add_argument("--method", choices=("collocation",), default="collocation", help="optimizer (default collocation)")
+    opt.add_argument("--method", choices=("simultaneous", "collocation"), default="simultaneous",
+                     help="optimizer (default simultaneous)")
     opt.add_argument("--solver", choices=("snopt", "ipopt"), default=None, help="NLP solver (default: optimization.solver)")
     opt.add_argument("--springs", choices=("linear", "composite"), default="linear", help="spring model (default linear)")
     opt.add_argument("--seed", type=int, default=0, help="seed of the multi-start noise (default 0)")
     opt.add_argument("--starts", type=int, default=1, help="number of starts (default 1)")
-    opt.add_argument("--free-rest-angles", action="store_true", help="rest angles of the pitch springs as decision variables")
+    opt.add_argument("--rest-angles", choices=("free", "rule"), default="free",
+                     help="spring rest angles: decision variables (default) or section V's rule")
+    opt.add_argument("--free-rest-angles", action="store_true", help="same as --rest-angles free (collocation method)")
+    opt.add_argument("--warm-start", default=None, help="a Gait .npz whose parameters and durations start the solve")
     opt.add_argument("--out", default="results", help="folder for the gait files (default results)")
     opt.add_argument("--json", action="store_true", help="print the result as one JSON object")
     opt.set_defaults(run=_cmd_optimize)
+
+    for name, helptext in (("simulate", "walk a Gait for N steps in simulation and measure energy, CoT and ZMP"),
+                           ("compare", "walk a Gait semi-active and powered, and write the report (Fig. 6, Table III)")):
+        p = sub.add_parser(name, help=helptext, description=helptext + ". Exit 4 if the robot falls.")
+        p.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
+        p.add_argument("--gait", required=True, help="Gait file (.npz or .yaml) from `biped-drake optimize`")
+        p.add_argument("--dim", choices=("sagittal",), default="sagittal", help="model dimension (default sagittal)")
+        p.add_argument("--steps", type=int, default=10, help="number of steps (default 10)")
+        p.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
+        if name == "simulate":
+            p.add_argument("--mode", choices=("semi-active", "powered"), default="semi-active",
+                           help="semi-active (springs, passive leg off) or powered (no springs, all motors on)")
+            p.add_argument("--meshcat", action="store_true", help="show the run in Meshcat (localhost)")
+            p.add_argument("--html", default=None, help="write a standalone Meshcat recording to this file")
+            p.set_defaults(run=_cmd_simulate)
+        else:
+            p.add_argument("--out", required=True, help="folder for report.md, report.html, PNGs and metrics.json")
+            p.set_defaults(run=_cmd_compare)
     return parser
 
 
@@ -121,15 +143,127 @@ def _cmd_stand(args) -> int:
 
 
 def _cmd_optimize(args) -> int:
+    if args.starts < 1:
+        raise CliError(f"--starts = {args.starts}: must be >= 1")
+    config = _load(args.config)
+    if args.method == "collocation":
+        return _cmd_optimize_collocation(args, config)
+    from .gait import Gait, GaitFileError, _plain
+    from .gaitopt import Engine, StepOptimizationError, optimize_simultaneous, solution_gait
+
+    warm = None
+    if args.warm_start:
+        try:
+            warm = Gait.load(args.warm_start)
+        except GaitFileError as e:
+            raise CliError(str(e)) from None
+        if "parameters" not in warm.info:
+            raise CliError(f"{args.warm_start}: this gait stores no optimizer parameters to start from")
+    engine = Engine(config)
+    log = (lambda m: None) if args.json else (lambda m: print(m, file=sys.stderr, flush=True))
+    try:
+        sol = optimize_simultaneous(config, solver=args.solver, spring_mode=args.springs, seed=args.seed,
+                                    starts=args.starts, free_rest_angles=args.rest_angles == "free",
+                                    warm_start=warm, engine=engine, log=log)
+    except StepOptimizationError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return EXIT_INFEASIBLE
+    gait = solution_gait(sol, engine)
+    report = gait.info["evaluation"]
+    gait.info["feasible"] = bool(report["feasible"])
+    stem = Path(args.out) / f"gait_{args.method}_{args.springs}"
+    npz, _ = gait.save(stem)
+    summary = {
+        "method": args.method, "solver": gait.info["solver"], "J": report["J"], "J_phases": report["J_phases"],
+        "J_optimizer": sol.J, "springs": gait.springs.as_summary(), "durations_s": gait.info["durations_s"],
+        "durations_tried": gait.info["durations_tried"], "wall_time_s": gait.info["wall_time_s"],
+        "gait_file": str(npz), "evaluation": report,
+    }
+    if args.json:
+        print(json.dumps(_plain(summary)))
+    else:
+        e = report
+        d = summary["durations_s"]
+        print(f"{args.method} ({summary['solver']}): J = {summary['J']:.4f} N^2*m^2*s (evaluator; optimizer "
+              f"{sol.J:.4f}), durations SSP/DSP1/DSP2 {d[0]:.2f}/{d[1]:.2f}/{d[2]:.2f} s, "
+              f"{summary['wall_time_s']:.1f} s; wrote {npz}")
+        print(f"  feasible {e['feasible']}: passive torque {100 * e['max_passive_torque_ratio']:.3f} % of peak, "
+              f"clearance {1e3 * e['min_clearance_m']:.2f} mm, friction {e['max_friction_ratio']:.3f}, "
+              f"ZMP margin {1e3 * e['min_zmp_margin_m']:.2f} mm (lift-off: {1e3 * e['liftoff_min_zmp_margin_m']:.1f} mm "
+              f"for {1e3 * e['liftoff_zmp_outside_s']:.0f} ms), periodicity {e['periodicity_error']:.1e}")
+        k = gait.springs.stiffness
+        print(f"  K ankle/knee/hip = {k['ankle_pitch']:.3f}/{k['knee']:.3f}/{k['hip_pitch']:.3f} N*m/rad")
+    if not report["feasible"]:
+        print(f"error: the evaluator rejects the gait: first failing check {report['first_failing_check']}; "
+              f"saved as {npz}, marked infeasible", file=sys.stderr)
+        return EXIT_INFEASIBLE
+    return 0
+
+
+def _gait(args):
+    from .gait import Gait, GaitFileError
+    if args.steps < 1:
+        raise CliError(f"--steps = {args.steps}: must be >= 1")
+    try:
+        return Gait.load(args.gait)
+    except GaitFileError as e:
+        raise CliError(str(e)) from None
+
+
+def _headline(m) -> str:
+    return (f"{m['mode']}: {m['steps_completed']}/{m['steps']} steps, fell={m['fell']}, distance "
+            f"{100 * m['distance_m']:.1f} cm, electrical {m['electrical_energy_J']:.2f} J, mechanical |P| "
+            f"{m['mechanical_abs_energy_J']:.3f} J, C_et {m['C_et']:.2f}, ZMP inside {100 * m['zmp_inside_fraction']:.1f} % "
+            f"(min margin {1e3 * m['min_zmp_margin_m']:.2f} mm), RTF {m['real_time_factor']:.2f}")
+
+
+def _cmd_simulate(args) -> int:
+    from .gait import _plain
+    from .walking import run_walking
+
+    config = _load(args.config)
+    gait = _gait(args)
+    meshcat = _meshcat(args)
+    metrics, _, _ = run_walking(gait, config, mode=args.mode, dim=args.dim, steps=args.steps, meshcat=meshcat)
+    _save_html(meshcat, args.html)
+    print(json.dumps(_plain(metrics)) if args.json else _headline(metrics))
+    if metrics["fell"]:
+        f = metrics["fall"]
+        print(f"error: the robot fell in step {f['step']} ({f['phase']}) at t = {f['t']:.3f} s: {f['reason']}",
+              file=sys.stderr)
+        return EXIT_FELL
+    return 0
+
+
+def _cmd_compare(args) -> int:
+    from .gait import _plain
+    from .report import compare_modes
+
+    config = _load(args.config)
+    gait = _gait(args)
+    result = compare_modes(gait, config, dim=args.dim, steps=args.steps, out=Path(args.out))
+    if args.json:
+        print(json.dumps(_plain(result["summary"])))
+    else:
+        for mode in ("semi_active", "powered"):
+            print(_headline(result["summary"][mode]))
+        print(f"electrical energy ratio semi-active / powered = {result['summary']['electrical_ratio']:.3f}; "
+              f"report: {result['report']}")
+    fell = [m for m in ("semi_active", "powered") if result["summary"][m]["fell"]]
+    for mode in fell:
+        f = result["summary"][mode]["fall"]
+        print(f"error: {mode} walking fell in step {f['step']} ({f['phase']}) at t = {f['t']:.3f} s: {f['reason']}",
+              file=sys.stderr)
+    return EXIT_FELL if fell else 0
+
+
+def _cmd_optimize_collocation(args, config) -> int:
     import math as _math
 
     from .evaluate import evaluate_gait, public
     from .gait import _plain
     from .optimize import optimize_collocation
 
-    if args.starts < 1:
-        raise CliError(f"--starts = {args.starts}: must be >= 1")
-    config = _load(args.config)
     gait = optimize_collocation(config, solver=args.solver, spring_mode=args.springs, seed=args.seed,
                                 starts=args.starts, free_rest_angles=args.free_rest_angles)
     report = public(evaluate_gait(gait, config))
@@ -137,34 +271,15 @@ def _cmd_optimize(args) -> int:
     gait.info["feasible"] = bool(report["feasible"])
     stem = Path(args.out) / f"gait_{args.method}_{args.springs}"
     npz, _ = gait.save(stem)
-    s = gait.springs
-    summary = {
-        "method": args.method, "solver": gait.info["solver"], "J": report["J"], "J_phases": report["J_phases"],
-        "J_optimizer": gait.info["J_optimizer"], "solver_success": gait.info["solver_success"],
-        "springs": s.as_summary(), "durations_s": gait.info["durations_s"],
-        "wall_time_s": gait.info["wall_time_s"], "gait_file": str(npz),
-        "evaluation": {k: report[k] for k in (
-            "feasible", "first_failing_check", "max_passive_torque_Nm", "max_passive_torque_ratio", "min_clearance_m",
-            "max_friction_ratio", "min_zmp_margin_m", "max_continuity_error", "max_posture_speed", "periodicity_error")},
-    }
-    if args.json:
-        print(json.dumps(_plain(summary)))
-    else:
-        e = summary["evaluation"]
-        print(f"{args.method} ({summary['solver']}): J = {summary['J']:.4f} N^2*m^2*s (evaluator), "
-              f"solver success {summary['solver_success']}, {summary['wall_time_s']:.1f} s; wrote {npz}")
-        print(f"  feasible {e['feasible']}: passive torque {100 * e['max_passive_torque_ratio']:.2f} % of peak, "
-              f"clearance {1e3 * e['min_clearance_m']:.2f} mm, friction {e['max_friction_ratio']:.3f}, "
-              f"ZMP margin {1e3 * e['min_zmp_margin_m']:.2f} mm")
+    summary = {"method": args.method, "solver": gait.info["solver"], "J": report["J"],
+               "J_optimizer": gait.info["J_optimizer"], "solver_success": gait.info["solver_success"],
+               "gait_file": str(npz), "feasible": report["feasible"],
+               "first_failing_check": report["first_failing_check"]}
+    print(json.dumps(_plain(summary)) if args.json else
+          f"{args.method}: J = {report['J']:.4f}, feasible {report['feasible']}; wrote {npz}")
     if not report["feasible"]:
-        value = report.get({"passive_torque": "max_passive_torque_ratio", "clearance": "min_clearance_m",
-                            "friction": "max_friction_ratio", "normal_force": "min_normal_force_N",
-                            "zmp": "min_zmp_margin_m", "continuity": "max_continuity_error",
-                            "posture_speed": "max_posture_speed", "periodicity": "periodicity_error"}
-                           [report["first_failing_check"]])
-        shown = f"{value:.4g}" if isinstance(value, float) and _math.isfinite(value) else str(value)
-        print(f"error: no feasible gait: the evaluator's first failing check is {report['first_failing_check']} "
-              f"({shown}); the best result is saved as {npz}, marked infeasible", file=sys.stderr)
+        print(f"error: no feasible gait: the evaluator's first failing check is {report['first_failing_check']}; "
+              f"the best result is saved as {npz}, marked infeasible", file=sys.stderr)
         return EXIT_INFEASIBLE
     return 0
 

@@ -193,10 +193,17 @@ class OptimizationParams:
     polynomial_order: int = 7  # eq. (16), section V
     samples_per_step: int = 31  # N equally spaced instants in [t1, t5] (section IV); assumption
     intervals: list[int] = dc.field(default_factory=lambda: [12, 5, 5])  # collocation intervals in SSP, DSP1, DSP2; assumption
-    ssp_lengthen_factors: list[float] = dc.field(default_factory=lambda: [1.0, 1.5, 2.0])  # SSP durations tried, x (t3 - t1), first feasible kept (section IV's lengthening rule); assumption
+    ssp_lengthen_factors: list[float] = dc.field(default_factory=lambda: [1.0, 2.0, 3.0])  # SSP durations tried, x (t3 - t1), first feasible kept (section IV's lengthening rule); assumption
     swing_clearance_m: float = 0.005  # m, swing sole at least this x sin(pi s) above the floor in SSP (eq. 13 made strict); assumption
     solver: str = "snopt"  # snopt | ipopt
     contact_scheme: str = "position"  # position | posa (see biped_drake/transcription.py)
+    dsp_lengthen_factors: list[float] = dc.field(default_factory=lambda: [1.0, 2.0])  # DSP1, DSP2 durations tried, x (t4 - t3), (t5 - t4) (section IV); assumption
+    min_normal_force_fraction: float = 0.1  # each foot in contact carries at least this share of the weight; assumption (margin for the simulation)
+    zmp_margin_m: float = 0.001  # m, ZMP / CoP kept this far inside (the evaluator checks >= 0); assumption
+    integration_step_s: float = 0.01  # s, largest Gamma_SSP step (linearly implicit trapezoid; finer after lift-off); assumption
+    dsp_samples: int = 31  # instants per DSP phase for J and the constraints; assumption
+    zmp_rule: str = "support_polygon"  # support_polygon (section III: ZMP of both feet) | per_foot (each foot's CoP in its sole)
+    liftoff_zmp_window_s: float = 0.05  # s, after lift-off the stance CoP is reported, not bounded (README); assumption
 
 
 @dc.dataclass
@@ -411,5 +418,19 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("optimization.ssp_lengthen_factors", o.ssp_lengthen_factors, "must be a non-empty list of factors >= 1")
     if o.swing_clearance_m < 0:
         fail("optimization.swing_clearance_m", o.swing_clearance_m, "must be >= 0")
+    if not 1e-4 <= o.integration_step_s <= 0.02:
+        fail("optimization.integration_step_s", o.integration_step_s, "must be within [0.0001, 0.02] s")
+    if not o.dsp_lengthen_factors or min(o.dsp_lengthen_factors) < 1.0:
+        fail("optimization.dsp_lengthen_factors", o.dsp_lengthen_factors, "must be a non-empty list of factors >= 1")
+    if not 0.0 <= o.min_normal_force_fraction < 0.5:
+        fail("optimization.min_normal_force_fraction", o.min_normal_force_fraction, "must be within [0, 0.5)")
+    if not 0.0 <= o.zmp_margin_m < 0.5 * config.foot.length_m:
+        fail("optimization.zmp_margin_m", o.zmp_margin_m, "must be >= 0 and less than half the foot length")
+    if o.zmp_rule not in ("support_polygon", "per_foot"):
+        fail("optimization.zmp_rule", o.zmp_rule, "must be support_polygon or per_foot")
+    if o.dsp_samples < 5:
+        fail("optimization.dsp_samples", o.dsp_samples, "must be >= 5")
+    if o.liftoff_zmp_window_s < 0:
+        fail("optimization.liftoff_zmp_window_s", o.liftoff_zmp_window_s, "must be >= 0")
     if o.solver not in ("snopt", "ipopt"):
         fail("optimization.solver", o.solver, "must be snopt or ipopt")

@@ -57,8 +57,12 @@ class SemiActiveSelector(LeafSystem):
     MODES = ("semi-active", "powered")
 
     def __init__(self, actuator_legs: np.ndarray, config: BipedConfig, *, mode: str = "semi-active",
-                 effort_limits: np.ndarray | None = None):
+                 effort_limits: np.ndarray | None = None, swing_powered: np.ndarray | None = None):
         super().__init__()
+        # joints that stay powered on the leg in the air during SSP (the swing ankle, which sets
+        # the light foot level for landing; README), one bool per actuator
+        self._swing_powered = (np.zeros(len(actuator_legs), bool) if swing_powered is None
+                               else np.asarray(swing_powered, bool))
         if mode not in self.MODES:
             raise ValueError(f"mode = {mode!r}: must be one of {', '.join(self.MODES)}")
         self._legs = np.asarray(actuator_legs, dtype=int)
@@ -73,6 +77,7 @@ class SemiActiveSelector(LeafSystem):
         self.DeclareVectorInputPort("time_in_step", 1)
         self.DeclareVectorOutputPort("actuation", n, self._calc)
         self.DeclareVectorOutputPort("leg_gains", 2, self._calc_gains)
+        self.DeclareVectorOutputPort("joint_gains", n, lambda c, o: o.SetFromVector(self.joint_gains(c)))
 
     def gains(self, context) -> np.ndarray:
         if self.mode == "powered":
@@ -82,9 +87,18 @@ class SemiActiveSelector(LeafSystem):
         tau = float(self.GetInputPort("time_in_step").Eval(context)[0])
         return handover_gains(tau, leg, fsm, timing=self._timing, window_s=self.window_s)
 
+    def joint_gains(self, context) -> np.ndarray:
+        """Gain per actuator (0 off .. 1 on)."""
+        g = self.gains(context)[self._legs]
+        if self.mode == "semi-active" and self._swing_powered.any():
+            fsm = int(round(self.GetInputPort("fsm").Eval(context)[0]))
+            if fsm == Phase.SSP:
+                g = np.where(self._swing_powered, 1.0, g)
+        return g
+
     def _calc(self, context, output: BasicVector) -> None:
         u = self.GetInputPort("torque_command").Eval(context)
-        output.SetFromVector(np.clip(self.gains(context)[self._legs] * u, -self._limit, self._limit))
+        output.SetFromVector(np.clip(self.joint_gains(context) * u, -self._limit, self._limit))
 
     def _calc_gains(self, context, output: BasicVector) -> None:
         output.SetFromVector(self.gains(context))

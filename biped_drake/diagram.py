@@ -32,6 +32,7 @@ class BipedDiagram:
     actuation_logger: object
     gains_logger: object
     meshcat_visualizer: object | None = None
+    extras: dict = dc.field(default_factory=dict)
 
     def plant_context(self, root_context):
         return self.handles.plant.GetMyContextFromRoot(root_context)
@@ -39,17 +40,20 @@ class BipedDiagram:
 
 def build_biped_diagram(config: BipedConfig, *, dim: str, springs: str, mode: str,
                         make_reference, num_steps: int, spring_set=None, log_period_s: float = 0.005,
-                        meshcat=None) -> BipedDiagram:
+                        meshcat=None, timing=None, swing_powered=None, extra=None) -> BipedDiagram:
     """Assemble the diagram. `make_reference(handles)` returns the reference LeafSystem."""
     builder = DiagramBuilder()
     handles = AddBipedMultibody(builder, config, dim=dim, springs=springs, spring_set=spring_set)
     plant = handles.plant
+    timing = timing or config.timing
     schedule = builder.AddNamedSystem("schedule", GaitSchedule(
-        config.timing, num_steps=num_steps, first_leg=config.controller.first_active_leg))
+        timing, num_steps=num_steps, first_leg=config.controller.first_active_leg))
     reference = builder.AddNamedSystem("reference", make_reference(handles))
     controller = builder.AddNamedSystem("pd_feedforward", PdFeedforwardController.for_biped(handles, config))
     selector = builder.AddNamedSystem("selector", SemiActiveSelector(
-        handles.actuator_legs, config, mode=mode, effort_limits=handles.effort_limits()))
+        handles.actuator_legs, dc.replace(config, timing=timing), mode=mode, effort_limits=handles.effort_limits(),
+        swing_powered=None if swing_powered is None else [n.split("_", 1)[1] in swing_powered
+                                                           for n in handles.joint_names]))
     builder.Connect(plant.get_state_output_port(), controller.GetInputPort("plant_state"))
     builder.Connect(reference.GetOutputPort("desired_state"), controller.GetInputPort("desired_state"))
     builder.Connect(reference.GetOutputPort("feedforward_torque"), controller.GetInputPort("feedforward_torque"))
@@ -59,14 +63,15 @@ def build_biped_diagram(config: BipedConfig, *, dim: str, springs: str, mode: st
     builder.Connect(selector.GetOutputPort("actuation"), plant.get_actuation_input_port())
     state_logger = LogVectorOutput(plant.get_state_output_port(), builder, log_period_s)
     actuation_logger = LogVectorOutput(selector.GetOutputPort("actuation"), builder, log_period_s)
-    gains_logger = LogVectorOutput(selector.GetOutputPort("leg_gains"), builder, log_period_s)
+    gains_logger = LogVectorOutput(selector.GetOutputPort("joint_gains"), builder, log_period_s)
+    extras = extra(builder, handles, schedule) if extra is not None else {}
     visualizer = None
     if meshcat is not None:
         from pydrake.geometry import MeshcatVisualizer
         visualizer = MeshcatVisualizer.AddToBuilder(builder, handles.scene_graph, meshcat)
     diagram = builder.Build()
     return BipedDiagram(diagram, handles, schedule, selector, controller, reference,
-                        state_logger, actuation_logger, gains_logger, visualizer)
+                        state_logger, actuation_logger, gains_logger, visualizer, extras)
 
 
 def make_simulator(bd: BipedDiagram, q0, v0=None) -> Simulator:

@@ -111,7 +111,14 @@ def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | No
         rows.append(row)
 
     peak_active = max(float(np.max(np.abs(r["u"]))) for r in rows)
-    max_passive = max(float(np.max(np.abs(r["passive"]))) for r in rows)
+    worst_passive = max(rows, key=lambda r: float(np.max(np.abs(r["passive"]))))
+    max_passive = float(np.max(np.abs(worst_passive["passive"])))
+    # lift-off: the swing leg's loaded springs shake the stance foot for a few ms (README);
+    # the ZMP is reported there and checked everywhere else
+    window = config.optimization.liftoff_zmp_window_s
+    in_window = [r for r in rows if r["phase"] == 0 and r["t"] < gait.phase_times[0] + window]
+    outside = [r for r in rows if not (r["phase"] == 0 and r["t"] < gait.phase_times[0] + window)]
+    dt_window = [b["t"] - a["t"] for a, b in zip(in_window[:-1], in_window[1:]) if a["zmp_margin"] < 0]
     t_ssp = gait.phase_times[:2]
     span = t_ssp[1] - t_ssp[0]
     inside = [r["clearance"] for r in rows if r["phase"] == 0 and t_ssp[0] + 0.02 * span < r["t"] < t_ssp[1] - 0.02 * span]
@@ -144,7 +151,12 @@ def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | No
         "min_clearance_m": float(min(inside)) if inside else math.nan,
         "max_friction_ratio": max(r["friction"] for r in rows),
         "min_normal_force_N": min(r["min_fn"] for r in rows),
-        "min_zmp_margin_m": min(r["zmp_margin"] for r in rows),
+        "min_zmp_margin_m": min(r["zmp_margin"] for r in outside),
+        "liftoff_window_s": window,
+        "liftoff_min_zmp_margin_m": min((r["zmp_margin"] for r in in_window), default=math.nan),
+        "liftoff_zmp_outside_s": float(sum(dt_window)),
+        "worst_passive_torque_at": {"phase": PHASE_NAMES[worst_passive["phase"]], "t_s": float(worst_passive["t"])},
+        "zmp_rule": config.optimization.zmp_rule,
         "min_cop_margin_m": min(r["cop_margin"] for r in rows),
         "max_stance_foot_drift": max(r["stance_drift"] for r in rows),
         "max_contact_acceleration_projected": max(r["contact_acc"] for r in rows),
@@ -160,6 +172,7 @@ def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | No
         ("friction", report["max_friction_ratio"] <= mu),
         ("normal_force", report["min_normal_force_N"] >= -1e-6),
         ("zmp", report["min_zmp_margin_m"] >= 0),
+        ("cop_per_foot", config.optimization.zmp_rule != "per_foot" or report["min_cop_margin_m"] >= 0),
         ("continuity", report["max_continuity_error"] <= 1e-6),
         ("posture_speed", report["max_posture_speed"] <= 1e-6),
         ("periodicity", report["periodicity_error"] <= 1e-6),

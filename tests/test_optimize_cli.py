@@ -15,7 +15,7 @@ EVALUATION = ("feasible", "max_passive_torque_Nm", "max_passive_torque_ratio", "
 def test_optimize_reports_and_saves(tmp_path):
     config = tmp_path / "coarse.yaml"
     config.write_text("optimization:\n  intervals: [6, 3, 3]\n  ssp_lengthen_factors: [2.0]\n")
-    out = subprocess.run([sys.executable, "-m", "biped_drake", "optimize", "--config", str(config),
+    out = subprocess.run([sys.executable, "-m", "biped_drake", "optimize", "--method", "collocation", "--config", str(config),
                           "--out", str(tmp_path / "out"), "--json"], capture_output=True, text=True, timeout=600)
     result = json.loads(out.stdout)
     for key in KEYS:

@@ -1,0 +1,286 @@
+"""Optimal semi-active steps on the shooting model: the paper's procedure and a simultaneous one.
+
+paper (section IV, Fig. 4): K on a grid, point by point; for each K the phases are solved one
+after another (SSP, then DSP1 from its end state, then DSP2), ZMP relaxed; the SSP falls back
+to the hip / other-joints cross-iteration when the joint solve fails; the lowest J is kept;
+then ZMP is checked and the failing phase lengthened; composite springs: k' by eq. (19) for
+the optimal K and the phases re-solved.
+simultaneous: every phase, K (and optionally the rest angles) in one program with ZMP
+enforced, warm-started from the paper result or from a sequential solve; multi-start by seed.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import itertools
+import math
+import time
+
+import numpy as np
+
+from .config import PITCH_JOINTS, BipedConfig
+from .dynamics import SagittalDynamics
+from .nlp import BatchedProblem, Outputs
+from .planar import PlanarBiped
+from .postures import solve_postures
+from .shooting import StepShooting
+from .springs import SpringSet, resolve_spring_set, size_appended_springs
+
+PHASES = ("SSP", "DSP1", "DSP2")
+
+
+class StepOptimizationError(RuntimeError):
+    """No feasible step; `best` holds the least-violating parameters and their shooting setup."""
+
+    def __init__(self, message, best=None):
+        super().__init__(message)
+        self.best = best
+
+
+@dc.dataclass
+class StepSolution:
+    shooting: StepShooting
+    x: np.ndarray
+    J: float
+    J_phases: dict
+    violation: float
+    worst: str
+    info: dict = dc.field(default_factory=dict)
+
+
+class Engine:
+    """Model, postures and springs for one config (built once, shared by every solve)."""
+
+    def __init__(self, config: BipedConfig):
+        self.config = config
+        self.dyn = SagittalDynamics(config)
+        self.planar = PlanarBiped(self.dyn.handles)
+        self.postures = solve_postures(config)
+        self.effort = self.dyn.handles.effort_limits()
+
+    def springs(self, mode: str, stiffness=None) -> SpringSet:
+        s = resolve_spring_set(self.config, self.postures, mode="linear")
+        if stiffness is not None:
+            s.stiffness.update(stiffness)
+        if mode == "composite":
+            s = SpringSet("composite", s.stiffness, s.rest_rad)
+            s.appended = size_appended_springs(self.config, s, self.postures)
+        return s
+
+    def shooting(self, springs: SpringSet, durations, free_rest_angles=False) -> StepShooting:
+        return StepShooting(self.config, self.planar, self.postures, springs, durations=durations,
+                            effort_limits=self.effort, free_rest_angles=free_rest_angles)
+
+
+def measure(st: StepShooting, x, *, enforce_zmp=True) -> StepSolution:
+    J, G, lo, hi, names = st.outputs(x[None], enforce_zmp=enforce_zmp)
+    bad = np.maximum(lo - G[0], G[0] - hi)
+    i = int(np.argmax(bad))
+    phases = st.phases(x[None])
+    J_phases = {}
+    for ph in phases:
+        e = np.sum(ph.tau[0][..., ph.powered] ** 2, axis=-1)
+        J_phases[ph.name] = float(np.sum(0.5 * (e[1:] + e[:-1]) * np.diff(ph.time)))
+    return StepSolution(st, np.array(x, float), float(J[0]), J_phases, float(max(bad[i], 0.0)), names[i])
+
+
+def solve_subset(st: StepShooting, x, free, phase_prefixes, *, solver="snopt", enforce_zmp=True,
+                 drop=(), cost_phases=None):
+    """Optimize x[free] with the constraints whose name starts with one of `phase_prefixes`
+    (and does not contain any of `drop`); cost J of `cost_phases` (default: those phases)."""
+    x = np.array(x, float)
+    _, _, lo, hi, names = st.outputs(x[None], enforce_zmp=enforce_zmp)
+    keep = np.array([n.split(":")[0] in phase_prefixes and not any(d in n for d in drop) for n in names])
+    cost_phases = cost_phases or phase_prefixes
+    free = np.asarray(free)
+
+    def evaluate(Xs):
+        X = np.tile(x, (Xs.shape[0], 1))
+        X[:, free] = Xs
+        phases = st.phases(X)
+        J = np.zeros(X.shape[0])
+        for ph in phases:
+            if ph.name in cost_phases:
+                e = np.sum(ph.tau[..., ph.powered] ** 2, axis=-1)
+                J += np.sum(0.5 * (e[:, 1:] + e[:, :-1]) * np.diff(ph.time), axis=-1)
+        G = st.constraints_from_phases(phases, enforce_zmp=enforce_zmp)[1]
+        return Outputs(J, G[:, keep])
+
+    x_lo, x_hi = bounds(st)
+    prob = BatchedProblem(evaluate, len(free), lo[keep], hi[keep], x_lo=x_lo[free], x_hi=x_hi[free])
+    result = prob.solve(x[free], solver)
+    x_new = x.copy()
+    x_new[free] = result.GetSolution(prob.x)
+    return x_new, result, prob
+
+
+def bounds(st: StepShooting):
+    L = st.layout
+    lo = np.full(L.size, -8.0)
+    hi = np.full(L.size, 8.0)
+    lo[L.t4_state] = np.r_[np.full(3, -2.0), np.full(3, -5.0)]
+    hi[L.t4_state] = np.r_[np.full(3, 2.0), np.full(3, 5.0)]
+    k_lo, k_hi = st.config.springs.stiffness_bounds_Nm_per_rad
+    lo[L.k], hi[L.k] = k_lo, k_hi
+    if L.rest is not None:
+        lo[L.rest], hi[L.rest] = -math.pi / 2, math.pi / 2
+    return lo, hi
+
+
+def gait_from_shooting(st: StepShooting, x, info: dict):
+    """The solved step as a Gait artifact (every grid instant of every phase)."""
+    from .gait import Gait
+
+    phases = st.phases(np.asarray(x, float)[None])
+    cat = lambda f: np.concatenate([f(ph) for ph in phases])  # noqa: E731
+    return Gait(time=cat(lambda p: p.time), phase=cat(lambda p: np.full(len(p.time), PHASES.index(p.name))),
+                q=cat(lambda p: p.q[0]), v=cat(lambda p: p.v[0]), a=cat(lambda p: p.a[0]),
+                tau=cat(lambda p: np.where(p.powered, p.tau[0], 0.0)),
+                wrench_left=cat(lambda p: p.f_left[0]), wrench_right=cat(lambda p: p.f_right[0]),
+                phase_times=np.array([0.0, st.durations[0], st.durations[0] + st.durations[1], sum(st.durations)]),
+                powered=np.array([p.powered for p in phases]), springs=st.spring_set(x), info=dict(info))
+
+
+def _solve_all(st: StepShooting, x, *, solver, enforce_zmp):
+    free = np.arange(st.layout.size)
+    x, result, prob = solve_subset(st, x, free, PHASES, solver=solver, enforce_zmp=enforce_zmp)
+    return x, result, prob.evaluations
+
+
+def zmp_failing_phases(st: StepShooting, x) -> list[str]:
+    """Phases whose ZMP / centre-of-pressure constraints fail at x (ZMP relaxed solutions)."""
+    _, G, lo, hi, names = st.outputs(x[None], enforce_zmp=True)
+    bad = np.maximum(lo - G[0], G[0] - hi) > 1e-7
+    return sorted({n.split(":")[0] for n, b in zip(names, bad) if b and ("ZMP" in n or "centre of pressure" in n)})
+
+
+def optimize_simultaneous(config: BipedConfig, *, solver: str | None = None, spring_mode: str = "linear",
+                          free_rest_angles: bool = True, seed: int = 0, starts: int = 1, warm_start=None,
+                          engine: Engine | None = None, log=print):
+    """Whole step, K (and rest angles) in one program, ZMP enforced; returns a StepSolution.
+
+    Durations follow section IV's rule: start from the config's, lengthen the SSP (next
+    `ssp_lengthen_factors`) when no step satisfies the other constraints, and the phase whose
+    ZMP fails (SSP or both DSPs, `dsp_lengthen_factors`) when only ZMP fails. `warm_start`: a
+    Gait (its stored parameters and durations are the start). Raises StepOptimizationError.
+    """
+    solver = solver or config.optimization.solver
+    eng = engine or Engine(config)
+    o, t = config.optimization, config.timing
+    base = (t.t3_s - t.t1_s, t.t4_s - t.t3_s, t.t5_s - t.t4_s)
+    springs = eng.springs("linear")
+    start_time = time.perf_counter()
+    tried = []
+    rng = np.random.default_rng(seed)
+    i_ssp, i_dsp = 0, 0
+    x = None
+    if warm_start is not None:
+        x = np.asarray(warm_start.info["parameters"], float)
+        d = warm_start.info["durations_s"]
+        i_ssp = _closest(o.ssp_lengthen_factors, d[0] / base[0])
+        i_dsp = _closest(o.dsp_lengthen_factors, d[1] / base[1])
+    best = None
+    evaluations = 0
+    while True:
+        durations = (base[0] * o.ssp_lengthen_factors[i_ssp], base[1] * o.dsp_lengthen_factors[i_dsp],
+                     base[2] * o.dsp_lengthen_factors[i_dsp])
+        st = eng.shooting(springs, durations, free_rest_angles=free_rest_angles)
+        if x is None or len(x) != st.layout.size:
+            x0 = st.initial_parameters()
+            if x is not None:
+                x0[:min(len(x), 45)] = x[:min(len(x), 45)]
+            x = x0
+        results = []
+        for start in range(starts):
+            xs = x.copy()
+            if start > 0:
+                xs[:42] += 0.05 * rng.standard_normal(42)
+            relaxed, r1, n1 = _solve_all(st, xs, solver=solver, enforce_zmp=False)
+            m1 = measure(st, relaxed, enforce_zmp=False)
+            evaluations += n1
+            log(f"  durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s, start {start}: "
+                f"ZMP relaxed J = {m1.J:.4g}, worst violation {m1.violation:.2e} ({m1.worst})")
+            if m1.violation > 1e-6:
+                results.append((m1, None))
+                continue
+            final, r2, n2 = _solve_all(st, relaxed, solver=solver, enforce_zmp=True)
+            m2 = measure(st, final)
+            evaluations += n2
+            log(f"  ... ZMP enforced J = {m2.J:.4g}, worst violation {m2.violation:.2e} ({m2.worst})")
+            results.append((m1, m2))
+        ok = [m2 for _, m2 in results if m2 is not None and m2.violation <= 1e-6]
+        tried.append({"durations_s": list(durations), "feasible": bool(ok),
+                      "J": min((m.J for m in ok), default=None)})
+        if ok:
+            best = min(ok, key=lambda m: m.J)
+            break
+        relaxed_ok = [m1 for m1, _ in results if m1.violation <= 1e-6]
+        if relaxed_ok:  # only the ZMP fails: lengthen the failing phase(s)
+            x = relaxed_ok[0].x
+            failing = zmp_failing_phases(st, x)
+            if "SSP" in failing and i_ssp + 1 < len(o.ssp_lengthen_factors):
+                i_ssp += 1
+            elif i_dsp + 1 < len(o.dsp_lengthen_factors):
+                i_dsp += 1
+            elif i_ssp + 1 < len(o.ssp_lengthen_factors):
+                i_ssp += 1
+            else:
+                break
+        else:
+            x = min((m1 for m1, _ in results), key=lambda m: m.violation).x
+            if i_ssp + 1 < len(o.ssp_lengthen_factors):
+                i_ssp += 1
+            else:
+                break
+    wall = time.perf_counter() - start_time
+    info = {"method": "simultaneous", "solver": solver, "seed": seed, "starts": starts,
+            "spring_mode": spring_mode, "free_rest_angles": free_rest_angles, "durations_tried": tried,
+            "wall_time_s": wall, "evaluations": evaluations, "config_hash": config.hash()}
+    if best is None:
+        worst = min((m for r in results for m in r if m is not None), key=lambda m: m.violation)
+        worst.info = info
+        raise StepOptimizationError(
+            f"no feasible step within the lengthening schedule: worst constraint '{worst.worst}' "
+            f"violated by {worst.violation:.3g}", worst)
+    if spring_mode == "composite":
+        best = _composite_resolve(eng, best, solver=solver, log=log)
+    best.info = info
+    best.info["wall_time_s"] = time.perf_counter() - start_time
+    return best
+
+
+def _closest(factors, f):
+    return int(np.argmin([abs(a - f) for a in factors]))
+
+
+def _composite_resolve(eng: Engine, sol: StepSolution, *, solver, log):
+    """Section V: appended springs sized by eq. (19) for the optimal K, then re-optimize."""
+    st0 = sol.shooting
+    linear = st0.spring_set(sol.x)
+    composite = SpringSet("composite", dict(linear.stiffness), dict(linear.rest_rad))
+    composite.appended = size_appended_springs(eng.config, composite, eng.postures)
+    st = eng.shooting(composite, st0.durations, free_rest_angles=st0.layout.rest is not None)
+    x = sol.x.copy()
+    free = np.r_[np.arange(42)]  # K and rest stay at the linear optimum (k' depends on them)
+    x, result, prob = solve_subset(st, x, free, PHASES, solver=solver, enforce_zmp=True)
+    m = measure(st, x)
+    log(f"  composite springs (eq. 19): J = {m.J:.4g}, worst violation {m.violation:.2e} ({m.worst})")
+    if m.violation > 1e-6:
+        raise StepOptimizationError(f"composite re-solve infeasible: '{m.worst}' violated by {m.violation:.3g}", m)
+    return m
+
+
+def solution_gait(sol: StepSolution, eng: Engine, *, evaluate: bool = True):
+    """The Gait artifact of a solution: arrays, parameters, J, springs and the evaluator's report."""
+    from .evaluate import evaluate_gait, public
+
+    st = sol.shooting
+    info = dict(sol.info)
+    info.update({"J": sol.J, "J_phases": sol.J_phases, "max_constraint_violation": sol.violation,
+                 "durations_s": list(st.durations), "parameters": [float(v) for v in sol.x],
+                 "mass_kg": float(eng.planar.mass), "postures_vs_table_ii_deg": eng.postures.table_ii_difference_deg()})
+    gait = gait_from_shooting(st, sol.x, info)
+    if evaluate:
+        report = evaluate_gait(gait, eng.config, dyn=eng.dyn)
+        gait.info["evaluation"] = public(report)
+    return gait

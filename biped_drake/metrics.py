@@ -1,0 +1,126 @@
+"""Energy, cost of transport, ZMP and tracking metrics: plain numpy on logged arrays (section VI).
+
+Motor model (one DC gearmotor per joint, `config.motor`): joint torque tau and speed w give the
+motor current I = tau / (k_t N eta) when the motor drives (tau w >= 0) and I = tau eta / (k_t N)
+when the load drives it, and the terminal voltage V = I R + k_t N w. Electrical power
+P = V I, counted only when positive (the drive does not regenerate) and only while the motor is
+on (selector gain > 0; a motor that is off draws nothing). The no-load current is added to |I|
+only when `motor.count_no_load_current` is true. Mechanical power per joint: tau w.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def motor_power(tau, omega, on, motor):
+    """(electrical power (N, n) W, current (N, n) A, mechanical power (N, n) W)."""
+    tau = np.asarray(tau, float)
+    omega = np.asarray(omega, float)
+    kN = motor.torque_constant_Nm_per_A * motor.gear_ratio
+    eta = motor.gearbox_efficiency
+    driving = tau * omega >= 0
+    current = np.where(driving, tau / (kN * eta), tau * eta / kN)
+    if getattr(motor, "count_no_load_current", False):
+        current = current + np.sign(current) * motor.no_load_current_A
+    voltage = current * motor.winding_resistance_ohm + kN * omega
+    p_el = np.where(on, np.maximum(voltage * current, 0.0), 0.0)
+    return p_el, np.where(on, current, 0.0), tau * omega
+
+
+def integrate(t, p):
+    """Trapezoidal integral over time of p (N, ...) -> (...)."""
+    t = np.asarray(t, float)
+    p = np.asarray(p, float)
+    if len(t) < 2:
+        return np.zeros(p.shape[1:])
+    dt = np.diff(t).reshape((-1,) + (1,) * (p.ndim - 1))
+    return np.sum(0.5 * (p[1:] + p[:-1]) * dt, axis=0)
+
+
+def support_interval(foot_y, in_contact, half_length):
+    """Sagittal support polygon [lo, hi] (m) of the feet in contact; NaN when none."""
+    ys = [(y - half_length, y + half_length) for y, c in zip(foot_y, in_contact) if c]
+    if not ys:
+        return math.nan, math.nan
+    return min(a for a, _ in ys), max(b for _, b in ys)
+
+
+def zmp_from_feet(feet):
+    """ZMP y (m) from per-foot force and CoP rows (N, 13) of `FootContacts`: the CoP of all."""
+    fz = np.nan_to_num(feet[:, [2, 8]])
+    cop = np.nan_to_num(feet[:, [4, 10]])
+    total = fz.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(total > 1e-9, (fz * cop).sum(axis=1) / total, np.nan)
+
+
+def foot_slip(foot_xy, in_contact):
+    """Largest horizontal travel (m) of a foot during any one contact episode."""
+    worst, anchor = 0.0, None
+    for p, c in zip(foot_xy, in_contact):
+        if c:
+            anchor = p if anchor is None else anchor
+            worst = max(worst, float(np.linalg.norm(p - anchor)))
+        else:
+            anchor = None
+    return worst
+
+
+def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
+    """Everything section VI measures, from a WalkingLog."""
+    t = log.times
+    m = float(gait.info.get("mass_kg", 0.0)) or _mass(config)
+    weight = m * 9.81
+    p_el, current, p_mech = motor_power(log.tau, log.joint_v, log.gains > 0, config.motor)
+    e_el = float(integrate(t, p_el.sum(axis=1)))
+    w_pos = float(integrate(t, np.maximum(p_mech, 0.0).sum(axis=1)))
+    e_abs = float(integrate(t, np.abs(p_mech).sum(axis=1)))
+    distance = float(log.pelvis[-1, 1] - log.pelvis[0, 1])
+    walk_time = min(float(t[-1]), steps * timing.step_duration_s)
+    contact_threshold = 0.02 * weight
+    fz = np.nan_to_num(log.feet[:, [2, 8]])
+    in_contact = fz > contact_threshold
+    zmp = zmp_from_feet(log.feet)
+    half = config.foot.length_m / 2
+    margins = np.full(len(t), np.nan)
+    for i in range(len(t)):
+        lo, hi = support_interval([log.foot_xyz["left"][i, 1], log.foot_xyz["right"][i, 1]], in_contact[i], half)
+        if not math.isnan(lo) and not math.isnan(zmp[i]):
+            margins[i] = min(zmp[i] - lo, hi - zmp[i])
+    walking = t <= walk_time
+    valid = walking & ~np.isnan(margins)
+    slip = max(foot_slip(log.foot_xyz[leg][:, :2], in_contact[:, k]) for k, leg in enumerate(("left", "right")))
+    n = len(log.joint_names)
+    err = log.joint_q - log.desired[:, :n]
+    rms = {name: float(np.sqrt(np.mean(err[walking, i] ** 2))) for i, name in enumerate(log.joint_names)}
+    return {
+        "mode": mode,
+        "dim": dim,
+        "steps": steps,
+        "distance_m": distance,
+        "speed_m_s": distance / walk_time if walk_time > 0 else 0.0,
+        "electrical_energy_J": e_el,
+        "mechanical_positive_work_J": w_pos,
+        "mechanical_abs_energy_J": e_abs,
+        "C_et": e_el / (weight * distance) if distance > 1e-6 else math.inf,
+        "mean_electrical_power_W": e_el / float(t[-1]) if t[-1] > 0 else 0.0,
+        "zmp_inside_fraction": float(np.mean(margins[valid] >= 0)) if valid.any() else 0.0,
+        "min_zmp_margin_m": float(np.min(margins[valid])) if valid.any() else -math.inf,
+        "max_foot_slip_m": slip,
+        "tracking_rms_rad": rms,
+        "max_tracking_rms_rad": max(rms.values()),
+        "peak_motor_torque_Nm": float(np.max(np.abs(log.tau))),
+        "peak_motor_current_A": float(np.max(np.abs(current))),
+        "motor": config.motor.name,
+        "mass_kg": m,
+    }
+
+
+def _mass(config) -> float:
+    from .model import make_biped_plant
+
+    h = make_biped_plant(config, dim="sagittal", springs="none")
+    return float(h.plant.CalcTotalMass(h.plant.CreateDefaultContext()))

@@ -1,0 +1,88 @@
+"""A MathematicalProgram over a batched vector function, gradients by forward differences.
+
+The step model evaluates many states at once for the price of one (numpy overhead dominates),
+so the Jacobian of every cost and constraint comes from one batched call at x and at x plus
+each coordinate step. Cost and constraints share that call through a one-entry cache.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+from typing import Callable
+
+import numpy as np
+from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
+from pydrake.solvers import IpoptSolver, MathematicalProgram, SnoptSolver, SolverOptions
+
+SOLVER_OPTIONS = {
+    "snopt": {"Major optimality tolerance": 1e-6, "Major feasibility tolerance": 1e-9,
+              "Major iterations limit": 400, "Iterations limit": 100000},
+    "ipopt": {"tol": 1e-7, "constr_viol_tol": 1e-9, "max_iter": 400, "print_level": 0},
+}
+
+
+@dc.dataclass
+class Outputs:
+    cost: np.ndarray  # (B,)
+    constraints: np.ndarray  # (B, m)
+
+
+class BatchedProblem:
+    """min cost(x) s.t. lb <= g(x) <= ub, x_lo <= x <= x_hi, for `evaluate(X (B, n)) -> Outputs`."""
+
+    def __init__(self, evaluate: Callable[[np.ndarray], Outputs], n: int, lb, ub, *, x_lo=None, x_hi=None,
+                 step: float = 1e-6, scale=None):
+        self.evaluate = evaluate
+        self.n = n
+        self.lb, self.ub = np.asarray(lb, float), np.asarray(ub, float)
+        self.step = step
+        self.scale = np.ones(n) if scale is None else np.asarray(scale, float)
+        self._key = None
+        self._value = None
+        self.evaluations = 0
+        self.prog = MathematicalProgram()
+        self.x = self.prog.NewContinuousVariables(n, "x")
+        if x_lo is not None:
+            self.prog.AddBoundingBoxConstraint(x_lo, x_hi, self.x)
+        self.prog.AddCost(self._cost, self.x)
+        self.prog.AddConstraint(self._constraints, self.lb, self.ub, self.x)
+
+    def _eval(self, x):
+        key = x.tobytes()
+        if key != self._key:
+            X = np.vstack([x, x + np.diag(self.step * self.scale)])
+            out = self.evaluate(X)
+            self.evaluations += 1
+            d = (self.step * self.scale)
+            self._value = (out.cost[0], (out.cost[1:] - out.cost[0]) / d,
+                           out.constraints[0], ((out.constraints[1:] - out.constraints[0]) / d[:, None]).T)
+            self._key = key
+        return self._value
+
+    def _cost(self, x):
+        if x.dtype != object:
+            return float(self.evaluate(x[None]).cost[0])
+        xv = ExtractValue(x).ravel()
+        c, dc_, _, _ = self._eval(xv)
+        return InitializeAutoDiff(np.array([c]), (dc_ @ ExtractGradient(x))[None, :])[0, 0]
+
+    def _constraints(self, x):
+        if x.dtype != object:
+            return self.evaluate(x[None]).constraints[0]
+        xv = ExtractValue(x).ravel()
+        _, _, g, dg = self._eval(xv)
+        return InitializeAutoDiff(g, dg @ ExtractGradient(x)).ravel()
+
+    def solve(self, x0, solver: str = "snopt"):
+        s = SnoptSolver() if solver == "snopt" else IpoptSolver()
+        if not s.available():
+            raise RuntimeError(f"solver {solver} is not available in this drake build")
+        opts = SolverOptions()
+        for k, v in SOLVER_OPTIONS[solver].items():
+            opts.SetOption(s.solver_id(), k, v)
+        result = s.Solve(self.prog, np.asarray(x0, float), opts)
+        return result
+
+    def violation(self, x) -> float:
+        g = self.evaluate(np.asarray(x, float)[None]).constraints[0]
+        return float(max(np.max(self.lb - g, initial=0.0), np.max(g - self.ub, initial=0.0)))

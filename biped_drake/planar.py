@@ -1,0 +1,199 @@
+"""Fast sagittal rigid-body dynamics, read from the same URDF plant, vectorized over samples.
+
+The sagittal plant (pelvis on a planar joint, six pitch joints) is a tree of rigid groups
+(pelvis with its hip links, thigh, shank, ankle link with foot). This module reads each group's
+mass, centre of mass, pitch inertia, joint offset and axis sign from the plant, and evaluates
+  inverse dynamics  ID(q, v, a) = M(q) a + C(q, v) v - tau_g(q)          (eq. 2, N*m or N)
+by Newton-Euler projected on analytic planar Jacobians, for a whole batch of states at once
+(arrays of shape (..., 9)). A test checks it against the plant's CalcInverseDynamics to 1e-9.
+Coordinates as `SagittalDynamics`: q = [pelvis y, z, pitch; left hip, knee, ankle; right hip,
+knee, ankle] (m, rad); y forward, z up, pitch about +x.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.multibody.tree import RevoluteJoint, WeldJoint
+
+GRAVITY = np.array([0.0, -9.81])
+
+
+@dc.dataclass
+class Group:
+    name: str  # the group's root body
+    parent: int  # index of the parent group, -1 for the pelvis
+    q_index: int  # position index of its joint (pelvis: 2, the planar pitch)
+    sign: float  # +1 if the joint turns about +x, -1 about -x
+    offset: np.ndarray  # (y, z) of the joint in the parent group's frame, m
+    mass: float  # kg
+    com: np.ndarray  # (y, z) in the group's frame, m
+    inertia: float  # pitch inertia about the centre of mass, kg*m^2
+
+
+def _perp(d):
+    """d rotated by +90 deg about x: (y, z) -> (-z, y)."""
+    return np.stack([-d[..., 1], d[..., 0]], axis=-1)
+
+
+def _rot(alpha, p):
+    """Rotate the fixed 2-vector p by angles alpha (...,) about +x."""
+    c, s = np.cos(alpha), np.sin(alpha)
+    return np.stack([c * p[0] - s * p[1], s * p[0] + c * p[1]], axis=-1)
+
+
+class PlanarBiped:
+    """Batched kinematics and inverse dynamics of the sagittal biped."""
+
+    def __init__(self, handles):
+        plant = handles.plant
+        context = plant.CreateDefaultContext()
+        self.nq = plant.num_positions()
+        assert self.nq == 9, "PlanarBiped needs the sagittal plant"
+        roots = {}  # body index -> group root body
+        groups: list[Group] = []
+        index_of = {}
+        bodies = [plant.get_body(b) for b in plant.GetBodyIndices(handles.model)]
+        world = plant.world_body()
+
+        def root_of(body):
+            while True:
+                joint = _inboard_joint(plant, body)
+                if joint is None or not isinstance(joint, WeldJoint):
+                    return body
+                body = joint.parent_body()
+
+        for body in bodies:  # bodies come in topological order
+            root = root_of(body)
+            roots[body.index()] = root
+            if root.index() != body.index():
+                continue
+            joint = _inboard_joint(plant, body)
+            if joint.parent_body().index() == world.index():
+                parent, q_index, sign, offset = -1, 2, 1.0, np.zeros(2)
+            else:
+                assert isinstance(joint, RevoluteJoint), joint.name()
+                parent_body = joint.parent_body()
+                parent = index_of[roots[parent_body.index()].index()]
+                X_RP = plant.CalcRelativeTransform(context, roots[parent_body.index()].body_frame(),
+                                                   joint.frame_on_parent())
+                axis = joint.revolute_axis()
+                assert np.allclose(np.abs(axis), [1, 0, 0]) and np.allclose(X_RP.rotation().matrix(), np.eye(3))
+                assert np.allclose(joint.frame_on_child().GetFixedPoseInBodyFrame().GetAsMatrix4(), np.eye(4))
+                q_index, sign, offset = joint.position_start(), float(axis[0]), X_RP.translation()[1:]
+            index_of[body.index()] = len(groups)
+            groups.append(Group(body.name(), parent, q_index, sign, np.array(offset), 0.0, np.zeros(2), 0.0))
+        # mass properties of each group, from every body welded into it
+        first = {g: [] for g in range(len(groups))}
+        for body in bodies:
+            first[index_of[roots[body.index()].index()]].append(body)
+        for g, members in first.items():
+            m_total, mc, i_origin = 0.0, np.zeros(2), 0.0
+            for body in members:
+                X = plant.CalcRelativeTransform(context, groups_root_frame(plant, groups[g]), body.body_frame())
+                M = body.CalcSpatialInertiaInBodyFrame(context)
+                m = M.get_mass()
+                com = X.translation() + X.rotation().matrix() @ M.get_com()
+                I_cm = M.Shift(M.get_com()).CalcRotationalInertia().CopyToFullMatrix3()
+                I_cm = X.rotation().matrix() @ I_cm @ X.rotation().matrix().T
+                m_total += m
+                mc += m * com[1:]
+                i_origin += I_cm[0, 0] + m * (com[1] ** 2 + com[2] ** 2)
+            groups[g].mass = m_total
+            groups[g].com = mc / m_total
+            groups[g].inertia = i_origin - m_total * float(groups[g].com @ groups[g].com)
+        self.groups = groups
+        self.G = len(groups)
+        # absolute angle of each group = A @ q
+        self.A = np.zeros((self.G, self.nq))
+        for g, grp in enumerate(groups):
+            if grp.parent >= 0:
+                self.A[g] = self.A[grp.parent]
+            self.A[g, grp.q_index] += grp.sign
+        self.path = []  # groups from the pelvis down to g
+        for g, grp in enumerate(groups):
+            p = [g]
+            while groups[p[-1]].parent >= 0:
+                p.append(groups[p[-1]].parent)
+            self.path.append(p[::-1])
+        self.by_name = {grp.name: g for g, grp in enumerate(groups)}
+        self.mass = sum(grp.mass for grp in groups)
+        self.masses = np.array([grp.mass for grp in groups])
+        self.inertias = np.array([grp.inertia for grp in groups])
+
+    # --- kinematics -------------------------------------------------------------------------
+    def frames(self, q):
+        """(alpha (..., G), origins (..., G, 2), coms (..., G, 2)) for q (..., 9)."""
+        q = np.asarray(q, dtype=float)
+        alpha = q @ self.A.T
+        origins = [None] * self.G
+        coms = [None] * self.G
+        for g, grp in enumerate(self.groups):
+            if grp.parent < 0:
+                origins[g] = q[..., 0:2]
+            else:
+                origins[g] = origins[grp.parent] + _rot(alpha[..., grp.parent], grp.offset)
+            coms[g] = origins[g] + _rot(alpha[..., g], grp.com)
+        return alpha, np.stack(origins, axis=-2), np.stack(coms, axis=-2)
+
+    def point_jacobian(self, g: int, point, origins):
+        """(..., 2, 9) Jacobian of a point fixed in group g (world position `point` (..., 2))."""
+        shape = point.shape[:-1]
+        J = np.zeros(shape + (2, self.nq))
+        J[..., 0, 0] = 1.0
+        J[..., 1, 1] = 1.0
+        for k in self.path[g]:
+            grp = self.groups[k]
+            col = grp.sign * _perp(point - origins[..., k, :])
+            J[..., :, grp.q_index] += col
+        return J
+
+    def point_bias(self, g: int, point, alpha, origins, v):
+        """(..., 2) acceleration of the point at zero joint accelerations (centripetal part)."""
+        omega = v @ self.A.T
+        bias = np.zeros(point.shape)
+        path = self.path[g]
+        for i, k in enumerate(path):
+            end = point if i == len(path) - 1 else origins[..., path[i + 1], :]
+            bias -= (omega[..., k] ** 2)[..., None] * (end - origins[..., k, :])
+        return bias
+
+    # --- dynamics ---------------------------------------------------------------------------
+    def inverse_dynamics(self, q, v, a):
+        """M a + C v - tau_g, shape (..., 9)."""
+        alpha, origins, coms = self.frames(q)
+        a = np.asarray(a, dtype=float)
+        out = np.zeros(np.broadcast_shapes(np.shape(q), np.shape(a)))
+        for g, grp in enumerate(self.groups):
+            J = self.point_jacobian(g, coms[..., g, :], origins)
+            acc = np.einsum("...ij,...j->...i", J, a) + self.point_bias(g, coms[..., g, :], alpha, origins, v)
+            out += grp.mass * np.einsum("...ji,...j->...i", J, acc - GRAVITY)
+            out += grp.inertia * (a @ self.A[g])[..., None] * self.A[g]
+        return out
+
+    def mass_matrix(self, q):
+        """M(q), shape (..., 9, 9)."""
+        alpha, origins, coms = self.frames(q)
+        M = np.zeros(np.shape(q)[:-1] + (self.nq, self.nq))
+        for g, grp in enumerate(self.groups):
+            J = self.point_jacobian(g, coms[..., g, :], origins)
+            M += grp.mass * np.einsum("...ki,...kj->...ij", J, J)
+            M += grp.inertia * np.outer(self.A[g], self.A[g])
+        return M
+
+    def com(self, q):
+        _, _, coms = self.frames(q)
+        return np.einsum("g,...gi->...i", self.masses, coms) / self.mass
+
+
+def groups_root_frame(plant, group: Group):
+    return plant.GetBodyByName(group.name).body_frame()
+
+
+def _inboard_joint(plant, body):
+    for j in plant.GetJointIndices():
+        joint = plant.get_joint(j)
+        if joint.child_body().index() == body.index():
+            return joint
+    return None

@@ -1,0 +1,221 @@
+"""`compare`: the same Gait walked semi-active and powered; figures, tables and metrics (section VI)."""
+
+from __future__ import annotations
+
+import html
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .io import write_atomic, write_json
+from .metrics import motor_power
+
+TABLE_III = [("Human", 0.2), ("Our semi-active biped (paper, hardware)", 1.81), ("T.U. Delft's Denise", 5.3),
+             ("Honda's Asimo", 3.2), ("Cornell's powered biped", 0.2)]
+
+
+def compare_modes(gait, config, *, dim="sagittal", steps=10, out: Path, progress=True) -> dict:
+    """Walk both modes, write report.md, report.html, PNG figures and metrics.json into `out`."""
+    from .walking import run_walking
+
+    out = Path(out)
+    runs = {}
+    for mode in ("semi-active", "powered"):
+        metrics, log, _ = run_walking(gait, config, mode=mode, dim=dim, steps=steps)
+        runs[mode] = (metrics, log)
+    semi, powered = runs["semi-active"][0], runs["powered"][0]
+    summary = {"semi_active": semi, "powered": powered,
+               "electrical_ratio": semi["electrical_energy_J"] / powered["electrical_energy_J"]
+               if powered["electrical_energy_J"] > 0 else math.nan,
+               "mechanical_abs_ratio": semi["mechanical_abs_energy_J"] / powered["mechanical_abs_energy_J"]
+               if powered["mechanical_abs_energy_J"] > 0 else math.nan,
+               "gait": {k: gait.info.get(k) for k in ("method", "solver", "J", "durations_s")},
+               "springs": gait.springs.as_summary()}
+    out.mkdir(parents=True, exist_ok=True)
+    figures = write_figures(gait, config, runs, out)
+    text = report_markdown(summary, figures, config)
+    md = write_atomic(out / "report.md", text)
+    write_atomic(out / "report.html", markdown_to_html(text))
+    from .gait import _plain
+    write_json(out / "metrics.json", _plain(summary))
+    return {"summary": summary, "report": str(md), "figures": figures}
+
+
+def write_figures(gait, config, runs, out: Path) -> dict:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .io import write_atomic as _wa
+
+    def save(fig, name):
+        import io as _io
+        buf = _io.BytesIO()
+        fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+        plt.close(fig)
+        _wa(out / name, buf.getvalue())
+        return name
+
+    figs = {}
+    # stick figures of one step (Fig. 2 / Fig. 5, sagittal view)
+    from .planar import PlanarBiped
+    from .dynamics import SagittalDynamics
+    pb = PlanarBiped(SagittalDynamics(config).handles)
+    fig, ax = plt.subplots(figsize=(9, 3.2))
+    times = np.linspace(gait.phase_times[0], gait.phase_times[3], 15)
+    colors = {0: "tab:blue", 1: "tab:orange", 2: "tab:green"}
+    for t in times:
+        p, q, _, _ = gait.sample(t)
+        _, origins, _ = pb.frames(q)
+        for leg, ls in (("left", "-"), ("right", "--")):
+            chain = [origins[pb.by_name[n]] for n in ("pelvis", f"{leg}_shank", f"{leg}_ankle_link")]
+            chain = np.array(chain)
+            ax.plot(chain[:, 0] * 100, chain[:, 1] * 100, ls, color=colors[p], lw=1.2)
+    ax.axhline(0, color="k", lw=0.8)
+    ax.set_aspect("equal")
+    ax.set_xlabel("forward y (cm)")
+    ax.set_ylabel("height z (cm)")
+    ax.set_title("One step, sagittal view (solid: left leg, dashed: right; blue SSP, orange DSP1, green DSP2)")
+    figs["stick"] = save(fig, "stick_figures.png")
+
+    # Fig. 6: electrical and |mechanical| power
+    fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
+    for mode, (m, log) in runs.items():
+        p_el, _, p_mech = motor_power(log.tau, log.joint_v, log.gains > 0, config.motor)
+        axes[0].plot(log.times, p_el.sum(axis=1), label=f"{mode} ({m['electrical_energy_J']:.1f} J)", lw=0.9)
+        axes[1].plot(log.times, np.abs(p_mech).sum(axis=1), label=f"{mode} ({m['mechanical_abs_energy_J']:.2f} J)", lw=0.9)
+    axes[0].set_ylabel("electrical power (W)")
+    axes[1].set_ylabel("|mechanical power| (W)")
+    axes[1].set_xlabel("time (s)")
+    for a in axes:
+        a.legend(fontsize=8)
+        a.grid(alpha=0.3)
+    axes[0].set_title(f"Fig. 6 (simulated): total power of all motors, {config.motor.name}")
+    figs["power"] = save(fig, "power.png")
+
+    # ZMP vs support polygon
+    from .metrics import support_interval, zmp_from_feet
+    fig, ax = plt.subplots(figsize=(9, 3.5))
+    m, log = runs["semi-active"]
+    zmp = zmp_from_feet(log.feet)
+    fz = np.nan_to_num(log.feet[:, [2, 8]])
+    weight = m["mass_kg"] * 9.81
+    lo, hi = [], []
+    for i in range(len(log.times)):
+        a, b = support_interval([log.foot_xyz["left"][i, 1], log.foot_xyz["right"][i, 1]],
+                                fz[i] > 0.02 * weight, config.foot.length_m / 2)
+        lo.append(a)
+        hi.append(b)
+    ax.fill_between(log.times, np.array(lo) * 100, np.array(hi) * 100, color="0.85", label="support polygon")
+    ax.plot(log.times, zmp * 100, lw=0.8, label="ZMP (simulated contact forces)")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("forward y (cm)")
+    ax.set_title("Semi-active walking: ZMP and the support polygon")
+    ax.legend(fontsize=8)
+    figs["zmp"] = save(fig, "zmp.png")
+
+    # desired vs simulated joint angles (semi-active) and spring torques
+    fig, axes = plt.subplots(2, 3, figsize=(10, 5), sharex=True)
+    n = len(log.joint_names)
+    for i, name in enumerate(log.joint_names):
+        a = axes.flat[i]
+        a.plot(log.times, np.degrees(log.desired[:, i]), "k--", lw=0.8, label="desired")
+        a.plot(log.times, np.degrees(log.joint_q[:, i]), lw=0.8, label="simulated")
+        a.set_title(name, fontsize=9)
+        a.set_ylabel("angle (deg)", fontsize=8)
+    for a in axes[-1]:
+        a.set_xlabel("time (s)")
+    axes.flat[0].legend(fontsize=7)
+    fig.suptitle("Semi-active walking: desired vs simulated joint angles")
+    figs["tracking"] = save(fig, "tracking.png")
+
+    fig, ax = plt.subplots(figsize=(9, 3.5))
+    for i, name in enumerate(log.joint_names):
+        ax.plot(log.times, log.spring_torque[:, i], lw=0.8, label=name)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("spring torque (N*m)")
+    ax.set_title("Semi-active walking: spring torques K (theta - rest) per joint")
+    ax.legend(fontsize=7, ncol=3)
+    figs["springs"] = save(fig, "spring_torques.png")
+    return figs
+
+
+def report_markdown(summary, figures, config) -> str:
+    s, p = summary["semi_active"], summary["powered"]
+    rows = ["| | semi-active | powered |", "|---|---|---|"]
+    for key, label, fmt in (("steps_completed", "steps completed", "{}"), ("fell", "fell", "{}"),
+                            ("distance_m", "pelvis travel (m)", "{:.4f}"), ("speed_m_s", "speed (m/s)", "{:.4f}"),
+                            ("electrical_energy_J", "electrical energy (J)", "{:.2f}"),
+                            ("mechanical_positive_work_J", "positive mechanical work (J)", "{:.3f}"),
+                            ("mechanical_abs_energy_J", "integral of |mechanical power| (J)", "{:.3f}"),
+                            ("C_et", "C_et (electrical / (m g d))", "{:.2f}"),
+                            ("zmp_inside_fraction", "ZMP inside support polygon (fraction)", "{:.4f}"),
+                            ("min_zmp_margin_m", "min ZMP margin (m)", "{:.4f}"),
+                            ("max_foot_slip_m", "max foot slip (m)", "{:.4f}"),
+                            ("max_tracking_rms_rad", "worst joint tracking RMS (rad)", "{:.4f}"),
+                            ("peak_motor_torque_Nm", "peak motor torque (N*m)", "{:.3f}"),
+                            ("peak_motor_current_A", "peak motor current (A)", "{:.2f}"),
+                            ("real_time_factor", "real-time factor", "{:.2f}")):
+        rows.append(f"| {label} | {fmt.format(s[key])} | {fmt.format(p[key])} |")
+    table3 = ["| Walking object | C_et |", "|---|---|"] + [f"| {n} | {c} |" for n, c in TABLE_III]
+    table3.append(f"| **this simulation, semi-active** ({config.motor.name}) | **{s['C_et']:.2f}** |")
+    table3.append(f"| this simulation, powered, no springs | {p['C_et']:.2f} |")
+    g = summary["gait"]
+    k = summary["springs"]["stiffness_Nm_per_rad"]
+    return "\n".join([
+        "# Semi-active vs powered walking (simulated)",
+        "",
+        f"Gait: method {g.get('method')}, solver {g.get('solver')}, J = {(g.get('J') or float('nan')):.4f} N^2 m^2 s, "
+        f"durations SSP/DSP1/DSP2 = {', '.join(f'{d:.2f}' for d in g.get('durations_s') or [])} s; "
+        f"K ankle/knee/hip = {k['ankle_pitch']:.3f}/{k['knee']:.3f}/{k['hip_pitch']:.3f} N m/rad.",
+        f"Steps: {s['steps']}, model: {s['dim']}; motor model: {config.motor.name} "
+        f"(R = {config.motor.winding_resistance_ohm} ohm, k_t = {config.motor.torque_constant_Nm_per_A} N m/A, "
+        f"N = {config.motor.gear_ratio}, efficiency {config.motor.gearbox_efficiency}; no regeneration).",
+        "",
+        f"**Electrical energy ratio semi-active / powered: {summary['electrical_ratio']:.3f}** (paper, hardware: about 0.2); "
+        f"|mechanical| energy ratio: {summary['mechanical_abs_ratio']:.3f} (paper: about 1).",
+        "",
+        *rows,
+        "",
+        "## Table III: C_et (the paper's rows, and this simulation)",
+        "",
+        *table3,
+        "",
+        "## Figures",
+        "",
+        *[f"![{name}]({path})" for name, path in figures.items()],
+        "",
+    ])
+
+
+def markdown_to_html(text: str) -> str:
+    """A small Markdown subset (headings, tables, images, paragraphs) as standalone HTML."""
+    out = ["<!doctype html><html><head><meta charset='utf-8'><title>biped_drake report</title>",
+           "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto}table{border-collapse:collapse}"
+           "td,th{border:1px solid #ccc;padding:2px 8px}img{max-width:100%}</style></head><body>"]
+    lines = text.splitlines()
+    i = 0
+    while i < len(lines):
+        line = lines[i]
+        if line.startswith("#"):
+            level = len(line) - len(line.lstrip("#"))
+            out.append(f"<h{level}>{html.escape(line[level:].strip())}</h{level}>")
+        elif line.startswith("|"):
+            out.append("<table>")
+            while i < len(lines) and lines[i].startswith("|"):
+                cells = [c.strip() for c in lines[i].strip("|").split("|")]
+                if not all(set(c) <= set("-") for c in cells):
+                    out.append("<tr>" + "".join(f"<td>{html.escape(c).replace('**', '')}</td>" for c in cells) + "</tr>")
+                i += 1
+            out.append("</table>")
+            continue
+        elif line.startswith("!["):
+            alt, src = line[2:].split("](")
+            out.append(f"<p><img alt='{html.escape(alt)}' src='{html.escape(src.rstrip(')'))}'></p>")
+        elif line.strip():
+            out.append(f"<p>{html.escape(line).replace('**', '')}</p>")
+        i += 1
+    out.append("</body></html>")
+    return "\n".join(out)

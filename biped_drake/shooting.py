@@ -1,0 +1,273 @@
+"""One semi-active step as a function of its parameters (the paper's section IV problem).
+
+Parameters: 7th-order polynomial coefficients of the active leg per phase (eq. 16), the active
+leg's state at t4, and the spring constants (tied between the legs, PITCH_JOINTS order) and,
+optionally, their rest angles. Everything else is computed: the swing leg by Gamma_SSP, the
+passive leg in double support by Gamma_DSP, the wrenches and torques by eqs. (7) and (9).
+`StepShooting.outputs` evaluates a whole batch of parameter vectors at once and returns the
+cost J (eq. 15, trapezoid on each phase's grid) and every constraint of section III.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+
+import numpy as np
+
+from .config import PITCH_JOINTS, BipedConfig
+from .planar import PlanarBiped
+from .springs import SpringSet
+from .stepmodel import (BASE, LEG_COLS, SpringParams, StepModel, poly_basis, poly_eval, ssp_rollout,
+                        ssp_solution, wrench_rows)
+
+
+class Layout:
+    """Where each block lives in a parameter vector."""
+
+    ssp = slice(0, 12)
+    dsp1 = slice(12, 24)
+    t4_state = slice(24, 30)  # left hip, knee, ankle at t4 and their rates
+    dsp2 = slice(30, 42)
+    k = slice(42, 45)
+
+    def __init__(self, free_rest: bool):
+        self.rest = slice(45, 48) if free_rest else None
+        self.size = 48 if free_rest else 45
+
+
+@dc.dataclass
+class PhaseArrays:
+    """One phase on its grid, batched: time (n,), q, v, a (B, n, 9), wrenches (B, n, 3), tau (B, n, 6)."""
+
+    name: str
+    time: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    f_left: np.ndarray
+    f_right: np.ndarray
+    tau: np.ndarray
+    powered: np.ndarray  # (6,) bool
+    reach: np.ndarray | None = None  # DSP: passive leg stretch / full length
+
+
+class StepShooting:
+    """The step problem for one config, durations and spring mode."""
+
+    def __init__(self, config: BipedConfig, planar: PlanarBiped, postures, springs: SpringSet, *,
+                 durations, effort_limits, free_rest_angles: bool = False, integration_step: float | None = None,
+                 dsp_samples: int | None = None):
+        o = config.optimization
+        self.config = config
+        self.model = StepModel(planar, damping=config.robot.joint_damping_Nms_per_rad,
+                               ankle_height=config.foot.ankle_height_m, step_length=config.timing.step_length_m,
+                               foot_length=config.foot.length_m)
+        self.postures = postures
+        self.springs = springs
+        self.durations = tuple(float(d) for d in durations)
+        self.layout = Layout(free_rest_angles)
+        h = integration_step or o.integration_step_s
+        self.t_ssp = ssp_grid(self.durations[0], h)
+        self.n_ssp = len(self.t_ssp) - 1
+        self.h = np.diff(self.t_ssp)
+        self.n_dsp = dsp_samples or o.dsp_samples
+        self.basis_ssp = poly_basis(self.t_ssp / self.durations[0])
+        self.basis_dsp = poly_basis(np.linspace(0, 1, self.n_dsp))
+        self.q1, self.q3, self.q5 = (postures.q_sagittal(i) for i in (1, 3, 5))
+        self.l_step = config.timing.step_length_m
+        self.weight = planar.mass * 9.81
+        self.mu = config.foot.mu_static
+        self.effort = float(min(effort_limits))
+        self.clearance = o.swing_clearance_m
+        self.window = o.liftoff_zmp_window_s
+        self.zmp_rule = o.zmp_rule
+        self.min_fz = o.min_normal_force_fraction * self.weight
+        self.zmp_margin = o.zmp_margin_m
+        self.times = self._times()
+        self.ssp_stride = max(1, int(round(0.02 / float(np.max(self.h)))))  # SSP path constraints every ~20 ms
+
+    # --- parameters ---------------------------------------------------------------------------
+    def initial_parameters(self) -> np.ndarray:
+        """Zero polynomial bumps, the t4 state halfway between postures 3 and 5, springs as given."""
+        x = np.zeros(self.layout.size)
+        d = self.durations[1] + self.durations[2]
+        x[self.layout.t4_state] = np.r_[0.5 * (self.q3[3:6] + self.q5[3:6]), (self.q5[3:6] - self.q3[3:6]) / d]
+        x[self.layout.k] = [self.springs.stiffness[j] for j in PITCH_JOINTS]
+        if self.layout.rest is not None:
+            x[self.layout.rest] = [self.springs.rest_rad[j] for j in PITCH_JOINTS]
+        return x
+
+    def spring_params(self, X) -> SpringParams:
+        B = X.shape[0]
+        sp = SpringParams.from_spring_set(self.springs, B)
+        sp.k = X[:, self.layout.k].copy()
+        if self.layout.rest is not None:
+            sp.rest = X[:, self.layout.rest].copy()
+        return sp
+
+    def spring_set(self, x) -> SpringSet:
+        s = SpringSet(self.springs.mode, dict(self.springs.stiffness), dict(self.springs.rest_rad),
+                      dict(self.springs.appended))
+        for i, j in enumerate(PITCH_JOINTS):
+            s.stiffness[j] = float(x[self.layout.k][i])
+            if self.layout.rest is not None:
+                s.rest_rad[j] = float(x[self.layout.rest][i])
+        return s
+
+    def _times(self):
+        d1, d2, d3 = self.durations
+        return {"SSP": self.t_ssp, "DSP1": d1 + np.linspace(0, d2, self.n_dsp),
+                "DSP2": d1 + d2 + np.linspace(0, d3, self.n_dsp)}
+
+    # --- the three phases ---------------------------------------------------------------------
+    def phases(self, X) -> list[PhaseArrays]:
+        X = np.atleast_2d(X)
+        B = X.shape[0]
+        L = self.layout
+        sp = self.spring_params(X)
+        m = self.model
+        zero = np.zeros((B, 3))
+        out = []
+        # SSP: left leg from posture 1 to 3, right leg swings
+        th, thd, thdd = poly_eval(self.basis_ssp, np.tile(self.q1[3:6], (B, 1)), zero, np.tile(self.q3[3:6], (B, 1)),
+                                  zero, X[:, L.ssp].reshape(B, 3, 4), self.durations[0])
+        # the SSP depends on its own coefficients and the springs only: integrate unique rows
+        cols = np.r_[np.arange(L.size)[L.ssp], np.arange(L.size)[L.k],
+                     np.arange(L.size)[L.rest] if L.rest is not None else np.zeros(0, int)]
+        _, first, inverse = np.unique(X[:, cols], axis=0, return_index=True, return_inverse=True)
+        inverse = inverse.ravel()
+        sub = SpringParams(*[getattr(sp, f.name)[first] for f in dc.fields(SpringParams)])
+        x0 = np.tile(np.r_[self.q1[6:8], 0.0, 0.0], (len(first), 1))
+        Xs = ssp_rollout(m, th[first], thd[first], thdd[first], x0, self.h, sub)
+        q, v, a, F, tau = (arr[inverse] for arr in ssp_solution(m, th[first], thd[first], thdd[first], Xs, sub))
+        powered = np.array([True, True, True, False, False, True])
+        out.append(PhaseArrays("SSP", self.times["SSP"], q, v, a, F, np.zeros_like(F), tau, powered))
+        # DSP1: left leg active from posture 3 to the t4 state, right leg passive on its foot at +l
+        s4 = X[:, L.t4_state]
+        th, thd, thdd = poly_eval(self.basis_dsp, np.tile(self.q3[3:6], (B, 1)), zero, s4[:, :3], s4[:, 3:],
+                                  X[:, L.dsp1].reshape(B, 3, 4), self.durations[1])
+        d1 = self._dsp(th, thd, thdd, "left", 0.0, self.l_step, sp)
+        out.append(PhaseArrays("DSP1", self.times["DSP1"], *d1[:6],
+                               np.array([True, True, True, False, False, False]), d1[6]))
+        # DSP2: right leg active from its t4 state (continuity) to posture 5, left leg passive
+        q4, v4 = d1[0][:, -1], d1[1][:, -1]
+        th, thd, thdd = poly_eval(self.basis_dsp, q4[:, 6:9], v4[:, 6:9], np.tile(self.q5[6:9], (B, 1)), zero,
+                                  X[:, L.dsp2].reshape(B, 3, 4), self.durations[2])
+        d2 = self._dsp(th, thd, thdd, "right", self.l_step, 0.0, sp)
+        out.append(PhaseArrays("DSP2", self.times["DSP2"], *d2[:6],
+                               np.array([False, False, False, True, True, True]), d2[6]))
+        return out
+
+    def _dsp(self, th, thd, thdd, active, active_y, passive_y, sp):
+        """Gamma_DSP and eqs. (7), (9): both feet flat and still, passive joints torque-free."""
+        m = self.model
+        passive = "right" if active == "left" else "left"
+        ca, cp = LEG_COLS[active], LEG_COLS[passive]
+        shape = th.shape[:-1]
+        q = np.zeros(shape + (9,))
+        q[..., ca] = th
+        q[..., BASE] = m.base_from_stance(th, active_y)
+        q[..., cp], reach = m.leg_to_foot(q[..., BASE], passive_y)
+        frames = m.pb.frames(q)
+        JA, _ = m.contact_jacobian(q, active, frames)
+        JP, _ = m.contact_jacobian(q, passive, frames)
+        v = np.zeros(q.shape)
+        v[..., ca] = thd
+        v = m.solve_unknown(JA, np.zeros(shape + (3,)), v, BASE)
+        v = m.solve_unknown(JP, np.zeros(shape + (3,)), v, cp)
+        a = np.zeros(q.shape)
+        a[..., ca] = thdd
+        a = m.solve_unknown(JA, m.contact_bias(q, v, active, frames), a, BASE)
+        a = m.solve_unknown(JP, m.contact_bias(q, v, passive, frames), a, cp)
+        r = wrench_rows(m, q, v, a, sp)
+        FP = np.linalg.solve(np.swapaxes(JP[..., :, cp], -1, -2), r[..., cp][..., None])[..., 0]
+        r = r - np.einsum("...ji,...j->...i", JP, FP)
+        FA = np.linalg.solve(np.swapaxes(JA[..., :, BASE], -1, -2), r[..., BASE][..., None])[..., 0]
+        r = r - np.einsum("...ji,...j->...i", JA, FA)
+        tau = r[..., 3:]
+        tau[..., cp - 3] = 0.0  # zero by construction (solved above); keep exact zeros
+        fl, fr = (FA, FP) if active == "left" else (FP, FA)
+        return q, v, a, fl, fr, tau, reach
+
+    # --- cost and constraints -----------------------------------------------------------------
+    def outputs(self, X, *, enforce_zmp: bool = True):
+        """(J (B,), constraints g (B, m), lower (m,), upper (m,), names) for parameters X (B, n)."""
+        return self.constraints_from_phases(self.phases(X), enforce_zmp=enforce_zmp)
+
+    def constraints_from_phases(self, phases, *, enforce_zmp: bool = True):
+        B = phases[0].q.shape[0]
+        J = np.zeros(B)
+        g, lo, names = [], [], []
+
+        def add(name, values, lower):
+            values = values.reshape(B, -1)
+            g.append(values)
+            lo.append(np.full(values.shape[1], lower))
+            names.extend([name] * values.shape[1])
+
+        for ph in phases:
+            e = np.sum(ph.tau[..., ph.powered] ** 2, axis=-1)
+            J += _trapezoid(e, ph.time)
+            k = slice(None, None, self.ssp_stride) if ph.name == "SSP" else slice(None)
+            add(f"{ph.name}: torque limit", self.effort - np.abs(ph.tau[:, k][..., ph.powered]), 0.0)
+            for leg, f in (("left", ph.f_left), ("right", ph.f_right)):
+                if ph.name == "SSP" and leg == "right":
+                    continue
+                f = f[:, k]
+                t = ph.time[k]
+                add(f"{ph.name}: {leg} normal force", f[..., 2] - self.min_fz, 0.0)
+                add(f"{ph.name}: {leg} friction", 0.95 * self.mu * f[..., 2] - np.abs(f[..., 1]), 0.0)
+                if ph.name == "SSP" or self.zmp_rule == "per_foot":
+                    # CoP inside the sole, as a wrench inequality: |m_x - h f_y| <= (L/2) f_z (N*m)
+                    margin = ((self.model.foot_half - self.zmp_margin) * f[..., 2]
+                              - np.abs(f[..., 0] - self.model.ankle_z * f[..., 1]))
+                    if ph.name == "SSP":
+                        margin = np.where(t[None, :] < self.window, 1.0, margin)
+                    add(f"{ph.name}: {leg} centre of pressure", margin, 0.0 if enforce_zmp else -np.inf)
+            if ph.name != "SSP" and self.zmp_rule == "support_polygon":
+                # ZMP of both feet inside [rear heel, front toe] (the paper's criterion), N*m
+                moment, fz = 0.0, 0.0
+                for y, f in ((0.0, ph.f_left), (self.l_step, ph.f_right)):
+                    moment = moment + y * f[..., 2] + f[..., 0] - self.model.ankle_z * f[..., 1]
+                    fz = fz + f[..., 2]
+                lo_y = -self.model.foot_half + self.zmp_margin
+                hi_y = self.l_step + self.model.foot_half - self.zmp_margin
+                margin = np.minimum(moment - lo_y * fz, hi_y * fz - moment)
+                add(f"{ph.name}: ZMP in the support polygon", margin, 0.0 if enforce_zmp else -np.inf)
+            if ph.reach is not None:
+                add(f"{ph.name}: passive leg reach", 0.995 - ph.reach, 0.0)
+        ssp = phases[0]
+        end = np.concatenate([ssp.q[:, -1, 6:8] - self.q3[6:8], ssp.v[:, -1, 6:8]], axis=-1)
+        add("SSP: swing leg at posture 3 (angle, rate)", end, 0.0)
+        g_eq = len(names) - 4
+        _, origins, _ = self.model.pb.frames(ssp.q)
+        sole = origins[..., self.model.foot["right"], 1] - self.model.ankle_z
+        s = ssp.time / ssp.time[-1]
+        clear = (sole - self.clearance * np.sin(np.pi * s) ** 2)[:, 1:-1]
+        add("SSP: swing foot clearance", clear[:, ::max(1, self.ssp_stride // 2)], 0.0)
+        G = np.concatenate(g, axis=1)
+        lower = np.concatenate(lo)
+        upper = np.full(lower.shape, np.inf)
+        upper[g_eq:g_eq + 4] = 0.0
+        return J, G, lower, upper, names
+
+
+def ssp_grid(duration: float, h_max: float, h0: float = 5e-4, growth: float = 1.15) -> np.ndarray:
+    """SSP instants: steps from h0 growing by `growth` up to h_max, then h_max (s).
+
+    Lift-off starts a fast transient (the swing leg's damping against its inertia, time
+    constants down to 0.5 ms); the fine start resolves it, the rest needs no such steps."""
+    steps, h = [], h0
+    while sum(steps) + h < duration and h < h_max:
+        steps.append(h)
+        h *= growth
+    rest = duration - sum(steps)
+    n = max(1, int(math.ceil(rest / h_max - 1e-9)))
+    steps.extend([rest / n] * n)
+    return np.concatenate([[0.0], np.cumsum(steps)])
+
+
+def _trapezoid(e, t):
+    dt = np.diff(t)
+    return np.sum(0.5 * (e[..., 1:] + e[..., :-1]) * dt, axis=-1)

@@ -1,0 +1,294 @@
+"""The paper's step operators on the fast sagittal model (section II), batched.
+
+One step, left leg active until t4, left foot at y = 0, right foot at -l_step (posture 1) and
++l_step after landing (posture 3). Active-leg joints follow 7th-order polynomials (eq. 16);
+everything else follows from them:
+  Gamma_SSP  the swing leg (hip, knee) integrated forward (RK4) under its springs and damping
+             alone, with the stance foot flat and fixed; the swing ankle keeps the light foot
+             level (powered: the paper lumps the foot into f_P, section II);
+  Gamma_DSP  the closed chain: the passive leg's angles from the pelvis and the fixed foot;
+  f_P, f_A   (eqs. 7, 9) the wrenches that make the passive joints torque-free and balance the
+             base, and the active torques that remain.
+Arrays carry a leading batch axis (finite-difference copies) and a time axis.
+Joint columns of q are [left hip, knee, ankle, right hip, knee, ankle] = q[3:9].
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+
+from .config import PITCH_JOINTS
+from .planar import GRAVITY, PlanarBiped
+
+KIND = {0: "hip_pitch", 1: "knee", 2: "ankle_pitch"}  # joint column within a leg
+KIND_INDEX = np.array([PITCH_JOINTS.index(KIND[i % 3]) for i in range(6)])  # -> index in PITCH_JOINTS
+LEG_COLS = {"left": np.array([3, 4, 5]), "right": np.array([6, 7, 8])}
+FOOT_GROUP = {"left": "left_ankle_link", "right": "right_ankle_link"}
+
+
+# --- 7th-order polynomials (eq. 16) -----------------------------------------------------------
+def poly_basis(s):
+    """(3, len(s), 8) basis of value, d/ds, d2/ds2 for [p0, v0*T, p1, v1*T, c0..c3].
+
+    The cubic Hermite part meets the boundary values; c_k scale 16 s^2 (1-s)^2 s^k, which
+    leaves them untouched, so the four c's per joint are the free coefficients of eq. (16)."""
+    s = np.asarray(s, dtype=float)
+    P = np.zeros((3, len(s), 8))
+    herm = [np.array([2, -3, 0, 1.0]), np.array([1, -2, 1, 0.0]), np.array([-2, 3, 0, 0.0]), np.array([1, -1, 0, 0.0])]
+    for i, c in enumerate(herm):
+        p = np.poly1d(c)
+        P[0, :, i], P[1, :, i], P[2, :, i] = p(s), p.deriv()(s), p.deriv(2)(s)
+    bump = np.poly1d([1.0, -2.0, 1.0, 0.0, 0.0]) * 16.0  # 16 s^2 (1-s)^2
+    for k in range(4):
+        p = bump * np.poly1d([1.0] + [0.0] * k)
+        P[0, :, 4 + k], P[1, :, 4 + k], P[2, :, 4 + k] = p(s), p.deriv()(s), p.deriv(2)(s)
+    return P
+
+
+def poly_eval(basis, p0, v0, p1, v1, c, T):
+    """theta, theta_dot, theta_ddot (B, n, J) from boundary values (B, J) and c (B, J, 4)."""
+    coef = np.concatenate([p0[..., None], (v0 * T)[..., None], p1[..., None], (v1 * T)[..., None], c], axis=-1)
+    out = np.einsum("dnk,bjk->dbnj", basis, coef)
+    return out[0], out[1] / T, out[2] / T**2
+
+
+# --- springs ----------------------------------------------------------------------------------
+@dc.dataclass
+class SpringParams:
+    """Spring numbers as arrays over PITCH_JOINTS (ankle, knee, hip), batched (B, 3)."""
+
+    k: np.ndarray
+    rest: np.ndarray
+    k_prime: np.ndarray  # zero for linear springs
+    activation: np.ndarray
+    side: np.ndarray
+
+    def torque(self, theta):
+        """tau_k (eq. 18) for the six joints; theta (B, ..., 6) -> (B, ..., 6)."""
+        def per_joint(x):
+            x = x[:, KIND_INDEX]
+            return x.reshape((x.shape[0],) + (1,) * (theta.ndim - 2) + (6,))
+        tau = per_joint(self.k) * (theta - per_joint(self.rest))
+        side = per_joint(self.side)
+        engaged = np.maximum(0.0, side * (theta - per_joint(self.activation)))
+        return tau + per_joint(self.k_prime) * side * engaged
+
+    @classmethod
+    def from_spring_set(cls, springs, batch: int = 1) -> "SpringParams":
+        ap = springs.appended if springs.mode == "composite" else {}
+        def arr(f):
+            return np.tile(np.array([f(j) for j in PITCH_JOINTS], dtype=float), (batch, 1))
+        if springs.mode == "none":
+            zero = np.zeros((batch, 3))
+            return cls(zero, zero, zero, zero, np.ones((batch, 3)))
+        return cls(arr(lambda j: springs.stiffness[j]), arr(lambda j: springs.rest_rad[j]),
+                   arr(lambda j: ap[j].k_prime_Nm_per_rad if j in ap else 0.0),
+                   arr(lambda j: ap[j].activation_rad if j in ap else 0.0),
+                   arr(lambda j: ap[j].side if j in ap else 1.0))
+
+
+# --- the step ---------------------------------------------------------------------------------
+class StepModel:
+    """Kinematics and dynamics of one semi-active step, batched."""
+
+    def __init__(self, planar: PlanarBiped, *, damping: float, ankle_height: float, step_length: float,
+                 foot_length: float):
+        self.pb = planar
+        self.b = damping
+        self.ankle_z = ankle_height
+        self.l_step = step_length
+        self.foot_half = foot_length / 2
+        g = planar.groups
+        self.knee_offset = g[planar.by_name["left_shank"]].offset  # knee in the thigh frame
+        self.ankle_offset = g[planar.by_name["left_ankle_link"]].offset  # ankle in the shank frame
+        self.l1 = float(np.linalg.norm(self.knee_offset))
+        self.l2 = float(np.linalg.norm(self.ankle_offset))
+        assert abs(self.knee_offset[0]) < 1e-12 and abs(self.ankle_offset[0]) < 1e-12
+        for name in ("left_thigh", "right_thigh"):
+            assert np.allclose(g[planar.by_name[name]].offset, 0.0), "hips at the pelvis origin"
+        self.foot = {leg: planar.by_name[FOOT_GROUP[leg]] for leg in ("left", "right")}
+
+    # kinematics ------------------------------------------------------------------------------
+    def base_from_stance(self, leg_angles, foot_y):
+        """Pelvis (y, z, pitch) with `leg`'s foot flat, ankle at (foot_y, ankle height)."""
+        h, k, a = leg_angles[..., 0], leg_angles[..., 1], leg_angles[..., 2]
+        phi = -h + k - a
+        at, ash = k - a, -a  # thigh and shank absolute angles
+        ankle_rel = _rot(at, self.knee_offset) + _rot(ash, self.ankle_offset)
+        y = foot_y - ankle_rel[..., 0]
+        z = self.ankle_z - ankle_rel[..., 1]
+        return np.stack([y, z, phi], axis=-1)
+
+    def leg_to_foot(self, base, foot_y):
+        """Hip, knee, ankle angles of a leg whose flat foot's ankle is at (foot_y, ankle height)
+        (knee bent forward); also the reach ratio |hip-ankle| / (l1 + l2)."""
+        d = np.stack([foot_y - base[..., 0], self.ankle_z - base[..., 1]], axis=-1)
+        D = np.linalg.norm(d, axis=-1)
+        reach = D / (self.l1 + self.l2)
+        Dc = np.minimum(D, 0.999999 * (self.l1 + self.l2))
+        beta = np.arctan2(d[..., 0], -d[..., 1])
+        g1 = np.arccos(np.clip((self.l1**2 + Dc**2 - self.l2**2) / (2 * self.l1 * Dc), -1, 1))
+        g2 = np.arccos(np.clip((self.l2**2 + Dc**2 - self.l1**2) / (2 * self.l2 * Dc), -1, 1))
+        at, ash = beta + g1, beta - g2
+        return np.stack([at - base[..., 2], at - ash, -ash], axis=-1), reach
+
+    def contact_jacobian(self, q, leg, frames=None):
+        """(..., 3, 9) rows (foot pitch rate, ankle y, z velocity) and (..., 3) bias term."""
+        alpha, origins, _ = frames if frames is not None else self.pb.frames(q)
+        g = self.foot[leg]
+        p = origins[..., g, :]
+        J = np.concatenate([np.broadcast_to(self.pb.A[g], q.shape)[..., None, :],
+                            self.pb.point_jacobian(g, p, origins)], axis=-2)
+        return J, p
+
+    def contact_bias(self, q, v, leg, frames):
+        alpha, origins, _ = frames
+        g = self.foot[leg]
+        p = origins[..., g, :]
+        b = self.pb.point_bias(g, p, alpha, origins, v)
+        return np.concatenate([np.zeros(b.shape[:-1] + (1,)), b], axis=-1)
+
+    def solve_unknown(self, J, rhs_bias, x, cols):
+        """x with x[cols] set so that J x + rhs_bias = 0 (J square in cols), batched."""
+        x = x.copy()
+        x[..., cols] = 0.0
+        r = np.einsum("...ij,...j->...i", J, x) + rhs_bias
+        x[..., cols] = -np.linalg.solve(J[..., cols], r[..., None])[..., 0]
+        return x
+
+    # dynamics --------------------------------------------------------------------------------
+    def mass_and_bias(self, q, v, frames=None):
+        """M(q) (..., 9, 9) and h(q, v) = C v - tau_g (..., 9), one pass over the bodies."""
+        pb = self.pb
+        alpha, origins, coms = frames if frames is not None else pb.frames(q)
+        n = q.shape[-1]
+        M = np.zeros(q.shape[:-1] + (n, n))
+        h = np.zeros(q.shape)
+        for g, grp in enumerate(pb.groups):
+            J = pb.point_jacobian(g, coms[..., g, :], origins)
+            M += grp.mass * np.einsum("...ki,...kj->...ij", J, J)
+            M += grp.inertia * np.outer(pb.A[g], pb.A[g])
+            bias = pb.point_bias(g, coms[..., g, :], alpha, origins, v)
+            h += grp.mass * np.einsum("...ji,...j->...i", J, bias - GRAVITY)
+        return M, h
+
+    def joint_torque(self, q, v, springs: SpringParams):
+        """Springs and damping at the six joints (paper's sign, as eq. 2's K(theta - rest) + d)."""
+        return springs.torque(q[..., 3:]) + self.b * v[..., 3:]
+
+
+def _rot(alpha, p):
+    c, s = np.cos(alpha), np.sin(alpha)
+    return np.stack([c * p[0] - s * p[1], s * p[0] + c * p[1]], axis=-1)
+
+
+# --- single support: Gamma_SSP --------------------------------------------------------------
+def ssp_state(model: StepModel, th_a, thd_a, x, stance_y=0.0):
+    """Full (q, v, frames) in SSP from the left (stance) leg's angles/rates and the swing state
+    x = (right hip, right knee, their rates), the right foot kept level."""
+    shape = x.shape[:-1]
+    q = np.zeros(shape + (9,))
+    q[..., 3:6] = th_a
+    q[..., 6:8] = x[..., 0:2]
+    base = model.base_from_stance(th_a, stance_y)
+    q[..., 0:3] = base
+    q[..., 8] = -(base[..., 2] + q[..., 6] - q[..., 7])
+    frames = model.pb.frames(q)
+    v = np.zeros(shape + (9,))
+    v[..., 3:6] = thd_a
+    v[..., 6:8] = x[..., 2:4]
+    phid = -(thd_a[..., 0] - thd_a[..., 1] + thd_a[..., 2])
+    v[..., 8] = -(phid + v[..., 6] - v[..., 7])
+    J, _ = model.contact_jacobian(q, "left", frames)
+    v = model.solve_unknown(J, np.zeros(shape + (3,)), v, BASE)
+    return q, v, frames, J
+
+
+BASE = np.array([0, 1, 2])
+
+
+def ssp_accelerations(model: StepModel, q, v, frames, J, thdd_a, springs: SpringParams):
+    """a (..., 9) of the SSP motion: stance joints prescribed, swing hip/knee free (eq. 2 with
+    zero motor torque there), swing ankle keeping the foot level, stance foot still."""
+    bias = model.contact_bias(q, v, "left", frames)
+    phidd = -(thdd_a[..., 0] - thdd_a[..., 1] + thdd_a[..., 2])
+
+    def accel(w_h, w_k):
+        a = np.zeros(q.shape)
+        a[..., 3:6] = thdd_a
+        a[..., 6] = w_h
+        a[..., 7] = w_k
+        a[..., 8] = -(phidd + w_h - w_k)
+        return model.solve_unknown(J, bias, a, BASE)
+
+    a0 = accel(0.0, 0.0)
+    T = np.stack([accel(1.0, 0.0) - a0, accel(0.0, 1.0) - a0], axis=-1)  # (..., 9, 2)
+    M, h = model.mass_and_bias(q, v, frames)
+    tau_j = model.joint_torque(q, v, springs)  # (..., 6)
+    rows = np.array([6, 7])
+    lhs = np.einsum("...ij,...jk->...ik", M[..., rows, :], T)
+    rhs = -(np.einsum("...ij,...j->...i", M[..., rows, :], a0) + h[..., rows] + tau_j[..., 3:5])
+    w = np.linalg.solve(lhs, rhs[..., None])[..., 0]
+    return a0 + np.einsum("...ij,...j->...i", T, w)
+
+
+def ssp_rollout(model: StepModel, th_a, thd_a, thdd_a, x0, h, springs: SpringParams):
+    """Swing leg (hip, knee, rates) integrated over a time grid with steps h (N,), x (B, N+1, 4).
+
+    th_a, thd_a, thdd_a (B, N+1, 3): the stance leg on the grid. The swing leg's damping
+    against its small inertia is stiff (time constants down to 0.5 ms), so the scheme is the
+    linearly implicit trapezoidal rule (second order, A-stable) with a finite-difference
+    Jacobian, all evaluations of a step batched into one call."""
+    B, n1, _ = th_a.shape
+    N = n1 - 1
+    eps = 1e-7
+    E = np.concatenate([np.zeros((1, 4)), eps * np.eye(4)])  # x and 4 perturbations
+    sp_rep = SpringParams(*[np.repeat(getattr(springs, f.name), 6, axis=0) for f in dc.fields(SpringParams)])
+
+    def f(xs, ths, thds, thdds):
+        q, v, frames, J = ssp_state(model, ths, thds, xs)
+        a = ssp_accelerations(model, q, v, frames, J, thdds, sp_rep)
+        return np.concatenate([xs[..., 2:4], a[..., 6:8]], axis=-1)
+
+    X = np.zeros((B, N + 1, 4))
+    X[:, 0] = x = x0
+    eye = np.eye(4)
+    for k in range(N):
+        # rows per batch member: f(t_k, x), f(t_k+1, x + E_i) for i = 0..4
+        xs = np.concatenate([x[:, None, :], x[:, None, :] + E[None]], axis=1)  # (B, 6, 4)
+        idx = np.array([k] + [k + 1] * 5)
+        F = f(xs.reshape(B * 6, 4), th_a[:, idx].reshape(B * 6, 3), thd_a[:, idx].reshape(B * 6, 3),
+              thdd_a[:, idx].reshape(B * 6, 3)).reshape(B, 6, 4)
+        f_now, f_next = F[:, 0], F[:, 1]
+        Jx = np.transpose((F[:, 2:] - f_next[:, None, :]) / eps, (0, 2, 1))  # (B, 4, 4) df/dx
+        hk = float(h[k]) if np.ndim(h) else float(h)
+        dx = np.linalg.solve(eye - 0.5 * hk * Jx, (0.5 * hk * (f_now + f_next))[..., None])[..., 0]
+        x = x + dx
+        X[:, k + 1] = x
+    return X
+
+
+def _squeeze_time(sp: SpringParams) -> SpringParams:
+    return sp
+
+
+def wrench_rows(model: StepModel, q, v, a, springs: SpringParams, frames=None):
+    """Generalized force eq. (2) needs before motors and ground: ID + springs + damping."""
+    r = model.pb.inverse_dynamics(q, v, a)
+    r[..., 3:] += model.joint_torque(q, v, springs)
+    return r
+
+
+def ssp_solution(model: StepModel, th_a, thd_a, thdd_a, X, springs: SpringParams):
+    """q, v, a, stance wrench F (m_x, f_y, f_z) and joint torques (6, motors) on the SSP grid.
+
+    The base rows give the stance wrench (eq. 9); the joint rows what the motors supply; the
+    swing hip and knee rows are zero by construction (checked by the evaluator)."""
+    q, v, frames, J = ssp_state(model, th_a, thd_a, X)
+    a = ssp_accelerations(model, q, v, frames, J, thdd_a, springs)
+    r = wrench_rows(model, q, v, a, springs)
+    F = np.linalg.solve(np.swapaxes(J[..., :, BASE], -1, -2), r[..., BASE][..., None])[..., 0]
+    tau = r[..., 3:] - np.einsum("...ji,...j->...i", J[..., :, 3:], F)
+    return q, v, a, F, tau

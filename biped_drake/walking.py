@@ -1,0 +1,269 @@
+"""Walking in simulation: a Gait played step after step, semi-active or powered (section VI).
+
+  GaitSchedule (timing from the Gait) ──fsm──► SemiActiveSelector
+  GaitReference ──desired_state, feedforward_torque──► PdFeedforward ──► selector ──► plant
+  plant ──contact results──► FootContacts ──► logger (per-foot force and centre of pressure)
+semi-active: springs as designed, the passive leg's motors off (the swing ankle stays on in SSP,
+README); powered: springs removed, every joint tracked, the feedforward from the spring-less
+robot's inverse dynamics along the same Gait (same contact wrenches: tau + spring torque).
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import time
+
+import numpy as np
+from pydrake.multibody.plant import ContactResults
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
+from pydrake.systems.primitives import LogVectorOutput
+
+from .config import LEGS, BipedConfig, GaitTiming
+from .diagram import build_biped_diagram, make_simulator
+from .gait import JOINT_ORDER, Gait
+from .postures import Posture, posture_to_q
+from .springs import spring_torque
+from .schedule import Phase, schedule_at
+
+MODES = ("semi-active", "powered")
+SWING_POWERED = ("ankle_pitch",)
+
+
+class WalkingError(RuntimeError):
+    """The robot fell or the run could not be set up; `result` keeps the log up to the fall."""
+
+    def __init__(self, message, result=None):
+        super().__init__(message)
+        self.result = result
+
+
+def gait_timing(gait: Gait, step_length: float) -> GaitTiming:
+    t1, t3, t4, t5 = (float(t) for t in gait.phase_times)
+    return GaitTiming(t1_s=t1, t3_s=t3, t4_s=t4, t5_s=t5, step_length_m=step_length)
+
+
+def _swap(x):
+    return np.concatenate([x[3:6], x[0:3]])
+
+
+class GaitReference(LeafSystem):
+    """Desired joint angles, rates and feedforward torques along `num_steps` steps of a Gait.
+
+    Step k plays the Gait (left leg active) for even k and the Gait with its legs exchanged for
+    odd k; before t = 0 and after the last step it holds the first / last posture.
+    Outputs `desired_state` [q_d; v_d] (2 n_u, rad, rad/s) and `feedforward_torque` (n_u, N*m)
+    in the plant's actuator order; joints the Gait does not move (roll, yaw) get zeros.
+    mode "powered": the feedforward adds the spring torques the removed springs would give.
+    """
+
+    def __init__(self, gait: Gait, joint_names, *, num_steps: int, mode: str):
+        super().__init__()
+        self.gait = gait
+        self.num_steps = int(num_steps)
+        self.mode = mode
+        self.T = gait.step_duration
+        self._cols = np.array([JOINT_ORDER.index(n) if n in JOINT_ORDER else -1 for n in joint_names])
+        kinds = [n.split("_", 1)[1] for n in JOINT_ORDER]
+        ff = gait.tau.copy()
+        if mode == "powered" and gait.springs.mode != "none":
+            ff = ff + np.stack([spring_torque(k, gait.q[:, 3 + i], gait.springs) for i, k in enumerate(kinds)], axis=1)
+        self._ff = ff
+        n = len(joint_names)
+        self.DeclareVectorOutputPort("desired_state", 2 * n, self._calc_state)
+        self.DeclareVectorOutputPort("feedforward_torque", n, self._calc_ff)
+
+    def sample(self, t: float):
+        """(q_j, v_j, tau_ff) of the six pitch joints in JOINT_ORDER at time t."""
+        g = self.gait
+        if t <= 0.0:
+            k, tau = 0, 0.0
+        elif t >= self.num_steps * self.T:
+            k, tau = self.num_steps - 1, self.T
+        else:
+            k = int(t // self.T)
+            tau = t - k * self.T
+        p, q, v, _ = g.sample(tau)
+        idx = g.phase_slice(p)
+        ff = np.array([np.interp(tau, g.time[idx], self._ff[idx, j]) for j in range(6)])
+        qj, vj = q[3:9], v[3:9]
+        if t >= self.num_steps * self.T:
+            vj = np.zeros(6)
+        if k % 2 == 1:
+            qj, vj, ff = _swap(qj), _swap(vj), _swap(ff)
+        return qj, vj, ff
+
+    def _expand(self, x):
+        out = np.zeros(len(self._cols))
+        m = self._cols >= 0
+        out[m] = x[self._cols[m]]
+        return out
+
+    def _calc_state(self, context, output: BasicVector):
+        q, v, _ = self.sample(context.get_time())
+        output.SetFromVector(np.concatenate([self._expand(q), self._expand(v)]))
+
+    def _calc_ff(self, context, output: BasicVector):
+        output.SetFromVector(self._expand(self.sample(context.get_time())[2]))
+
+
+class FootContacts(LeafSystem):
+    """Contact results -> per foot [f_x, f_y, f_z (N, on the foot, world), CoP x, y (m), points]
+    for left then right, and a last entry: the number of contacts on any other body."""
+
+    def __init__(self, plant, model):
+        super().__init__()
+        self._feet = {plant.GetBodyByName(f"{leg}_foot", model).index(): i for i, leg in enumerate(LEGS)}
+        self._world = plant.world_body().index()
+        floor = [b for b in plant.GetBodyIndices(plant.world_body().model_instance())]
+        self._ground = set(floor) | {self._world}
+        self.DeclareAbstractInputPort("contact_results", plant.get_contact_results_output_port().Allocate())
+        self.DeclareVectorOutputPort("feet", 13, self._calc)
+
+    def _calc(self, context, output: BasicVector):
+        results: ContactResults = self.get_input_port(0).Eval(context)
+        out = np.zeros(13)
+        moment = np.zeros((2, 2))
+        for i in range(results.num_point_pair_contacts()):
+            info = results.point_pair_contact_info(i)
+            a, b = info.bodyA_index(), info.bodyB_index()
+            f = info.contact_force()  # on B, world frame
+            p = info.contact_point()
+            for body, sign in ((b, 1.0), (a, -1.0)):
+                if body in self._feet:
+                    k = self._feet[body]
+                    out[6 * k:6 * k + 3] += sign * f
+                    moment[k] += sign * f[2] * p[:2]
+                    out[6 * k + 5] += 1
+                    break
+            else:
+                out[12] += 1
+        for k in range(2):
+            fz = out[6 * k + 2]
+            out[6 * k + 3:6 * k + 5] = moment[k] / fz if fz > 1e-9 else np.nan
+        output.SetFromVector(out)
+
+
+@dc.dataclass
+class WalkingLog:
+    times: np.ndarray
+    q: np.ndarray  # (N, nq) plant positions
+    v: np.ndarray  # (N, nv)
+    tau: np.ndarray  # (N, n_u) motor torques, N*m
+    gains: np.ndarray  # (N, n_u) 0 off .. 1 on
+    desired: np.ndarray  # (N, 2 n_u)
+    feet: np.ndarray  # (N, 13) FootContacts
+    joint_q: np.ndarray  # (N, n_u) actuated joint angles
+    joint_v: np.ndarray
+    pelvis: np.ndarray  # (N, 3) m
+    foot_xyz: dict  # leg -> (N, 3) ankle frame position, m
+    joint_names: list
+    spring_torque: np.ndarray  # (N, n_u) N*m (zeros in powered mode)
+
+
+def initial_positions(handles, gait: Gait) -> np.ndarray:
+    q = gait.q[0]
+    joints = {n: 0.0 for n in handles.joint_names}
+    for i, n in enumerate(JOINT_ORDER):
+        joints[n] = float(q[3 + i])
+    return posture_to_q(handles, Posture(float(q[0]), float(q[1]), float(q[2]), joints))
+
+
+def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", dim: str = "sagittal",
+                steps: int = 10, rest_s: float = 0.5, meshcat=None, log_period_s: float = 0.005):
+    """Simulate `steps` steps of `gait`; returns (metrics dict, WalkingLog). WalkingError on a fall."""
+    from .metrics import walking_metrics
+
+    if mode not in MODES:
+        raise ValueError(f"mode = {mode!r}: must be one of {', '.join(MODES)}")
+    if steps < 1:
+        raise ValueError(f"steps = {steps}: must be >= 1")
+    timing = gait_timing(gait, config.timing.step_length_m)
+    springs = gait.springs.mode if mode == "semi-active" else "none"
+    spring_set = gait.springs if mode == "semi-active" else None
+
+    def make_reference(handles):
+        return GaitReference(gait, handles.joint_names, num_steps=steps, mode=mode)
+
+    def extra(builder, handles, schedule):
+        contacts = builder.AddNamedSystem("foot_contacts", FootContacts(handles.plant, handles.model))
+        builder.Connect(handles.plant.get_contact_results_output_port(), contacts.get_input_port(0))
+        return {"contacts": contacts,
+                "contacts_logger": LogVectorOutput(contacts.get_output_port(0), builder, log_period_s),
+                "reference_logger": None}
+
+    bd = build_biped_diagram(config, dim=dim, springs=springs, mode=mode, make_reference=make_reference,
+                             num_steps=steps, spring_set=spring_set, meshcat=meshcat, timing=timing,
+                             swing_powered=SWING_POWERED, extra=extra, log_period_s=log_period_s)
+    handles = bd.handles
+    plant = handles.plant
+    q0 = initial_positions(handles, gait)
+    simulator = make_simulator(bd, q0)
+    pelvis = plant.GetBodyByName("pelvis", handles.model)
+    fall_height = config.simulation.fall_pelvis_height_m
+    fall = {}
+
+    def monitor(root_context):
+        pc = plant.GetMyContextFromRoot(root_context)
+        z = plant.EvalBodyPoseInWorld(pc, pelvis).translation()[2]
+        other = bd.extras["contacts"].get_output_port(0).Eval(
+            bd.extras["contacts"].GetMyContextFromRoot(root_context))[12]
+        if z < fall_height or other > 0:
+            t = root_context.get_time()
+            phase, leg, k, _ = schedule_at(t, timing, num_steps=steps)
+            fall.update(t=t, step=int(k), phase=Phase(phase).name,
+                        reason=f"pelvis at {z:.3f} m < {fall_height} m" if z < fall_height
+                        else f"{int(other)} contact(s) on a body other than the feet")
+            return EventStatus.ReachedTermination(bd.diagram, "fell")
+        return EventStatus.Succeeded()
+
+    simulator.set_monitor(monitor)
+    if meshcat is not None:
+        bd.meshcat_visualizer.StartRecording()
+    duration = steps * timing.step_duration_s + rest_s
+    start = time.perf_counter()
+    simulator.AdvanceTo(duration)
+    wall = time.perf_counter() - start
+    if meshcat is not None:
+        bd.meshcat_visualizer.StopRecording()
+        bd.meshcat_visualizer.PublishRecording()
+    context = simulator.get_context()
+    log = _collect(bd, context, gait)
+    metrics = walking_metrics(log, config, gait, timing=timing, steps=steps, mode=mode, dim=dim)
+    sim_time = float(context.get_time())
+    metrics.update({"fell": bool(fall), "real_time_factor": sim_time / wall, "wall_time_s": wall,
+                    "simulated_s": sim_time})
+    if fall:
+        metrics["fall"] = fall
+        metrics["steps_completed"] = fall["step"]
+    else:
+        metrics["steps_completed"] = steps
+    return metrics, log, bd
+
+
+def _collect(bd, context, gait) -> WalkingLog:
+    handles = bd.handles
+    plant = handles.plant
+    xs = bd.state_logger.FindLog(context)
+    times = xs.sample_times()
+    X = xs.data().T
+    nq = plant.num_positions()
+    tau = bd.actuation_logger.FindLog(context).data().T
+    gains = bd.gains_logger.FindLog(context).data().T
+    feet = bd.extras["contacts_logger"].FindLog(context).data().T
+    n = min(len(times), len(tau), len(gains), len(feet))
+    times, X, tau, gains, feet = times[:n], X[:n], tau[:n], gains[:n], feet[:n]
+    ref = bd.reference
+    desired = np.array([np.concatenate([ref._expand(a) for a in ref.sample(t)[:2]]) for t in times])
+    from .standing import track_bodies
+    tracks = track_bodies(handles, times, X.T, ["pelvis", "left_foot", "right_foot"])
+    qi = handles.actuated_position_indices()
+    vi = handles.actuated_velocity_indices() + nq
+    kinds = [n_.split("_", 1)[1] for n_ in handles.joint_names]
+    springs = gait.springs
+    if handles.springs == "none":
+        ks = np.zeros((n, len(kinds)))
+    else:
+        ks = np.stack([spring_torque(k, X[:, qi[i]], springs) if k in springs.stiffness else np.zeros(n)
+                       for i, k in enumerate(kinds)], axis=1)
+    return WalkingLog(times, X[:, :nq], X[:, nq:], tau, gains, desired, feet, X[:, qi], X[:, vi],
+                      tracks["pelvis"], {leg: tracks[f"{leg}_foot"] for leg in LEGS}, list(handles.joint_names), ks)

@@ -1,0 +1,106 @@
+"""The fast sagittal model equals the plant; Gamma_SSP agrees with the plant integrated by a second
+method; the wrenches of eqs. (7), (9) balance the robot (the plant's eq. 2 residual)."""
+
+import numpy as np
+import pytest
+from pydrake.multibody.tree import MultibodyForces
+from scipy.integrate import solve_ivp
+
+from biped_drake.dynamics import SagittalDynamics
+from biped_drake.gaitopt import Engine
+from biped_drake.planar import PlanarBiped
+from biped_drake.stepmodel import SpringParams, poly_basis, poly_eval, ssp_rollout, ssp_state
+
+
+@pytest.fixture(scope="module")
+def engine(config):
+    return Engine(config)
+
+
+def test_inverse_dynamics_equals_plant(engine):
+    plant = engine.dyn.handles.plant
+    context = plant.CreateDefaultContext()
+    pb = engine.planar
+    rng = np.random.default_rng(3)
+    for i in range(25):
+        q, v, a = rng.uniform(-1, 1, 9), rng.uniform(-3, 3, 9), rng.uniform(-20, 20, 9)
+        plant.SetPositions(context, q)
+        plant.SetVelocities(context, v)
+        forces = MultibodyForces(plant)
+        plant.CalcForceElementsContribution(context, forces)
+        expected = plant.CalcInverseDynamics(context, a, forces)
+        got = pb.inverse_dynamics(q, v, a)
+        assert np.max(np.abs(got - expected)) < 1e-9, f"state {i}: inverse dynamics differs by {np.abs(got - expected).max()}"
+        assert np.max(np.abs(pb.mass_matrix(q) - plant.CalcMassMatrix(context))) < 1e-9, f"state {i}: mass matrix"
+    # batched evaluation gives the same rows
+    Q, V, A = rng.uniform(-1, 1, (7, 9)), rng.uniform(-1, 1, (7, 9)), rng.uniform(-1, 1, (7, 9))
+    batch = pb.inverse_dynamics(Q, V, A)
+    for i in range(7):
+        assert np.allclose(batch[i], pb.inverse_dynamics(Q[i], V[i], A[i]), atol=1e-12)
+
+
+def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, engine):
+    """Stance leg on a polynomial, swing hip and knee free under springs and damping: our
+    linearly implicit trapezoid on PlanarBiped vs scipy's Radau (rtol 1e-10) on the plant's eq. (2)."""
+    springs = engine.springs("linear", {"ankle_pitch": 0.3, "knee": 1.5, "hip_pitch": 0.6})
+    st = engine.shooting(springs, (0.6, 0.5, 0.5))
+    q1, q3 = st.q1, st.q3
+    T = 0.6
+    c = np.array([[0.3, -0.2, 0.1, 0.0], [0.2, 0.1, -0.1, 0.05], [-0.1, 0.0, 0.2, 0.1]])[None]
+    zero = np.zeros((1, 3))
+
+    def stance(t):
+        b = poly_basis(np.atleast_1d(t / T))
+        return [x[:, 0] for x in poly_eval(b, q1[None, 3:6], zero, q3[None, 3:6], zero, c, T)]
+
+    sp = SpringParams.from_spring_set(springs, 1)
+    grid = np.linspace(0, T, 601)
+    th, thd, thdd = poly_eval(poly_basis(grid / T), q1[None, 3:6], zero, q3[None, 3:6], zero, c, T)
+    x0 = np.r_[q1[6:8], 0.0, 0.0][None]
+    ours = ssp_rollout(st.model, th, thd, thdd, x0, np.diff(grid), sp)[0, -1]
+    dyn: SagittalDynamics = engine.dyn
+    k = springs.stiffness
+    rest = springs.rest_rad
+
+    def rhs(t, x):
+        a_th, a_thd, a_thdd = stance(t)
+        q, v, frames, J = ssp_state(st.model, a_th, a_thd, x[None])
+        q, v = q[0], v[0]
+        # plant: solve eq. (2) for the swing hip and knee accelerations with the stance foot still
+        from biped_drake.stepmodel import ssp_accelerations
+        def residual(w):
+            a = np.zeros(9)
+            a[3:6] = a_thdd[0]
+            a[6:8] = w
+            phidd = -(a_thdd[0, 0] - a_thdd[0, 1] + a_thdd[0, 2])
+            a[8] = -(phidd + w[0] - w[1])
+            a = st.model.solve_unknown(J[0], st.model.contact_bias(q[None], v[None], "left", st.model.pb.frames(q[None]))[0], a, np.array([0, 1, 2]))
+            r = dyn.residual(q, v, a, np.zeros(6), {}, k, rest)
+            return r[[6, 7]], a
+        r0, _ = residual(np.zeros(2))
+        cols = np.column_stack([residual(e)[0] - r0 for e in np.eye(2)])
+        w = np.linalg.solve(cols, -r0)
+        return np.r_[x[2:4], w]
+
+    ref = solve_ivp(rhs, (0.0, T), x0[0], method="Radau", rtol=1e-10, atol=1e-12).y[:, -1]
+    assert np.max(np.abs(ours[:2] - ref[:2])) < 1e-4, f"swing hip/knee at t3 differ: ours {ours}, plant {ref}"
+    assert np.max(np.abs(ours[2:] - ref[2:])) < 1e-3, f"swing rates at t3 differ: ours {ours}, plant {ref}"
+
+
+def test_wrenches_balance_the_robot(config, engine):
+    """In every phase, the plant's eq. (2) residual with our wrenches and torques is zero:
+    base rows (total momentum rate) and the unpowered joints (torque-free) to 1e-9."""
+    springs = engine.springs("linear", {"ankle_pitch": 0.3, "knee": 1.0, "hip_pitch": 0.5})
+    st = engine.shooting(springs, (1.0, 0.5, 0.5))
+    x = st.initial_parameters()
+    x[:42] += 0.05 * np.random.default_rng(0).standard_normal(42)
+    dyn = engine.dyn
+    for ph in st.phases(x[None]):
+        for i in range(0, len(ph.time), max(1, len(ph.time) // 12)):
+            q, v, a = ph.q[0, i], ph.v[0, i], ph.a[0, i]
+            u = np.where(ph.powered, ph.tau[0, i], 0.0)
+            wrenches = {"left": ph.f_left[0, i]}
+            if ph.name != "SSP":
+                wrenches["right"] = ph.f_right[0, i]
+            r = dyn.residual(q, v, a, u, wrenches, springs.stiffness, springs.rest_rad)
+            assert np.max(np.abs(r)) < 1e-9, f"{ph.name} t = {ph.time[i]:.3f} s: eq. (2) residual {np.abs(r).max():.2e}"
