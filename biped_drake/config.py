@@ -198,10 +198,10 @@ class OptimizationParams:
     solver: str = "snopt"  # snopt | ipopt
     contact_scheme: str = "position"  # position | posa (see biped_drake/transcription.py)
     dsp_lengthen_factors: list[float] = dc.field(default_factory=lambda: [1.0, 2.0])  # DSP1, DSP2 durations tried, x (t4 - t3), (t5 - t4) (section IV); assumption
-    min_normal_force_fraction: float = 0.1  # each foot in contact carries at least this share of the weight; assumption (margin for the simulation)
+    min_normal_force_fraction: float = 0.05  # each foot in contact carries at least this share of the weight; assumption (margin for the simulation)
     zmp_margin_m: float = 0.001  # m, ZMP / CoP kept this far inside (the evaluator checks >= 0); assumption
     integration_step_s: float = 0.01  # s, largest Gamma_SSP step (linearly implicit trapezoid; finer after lift-off); assumption
-    dsp_samples: int = 31  # instants per DSP phase for J and the constraints; assumption
+    dsp_samples: int = 61  # instants per DSP phase for J and the constraints; assumption
     zmp_rule: str = "support_polygon"  # support_polygon (section III: ZMP of both feet) | per_foot (each foot's CoP in its sole)
     liftoff_zmp_window_s: float = 0.05  # s, after lift-off the stance CoP is reported, not bounded (README); assumption
 

@@ -141,10 +141,25 @@ def gait_from_shooting(st: StepShooting, x, info: dict):
                 powered=np.array([p.powered for p in phases]), springs=st.spring_set(x), info=dict(info))
 
 
-def _solve_all(st: StepShooting, x, *, solver, enforce_zmp):
+FEASIBLE = 1e-5  # largest constraint violation accepted from the solver (N, N*m, rad, m); the
+# evaluator then checks the physical limits, which the optimizer keeps with margins (0.95 mu, ...)
+
+
+def _solve_all(st: StepShooting, x, *, solver, enforce_zmp, restarts=2):
+    """All parameters at once; warm restarts (up to `restarts`) while a small violation is left."""
     free = np.arange(st.layout.size)
     x, result, prob = solve_subset(st, x, free, PHASES, solver=solver, enforce_zmp=enforce_zmp)
-    return x, result, prob.evaluations
+    n = prob.evaluations
+    m = measure(st, x, enforce_zmp=enforce_zmp)
+    for _ in range(restarts):
+        if m.violation <= FEASIBLE or m.violation > 1e-2:
+            break
+        again, _, prob = solve_subset(st, x, free, PHASES, solver=solver, enforce_zmp=enforce_zmp)
+        n += prob.evaluations
+        m2 = measure(st, again, enforce_zmp=enforce_zmp)
+        if m2.violation < m.violation:
+            x, m = again, m2
+    return x, m, n
 
 
 def zmp_failing_phases(st: StepShooting, x) -> list[str]:
@@ -195,26 +210,33 @@ def optimize_simultaneous(config: BipedConfig, *, solver: str | None = None, spr
             xs = x.copy()
             if start > 0:
                 xs[:42] += 0.05 * rng.standard_normal(42)
-            relaxed, r1, n1 = _solve_all(st, xs, solver=solver, enforce_zmp=False)
-            m1 = measure(st, relaxed, enforce_zmp=False)
+            if warm_start is not None and start == 0 and not tried:
+                # a warm start that already meets the ZMP goes straight to the full problem
+                direct, m2, n2 = _solve_all(st, xs, solver=solver, enforce_zmp=True)
+                evaluations += n2
+                log(f"  durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s, warm start: "
+                    f"J = {m2.J:.4g}, worst violation {m2.violation:.2e} ({m2.worst})")
+                if m2.violation <= FEASIBLE:
+                    results.append((m2, m2))
+                    continue
+            relaxed, m1, n1 = _solve_all(st, xs, solver=solver, enforce_zmp=False)
             evaluations += n1
             log(f"  durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s, start {start}: "
                 f"ZMP relaxed J = {m1.J:.4g}, worst violation {m1.violation:.2e} ({m1.worst})")
-            if m1.violation > 1e-6:
+            if m1.violation > FEASIBLE:
                 results.append((m1, None))
                 continue
-            final, r2, n2 = _solve_all(st, relaxed, solver=solver, enforce_zmp=True)
-            m2 = measure(st, final)
+            final, m2, n2 = _solve_all(st, relaxed, solver=solver, enforce_zmp=True)
             evaluations += n2
             log(f"  ... ZMP enforced J = {m2.J:.4g}, worst violation {m2.violation:.2e} ({m2.worst})")
             results.append((m1, m2))
-        ok = [m2 for _, m2 in results if m2 is not None and m2.violation <= 1e-6]
+        ok = [m2 for _, m2 in results if m2 is not None and m2.violation <= FEASIBLE]
         tried.append({"durations_s": list(durations), "feasible": bool(ok),
                       "J": min((m.J for m in ok), default=None)})
         if ok:
             best = min(ok, key=lambda m: m.J)
             break
-        relaxed_ok = [m1 for m1, _ in results if m1.violation <= 1e-6]
+        relaxed_ok = [m1 for m1, _ in results if m1.violation <= FEASIBLE]
         if relaxed_ok:  # only the ZMP fails: lengthen the failing phase(s)
             x = relaxed_ok[0].x
             failing = zmp_failing_phases(st, x)
@@ -237,7 +259,8 @@ def optimize_simultaneous(config: BipedConfig, *, solver: str | None = None, spr
             "spring_mode": spring_mode, "free_rest_angles": free_rest_angles, "durations_tried": tried,
             "wall_time_s": wall, "evaluations": evaluations, "config_hash": config.hash()}
     if best is None:
-        worst = min((m for r in results for m in r if m is not None), key=lambda m: m.violation)
+        enforced = [m2 for _, m2 in results if m2 is not None]
+        worst = min(enforced or [m1 for m1, _ in results], key=lambda m: m.violation)
         worst.info = info
         raise StepOptimizationError(
             f"no feasible step within the lengthening schedule: worst constraint '{worst.worst}' "
@@ -265,7 +288,7 @@ def _composite_resolve(eng: Engine, sol: StepSolution, *, solver, log):
     x, result, prob = solve_subset(st, x, free, PHASES, solver=solver, enforce_zmp=True)
     m = measure(st, x)
     log(f"  composite springs (eq. 19): J = {m.J:.4g}, worst violation {m.violation:.2e} ({m.worst})")
-    if m.violation > 1e-6:
+    if m.violation > FEASIBLE:
         raise StepOptimizationError(f"composite re-solve infeasible: '{m.worst}' violated by {m.violation:.3g}", m)
     return m
 

@@ -15,9 +15,10 @@ from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoD
 from pydrake.solvers import IpoptSolver, MathematicalProgram, SnoptSolver, SolverOptions
 
 SOLVER_OPTIONS = {
-    "snopt": {"Major optimality tolerance": 1e-6, "Major feasibility tolerance": 1e-9,
-              "Major iterations limit": 400, "Iterations limit": 100000},
-    "ipopt": {"tol": 1e-7, "constr_viol_tol": 1e-9, "max_iter": 400, "print_level": 0},
+    # optimality to 1e-4: forward-difference gradients (step 1e-6) are not exact to better than ~1e-5
+    "snopt": {"Major optimality tolerance": 1e-4, "Major feasibility tolerance": 1e-9,
+              "Major iterations limit": 300, "Iterations limit": 100000},
+    "ipopt": {"tol": 1e-4, "constr_viol_tol": 1e-9, "max_iter": 300, "print_level": 0},
 }
 
 

@@ -85,7 +85,11 @@ class StepShooting:
         self.min_fz = o.min_normal_force_fraction * self.weight
         self.zmp_margin = o.zmp_margin_m
         self.times = self._times()
-        self.ssp_stride = max(1, int(round(0.02 / float(np.max(self.h)))))  # SSP path constraints every ~20 ms
+        # SSP path constraints: every instant of the fine lift-off steps, then about every 20 ms
+        stride = max(1, int(round(0.02 / float(np.max(self.h)))))
+        fine = np.flatnonzero(self.t_ssp < 0.1)
+        self.ssp_rows = np.unique(np.r_[fine, np.arange(fine[-1], self.n_ssp + 1, stride), self.n_ssp])
+        self.ssp_stride = stride
 
     # --- parameters ---------------------------------------------------------------------------
     def initial_parameters(self) -> np.ndarray:
@@ -209,7 +213,7 @@ class StepShooting:
         for ph in phases:
             e = np.sum(ph.tau[..., ph.powered] ** 2, axis=-1)
             J += _trapezoid(e, ph.time)
-            k = slice(None, None, self.ssp_stride) if ph.name == "SSP" else slice(None)
+            k = self.ssp_rows if ph.name == "SSP" else slice(None)
             add(f"{ph.name}: torque limit", self.effort - np.abs(ph.tau[:, k][..., ph.powered]), 0.0)
             for leg, f in (("left", ph.f_left), ("right", ph.f_right)):
                 if ph.name == "SSP" and leg == "right":

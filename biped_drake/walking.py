@@ -5,7 +5,7 @@
   plant ──contact results──► FootContacts ──► logger (per-foot force and centre of pressure)
 semi-active: springs as designed, the passive leg's motors off (the swing ankle stays on in SSP,
 README); powered: springs removed, every joint tracked, the feedforward from the spring-less
-robot's inverse dynamics along the same Gait (same contact wrenches: tau + spring torque).
+robot's inverse dynamics along the same Gait (same contact wrenches: tau - K (theta - rest)).
 """
 
 from __future__ import annotations
@@ -53,7 +53,7 @@ class GaitReference(LeafSystem):
     odd k; before t = 0 and after the last step it holds the first / last posture.
     Outputs `desired_state` [q_d; v_d] (2 n_u, rad, rad/s) and `feedforward_torque` (n_u, N*m)
     in the plant's actuator order; joints the Gait does not move (roll, yaw) get zeros.
-    mode "powered": the feedforward adds the spring torques the removed springs would give.
+    mode "powered": the feedforward adds the torques the removed springs gave, -K (theta - rest).
     """
 
     def __init__(self, gait: Gait, joint_names, *, num_steps: int, mode: str):
@@ -66,7 +66,8 @@ class GaitReference(LeafSystem):
         kinds = [n.split("_", 1)[1] for n in JOINT_ORDER]
         ff = gait.tau.copy()
         if mode == "powered" and gait.springs.mode != "none":
-            ff = ff + np.stack([spring_torque(k, gait.q[:, 3 + i], gait.springs) for i, k in enumerate(kinds)], axis=1)
+            # eq. (2): u = ... + K (theta - rest) ...; without the springs the motors give -K (theta - rest)
+            ff = ff - np.stack([spring_torque(k, gait.q[:, 3 + i], gait.springs) for i, k in enumerate(kinds)], axis=1)
         self._ff = ff
         n = len(joint_names)
         self.DeclareVectorOutputPort("desired_state", 2 * n, self._calc_state)

@@ -112,11 +112,11 @@ optimization:
   intervals: [12, 5, 5]         # collocation intervals in SSP, DSP1, DSP2; assumption
   ssp_lengthen_factors: [1.0, 2.0, 3.0]  # SSP durations tried (x 0.5 s) until feasible; section IV's lengthening rule
   dsp_lengthen_factors: [1.0, 2.0]  # DSP1, DSP2 durations tried (x 0.5 s) when their ZMP fails; section IV
-  min_normal_force_fraction: 0.1  # each foot in contact carries >= 10 % of the weight; assumption (margin for the simulation)
+  min_normal_force_fraction: 0.05  # each foot in contact carries >= 5 % of the weight; assumption (margin for the simulation)
   zmp_margin_m: 0.001           # m, ZMP / CoP kept 1 mm inside in the optimizer; assumption
   swing_clearance_m: 0.005      # m, swing sole >= this x sin(pi s) in SSP (eq. 13 made strict); assumption
   solver: snopt                 # snopt | ipopt (both in the drake wheel)
   integration_step_s: 0.01      # s, largest Gamma_SSP step (0.5 ms after lift-off, growing); assumption
-  dsp_samples: 31               # instants per DSP phase (J, constraints); assumption
+  dsp_samples: 61               # instants per DSP phase (J, constraints); assumption
   zmp_rule: support_polygon     # section III: ZMP of both feet in their polygon | per_foot (each CoP in its sole)
   liftoff_zmp_window_s: 0.05    # s, stance CoP reported but not bounded this long after lift-off (README); assumption
