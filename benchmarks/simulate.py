@@ -1,9 +1,11 @@
-"""Real-time factor of the standing diagram beside the bare plant (the engine's own limit).
+"""Real-time factor of the simulation diagram beside the bare plant (the engine's own limit).
 
-Prints, for each dim: the full diagram (plant + springs + schedule + reference + PD/FF +
-selector + loggers, all Python LeafSystems) and the same plant with fixed zero actuation and no
-Python systems, standing 3 s from posture 1. Median of --repeats runs, measured in one process.
-Usage: python benchmarks/simulate.py [--repeats 3] [--duration 3]
+Walking: `--walk-steps` sagittal steps of the committed warm-start gait (semi-active, the full
+diagram: plant, springs, schedule, gait reference, PD/FF, selector, foot contacts, loggers, all
+Python LeafSystems) beside the same plant with fixed zero actuation and no Python systems for
+the same simulated time. Standing: 3 s in posture 1 for each dim. Medians of --repeats runs,
+measured in one process.
+Usage: python benchmarks/simulate.py [--repeats 3] [--duration 3] [--walk-steps 10]
 """
 
 import argparse
@@ -34,12 +36,38 @@ def bare_plant_rtf(config, dim, duration):
     return duration / (time.perf_counter() - start)
 
 
+def walking_gait(config):
+    """The Gait of the committed warm start, without re-solving (benchmarks the simulator only)."""
+    from pathlib import Path
+
+    import numpy as np
+
+    from biped_drake.gaitopt import Engine, load_warm_start, measure, solution_gait
+
+    warm = load_warm_start(Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml")
+    engine = Engine(config)
+    st = engine.shooting(engine.springs("linear"), warm["durations_s"], free_rest_angles=True)
+    sol = measure(st, np.asarray(warm["parameters"], float))
+    sol.info = {"method": "warm start"}
+    return solution_gait(sol, engine, evaluate=False)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--duration", type=float, default=3.0)
+    parser.add_argument("--walk-steps", type=int, default=10)
     args = parser.parse_args()
     config = load_config()
+    if args.walk_steps > 0:
+        from biped_drake.walking import run_walking
+        gait = walking_gait(config)
+        sim_s = args.walk_steps * gait.step_duration + 0.5
+        full = statistics.median(run_walking(gait, config, mode="semi-active", steps=args.walk_steps)[0]
+                                 ["real_time_factor"] for _ in range(args.repeats))
+        bare = statistics.median(bare_plant_rtf(config, "sagittal", sim_s) for _ in range(args.repeats))
+        print(f"walking {args.walk_steps} sagittal steps ({sim_s:.1f} s simulated), median of {args.repeats} runs:")
+        print(f"  full diagram RTF {full:.2f}, bare plant RTF {bare:.2f}, ratio {full / bare:.2f}")
     print(f"standing {args.duration:.1f} s, time step {config.simulation.time_step_s * 1e3:.1f} ms, "
           f"median of {args.repeats} runs")
     print(f"{'dim':<9} {'full diagram RTF':>17} {'bare plant RTF':>15} {'ratio':>7}")

@@ -70,7 +70,9 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--rest-angles", choices=("free", "rule"), default="free",
                      help="spring rest angles: decision variables (default) or section V's rule")
     opt.add_argument("--free-rest-angles", action="store_true", help="same as --rest-angles free (collocation method)")
-    opt.add_argument("--warm-start", default=None, help="a Gait .npz whose parameters and durations start the solve")
+    opt.add_argument("--warm-start", default=None,
+                     help="a Gait .npz (or a warm-start .yaml, e.g. configs/warm_starts/paper_linear.yaml) whose "
+                          "parameters and durations start the solve")
     opt.add_argument("--out", default="results", help="folder for the gait files (default results)")
     opt.add_argument("--json", action="store_true", help="print the result as one JSON object")
     opt.set_defaults(run=_cmd_optimize)
@@ -148,17 +150,15 @@ def _cmd_optimize(args) -> int:
     config = _load(args.config)
     if args.method == "collocation":
         return _cmd_optimize_collocation(args, config)
-    from .gait import Gait, GaitFileError, _plain
-    from .gaitopt import Engine, StepOptimizationError, optimize_simultaneous, solution_gait
+    from .gait import GaitFileError, _plain
+    from .gaitopt import Engine, StepOptimizationError, load_warm_start, optimize_simultaneous, solution_gait
 
     warm = None
     if args.warm_start:
         try:
-            warm = Gait.load(args.warm_start)
+            warm = load_warm_start(args.warm_start)
         except GaitFileError as e:
             raise CliError(str(e)) from None
-        if "parameters" not in warm.info:
-            raise CliError(f"{args.warm_start}: this gait stores no optimizer parameters to start from")
     engine = Engine(config)
     log = (lambda m: None) if args.json else (lambda m: print(m, file=sys.stderr, flush=True))
     try:

@@ -190,8 +190,9 @@ def optimize_simultaneous(config: BipedConfig, *, solver: str | None = None, spr
     i_ssp, i_dsp = 0, 0
     x = None
     if warm_start is not None:
-        x = np.asarray(warm_start.info["parameters"], float)
-        d = warm_start.info["durations_s"]
+        info = warm_start if isinstance(warm_start, dict) else warm_start.info
+        x = np.asarray(info["parameters"], float)
+        d = info["durations_s"]
         i_ssp = _closest(o.ssp_lengthen_factors, d[0] / base[0])
         i_dsp = _closest(o.dsp_lengthen_factors, d[1] / base[1])
     best = None
@@ -270,6 +271,34 @@ def optimize_simultaneous(config: BipedConfig, *, solver: str | None = None, spr
     best.info = info
     best.info["wall_time_s"] = time.perf_counter() - start_time
     return best
+
+
+WARM_START_SCHEMA = "biped_drake.warm_start/1"
+
+
+def load_warm_start(path):
+    """A Gait (.npz) with stored parameters, or a warm-start YAML; dict(parameters, durations_s)."""
+    from pathlib import Path
+
+    import yaml
+
+    from .gait import Gait, GaitFileError
+
+    path = Path(path)
+    if path.suffix in (".yaml", ".yml"):
+        if not path.is_file():
+            raise GaitFileError(f"{path}: warm-start file not found")
+        try:
+            doc = yaml.safe_load(path.read_text())
+        except yaml.YAMLError as e:
+            raise GaitFileError(f"{path}: not YAML ({e})") from None
+        if isinstance(doc, dict) and doc.get("schema") == WARM_START_SCHEMA:
+            return {"parameters": doc["parameters"], "durations_s": doc["durations_s"]}
+        path = path.with_suffix(".npz")
+    gait = Gait.load(path)
+    if "parameters" not in gait.info:
+        raise GaitFileError(f"{path}: this gait stores no optimizer parameters to start from")
+    return {"parameters": gait.info["parameters"], "durations_s": gait.info["durations_s"]}
 
 
 def _closest(factors, f):

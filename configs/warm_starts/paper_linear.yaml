@@ -1,0 +1,61 @@
+schema: biped_drake.warm_start/1
+note: 'Parameters of a feasible step found during development with this optimizer, starting from the default
+  initial guess by a chain of solves (ZMP relaxed at SSP/DSP 1.5/0.5/0.5 s, DSP lengthened to 1.0 s, ZMP
+  enforced, re-solved with the final settings). A starting point only: `biped-drake optimize --warm-start`
+  re-solves from it and the evaluator re-checks. Layout: biped_drake/shooting.py.'
+config: configs/paper.yaml
+spring_mode: linear
+free_rest_angles: true
+durations_s:
+- 1.5
+- 1.0
+- 1.0
+parameters:
+- 0.102179075182
+- 0.086709284754
+- 1.780606023845
+- -2.037836535216
+- -2.114148801569
+- 7.901349613483
+- -8.0
+- -0.211150186318
+- -0.236025735418
+- -0.079579883186
+- 3.55575743209
+- -4.743309142815
+- -0.139591937209
+- 0.632308232644
+- -1.140432050719
+- 0.735834752033
+- -0.201308656195
+- 1.167962653211
+- -2.296644721163
+- 1.659545480971
+- -0.014190658541
+- 0.191688967301
+- -0.464201051883
+- 0.409436409349
+- -0.20392551478
+- 0.594431466571
+- 0.494596308974
+- -0.200416997273
+- 0.297108636673
+- 0.166268197532
+- 0.15307599353
+- -0.924595126528
+- 1.745913353424
+- -1.236489090948
+- 0.044668680478
+- -0.606438613495
+- 1.236840235058
+- -0.964374348732
+- 0.078748423025
+- -0.763193553151
+- 1.500546271856
+- -1.165225570564
+- 0.167807402702
+- 2.171573380887
+- 0.06077593381
+- -0.231221193281
+- 0.561597569983
+- 0.290162794044

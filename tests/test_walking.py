@@ -1,0 +1,140 @@
+"""Walking: motor/energy metrics on analytic cases, the gait reference, and the whole chain
+(optimize from the committed warm start -> evaluator -> semi-active and powered walking)."""
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from biped_drake.gait import Gait
+from biped_drake.metrics import foot_slip, integrate, motor_power, support_interval, zmp_from_feet
+
+ROOT = Path(__file__).resolve().parent.parent
+WARM = ROOT / "configs" / "warm_starts" / "paper_linear.yaml"
+
+
+def test_motor_power_analytic(config):
+    m = config.motor
+    kN = m.torque_constant_Nm_per_A * m.gear_ratio
+    # holding 1 N*m at rest: I = 1 / (k_t N eta), P = I^2 R
+    p, i, pm = motor_power(np.array([[1.0]]), np.array([[0.0]]), np.array([[True]]), m)
+    assert i[0, 0] == pytest.approx(1.0 / (kN * m.gearbox_efficiency), rel=1e-12)
+    assert p[0, 0] == pytest.approx(i[0, 0] ** 2 * m.winding_resistance_ohm, rel=1e-12)
+    assert pm[0, 0] == 0.0
+    # a motor that is off draws nothing, whatever the joint does
+    p, i, _ = motor_power(np.array([[1.0]]), np.array([[2.0]]), np.array([[False]]), m)
+    assert p[0, 0] == 0.0 and i[0, 0] == 0.0
+    # back-driven hard: V I < 0 would be regeneration, which the drive does not do -> 0
+    p, _, pm = motor_power(np.array([[0.01]]), np.array([[-20.0]]), np.array([[True]]), m)
+    assert pm[0, 0] < 0 and p[0, 0] == 0.0
+    # driving: P = V I = I^2 R + k_t N w I, larger than the mechanical power tau w
+    p, i, pm = motor_power(np.array([[0.5]]), np.array([[2.0]]), np.array([[True]]), m)
+    assert p[0, 0] == pytest.approx(i[0, 0] ** 2 * m.winding_resistance_ohm + kN * 2.0 * i[0, 0], rel=1e-12)
+    assert p[0, 0] > pm[0, 0] > 0
+
+
+def test_integrate_and_zmp_helpers():
+    t = np.linspace(0, 2, 201)
+    assert integrate(t, np.full(201, 3.0)) == pytest.approx(6.0, rel=1e-12)
+    feet = np.zeros((1, 13))
+    feet[0, [2, 4]] = [6.0, 0.01]  # left: 6 N at y = 0.01
+    feet[0, [8, 10]] = [2.0, 0.09]  # right: 2 N at y = 0.09
+    assert zmp_from_feet(feet)[0] == pytest.approx((6 * 0.01 + 2 * 0.09) / 8, rel=1e-12)
+    assert support_interval([0.0, 0.08], [True, True], 0.035) == (-0.035, 0.115)
+    assert support_interval([0.0, 0.08], [False, True], 0.035) == pytest.approx((0.045, 0.115))
+    assert all(math.isnan(x) for x in support_interval([0.0, 0.08], [False, False], 0.035))
+    xy = np.array([[0, 0], [0.001, 0], [0.5, 0], [0.5, 0.002]])
+    assert foot_slip(xy, [True, True, False, True]) == pytest.approx(0.001)
+
+
+def _run(*args, timeout=900):
+    return subprocess.run([sys.executable, "-m", "biped_drake", *args], capture_output=True, text=True,
+                          timeout=timeout, cwd=ROOT)
+
+
+@pytest.fixture(scope="module")
+def optimized(tmp_path_factory):
+    out = tmp_path_factory.mktemp("opt")
+    r = _run("optimize", "--warm-start", str(WARM), "--out", str(out), "--json")
+    assert r.returncode == 0, r.stderr[-2000:]
+    return json.loads(r.stdout), out / "gait_simultaneous_linear.npz"
+
+
+def test_optimized_step_is_feasible(optimized, config):
+    result, path = optimized
+    e = result["evaluation"]
+    assert e["feasible"], e
+    assert e["max_passive_torque_ratio"] <= 0.02, f"passive torque {e['max_passive_torque_ratio']:.4f} of the peak"
+    assert e["min_clearance_m"] > 0 and e["max_friction_ratio"] <= config.foot.mu_static
+    assert e["min_zmp_margin_m"] >= 0 and e["periodicity_error"] <= 1e-6
+    assert abs(e["J"] - result["J_optimizer"]) <= 0.01 * result["J_optimizer"], "evaluator J vs optimizer J"
+    gait = Gait.load(path)
+    assert gait.info["feasible"] and len(gait.info["parameters"]) == 48
+
+
+def test_gait_reference_mirrors_odd_steps(optimized):
+    from biped_drake.walking import GaitReference
+    gait = Gait.load(optimized[1])
+    from biped_drake.gait import JOINT_ORDER
+    ref = GaitReference(gait, list(JOINT_ORDER), num_steps=3, mode="semi-active")
+    T = gait.step_duration
+    for tau in (0.1, 0.7 * T):
+        q0, v0, f0 = ref.sample(tau)
+        q1, v1, f1 = ref.sample(T + tau)
+        assert np.allclose(q1, np.r_[q0[3:], q0[:3]]) and np.allclose(f1, np.r_[f0[3:], f0[:3]]), f"t = {tau}"
+    q_end, v_end, _ = ref.sample(10 * T)
+    assert np.allclose(v_end, 0.0)
+
+
+def test_semi_active_and_powered_walk(optimized, config):
+    path = optimized[1]
+    r = _run("simulate", "--gait", str(path), "--mode", "semi-active", "--steps", "2", "--json")
+    assert r.returncode == 0, r.stderr[-2000:]
+    m = json.loads(r.stdout)
+    for key in ("mode", "steps_completed", "fell", "distance_m", "speed_m_s", "electrical_energy_J",
+                "mechanical_positive_work_J", "mechanical_abs_energy_J", "C_et", "zmp_inside_fraction",
+                "min_zmp_margin_m", "max_foot_slip_m", "real_time_factor"):
+        assert key in m, key
+    l_step = config.timing.step_length_m
+    assert not m["fell"] and m["steps_completed"] == 2
+    assert m["distance_m"] >= 1.8 * l_step, f"pelvis travelled {m['distance_m']:.4f} m in 2 steps"
+    assert m["zmp_inside_fraction"] == 1.0, f"ZMP left the support polygon (min margin {m['min_zmp_margin_m']})"
+    assert m["electrical_energy_J"] > 0 and m["C_et"] > 0
+    r = _run("simulate", "--gait", str(path), "--mode", "powered", "--steps", "1", "--json")
+    assert r.returncode == 0, r.stderr[-2000:]
+    p = json.loads(r.stdout)
+    assert not p["fell"] and p["distance_m"] >= 0.9 * l_step, f"powered walking travelled {p['distance_m']:.4f} m"
+
+
+def test_compare_writes_report(optimized, tmp_path):
+    r = _run("compare", "--gait", str(optimized[1]), "--steps", "1", "--out", str(tmp_path / "cmp"), "--json")
+    assert r.returncode == 0, r.stderr[-2000:]
+    s = json.loads(r.stdout)
+    assert set(s) >= {"semi_active", "powered", "electrical_ratio"}
+    assert s["electrical_ratio"] == pytest.approx(s["semi_active"]["electrical_energy_J"] /
+                                                  s["powered"]["electrical_energy_J"], rel=1e-12)
+    for name in ("report.md", "report.html", "metrics.json", "power.png", "zmp.png", "stick_figures.png",
+                 "tracking.png", "spring_torques.png"):
+        assert (tmp_path / "cmp" / name).is_file(), name
+    assert "Table III" in (tmp_path / "cmp" / "report.md").read_text()
+
+
+def test_a_fall_ends_with_exit_4_naming_step_and_phase(optimized, tmp_path):
+    bad = tmp_path / "high.yaml"
+    bad.write_text("simulation:\n  fall_pelvis_height_m: 0.3\n")  # the pelvis is at 0.19 m: "fallen" at once
+    r = _run("simulate", "--config", str(bad), "--gait", str(optimized[1]), "--steps", "2", "--json")
+    assert r.returncode == 4, r.stderr
+    m = json.loads(r.stdout)
+    assert m["fell"] and m["fall"]["step"] == 0 and m["fall"]["phase"] == "SSP"
+    assert "fell in step 0 (SSP)" in r.stderr
+
+
+def test_bad_gait_file_is_a_clear_error(tmp_path):
+    junk = tmp_path / "junk.npz"
+    junk.write_bytes(b"not a gait")
+    r = _run("simulate", "--gait", str(junk), "--steps", "1")
+    assert r.returncode == 2 and "not a readable gait file" in r.stderr and r.stderr.count("\n") == 1
