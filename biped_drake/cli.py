@@ -61,7 +61,7 @@ def build_parser() -> argparse.ArgumentParser:
                                      "angles in one program, ZMP enforced; default), collocation (Hermite-Simpson "
                                      "transcription, experimental: README). Exit 3 when no feasible step is found.")
     opt.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
-    opt.add_argument("--method", choices=("simultaneous", "collocation"), default="simultaneous",
+    opt.add_argument("--method", choices=("simultaneous", "paper", "collocation"), default="simultaneous",
                      help="optimizer (default simultaneous)")
     opt.add_argument("--solver", choices=("snopt", "ipopt"), default=None, help="NLP solver (default: optimization.solver)")
     opt.add_argument("--springs", choices=("linear", "composite"), default="linear", help="spring model (default linear)")
@@ -162,9 +162,14 @@ def _cmd_optimize(args) -> int:
     engine = Engine(config)
     log = (lambda m: None) if args.json else (lambda m: print(m, file=sys.stderr, flush=True))
     try:
-        sol = optimize_simultaneous(config, solver=args.solver, spring_mode=args.springs, seed=args.seed,
-                                    starts=args.starts, free_rest_angles=args.rest_angles == "free",
-                                    warm_start=warm, engine=engine, log=log)
+        if args.method == "paper":
+            from .gaitopt import optimize_paper
+            sol = optimize_paper(config, solver=args.solver, spring_mode=args.springs, engine=engine, log=log,
+                                 progress=not args.json)
+        else:
+            sol = optimize_simultaneous(config, solver=args.solver, spring_mode=args.springs, seed=args.seed,
+                                        starts=args.starts, free_rest_angles=args.rest_angles == "free",
+                                        warm_start=warm, engine=engine, log=log)
     except StepOptimizationError as e:
         print(f"error: {e}", file=sys.stderr)
         return EXIT_INFEASIBLE
