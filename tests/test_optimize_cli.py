@@ -1,31 +1,33 @@
-"""`biped-drake optimize` on a coarse grid: JSON keys, files, and exit 3 exactly when infeasible."""
+"""`biped-drake optimize`: bad input exits 2 with one line; no feasible step exits 3 naming the
+constraint and writes no gait file."""
 
-import json
 import subprocess
 import sys
 
-import yaml
 
-KEYS = ("method", "solver", "J", "J_phases", "springs", "wall_time_s", "gait_file", "evaluation")
-EVALUATION = ("feasible", "max_passive_torque_Nm", "max_passive_torque_ratio", "min_clearance_m",
-              "max_friction_ratio", "min_zmp_margin_m", "max_continuity_error", "max_posture_speed",
-              "periodicity_error")
+def _run(*args, timeout=600):
+    return subprocess.run([sys.executable, "-m", "biped_drake", "optimize", *args], capture_output=True, text=True,
+                          timeout=timeout)
 
 
-def test_optimize_reports_and_saves(tmp_path):
-    config = tmp_path / "coarse.yaml"
-    config.write_text("optimization:\n  intervals: [6, 3, 3]\n  ssp_lengthen_factors: [2.0]\n")
-    out = subprocess.run([sys.executable, "-m", "biped_drake", "optimize", "--method", "collocation", "--config", str(config),
-                          "--out", str(tmp_path / "out"), "--json"], capture_output=True, text=True, timeout=600)
-    result = json.loads(out.stdout)
-    for key in KEYS:
-        assert key in result, key
-    for key in EVALUATION:
-        assert key in result["evaluation"], key
-    feasible = result["evaluation"]["feasible"]
-    assert out.returncode == (0 if feasible else 3), out.stderr
-    if not feasible:
-        assert result["evaluation"]["first_failing_check"] in out.stderr
-    summary = yaml.safe_load((tmp_path / "out" / "gait_collocation_linear.yaml").read_text())
-    assert summary["feasible"] is feasible and summary["method"] == "collocation"
-    assert (tmp_path / "out" / "gait_collocation_linear.npz").is_file()
+def test_missing_warm_start_is_bad_input(tmp_path):
+    r = _run("--warm-start", str(tmp_path / "nope.yaml"), "--out", str(tmp_path / "out"))
+    assert r.returncode == 2 and "warm-start file not found" in r.stderr and r.stderr.count("\n") == 1, r.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_out_of_range_option_is_bad_input(tmp_path):
+    r = _run("--starts", "0", "--out", str(tmp_path / "out"))
+    assert r.returncode == 2 and "--starts" in r.stderr
+
+
+def test_infeasible_timing_exits_3_and_writes_nothing(tmp_path):
+    """The paper's 0.5 s SSP, no lengthening allowed, on a coarse grid: no semi-active step."""
+    config = tmp_path / "short.yaml"
+    config.write_text("optimization:\n  ssp_lengthen_factors: [1.0]\n  dsp_lengthen_factors: [1.0]\n"
+                      "  integration_step_s: 0.02\n  dsp_samples: 11\n")
+    r = _run("--config", str(config), "--out", str(tmp_path / "out"))
+    assert r.returncode == 3, r.stderr[-2000:]
+    last = r.stderr.strip().splitlines()[-1]
+    assert last.startswith("error: no feasible step") and "violated by" in last, last
+    assert not (tmp_path / "out").exists()
