@@ -58,64 +58,10 @@ def write_figures(gait, config, runs, out: Path) -> dict:
         _wa(out / name, buf.getvalue())
         return name
 
-    figs = {}
-    # stick figures of one step (Fig. 2 / Fig. 5, sagittal view)
-    from .planar import PlanarBiped
-    from .dynamics import SagittalDynamics
-    pb = PlanarBiped(SagittalDynamics(config).handles)
-    fig, ax = plt.subplots(figsize=(9, 3.2))
-    times = np.linspace(gait.phase_times[0], gait.phase_times[3], 15)
-    colors = {0: "tab:blue", 1: "tab:orange", 2: "tab:green"}
-    for t in times:
-        p, q, _, _ = gait.sample(t)
-        _, origins, _ = pb.frames(q)
-        for leg, ls in (("left", "-"), ("right", "--")):
-            chain = [origins[pb.by_name[n]] for n in ("pelvis", f"{leg}_shank", f"{leg}_ankle_link")]
-            chain = np.array(chain)
-            ax.plot(chain[:, 0] * 100, chain[:, 1] * 100, ls, color=colors[p], lw=1.2)
-    ax.axhline(0, color="k", lw=0.8)
-    ax.set_aspect("equal")
-    ax.set_xlabel("forward y (cm)")
-    ax.set_ylabel("height z (cm)")
-    ax.set_title("One step, sagittal view (solid: left leg, dashed: right; blue SSP, orange DSP1, green DSP2)")
-    figs["stick"] = save(fig, "stick_figures.png")
-
-    # Fig. 6: electrical and |mechanical| power
-    fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
-    for mode, (m, log) in runs.items():
-        p_el, _, p_mech = motor_power(log.tau, log.joint_v, log.gains > 0, config.motor)
-        axes[0].plot(log.times, p_el.sum(axis=1), label=f"{mode} ({m['electrical_energy_J']:.1f} J)", lw=0.9)
-        axes[1].plot(log.times, np.abs(p_mech).sum(axis=1), label=f"{mode} ({m['mechanical_abs_energy_J']:.2f} J)", lw=0.9)
-    axes[0].set_ylabel("electrical power (W)")
-    axes[1].set_ylabel("|mechanical power| (W)")
-    axes[1].set_xlabel("time (s)")
-    for a in axes:
-        a.legend(fontsize=8)
-        a.grid(alpha=0.3)
-    axes[0].set_title(f"Fig. 6 (simulated): total power of all motors, {config.motor.name}")
-    figs["power"] = save(fig, "power.png")
-
-    # ZMP vs support polygon
-    from .metrics import support_interval, zmp_from_feet
-    fig, ax = plt.subplots(figsize=(9, 3.5))
+    figs = {"stick": save(stick_figure(gait, config), "stick_figures.png"),
+            "power": save(power_figure(runs, config), "power.png"),
+            "zmp": save(zmp_figure(*runs["semi-active"], config), "zmp.png")}
     m, log = runs["semi-active"]
-    zmp = zmp_from_feet(log.feet)
-    fz = np.nan_to_num(log.feet[:, [2, 8]])
-    weight = m["mass_kg"] * 9.81
-    lo, hi = [], []
-    for i in range(len(log.times)):
-        a, b = support_interval([log.foot_xyz["left"][i, 1], log.foot_xyz["right"][i, 1]],
-                                fz[i] > 0.02 * weight, config.foot.length_m / 2)
-        lo.append(a)
-        hi.append(b)
-    ax.fill_between(log.times, np.array(lo) * 100, np.array(hi) * 100, color="0.85", label="support polygon")
-    ax.plot(log.times, zmp * 100, lw=0.8, label="ZMP (simulated contact forces)")
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("forward y (cm)")
-    ax.set_title("Semi-active walking: ZMP and the support polygon")
-    ax.legend(fontsize=8)
-    figs["zmp"] = save(fig, "zmp.png")
-
     # desired vs simulated joint angles (semi-active) and spring torques
     fig, axes = plt.subplots(2, 3, figsize=(10, 5), sharex=True)
     n = len(log.joint_names)
@@ -140,6 +86,73 @@ def write_figures(gait, config, runs, out: Path) -> dict:
     ax.legend(fontsize=7, ncol=3)
     figs["springs"] = save(fig, "spring_torques.png")
     return figs
+
+
+def stick_figure(gait, config, frames: int = 12):
+    """Consecutive stick figures of one step, sagittal view (Fig. 2 / Fig. 5), shifted apart."""
+    import matplotlib.pyplot as plt
+
+    from .dynamics import SagittalDynamics
+    from .planar import PlanarBiped
+
+    pb = PlanarBiped(SagittalDynamics(config).handles)
+    fig, ax = plt.subplots(figsize=(10, 3.2))
+    colors = {0: "tab:blue", 1: "tab:orange", 2: "tab:green"}
+    shift = 0.06
+    for i, t in enumerate(np.linspace(gait.phase_times[0], gait.phase_times[3], frames)):
+        p, q, _, _ = gait.sample(t)
+        _, origins, _ = pb.frames(q)
+        for leg, ls in (("left", "-"), ("right", "--")):
+            chain = np.array([origins[pb.by_name[n]] for n in ("pelvis", f"{leg}_shank", f"{leg}_ankle_link")])
+            ax.plot((chain[:, 0] + i * shift) * 100, chain[:, 1] * 100, ls, color=colors[p], lw=1.2)
+        ax.text((q[0] + i * shift) * 100, 23, f"{t:.2f} s", ha="center", fontsize=7)
+    ax.axhline(0, color="k", lw=0.8)
+    ax.set_aspect("equal")
+    ax.set_ylim(-1, 26)
+    ax.set_xlabel(f"forward y (cm), frame k drawn {100 * shift:.0f} k cm to the right")
+    ax.set_ylabel("height z (cm)")
+    ax.set_title("One step, sagittal view (solid: left leg, dashed: right; blue SSP, orange DSP1, green DSP2)")
+    return fig
+
+
+def power_figure(runs, config):
+    """Fig. 6: total electrical and |mechanical| power of all motors, per mode."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
+    for mode, (m, log) in runs.items():
+        p_el, _, p_mech = motor_power(log.tau, log.joint_v, log.gains > 0, config.motor)
+        axes[0].plot(log.times, p_el.sum(axis=1), label=f"{mode} ({m['electrical_energy_J']:.1f} J)", lw=0.9)
+        axes[1].plot(log.times, np.abs(p_mech).sum(axis=1), label=f"{mode} ({m['mechanical_abs_energy_J']:.2f} J)", lw=0.9)
+    axes[0].set_ylabel("electrical power (W)")
+    axes[1].set_ylabel("|mechanical power| (W)")
+    axes[1].set_xlabel("time (s)")
+    for a in axes:
+        a.legend(fontsize=8)
+        a.grid(alpha=0.3)
+    axes[0].set_title(f"Fig. 6 (simulated): total power of all motors, {config.motor.name}")
+    return fig
+
+
+def zmp_figure(metrics, log, config):
+    """ZMP from the simulated contact forces inside the support polygon, over time."""
+    import matplotlib.pyplot as plt
+
+    from .metrics import support_interval, zmp_from_feet
+
+    fig, ax = plt.subplots(figsize=(9, 3.5))
+    zmp = zmp_from_feet(log.feet)
+    fz = np.nan_to_num(log.feet[:, [2, 8]])
+    weight = metrics["mass_kg"] * 9.81
+    bounds = np.array([support_interval([log.foot_xyz["left"][i, 1], log.foot_xyz["right"][i, 1]],
+                                        fz[i] > 0.02 * weight, config.foot.length_m / 2) for i in range(len(log.times))])
+    ax.fill_between(log.times, bounds[:, 0] * 100, bounds[:, 1] * 100, color="0.85", label="support polygon")
+    ax.plot(log.times, zmp * 100, lw=0.8, label="ZMP (simulated contact forces)")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("forward y (cm)")
+    ax.set_title(f"{metrics['mode']} walking: ZMP and the support polygon")
+    ax.legend(fontsize=8)
+    return fig
 
 
 def report_markdown(summary, figures, config) -> str:
