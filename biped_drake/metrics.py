@@ -93,6 +93,10 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
     walking = t <= walk_time
     valid = walking & ~np.isnan(margins)
     slip = max(foot_slip(log.foot_xyz[leg][:, :2], in_contact[:, k]) for k, leg in enumerate(("left", "right")))
+    # the simulated CoP always lies among the contact points: a ZMP "outside" shows as a foot that
+    # tips instead, so the feet's tilt while they carry load is the telling number
+    tilt = max(float(np.max(log.foot_tilt_deg[leg][walking & in_contact[:, k]], initial=0.0))
+               for k, leg in enumerate(("left", "right")))
     n = len(log.joint_names)
     err = log.joint_q - log.desired[:, :n]
     rms = {name: float(np.sqrt(np.mean(err[walking, i] ** 2))) for i, name in enumerate(log.joint_names)}
@@ -110,6 +114,7 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
         "zmp_inside_fraction": float(np.mean(margins[valid] >= 0)) if valid.any() else 0.0,
         "min_zmp_margin_m": float(np.min(margins[valid])) if valid.any() else -math.inf,
         "max_foot_slip_m": slip,
+        "max_loaded_foot_tilt_deg": tilt,
         "tracking_rms_rad": rms,
         "max_tracking_rms_rad": max(rms.values()),
         "peak_motor_torque_Nm": float(np.max(np.abs(log.tau))),

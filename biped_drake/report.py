@@ -167,6 +167,7 @@ def report_markdown(summary, figures, config) -> str:
                             ("zmp_inside_fraction", "ZMP inside support polygon (fraction)", "{:.4f}"),
                             ("min_zmp_margin_m", "min ZMP margin (m)", "{:.4f}"),
                             ("max_foot_slip_m", "max foot slip (m)", "{:.4f}"),
+                            ("max_loaded_foot_tilt_deg", "max tilt of a loaded foot (deg)", "{:.2f}"),
                             ("max_tracking_rms_rad", "worst joint tracking RMS (rad)", "{:.4f}"),
                             ("peak_motor_torque_Nm", "peak motor torque (N*m)", "{:.3f}"),
                             ("peak_motor_current_A", "peak motor current (A)", "{:.2f}"),

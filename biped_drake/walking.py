@@ -159,6 +159,7 @@ class WalkingLog:
     foot_xyz: dict  # leg -> (N, 3) ankle frame position, m
     joint_names: list
     spring_torque: np.ndarray  # (N, n_u) N*m (zeros in powered mode)
+    foot_tilt_deg: dict  # leg -> (N,) angle between the sole's normal and the vertical, deg
 
 
 def initial_positions(handles, gait: Gait) -> np.ndarray:
@@ -267,4 +268,19 @@ def _collect(bd, context, gait) -> WalkingLog:
         ks = np.stack([spring_torque(k, X[:, qi[i]], springs) if k in springs.stiffness else np.zeros(n)
                        for i, k in enumerate(kinds)], axis=1)
     return WalkingLog(times, X[:, :nq], X[:, nq:], tau, gains, desired, feet, X[:, qi], X[:, vi],
-                      tracks["pelvis"], {leg: tracks[f"{leg}_foot"] for leg in LEGS}, list(handles.joint_names), ks)
+                      tracks["pelvis"], {leg: tracks[f"{leg}_foot"] for leg in LEGS}, list(handles.joint_names), ks,
+                      foot_tilts(handles, X[:, :nq]))
+
+
+def foot_tilts(handles, Q):
+    """Per leg, the angle (deg) between each foot's z axis and the world's, along positions Q."""
+    plant = handles.plant
+    context = plant.CreateDefaultContext()
+    feet = {leg: plant.GetBodyByName(f"{leg}_foot", handles.model) for leg in LEGS}
+    out = {leg: np.zeros(len(Q)) for leg in LEGS}
+    for i, q in enumerate(Q):
+        plant.SetPositions(context, q)
+        for leg, body in feet.items():
+            z = plant.EvalBodyPoseInWorld(context, body).rotation().matrix()[2, 2]
+            out[leg][i] = np.degrees(np.arccos(np.clip(z, -1.0, 1.0)))
+    return out
