@@ -184,6 +184,7 @@ class SimulationParams:
 
     time_step_s: float = 1.0e-3  # s, plant update period; assumption
     fall_pelvis_height_m: float = 0.12  # m, pelvis below this is a fall; assumption (hip height ~0.18 m)
+    dsp_contact_loss_s: float = 0.05  # s, a foot off the floor this long in double support is a fall; assumption
 
 
 @dc.dataclass
@@ -406,6 +407,7 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
     sim = config.simulation
     positive("simulation.time_step_s", sim.time_step_s)
     positive("simulation.fall_pelvis_height_m", sim.fall_pelvis_height_m)
+    positive("simulation.dsp_contact_loss_s", sim.dsp_contact_loss_s)
 
     o = config.optimization
     if o.polynomial_order < 1:

@@ -26,6 +26,7 @@ from .springs import spring_torque
 from .schedule import Phase, schedule_at
 
 MODES = ("semi-active", "powered")
+DSP_CONTACT_GRACE_S = 0.1  # s after landing before a foot without contact counts as a fall
 SWING_POWERED = ("ankle_pitch",)
 
 
@@ -109,9 +110,10 @@ class GaitReference(LeafSystem):
 
 class FootContacts(LeafSystem):
     """Contact results -> per foot [f_x, f_y, f_z (N, on the foot, world), CoP x, y (m), points]
-    for left then right, and a last entry: the number of contacts on any other body."""
+    for left then right, and a last entry: the number of contacts on any other body; and
+    `time_without_contact` (2, s) since each foot last touched the floor."""
 
-    def __init__(self, plant, model):
+    def __init__(self, plant, model, period_s: float = 1e-3):
         super().__init__()
         self._feet = {plant.GetBodyByName(f"{leg}_foot", model).index(): i for i, leg in enumerate(LEGS)}
         self._world = plant.world_body().index()
@@ -119,6 +121,21 @@ class FootContacts(LeafSystem):
         self._ground = set(floor) | {self._world}
         self.DeclareAbstractInputPort("contact_results", plant.get_contact_results_output_port().Allocate())
         self.DeclareVectorOutputPort("feet", 13, self._calc)
+        # discrete state: the last time each foot touched the floor, s (updated every period_s)
+        self._last = self.DeclareDiscreteState(2)
+        self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
+        self.DeclareVectorOutputPort("time_without_contact", 2, self._calc_without)
+
+    def _update(self, context, state):
+        feet = self.get_output_port(0).Eval(context)
+        last = context.get_discrete_state(self._last).get_value().copy()
+        for k in range(2):
+            if feet[6 * k + 5] > 0:
+                last[k] = context.get_time()
+        state.get_mutable_vector(self._last).SetFromVector(last)
+
+    def _calc_without(self, context, output: BasicVector):
+        output.SetFromVector(context.get_time() - context.get_discrete_state(self._last).get_value())
 
     def _calc(self, context, output: BasicVector):
         results: ContactResults = self.get_input_port(0).Eval(context)
@@ -202,6 +219,7 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
     simulator = make_simulator(bd, q0)
     pelvis = plant.GetBodyByName("pelvis", handles.model)
     fall_height = config.simulation.fall_pelvis_height_m
+    loss_limit = config.simulation.dsp_contact_loss_s
     fall = {}
 
     def monitor(root_context):
@@ -209,12 +227,18 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
         z = plant.EvalBodyPoseInWorld(pc, pelvis).translation()[2]
         other = bd.extras["contacts"].get_output_port(0).Eval(
             bd.extras["contacts"].GetMyContextFromRoot(root_context))[12]
-        if z < fall_height or other > 0:
-            t = root_context.get_time()
-            phase, leg, k, _ = schedule_at(t, timing, num_steps=steps)
+        t = root_context.get_time()
+        phase, leg, k, tau = schedule_at(t, timing, num_steps=steps)
+        lost = None
+        if phase in (Phase.DSP1, Phase.DSP2) and tau - (timing.t3_s - timing.t1_s) > DSP_CONTACT_GRACE_S:
+            contacts = bd.extras["contacts"]
+            off = contacts.GetOutputPort("time_without_contact").Eval(contacts.GetMyContextFromRoot(root_context))
+            lost = [name for i, name in enumerate(LEGS) if off[i] > loss_limit]
+        if z < fall_height or other > 0 or lost:
             fall.update(t=t, step=int(k), phase=Phase(phase).name,
                         reason=f"pelvis at {z:.3f} m < {fall_height} m" if z < fall_height
-                        else f"{int(other)} contact(s) on a body other than the feet")
+                        else f"{int(other)} contact(s) on a body other than the feet" if other > 0
+                        else f"the {lost[0]} foot off the floor for more than {loss_limit} s in double support")
             return EventStatus.ReachedTermination(bd.diagram, "fell")
         return EventStatus.Succeeded()
 

@@ -138,3 +138,33 @@ def test_bad_gait_file_is_a_clear_error(tmp_path):
     junk.write_bytes(b"not a gait")
     r = _run("simulate", "--gait", str(junk), "--steps", "1")
     assert r.returncode == 2 and "not a readable gait file" in r.stderr and r.stderr.count("\n") == 1
+
+
+def test_foot_contacts_time_without_contact(config, postures):
+    """FootContacts' discrete state: feet held 5 cm above the floor never touch (the time without
+    contact grows with the clock); feet standing on it touch at every update."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+
+    from biped_drake.model import AddBipedMultibody
+    from biped_drake.postures import posture_to_q
+    from biped_drake.walking import FootContacts
+
+    for lift, expect_off in ((0.05, True), (0.0, False)):
+        builder = DiagramBuilder()
+        h = AddBipedMultibody(builder, config, dim="sagittal", springs="linear")
+        contacts = builder.AddSystem(FootContacts(h.plant, h.model))
+        builder.Connect(h.plant.get_contact_results_output_port(), contacts.get_input_port(0))
+        diagram = builder.Build()
+        sim = Simulator(diagram)
+        pc = h.plant.GetMyContextFromRoot(sim.get_mutable_context())
+        q = posture_to_q(h, postures.by_index[1])
+        q[1] += lift  # pelvis z (planar joint y coordinate)
+        h.plant.SetPositions(pc, q)
+        h.plant.get_actuation_input_port().FixValue(pc, np.zeros(h.num_actuators))
+        sim.AdvanceTo(0.02)
+        off = contacts.GetOutputPort("time_without_contact").Eval(contacts.GetMyContextFromRoot(sim.get_context()))
+        if expect_off:
+            assert np.all(off >= 0.019), f"feet {lift} m up: time without contact {off}"
+        else:
+            assert np.all(off <= 0.0011), f"feet on the floor: time without contact {off}"
