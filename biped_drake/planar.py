@@ -37,7 +37,7 @@ def _perp(d):
     return np.stack([-d[..., 1], d[..., 0]], axis=-1)
 
 
-def _rot(alpha, p):
+def rotate(alpha, p):
     """Rotate the fixed 2-vector p by angles alpha (...,) about +x."""
     c, s = np.cos(alpha), np.sin(alpha)
     return np.stack([c * p[0] - s * p[1], s * p[0] + c * p[1]], axis=-1)
@@ -133,8 +133,8 @@ class PlanarBiped:
             if grp.parent < 0:
                 origins[g] = q[..., 0:2]
             else:
-                origins[g] = origins[grp.parent] + _rot(alpha[..., grp.parent], grp.offset)
-            coms[g] = origins[g] + _rot(alpha[..., g], grp.com)
+                origins[g] = origins[grp.parent] + rotate(alpha[..., grp.parent], grp.offset)
+            coms[g] = origins[g] + rotate(alpha[..., g], grp.com)
         return alpha, np.stack(origins, axis=-2), np.stack(coms, axis=-2)
 
     def point_jacobian(self, g: int, point, origins):
@@ -174,13 +174,22 @@ class PlanarBiped:
 
     def mass_matrix(self, q):
         """M(q), shape (..., 9, 9)."""
-        alpha, origins, coms = self.frames(q)
-        M = np.zeros(np.shape(q)[:-1] + (self.nq, self.nq))
+        q = np.asarray(q, dtype=float)
+        return self.mass_matrix_and_bias(q, np.zeros(q.shape))[0]
+
+    def mass_matrix_and_bias(self, q, v, frames=None):
+        """M(q) (..., 9, 9) and h(q, v) = C v - tau_g (..., 9), in one pass over the bodies."""
+        q = np.asarray(q, dtype=float)
+        alpha, origins, coms = frames if frames is not None else self.frames(q)
+        M = np.zeros(q.shape[:-1] + (self.nq, self.nq))
+        h = np.zeros(q.shape)
         for g, grp in enumerate(self.groups):
             J = self.point_jacobian(g, coms[..., g, :], origins)
             M += grp.mass * np.einsum("...ki,...kj->...ij", J, J)
             M += grp.inertia * np.outer(self.A[g], self.A[g])
-        return M
+            bias = self.point_bias(g, coms[..., g, :], alpha, origins, v)
+            h += grp.mass * np.einsum("...ji,...j->...i", J, bias - GRAVITY)
+        return M, h
 
     def com(self, q):
         _, _, coms = self.frames(q)

@@ -61,10 +61,9 @@ def write_figures(gait, config, runs, out: Path) -> dict:
     figs = {"stick": save(stick_figure(gait, config), "stick_figures.png"),
             "power": save(power_figure(runs, config), "power.png"),
             "zmp": save(zmp_figure(*runs["semi-active"], config), "zmp.png")}
-    m, log = runs["semi-active"]
+    log = runs["semi-active"][1]
     # desired vs simulated joint angles (semi-active) and spring torques
     fig, axes = plt.subplots(2, 3, figsize=(10, 5), sharex=True)
-    n = len(log.joint_names)
     for i, name in enumerate(log.joint_names):
         a = axes.flat[i]
         a.plot(log.times, np.degrees(log.desired[:, i]), "k--", lw=0.8, label="desired")

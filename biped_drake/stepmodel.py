@@ -20,7 +20,7 @@ import dataclasses as dc
 import numpy as np
 
 from .config import PITCH_JOINTS
-from .planar import GRAVITY, PlanarBiped
+from .planar import PlanarBiped, rotate
 
 KIND = {0: "hip_pitch", 1: "knee", 2: "ankle_pitch"}  # joint column within a leg
 KIND_INDEX = np.array([PITCH_JOINTS.index(KIND[i % 3]) for i in range(6)])  # -> index in PITCH_JOINTS
@@ -116,7 +116,7 @@ class StepModel:
         h, k, a = leg_angles[..., 0], leg_angles[..., 1], leg_angles[..., 2]
         phi = -h + k - a
         at, ash = k - a, -a  # thigh and shank absolute angles
-        ankle_rel = _rot(at, self.knee_offset) + _rot(ash, self.ankle_offset)
+        ankle_rel = rotate(at, self.knee_offset) + rotate(ash, self.ankle_offset)
         y = foot_y - ankle_rel[..., 0]
         z = self.ankle_z - ankle_rel[..., 1]
         return np.stack([y, z, phi], axis=-1)
@@ -159,29 +159,9 @@ class StepModel:
         return x
 
     # dynamics --------------------------------------------------------------------------------
-    def mass_and_bias(self, q, v, frames=None):
-        """M(q) (..., 9, 9) and h(q, v) = C v - tau_g (..., 9), one pass over the bodies."""
-        pb = self.pb
-        alpha, origins, coms = frames if frames is not None else pb.frames(q)
-        n = q.shape[-1]
-        M = np.zeros(q.shape[:-1] + (n, n))
-        h = np.zeros(q.shape)
-        for g, grp in enumerate(pb.groups):
-            J = pb.point_jacobian(g, coms[..., g, :], origins)
-            M += grp.mass * np.einsum("...ki,...kj->...ij", J, J)
-            M += grp.inertia * np.outer(pb.A[g], pb.A[g])
-            bias = pb.point_bias(g, coms[..., g, :], alpha, origins, v)
-            h += grp.mass * np.einsum("...ji,...j->...i", J, bias - GRAVITY)
-        return M, h
-
     def joint_torque(self, q, v, springs: SpringParams):
         """Springs and damping at the six joints (paper's sign, as eq. 2's K(theta - rest) + d)."""
         return springs.torque(q[..., 3:]) + self.b * v[..., 3:]
-
-
-def _rot(alpha, p):
-    c, s = np.cos(alpha), np.sin(alpha)
-    return np.stack([c * p[0] - s * p[1], s * p[0] + c * p[1]], axis=-1)
 
 
 # --- single support: Gamma_SSP --------------------------------------------------------------
@@ -225,7 +205,7 @@ def ssp_accelerations(model: StepModel, q, v, frames, J, thdd_a, springs: Spring
 
     a0 = accel(0.0, 0.0)
     T = np.stack([accel(1.0, 0.0) - a0, accel(0.0, 1.0) - a0], axis=-1)  # (..., 9, 2)
-    M, h = model.mass_and_bias(q, v, frames)
+    M, h = model.pb.mass_matrix_and_bias(q, v, frames)
     tau_j = model.joint_torque(q, v, springs)  # (..., 6)
     rows = np.array([6, 7])
     lhs = np.einsum("...ij,...jk->...ik", M[..., rows, :], T)
@@ -268,10 +248,6 @@ def ssp_rollout(model: StepModel, th_a, thd_a, thdd_a, x0, h, springs: SpringPar
         x = x + dx
         X[:, k + 1] = x
     return X
-
-
-def _squeeze_time(sp: SpringParams) -> SpringParams:
-    return sp
 
 
 def wrench_rows(model: StepModel, q, v, a, springs: SpringParams, frames=None):

@@ -207,8 +207,7 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
         contacts = builder.AddNamedSystem("foot_contacts", FootContacts(handles.plant, handles.model))
         builder.Connect(handles.plant.get_contact_results_output_port(), contacts.get_input_port(0))
         return {"contacts": contacts,
-                "contacts_logger": LogVectorOutput(contacts.get_output_port(0), builder, log_period_s),
-                "reference_logger": None}
+                "contacts_logger": LogVectorOutput(contacts.get_output_port(0), builder, log_period_s)}
 
     bd = build_biped_diagram(config, dim=dim, springs=springs, mode=mode, make_reference=make_reference,
                              num_steps=steps, spring_set=spring_set, meshcat=meshcat, timing=timing,
