@@ -24,7 +24,7 @@ from .nlp import BatchedProblem, Outputs
 from .planar import PlanarBiped
 from .postures import solve_postures
 from .shooting import StepShooting
-from .springs import SpringSet, resolve_spring_set, size_appended_springs
+from .springs import SpringSet, resolve_spring_set, with_appended_springs
 
 PHASES = ("SSP", "DSP1", "DSP2")
 
@@ -62,10 +62,7 @@ class Engine:
         s = resolve_spring_set(self.config, self.postures, mode="linear")
         if stiffness is not None:
             s.stiffness.update(stiffness)
-        if mode == "composite":
-            s = SpringSet("composite", s.stiffness, s.rest_rad)
-            s.appended = size_appended_springs(self.config, s, self.postures)
-        return s
+        return with_appended_springs(self.config, s, self.postures) if mode == "composite" else s
 
     def shooting(self, springs: SpringSet, durations, free_rest_angles=False) -> StepShooting:
         return StepShooting(self.config, self.planar, self.postures, springs, durations=durations,
@@ -308,9 +305,7 @@ def _closest(factors, f):
 def _composite_resolve(eng: Engine, sol: StepSolution, *, solver, log):
     """Section V: appended springs sized by eq. (19) for the optimal K, then re-optimize."""
     st0 = sol.shooting
-    linear = st0.spring_set(sol.x)
-    composite = SpringSet("composite", dict(linear.stiffness), dict(linear.rest_rad))
-    composite.appended = size_appended_springs(eng.config, composite, eng.postures)
+    composite = with_appended_springs(eng.config, st0.spring_set(sol.x), eng.postures)
     st = eng.shooting(composite, st0.durations, free_rest_angles=st0.layout.rest is not None)
     x = sol.x.copy()
     free = np.r_[np.arange(42)]  # K and rest stay at the linear optimum (k' depends on them)
@@ -448,9 +443,7 @@ def optimize_paper(config: BipedConfig, *, solver: str | None = None, spring_mod
         grid = [tuple(chosen.shooting.spring_set(chosen.x).stiffness[j] for j in PITCH_JOINTS)]  # re-solve at the best K
     wall = time.perf_counter() - start_time
     if spring_mode == "composite":
-        linear = best.shooting.spring_set(best.x)
-        composite = SpringSet("composite", dict(linear.stiffness), dict(linear.rest_rad))
-        composite.appended = size_appended_springs(config, composite, eng.postures)
+        composite = with_appended_springs(config, best.shooting.spring_set(best.x), eng.postures)
         st = eng.shooting(composite, best.shooting.durations, free_rest_angles=False)
         x, _ = _paper_phases(st, best.x, solver=solver, log=log)
         best = measure(st, x, enforce_zmp=True)

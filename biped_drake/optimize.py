@@ -23,7 +23,7 @@ from .config import PITCH_JOINTS, BipedConfig
 from .dynamics import SagittalDynamics
 from .gait import Gait
 from .postures import solve_postures
-from .springs import SpringSet, resolve_spring_set, size_appended_springs
+from .springs import SpringSet, resolve_spring_set, with_appended_springs
 from .transcription import StepTranscription, TranscriptionOptions, step_phases
 
 SEMI_ACTIVE_PASSIVE_POWERED = ("ankle_pitch",)
@@ -162,9 +162,7 @@ def phase_costs(tr: StepTranscription, result) -> dict:
 
 def _with_appended(problem: StepProblem, springs: SpringSet) -> SpringSet:
     """Composite springs: k' by eq. (19) for the given linear K (section V)."""
-    out = SpringSet("composite", dict(springs.stiffness), dict(springs.rest_rad))
-    out.appended = size_appended_springs(problem.config, out, problem.postures)
-    return out
+    return with_appended_springs(problem.config, springs, problem.postures)
 
 
 def optimize_collocation(config: BipedConfig, *, solver: str | None = None, spring_mode: str = "linear",

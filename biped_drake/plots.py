@@ -10,7 +10,8 @@ import numpy as np
 from .io import write_atomic
 
 
-def _figure_bytes(fig) -> bytes:
+def figure_bytes(fig) -> bytes:
+    """The figure as PNG bytes (for atomic writes)."""
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=120, bbox_inches="tight")
     return buffer.getvalue()
@@ -40,6 +41,6 @@ def plot_standing(result, path: str | Path) -> Path:
     axes[1].set_xlabel("time [s]")
     axes[1].legend(loc="best", fontsize=8)
     axes[1].grid(True, alpha=0.3)
-    data = _figure_bytes(fig)
+    data = figure_bytes(fig)
     plt.close(fig)
     return write_atomic(path, data)

@@ -48,14 +48,11 @@ def write_figures(gait, config, runs, out: Path) -> dict:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .io import write_atomic as _wa
+    from .plots import figure_bytes
 
     def save(fig, name):
-        import io as _io
-        buf = _io.BytesIO()
-        fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+        write_atomic(out / name, figure_bytes(fig))
         plt.close(fig)
-        _wa(out / name, buf.getvalue())
         return name
 
     figs = {"stick": save(stick_figure(gait, config), "stick_figures.png"),

@@ -143,9 +143,14 @@ def resolve_spring_set(config: BipedConfig, postures=None, *, mode: str | None =
         for j in PITCH_JOINTS:
             rest[j] = 0.5 * (postures.active_angle(1, j) + postures.active_angle(3, j))
     springs = SpringSet(mode=mode, stiffness=stiffness, rest_rad=rest)
-    if mode == "composite":
-        springs.appended = size_appended_springs(config, springs, postures)
-    return springs
+    return with_appended_springs(config, springs, postures) if mode == "composite" else springs
+
+
+def with_appended_springs(config: BipedConfig, linear: SpringSet, postures) -> SpringSet:
+    """The composite springs of section V: `linear`'s k and rest angles plus k' by eq. (19)."""
+    out = SpringSet("composite", dict(linear.stiffness), dict(linear.rest_rad))
+    out.appended = size_appended_springs(config, out, postures)
+    return out
 
 
 def size_appended_springs(config: BipedConfig, springs: SpringSet, postures) -> dict[str, AppendedSpring]:

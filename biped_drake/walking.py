@@ -15,7 +15,8 @@ import time
 
 import numpy as np
 from pydrake.multibody.plant import ContactResults
-from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem, ValueProducer
 from pydrake.systems.primitives import LogVectorOutput
 
 from .config import LEGS, BipedConfig, GaitTiming
@@ -71,8 +72,12 @@ class GaitReference(LeafSystem):
             ff = ff - np.stack([spring_torque(k, gait.q[:, 3 + i], gait.springs) for i, k in enumerate(kinds)], axis=1)
         self._ff = ff
         n = len(joint_names)
-        self.DeclareVectorOutputPort("desired_state", 2 * n, self._calc_state)
-        self.DeclareVectorOutputPort("feedforward_torque", n, self._calc_ff)
+        # one sample per context time, shared by both outputs (they are evaluated every step)
+        self._sample_cache = self.DeclareCacheEntry(
+            "gait_sample", ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(3 * n)), calc=self._calc_sample),
+            {self.time_ticket()})
+        self.DeclareVectorOutputPort("desired_state", 2 * n, self._calc_state, {self._sample_cache.ticket()})
+        self.DeclareVectorOutputPort("feedforward_torque", n, self._calc_ff, {self._sample_cache.ticket()})
 
     def sample(self, t: float):
         """(q_j, v_j, tau_ff) of the six pitch joints in JOINT_ORDER at time t."""
@@ -100,12 +105,16 @@ class GaitReference(LeafSystem):
         out[m] = x[self._cols[m]]
         return out
 
+    def _calc_sample(self, context, value):
+        value.set_value(np.concatenate([self._expand(x) for x in self.sample(context.get_time())]))
+
     def _calc_state(self, context, output: BasicVector):
-        q, v, _ = self.sample(context.get_time())
-        output.SetFromVector(np.concatenate([self._expand(q), self._expand(v)]))
+        n = len(self._cols)
+        output.SetFromVector(self._sample_cache.Eval(context)[:2 * n])
 
     def _calc_ff(self, context, output: BasicVector):
-        output.SetFromVector(self._expand(self.sample(context.get_time())[2]))
+        n = len(self._cols)
+        output.SetFromVector(self._sample_cache.Eval(context)[2 * n:])
 
 
 class FootContacts(LeafSystem):
@@ -206,8 +215,10 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
     def extra(builder, handles, schedule):
         contacts = builder.AddNamedSystem("foot_contacts", FootContacts(handles.plant, handles.model))
         builder.Connect(handles.plant.get_contact_results_output_port(), contacts.get_input_port(0))
+        reference = builder.GetSubsystemByName("reference")
         return {"contacts": contacts,
-                "contacts_logger": LogVectorOutput(contacts.get_output_port(0), builder, log_period_s)}
+                "contacts_logger": LogVectorOutput(contacts.get_output_port(0), builder, log_period_s),
+                "desired_logger": LogVectorOutput(reference.GetOutputPort("desired_state"), builder, log_period_s)}
 
     bd = build_biped_diagram(config, dim=dim, springs=springs, mode=mode, make_reference=make_reference,
                              num_steps=steps, spring_set=spring_set, meshcat=meshcat, timing=timing,
@@ -275,10 +286,9 @@ def _collect(bd, context, gait) -> WalkingLog:
     tau = bd.actuation_logger.FindLog(context).data().T
     gains = bd.gains_logger.FindLog(context).data().T
     feet = bd.extras["contacts_logger"].FindLog(context).data().T
-    n = min(len(times), len(tau), len(gains), len(feet))
-    times, X, tau, gains, feet = times[:n], X[:n], tau[:n], gains[:n], feet[:n]
-    ref = bd.reference
-    desired = np.array([np.concatenate([ref._expand(a) for a in ref.sample(t)[:2]]) for t in times])
+    desired = bd.extras["desired_logger"].FindLog(context).data().T
+    n = min(len(times), len(tau), len(gains), len(feet), len(desired))
+    times, X, tau, gains, feet, desired = times[:n], X[:n], tau[:n], gains[:n], feet[:n], desired[:n]
     from .standing import track_bodies
     tracks = track_bodies(handles, times, X.T, ["pelvis", "left_foot", "right_foot"])
     qi = handles.actuated_position_indices()
