@@ -213,20 +213,23 @@ def optimize_simultaneous(config: BipedConfig, *, solver: str | None = None, spr
                 direct, m2, n2 = _solve_all(st, xs, solver=solver, enforce_zmp=True)
                 evaluations += n2
                 log(f"  durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s, warm start: "
-                    f"J = {m2.J:.4g}, worst violation {m2.violation:.2e} ({m2.worst})")
+                    f"J = {m2.J:.4g}, worst violation {m2.violation:.2e} ({m2.worst}) "
+                    f"[{time.perf_counter() - start_time:.0f} s]")
                 if m2.violation <= FEASIBLE:
                     results.append((m2, m2))
                     continue
             relaxed, m1, n1 = _solve_all(st, xs, solver=solver, enforce_zmp=False)
             evaluations += n1
             log(f"  durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s, start {start}: "
-                f"ZMP relaxed J = {m1.J:.4g}, worst violation {m1.violation:.2e} ({m1.worst})")
+                f"ZMP relaxed J = {m1.J:.4g}, worst violation {m1.violation:.2e} ({m1.worst}) "
+                f"[{time.perf_counter() - start_time:.0f} s]")
             if m1.violation > FEASIBLE:
                 results.append((m1, None))
                 continue
             final, m2, n2 = _solve_all(st, relaxed, solver=solver, enforce_zmp=True)
             evaluations += n2
-            log(f"  ... ZMP enforced J = {m2.J:.4g}, worst violation {m2.violation:.2e} ({m2.worst})")
+            log(f"  ... ZMP enforced J = {m2.J:.4g}, worst violation {m2.violation:.2e} ({m2.worst}) "
+                f"[{time.perf_counter() - start_time:.0f} s]")
             results.append((m1, m2))
         ok = [m2 for _, m2 in results if m2 is not None and m2.violation <= FEASIBLE]
         tried.append({"durations_s": list(durations), "feasible": bool(ok),

@@ -15,10 +15,12 @@ from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoD
 from pydrake.solvers import IpoptSolver, MathematicalProgram, SnoptSolver, SolverOptions
 
 SOLVER_OPTIONS = {
-    # optimality to 1e-4: forward-difference gradients (step 1e-6) are not exact to better than ~1e-5
-    "snopt": {"Major optimality tolerance": 1e-4, "Major feasibility tolerance": 1e-9,
+    # optimality to 1e-4: forward-difference gradients (step 1e-6) are not exact to better than ~1e-5;
+    # feasibility to 1e-7 (N, N*m, rad, m): tighter only makes SNOPT run to its iteration limit
+    # polishing constraints that are met to far below their physical margins
+    "snopt": {"Major optimality tolerance": 1e-4, "Major feasibility tolerance": 1e-7,
               "Major iterations limit": 300, "Iterations limit": 100000},
-    "ipopt": {"tol": 1e-4, "constr_viol_tol": 1e-9, "max_iter": 300, "print_level": 0},
+    "ipopt": {"tol": 1e-4, "constr_viol_tol": 1e-7, "max_iter": 300, "print_level": 0},
 }
 
 

@@ -191,6 +191,38 @@ class PlanarBiped:
             h += grp.mass * np.einsum("...ji,...j->...i", J, bias - GRAVITY)
         return M, h
 
+    def subtree_rows(self, q_indices):
+        """Groups whose motion a joint in q_indices moves (its subtree), and their ancestors."""
+        moved = [g for g in range(self.G) if any(self.groups[k].q_index in q_indices and self.groups[k].parent >= 0
+                                                  for k in self.path[g])]
+        needed = sorted({k for g in moved for k in self.path[g]})
+        return moved, needed
+
+    def mass_matrix_rows_and_bias(self, q, v, rows, subtree=None):
+        """Rows `rows` of M(q) (..., r, 9) and of h(q, v) (..., r), summing only the bodies those
+        joints move (the others have zero Jacobian columns there): equal to the full result's rows."""
+        q = np.asarray(q, dtype=float)
+        moved, needed = subtree if subtree is not None else self.subtree_rows(rows)
+        alpha = q @ self.A.T
+        origins = np.zeros(q.shape[:-1] + (self.G, 2))
+        for g in needed:
+            grp = self.groups[g]
+            origins[..., g, :] = (q[..., 0:2] if grp.parent < 0 else
+                                  origins[..., grp.parent, :] + rotate(alpha[..., grp.parent], grp.offset))
+        rows = np.asarray(rows)
+        Mr = np.zeros(q.shape[:-1] + (len(rows), self.nq))
+        hr = np.zeros(q.shape[:-1] + (len(rows),))
+        for g in moved:
+            grp = self.groups[g]
+            com = origins[..., g, :] + rotate(alpha[..., g], grp.com)
+            J = self.point_jacobian(g, com, origins)
+            Jr = J[..., :, rows]
+            Mr += grp.mass * np.einsum("...ki,...kj->...ij", Jr, J)
+            Mr += grp.inertia * np.outer(self.A[g, rows], self.A[g])
+            bias = self.point_bias(g, com, alpha, origins, v)
+            hr += grp.mass * np.einsum("...ki,...k->...i", Jr, bias - GRAVITY)
+        return Mr, hr
+
     def com(self, q):
         _, _, coms = self.frames(q)
         return np.einsum("g,...gi->...i", self.masses, coms) / self.mass

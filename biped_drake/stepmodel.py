@@ -20,6 +20,7 @@ import dataclasses as dc
 import numpy as np
 
 from .config import PITCH_JOINTS
+from . import swing_kernel
 from .planar import PlanarBiped, rotate
 
 KIND = {0: "hip_pitch", 1: "knee", 2: "ankle_pitch"}  # joint column within a leg
@@ -109,6 +110,7 @@ class StepModel:
         for name in ("left_thigh", "right_thigh"):
             assert np.allclose(g[planar.by_name[name]].offset, 0.0), "hips at the pelvis origin"
         self.foot = {leg: planar.by_name[FOOT_GROUP[leg]] for leg in ("left", "right")}
+        self.swing_tables = None  # built on first use by ssp_rollout
 
     # kinematics ------------------------------------------------------------------------------
     def base_from_stance(self, leg_angles, foot_y):
@@ -189,65 +191,57 @@ def ssp_state(model: StepModel, th_a, thd_a, x, stance_y=0.0):
 BASE = np.array([0, 1, 2])
 
 
-def ssp_accelerations(model: StepModel, q, v, frames, J, thdd_a, springs: SpringParams):
-    """a (..., 9) of the SSP motion: stance joints prescribed, swing hip/knee free (eq. 2 with
-    zero motor torque there), swing ankle keeping the foot level, stance foot still."""
-    bias = model.contact_bias(q, v, "left", frames)
-    phidd = -(thdd_a[..., 0] - thdd_a[..., 1] + thdd_a[..., 2])
+def stance_motion(model: StepModel, th_a, thd_a, thdd_a):
+    """Pelvis and stance-leg q, v, a (..., 6) in SSP: fixed by the stance leg alone (the stance
+    foot is flat and still), whatever the swing leg does."""
+    q, v, frames, J = ssp_state(model, th_a, thd_a, np.zeros(th_a.shape[:-1] + (4,)))
+    a = np.zeros(q.shape)
+    a[..., 3:6] = thdd_a
+    a = model.solve_unknown(J, model.contact_bias(q, v, "left", frames), a, BASE)
+    return q[..., :6], v[..., :6], a[..., :6]
 
-    def accel(w_h, w_k):
-        a = np.zeros(q.shape)
-        a[..., 3:6] = thdd_a
-        a[..., 6] = w_h
-        a[..., 7] = w_k
-        a[..., 8] = -(phidd + w_h - w_k)
-        return model.solve_unknown(J, bias, a, BASE)
 
-    a0 = accel(0.0, 0.0)
-    T = np.stack([accel(1.0, 0.0) - a0, accel(0.0, 1.0) - a0], axis=-1)  # (..., 9, 2)
-    M, h = model.pb.mass_matrix_and_bias(q, v, frames)
-    tau_j = model.joint_torque(q, v, springs)  # (..., 6)
-    rows = np.array([6, 7])
-    lhs = np.einsum("...ij,...jk->...ik", M[..., rows, :], T)
-    rhs = -(np.einsum("...ij,...j->...i", M[..., rows, :], a0) + h[..., rows] + tau_j[..., 3:5])
+SWING_ROWS = np.array([6, 7])
+# a = a_known + SWING_DIRECTIONS @ (swing hip, knee accelerations): the swing ankle keeps the
+# foot level, ankle = -(pelvis pitch + hip - knee)
+SWING_DIRECTIONS = np.zeros((9, 2))
+SWING_DIRECTIONS[6, 0], SWING_DIRECTIONS[8, 0] = 1.0, -1.0
+SWING_DIRECTIONS[7, 1], SWING_DIRECTIONS[8, 1] = 1.0, 1.0
+
+
+def swing_derivative(model: StepModel, qs, vs, as_, x, springs: SpringParams, subtree=None):
+    """d/dt of the swing state x = (hip, knee, rates) (..., 4): eq. (2)'s swing hip and knee rows
+    with zero motor torque, given the pelvis/stance motion qs, vs, as_ (..., 6)."""
+    shape = x.shape[:-1]
+    q = np.zeros(shape + (9,))
+    v = np.zeros(shape + (9,))
+    a = np.zeros(shape + (9,))
+    q[..., :6], v[..., :6], a[..., :6] = qs, vs, as_
+    q[..., 6:8], v[..., 6:8] = x[..., 0:2], x[..., 2:4]
+    q[..., 8] = -(qs[..., 2] + x[..., 0] - x[..., 1])
+    v[..., 8] = -(vs[..., 2] + x[..., 2] - x[..., 3])
+    a[..., 8] = -as_[..., 2]
+    Mr, hr = model.pb.mass_matrix_rows_and_bias(q, v, SWING_ROWS, subtree)
+    tau_j = model.joint_torque(q, v, springs)[..., 3:5]
+    lhs = Mr @ SWING_DIRECTIONS
+    rhs = -(np.einsum("...ij,...j->...i", Mr, a) + hr + tau_j)
     w = np.linalg.solve(lhs, rhs[..., None])[..., 0]
-    return a0 + np.einsum("...ij,...j->...i", T, w)
+    return np.concatenate([x[..., 2:4], w], axis=-1)
 
 
 def ssp_rollout(model: StepModel, th_a, thd_a, thdd_a, x0, h, springs: SpringParams):
     """Swing leg (hip, knee, rates) integrated over a time grid with steps h (N,), x (B, N+1, 4).
 
-    th_a, thd_a, thdd_a (B, N+1, 3): the stance leg on the grid. The swing leg's damping
-    against its small inertia is stiff (time constants down to 0.5 ms), so the scheme is the
-    linearly implicit trapezoidal rule (second order, A-stable) with a finite-difference
-    Jacobian, all evaluations of a step batched into one call."""
-    B, n1, _ = th_a.shape
-    N = n1 - 1
-    eps = 1e-7
-    E = np.concatenate([np.zeros((1, 4)), eps * np.eye(4)])  # x and 4 perturbations
-    sp_rep = SpringParams(*[np.repeat(getattr(springs, f.name), 6, axis=0) for f in dc.fields(SpringParams)])
-
-    def f(xs, ths, thds, thdds):
-        q, v, frames, J = ssp_state(model, ths, thds, xs)
-        a = ssp_accelerations(model, q, v, frames, J, thdds, sp_rep)
-        return np.concatenate([xs[..., 2:4], a[..., 6:8]], axis=-1)
-
-    X = np.zeros((B, N + 1, 4))
-    X[:, 0] = x = x0
-    eye = np.eye(4)
-    for k in range(N):
-        # rows per batch member: f(t_k, x), f(t_k+1, x + E_i) for i = 0..4
-        xs = np.concatenate([x[:, None, :], x[:, None, :] + E[None]], axis=1)  # (B, 6, 4)
-        idx = np.array([k] + [k + 1] * 5)
-        F = f(xs.reshape(B * 6, 4), th_a[:, idx].reshape(B * 6, 3), thd_a[:, idx].reshape(B * 6, 3),
-              thdd_a[:, idx].reshape(B * 6, 3)).reshape(B, 6, 4)
-        f_now, f_next = F[:, 0], F[:, 1]
-        Jx = np.transpose((F[:, 2:] - f_next[:, None, :]) / eps, (0, 2, 1))  # (B, 4, 4) df/dx
-        hk = float(h[k]) if np.ndim(h) else float(h)
-        dx = np.linalg.solve(eye - 0.5 * hk * Jx, (0.5 * hk * (f_now + f_next))[..., None])[..., 0]
-        x = x + dx
-        X[:, k + 1] = x
-    return X
+    th_a, thd_a, thdd_a (B, N+1, 3): the stance leg on the grid; the pelvis and stance motion
+    follow from it alone. The swing leg's damping against its small inertia is stiff (time
+    constants down to 0.5 ms), so the scheme is the linearly implicit trapezoidal rule (second
+    order, A-stable) with a complex-step Jacobian, on `swing_derivative`'s equations,
+    compiled (swing_kernel: a sequential loop of small dense steps)."""
+    if model.swing_tables is None:
+        model.swing_tables = swing_kernel.SwingTables(model.pb, SWING_ROWS)
+    qs, vs, as_ = stance_motion(model, th_a, thd_a, thdd_a)
+    spring = swing_kernel.spring_rows(springs, KIND_INDEX[3], KIND_INDEX[4])
+    return swing_kernel.rollout(model.swing_tables, qs, vs, as_, x0, h, spring, model.b)
 
 
 def wrench_rows(model: StepModel, q, v, a, springs: SpringParams, frames=None):
@@ -263,7 +257,12 @@ def ssp_solution(model: StepModel, th_a, thd_a, thdd_a, X, springs: SpringParams
     The base rows give the stance wrench (eq. 9); the joint rows what the motors supply; the
     swing hip and knee rows are zero by construction (checked by the evaluator)."""
     q, v, frames, J = ssp_state(model, th_a, thd_a, X)
-    a = ssp_accelerations(model, q, v, frames, J, thdd_a, springs)
+    _, _, as_ = stance_motion(model, th_a, thd_a, thdd_a)
+    w = swing_derivative(model, q[..., :6], v[..., :6], as_, X, springs)[..., 2:4]
+    a = np.zeros(q.shape)
+    a[..., :6] = as_
+    a[..., 8] = -as_[..., 2]
+    a += np.einsum("ij,...j->...i", SWING_DIRECTIONS, w)
     r = wrench_rows(model, q, v, a, springs)
     F = np.linalg.solve(np.swapaxes(J[..., :, BASE], -1, -2), r[..., BASE][..., None])[..., 0]
     tau = r[..., 3:] - np.einsum("...ji,...j->...i", J[..., :, 3:], F)

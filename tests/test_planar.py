@@ -9,7 +9,9 @@ from scipy.integrate import solve_ivp
 from biped_drake.dynamics import SagittalDynamics
 from biped_drake.gaitopt import Engine
 from biped_drake.planar import PlanarBiped
-from biped_drake.stepmodel import SpringParams, poly_basis, poly_eval, ssp_rollout, ssp_state
+from biped_drake import swing_kernel
+from biped_drake.stepmodel import (KIND_INDEX, SWING_ROWS, SpringParams, poly_basis, poly_eval, ssp_rollout, ssp_state,
+                                   swing_derivative)
 
 
 @pytest.fixture(scope="module")
@@ -37,6 +39,36 @@ def test_inverse_dynamics_equals_plant(engine):
     batch = pb.inverse_dynamics(Q, V, A)
     for i in range(7):
         assert np.allclose(batch[i], pb.inverse_dynamics(Q[i], V[i], A[i]), atol=1e-12)
+
+
+def test_mass_matrix_rows_equal_the_full_matrix(engine):
+    """The swing rows summed over the swing leg's bodies only equal the full M and h rows."""
+    pb = engine.planar
+    rng = np.random.default_rng(5)
+    Q, V = rng.uniform(-1, 1, (20, 9)), rng.uniform(-3, 3, (20, 9))
+    M, h = pb.mass_matrix_and_bias(Q, V)
+    Mr, hr = pb.mass_matrix_rows_and_bias(Q, V, SWING_ROWS)
+    assert np.max(np.abs(Mr - M[:, SWING_ROWS])) < 1e-12, f"M rows differ by {np.abs(Mr - M[:, SWING_ROWS]).max()}"
+    assert np.max(np.abs(hr - h[:, SWING_ROWS])) < 1e-12, f"h rows differ by {np.abs(hr - h[:, SWING_ROWS]).max()}"
+
+
+def test_compiled_swing_derivative_equals_numpy(engine, config):
+    """swing_kernel's compiled derivative (used by the rollout) vs stepmodel.swing_derivative, at
+    random states, with composite springs on both sides of their activation angle."""
+    st = engine.shooting(engine.springs("composite"), (1.0, 0.5, 0.5))
+    model = st.model
+    tables = swing_kernel.SwingTables(engine.planar, SWING_ROWS)
+    rng = np.random.default_rng(11)
+    sp = SpringParams.from_spring_set(st.springs, 1)
+    sp.k_prime[:] = [2.0, 3.0, 1.5]  # appended springs engaged on one side of each activation angle
+    spring = swing_kernel.spring_rows(sp, KIND_INDEX[3], KIND_INDEX[4])[0]
+    for i in range(30):
+        qs, vs, as_ = rng.uniform(-0.6, 0.6, 6), rng.uniform(-2, 2, 6), rng.uniform(-10, 10, 6)
+        x = np.r_[rng.uniform(-0.8, 0.8, 2), rng.uniform(-3, 3, 2)]
+        ours = swing_kernel.derivative(tables, qs, vs, as_, x, spring, model.b)
+        ref = swing_derivative(model, qs[None], vs[None], as_[None], x[None], sp)[0]
+        err = np.max(np.abs(ours - ref)) / (1 + np.max(np.abs(ref)))
+        assert err < 1e-10, f"state {i}: compiled swing derivative differs from numpy by {err:.2e} (relative)"
 
 
 def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, engine):
@@ -67,7 +99,6 @@ def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, engine):
         q, v, frames, J = ssp_state(st.model, a_th, a_thd, x[None])
         q, v = q[0], v[0]
         # plant: solve eq. (2) for the swing hip and knee accelerations with the stance foot still
-        from biped_drake.stepmodel import ssp_accelerations
         def residual(w):
             a = np.zeros(9)
             a[3:6] = a_thdd[0]
