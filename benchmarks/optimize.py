@@ -1,57 +1,79 @@
-"""Optimizer wall time and J on the default config, and same-seed reproducibility.
+"""Optimizer wall time and J on the default config: simultaneous (median of runs) beside the paper method.
 
-Runs `simultaneous` --repeats times from the committed warm start (same seed each time) and
-prints each wall time and J, the median wall time and the spread of J (same seed -> same J);
-with --from-scratch also one run from the default initial guess (the lengthening search).
+Runs `simultaneous` --repeats times from the default initial guess (the whole lengthening
+schedule, same seed each time) and prints each wall time, J and evaluation count, the median
+wall time and the spread of J (same seed -> same J); with --warm-start also one run from the
+committed warm start; with --paper the paper's method once (its K grid from the config, or
+--paper-grid points per joint) and the ratios paper / simultaneous of wall time and J.
 Every result is checked by the independent evaluator. Measured in one process, one after another.
-Usage: python benchmarks/optimize.py [--repeats 3] [--from-scratch] [--solver snopt|ipopt]
+Usage: python benchmarks/optimize.py [--repeats 3] [--warm-start] [--paper [--paper-grid 2]] [--solver snopt|ipopt]
 """
 
 import argparse
+import dataclasses as dc
 import statistics
 import time
 from pathlib import Path
 
 from biped_drake.config import load_config
-from biped_drake.gaitopt import Engine, StepOptimizationError, load_warm_start, optimize_simultaneous, solution_gait
+from biped_drake.gaitopt import (Engine, StepOptimizationError, load_warm_start, optimize_paper,
+                                 optimize_simultaneous, solution_gait)
 
 WARM = Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml"
 
 
-def run(config, engine, solver, warm):
+def run(optimize, engine, **kw):
     start = time.perf_counter()
     try:
-        sol = optimize_simultaneous(config, solver=solver, warm_start=warm, engine=engine, log=lambda m: None)
+        sol = optimize(engine.config, engine=engine, log=lambda m: None, **kw)
     except StepOptimizationError as e:
-        return time.perf_counter() - start, None, str(e), None
+        return {"wall": time.perf_counter() - start, "J": None, "message": str(e)}
     wall = time.perf_counter() - start
-    gait = solution_gait(sol, engine)
-    return wall, sol.J, gait.info["evaluation"]["feasible"], sol.shooting.durations
+    ev = solution_gait(sol, engine).info["evaluation"]
+    return {"wall": wall, "J": sol.J, "feasible": ev["feasible"], "durations": sol.shooting.durations,
+            "evaluations": sol.info.get("evaluations")}
+
+
+def describe(r):
+    if r["J"] is None:
+        return f"wall {r['wall']:.1f} s, no step: {r['message']}"
+    return (f"wall {r['wall']:.1f} s, J = {r['J']:.10g}, evaluator feasible: {r['feasible']}, durations "
+            f"{tuple(round(d, 3) for d in r['durations'])} s, evaluations {r['evaluations']}")
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--from-scratch", action="store_true")
+    parser.add_argument("--warm-start", action="store_true")
+    parser.add_argument("--paper", action="store_true")
+    parser.add_argument("--paper-grid", type=int, default=None, help="K grid points per joint (default: config)")
     parser.add_argument("--solver", default="snopt", choices=("snopt", "ipopt"))
     args = parser.parse_args()
     config = load_config()
     engine = Engine(config)
-    warm = load_warm_start(WARM)
-    print(f"simultaneous ({args.solver}) from {WARM.name}, {args.repeats} runs, same seed:")
-    walls, Js = [], []
+    print(f"simultaneous ({args.solver}) from the default initial guess, {args.repeats} runs, same seed:")
+    runs = []
     for i in range(args.repeats):
-        wall, J, feasible, durations = run(config, engine, args.solver, warm)
-        walls.append(wall)
-        if J is not None:
-            Js.append(J)
-        print(f"  run {i}: wall {wall:.1f} s, J = {J}, evaluator feasible: {feasible}, durations {durations}")
-    print(f"  median wall time {statistics.median(walls):.1f} s; J spread over runs "
+        r = run(optimize_simultaneous, engine, solver=args.solver)
+        runs.append(r)
+        print(f"  run {i}: {describe(r)}")
+    Js = [r["J"] for r in runs if r["J"] is not None]
+    median = statistics.median(r["wall"] for r in runs)
+    print(f"  median wall time {median:.1f} s; J spread over runs "
           f"{(max(Js) - min(Js)) if Js else float('nan'):.3g}")
-    if args.from_scratch:
-        wall, J, feasible, durations = run(config, engine, args.solver, None)
-        print(f"simultaneous from the default initial guess: wall {wall:.1f} s, J = {J}, "
-              f"evaluator feasible: {feasible}, durations {durations}")
+    if args.warm_start:
+        r = run(optimize_simultaneous, engine, solver=args.solver, warm_start=load_warm_start(WARM))
+        print(f"simultaneous from {WARM.name}: {describe(r)}")
+    if args.paper:
+        paper_config = config
+        if args.paper_grid:
+            paper_config = dc.replace(config, springs=dc.replace(config.springs, stiffness_grid_points=args.paper_grid))
+        paper_engine = Engine(paper_config)
+        points = paper_config.springs.stiffness_grid_points
+        r = run(optimize_paper, paper_engine, solver=args.solver, progress=False)
+        print(f"paper method ({points}^3 K grid): {describe(r)}")
+        print(f"  ratio paper / simultaneous: wall {r['wall'] / median:.2f}"
+              + (f", J {r['J'] / min(Js):.3f}" if r["J"] is not None and Js else ", J: the paper method found no step"))
 
 
 if __name__ == "__main__":

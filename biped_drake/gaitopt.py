@@ -64,9 +64,10 @@ class Engine:
             s.stiffness.update(stiffness)
         return with_appended_springs(self.config, s, self.postures) if mode == "composite" else s
 
-    def shooting(self, springs: SpringSet, durations, free_rest_angles=False) -> StepShooting:
+    def shooting(self, springs: SpringSet, durations, free_rest_angles=False, free_k_prime=False) -> StepShooting:
         return StepShooting(self.config, self.planar, self.postures, springs, durations=durations,
-                            effort_limits=self.effort, free_rest_angles=free_rest_angles)
+                            effort_limits=self.effort, free_rest_angles=free_rest_angles,
+                            free_k_prime=free_k_prime)
 
 
 def measure(st: StepShooting, x, *, enforce_zmp=True) -> StepSolution:
@@ -121,6 +122,8 @@ def bounds(st: StepShooting):
     lo[L.k], hi[L.k] = k_lo, k_hi
     if L.rest is not None:
         lo[L.rest], hi[L.rest] = -math.pi / 2, math.pi / 2
+    if L.k_prime is not None:  # appended springs: the same stiffness range as the linear ones
+        lo[L.k_prime], hi[L.k_prime] = k_lo, k_hi
     return lo, hi
 
 
@@ -267,7 +270,8 @@ def optimize_simultaneous(config: BipedConfig, *, solver: str | None = None, spr
             f"no feasible step within the lengthening schedule: worst constraint '{worst.worst}' "
             f"violated by {worst.violation:.3g}", worst)
     if spring_mode == "composite":
-        best = _composite_resolve(eng, best, solver=solver, log=log)
+        info["linear_J"] = best.J
+        best, info["composite_starts"] = _composite_resolve(eng, best, solver=solver, log=log)
     best.info = info
     best.info["wall_time_s"] = time.perf_counter() - start_time
     return best
@@ -306,18 +310,35 @@ def _closest(factors, f):
 
 
 def _composite_resolve(eng: Engine, sol: StepSolution, *, solver, log):
-    """Section V: appended springs sized by eq. (19) for the optimal K, then re-optimize."""
+    """Section V: appended springs at their activation angles (5 deg from posture 3), K and rest
+    angles kept at the linear optimum, the trajectories and k' re-optimized (k' within the
+    stiffness bounds). Two starts: k' by eq. (19) (the paper's sizing) and k' = 0 (the linear
+    optimum itself); the lower feasible J is kept, so composite J <= linear J by construction and
+    the question is whether the optimizer finds k' > 0 that lowers it."""
     st0 = sol.shooting
     composite = with_appended_springs(eng.config, st0.spring_set(sol.x), eng.postures)
-    st = eng.shooting(composite, st0.durations, free_rest_angles=st0.layout.rest is not None)
-    x = sol.x.copy()
-    free = np.r_[np.arange(42)]  # K and rest stay at the linear optimum (k' depends on them)
-    x, result, prob = solve_subset(st, x, free, PHASES, solver=solver, enforce_zmp=True)
-    m = measure(st, x)
-    log(f"  composite springs (eq. 19): J = {m.J:.4g}, worst violation {m.violation:.2e} ({m.worst})")
-    if m.violation > FEASIBLE:
+    st = eng.shooting(composite, st0.durations, free_rest_angles=st0.layout.rest is not None, free_k_prime=True)
+    L = st.layout
+    free = np.r_[np.arange(42), np.arange(L.size)[L.k_prime]]
+    eq19 = np.array([composite.appended[j].k_prime_Nm_per_rad for j in PITCH_JOINTS])
+    lo, hi = bounds(st)
+    results, records = [], []
+    for label, kp in (("eq. (19)", np.clip(eq19, lo[L.k_prime], hi[L.k_prime])), ("k' = 0", np.zeros(3))):
+        x = np.zeros(L.size)
+        x[:len(sol.x)] = sol.x
+        x[L.k_prime] = kp
+        x, result, prob = solve_subset(st, x, free, PHASES, solver=solver, enforce_zmp=True)
+        m = measure(st, x)
+        log(f"  composite springs, start {label}: J = {m.J:.4g}, k' = {np.round(x[L.k_prime], 4).tolist()} N*m/rad, "
+            f"worst violation {m.violation:.2e} ({m.worst})")
+        results.append(m)
+        records.append({"start": label, "J": m.J, "k_prime_Nm_per_rad": [float(v) for v in x[L.k_prime]],
+                        "worst_violation": m.violation, "worst_constraint": m.worst})
+    ok = [m for m in results if m.violation <= FEASIBLE]
+    if not ok:
+        m = min(results, key=lambda r: r.violation)
         raise StepOptimizationError(f"composite re-solve infeasible: '{m.worst}' violated by {m.violation:.3g}", m)
-    return m
+    return min(ok, key=lambda r: r.J), records
 
 
 def solution_gait(sol: StepSolution, eng: Engine, *, evaluate: bool = True):

@@ -31,9 +31,16 @@ class Layout:
     dsp2 = slice(30, 42)
     k = slice(42, 45)
 
-    def __init__(self, free_rest: bool):
+    def __init__(self, free_rest: bool, free_k_prime: bool = False):
         self.rest = slice(45, 48) if free_rest else None
-        self.size = 48 if free_rest else 45
+        end = 48 if free_rest else 45
+        self.k_prime = slice(end, end + 3) if free_k_prime else None  # appended springs' k' (composite)
+        self.size = end + 3 if free_k_prime else end
+
+    def spring_columns(self) -> np.ndarray:
+        """Columns of the spring numbers (K, and rest angles and k' when free)."""
+        idx = np.arange(self.size)
+        return np.concatenate([idx[b] for b in (self.k, self.rest, self.k_prime) if b is not None])
 
 
 @dc.dataclass
@@ -56,7 +63,8 @@ class StepShooting:
     """The step problem for one config, durations and spring mode."""
 
     def __init__(self, config: BipedConfig, planar: PlanarBiped, postures, springs: SpringSet, *,
-                 durations, effort_limits, free_rest_angles: bool = False, integration_step: float | None = None,
+                 durations, effort_limits, free_rest_angles: bool = False, free_k_prime: bool = False,
+                 integration_step: float | None = None,
                  dsp_samples: int | None = None):
         o = config.optimization
         self.config = config
@@ -66,7 +74,9 @@ class StepShooting:
         self.postures = postures
         self.springs = springs
         self.durations = tuple(float(d) for d in durations)
-        self.layout = Layout(free_rest_angles)
+        if free_k_prime and springs.mode != "composite":
+            raise ValueError("free k' needs composite springs")
+        self.layout = Layout(free_rest_angles, free_k_prime)
         h = integration_step or o.integration_step_s
         self.t_ssp = ssp_grid(self.durations[0], h)
         self.n_ssp = len(self.t_ssp) - 1
@@ -100,6 +110,8 @@ class StepShooting:
         x[self.layout.k] = [self.springs.stiffness[j] for j in PITCH_JOINTS]
         if self.layout.rest is not None:
             x[self.layout.rest] = [self.springs.rest_rad[j] for j in PITCH_JOINTS]
+        if self.layout.k_prime is not None:
+            x[self.layout.k_prime] = [self.springs.appended[j].k_prime_Nm_per_rad for j in PITCH_JOINTS]
         return x
 
     def spring_params(self, X) -> SpringParams:
@@ -108,6 +120,8 @@ class StepShooting:
         sp.k = X[:, self.layout.k].copy()
         if self.layout.rest is not None:
             sp.rest = X[:, self.layout.rest].copy()
+        if self.layout.k_prime is not None:
+            sp.k_prime = X[:, self.layout.k_prime].copy()
         return sp
 
     def spring_set(self, x) -> SpringSet:
@@ -117,6 +131,8 @@ class StepShooting:
             s.stiffness[j] = float(x[self.layout.k][i])
             if self.layout.rest is not None:
                 s.rest_rad[j] = float(x[self.layout.rest][i])
+            if self.layout.k_prime is not None:
+                s.appended[j] = dc.replace(s.appended[j], k_prime_Nm_per_rad=float(x[self.layout.k_prime][i]))
         return s
 
     def _times(self):
@@ -137,8 +153,7 @@ class StepShooting:
         th, thd, thdd = poly_eval(self.basis_ssp, np.tile(self.q1[3:6], (B, 1)), zero, np.tile(self.q3[3:6], (B, 1)),
                                   zero, X[:, L.ssp].reshape(B, 3, 4), self.durations[0])
         # the SSP depends on its own coefficients and the springs only: integrate unique rows
-        cols = np.r_[np.arange(L.size)[L.ssp], np.arange(L.size)[L.k],
-                     np.arange(L.size)[L.rest] if L.rest is not None else np.zeros(0, int)]
+        cols = np.r_[np.arange(L.size)[L.ssp], L.spring_columns()]
         _, first, inverse = np.unique(X[:, cols], axis=0, return_index=True, return_inverse=True)
         inverse = inverse.ravel()
         sub = SpringParams(*[getattr(sp, f.name)[first] for f in dc.fields(SpringParams)])

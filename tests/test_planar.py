@@ -135,3 +135,26 @@ def test_wrenches_balance_the_robot(config, engine):
                 wrenches["right"] = ph.f_right[0, i]
             r = dyn.residual(q, v, a, u, wrenches, springs.stiffness, springs.rest_rad)
             assert np.max(np.abs(r)) < 1e-9, f"{ph.name} t = {ph.time[i]:.3f} s: eq. (2) residual {np.abs(r).max():.2e}"
+
+
+def test_composite_with_zero_k_prime_is_the_linear_step(engine):
+    """The free-k' layout: k' = 0 gives the linear springs' step exactly (cost and every
+    constraint), and k' read back from the parameters is what the springs carry."""
+    from biped_drake.springs import with_appended_springs
+
+    linear = engine.springs("linear", {"ankle_pitch": 0.3, "knee": 1.0, "hip_pitch": 0.5})
+    composite = with_appended_springs(engine.config, linear, engine.postures)
+    st_lin = engine.shooting(linear, (1.0, 0.5, 0.5), free_rest_angles=True)
+    st_cmp = engine.shooting(composite, (1.0, 0.5, 0.5), free_rest_angles=True, free_k_prime=True)
+    x = st_lin.initial_parameters()
+    x[:42] += 0.05 * np.random.default_rng(2).standard_normal(42)
+    xc = np.r_[x, 0.0, 0.0, 0.0]
+    J_lin, G_lin, *_ = st_lin.outputs(x[None])
+    J_cmp, G_cmp, *_ = st_cmp.outputs(xc[None])
+    assert abs(J_lin[0] - J_cmp[0]) < 1e-12 and np.max(np.abs(G_lin - G_cmp)) < 1e-12, "k' = 0 differs from linear"
+    xc[-3:] = [0.2, 0.4, 0.6]
+    s = st_cmp.spring_set(xc)
+    assert [s.appended[j].k_prime_Nm_per_rad for j in ("ankle_pitch", "knee", "hip_pitch")] == [0.2, 0.4, 0.6]
+    assert np.allclose(st_cmp.spring_params(xc[None]).k_prime, [[0.2, 0.4, 0.6]])
+    J_eng, *_ = st_cmp.outputs(xc[None])
+    assert abs(J_eng[0] - J_cmp[0]) > 1e-6, "engaged appended springs must change the step's cost"
