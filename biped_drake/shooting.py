@@ -153,27 +153,32 @@ class StepShooting:
         th, thd, thdd = poly_eval(self.basis_ssp, np.tile(self.q1[3:6], (B, 1)), zero, np.tile(self.q3[3:6], (B, 1)),
                                   zero, X[:, L.ssp].reshape(B, 3, 4), self.durations[0])
         # the SSP depends on its own coefficients and the springs only: integrate unique rows
-        cols = np.r_[np.arange(L.size)[L.ssp], L.spring_columns()]
-        _, first, inverse = np.unique(X[:, cols], axis=0, return_index=True, return_inverse=True)
-        inverse = inverse.ravel()
-        sub = SpringParams(*[getattr(sp, f.name)[first] for f in dc.fields(SpringParams)])
+        first, inverse = _unique_rows(X, np.r_[np.arange(L.size)[L.ssp], L.spring_columns()])
+        sub = sp.rows(first)
         x0 = np.tile(np.r_[self.q1[6:8], 0.0, 0.0], (len(first), 1))
         Xs = ssp_rollout(m, th[first], thd[first], thdd[first], x0, self.h, sub)
         q, v, a, F, tau = (arr[inverse] for arr in ssp_solution(m, th[first], thd[first], thdd[first], Xs, sub))
         powered = np.array([True, True, True, False, False, True])
         out.append(PhaseArrays("SSP", self.times["SSP"], q, v, a, F, np.zeros_like(F), tau, powered))
         # DSP1: left leg active from posture 3 to the t4 state, right leg passive on its foot at +l
-        s4 = X[:, L.t4_state]
-        th, thd, thdd = poly_eval(self.basis_dsp, np.tile(self.q3[3:6], (B, 1)), zero, s4[:, :3], s4[:, 3:],
-                                  X[:, L.dsp1].reshape(B, 3, 4), self.durations[1])
-        d1 = self._dsp(th, thd, thdd, "left", 0.0, self.l_step, sp)
+        # each DSP depends on its own coefficients, the t4 state and the springs: unique rows again
+        idx = np.arange(L.size)
+        first, inverse = _unique_rows(X, np.r_[idx[L.dsp1], idx[L.t4_state], L.spring_columns()])
+        s4, n = X[first][:, L.t4_state], len(first)
+        th, thd, thdd = poly_eval(self.basis_dsp, np.tile(self.q3[3:6], (n, 1)), zero[:n], s4[:, :3], s4[:, 3:],
+                                  X[first][:, L.dsp1].reshape(n, 3, 4), self.durations[1])
+        d1 = [None if a is None else a[inverse] for a in self._dsp(th, thd, thdd, "left", 0.0, self.l_step,
+                                                                    sp.rows(first))]
         out.append(PhaseArrays("DSP1", self.times["DSP1"], *d1[:6],
                                np.array([True, True, True, False, False, False]), d1[6]))
         # DSP2: right leg active from its t4 state (continuity) to posture 5, left leg passive
-        q4, v4 = d1[0][:, -1], d1[1][:, -1]
-        th, thd, thdd = poly_eval(self.basis_dsp, q4[:, 6:9], v4[:, 6:9], np.tile(self.q5[6:9], (B, 1)), zero,
-                                  X[:, L.dsp2].reshape(B, 3, 4), self.durations[2])
-        d2 = self._dsp(th, thd, thdd, "right", self.l_step, 0.0, sp)
+        first, inverse = _unique_rows(X, np.r_[idx[L.dsp2], idx[L.t4_state], L.spring_columns()])
+        n = len(first)
+        q4, v4 = d1[0][first, -1], d1[1][first, -1]
+        th, thd, thdd = poly_eval(self.basis_dsp, q4[:, 6:9], v4[:, 6:9], np.tile(self.q5[6:9], (n, 1)), zero[:n],
+                                  X[first][:, L.dsp2].reshape(n, 3, 4), self.durations[2])
+        d2 = [None if a is None else a[inverse] for a in self._dsp(th, thd, thdd, "right", self.l_step, 0.0,
+                                                                    sp.rows(first))]
         out.append(PhaseArrays("DSP2", self.times["DSP2"], *d2[:6],
                                np.array([False, False, False, True, True, True]), d2[6]))
         return out
@@ -270,6 +275,13 @@ class StepShooting:
         upper = np.full(lower.shape, np.inf)
         upper[g_eq:g_eq + 4] = 0.0
         return J, G, lower, upper, names
+
+
+def _unique_rows(X, cols):
+    """(first, inverse): rows of X that differ in `cols`, and each row's index among them
+    (a phase that depends only on `cols` is computed once per distinct row)."""
+    _, first, inverse = np.unique(X[:, cols], axis=0, return_index=True, return_inverse=True)
+    return first, inverse.ravel()
 
 
 def ssp_grid(duration: float, h_max: float, h0: float = 5e-4, growth: float = 1.15) -> np.ndarray:

@@ -76,6 +76,10 @@ class SpringParams:
         engaged = np.maximum(0.0, side * (theta - per_joint(self.activation)))
         return tau + per_joint(self.k_prime) * side * engaged
 
+    def rows(self, index) -> "SpringParams":
+        """The batch members `index`."""
+        return SpringParams(*[getattr(self, f.name)[index] for f in dc.fields(SpringParams)])
+
     @classmethod
     def from_spring_set(cls, springs, batch: int = 1) -> "SpringParams":
         ap = springs.appended if springs.mode == "composite" else {}
