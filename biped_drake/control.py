@@ -57,12 +57,16 @@ class SemiActiveSelector(LeafSystem):
     MODES = ("semi-active", "powered")
 
     def __init__(self, actuator_legs: np.ndarray, config: BipedConfig, *, mode: str = "semi-active",
-                 effort_limits: np.ndarray | None = None, swing_powered: np.ndarray | None = None):
+                 effort_limits: np.ndarray | None = None, swing_powered: np.ndarray | None = None,
+                 passive_powered: np.ndarray | None = None):
         super().__init__()
         # joints that stay powered on the leg in the air during SSP (the swing ankle, which sets
         # the light foot level for landing; README), one bool per actuator
         self._swing_powered = (np.zeros(len(actuator_legs), bool) if swing_powered is None
                                else np.asarray(swing_powered, bool))
+        # joints powered on the passive leg in every phase (3D: its roll and yaw; README)
+        self._passive_powered = (np.zeros(len(actuator_legs), bool) if passive_powered is None
+                                 else np.asarray(passive_powered, bool))
         if mode not in self.MODES:
             raise ValueError(f"mode = {mode!r}: must be one of {', '.join(self.MODES)}")
         self._legs = np.asarray(actuator_legs, dtype=int)
@@ -94,6 +98,8 @@ class SemiActiveSelector(LeafSystem):
             fsm = int(round(self.GetInputPort("fsm").Eval(context)[0]))
             if fsm == Phase.SSP:
                 g = np.where(self._swing_powered, 1.0, g)
+        if self.mode == "semi-active" and self._passive_powered.any():
+            g = np.where(self._passive_powered, 1.0, g)
         return g
 
     def _calc(self, context, output: BasicVector) -> None:

@@ -40,7 +40,8 @@ class BipedDiagram:
 
 def build_biped_diagram(config: BipedConfig, *, dim: str, springs: str, mode: str,
                         make_reference, num_steps: int, spring_set=None, log_period_s: float = 0.005,
-                        meshcat=None, timing=None, swing_powered=None, extra=None) -> BipedDiagram:
+                        meshcat=None, timing=None, swing_powered=None, passive_powered=None,
+                        extra=None) -> BipedDiagram:
     """Assemble the diagram. `make_reference(handles)` returns the reference LeafSystem."""
     builder = DiagramBuilder()
     handles = AddBipedMultibody(builder, config, dim=dim, springs=springs, spring_set=spring_set)
@@ -53,7 +54,9 @@ def build_biped_diagram(config: BipedConfig, *, dim: str, springs: str, mode: st
     selector = builder.AddNamedSystem("selector", SemiActiveSelector(
         handles.actuator_legs, dc.replace(config, timing=timing), mode=mode, effort_limits=handles.effort_limits(),
         swing_powered=None if swing_powered is None else [n.split("_", 1)[1] in swing_powered
-                                                           for n in handles.joint_names]))
+                                                           for n in handles.joint_names],
+        passive_powered=None if passive_powered is None else [n.split("_", 1)[1] in passive_powered
+                                                               for n in handles.joint_names]))
     builder.Connect(plant.get_state_output_port(), controller.GetInputPort("plant_state"))
     builder.Connect(reference.GetOutputPort("desired_state"), controller.GetInputPort("desired_state"))
     builder.Connect(reference.GetOutputPort("feedforward_torque"), controller.GetInputPort("feedforward_torque"))

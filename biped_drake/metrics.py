@@ -48,6 +48,42 @@ def support_interval(foot_y, in_contact, half_length):
     return min(a for a, _ in ys), max(b for _, b in ys)
 
 
+def support_polygon(centers, in_contact, half_length, half_width) -> np.ndarray:
+    """Convex hull (counter-clockwise vertices (k, 2), m) of the soles in contact, each a rectangle
+    half_width across (x) and half_length along (y) about its centre (x, y); empty when none."""
+    corners = [np.asarray(c, float) + np.array([sx * half_width, sy * half_length])
+               for c, on in zip(centers, in_contact) if on for sx in (-1, 1) for sy in (-1, 1)]
+    if not corners:
+        return np.zeros((0, 2))
+    from scipy.spatial import ConvexHull
+    pts = np.array(corners)
+    return pts[ConvexHull(pts).vertices]  # scipy gives 2D hulls counter-clockwise
+
+
+def polygon_margin(point, vertices) -> float:
+    """Signed distance (m) from point to the convex polygon's edges, positive inside: the
+    smallest distance to an edge's line inside; outside, minus the distance to the nearest edge
+    line it lies beyond (exact except beyond a corner, where it is a lower bound)."""
+    v = np.asarray(vertices, float)
+    if len(v) < 3 or np.any(np.isnan(point)):
+        return math.nan
+    edges = np.roll(v, -1, axis=0) - v
+    inward = np.stack([-edges[:, 1], edges[:, 0]], axis=1) / np.linalg.norm(edges, axis=1)[:, None]
+    return float(np.min(np.einsum("ij,ij->i", inward, np.asarray(point, float) - v)))
+
+
+def zmp_xy_from_feet(feet):
+    """ZMP (x, y) (m) from `FootContacts` rows (N, 13): the centre of pressure of both feet."""
+    fz = np.nan_to_num(feet[:, [2, 8]])
+    total = fz.sum(axis=1)
+    out = np.full((len(feet), 2), np.nan)
+    for c, cols in enumerate(([3, 9], [4, 10])):
+        cop = np.nan_to_num(feet[:, cols])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out[:, c] = np.where(total > 1e-9, (fz * cop).sum(axis=1) / total, np.nan)
+    return out
+
+
 def zmp_from_feet(feet):
     """ZMP y (m) from per-foot force and CoP rows (N, 13) of `FootContacts`: the CoP of all."""
     fz = np.nan_to_num(feet[:, [2, 8]])
@@ -86,10 +122,17 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
     zmp = zmp_from_feet(log.feet)
     half = config.foot.length_m / 2
     margins = np.full(len(t), np.nan)
-    for i in range(len(t)):
-        lo, hi = support_interval([log.foot_xyz["left"][i, 1], log.foot_xyz["right"][i, 1]], in_contact[i], half)
-        if not math.isnan(lo) and not math.isnan(zmp[i]):
-            margins[i] = min(zmp[i] - lo, hi - zmp[i])
+    if dim == "3d":  # the 2D polygon of the soles in contact
+        zmp_xy = zmp_xy_from_feet(log.feet)
+        for i in range(len(t)):
+            poly = support_polygon([log.foot_xyz["left"][i, :2], log.foot_xyz["right"][i, :2]], in_contact[i],
+                                   half, config.foot.width_m / 2)
+            margins[i] = polygon_margin(zmp_xy[i], poly)
+    else:
+        for i in range(len(t)):
+            lo, hi = support_interval([log.foot_xyz["left"][i, 1], log.foot_xyz["right"][i, 1]], in_contact[i], half)
+            if not math.isnan(lo) and not math.isnan(zmp[i]):
+                margins[i] = min(zmp[i] - lo, hi - zmp[i])
     walking = t <= walk_time
     valid = walking & ~np.isnan(margins)
     slip = max(foot_slip(log.foot_xyz[leg][:, :2], in_contact[:, k]) for k, leg in enumerate(("left", "right")))
@@ -100,7 +143,13 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
     n = len(log.joint_names)
     err = log.joint_q - log.desired[:, :n]
     rms = {name: float(np.sqrt(np.mean(err[walking, i] ** 2))) for i, name in enumerate(log.joint_names)}
-    return {
+    extra = {}
+    if dim == "3d":  # the feet's midline sideways, and the pelvis's turn about the vertical
+        mid = 0.5 * (log.foot_xyz["left"][:, 0] + log.foot_xyz["right"][:, 0])
+        w, x, y, z = (log.q[:, k] for k in range(4))
+        yaw = np.unwrap(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+        extra = {"lateral_drift_m": float(mid[-1] - mid[0]), "heading_change_deg": float(np.degrees(yaw[-1] - yaw[0]))}
+    return extra | {
         "mode": mode,
         "dim": dim,
         "steps": steps,

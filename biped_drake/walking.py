@@ -58,9 +58,14 @@ class GaitReference(LeafSystem):
     mode "powered": the feedforward adds the torques the removed springs gave, -K (theta - rest).
     """
 
-    def __init__(self, gait: Gait, joint_names, *, num_steps: int, mode: str):
+    def __init__(self, gait: Gait, joint_names, *, num_steps: int, mode: str, gait3d=None):
         super().__init__()
         self.gait = gait
+        self.gait3d = gait3d
+        if gait3d is not None:
+            assert tuple(joint_names) == tuple(gait3d.joint_names), "3D gait built for another joint order"
+            self._mirror_sign = np.array([-1.0 if n.split("_", 1)[1] in ("hip_yaw", "hip_roll", "ankle_roll")
+                                          else 1.0 for n in joint_names])
         self.num_steps = int(num_steps)
         self.mode = mode
         self.T = gait.step_duration
@@ -79,16 +84,42 @@ class GaitReference(LeafSystem):
         self.DeclareVectorOutputPort("desired_state", 2 * n, self._calc_state, {self._sample_cache.ticket()})
         self.DeclareVectorOutputPort("feedforward_torque", n, self._calc_ff, {self._sample_cache.ticket()})
 
+    def _step_time(self, t: float):
+        if t <= 0.0:
+            return 0, 0.0
+        if t >= self.num_steps * self.T:
+            return self.num_steps - 1, self.T
+        k = int(t // self.T)
+        return k, t - k * self.T
+
+    def sample_3d(self, t: float):
+        """(q, v, tau_ff) of the 12 joints in actuator order at time t: the 3D gait, its legs
+        exchanged on odd steps (mirrored: roll and yaw change sign)."""
+        from .gait import hermite
+
+        g, g3 = self.gait, self.gait3d
+        k, tau = self._step_time(t)
+        p = int(np.searchsorted(g.phase_times[1:3], np.clip(tau, g.phase_times[0], g.phase_times[3]), side="right"))
+        idx = g.phase_slice(p)
+        times = g.time[idx]
+        j = int(np.clip(np.searchsorted(times, tau, side="right") - 1, 0, len(idx) - 2))
+        i0, i1 = idx[j], idx[j + 1]
+        h = times[j + 1] - times[j]
+        s = float(np.clip((tau - times[j]) / h, 0.0, 1.0))
+        q = hermite(g3.joints[i0], g3.joint_rates[i0], g3.joints[i1], g3.joint_rates[i1], h, s)
+        v = (1 - s) * g3.joint_rates[i0] + s * g3.joint_rates[i1]
+        ff = (1 - s) * g3.tau[self.mode][i0] + s * g3.tau[self.mode][i1]
+        if t >= self.num_steps * self.T:
+            v = np.zeros_like(v)
+        if k % 2 == 1:
+            n = len(q) // 2
+            q, v, ff = (self._mirror_sign * np.r_[x[n:], x[:n]] for x in (q, v, ff))
+        return q, v, ff
+
     def sample(self, t: float):
         """(q_j, v_j, tau_ff) of the six pitch joints in JOINT_ORDER at time t."""
         g = self.gait
-        if t <= 0.0:
-            k, tau = 0, 0.0
-        elif t >= self.num_steps * self.T:
-            k, tau = self.num_steps - 1, self.T
-        else:
-            k = int(t // self.T)
-            tau = t - k * self.T
+        k, tau = self._step_time(t)
         p, q, v, _ = g.sample(tau)
         idx = g.phase_slice(p)
         ff = np.array([np.interp(tau, g.time[idx], self._ff[idx, j]) for j in range(6)])
@@ -106,7 +137,10 @@ class GaitReference(LeafSystem):
         return out
 
     def _calc_sample(self, context, value):
-        value.set_value(np.concatenate([self._expand(x) for x in self.sample(context.get_time())]))
+        if self.gait3d is not None:
+            value.set_value(np.concatenate(self.sample_3d(context.get_time())))
+        else:
+            value.set_value(np.concatenate([self._expand(x) for x in self.sample(context.get_time())]))
 
     def _calc_state(self, context, output: BasicVector):
         n = len(self._cols)
@@ -197,8 +231,12 @@ def initial_positions(handles, gait: Gait) -> np.ndarray:
 
 
 def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", dim: str = "sagittal",
-                steps: int = 10, rest_s: float = 0.5, meshcat=None, log_period_s: float = 0.005):
-    """Simulate `steps` steps of `gait`; returns (metrics dict, WalkingLog). WalkingError on a fall."""
+                steps: int = 10, rest_s: float = 0.5, meshcat=None, log_period_s: float = 0.005,
+                sway_amplitude_m: float | None = None, swing_powered=None, passive_powered=None):
+    """Simulate `steps` steps of `gait`; returns (metrics dict, WalkingLog). WalkingError on a fall.
+
+    dim "3d" (experimental, README): the gait with lateral sway (frontal.build_gait_3d) on the
+    free-floating 12-DOF plant, the passive leg's roll and yaw motors on (`passive_powered`)."""
     from .metrics import walking_metrics
 
     if mode not in MODES:
@@ -209,8 +247,17 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
     springs = gait.springs.mode if mode == "semi-active" else "none"
     spring_set = gait.springs if mode == "semi-active" else None
 
+    gait3d = None
+    swing_powered = tuple(swing_powered) if swing_powered is not None else SWING_POWERED
+    if dim == "3d":
+        from .frontal import PASSIVE_POWERED_3D, SWAY_AMPLITUDE_M, build_gait_3d
+        amplitude = sway_amplitude_m if sway_amplitude_m is not None else SWAY_AMPLITUDE_M
+        passive_powered = tuple(passive_powered) if passive_powered is not None else PASSIVE_POWERED_3D
+        gait3d = build_gait_3d(gait, config, amplitude_m=amplitude, swing_powered=swing_powered,
+                               passive_powered=passive_powered)
+
     def make_reference(handles):
-        return GaitReference(gait, handles.joint_names, num_steps=steps, mode=mode)
+        return GaitReference(gait, handles.joint_names, num_steps=steps, mode=mode, gait3d=gait3d)
 
     def extra(builder, handles, schedule):
         contacts = builder.AddNamedSystem("foot_contacts", FootContacts(handles.plant, handles.model))
@@ -222,10 +269,11 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
 
     bd = build_biped_diagram(config, dim=dim, springs=springs, mode=mode, make_reference=make_reference,
                              num_steps=steps, spring_set=spring_set, meshcat=meshcat, timing=timing,
-                             swing_powered=SWING_POWERED, extra=extra, log_period_s=log_period_s)
+                             swing_powered=swing_powered, passive_powered=passive_powered, extra=extra,
+                             log_period_s=log_period_s)
     handles = bd.handles
     plant = handles.plant
-    q0 = initial_positions(handles, gait)
+    q0 = gait3d.q[0] if gait3d is not None else initial_positions(handles, gait)
     simulator = make_simulator(bd, q0)
     pelvis = plant.GetBodyByName("pelvis", handles.model)
     fall_height = config.simulation.fall_pelvis_height_m

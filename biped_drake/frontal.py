@@ -1,0 +1,230 @@
+"""The frontal plane: lateral sway over the stance foot, and the 3D gait built from a sagittal one.
+
+The sagittal Gait fixes the pitch joints, the pelvis's forward position, height and pitch. In 3D
+the pelvis also moves sideways by delta(t): over the stance foot in SSP (delta = -A for the left
+foot, the left hip at x = -w/2), across to the other foot during DSP1 + DSP2 (a quintic, zero
+rate and acceleration at both ends), so each step hands over to the mirrored one. Hip yaw is
+held at zero (DESIGN: the pelvis stays square). Every sample's 12 joint angles and pelvis height
+come from inverse kinematics on the 3D plant with the feet on their tracks (x = -+w/2, flat, at
+the sagittal gait's positions), so hip and ankle roll follow from the sway; rates and
+accelerations by differentiating along each phase's grid; joint torques by the 3D eq. (2) with
+the contact wrenches shared by least squares.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
+
+from .config import LEGS, BipedConfig
+from .gait import JOINT_ORDER, Gait
+from .model import make_biped_plant
+from .postures import Posture, posture_to_q
+from .springs import spring_generalized_force
+
+ROLL_YAW = ("hip_yaw", "hip_roll", "ankle_roll")
+PASSIVE_POWERED_3D = ROLL_YAW  # the passive leg's motors kept on in 3D (README: why)
+SWAY_AMPLITUDE_M = 0.05  # m, pelvis sideways over the stance foot: COM 2.8 cm out of the 4.5 cm to
+# the foot's centre (hip roll about 17 deg; Table II: 22.5 deg); an assumption, experimental
+ROWS = np.array([0, 1, 3, 4, 5])  # of a foot's spatial pose error: rotation about x, y; position
+
+
+class FrontalError(RuntimeError):
+    """The 3D gait cannot be built (an unreachable sway, IK that does not converge)."""
+
+
+def sway(time, phase, phase_times, amplitude_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Lateral pelvis offset delta (m) and its two time derivatives over one step (left stance):
+    -A in SSP, a quintic from -A to +A over DSP1 + DSP2."""
+    t1, t3, t4, t5 = (float(t) for t in phase_times)
+    s = np.clip((np.asarray(time, float) - t3) / (t5 - t3), 0.0, 1.0)
+    s = np.where(np.asarray(phase) == 0, 0.0, s)
+    T = t5 - t3
+    shape = 10 * s**3 - 15 * s**4 + 6 * s**5
+    d1 = (30 * s**2 - 60 * s**3 + 30 * s**4) / T
+    d2 = (60 * s - 180 * s**2 + 120 * s**3) / T**2
+    A = float(amplitude_m)
+    return -A + 2 * A * shape, 2 * A * d1, 2 * A * d2
+
+
+@dc.dataclass
+class Gait3D:
+    """A sagittal Gait's 3D counterpart on the same time grid (plant coordinates of dim "3d")."""
+
+    q: np.ndarray  # (N, 19) positions: pelvis quaternion, pelvis position (m), 12 joint angles (rad)
+    v: np.ndarray  # (N, 18) velocities: pelvis angular, linear (world), 12 joint rates
+    vdot: np.ndarray  # (N, 18)
+    joints: np.ndarray  # (N, 12) joint angles in the 3D plant's actuator order, rad
+    joint_rates: np.ndarray  # (N, 12) rad/s
+    tau: dict  # mode -> (N, 12) joint torques for that mode's motors, N*m
+    residual: dict  # mode -> (N,) largest generalized force neither motors nor feet supply (N, N*m): in
+    # SSP the swing leg's unpowered joints (the 3D motion is not exactly its own passive swing)
+    sway_amplitude_m: float
+    joint_names: tuple
+
+
+def _flat_q(handles, gait: Gait, i: int) -> np.ndarray:
+    q = gait.q[i]
+    joints = {n: 0.0 for n in handles.joint_names}
+    for k, n in enumerate(JOINT_ORDER):
+        joints[n] = float(q[3 + k])
+    return posture_to_q(handles, Posture(float(q[0]), float(q[1]), float(q[2]), joints))
+
+
+class _RollIK:
+    """Newton iterations on the hip and ankle roll of the legs on the floor and the pelvis height:
+    those feet flat and on their tracks (x, z); pitch joints stay the sagittal gait's but for the
+    stance knees and ankles' sub-degree correction, hip yaw 0. A leg in the air rolls so that its
+    foot stays level sideways and over its track (nearly parallel to the stance leg), and lands
+    flat where the next double support puts it."""
+
+    def __init__(self, handles):
+        self.plant = handles.plant
+        self.context = self.plant.CreateDefaultContext()
+        self.frames = {leg: self.plant.GetFrameByName(f"{leg}_foot", handles.model) for leg in LEGS}
+        joint = {n: self.plant.GetJointByName(n, handles.model) for n in handles.joint_names}
+        self.roll_q = {leg: [joint[f"{leg}_{k}"].position_start() for k in ("hip_roll", "ankle_roll")] for leg in LEGS}
+        self.roll_v = {leg: [joint[f"{leg}_{k}"].velocity_start() for k in ("hip_roll", "ankle_roll")] for leg in LEGS}
+        # a stance leg's knee and ankle pitch take up the second-order mismatch (the roll axes
+        # tilt with the pelvis's pitch): a fraction of a degree
+        adjust = ("hip_roll", "ankle_roll", "knee", "ankle_pitch")
+        self.adjust_q = {leg: [joint[f"{leg}_{k}"].position_start() for k in adjust] for leg in LEGS}
+        self.adjust_v = {leg: [joint[f"{leg}_{k}"].velocity_start() for k in adjust] for leg in LEGS}
+
+    def pose(self, q, leg):
+        self.plant.SetPositions(self.context, q)
+        return self.plant.CalcRelativeTransform(self.context, self.plant.world_frame(), self.frames[leg])
+
+    def solve(self, q, targets, support, tol=1e-12, iterations=30):
+        q = q.copy()
+        air = [leg for leg in LEGS if leg not in support]
+        # feet on the floor: flat (about x, y) and on their track (x, z); a foot in the air: level
+        # sideways and on its track's x (its height and pitch are the sagittal swing's)
+        rows = {leg: np.array([0, 1, 3, 5]) for leg in support} | {leg: np.array([1, 3]) for leg in air}
+        q_cols = np.array([c for leg in support for c in self.adjust_q[leg]]
+                          + [c for leg in air for c in self.roll_q[leg]] + [6], dtype=int)  # pelvis z: q 6
+        v_cols = np.array([c for leg in support for c in self.adjust_v[leg]]
+                          + [c for leg in air for c in self.roll_v[leg]] + [5], dtype=int)  # its velocity: v 5
+        for _ in range(iterations):
+            self.plant.SetPositions(self.context, q)
+            r, J = [], []
+            for leg in LEGS:
+                X = self.plant.CalcRelativeTransform(self.context, self.plant.world_frame(), self.frames[leg])
+                T = targets[leg]
+                R_err = T.rotation().matrix() @ X.rotation().matrix().T
+                w = 0.5 * np.array([R_err[2, 1] - R_err[1, 2], R_err[0, 2] - R_err[2, 0], R_err[1, 0] - R_err[0, 1]])
+                r.append(np.r_[w, T.translation() - X.translation()][rows[leg]])
+                J.append(self.plant.CalcJacobianSpatialVelocity(self.context, JacobianWrtVariable.kV, self.frames[leg],
+                                                                np.zeros(3), self.plant.world_frame(),
+                                                                self.plant.world_frame())[rows[leg]][:, v_cols])
+            r, J = np.concatenate(r), np.vstack(J)
+            if np.max(np.abs(r)) < tol:
+                return q
+            q[q_cols] += np.linalg.lstsq(J, r, rcond=None)[0]
+        raise FrontalError(f"3D sway: feet cannot be kept on their tracks (pose error {np.max(np.abs(r)):.2e}); "
+                           f"sway amplitude too large for the legs?")
+
+
+def _differentiate(values, time, phase):
+    """d/dt along each phase's own grid (second order, non-uniform spacing)."""
+    out = np.zeros_like(values)
+    for p in np.unique(phase):
+        idx = np.flatnonzero(phase == p)
+        out[idx] = np.gradient(values[idx], time[idx], axis=0, edge_order=2)
+    return out
+
+
+def build_gait_3d(gait: Gait, config: BipedConfig, *, amplitude_m: float, swing_powered=("ankle_pitch",),
+                  passive_powered=()) -> Gait3D:
+    """The 3D motion of `gait` with sway amplitude A, and the motor torques of each mode."""
+    handles = make_biped_plant(config, dim="3d", springs="none")
+    plant = handles.plant
+    ik = _RollIK(handles)
+    names = tuple(handles.joint_names)
+    N = len(gait.time)
+    delta, _, _ = sway(gait.time, gait.phase, gait.phase_times, amplitude_m)
+    Q = np.zeros((N, plant.num_positions()))
+    q_prev = None
+    for i in range(N):
+        flat = _flat_q(handles, gait, i)
+        targets = {leg: ik.pose(flat, leg) for leg in LEGS}
+        q = flat.copy()
+        q[4] += delta[i]
+        if q_prev is not None:  # start from the previous sample's roll and height
+            for leg in LEGS:
+                q[ik.roll_q[leg]] = q_prev[ik.roll_q[leg]]
+            q[6] = q_prev[6]
+        Q[i] = ik.solve(q, targets, ("left",) if gait.phase[i] == 0 else LEGS)
+        q_prev = Q[i]
+    # velocities: pelvis angular rate (pitch about x, the pelvis stays level sideways) and linear
+    pitch = gait.q[:, 2]
+    V = np.zeros((N, plant.num_velocities()))
+    V[:, 0] = _differentiate(pitch, gait.time, gait.phase)
+    V[:, 3:6] = _differentiate(Q[:, 4:7], gait.time, gait.phase)
+    jq = handles.actuated_position_indices()
+    jv = np.array([plant.GetJointByName(n, handles.model).velocity_start() for n in names])
+    V[:, jv] = _differentiate(Q[:, jq], gait.time, gait.phase)
+    A = _differentiate(V, gait.time, gait.phase)
+    taus, residuals = {}, {}
+    for mode in ("semi-active", "powered"):
+        taus[mode], residuals[mode] = _torques(handles, gait, Q, V, A, mode=mode, swing_powered=swing_powered,
+                                               passive_powered=passive_powered)
+    return Gait3D(Q, V, A, Q[:, jq], V[:, jv], taus, residuals, float(amplitude_m), names)
+
+
+def _torques(handles, gait: Gait, Q, V, A, *, mode: str, swing_powered, passive_powered) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. (2) in 3D per sample: M a + C v - tau_g + damping - springs = B u + sum J_i^T F_i over
+    the feet on the floor, u on that mode's powered motors. Each foot's sagittal wrench (m_x, f_y,
+    f_z at the ankle) is the sagittal gait's (its CoP and friction were designed there); the
+    lateral rest (m_y, m_z, f_x) and u by least squares, foot moments weighted 20x a joint torque
+    (a foot's roll moment moves its CoP sideways: 0.1 N*m on 5 N is 2 cm)."""
+    plant = handles.plant
+    context = plant.CreateDefaultContext()
+    names = handles.joint_names
+    B = plant.MakeActuationMatrix()
+    jv = np.array([plant.GetJointByName(n, handles.model).velocity_start() for n in names])
+    damping = np.zeros(plant.num_velocities())
+    damping[jv] = [plant.GetJointByName(n, handles.model).default_damping() for n in names]
+    frames = {leg: plant.GetFrameByName(f"{leg}_foot", handles.model) for leg in LEGS}
+    sag_rows, lat_rows = np.array([0, 4, 5]), np.array([1, 2, 3])  # of [m_x, m_y, m_z, f_x, f_y, f_z]
+    lat_weight = np.array([20.0, 20.0, 1.0])  # m_y, m_z (per N*m), f_x (per N)
+    leg_of = np.array([0 if n.startswith("left") else 1 for n in names])
+    kind = [n.split("_", 1)[1] for n in names]
+    out = np.zeros((len(Q), len(names)))
+    res = np.zeros(len(Q))
+    forces = MultibodyForces(plant)
+    for i in range(len(Q)):
+        plant.SetPositions(context, Q[i])
+        plant.SetVelocities(context, V[i])
+        forces.SetZero()
+        # CalcInverseDynamics with no applied forces is M a + C v; gravity, damping, springs added here
+        b = plant.CalcInverseDynamics(context, A[i], forces) - plant.CalcGravityGeneralizedForces(context) \
+            + damping * V[i]
+        if mode == "semi-active":
+            b = b - spring_generalized_force(handles, Q[i], gait.springs)
+        p = int(gait.phase[i])
+        support = ("left",) if p == 0 else ("left", "right")
+        if mode == "powered":
+            on = np.ones(len(names), bool)
+        else:
+            active = 0 if p in (0, 1) else 1
+            on = (leg_of == active) | np.array([k in passive_powered for k in kind])
+            if p == 0:
+                on |= np.array([k in swing_powered for k in kind])
+        cols = [B[:, on]]
+        for leg in support:
+            J = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, frames[leg], np.zeros(3),
+                                                  plant.world_frame(), plant.world_frame())
+            b = b - J[sag_rows].T @ gait.wrench(leg)[i]
+            cols.append(J[lat_rows].T / lat_weight[None, :])
+        # an unpowered joint of a leg in the air has neither motor nor floor to balance its row:
+        # that row is what the motion would need there (reported), the others are solved
+        free = np.array([not on[k] and LEGS[leg_of[k]] not in support for k in range(len(names))])
+        rows = np.setdiff1d(np.arange(len(b)), jv[free])
+        M = np.hstack(cols)
+        x = np.linalg.lstsq(M[rows], b[rows], rcond=None)[0]
+        out[i, on] = x[:on.sum()]
+        res[i] = float(np.max(np.abs(M @ x - b)))
+    return out, res

@@ -1,0 +1,17 @@
+
+
+def test_support_polygon_and_margin_on_known_shapes():
+    """Two 7 x 5 cm soles side by side: the hull is their bounding box; margins by hand."""
+    from biped_drake.metrics import polygon_margin, support_polygon
+
+    poly = support_polygon([(-0.045, 0.0), (0.045, 0.0)], [True, True], 0.035, 0.025)
+    assert len(poly) == 4, f"hull of two aligned rectangles has 4 corners, got {poly}"
+    assert abs(polygon_margin((0.0, 0.0), poly) - 0.035) < 1e-12, "centre: 3.5 cm to the front/back edges"
+    assert abs(polygon_margin((0.065, 0.01), poly) - 0.005) < 1e-12, "5 mm inside the right edge"
+    assert abs(polygon_margin((0.08, 0.0), poly) + 0.01) < 1e-12, "1 cm outside the right edge"
+    one = support_polygon([(-0.045, 0.0), (0.045, 0.08)], [True, False], 0.035, 0.025)
+    assert abs(polygon_margin((-0.045, 0.0), one) - 0.025) < 1e-12, "single sole: half its width"
+    assert abs(polygon_margin((0.0, 0.0), one) + 0.02) < 1e-12, "2 cm beside the single sole"
+    step = support_polygon([(-0.045, 0.0), (0.045, 0.08)], [True, True], 0.035, 0.025)
+    assert len(step) == 6, "staggered soles: a hexagon"
+    assert polygon_margin((0.0, 0.04), step) > 0, "between staggered soles is inside their hull"
