@@ -49,6 +49,66 @@ def sway(time, phase, phase_times, amplitude_m: float) -> tuple[np.ndarray, np.n
     return -A + 2 * A * shape, 2 * A * d1, 2 * A * d2
 
 
+def lateral_com_path(gait: Gait, com_reach_m: float, foot_half_width_m: float, track_m: float,
+                     com_height_m: float, *, handover_s: float = 0.0, margin_m: float = 0.004,
+                     smoothing: float = 1e-5):
+    """The centre of mass's sideways path x_c (m) over DSP1 + DSP2 (left stance before, right after),
+    a QP (MathematicalProgram): with two feet the ZMP lies between them in the proportion of
+    their loads, so at every DSP instant the sideways ZMP x_c - (z_c / g) x_c'' must stay in
+        [ -(t + w)(1 - s) + (t - w) s ,  -(t - w)(1 - s) + (t + w) s ]   (minus a margin),
+    s = f_z,right / (f_z,left + f_z,right) from the sagittal gait's wrenches, t the feet's track
+    half-width, w a sole's half-width. Minimizes the distance to the middle of that band plus
+    a smoothing term on x_c''; x_c from -reach to +reach, at rest at both ends, within +-reach
+    (the single-support sway) throughout. Instants within
+    the hand-over window around t4 (handover_s wide) are left free: there the selector blends
+    the legs' torques, and the loads jump in the sagittal gait.
+    Returns (times (n,), x_c (n,), band lo (n,), hi (n,)) on the DSP grid (t4 once)."""
+    from pydrake.solvers import MathematicalProgram, Solve
+
+    idx = np.flatnonzero(gait.phase > 0)
+    t_all = gait.time[idx]
+    fz = np.stack([gait.wrench_left[idx, 2], gait.wrench_right[idx, 2]], axis=1)
+    share = fz[:, 1] / fz.sum(axis=1)
+    lo = -(track_m + foot_half_width_m) * (1 - share) + (track_m - foot_half_width_m) * share + margin_m
+    hi = -(track_m - foot_half_width_m) * (1 - share) + (track_m + foot_half_width_m) * share - margin_m
+    times, node = np.unique(t_all, return_inverse=True)  # t4 appears in both phases: one node
+    n = len(times)
+    prog = MathematicalProgram()
+    x = prog.NewContinuousVariables(n, "x_c")
+    h = np.diff(times)
+    k = com_height_m / 9.81
+    for i in range(1, n - 1):  # second differences on the (possibly uneven) grid
+        a, b = h[i - 1], h[i]
+        dd = np.zeros(n)
+        dd[i - 1], dd[i], dd[i + 1] = 2 / (a * (a + b)), -2 / (a * b), 2 / (b * (a + b))
+        prog.AddQuadraticCost(smoothing * np.outer(dd, dd) * 2, np.zeros(n), x)
+    t4 = float(gait.phase_times[2])
+    for j, i in enumerate(node):
+        if abs(t_all[j] - t4) < 0.5 * handover_s:
+            continue
+        e = np.zeros(n)
+        e[i] = 1.0
+        zmp = e.copy()
+        if 0 < i < n - 1:
+            a, b = h[i - 1], h[i]
+            zmp[i - 1] -= k * 2 / (a * (a + b))
+            zmp[i] -= k * -2 / (a * b)
+            zmp[i + 1] -= k * 2 / (b * (a + b))
+        prog.AddLinearConstraint(zmp[None, :], [lo[j]], [hi[j]], x)
+        prog.AddQuadraticErrorCost(np.eye(1), [0.5 * (lo[j] + hi[j])], x[i:i + 1])
+    for i, v in ((0, -com_reach_m), (1, -com_reach_m), (n - 2, com_reach_m), (n - 1, com_reach_m)):
+        prog.AddLinearEqualityConstraint(x[i] == v)
+    prog.AddBoundingBoxConstraint(-com_reach_m, com_reach_m, x)  # no further out than in single support
+    result = Solve(prog)
+    if not result.is_success():
+        worst = int(np.argmin(hi - lo))
+        raise FrontalError(f"3D sway: no sideways centre-of-mass path keeps the ZMP between the feet in "
+                           f"double support (narrowest at t = {t_all[worst]:.2f} s, band {1000 * (hi[worst] - lo[worst]):.1f} mm; "
+                           f"reach {1000 * com_reach_m:.1f} mm)")
+    xc = result.GetSolution(x)
+    return times, xc, lo, hi
+
+
 @dc.dataclass
 class Gait3D:
     """A sagittal Gait's 3D counterpart on the same time grid (plant coordinates of dim "3d")."""
@@ -127,6 +187,28 @@ class _RollIK:
                            f"sway amplitude too large for the legs?")
 
 
+TRACK_M = 0.045  # m, each foot's track sideways of the midline (under its hip)
+
+
+def _com(handles, q):
+    c = handles.plant.CreateDefaultContext()
+    handles.plant.SetPositions(c, q)
+    return handles.plant.CalcCenterOfMassPositionInWorld(c)
+
+
+def _com_per_sway(handles, gait: Gait, ik, amplitude_m: float) -> np.ndarray:
+    """(N,) d(COM x)/d(pelvis x) at each sample, at sway +A (the legs rolled, feet on track)."""
+    out = np.zeros(len(gait.time))
+    for i in range(len(gait.time)):
+        flat = _flat_q(handles, gait, i)
+        targets = {leg: ik.pose(flat, leg) for leg in LEGS}
+        q = flat.copy()
+        q[4] += amplitude_m
+        q = ik.solve(q, targets, ("left",) if gait.phase[i] == 0 else LEGS)
+        out[i] = _com(handles, q)[0] / amplitude_m
+    return out
+
+
 def _differentiate(values, time, phase):
     """d/dt along each phase's own grid (second order, non-uniform spacing)."""
     out = np.zeros_like(values)
@@ -137,14 +219,26 @@ def _differentiate(values, time, phase):
 
 
 def build_gait_3d(gait: Gait, config: BipedConfig, *, amplitude_m: float, swing_powered=("ankle_pitch",),
-                  passive_powered=()) -> Gait3D:
-    """The 3D motion of `gait` with sway amplitude A, and the motor torques of each mode."""
+                  passive_powered=(), lateral: str = "load-share") -> Gait3D:
+    """The 3D motion of `gait` with sway amplitude A (pelvis, m), and the motor torques of each mode.
+
+    lateral "load-share": in DSP the sideways path follows `lateral_com_path` (the ZMP between
+    the feet in the proportion of the sagittal gait's loads); "quintic": `sway` alone."""
     handles = make_biped_plant(config, dim="3d", springs="none")
     plant = handles.plant
     ik = _RollIK(handles)
     names = tuple(handles.joint_names)
     N = len(gait.time)
     delta, _, _ = sway(gait.time, gait.phase, gait.phase_times, amplitude_m)
+    if lateral == "load-share":
+        # how far the centre of mass moves sideways per metre of pelvis sway, sample by sample
+        reach = _com_per_sway(handles, gait, ik, amplitude_m)
+        com_z = float(np.mean([_com(handles, _flat_q(handles, gait, i))[2] for i in range(0, N, 10)]))
+        handover = config.controller.handover_fraction_of_cycle * gait.step_duration
+        times, xc, _, _ = lateral_com_path(gait, amplitude_m * float(np.min(reach[gait.phase == 0])),
+                                           config.foot.width_m / 2, TRACK_M, com_z, handover_s=handover)
+        dsp = gait.phase > 0
+        delta[dsp] = np.interp(gait.time[dsp], times, xc) / reach[dsp]
     Q = np.zeros((N, plant.num_positions()))
     q_prev = None
     for i in range(N):

@@ -51,10 +51,14 @@ def test_feet_stay_flat_on_their_tracks_and_pitch_joints_follow_the_sagittal_gai
                 assert tilt < 1e-9, f"sample {i} ({leg}, on the floor): sole tilted {tilt:.2e} rad"
                 assert abs(X.translation()[2] - config.foot.ankle_height_m) < 1e-9, f"sample {i}: {leg} ankle height"
     names = list(gait3d.joint_names)
+    roll = np.degrees(gait3d.joints[:, names.index("left_hip_roll")])
+    # hip/ankle pitch exact; the stance knee and ankle correct for the roll axes tilting with the
+    # pelvis's pitch, a second-order effect: below max roll x max pelvis pitch (rad)
+    bound = np.degrees(np.radians(np.max(np.abs(roll))) * np.max(np.abs(gait.q[:, 2])))
     for k, n in enumerate(JOINT_ORDER):
         d = np.degrees(np.abs(gait3d.joints[:, names.index(n)] - gait.q[:, 3 + k]))
-        assert d.max() < 1.5, f"{n}: 3D angle departs {d.max():.2f} deg from the sagittal gait"
-    roll = np.degrees(gait3d.joints[:, names.index("left_hip_roll")])
+        limit = 1e-9 if n.endswith("hip_pitch") else bound
+        assert d.max() <= limit, f"{n}: 3D angle departs {d.max():.3g} deg from the sagittal gait (bound {limit:.3g})"
     assert 10 < np.max(np.abs(roll)) < 25, f"hip roll {np.max(np.abs(roll)):.1f} deg for a 5 cm sway"
 
 
@@ -64,3 +68,25 @@ def test_powered_3d_step_does_not_fall(gait, config):
     metrics, _, _ = run_walking(gait, config, mode="powered", dim="3d", steps=1)
     assert not metrics["fell"], f"powered 3D step fell: {metrics.get('fall')}"
     assert metrics["distance_m"] > 0.7 * config.timing.step_length_m, f"travelled {metrics['distance_m']:.3f} m"
+
+
+def test_lateral_com_path_keeps_the_zmp_between_the_feet(gait, config):
+    """The QP's path: at rest at +-reach at t3 and t5, within +-reach, and its sideways ZMP
+    (x - z/g x'') inside the load-share band at every DSP instant outside the hand-over window."""
+    from biped_drake.frontal import TRACK_M, lateral_com_path
+
+    reach, z = 0.027, 0.15
+    handover = config.controller.handover_fraction_of_cycle * gait.step_duration
+    times, xc, lo, hi = lateral_com_path(gait, reach, config.foot.width_m / 2, TRACK_M, z, handover_s=handover)
+    assert abs(xc[0] + reach) < 1e-6 and abs(xc[-1] - reach) < 1e-6, f"ends {xc[0]:.4f}, {xc[-1]:.4f}"
+    assert np.max(np.abs(xc)) <= reach + 1e-6, "the path goes further out than in single support"
+    idx = np.flatnonzero(gait.phase > 0)
+    acc = np.gradient(np.gradient(xc, times), times)
+    t4 = gait.phase_times[2]
+    for j, i in enumerate(idx):
+        t = gait.time[i]
+        k = int(np.searchsorted(times, t))
+        if abs(t - t4) < 0.5 * handover or k in (0, len(times) - 1):
+            continue
+        zmp = xc[k] - z / 9.81 * acc[k]
+        assert lo[j] - 2e-4 <= zmp <= hi[j] + 2e-4, f"t = {t:.3f} s: sideways ZMP {zmp:.4f} outside [{lo[j]:.4f}, {hi[j]:.4f}]"
