@@ -217,7 +217,7 @@ def optimize_simultaneous(config: BipedConfig, *, solver: str | None = None, spr
                 evaluations += n2
                 log(f"  durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s, warm start: "
                     f"J = {m2.J:.4g}, worst violation {m2.violation:.2e} ({m2.worst}) "
-                    f"[{time.perf_counter() - start_time:.0f} s]")
+                    f"[{n2} evaluations, {time.perf_counter() - start_time:.0f} s]")
                 if m2.violation <= FEASIBLE:
                     results.append((m2, m2))
                     continue
@@ -225,14 +225,14 @@ def optimize_simultaneous(config: BipedConfig, *, solver: str | None = None, spr
             evaluations += n1
             log(f"  durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s, start {start}: "
                 f"ZMP relaxed J = {m1.J:.4g}, worst violation {m1.violation:.2e} ({m1.worst}) "
-                f"[{time.perf_counter() - start_time:.0f} s]")
+                f"[{n1} evaluations, {time.perf_counter() - start_time:.0f} s]")
             if m1.violation > FEASIBLE:
                 results.append((m1, None))
                 continue
             final, m2, n2 = _solve_all(st, relaxed, solver=solver, enforce_zmp=True)
             evaluations += n2
             log(f"  ... ZMP enforced J = {m2.J:.4g}, worst violation {m2.violation:.2e} ({m2.worst}) "
-                f"[{time.perf_counter() - start_time:.0f} s]")
+                f"[{n2} evaluations, {time.perf_counter() - start_time:.0f} s]")
             results.append((m1, m2))
         ok = [m2 for _, m2 in results if m2 is not None and m2.violation <= FEASIBLE]
         tried.append({"durations_s": list(durations), "feasible": bool(ok),
@@ -253,7 +253,10 @@ def optimize_simultaneous(config: BipedConfig, *, solver: str | None = None, spr
             else:
                 break
         else:
-            x = min((m1 for m1, _ in results), key=lambda m: m.violation).x
+            # no step at all: the next SSP starts afresh (this one's parameters are polynomial
+            # coefficients in normalized time, a poor start for another duration: measured
+            # 1164 evaluations from them at SSP 1.0 s against 188 from the default guess)
+            x = None
             if i_ssp + 1 < len(o.ssp_lengthen_factors):
                 i_ssp += 1
             else:
