@@ -67,8 +67,9 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--springs", choices=("linear", "composite"), default="linear", help="spring model (default linear)")
     opt.add_argument("--seed", type=int, default=0, help="seed of the multi-start noise (default 0)")
     opt.add_argument("--starts", type=int, default=1, help="number of starts (default 1)")
-    opt.add_argument("--rest-angles", choices=("free", "rule"), default="free",
-                     help="spring rest angles: decision variables (default) or section V's rule")
+    opt.add_argument("--rest-angles", choices=("free", "rule"), default=None,
+                     help="spring rest angles: decision variables or section V's rule (default: free for "
+                          "simultaneous, rule for paper, as the paper writes it)")
     opt.add_argument("--free-rest-angles", action="store_true", help="same as --rest-angles free (collocation method)")
     opt.add_argument("--warm-start", default=None,
                      help="a Gait .npz (or a warm-start .yaml, e.g. configs/warm_starts/paper_linear.yaml) whose "
@@ -170,10 +171,10 @@ def _cmd_optimize(args) -> int:
         if args.method == "paper":
             from .gaitopt import optimize_paper
             sol = optimize_paper(config, solver=args.solver, spring_mode=args.springs, engine=engine, log=log,
-                                 progress=not args.json)
+                                 progress=not args.json, free_rest_angles=args.rest_angles == "free")
         else:
             sol = optimize_simultaneous(config, solver=args.solver, spring_mode=args.springs, seed=args.seed,
-                                        starts=args.starts, free_rest_angles=args.rest_angles == "free",
+                                        starts=args.starts, free_rest_angles=args.rest_angles in (None, "free"),
                                         warm_start=warm, engine=engine, log=log)
     except StepOptimizationError as e:
         print(f"error: {e}", file=sys.stderr)

@@ -41,7 +41,7 @@ class BipedDiagram:
 def build_biped_diagram(config: BipedConfig, *, dim: str, springs: str, mode: str,
                         make_reference, num_steps: int, spring_set=None, log_period_s: float = 0.005,
                         meshcat=None, timing=None, swing_powered=None, passive_powered=None,
-                        extra=None) -> BipedDiagram:
+                        level_passive_foot=False, extra=None) -> BipedDiagram:
     """Assemble the diagram. `make_reference(handles)` returns the reference LeafSystem."""
     builder = DiagramBuilder()
     handles = AddBipedMultibody(builder, config, dim=dim, springs=springs, spring_set=spring_set)
@@ -58,7 +58,16 @@ def build_biped_diagram(config: BipedConfig, *, dim: str, springs: str, mode: st
         passive_powered=None if passive_powered is None else [n.split("_", 1)[1] in passive_powered
                                                                for n in handles.joint_names]))
     builder.Connect(plant.get_state_output_port(), controller.GetInputPort("plant_state"))
-    builder.Connect(reference.GetOutputPort("desired_state"), controller.GetInputPort("desired_state"))
+    desired = reference.GetOutputPort("desired_state")
+    if level_passive_foot:
+        from .walking import SwingFootLeveler
+        leveler = builder.AddNamedSystem("passive_foot_leveler", SwingFootLeveler(handles))
+        builder.Connect(desired, leveler.GetInputPort("desired_state"))
+        builder.Connect(plant.get_state_output_port(), leveler.GetInputPort("plant_state"))
+        builder.Connect(schedule.GetOutputPort("active_leg"), leveler.GetInputPort("active_leg"))
+        builder.Connect(schedule.GetOutputPort("fsm"), leveler.GetInputPort("fsm"))
+        desired = leveler.GetOutputPort("desired_state")
+    builder.Connect(desired, controller.GetInputPort("desired_state"))
     builder.Connect(reference.GetOutputPort("feedforward_torque"), controller.GetInputPort("feedforward_torque"))
     builder.Connect(controller.GetOutputPort("torque"), selector.GetInputPort("torque_command"))
     for name in ("fsm", "active_leg", "time_in_step"):

@@ -375,7 +375,8 @@ def _paper_ssp(st: StepShooting, x, *, solver, log):
     """SSP alone (ZMP relaxed); if SNOPT fails, the paper's hip / other-joints cross-iteration."""
     L = st.layout
     ssp = np.arange(L.size)[L.ssp]
-    x1, _, _ = solve_subset(st, x, ssp, ("SSP",), solver=solver, enforce_zmp=False)
+    first = ssp if L.rest is None else np.r_[ssp, np.arange(L.size)[L.rest]]  # rest angles set with the swing
+    x1, _, _ = solve_subset(st, x, first, ("SSP",), solver=solver, enforce_zmp=False)
     v, worst = _phase_violation(st, x1, "SSP")
     if v <= FEASIBLE:
         return x1, {"cross_iterations": 0}
@@ -410,10 +411,12 @@ def _paper_phases(st: StepShooting, x, *, solver, log):
 
 
 def optimize_paper(config: BipedConfig, *, solver: str | None = None, spring_mode: str = "linear",
-                   engine: Engine | None = None, log=print, progress: bool = True):
+                   engine: Engine | None = None, log=print, progress: bool = True, free_rest_angles: bool = False):
     """Section IV as written: K on the grid point by point (lowest J kept), rest angles by section
     V's rule, phases in sequence with ZMP relaxed, then the ZMP check and lengthening of the
-    failing phase (re-solved at the best K), then composite springs by eq. (19)."""
+    failing phase (re-solved at the best K), then composite springs by eq. (19).
+    free_rest_angles: the same procedure with the rest angles solved in the SSP stage (with the
+    swing they shape) instead of the rule, the closest variant that finds a step on this model."""
     from tqdm import tqdm
 
     solver = solver or config.optimization.solver
@@ -434,7 +437,7 @@ def optimize_paper(config: BipedConfig, *, solver: str | None = None, spring_mod
         bar = tqdm(grid, desc=f"K grid, SSP {durations[0]:.2f} s", disable=not progress, unit="K")
         for k in bar:
             springs = eng.springs("linear", dict(zip(PITCH_JOINTS, k)))
-            st = eng.shooting(springs, durations, free_rest_angles=False)
+            st = eng.shooting(springs, durations, free_rest_angles=free_rest_angles)
             x, info = _paper_phases(st, st.initial_parameters(), solver=solver, log=lambda m: None)
             m = measure(st, x, enforce_zmp=False)
             candidates.append(m)
@@ -449,7 +452,7 @@ def optimize_paper(config: BipedConfig, *, solver: str | None = None, spring_mod
                 i_ssp += 1
                 continue
             worst = min(candidates, key=lambda m: m.violation)
-            worst.info = {"method": "paper", "durations_tried": tried}
+            worst.info = {"method": "paper", "durations_tried": tried, "free_rest_angles": free_rest_angles}
             raise StepOptimizationError(f"paper method: no K on the grid gives a step on the lengthening schedule; "
                                         f"least-violating constraint '{worst.worst}' by {worst.violation:.3g}", worst)
         chosen = min(feasible, key=lambda m: m.J)
@@ -464,17 +467,18 @@ def optimize_paper(config: BipedConfig, *, solver: str | None = None, spring_mod
         elif i_dsp + 1 < len(o.dsp_lengthen_factors):
             i_dsp += 1
         else:
-            chosen.info = {"method": "paper", "durations_tried": tried}
+            chosen.info = {"method": "paper", "durations_tried": tried, "free_rest_angles": free_rest_angles}
             raise StepOptimizationError(f"paper method: ZMP still fails in {', '.join(failing)} at the longest "
                                         f"durations", chosen)
         grid = [tuple(chosen.shooting.spring_set(chosen.x).stiffness[j] for j in PITCH_JOINTS)]  # re-solve at the best K
     wall = time.perf_counter() - start_time
     if spring_mode == "composite":
         composite = with_appended_springs(config, best.shooting.spring_set(best.x), eng.postures)
-        st = eng.shooting(composite, best.shooting.durations, free_rest_angles=False)
+        st = eng.shooting(composite, best.shooting.durations, free_rest_angles=free_rest_angles)
         x, _ = _paper_phases(st, best.x, solver=solver, log=log)
         best = measure(st, x, enforce_zmp=True)
     best.info = {"method": "paper", "solver": solver, "spring_mode": spring_mode, "durations_tried": tried,
+                 "free_rest_angles": free_rest_angles,
                  "wall_time_s": time.perf_counter() - start_time, "config_hash": config.hash(),
                  "grid_values_Nm_per_rad": [float(v) for v in values]}
     if best.violation > FEASIBLE:

@@ -151,6 +151,48 @@ class GaitReference(LeafSystem):
         output.SetFromVector(self._sample_cache.Eval(context)[2 * n:])
 
 
+class SwingFootLeveler(LeafSystem):
+    """3D: the passive leg's desired ankle angles corrected, to first order, for what tilts its sole
+    away from the reference's: the pelvis's sideways tilt (the reference has it level; under load
+    the stance leg's roll joints give a little) and the passive hip's tracking error, so the
+    landing foot does not hit an edge. Passive ankle roll: minus (pelvis roll + hip roll error),
+    every phase; in SSP the swing ankle pitch: minus (hip pitch error - knee error) (the unpowered
+    swing runs a little off the design in 3D).
+    Input `desired_state` [q_d; v_d] (2 n_u), `plant_state`, `active_leg` (0 left, 1 right),
+    `fsm`; output `desired_state` (2 n_u), other joints unchanged."""
+
+    def __init__(self, handles):
+        super().__init__()
+        plant = handles.plant
+        names = list(handles.joint_names)
+        self.n = len(names)
+        self._q = {n: plant.GetJointByName(n, handles.model).position_start() for n in names}
+        self._col = {n: i for i, n in enumerate(names)}
+        self.DeclareVectorInputPort("desired_state", 2 * self.n)
+        self.DeclareVectorInputPort("plant_state", plant.num_positions() + plant.num_velocities())
+        self.DeclareVectorInputPort("active_leg", 1)
+        self.DeclareVectorInputPort("fsm", 1)
+        self.DeclareVectorOutputPort("desired_state", 2 * self.n, self._calc)
+
+    def _calc(self, context, output):
+        d = self.get_input_port(0).Eval(context).copy()
+        x = self.get_input_port(1).Eval(context)
+        active = int(round(self.get_input_port(2).Eval(context)[0]))
+        fsm = int(round(self.get_input_port(3).Eval(context)[0]))
+        if fsm == Phase.STAND:
+            output.SetFromVector(d)
+            return
+        w, qx, qy, qz = x[0:4] / np.linalg.norm(x[0:4])
+        # the pelvis z axis's x component: its sideways tilt about the forward axis
+        roll = float(np.arcsin(np.clip(2 * (qx * qz + w * qy), -1.0, 1.0)))
+        leg = LEGS[1 - active]
+        err = lambda k: x[self._q[f"{leg}_{k}"]] - d[self._col[f"{leg}_{k}"]]  # noqa: E731  measured - desired
+        d[self._col[f"{leg}_ankle_roll"]] -= roll + err("hip_roll")
+        if fsm == Phase.SSP:
+            d[self._col[f"{leg}_ankle_pitch"]] -= err("hip_pitch") - err("knee")
+        output.SetFromVector(d)
+
+
 class FootContacts(LeafSystem):
     """Contact results -> per foot [f_x, f_y, f_z (N, on the foot, world), CoP x, y (m), points]
     for left then right, and a last entry: the number of contacts on any other body; and
@@ -232,7 +274,8 @@ def initial_positions(handles, gait: Gait) -> np.ndarray:
 
 def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", dim: str = "sagittal",
                 steps: int = 10, rest_s: float = 0.5, meshcat=None, log_period_s: float = 0.005,
-                sway_amplitude_m: float | None = None, swing_powered=None, passive_powered=None):
+                sway_amplitude_m: float | None = None, swing_powered=None, passive_powered=None,
+                level_passive_foot: bool | None = None):
     """Simulate `steps` steps of `gait`; returns (metrics dict, WalkingLog). WalkingError on a fall.
 
     dim "3d" (experimental, README): the gait with lateral sway (frontal.build_gait_3d) on the
@@ -270,7 +313,9 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
     bd = build_biped_diagram(config, dim=dim, springs=springs, mode=mode, make_reference=make_reference,
                              num_steps=steps, spring_set=spring_set, meshcat=meshcat, timing=timing,
                              swing_powered=swing_powered, passive_powered=passive_powered, extra=extra,
-                             log_period_s=log_period_s)
+                             log_period_s=log_period_s,
+                             level_passive_foot=(dim == "3d" and mode == "semi-active") if level_passive_foot is None
+                             else level_passive_foot)
     handles = bd.handles
     plant = handles.plant
     q0 = gait3d.q[0] if gait3d is not None else initial_positions(handles, gait)

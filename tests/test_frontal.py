@@ -90,3 +90,40 @@ def test_lateral_com_path_keeps_the_zmp_between_the_feet(gait, config):
             continue
         zmp = xc[k] - z / 9.81 * acc[k]
         assert lo[j] - 2e-4 <= zmp <= hi[j] + 2e-4, f"t = {t:.3f} s: sideways ZMP {zmp:.4f} outside [{lo[j]:.4f}, {hi[j]:.4f}]"
+
+
+def test_passive_foot_leveler_corrects_only_the_passive_ankle(config):
+    """SwingFootLeveler: with the pelvis tilted sideways by r and the passive hip roll off by e,
+    the passive ankle roll's desired angle drops by r + e; in SSP its ankle pitch by (hip error
+    - knee error); every other entry is passed through."""
+    from biped_drake.schedule import Phase
+    from biped_drake.walking import SwingFootLeveler
+
+    h = make_biped_plant(config, dim="3d", springs="none")
+    plant = h.plant
+    leveler = SwingFootLeveler(h)
+    ctx = leveler.CreateDefaultContext()
+    names = list(h.joint_names)
+    n = len(names)
+    rng = np.random.default_rng(4)
+    desired = np.r_[rng.uniform(-0.3, 0.3, n), rng.uniform(-1, 1, n)]
+    q = plant.GetPositions(plant.CreateDefaultContext())
+    r = 0.03
+    q[0:4] = [np.cos(r / 2), 0.0, np.sin(r / 2), 0.0]  # pelvis turned by r about the forward (y) axis
+    col = {nm: i for i, nm in enumerate(names)}
+    pos = {nm: plant.GetJointByName(nm, h.model).position_start() for nm in names}
+    for nm in names:
+        q[pos[nm]] = desired[col[nm]]
+    q[pos["right_hip_roll"]] += 0.01
+    q[pos["right_hip_pitch"]] += 0.02
+    q[pos["right_knee"]] -= 0.005
+    leveler.get_input_port(0).FixValue(ctx, desired)
+    leveler.get_input_port(1).FixValue(ctx, np.r_[q, np.zeros(plant.num_velocities())])
+    leveler.get_input_port(2).FixValue(ctx, [0.0])  # left active: the right leg is passive
+    for fsm, pitch_change in ((Phase.SSP, 0.025), (Phase.DSP1, 0.0)):
+        leveler.get_input_port(3).FixValue(ctx, [float(fsm)])
+        out = leveler.get_output_port(0).Eval(ctx)
+        expect = desired.copy()
+        expect[col["right_ankle_roll"]] -= r + 0.01
+        expect[col["right_ankle_pitch"]] -= pitch_change
+        assert np.max(np.abs(out - expect)) < 1e-12, f"{Phase(fsm).name}: leveler output differs by {np.abs(out - expect).max():.2e}"
