@@ -190,10 +190,9 @@ class _RollIK:
 TRACK_M = 0.045  # m, each foot's track sideways of the midline (under its hip)
 
 
-def _com(handles, q):
-    c = handles.plant.CreateDefaultContext()
-    handles.plant.SetPositions(c, q)
-    return handles.plant.CalcCenterOfMassPositionInWorld(c)
+def _com(plant, context, q):
+    plant.SetPositions(context, q)
+    return plant.CalcCenterOfMassPositionInWorld(context)
 
 
 def _com_per_sway(handles, gait: Gait, ik, amplitude_m: float) -> np.ndarray:
@@ -205,7 +204,7 @@ def _com_per_sway(handles, gait: Gait, ik, amplitude_m: float) -> np.ndarray:
         q = flat.copy()
         q[4] += amplitude_m
         q = ik.solve(q, targets, ("left",) if gait.phase[i] == 0 else LEGS)
-        out[i] = _com(handles, q)[0] / amplitude_m
+        out[i] = _com(ik.plant, ik.context, q)[0] / amplitude_m
     return out
 
 
@@ -233,7 +232,7 @@ def build_gait_3d(gait: Gait, config: BipedConfig, *, amplitude_m: float, swing_
     if lateral == "load-share":
         # how far the centre of mass moves sideways per metre of pelvis sway, sample by sample
         reach = _com_per_sway(handles, gait, ik, amplitude_m)
-        com_z = float(np.mean([_com(handles, _flat_q(handles, gait, i))[2] for i in range(0, N, 10)]))
+        com_z = float(np.mean([_com(ik.plant, ik.context, _flat_q(handles, gait, i))[2] for i in range(0, N, 10)]))
         handover = config.controller.handover_fraction_of_cycle * gait.step_duration
         times, xc, _, _ = lateral_com_path(gait, amplitude_m * float(np.min(reach[gait.phase == 0])),
                                            config.foot.width_m / 2, TRACK_M, com_z, handover_s=handover)

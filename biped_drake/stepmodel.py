@@ -199,10 +199,15 @@ def stance_motion(model: StepModel, th_a, thd_a, thdd_a):
     """Pelvis and stance-leg q, v, a (..., 6) in SSP: fixed by the stance leg alone (the stance
     foot is flat and still), whatever the swing leg does."""
     q, v, frames, J = ssp_state(model, th_a, thd_a, np.zeros(th_a.shape[:-1] + (4,)))
+    return q[..., :6], v[..., :6], _stance_acceleration(model, q, v, frames, J, thdd_a)
+
+
+def _stance_acceleration(model: StepModel, q, v, frames, J, thdd_a):
+    """Pelvis and stance-leg accelerations (..., 6): the stance foot's contact rows, which do not
+    involve the swing leg."""
     a = np.zeros(q.shape)
     a[..., 3:6] = thdd_a
-    a = model.solve_unknown(J, model.contact_bias(q, v, "left", frames), a, BASE)
-    return q[..., :6], v[..., :6], a[..., :6]
+    return model.solve_unknown(J, model.contact_bias(q, v, "left", frames), a, BASE)[..., :6]
 
 
 SWING_ROWS = np.array([6, 7])
@@ -261,7 +266,7 @@ def ssp_solution(model: StepModel, th_a, thd_a, thdd_a, X, springs: SpringParams
     The base rows give the stance wrench (eq. 9); the joint rows what the motors supply; the
     swing hip and knee rows are zero by construction (checked by the evaluator)."""
     q, v, frames, J = ssp_state(model, th_a, thd_a, X)
-    _, _, as_ = stance_motion(model, th_a, thd_a, thdd_a)
+    as_ = _stance_acceleration(model, q, v, frames, J, thdd_a)
     w = swing_derivative(model, q[..., :6], v[..., :6], as_, X, springs)[..., 2:4]
     a = np.zeros(q.shape)
     a[..., :6] = as_
