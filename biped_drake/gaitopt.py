@@ -64,10 +64,11 @@ class Engine:
             s.stiffness.update(stiffness)
         return with_appended_springs(self.config, s, self.postures) if mode == "composite" else s
 
-    def shooting(self, springs: SpringSet, durations, free_rest_angles=False, free_k_prime=False) -> StepShooting:
+    def shooting(self, springs: SpringSet, durations, free_rest_angles=False, free_k_prime=False,
+                 free_activation=False) -> StepShooting:
         return StepShooting(self.config, self.planar, self.postures, springs, durations=durations,
                             effort_limits=self.effort, free_rest_angles=free_rest_angles,
-                            free_k_prime=free_k_prime)
+                            free_k_prime=free_k_prime, free_activation=free_activation)
 
 
 def measure(st: StepShooting, x, *, enforce_zmp=True) -> StepSolution:
@@ -124,6 +125,8 @@ def bounds(st: StepShooting):
         lo[L.rest], hi[L.rest] = -math.pi / 2, math.pi / 2
     if L.k_prime is not None:  # appended springs: the same stiffness range as the linear ones
         lo[L.k_prime], hi[L.k_prime] = k_lo, k_hi
+    if L.activation is not None:
+        lo[L.activation], hi[L.activation] = -math.pi / 2, math.pi / 2
     return lo, hi
 
 
@@ -313,29 +316,34 @@ def _closest(factors, f):
 
 
 def _composite_resolve(eng: Engine, sol: StepSolution, *, solver, log):
-    """Section V: appended springs at their activation angles (5 deg from posture 3), K and rest
-    angles kept at the linear optimum, the trajectories and k' re-optimized (k' within the
-    stiffness bounds). Two starts: k' by eq. (19) (the paper's sizing) and k' = 0 (the linear
-    optimum itself); the lower feasible J is kept, so composite J <= linear J by construction and
-    the question is whether the optimizer finds k' > 0 that lowers it."""
+    """Section V, simultaneously: appended springs added to the linear optimum and every number
+    re-optimized at once (trajectories, K, rest angles, k' within the stiffness bounds and the
+    activation angles). Starts: k' and activation by eq. (19) with the activation 5 deg from
+    posture 3 (the paper's sizing); k' = 0 (the linear optimum itself, so composite J <= linear
+    J by construction); and k' = 0.5 N*m/rad at those activation angles (so the optimizer sees
+    the appended springs engaged). The lowest feasible J is kept."""
     st0 = sol.shooting
     composite = with_appended_springs(eng.config, st0.spring_set(sol.x), eng.postures)
-    st = eng.shooting(composite, st0.durations, free_rest_angles=st0.layout.rest is not None, free_k_prime=True)
+    st = eng.shooting(composite, st0.durations, free_rest_angles=st0.layout.rest is not None, free_k_prime=True,
+                      free_activation=True)
     L = st.layout
-    free = np.r_[np.arange(42), np.arange(L.size)[L.k_prime]]
-    eq19 = np.array([composite.appended[j].k_prime_Nm_per_rad for j in PITCH_JOINTS])
+    free = np.arange(L.size)
+    start = st.initial_parameters()
+    start[:len(sol.x)] = sol.x
     lo, hi = bounds(st)
     results, records = [], []
-    for label, kp in (("eq. (19)", np.clip(eq19, lo[L.k_prime], hi[L.k_prime])), ("k' = 0", np.zeros(3))):
-        x = np.zeros(L.size)
-        x[:len(sol.x)] = sol.x
+    for label, kp in (("eq. (19)", np.clip(start[L.k_prime], lo[L.k_prime], hi[L.k_prime])),
+                      ("k' = 0", np.zeros(3)), ("k' = 0.5", np.full(3, 0.5))):
+        x = start.copy()
         x[L.k_prime] = kp
         x, result, prob = solve_subset(st, x, free, PHASES, solver=solver, enforce_zmp=True)
         m = measure(st, x)
-        log(f"  composite springs, start {label}: J = {m.J:.4g}, k' = {np.round(x[L.k_prime], 4).tolist()} N*m/rad, "
-            f"worst violation {m.violation:.2e} ({m.worst})")
+        log(f"  composite springs, start {label}: J = {m.J:.4g}, k' = {np.round(x[L.k_prime], 3).tolist()} N*m/rad, "
+            f"activation {np.round(np.degrees(x[L.activation]), 1).tolist()} deg, worst violation {m.violation:.2e} "
+            f"({m.worst}) [{prob.evaluations} evaluations]")
         results.append(m)
         records.append({"start": label, "J": m.J, "k_prime_Nm_per_rad": [float(v) for v in x[L.k_prime]],
+                        "activation_deg": [float(v) for v in np.degrees(x[L.activation])],
                         "worst_violation": m.violation, "worst_constraint": m.worst})
     ok = [m for m in results if m.violation <= FEASIBLE]
     if not ok:

@@ -31,16 +31,18 @@ class Layout:
     dsp2 = slice(30, 42)
     k = slice(42, 45)
 
-    def __init__(self, free_rest: bool, free_k_prime: bool = False):
+    def __init__(self, free_rest: bool, free_k_prime: bool = False, free_activation: bool = False):
         self.rest = slice(45, 48) if free_rest else None
         end = 48 if free_rest else 45
         self.k_prime = slice(end, end + 3) if free_k_prime else None  # appended springs' k' (composite)
-        self.size = end + 3 if free_k_prime else end
+        end += 3 if free_k_prime else 0
+        self.activation = slice(end, end + 3) if free_activation else None  # their activation angles
+        self.size = end + 3 if free_activation else end
 
     def spring_columns(self) -> np.ndarray:
-        """Columns of the spring numbers (K, and rest angles and k' when free)."""
+        """Columns of the spring numbers (K, and rest angles, k' and activation angles when free)."""
         idx = np.arange(self.size)
-        return np.concatenate([idx[b] for b in (self.k, self.rest, self.k_prime) if b is not None])
+        return np.concatenate([idx[b] for b in (self.k, self.rest, self.k_prime, self.activation) if b is not None])
 
 
 @dc.dataclass
@@ -64,7 +66,7 @@ class StepShooting:
 
     def __init__(self, config: BipedConfig, planar: PlanarBiped, postures, springs: SpringSet, *,
                  durations, effort_limits, free_rest_angles: bool = False, free_k_prime: bool = False,
-                 integration_step: float | None = None,
+                 free_activation: bool = False, integration_step: float | None = None,
                  dsp_samples: int | None = None):
         o = config.optimization
         self.config = config
@@ -74,9 +76,9 @@ class StepShooting:
         self.postures = postures
         self.springs = springs
         self.durations = tuple(float(d) for d in durations)
-        if free_k_prime and springs.mode != "composite":
-            raise ValueError("free k' needs composite springs")
-        self.layout = Layout(free_rest_angles, free_k_prime)
+        if (free_k_prime or free_activation) and springs.mode != "composite":
+            raise ValueError("free k' or activation angles need composite springs")
+        self.layout = Layout(free_rest_angles, free_k_prime, free_activation)
         h = integration_step or o.integration_step_s
         self.t_ssp = ssp_grid(self.durations[0], h)
         self.n_ssp = len(self.t_ssp) - 1
@@ -112,6 +114,8 @@ class StepShooting:
             x[self.layout.rest] = [self.springs.rest_rad[j] for j in PITCH_JOINTS]
         if self.layout.k_prime is not None:
             x[self.layout.k_prime] = [self.springs.appended[j].k_prime_Nm_per_rad for j in PITCH_JOINTS]
+        if self.layout.activation is not None:
+            x[self.layout.activation] = [self.springs.appended[j].activation_rad for j in PITCH_JOINTS]
         return x
 
     def spring_params(self, X) -> SpringParams:
@@ -122,6 +126,8 @@ class StepShooting:
             sp.rest = X[:, self.layout.rest].copy()
         if self.layout.k_prime is not None:
             sp.k_prime = X[:, self.layout.k_prime].copy()
+        if self.layout.activation is not None:
+            sp.activation = X[:, self.layout.activation].copy()
         return sp
 
     def spring_set(self, x) -> SpringSet:
@@ -133,6 +139,8 @@ class StepShooting:
                 s.rest_rad[j] = float(x[self.layout.rest][i])
             if self.layout.k_prime is not None:
                 s.appended[j] = dc.replace(s.appended[j], k_prime_Nm_per_rad=float(x[self.layout.k_prime][i]))
+            if self.layout.activation is not None:
+                s.appended[j] = dc.replace(s.appended[j], activation_rad=float(x[self.layout.activation][i]))
         return s
 
     def _times(self):

@@ -138,23 +138,27 @@ def test_wrenches_balance_the_robot(config, engine):
 
 
 def test_composite_with_zero_k_prime_is_the_linear_step(engine):
-    """The free-k' layout: k' = 0 gives the linear springs' step exactly (cost and every
-    constraint), and k' read back from the parameters is what the springs carry."""
+    """The free-k' and activation layout: k' = 0 gives the linear springs' step exactly (cost and
+    every constraint) at any activation angles, and k' and the activation angles read back from
+    the parameters are what the springs carry."""
     from biped_drake.springs import with_appended_springs
 
     linear = engine.springs("linear", {"ankle_pitch": 0.3, "knee": 1.0, "hip_pitch": 0.5})
     composite = with_appended_springs(engine.config, linear, engine.postures)
     st_lin = engine.shooting(linear, (1.0, 0.5, 0.5), free_rest_angles=True)
-    st_cmp = engine.shooting(composite, (1.0, 0.5, 0.5), free_rest_angles=True, free_k_prime=True)
+    st_cmp = engine.shooting(composite, (1.0, 0.5, 0.5), free_rest_angles=True, free_k_prime=True,
+                             free_activation=True)
     x = st_lin.initial_parameters()
     x[:42] += 0.05 * np.random.default_rng(2).standard_normal(42)
-    xc = np.r_[x, 0.0, 0.0, 0.0]
+    xc = np.r_[x, 0.0, 0.0, 0.0, 0.1, 0.5, -0.2]  # k' = 0 at any activation angles
     J_lin, G_lin, *_ = st_lin.outputs(x[None])
     J_cmp, G_cmp, *_ = st_cmp.outputs(xc[None])
     assert abs(J_lin[0] - J_cmp[0]) < 1e-12 and np.max(np.abs(G_lin - G_cmp)) < 1e-12, "k' = 0 differs from linear"
-    xc[-3:] = [0.2, 0.4, 0.6]
+    xc[-6:-3] = [0.2, 0.4, 0.6]
     s = st_cmp.spring_set(xc)
     assert [s.appended[j].k_prime_Nm_per_rad for j in ("ankle_pitch", "knee", "hip_pitch")] == [0.2, 0.4, 0.6]
+    assert [s.appended[j].activation_rad for j in ("ankle_pitch", "knee", "hip_pitch")] == [0.1, 0.5, -0.2]
     assert np.allclose(st_cmp.spring_params(xc[None]).k_prime, [[0.2, 0.4, 0.6]])
+    assert np.allclose(st_cmp.spring_params(xc[None]).activation, [[0.1, 0.5, -0.2]])
     J_eng, *_ = st_cmp.outputs(xc[None])
     assert abs(J_eng[0] - J_cmp[0]) > 1e-6, "engaged appended springs must change the step's cost"
