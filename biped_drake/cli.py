@@ -83,12 +83,9 @@ def build_parser() -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=helptext, description=helptext + ". Exit 4 if the robot falls.")
         p.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
         p.add_argument("--gait", required=True, help="Gait file (.npz or .yaml) from `biped-drake optimize`")
-        if name == "simulate":
-            p.add_argument("--dim", choices=("sagittal", "3d"), default="sagittal",
-                           help="model dimension (default sagittal; 3d is experimental: lateral sway added, "
-                                "the passive leg's roll and yaw powered, README)")
-        else:
-            p.add_argument("--dim", choices=("sagittal",), default="sagittal", help="model dimension (default sagittal)")
+        p.add_argument("--dim", choices=("sagittal", "3d"), default="sagittal",
+                       help="model dimension (default sagittal; 3d is experimental: lateral sway added, "
+                            "the passive leg's roll and yaw powered, README)")
         p.add_argument("--steps", type=int, default=10, help="number of steps (default 10)")
         p.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
         if name == "simulate":

@@ -55,12 +55,19 @@ def write_figures(gait, config, runs, out: Path) -> dict:
         plt.close(fig)
         return name
 
-    figs = {"stick": save(stick_figure(gait, config), "stick_figures.png"),
-            "power": save(power_figure(runs, config), "power.png"),
-            "zmp": save(zmp_figure(*runs["semi-active"], config), "zmp.png")}
+    dim = runs["semi-active"][0]["dim"]
+    figs = {"stick": save(stick_figure(gait, config), "stick_figures.png")}
+    if dim == "3d":
+        figs["frontal"] = save(frontal_stick_figure(gait, config), "stick_figures_frontal.png")
+    figs["power"] = save(power_figure(runs, config), "power.png")
+    if dim == "3d":
+        figs["zmp"] = save(zmp_ground_figure(*runs["semi-active"], config), "zmp.png")
+    else:
+        figs["zmp"] = save(zmp_figure(*runs["semi-active"], config), "zmp.png")
     log = runs["semi-active"][1]
     # desired vs simulated joint angles (semi-active) and spring torques
-    fig, axes = plt.subplots(2, 3, figsize=(10, 5), sharex=True)
+    rows = int(math.ceil(len(log.joint_names) / 3))
+    fig, axes = plt.subplots(rows, 3, figsize=(10, 2.5 * rows), sharex=True)
     for i, name in enumerate(log.joint_names):
         a = axes.flat[i]
         a.plot(log.times, np.degrees(log.desired[:, i]), "k--", lw=0.8, label="desired")
@@ -108,6 +115,71 @@ def stick_figure(gait, config, frames: int = 12):
     ax.set_xlabel(f"forward y (cm), frame k drawn {100 * shift:.0f} k cm to the right")
     ax.set_ylabel("height z (cm)")
     ax.set_title("One step, sagittal view (solid: left leg, dashed: right; blue SSP, orange DSP1, green DSP2)")
+    return fig
+
+
+def frontal_stick_figure(gait, config, frames: int = 9):
+    """Fig. 5, frontal view: the 3D gait's legs seen from behind over one step (lateral sway),
+    frames shifted apart; hips, knees, ankles from the 3D plant."""
+    import matplotlib.pyplot as plt
+
+    from .config import LEGS
+    from .frontal import SWAY_AMPLITUDE_M, build_gait_3d
+    from .model import make_biped_plant
+
+    g3 = build_gait_3d(gait, config, amplitude_m=SWAY_AMPLITUDE_M)
+    handles = make_biped_plant(config, dim="3d", springs="none")
+    plant = handles.plant
+    context = plant.CreateDefaultContext()
+    body = {n: plant.GetBodyByName(n, handles.model) for n in
+            [f"{leg}_{part}" for leg in LEGS for part in ("thigh", "shank", "ankle_link")] + ["pelvis"]}
+    fig, ax = plt.subplots(figsize=(10, 3.2))
+    colors = {0: "tab:blue", 1: "tab:orange", 2: "tab:green"}
+    shift = 0.16
+    for k, t in enumerate(np.linspace(gait.phase_times[0], gait.phase_times[3], frames)):
+        i = int(np.argmin(np.abs(gait.time - t)))
+        plant.SetPositions(context, g3.q[i])
+        at = {n: plant.EvalBodyPoseInWorld(context, b).translation() for n, b in body.items()}
+        hips = np.array([at[f"{leg}_thigh"] for leg in LEGS])
+        ax.plot((hips[:, 0] + k * shift) * 100, hips[:, 2] * 100, "k-", lw=1.5)
+        for leg, ls in (("left", "-"), ("right", "--")):
+            chain = np.array([at[f"{leg}_{part}"] for part in ("thigh", "shank", "ankle_link")])
+            ax.plot((chain[:, 0] + k * shift) * 100, chain[:, 2] * 100, ls, color=colors[int(gait.phase[i])], lw=1.2)
+        ax.text((k * shift) * 100, 24, f"{gait.time[i]:.2f} s", ha="center", fontsize=7)
+    ax.axhline(0, color="k", lw=0.8)
+    ax.set_aspect("equal")
+    ax.set_ylim(-1, 26)
+    ax.set_xlabel(f"sideways x (cm), frame k drawn {100 * shift:.0f} k cm to the right")
+    ax.set_ylabel("height z (cm)")
+    ax.set_title(f"One step, frontal view, sway {100 * SWAY_AMPLITUDE_M:.0f} cm (solid: left leg, dashed: right; "
+                 "blue SSP, orange DSP1, green DSP2)", fontsize=9)
+    return fig
+
+
+def zmp_ground_figure(metrics, log, config):
+    """3D: the ZMP path on the floor among the soles in contact (their outlines every 0.25 s)."""
+    import matplotlib.pyplot as plt
+
+    from .metrics import zmp_xy_from_feet
+
+    fig, ax = plt.subplots(figsize=(9, 4))
+    fz = np.nan_to_num(log.feet[:, [2, 8]])
+    weight = metrics["mass_kg"] * 9.81
+    hw, hl = config.foot.width_m / 2, config.foot.length_m / 2
+    step = max(1, int(round(0.25 / np.median(np.diff(log.times)))))
+    for i in range(0, len(log.times), step):
+        for k, leg in enumerate(("left", "right")):
+            if fz[i, k] > 0.02 * weight:
+                x, y = log.foot_xyz[leg][i, :2]
+                ax.add_patch(plt.Rectangle(((y - hl) * 100, (x - hw) * 100), 2 * hl * 100, 2 * hw * 100,
+                                           fill=False, color="0.6", lw=0.5))
+    zmp = zmp_xy_from_feet(log.feet)
+    ax.plot(zmp[:, 1] * 100, zmp[:, 0] * 100, lw=0.8, label="ZMP (simulated contact forces)")
+    ax.set_aspect("equal")
+    ax.set_xlabel("forward y (cm)")
+    ax.set_ylabel("sideways x (cm)")
+    ax.set_title(f"{metrics['mode']} walking (3D): ZMP path and the soles in contact (grey, every 0.25 s)")
+    ax.legend(fontsize=8)
     return fig
 
 

@@ -127,3 +127,18 @@ def test_passive_foot_leveler_corrects_only_the_passive_ankle(config):
         expect[col["right_ankle_roll"]] -= r + 0.01
         expect[col["right_ankle_pitch"]] -= pitch_change
         assert np.max(np.abs(out - expect)) < 1e-12, f"{Phase(fsm).name}: leveler output differs by {np.abs(out - expect).max():.2e}"
+
+
+def test_compare_3d_writes_the_frontal_figures(gait, config, tmp_path):
+    """compare in 3D: the report gains the frontal stick figure and the ZMP path on the floor,
+    and the metrics carry the 3D numbers (lateral drift, heading) for both modes."""
+    from biped_drake.report import compare_modes
+
+    result = compare_modes(gait, config, dim="3d", steps=1, out=tmp_path)
+    for name in ("stick_figures_frontal.png", "zmp.png", "tracking.png", "report.md", "metrics.json"):
+        assert (tmp_path / name).is_file() and (tmp_path / name).stat().st_size > 1000, f"{name} missing or empty"
+    assert (tmp_path / "stick_figures_frontal.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    summary = result["summary"]
+    for mode in ("semi_active", "powered"):
+        assert summary[mode]["dim"] == "3d" and "lateral_drift_m" in summary[mode], f"{mode}: 3D metrics missing"
+    assert not summary["powered"]["fell"], f"powered 3D step fell: {summary['powered'].get('fall')}"
