@@ -55,7 +55,7 @@ class FootParams:
     """Foot sole and contact. The paper gives no foot data (it neglects the foot)."""
 
     length_m: float = 0.07  # m, along y; assumption (a small-biped foot)
-    width_m: float = 0.05  # m, along x; assumption
+    width_m: float = 0.07  # m, along x; assumption
     ankle_height_m: float = 0.015  # m, ankle axes above the sole; assumption (matches the URDF)
     contact_sphere_radius_m: float = 0.002  # m, one sphere at each sole corner; assumption
     mu_static: float = 1.05  # 1, section V (identified on the prototype)

@@ -21,7 +21,7 @@ robot:
 
 foot:
   length_m: 0.07                # m, along y; assumption (not in the paper)
-  width_m: 0.05                 # m, along x; assumption
+  width_m: 0.07                 # m, along x; assumption (a 5 cm sole cannot hold the 3D robot sideways, README)
   ankle_height_m: 0.015         # m, ankle axes above the sole; assumption
   contact_sphere_radius_m: 0.002  # m, a contact sphere at each sole corner; assumption
   mu_static: 1.05               # 1, section V

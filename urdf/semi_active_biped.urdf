@@ -219,18 +219,18 @@
   <link name="left_foot">
     <!-- frame: the ankle joints' common point; the sole is 0.015 m below it
          (assumption: ankle height; the paper neglects the foot's size and weight). Foot
-         0.07 m long (y) x 0.05 m wide (x): assumption, the config default foot.size. -->
+         0.07 m long (y) x 0.07 m wide (x): assumption, the config default foot.size. -->
     <inertial>
       <!-- mass: assumption: 10 g (the paper neglects the foot's weight) -->
       <!-- origin (COM): assumption: sole plate centre -->
       <!-- inertia: assumption: uniform plate -->
       <origin xyz="0 0 -0.0125" rpy="0 0 0"/>
       <mass value="0.01"/>
-      <inertia ixx="4.104167e-06" ixy="0" ixz="0" iyy="2.104167e-06" iyz="0" izz="6.166667e-06"/>
+      <inertia ixx="4.104167e-06" ixy="0" ixz="0" iyy="4.104167e-06" iyz="0" izz="8.166667e-06"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.0125" rpy="0 0 0"/>
-      <geometry><box size="0.05 0.07 0.005"/></geometry>
+      <geometry><box size="0.07 0.07 0.005"/></geometry>
       <material name="foot_dark"/>
     </visual>
     <visual>
@@ -240,22 +240,22 @@
     </visual>
     <collision name="left_foot_corner_0">
       <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
-      <origin xyz="-0.025 -0.035 -0.013" rpy="0 0 0"/>
+      <origin xyz="-0.035 -0.035 -0.013" rpy="0 0 0"/>
       <geometry><sphere radius="0.002"/></geometry>
     </collision>
     <collision name="left_foot_corner_1">
       <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
-      <origin xyz="0.025 -0.035 -0.013" rpy="0 0 0"/>
+      <origin xyz="0.035 -0.035 -0.013" rpy="0 0 0"/>
       <geometry><sphere radius="0.002"/></geometry>
     </collision>
     <collision name="left_foot_corner_2">
       <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
-      <origin xyz="-0.025 0.035 -0.013" rpy="0 0 0"/>
+      <origin xyz="-0.035 0.035 -0.013" rpy="0 0 0"/>
       <geometry><sphere radius="0.002"/></geometry>
     </collision>
     <collision name="left_foot_corner_3">
       <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
-      <origin xyz="0.025 0.035 -0.013" rpy="0 0 0"/>
+      <origin xyz="0.035 0.035 -0.013" rpy="0 0 0"/>
       <geometry><sphere radius="0.002"/></geometry>
     </collision>
   </link>
@@ -453,18 +453,18 @@
   <link name="right_foot">
     <!-- frame: the ankle joints' common point; the sole is 0.015 m below it
          (assumption: ankle height; the paper neglects the foot's size and weight). Foot
-         0.07 m long (y) x 0.05 m wide (x): assumption, the config default foot.size. -->
+         0.07 m long (y) x 0.07 m wide (x): assumption, the config default foot.size. -->
     <inertial>
       <!-- mass: assumption: 10 g (the paper neglects the foot's weight) -->
       <!-- origin (COM): assumption: sole plate centre -->
       <!-- inertia: assumption: uniform plate -->
       <origin xyz="0 0 -0.0125" rpy="0 0 0"/>
       <mass value="0.01"/>
-      <inertia ixx="4.104167e-06" ixy="0" ixz="0" iyy="2.104167e-06" iyz="0" izz="6.166667e-06"/>
+      <inertia ixx="4.104167e-06" ixy="0" ixz="0" iyy="4.104167e-06" iyz="0" izz="8.166667e-06"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.0125" rpy="0 0 0"/>
-      <geometry><box size="0.05 0.07 0.005"/></geometry>
+      <geometry><box size="0.07 0.07 0.005"/></geometry>
       <material name="foot_dark"/>
     </visual>
     <visual>
@@ -474,22 +474,22 @@
     </visual>
     <collision name="right_foot_corner_0">
       <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
-      <origin xyz="-0.025 -0.035 -0.013" rpy="0 0 0"/>
+      <origin xyz="-0.035 -0.035 -0.013" rpy="0 0 0"/>
       <geometry><sphere radius="0.002"/></geometry>
     </collision>
     <collision name="right_foot_corner_1">
       <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
-      <origin xyz="0.025 -0.035 -0.013" rpy="0 0 0"/>
+      <origin xyz="0.035 -0.035 -0.013" rpy="0 0 0"/>
       <geometry><sphere radius="0.002"/></geometry>
     </collision>
     <collision name="right_foot_corner_2">
       <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
-      <origin xyz="-0.025 0.035 -0.013" rpy="0 0 0"/>
+      <origin xyz="-0.035 0.035 -0.013" rpy="0 0 0"/>
       <geometry><sphere radius="0.002"/></geometry>
     </collision>
     <collision name="right_foot_corner_3">
       <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
-      <origin xyz="0.025 0.035 -0.013" rpy="0 0 0"/>
+      <origin xyz="0.035 0.035 -0.013" rpy="0 0 0"/>
       <geometry><sphere radius="0.002"/></geometry>
     </collision>
   </link>
