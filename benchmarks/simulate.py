@@ -3,9 +3,8 @@
 Walking: `--walk-steps` sagittal steps of the committed warm-start gait (semi-active, the full
 diagram: plant, springs, schedule, gait reference, PD/FF, selector, foot contacts, loggers, all
 Python LeafSystems) beside the same plant with fixed zero actuation and no Python systems for
-the same simulated time; then --walk-3d-steps powered steps in 3D (experimental) beside the bare
-3D plant. Standing: 3 s in posture 1 for each dim. Medians of --repeats runs, measured in one process.
-Usage: python benchmarks/simulate.py [--repeats 3] [--duration 3] [--walk-steps 10] [--walk-3d-steps 2]
+the same simulated time; then --walk-3d-steps semi-active steps in 3D beside the bare 3D plant. Standing: 3 s in posture 1 for each dim. Medians of --repeats runs, measured in one process.
+Usage: python benchmarks/simulate.py [--repeats 3] [--duration 3] [--walk-steps 10] [--walk-3d-steps 10]
 """
 
 import argparse
@@ -57,7 +56,7 @@ def main():
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--duration", type=float, default=3.0)
     parser.add_argument("--walk-steps", type=int, default=10)
-    parser.add_argument("--walk-3d-steps", type=int, default=2)
+    parser.add_argument("--walk-3d-steps", type=int, default=10)
     args = parser.parse_args()
     config = load_config()
     if args.walk_steps > 0:
@@ -69,12 +68,13 @@ def main():
         bare = statistics.median(bare_plant_rtf(config, "sagittal", sim_s) for _ in range(args.repeats))
         print(f"walking {args.walk_steps} sagittal steps ({sim_s:.1f} s simulated), median of {args.repeats} runs:")
         print(f"  full diagram RTF {full:.2f}, bare plant RTF {bare:.2f}, ratio {full / bare:.2f}")
-        if args.walk_3d_steps > 0:  # powered: the 3D semi-active walk falls (README)
+        if args.walk_3d_steps > 0:
             sim3 = args.walk_3d_steps * gait.step_duration + 0.5
-            full3 = statistics.median(run_walking(gait, config, mode="powered", dim="3d", steps=args.walk_3d_steps)[0]
-                                      ["real_time_factor"] for _ in range(args.repeats))
+            full3 = statistics.median(run_walking(gait, config, mode="semi-active", dim="3d",
+                                                  steps=args.walk_3d_steps)[0]["real_time_factor"]
+                                      for _ in range(args.repeats))
             bare3 = statistics.median(bare_plant_rtf(config, "3d", sim3) for _ in range(args.repeats))
-            print(f"walking {args.walk_3d_steps} 3D steps, powered ({sim3:.1f} s simulated), median of {args.repeats} runs:")
+            print(f"walking {args.walk_3d_steps} 3D steps, semi-active ({sim3:.1f} s simulated), median of {args.repeats} runs:")
             print(f"  full diagram RTF {full3:.2f}, bare plant RTF {bare3:.2f}, ratio {full3 / bare3:.2f}")
     print(f"standing {args.duration:.1f} s, time step {config.simulation.time_step_s * 1e3:.1f} ms, "
           f"median of {args.repeats} runs")

@@ -84,7 +84,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
         p.add_argument("--gait", required=True, help="Gait file (.npz or .yaml) from `biped-drake optimize`")
         p.add_argument("--dim", choices=("sagittal", "3d"), default="sagittal",
-                       help="model dimension (default sagittal; 3d is experimental: lateral sway added, "
+                       help="model dimension (default sagittal; 3d: lateral sway added, "
                             "the passive leg's roll and yaw powered, README)")
         p.add_argument("--steps", type=int, default=10, help="number of steps (default 10)")
         p.add_argument("--json", action="store_true", help="print the metrics as one JSON object")

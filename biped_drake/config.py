@@ -169,10 +169,10 @@ class ControllerParams:
     """PD + feedforward (section VI) and the semi-active hand-over."""
 
     kp_Nm_per_rad: JointValues = dc.field(  # N*m/rad; assumption (tuned in simulation)
-        default_factory=lambda: JointValues(hip_yaw=10.0, hip_roll=10.0, hip_pitch=10.0, knee=10.0,
+        default_factory=lambda: JointValues(hip_yaw=50.0, hip_roll=10.0, hip_pitch=10.0, knee=10.0,
                                             ankle_pitch=10.0, ankle_roll=10.0))
     kd_Nms_per_rad: JointValues = dc.field(  # N*m*s/rad; assumption
-        default_factory=lambda: JointValues(hip_yaw=0.1, hip_roll=0.1, hip_pitch=0.1, knee=0.1,
+        default_factory=lambda: JointValues(hip_yaw=0.5, hip_roll=0.1, hip_pitch=0.1, knee=0.1,
                                             ankle_pitch=0.1, ankle_roll=0.1))
     handover_fraction_of_cycle: float = 0.015  # 1, section VI: gains cross within 1.5 % of a cycle (one step)
     first_active_leg: str = "left"  # left | right: the leg powered in the first SSP (Fig. 2)

@@ -27,7 +27,7 @@ from .springs import spring_generalized_force
 ROLL_YAW = ("hip_yaw", "hip_roll", "ankle_roll")
 PASSIVE_POWERED_3D = ROLL_YAW  # the passive leg's motors kept on in 3D (README: why)
 SWAY_AMPLITUDE_M = 0.05  # m, pelvis sideways over the stance foot: COM 2.8 cm out of the 4.5 cm to
-# the foot's centre (hip roll about 17 deg; Table II: 22.5 deg); an assumption, experimental
+# the foot's centre (hip roll about 17 deg; Table II: 22.5 deg); an assumption
 ROWS = np.array([0, 1, 3, 4, 5])  # of a foot's spatial pose error: rotation about x, y; position
 
 

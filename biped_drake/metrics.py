@@ -48,11 +48,18 @@ def support_interval(foot_y, in_contact, half_length):
     return min(a for a, _ in ys), max(b for _, b in ys)
 
 
-def support_polygon(centers, in_contact, half_length, half_width) -> np.ndarray:
+def support_polygon(centers, in_contact, half_length, half_width, yaws=None) -> np.ndarray:
     """Convex hull (counter-clockwise vertices (k, 2), m) of the soles in contact, each a rectangle
-    half_width across (x) and half_length along (y) about its centre (x, y); empty when none."""
-    corners = [np.asarray(c, float) + np.array([sx * half_width, sy * half_length])
-               for c, on in zip(centers, in_contact) if on for sx in (-1, 1) for sy in (-1, 1)]
+    half_width across (x) and half_length along (y) about its centre (x, y), turned by its yaw
+    (rad, default 0); empty when none."""
+    yaws = np.zeros(len(centers)) if yaws is None else yaws
+    corners = []
+    for c, on, psi in zip(centers, in_contact, yaws):
+        if not on:
+            continue
+        R = np.array([[np.cos(psi), -np.sin(psi)], [np.sin(psi), np.cos(psi)]])
+        corners += [np.asarray(c, float) + R @ np.array([sx * half_width, sy * half_length])
+                    for sx in (-1, 1) for sy in (-1, 1)]
     if not corners:
         return np.zeros((0, 2))
     from scipy.spatial import ConvexHull
@@ -126,7 +133,8 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
         zmp_xy = zmp_xy_from_feet(log.feet)
         for i in range(len(t)):
             poly = support_polygon([log.foot_xyz["left"][i, :2], log.foot_xyz["right"][i, :2]], in_contact[i],
-                                   half, config.foot.width_m / 2)
+                                   half, config.foot.width_m / 2,
+                                   [log.foot_yaw_rad["left"][i], log.foot_yaw_rad["right"][i]])
             margins[i] = polygon_margin(zmp_xy[i], poly)
     else:
         for i in range(len(t)):

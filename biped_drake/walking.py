@@ -262,6 +262,7 @@ class WalkingLog:
     joint_names: list
     spring_torque: np.ndarray  # (N, n_u) N*m (zeros in powered mode)
     foot_tilt_deg: dict  # leg -> (N,) angle between the sole's normal and the vertical, deg
+    foot_yaw_rad: dict  # leg -> (N,) the sole's turn about the vertical, rad
 
 
 def initial_positions(handles, gait: Gait) -> np.ndarray:
@@ -278,7 +279,7 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
                 level_passive_foot: bool | None = None):
     """Simulate `steps` steps of `gait`; returns (metrics dict, WalkingLog). WalkingError on a fall.
 
-    dim "3d" (experimental, README): the gait with lateral sway (frontal.build_gait_3d) on the
+    dim "3d" (README): the gait with lateral sway (frontal.build_gait_3d) on the
     free-floating 12-DOF plant, the passive leg's roll and yaw motors on (`passive_powered`)."""
     from .metrics import walking_metrics
 
@@ -395,18 +396,21 @@ def _collect(bd, context, gait) -> WalkingLog:
                        for i, k in enumerate(kinds)], axis=1)
     return WalkingLog(times, X[:, :nq], X[:, nq:], tau, gains, desired, feet, X[:, qi], X[:, vi],
                       tracks["pelvis"], {leg: tracks[f"{leg}_foot"] for leg in LEGS}, list(handles.joint_names), ks,
-                      foot_tilts(handles, X[:, :nq]))
+                      *foot_orientations(handles, X[:, :nq]))
 
 
-def foot_tilts(handles, Q):
-    """Per leg, the angle (deg) between each foot's z axis and the world's, along positions Q."""
+def foot_orientations(handles, Q):
+    """Per leg along positions Q: the angle (deg) between each foot's z axis and the world's, and
+    the foot's turn about the vertical (rad, the heading of its x axis)."""
     plant = handles.plant
     context = plant.CreateDefaultContext()
     feet = {leg: plant.GetBodyByName(f"{leg}_foot", handles.model) for leg in LEGS}
-    out = {leg: np.zeros(len(Q)) for leg in LEGS}
+    tilt = {leg: np.zeros(len(Q)) for leg in LEGS}
+    yaw = {leg: np.zeros(len(Q)) for leg in LEGS}
     for i, q in enumerate(Q):
         plant.SetPositions(context, q)
         for leg, body in feet.items():
-            z = plant.EvalBodyPoseInWorld(context, body).rotation().matrix()[2, 2]
-            out[leg][i] = np.degrees(np.arccos(np.clip(z, -1.0, 1.0)))
-    return out
+            R = plant.EvalBodyPoseInWorld(context, body).rotation().matrix()
+            tilt[leg][i] = np.degrees(np.arccos(np.clip(R[2, 2], -1.0, 1.0)))
+            yaw[leg][i] = np.arctan2(R[1, 0], R[0, 0])
+    return tilt, yaw

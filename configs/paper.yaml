@@ -86,14 +86,14 @@ motor:                          # Pololu 4845 (47:1 25D HP 12 V gearmotor); assu
 
 controller:                     # PD + feedforward, section VI
   kp_Nm_per_rad:                # N*m/rad; assumption (tuned in simulation)
-    hip_yaw: 10.0
+    hip_yaw: 50.0               # 3D: at 10 the semi-active robot's heading drifted 3 deg per step (README)
     hip_roll: 10.0
     hip_pitch: 10.0
     knee: 10.0
     ankle_pitch: 10.0
     ankle_roll: 10.0
   kd_Nms_per_rad:               # N*m*s/rad; assumption
-    hip_yaw: 0.1
+    hip_yaw: 0.5
     hip_roll: 0.1
     hip_pitch: 0.1
     knee: 0.1

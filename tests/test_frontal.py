@@ -62,12 +62,17 @@ def test_feet_stay_flat_on_their_tracks_and_pitch_joints_follow_the_sagittal_gai
     assert 10 < np.max(np.abs(roll)) < 25, f"hip roll {np.max(np.abs(roll)):.1f} deg for a 5 cm sway"
 
 
-def test_powered_3d_step_does_not_fall(gait, config):
+def test_semi_active_3d_walk_of_two_steps(gait, config):
+    """Two semi-active steps on the 12-DOF plant: no fall, forward travel, ZMP inside the soles'
+    2D polygon, little drift sideways or in heading."""
     from biped_drake.walking import run_walking
 
-    metrics, _, _ = run_walking(gait, config, mode="powered", dim="3d", steps=1)
-    assert not metrics["fell"], f"powered 3D step fell: {metrics.get('fall')}"
-    assert metrics["distance_m"] > 0.7 * config.timing.step_length_m, f"travelled {metrics['distance_m']:.3f} m"
+    m, _, _ = run_walking(gait, config, mode="semi-active", dim="3d", steps=2)
+    assert not m["fell"], f"semi-active 3D walk fell: {m.get('fall')}"
+    assert m["distance_m"] > 1.7 * config.timing.step_length_m, f"travelled {m['distance_m']:.3f} m in 2 steps"
+    assert m["zmp_inside_fraction"] == 1.0, f"ZMP outside the 2D polygon in {100 * (1 - m['zmp_inside_fraction']):.2f} % of samples (min margin {m['min_zmp_margin_m']:.4f} m)"
+    assert abs(m["heading_change_deg"]) < 2.0 and abs(m["lateral_drift_m"]) < 0.01, \
+        f"heading {m['heading_change_deg']:.2f} deg, lateral drift {m['lateral_drift_m']:.4f} m"
 
 
 def test_lateral_com_path_keeps_the_zmp_between_the_feet(gait, config):

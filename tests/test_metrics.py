@@ -15,3 +15,15 @@ def test_support_polygon_and_margin_on_known_shapes():
     step = support_polygon([(-0.045, 0.0), (0.045, 0.08)], [True, True], 0.035, 0.025)
     assert len(step) == 6, "staggered soles: a hexagon"
     assert polygon_margin((0.0, 0.04), step) > 0, "between staggered soles is inside their hull"
+
+
+def test_support_polygon_follows_the_sole_yaw():
+    """A 7 x 5 cm sole turned by 90 deg spans 3.5 cm sideways and 2.5 cm fore and aft."""
+    import math
+
+    from biped_drake.metrics import polygon_margin, support_polygon
+
+    poly = support_polygon([(0.0, 0.0)], [True], 0.035, 0.025, [math.pi / 2])
+    assert abs(polygon_margin((0.0, 0.0), poly) - 0.025) < 1e-12, "centre: 2.5 cm to the nearer edges"
+    assert abs(polygon_margin((0.03, 0.0), poly) - 0.005) < 1e-12, "3 cm sideways: 5 mm inside the turned sole"
+    assert polygon_margin((0.0, 0.03), poly) < 0, "3 cm forward: outside the turned sole"
