@@ -19,9 +19,8 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
 
 from .config import LEGS, BipedConfig
-from .gait import JOINT_ORDER, Gait
+from .gait import Gait
 from .model import make_biped_plant
-from .postures import Posture, posture_to_q
 from .springs import spring_generalized_force
 
 ROLL_YAW = ("hip_yaw", "hip_roll", "ankle_roll")
@@ -126,11 +125,9 @@ class Gait3D:
 
 
 def _flat_q(handles, gait: Gait, i: int) -> np.ndarray:
-    q = gait.q[i]
-    joints = {n: 0.0 for n in handles.joint_names}
-    for k, n in enumerate(JOINT_ORDER):
-        joints[n] = float(q[3 + k])
-    return posture_to_q(handles, Posture(float(q[0]), float(q[1]), float(q[2]), joints))
+    from .walking import initial_positions
+
+    return initial_positions(handles, gait, i)
 
 
 class _RollIK:

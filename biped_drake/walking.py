@@ -64,8 +64,8 @@ class GaitReference(LeafSystem):
         self.gait3d = gait3d
         if gait3d is not None:
             assert tuple(joint_names) == tuple(gait3d.joint_names), "3D gait built for another joint order"
-            self._mirror_sign = np.array([-1.0 if n.split("_", 1)[1] in ("hip_yaw", "hip_roll", "ankle_roll")
-                                          else 1.0 for n in joint_names])
+            from .frontal import ROLL_YAW
+            self._mirror_sign = np.array([-1.0 if n.split("_", 1)[1] in ROLL_YAW else 1.0 for n in joint_names])
         self.num_steps = int(num_steps)
         self.mode = mode
         self.T = gait.step_duration
@@ -265,8 +265,9 @@ class WalkingLog:
     foot_yaw_rad: dict  # leg -> (N,) the sole's turn about the vertical, rad
 
 
-def initial_positions(handles, gait: Gait) -> np.ndarray:
-    q = gait.q[0]
+def initial_positions(handles, gait: Gait, i: int = 0) -> np.ndarray:
+    """The plant's positions at the gait's sample i (roll and yaw zero in 3D)."""
+    q = gait.q[i]
     joints = {n: 0.0 for n in handles.joint_names}
     for i, n in enumerate(JOINT_ORDER):
         joints[n] = float(q[3 + i])
