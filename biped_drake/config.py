@@ -162,6 +162,7 @@ class MotorParams:
     gear_ratio: float = 46.85  # 1, datasheet
     gearbox_efficiency: float = 0.64  # 1, from the stall torque (see docstring)
     no_load_current_A: float = 0.3  # A, datasheet (drawn only while the motor is powered and turning)
+    count_no_load_current: bool = False  # add the no-load current to |I| of a powered motor (metrics)
 
 
 @dc.dataclass

@@ -23,7 +23,7 @@ def motor_power(tau, omega, on, motor):
     eta = motor.gearbox_efficiency
     driving = tau * omega >= 0
     current = np.where(driving, tau / (kN * eta), tau * eta / kN)
-    if getattr(motor, "count_no_load_current", False):
+    if motor.count_no_load_current:
         current = current + np.sign(current) * motor.no_load_current_A
     voltage = current * motor.winding_resistance_ohm + kN * omega
     p_el = np.where(on, np.maximum(voltage * current, 0.0), 0.0)

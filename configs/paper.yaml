@@ -83,6 +83,7 @@ motor:                          # Pololu 4845 (47:1 25D HP 12 V gearmotor); assu
   gear_ratio: 46.85             # 1, datasheet
   gearbox_efficiency: 0.64      # 1, from the 15 kg*cm (1.47 N*m) stall torque
   no_load_current_A: 0.3        # A, datasheet
+  count_no_load_current: false  # add the no-load current to a powered motor's current in the energy metrics
 
 controller:                     # PD + feedforward, section VI
   kp_Nm_per_rad:                # N*m/rad; assumption (tuned in simulation)

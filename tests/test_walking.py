@@ -35,6 +35,12 @@ def test_motor_power_analytic(config):
     p, i, pm = motor_power(np.array([[0.5]]), np.array([[2.0]]), np.array([[True]]), m)
     assert p[0, 0] == pytest.approx(i[0, 0] ** 2 * m.winding_resistance_ohm + kN * 2.0 * i[0, 0], rel=1e-12)
     assert p[0, 0] > pm[0, 0] > 0
+    # with the no-load current counted, the same point draws I + I0
+    import dataclasses as dc
+    m0 = dc.replace(m, count_no_load_current=True)
+    p0, i0, _ = motor_power(np.array([[0.5]]), np.array([[2.0]]), np.array([[True]]), m0)
+    assert i0[0, 0] == pytest.approx(i[0, 0] + m.no_load_current_A, rel=1e-12)
+    assert p0[0, 0] == pytest.approx(i0[0, 0] ** 2 * m.winding_resistance_ohm + kN * 2.0 * i0[0, 0], rel=1e-12)
 
 
 def test_integrate_and_zmp_helpers():
