@@ -120,6 +120,8 @@ class Gait3D:
     tau: dict  # mode -> (N, 12) joint torques for that mode's motors, N*m
     residual: dict  # mode -> (N,) largest generalized force neither motors nor feet supply (N, N*m): in
     # SSP the swing leg's unpowered joints (the 3D motion is not exactly its own passive swing)
+    wrench: dict  # mode -> (N, 2, 6) ground wrench on each foot (left, right) at its ankle, world
+    # [m_x, m_y, m_z (N*m), f_x, f_y, f_z (N)]; zero when the foot is in the air
     sway_amplitude_m: float
     joint_names: tuple
 
@@ -185,6 +187,7 @@ class _RollIK:
 
 
 TRACK_M = 0.045  # m, each foot's track sideways of the midline (under its hip)
+LATERAL_FORCE_COST_N = 5.0  # N: a sideways force of f_z / 5 on a foot costs as much as 1 N*m of torque
 
 
 def _com(plant, context, q):
@@ -257,19 +260,21 @@ def build_gait_3d(gait: Gait, config: BipedConfig, *, amplitude_m: float, swing_
     jv = np.array([plant.GetJointByName(n, handles.model).velocity_start() for n in names])
     V[:, jv] = _differentiate(Q[:, jq], gait.time, gait.phase)
     A = _differentiate(V, gait.time, gait.phase)
-    taus, residuals = {}, {}
+    taus, residuals, wrenches = {}, {}, {}
     for mode in ("semi-active", "powered"):
-        taus[mode], residuals[mode] = _torques(handles, gait, Q, V, A, mode=mode, swing_powered=swing_powered,
-                                               passive_powered=passive_powered)
-    return Gait3D(Q, V, A, Q[:, jq], V[:, jv], taus, residuals, float(amplitude_m), names)
+        taus[mode], residuals[mode], wrenches[mode] = _torques(handles, gait, Q, V, A, mode=mode,
+                                                               swing_powered=swing_powered,
+                                                               passive_powered=passive_powered)
+    return Gait3D(Q, V, A, Q[:, jq], V[:, jv], taus, residuals, wrenches, float(amplitude_m), names)
 
 
-def _torques(handles, gait: Gait, Q, V, A, *, mode: str, swing_powered, passive_powered) -> tuple[np.ndarray, np.ndarray]:
+def _torques(handles, gait: Gait, Q, V, A, *, mode: str, swing_powered, passive_powered):
     """Eq. (2) in 3D per sample: M a + C v - tau_g + damping - springs = B u + sum J_i^T F_i over
     the feet on the floor, u on that mode's powered motors. Each foot's sagittal wrench (m_x, f_y,
     f_z at the ankle) is the sagittal gait's (its CoP and friction were designed there); the
     lateral rest (m_y, m_z, f_x) and u by least squares, foot moments weighted 20x a joint torque
-    (a foot's roll moment moves its CoP sideways: 0.1 N*m on 5 N is 2 cm)."""
+    (a foot's roll moment moves its CoP sideways: 0.1 N*m on 5 N is 2 cm).
+    Returns (torques (N, 12), residual (N,), foot wrenches (N, 2, 6))."""
     plant = handles.plant
     context = plant.CreateDefaultContext()
     names = handles.joint_names
@@ -279,11 +284,12 @@ def _torques(handles, gait: Gait, Q, V, A, *, mode: str, swing_powered, passive_
     damping[jv] = [plant.GetJointByName(n, handles.model).default_damping() for n in names]
     frames = {leg: plant.GetFrameByName(f"{leg}_foot", handles.model) for leg in LEGS}
     sag_rows, lat_rows = np.array([0, 4, 5]), np.array([1, 2, 3])  # of [m_x, m_y, m_z, f_x, f_y, f_z]
-    lat_weight = np.array([20.0, 20.0, 1.0])  # m_y, m_z (per N*m), f_x (per N)
+    lat_weight = np.array([20.0, 20.0, 1.0])  # m_y, m_z (per N*m), f_x (per N, scaled below)
     leg_of = np.array([0 if n.startswith("left") else 1 for n in names])
     kind = [n.split("_", 1)[1] for n in names]
     out = np.zeros((len(Q), len(names)))
     res = np.zeros(len(Q))
+    wrench = np.zeros((len(Q), 2, 6))
     forces = MultibodyForces(plant)
     for i in range(len(Q)):
         plant.SetPositions(context, Q[i])
@@ -304,11 +310,15 @@ def _torques(handles, gait: Gait, Q, V, A, *, mode: str, swing_powered, passive_
             if p == 0:
                 on |= np.array([k in swing_powered for k in kind])
         cols = [B[:, on]]
+        weights = []
         for leg in support:
             J = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, frames[leg], np.zeros(3),
                                                   plant.world_frame(), plant.world_frame())
             b = b - J[sag_rows].T @ gait.wrench(leg)[i]
-            cols.append(J[lat_rows].T / lat_weight[None, :])
+            # a sideways force costs in proportion to the friction it uses: f_x / f_z
+            w = lat_weight * np.array([1.0, 1.0, LATERAL_FORCE_COST_N / max(gait.wrench(leg)[i][2], 0.1)])
+            weights.append(w)
+            cols.append(J[lat_rows].T / w[None, :])
         # an unpowered joint of a leg in the air has neither motor nor floor to balance its row:
         # that row is what the motion would need there (reported), the others are solved
         free = np.array([not on[k] and LEGS[leg_of[k]] not in support for k in range(len(names))])
@@ -317,4 +327,63 @@ def _torques(handles, gait: Gait, Q, V, A, *, mode: str, swing_powered, passive_
         x = np.linalg.lstsq(M[rows], b[rows], rcond=None)[0]
         out[i, on] = x[:on.sum()]
         res[i] = float(np.max(np.abs(M @ x - b)))
-    return out, res
+        for j, leg in enumerate(support):
+            k = LEGS.index(leg)
+            wrench[i, k, sag_rows] = gait.wrench(leg)[i]
+            wrench[i, k, lat_rows] = x[on.sum() + 3 * j: on.sum() + 3 * (j + 1)] / weights[j]
+    return out, res, wrench
+
+
+def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "semi-active") -> dict:
+    """The evaluator's checks on a 3D gait (its own grid), from its kinematics and foot wrenches:
+    friction |f_t| / f_n per foot against mu_s, the smallest normal force of a foot on the floor,
+    the ZMP (from both feet's wrenches) margin to the soles' 2D polygon, the swing sole's lowest
+    clearance inside the SSP, and periodicity (the step's end, legs exchanged and mirrored, against
+    its start: joint angles, rad). `feasible` with the first failing check named."""
+    from .metrics import polygon_margin, support_polygon
+
+    handles = make_biped_plant(config, dim="3d", springs="none")
+    plant = handles.plant
+    context = plant.CreateDefaultContext()
+    frames = {leg: plant.GetFrameByName(f"{leg}_foot", handles.model) for leg in LEGS}
+    h = config.foot.ankle_height_m
+    W = g3.wrench[mode]
+    fz = W[:, :, 5]
+    on = fz > 0
+    ft = np.hypot(W[:, :, 3], W[:, :, 4])
+    friction = float(np.max(np.where(on, ft / np.where(on, fz, 1.0), 0.0)))
+    min_fz = float(np.min(np.where(on | (gait.phase[:, None] > 0), fz, np.inf)))
+    margins, clearance = [], np.inf
+    t1, t3 = gait.phase_times[0], gait.phase_times[1]
+    for i in range(len(gait.time)):
+        plant.SetPositions(context, g3.q[i])
+        X = {leg: plant.CalcRelativeTransform(context, plant.world_frame(), frames[leg]) for leg in LEGS}
+        cops, loads = [], []
+        for k, leg in enumerate(LEGS):
+            if on[i, k]:
+                p, (mx, my, _mz, fx, fy, f_z) = X[leg].translation(), W[i, k]
+                # the point on the floor about which the wrench has no horizontal moment
+                cops.append(p[:2] - np.array([(my + h * fx) / f_z, (h * fy - mx) / f_z]))
+                loads.append(f_z)
+        if cops:
+            zmp = np.average(np.array(cops), axis=0, weights=loads)
+            yaw = [np.arctan2(X[leg].rotation().matrix()[1, 0], X[leg].rotation().matrix()[0, 0]) for leg in LEGS]
+            poly = support_polygon([X[leg].translation()[:2] for leg in LEGS], on[i], config.foot.length_m / 2,
+                                   config.foot.width_m / 2, yaw)
+            margins.append(polygon_margin(zmp, poly))
+        if gait.phase[i] == 0 and t1 < gait.time[i] < t3:
+            clearance = min(clearance, float(X["right"].translation()[2] - h))
+    n = len(g3.joint_names) // 2
+    sign = np.array([-1.0 if nm.split("_", 1)[1] in ROLL_YAW else 1.0 for nm in g3.joint_names])
+    end = sign * np.r_[g3.joints[-1, n:], g3.joints[-1, :n]]
+    periodicity = float(np.max(np.abs(end - g3.joints[0])))
+    report = {"max_friction_ratio": friction, "mu_s": config.foot.mu_static, "min_normal_force_N": min_fz,
+              "min_zmp_margin_m": float(np.min(margins)), "min_clearance_m": clearance,
+              "periodicity_error_rad": periodicity}
+    checks = [("friction", friction <= config.foot.mu_static), ("normal force", min_fz >= 0.0),
+              ("ZMP", report["min_zmp_margin_m"] >= 0.0), ("clearance", clearance > 0.0),
+              ("periodicity", periodicity <= 1e-6)]
+    failing = [name for name, ok in checks if not ok]
+    report["feasible"] = not failing
+    report["first_failing_check"] = failing[0] if failing else None
+    return report

@@ -147,3 +147,26 @@ def test_compare_3d_writes_the_frontal_figures(gait, config, tmp_path):
     for mode in ("semi_active", "powered"):
         assert summary[mode]["dim"] == "3d" and "lateral_drift_m" in summary[mode], f"{mode}: 3D metrics missing"
     assert not summary["powered"]["fell"], f"powered 3D step fell: {summary['powered'].get('fall')}"
+
+
+def test_evaluate_gait_3d_checks(gait, gait3d, config):
+    """The 3D evaluator on hand-altered copies of the gait: without sideways forces the friction
+    is the sagittal design's (<= mu); a pelvis 2 cm lower in single support puts the swing sole
+    under the floor; the report names its first failing check."""
+    import copy
+
+    from biped_drake.frontal import evaluate_gait_3d
+
+    rep = evaluate_gait_3d(gait, gait3d, config)
+    assert set(rep) >= {"max_friction_ratio", "min_normal_force_N", "min_zmp_margin_m", "min_clearance_m",
+                        "periodicity_error_rad", "feasible", "first_failing_check"}
+    assert rep["feasible"] == (rep["first_failing_check"] is None)
+    flat = copy.deepcopy(gait3d)
+    flat.wrench["semi-active"][:, :, 1:4] = 0.0  # no m_y, m_z, f_x
+    r = evaluate_gait_3d(gait, flat, config)
+    assert r["max_friction_ratio"] <= config.foot.mu_static, f"sagittal friction {r['max_friction_ratio']:.3f} > mu"
+    low = copy.deepcopy(gait3d)
+    low.q[gait.phase == 0, 6] -= 0.02
+    r = evaluate_gait_3d(gait, low, config)
+    assert r["min_clearance_m"] < -0.01, f"swing sole {r['min_clearance_m']:.4f} m: should be under the floor"
+    assert not r["feasible"]
