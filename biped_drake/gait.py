@@ -124,20 +124,24 @@ class Gait:
         return gait
 
     # --- sampling -----------------------------------------------------------------------------
+    def segment(self, t: float, *, phase: int | None = None):
+        """(phase, i0, i1, h, s): the grid interval [i0, i1] of `phase` (default: the phase
+        holding t) that holds t (clipped to the step), its length h (s) and t's place s in [0, 1]."""
+        t = float(np.clip(t, self.phase_times[0], self.phase_times[3]))
+        p = int(np.searchsorted(self.phase_times[1:3], t, side="right")) if phase is None else phase
+        idx = self.phase_slice(p)
+        times = self.time[idx]
+        k = int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(idx) - 2))
+        h = times[k + 1] - times[k]
+        return p, idx[k], idx[k + 1], h, (t - times[k]) / h
+
     def sample(self, t: float, *, phase: int | None = None, scheme: str = "hermite"):
         """(phase, q, v, a) at time t within `phase` (default: the phase holding t).
 
         scheme "hermite": q cubic from (q, v), v cubic from (v, a) (the transcription's curves);
         "quintic": one quintic through (q, v, a) at both knots (v, a are q's own derivatives).
         """
-        t = float(np.clip(t, self.phase_times[0], self.phase_times[3]))
-        p = int(np.searchsorted(self.phase_times[1:3], t, side="right")) if phase is None else phase
-        idx = self.phase_slice(p)
-        times = self.time[idx]
-        k = int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(idx) - 2))
-        i0, i1 = idx[k], idx[k + 1]
-        h = times[k + 1] - times[k]
-        s = (t - times[k]) / h
+        p, i0, i1, h, s = self.segment(t, phase=phase)
         if scheme == "quintic":
             q, v, a = quintic(self.q[i0], self.v[i0], self.a[i0], self.q[i1], self.v[i1], self.a[i1], h, s)
         else:

@@ -20,9 +20,15 @@ def compare_modes(gait, config, *, dim="sagittal", steps=10, out: Path, progress
     from .walking import run_walking
 
     out = Path(out)
+    gait3d = None
+    if dim == "3d":  # built once: it holds both modes' torques, and the frontal figure draws it
+        from .frontal import PASSIVE_POWERED_3D, SWAY_AMPLITUDE_M, build_gait_3d
+        from .walking import SWING_POWERED
+        gait3d = build_gait_3d(gait, config, amplitude_m=SWAY_AMPLITUDE_M, swing_powered=SWING_POWERED,
+                               passive_powered=PASSIVE_POWERED_3D)
     runs = {}
     for mode in ("semi-active", "powered"):
-        metrics, log, _ = run_walking(gait, config, mode=mode, dim=dim, steps=steps)
+        metrics, log, _ = run_walking(gait, config, mode=mode, dim=dim, steps=steps, gait3d=gait3d)
         runs[mode] = (metrics, log)
     semi, powered = runs["semi-active"][0], runs["powered"][0]
     summary = {"semi_active": semi, "powered": powered,
@@ -33,7 +39,7 @@ def compare_modes(gait, config, *, dim="sagittal", steps=10, out: Path, progress
                "gait": {k: gait.info.get(k) for k in ("method", "solver", "J", "durations_s")},
                "springs": gait.springs.as_summary()}
     out.mkdir(parents=True, exist_ok=True)
-    figures = write_figures(gait, config, runs, out)
+    figures = write_figures(gait, config, runs, out, gait3d=gait3d)
     text = report_markdown(summary, figures, config)
     md = write_atomic(out / "report.md", text)
     write_atomic(out / "report.html", markdown_to_html(text))
@@ -42,7 +48,7 @@ def compare_modes(gait, config, *, dim="sagittal", steps=10, out: Path, progress
     return {"summary": summary, "report": str(md), "figures": figures}
 
 
-def write_figures(gait, config, runs, out: Path) -> dict:
+def write_figures(gait, config, runs, out: Path, gait3d=None) -> dict:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -58,7 +64,7 @@ def write_figures(gait, config, runs, out: Path) -> dict:
     dim = runs["semi-active"][0]["dim"]
     figs = {"stick": save(stick_figure(gait, config), "stick_figures.png")}
     if dim == "3d":
-        figs["frontal"] = save(frontal_stick_figure(gait, config), "stick_figures_frontal.png")
+        figs["frontal"] = save(frontal_stick_figure(gait, config, gait3d), "stick_figures_frontal.png")
     figs["power"] = save(power_figure(runs, config), "power.png")
     if dim == "3d":
         figs["zmp"] = save(zmp_ground_figure(*runs["semi-active"], config), "zmp.png")
@@ -118,16 +124,16 @@ def stick_figure(gait, config, frames: int = 12):
     return fig
 
 
-def frontal_stick_figure(gait, config, frames: int = 9):
+def frontal_stick_figure(gait, config, gait3d=None, frames: int = 9):
     """Fig. 5, frontal view: the 3D gait's legs seen from behind over one step (lateral sway),
-    frames shifted apart; hips, knees, ankles from the 3D plant."""
+    frames shifted apart; hips, knees, ankles from the 3D plant (`gait3d`, built if not given)."""
     import matplotlib.pyplot as plt
 
     from .config import LEGS
     from .frontal import SWAY_AMPLITUDE_M, build_gait_3d
     from .model import make_biped_plant
 
-    g3 = build_gait_3d(gait, config, amplitude_m=SWAY_AMPLITUDE_M)
+    g3 = gait3d if gait3d is not None else build_gait_3d(gait, config, amplitude_m=SWAY_AMPLITUDE_M)
     handles = make_biped_plant(config, dim="3d", springs="none")
     plant = handles.plant
     context = plant.CreateDefaultContext()

@@ -97,15 +97,9 @@ class GaitReference(LeafSystem):
         exchanged on odd steps (mirrored: roll and yaw change sign)."""
         from .gait import hermite
 
-        g, g3 = self.gait, self.gait3d
+        g3 = self.gait3d
         k, tau = self._step_time(t)
-        p = int(np.searchsorted(g.phase_times[1:3], np.clip(tau, g.phase_times[0], g.phase_times[3]), side="right"))
-        idx = g.phase_slice(p)
-        times = g.time[idx]
-        j = int(np.clip(np.searchsorted(times, tau, side="right") - 1, 0, len(idx) - 2))
-        i0, i1 = idx[j], idx[j + 1]
-        h = times[j + 1] - times[j]
-        s = float(np.clip((tau - times[j]) / h, 0.0, 1.0))
+        _, i0, i1, h, s = self.gait.segment(tau)
         q = hermite(g3.joints[i0], g3.joint_rates[i0], g3.joints[i1], g3.joint_rates[i1], h, s)
         v = (1 - s) * g3.joint_rates[i0] + s * g3.joint_rates[i1]
         ff = (1 - s) * g3.tau[self.mode][i0] + s * g3.tau[self.mode][i1]
@@ -277,11 +271,12 @@ def initial_positions(handles, gait: Gait, i: int = 0) -> np.ndarray:
 def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", dim: str = "sagittal",
                 steps: int = 10, rest_s: float = 0.5, meshcat=None, log_period_s: float = 0.005,
                 sway_amplitude_m: float | None = None, swing_powered=None, passive_powered=None,
-                level_passive_foot: bool | None = None):
+                level_passive_foot: bool | None = None, gait3d=None):
     """Simulate `steps` steps of `gait`; returns (metrics dict, WalkingLog). WalkingError on a fall.
 
     dim "3d" (README): the gait with lateral sway (frontal.build_gait_3d) on the
-    free-floating 12-DOF plant, the passive leg's roll and yaw motors on (`passive_powered`)."""
+    free-floating 12-DOF plant, the passive leg's roll and yaw motors on (`passive_powered`);
+    `gait3d`: one already built (it holds both modes' torques), else built here."""
     from .metrics import walking_metrics
 
     if mode not in MODES:
@@ -292,14 +287,14 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
     springs = gait.springs.mode if mode == "semi-active" else "none"
     spring_set = gait.springs if mode == "semi-active" else None
 
-    gait3d = None
     swing_powered = tuple(swing_powered) if swing_powered is not None else SWING_POWERED
     if dim == "3d":
         from .frontal import PASSIVE_POWERED_3D, SWAY_AMPLITUDE_M, build_gait_3d
-        amplitude = sway_amplitude_m if sway_amplitude_m is not None else SWAY_AMPLITUDE_M
         passive_powered = tuple(passive_powered) if passive_powered is not None else PASSIVE_POWERED_3D
-        gait3d = build_gait_3d(gait, config, amplitude_m=amplitude, swing_powered=swing_powered,
-                               passive_powered=passive_powered)
+        if gait3d is None:
+            amplitude = sway_amplitude_m if sway_amplitude_m is not None else SWAY_AMPLITUDE_M
+            gait3d = build_gait_3d(gait, config, amplitude_m=amplitude, swing_powered=swing_powered,
+                                   passive_powered=passive_powered)
 
     def make_reference(handles):
         return GaitReference(gait, handles.joint_names, num_steps=steps, mode=mode, gait3d=gait3d)
