@@ -185,6 +185,7 @@ class SimulationParams:
 
     time_step_s: float = 1.0e-3  # s, plant update period; assumption
     fall_pelvis_height_m: float = 0.12  # m, pelvis below this is a fall; assumption (hip height ~0.18 m)
+    fall_pelvis_roll_deg: float = 30.0  # deg, pelvis tilted sideways (its lateral axis off the horizontal) beyond this is a fall (3D); assumption
     dsp_contact_loss_s: float = 0.05  # s, a foot off the floor this long in double support is a fall; assumption
 
 
@@ -408,6 +409,8 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
     sim = config.simulation
     positive("simulation.time_step_s", sim.time_step_s)
     positive("simulation.fall_pelvis_height_m", sim.fall_pelvis_height_m)
+    if not 0 < sim.fall_pelvis_roll_deg < 90:
+        fail("simulation.fall_pelvis_roll_deg", sim.fall_pelvis_roll_deg, "must be in (0, 90) deg")
     positive("simulation.dsp_contact_loss_s", sim.dsp_contact_loss_s)
 
     o = config.optimization

@@ -14,12 +14,13 @@ the contact wrenches shared by least squares.
 from __future__ import annotations
 
 import dataclasses as dc
+import math
 
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
 
 from .config import LEGS, BipedConfig
-from .gait import Gait
+from .gait import JOINT_ORDER, Gait
 from .model import make_biped_plant
 from .springs import spring_generalized_force
 
@@ -58,7 +59,9 @@ def lateral_com_path(gait: Gait, com_reach_m: float, foot_half_width_m: float, t
     s = f_z,right / (f_z,left + f_z,right) from the sagittal gait's wrenches, t the feet's track
     half-width, w a sole's half-width. Minimizes the distance to the middle of that band plus
     a smoothing term on x_c''; x_c from -reach to +reach, at rest at both ends, within +-reach
-    (the single-support sway) throughout. Instants within
+    (the single-support sway) throughout. com_reach_m: a number, or one per DSP sample (the
+    centre of mass's offset at full sway in that posture, so the path ends exactly at full
+    sway on both sides). Instants within
     the hand-over window around t4 (handover_s wide) are left free: there the selector blends
     the legs' torques, and the loads jump in the sagittal gait.
     Returns (times (n,), x_c (n,), band lo (n,), hi (n,)) on the DSP grid (t4 once)."""
@@ -72,6 +75,8 @@ def lateral_com_path(gait: Gait, com_reach_m: float, foot_half_width_m: float, t
     hi = -(track_m - foot_half_width_m) * (1 - share) + (track_m + foot_half_width_m) * share - margin_m
     times, node = np.unique(t_all, return_inverse=True)  # t4 appears in both phases: one node
     n = len(times)
+    reach = np.zeros(n)
+    reach[node] = np.broadcast_to(np.asarray(com_reach_m, float), t_all.shape)
     prog = MathematicalProgram()
     x = prog.NewContinuousVariables(n, "x_c")
     h = np.diff(times)
@@ -95,15 +100,16 @@ def lateral_com_path(gait: Gait, com_reach_m: float, foot_half_width_m: float, t
             zmp[i + 1] -= k * 2 / (b * (a + b))
         prog.AddLinearConstraint(zmp[None, :], [lo[j]], [hi[j]], x)
         prog.AddQuadraticErrorCost(np.eye(1), [0.5 * (lo[j] + hi[j])], x[i:i + 1])
-    for i, v in ((0, -com_reach_m), (1, -com_reach_m), (n - 2, com_reach_m), (n - 1, com_reach_m)):
+    # at rest at full sway at both ends (the second node repeats the first: zero rate there)
+    for i, v in ((0, -reach[0]), (1, -reach[0] * reach[1] / reach[0]), (n - 2, reach[n - 2]), (n - 1, reach[n - 1])):
         prog.AddLinearEqualityConstraint(x[i] == v)
-    prog.AddBoundingBoxConstraint(-com_reach_m, com_reach_m, x)  # no further out than in single support
+    prog.AddBoundingBoxConstraint(-reach, reach, x)  # no further out than in single support
     result = Solve(prog)
     if not result.is_success():
         worst = int(np.argmin(hi - lo))
         raise FrontalError(f"3D sway: no sideways centre-of-mass path keeps the ZMP between the feet in "
                            f"double support (narrowest at t = {t_all[worst]:.2f} s, band {1000 * (hi[worst] - lo[worst]):.1f} mm; "
-                           f"reach {1000 * com_reach_m:.1f} mm)")
+                           f"reach {1000 * float(np.min(reach)):.1f} mm)")
     xc = result.GetSolution(x)
     return times, xc, lo, hi
 
@@ -156,16 +162,18 @@ class _RollIK:
         self.plant.SetPositions(self.context, q)
         return self.plant.CalcRelativeTransform(self.context, self.plant.world_frame(), self.frames[leg])
 
-    def solve(self, q, targets, support, tol=1e-12, iterations=30):
+    def solve(self, q, targets, support, reference, tol=1e-12, iterations=40):
+        """q with the feet on `targets` (support: flat on the floor; the others in the air); of the
+        poses that do so, the one whose knees, ankle pitches and pelvis height are nearest `reference`'s."""
         q = q.copy()
         air = [leg for leg in LEGS if leg not in support]
         # feet on the floor: flat (about x, y) and on their track (x, z); a foot in the air: level
-        # sideways and on its track's x (its height and pitch are the sagittal swing's)
-        rows = {leg: np.array([0, 1, 3, 5]) for leg in support} | {leg: np.array([1, 3]) for leg in air}
-        q_cols = np.array([c for leg in support for c in self.adjust_q[leg]]
-                          + [c for leg in air for c in self.roll_q[leg]] + [6], dtype=int)  # pelvis z: q 6
-        v_cols = np.array([c for leg in support for c in self.adjust_v[leg]]
-                          + [c for leg in air for c in self.roll_v[leg]] + [5], dtype=int)  # its velocity: v 5
+        # sideways, on its track's x, at the sagittal swing's height and pitch (so lift-off and
+        # landing meet the double supports' poses exactly)
+        rows = {leg: np.array([0, 1, 3, 5]) for leg in LEGS}
+        q_cols = np.array([c for leg in LEGS for c in self.adjust_q[leg]] + [6], dtype=int)  # pelvis z: q 6
+        v_cols = np.array([c for leg in LEGS for c in self.adjust_v[leg]] + [5], dtype=int)  # its velocity: v 5
+        rolls = np.isin(q_cols, [c for leg in LEGS for c in self.roll_q[leg]])
         for _ in range(iterations):
             self.plant.SetPositions(self.context, q)
             r, J = [], []
@@ -179,15 +187,20 @@ class _RollIK:
                                                                 np.zeros(3), self.plant.world_frame(),
                                                                 self.plant.world_frame())[rows[leg]][:, v_cols])
             r, J = np.concatenate(r), np.vstack(J)
-            if np.max(np.abs(r)) < tol:
+            # a stance leg leaves one freedom (pelvis height against its knee): the pitch joints
+            # and height are pulled toward the reference within it, the rolls are not
+            pinv = np.linalg.pinv(J)
+            toward = np.where(rolls, 0.0, reference[q_cols] - q[q_cols])
+            pull = (np.eye(len(q_cols)) - pinv @ J) @ toward
+            if np.max(np.abs(r)) < tol and np.max(np.abs(pull)) < tol:
                 return q
-            q[q_cols] += np.linalg.lstsq(J, r, rcond=None)[0]
+            q[q_cols] += pinv @ r + pull
         raise FrontalError(f"3D sway: feet cannot be kept on their tracks (pose error {np.max(np.abs(r)):.2e}); "
                            f"sway amplitude too large for the legs?")
 
 
 TRACK_M = 0.045  # m, each foot's track sideways of the midline (under its hip)
-LATERAL_FORCE_COST_N = 5.0  # N: a sideways force of f_z / 5 on a foot costs as much as 1 N*m of torque
+LATERAL_FORCE_COST_N = 50.0  # N: a sideways force of f_z / 50 on a foot costs as much as 1 N*m of torque (README: the semi-active 3D walk needs 20-50)
 
 
 def _com(plant, context, q):
@@ -203,8 +216,19 @@ def _com_per_sway(handles, gait: Gait, ik, amplitude_m: float) -> np.ndarray:
         targets = {leg: ik.pose(flat, leg) for leg in LEGS}
         q = flat.copy()
         q[4] += amplitude_m
-        q = ik.solve(q, targets, ("left",) if gait.phase[i] == 0 else LEGS)
+        q = ik.solve(q, targets, ("left",) if gait.phase[i] == 0 else LEGS, flat)
         out[i] = _com(ik.plant, ik.context, q)[0] / amplitude_m
+    return out
+
+
+def _sagittal_to_3d(handles, rates) -> np.ndarray:
+    """(N, 18) 3D velocities (or accelerations) from the sagittal gait's (N, 9) (y, z, pitch, joints):
+    pelvis angular about x, linear along y, z; the pitch joints; roll and yaw zero."""
+    plant = handles.plant
+    out = np.zeros((len(rates), plant.num_velocities()))
+    out[:, 0], out[:, 4], out[:, 5] = rates[:, 2], rates[:, 0], rates[:, 1]
+    for k, name in enumerate(JOINT_ORDER):
+        out[:, plant.GetJointByName(name, handles.model).velocity_start()] = rates[:, 3 + k]
     return out
 
 
@@ -234,7 +258,7 @@ def build_gait_3d(gait: Gait, config: BipedConfig, *, amplitude_m: float, swing_
         reach = _com_per_sway(handles, gait, ik, amplitude_m)
         com_z = float(np.mean([_com(ik.plant, ik.context, _flat_q(handles, gait, i))[2] for i in range(0, N, 10)]))
         handover = config.controller.handover_fraction_of_cycle * gait.step_duration
-        times, xc, _, _ = lateral_com_path(gait, amplitude_m * float(np.min(reach[gait.phase == 0])),
+        times, xc, _, _ = lateral_com_path(gait, amplitude_m * reach[gait.phase > 0],
                                            config.foot.width_m / 2, TRACK_M, com_z, handover_s=handover)
         dsp = gait.phase > 0
         delta[dsp] = np.interp(gait.time[dsp], times, xc) / reach[dsp]
@@ -249,32 +273,104 @@ def build_gait_3d(gait: Gait, config: BipedConfig, *, amplitude_m: float, swing_
             for leg in LEGS:
                 q[ik.roll_q[leg]] = q_prev[ik.roll_q[leg]]
             q[6] = q_prev[6]
-        Q[i] = ik.solve(q, targets, ("left",) if gait.phase[i] == 0 else LEGS)
+        Q[i] = ik.solve(q, targets, ("left",) if gait.phase[i] == 0 else LEGS, flat)
         q_prev = Q[i]
-    # velocities: pelvis angular rate (pitch about x, the pelvis stays level sideways) and linear
-    pitch = gait.q[:, 2]
-    V = np.zeros((N, plant.num_velocities()))
-    V[:, 0] = _differentiate(pitch, gait.time, gait.phase)
-    V[:, 3:6] = _differentiate(Q[:, 4:7], gait.time, gait.phase)
+    # rates: the sagittal gait's own (exact: the swing's lift-off transient is too fast to
+    # differentiate on its grid) plus the derivatives of what the sway adds to it
     jq = handles.actuated_position_indices()
     jv = np.array([plant.GetJointByName(n, handles.model).velocity_start() for n in names])
-    V[:, jv] = _differentiate(Q[:, jq], gait.time, gait.phase)
-    A = _differentiate(V, gait.time, gait.phase)
+    flat = np.array([_flat_q(handles, gait, i) for i in range(N)])
+    extra = np.zeros((N, plant.num_velocities()))
+    extra[:, 3:6] = Q[:, 4:7] - flat[:, 4:7]  # pelvis position (the pelvis's pitch is the sagittal one)
+    extra[:, jv] = Q[:, jq] - flat[:, jq]
+    extra_rate = _differentiate(extra, gait.time, gait.phase)
+    V = _sagittal_to_3d(handles, gait.v) + extra_rate
+    A = _sagittal_to_3d(handles, gait.a) + _differentiate(extra_rate, gait.time, gait.phase)
     taus, residuals, wrenches = {}, {}, {}
     for mode in ("semi-active", "powered"):
-        taus[mode], residuals[mode], wrenches[mode] = _torques(handles, gait, Q, V, A, mode=mode,
+        taus[mode], residuals[mode], wrenches[mode], _ = _torques(handles, config, gait, Q, V, A, mode=mode,
                                                                swing_powered=swing_powered,
                                                                passive_powered=passive_powered)
     return Gait3D(Q, V, A, Q[:, jq], V[:, jv], taus, residuals, wrenches, float(amplitude_m), names)
 
 
-def _torques(handles, gait: Gait, Q, V, A, *, mode: str, swing_powered, passive_powered):
+@dc.dataclass
+class _FootLimits:
+    """What a sole can carry (config.foot): friction mu (a hair inside mu_s, so the check holds
+    to the solver's tolerance), CoP half-extents less the ZMP margin, ankle height."""
+
+    mu: float
+    half_width_m: float
+    half_length_m: float
+    ankle_height_m: float
+    per_foot_cop: bool  # optimization.zmp_rule "per_foot": each foot's CoP in its sole
+
+    def __init__(self, config: BipedConfig):
+        f, m = config.foot, config.optimization.zmp_margin_m
+        self.per_foot_cop = config.optimization.zmp_rule == "per_foot"
+        self.mu = f.mu_static * (1 - 1e-3)
+        self.half_width_m, self.half_length_m = f.width_m / 2 - m, f.length_m / 2 - m
+        self.ankle_height_m = f.ankle_height_m
+
+
+SAGITTAL_WRENCH_WEIGHT = 10.0  # a foot's sagittal wrench moved 0.1 N (N*m) off the design costs 1 N*m of torque
+LATERAL_MOMENT_WEIGHT = 20.0  # a foot's m_y, m_z: 0.1 N*m on 5 N moves its CoP 2 cm
+PASSIVE_TORQUE_WEIGHT = 100.0  # 0.01 N*m at an unpowered joint costs as much as 1 N*m at a motor
+SLACK_COST = 1.0e3  # per N of friction or CoP shortfall (exact penalty: used only where nothing else works)
+
+
+def _wrench_qp(M, b, n_u, n_r, design, foot: _FootLimits, *, time, phase):
+    """min |u|^2 + |W r|^2 + sum_feet |D (F - F_design)|^2 + SLACK_COST s  subject to
+    M [u; r; F] = b (u motor torques, r torques at unpowered joints of legs on the floor, W =
+    PASSIVE_TORQUE_WEIGHT), each foot's F = [m_x, m_y, m_z, f_x, f_y, f_z] (world, at its ankle)
+    in the friction cone mu f_z >= |f_t| and, by the `per_foot` ZMP rule, with its CoP in its
+    sole (linear in F), both relaxed by s >= 0 (reported).
+    Returns (x = [u; r; F...], s); FrontalError if the solver fails."""
+    from pydrake.solvers import ClarabelSolver, MathematicalProgram
+
+    prog = MathematicalProgram()
+    x = prog.NewContinuousVariables(M.shape[1], "x")
+    s = prog.NewContinuousVariables(1, "s")[0]
+    prog.AddLinearEqualityConstraint(M, b, x)
+    prog.AddQuadraticCost(2 * np.eye(n_u), np.zeros(n_u), x[:n_u])
+    if n_r:
+        prog.AddQuadraticCost(2 * PASSIVE_TORQUE_WEIGHT**2 * np.eye(n_r), np.zeros(n_r), x[n_u:n_u + n_r])
+    prog.AddLinearCost(SLACK_COST * s)
+    prog.AddBoundingBoxConstraint(0.0, np.inf, s)
+    h, cx, cy = foot.ankle_height_m, foot.half_width_m, foot.half_length_m
+    for j, F_design in enumerate(design):
+        F = x[n_u + n_r + 6 * j: n_u + n_r + 6 * (j + 1)]
+        mx, my, mz, fx, fy, fz = F
+        fz_design = max(F_design[5], 0.1)
+        # a sideways force costs by the friction it uses (f_x / f_z)
+        D = np.array([SAGITTAL_WRENCH_WEIGHT, LATERAL_MOMENT_WEIGHT, LATERAL_MOMENT_WEIGHT,
+                      LATERAL_FORCE_COST_N / fz_design, SAGITTAL_WRENCH_WEIGHT, SAGITTAL_WRENCH_WEIGHT])
+        prog.AddQuadraticErrorCost(np.diag(D**2), F_design, F)
+        prog.AddLinearConstraint(fz + s >= 0)
+        # (mu f_z + s, f_x, f_y) in the Lorentz cone
+        prog.AddLorentzConeConstraint(np.array([[0, 0, 0, 0, 0, foot.mu, 1], [0, 0, 0, 1, 0, 0, 0],
+                                                [0, 0, 0, 0, 1, 0, 0]], float), np.zeros(3), np.r_[F, s])
+        if not foot.per_foot_cop:
+            continue
+        # CoP (sideways -(m_y + h f_x) / f_z, forward (m_x - h f_y) / f_z) inside the sole
+        prog.AddLinearConstraint(my + h * fx <= cx * fz + s)
+        prog.AddLinearConstraint(-(my + h * fx) <= cx * fz + s)
+        prog.AddLinearConstraint(mx - h * fy <= cy * fz + s)
+        prog.AddLinearConstraint(-(mx - h * fy) <= cy * fz + s)
+    result = ClarabelSolver().Solve(prog)
+    if not result.is_success():
+        raise FrontalError(f"3D torques: the wrench QP failed at t = {time:.3f} s ({('SSP', 'DSP1', 'DSP2')[phase]}): "
+                           f"{result.get_solution_result()}")
+    return result.GetSolution(x), float(result.GetSolution(s))
+
+
+def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, swing_powered, passive_powered):
     """Eq. (2) in 3D per sample: M a + C v - tau_g + damping - springs = B u + sum J_i^T F_i over
-    the feet on the floor, u on that mode's powered motors. Each foot's sagittal wrench (m_x, f_y,
-    f_z at the ankle) is the sagittal gait's (its CoP and friction were designed there); the
-    lateral rest (m_y, m_z, f_x) and u by least squares, foot moments weighted 20x a joint torque
-    (a foot's roll moment moves its CoP sideways: 0.1 N*m on 5 N is 2 cm).
-    Returns (torques (N, 12), residual (N,), foot wrenches (N, 2, 6))."""
+    the feet on the floor, u on that mode's powered motors, solved by `_wrench_qp`: the least
+    torque with each foot's wrench near the sagittal gait's (m_x, f_y, f_z at the ankle) and
+    little sideways load, inside its friction cone and with its CoP in its sole. In single
+    support the motion fixes everything; in double support the split between the feet is free.
+    Returns (torques (N, 12), residual (N,), foot wrenches (N, 2, 6), constraint slack (N,))."""
     plant = handles.plant
     context = plant.CreateDefaultContext()
     names = handles.joint_names
@@ -283,13 +379,14 @@ def _torques(handles, gait: Gait, Q, V, A, *, mode: str, swing_powered, passive_
     damping = np.zeros(plant.num_velocities())
     damping[jv] = [plant.GetJointByName(n, handles.model).default_damping() for n in names]
     frames = {leg: plant.GetFrameByName(f"{leg}_foot", handles.model) for leg in LEGS}
-    sag_rows, lat_rows = np.array([0, 4, 5]), np.array([1, 2, 3])  # of [m_x, m_y, m_z, f_x, f_y, f_z]
-    lat_weight = np.array([20.0, 20.0, 1.0])  # m_y, m_z (per N*m), f_x (per N, scaled below)
+    sag_rows = np.array([0, 4, 5])  # of [m_x, m_y, m_z, f_x, f_y, f_z]: the sagittal gait's part
+    foot = _FootLimits(config)
     leg_of = np.array([0 if n.startswith("left") else 1 for n in names])
     kind = [n.split("_", 1)[1] for n in names]
     out = np.zeros((len(Q), len(names)))
     res = np.zeros(len(Q))
     wrench = np.zeros((len(Q), 2, 6))
+    worst_slack = np.zeros(len(Q))
     forces = MultibodyForces(plant)
     for i in range(len(Q)):
         plant.SetPositions(context, Q[i])
@@ -309,52 +406,62 @@ def _torques(handles, gait: Gait, Q, V, A, *, mode: str, swing_powered, passive_
             on = (leg_of == active) | np.array([k in passive_powered for k in kind])
             if p == 0:
                 on |= np.array([k in swing_powered for k in kind])
-        cols = [B[:, on]]
-        weights = []
-        for leg in support:
-            J = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, frames[leg], np.zeros(3),
-                                                  plant.world_frame(), plant.world_frame())
-            b = b - J[sag_rows].T @ gait.wrench(leg)[i]
-            # a sideways force costs in proportion to the friction it uses: f_x / f_z
-            w = lat_weight * np.array([1.0, 1.0, LATERAL_FORCE_COST_N / max(gait.wrench(leg)[i][2], 0.1)])
-            weights.append(w)
-            cols.append(J[lat_rows].T / w[None, :])
+        Js = [plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, frames[leg], np.zeros(3),
+                                                plant.world_frame(), plant.world_frame()) for leg in support]
         # an unpowered joint of a leg in the air has neither motor nor floor to balance its row:
-        # that row is what the motion would need there (reported), the others are solved
+        # that row is what the motion would need there (reported), the others are met exactly;
+        # an unpowered joint of a leg on the floor gets a penalized torque (reported) should its
+        # foot's friction not suffice to hold it on the designed motion
         free = np.array([not on[k] and LEGS[leg_of[k]] not in support for k in range(len(names))])
+        held = np.array([not on[k] and LEGS[leg_of[k]] in support for k in range(len(names))])
         rows = np.setdiff1d(np.arange(len(b)), jv[free])
-        M = np.hstack(cols)
-        x = np.linalg.lstsq(M[rows], b[rows], rcond=None)[0]
-        out[i, on] = x[:on.sum()]
-        res[i] = float(np.max(np.abs(M @ x - b)))
+        P = np.zeros((len(b), int(held.sum())))
+        P[jv[held], np.arange(held.sum())] = 1.0
+        M = np.hstack([B[:, on], P] + [J.T for J in Js])
+        design = [np.zeros(6) for _ in support]
+        for d, leg in zip(design, support):
+            d[sag_rows] = gait.wrench(leg)[i]
+        n_u, n_r = int(on.sum()), int(held.sum())
+        x, slack = _wrench_qp(M[rows], b[rows], n_u, n_r, design, foot, time=gait.time[i], phase=p)
+        out[i, on] = x[:n_u]
+        x_motors = x.copy()
+        x_motors[n_u:n_u + n_r] = 0.0
+        res[i] = float(np.max(np.abs(M @ x_motors - b)))  # the passive torques the motion needs
+        worst_slack[i] = slack
         for j, leg in enumerate(support):
-            k = LEGS.index(leg)
-            wrench[i, k, sag_rows] = gait.wrench(leg)[i]
-            wrench[i, k, lat_rows] = x[on.sum() + 3 * j: on.sum() + 3 * (j + 1)] / weights[j]
-    return out, res, wrench
+            wrench[i, LEGS.index(leg)] = x[n_u + n_r + 6 * j: n_u + n_r + 6 * (j + 1)]
+    return out, res, wrench, worst_slack
 
 
 def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "semi-active") -> dict:
-    """The evaluator's checks on a 3D gait (its own grid), from its kinematics and foot wrenches:
-    friction |f_t| / f_n per foot against mu_s, the smallest normal force of a foot on the floor,
-    the ZMP (from both feet's wrenches) margin to the soles' 2D polygon, the swing sole's lowest
-    clearance inside the SSP, and periodicity (the step's end, legs exchanged and mirrored, against
-    its start: joint angles, rad). `feasible` with the first failing check named."""
+    """The evaluator's checks on a 3D gait (its own grid), from its kinematics and foot wrenches,
+    by the sagittal evaluator's rules: friction |f_t| / f_n per foot against mu_s, the smallest
+    normal force of a foot on the floor, the ZMP (from both feet's wrenches) margin to the soles'
+    2D polygon outside the lift-off window (`optimization.liftoff_zmp_window_s`; reported inside
+    it), the swing sole's lowest corner inside the SSP (its first and last 2 % excluded: lift-off
+    and landing), and periodicity (the step's end, legs exchanged and mirrored, against its start:
+    joint angles, rad); reported too: each foot's CoP margin in its sole, and the largest torque
+    the motion needs at an unpowered joint against the peak motor torque. `feasible` with the
+    first failing check named."""
     from .metrics import polygon_margin, support_polygon
 
     handles = make_biped_plant(config, dim="3d", springs="none")
     plant = handles.plant
     context = plant.CreateDefaultContext()
     frames = {leg: plant.GetFrameByName(f"{leg}_foot", handles.model) for leg in LEGS}
-    h = config.foot.ankle_height_m
+    f = config.foot
+    h = f.ankle_height_m
+    sole = np.array([[sx * f.width_m / 2, sy * f.length_m / 2, -h] for sx in (-1, 1) for sy in (-1, 1)]).T
     W = g3.wrench[mode]
     fz = W[:, :, 5]
     on = fz > 0
     ft = np.hypot(W[:, :, 3], W[:, :, 4])
     friction = float(np.max(np.where(on, ft / np.where(on, fz, 1.0), 0.0)))
     min_fz = float(np.min(np.where(on | (gait.phase[:, None] > 0), fz, np.inf)))
-    margins, clearance = [], np.inf
     t1, t3 = gait.phase_times[0], gait.phase_times[1]
+    window = config.optimization.liftoff_zmp_window_s
+    span = t3 - t1
+    margins, liftoff_margins, cop_margins, clearance = [], [], [], np.inf
     for i in range(len(gait.time)):
         plant.SetPositions(context, g3.q[i])
         X = {leg: plant.CalcRelativeTransform(context, plant.world_frame(), frames[leg]) for leg in LEGS}
@@ -363,24 +470,33 @@ def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "s
             if on[i, k]:
                 p, (mx, my, _mz, fx, fy, f_z) = X[leg].translation(), W[i, k]
                 # the point on the floor about which the wrench has no horizontal moment
-                cops.append(p[:2] - np.array([(my + h * fx) / f_z, (h * fy - mx) / f_z]))
+                offset = np.array([-(my + h * fx) / f_z, (mx - h * fy) / f_z])
+                cops.append(p[:2] + offset)
                 loads.append(f_z)
+                cop_margins.append(min(f.width_m / 2 - abs(offset[0]), f.length_m / 2 - abs(offset[1])))
         if cops:
             zmp = np.average(np.array(cops), axis=0, weights=loads)
             yaw = [np.arctan2(X[leg].rotation().matrix()[1, 0], X[leg].rotation().matrix()[0, 0]) for leg in LEGS]
-            poly = support_polygon([X[leg].translation()[:2] for leg in LEGS], on[i], config.foot.length_m / 2,
-                                   config.foot.width_m / 2, yaw)
-            margins.append(polygon_margin(zmp, poly))
-        if gait.phase[i] == 0 and t1 < gait.time[i] < t3:
-            clearance = min(clearance, float(X["right"].translation()[2] - h))
+            poly = support_polygon([X[leg].translation()[:2] for leg in LEGS], on[i], f.length_m / 2,
+                                   f.width_m / 2, yaw)
+            in_window = gait.phase[i] == 0 and gait.time[i] < t1 + window
+            (liftoff_margins if in_window else margins).append(polygon_margin(zmp, poly))
+        if gait.phase[i] == 0 and t1 + 0.02 * span < gait.time[i] < t3 - 0.02 * span:
+            corners = plant.CalcPointsPositions(context, frames["right"], sole, plant.world_frame())
+            clearance = min(clearance, float(np.min(corners[2])))
     n = len(g3.joint_names) // 2
     sign = np.array([-1.0 if nm.split("_", 1)[1] in ROLL_YAW else 1.0 for nm in g3.joint_names])
     end = sign * np.r_[g3.joints[-1, n:], g3.joints[-1, :n]]
     periodicity = float(np.max(np.abs(end - g3.joints[0])))
-    report = {"max_friction_ratio": friction, "mu_s": config.foot.mu_static, "min_normal_force_N": min_fz,
-              "min_zmp_margin_m": float(np.min(margins)), "min_clearance_m": clearance,
-              "periodicity_error_rad": periodicity}
-    checks = [("friction", friction <= config.foot.mu_static), ("normal force", min_fz >= 0.0),
+    peak = float(np.max(np.abs(g3.tau[mode])))
+    report = {"max_friction_ratio": friction, "mu_s": f.mu_static, "min_normal_force_N": min_fz,
+              "min_zmp_margin_m": float(np.min(margins)), "liftoff_window_s": window,
+              "liftoff_min_zmp_margin_m": float(np.min(liftoff_margins)) if liftoff_margins else math.nan,
+              "min_cop_margin_m": float(np.min(cop_margins)), "min_clearance_m": clearance,
+              "periodicity_error_rad": periodicity, "max_passive_torque_Nm": float(np.max(g3.residual[mode])),
+              "max_active_torque_Nm": peak,
+              "max_passive_torque_ratio": float(np.max(g3.residual[mode])) / peak if peak > 0 else math.inf}
+    checks = [("friction", friction <= f.mu_static), ("normal force", min_fz >= 0.0),
               ("ZMP", report["min_zmp_margin_m"] >= 0.0), ("clearance", clearance > 0.0),
               ("periodicity", periodicity <= 1e-6)]
     failing = [name for name, ok in checks if not ok]

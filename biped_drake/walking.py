@@ -319,12 +319,15 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
     simulator = make_simulator(bd, q0)
     pelvis = plant.GetBodyByName("pelvis", handles.model)
     fall_height = config.simulation.fall_pelvis_height_m
+    fall_roll = config.simulation.fall_pelvis_roll_deg
     loss_limit = config.simulation.dsp_contact_loss_s
     fall = {}
 
     def monitor(root_context):
         pc = plant.GetMyContextFromRoot(root_context)
-        z = plant.EvalBodyPoseInWorld(pc, pelvis).translation()[2]
+        X = plant.EvalBodyPoseInWorld(pc, pelvis)
+        z = X.translation()[2]
+        roll = float(np.degrees(np.arcsin(np.clip(X.rotation().matrix()[2, 0], -1.0, 1.0))))  # lateral axis's rise
         other = bd.extras["contacts"].get_output_port(0).Eval(
             bd.extras["contacts"].GetMyContextFromRoot(root_context))[12]
         t = root_context.get_time()
@@ -334,9 +337,10 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
             contacts = bd.extras["contacts"]
             off = contacts.GetOutputPort("time_without_contact").Eval(contacts.GetMyContextFromRoot(root_context))
             lost = [name for i, name in enumerate(LEGS) if off[i] > loss_limit]
-        if z < fall_height or other > 0 or lost:
+        if z < fall_height or abs(roll) > fall_roll or other > 0 or lost:
             fall.update(t=t, step=int(k), phase=Phase(phase).name,
                         reason=f"pelvis at {z:.3f} m < {fall_height} m" if z < fall_height
+                        else f"pelvis tilted {roll:.1f} deg sideways (limit {fall_roll:g} deg)" if abs(roll) > fall_roll
                         else f"{int(other)} contact(s) on a body other than the feet" if other > 0
                         else f"the {lost[0]} foot off the floor for more than {loss_limit} s in double support")
             return EventStatus.ReachedTermination(bd.diagram, "fell")

@@ -106,6 +106,7 @@ controller:                     # PD + feedforward, section VI
 simulation:
   time_step_s: 0.001            # s, discrete SAP plant; assumption
   fall_pelvis_height_m: 0.12    # m, pelvis lower than this is a fall; assumption
+  fall_pelvis_roll_deg: 30.0    # deg, pelvis tilted sideways beyond this is a fall (3D); assumption
   dsp_contact_loss_s: 0.05     # s, a foot off the floor this long in double support is a fall; assumption (brief lifts at hand-over are 5-10 ms)
 
 optimization:

@@ -28,6 +28,7 @@ def test_paper_yaml_is_the_default(config):
     ("springs: {mode: nonlinear}", "springs.mode"),
     ("optimization: {polynomial_order: 7.5}", "optimization.polynomial_order"),
     ("controller: {handover_fraction_of_cycle: 0.9}", "controller.handover_fraction_of_cycle"),
+    ("simulation: {fall_pelvis_roll_deg: 95.0}", "simulation.fall_pelvis_roll_deg"),
 ])
 def test_bad_value_names_the_field(text, field):
     with pytest.raises(ConfigError) as info:

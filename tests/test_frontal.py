@@ -62,17 +62,21 @@ def test_feet_stay_flat_on_their_tracks_and_pitch_joints_follow_the_sagittal_gai
     assert 10 < np.max(np.abs(roll)) < 25, f"hip roll {np.max(np.abs(roll)):.1f} deg for a 5 cm sway"
 
 
-def test_semi_active_3d_walk_of_two_steps(gait, config):
-    """Two semi-active steps on the 12-DOF plant: no fall, forward travel, ZMP inside the soles'
-    2D polygon, little drift sideways or in heading."""
+@pytest.mark.parametrize("steps", [2, 10])
+def test_semi_active_3d_walk(gait, config, steps):
+    """Semi-active steps on the 12-DOF plant: no fall, forward travel, ZMP inside the soles' 2D
+    polygon; over the 10 steps of the acceptance run, little drift sideways or in heading (the
+    heading swings within a step: -3 deg after two, README)."""
     from biped_drake.walking import run_walking
 
-    m, _, _ = run_walking(gait, config, mode="semi-active", dim="3d", steps=2)
+    m, _, _ = run_walking(gait, config, mode="semi-active", dim="3d", steps=steps)
     assert not m["fell"], f"semi-active 3D walk fell: {m.get('fall')}"
-    assert m["distance_m"] > 1.7 * config.timing.step_length_m, f"travelled {m['distance_m']:.3f} m in 2 steps"
+    least = {2: 1.7, 10: 9.0}[steps]  # step lengths; 10 steps: the issue's pelvis travel >= 9 l_step
+    assert m["distance_m"] > least * config.timing.step_length_m, f"travelled {m['distance_m']:.3f} m in {steps} steps"
     assert m["zmp_inside_fraction"] == 1.0, f"ZMP outside the 2D polygon in {100 * (1 - m['zmp_inside_fraction']):.2f} % of samples (min margin {m['min_zmp_margin_m']:.4f} m)"
-    assert abs(m["heading_change_deg"]) < 2.0 and abs(m["lateral_drift_m"]) < 0.01, \
-        f"heading {m['heading_change_deg']:.2f} deg, lateral drift {m['lateral_drift_m']:.4f} m"
+    if steps == 10:
+        assert abs(m["heading_change_deg"]) < 2.0 and abs(m["lateral_drift_m"]) < 0.01, \
+            f"heading {m['heading_change_deg']:.2f} deg, lateral drift {m['lateral_drift_m']:.4f} m after 10 steps"
 
 
 def test_lateral_com_path_keeps_the_zmp_between_the_feet(gait, config):
@@ -149,24 +153,89 @@ def test_compare_3d_writes_the_frontal_figures(gait, config, tmp_path):
     assert not summary["powered"]["fell"], f"powered 3D step fell: {summary['powered'].get('fall')}"
 
 
+@pytest.mark.parametrize("mode", ["semi-active", "powered"])
+def test_3d_gait_passes_the_evaluator(gait, gait3d, config, mode):
+    """The frontal gait by the sagittal evaluator's rules: friction <= mu_s, ZMP inside the 2D
+    polygon outside the lift-off window, swing sole above the floor, periodic to 1e-6 rad."""
+    from biped_drake.frontal import evaluate_gait_3d
+
+    r = evaluate_gait_3d(gait, gait3d, config, mode)
+    assert r["feasible"], (f"{mode}: 3D gait fails '{r['first_failing_check']}': friction {r['max_friction_ratio']:.3f}, "
+                           f"ZMP margin {1e3 * r['min_zmp_margin_m']:.2f} mm, clearance {1e3 * r['min_clearance_m']:.2f} mm, "
+                           f"periodicity {r['periodicity_error_rad']:.1e}")
+
+
+def test_wrench_qp_balances_the_3d_dynamics(gait, gait3d, config):
+    """Per sample, eq. (2) in 3D with the gait's torques and foot wrenches, by the plant's own
+    inverse dynamics (not the QP's matrices): the base rows are met, no joint row is off by more
+    than the reported residual (the torque the motion needs at an unpowered joint), and each
+    foot's wrench is inside its friction cone."""
+    from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
+
+    from biped_drake.springs import spring_generalized_force
+
+    h = make_biped_plant(config, dim="3d", springs="none")
+    plant = h.plant
+    ctx = plant.CreateDefaultContext()
+    B = plant.MakeActuationMatrix()
+    frames = {leg: plant.GetFrameByName(f"{leg}_foot", h.model) for leg in LEGS}
+    jv = np.array([plant.GetJointByName(n, h.model).velocity_start() for n in h.joint_names])
+    damping = np.zeros(plant.num_velocities())
+    damping[jv] = [plant.GetJointByName(n, h.model).default_damping() for n in h.joint_names]
+    for mode in ("semi-active", "powered"):
+        for i in range(0, len(gait.time), 5):
+            plant.SetPositions(ctx, gait3d.q[i])
+            plant.SetVelocities(ctx, gait3d.v[i])
+            need = plant.CalcInverseDynamics(ctx, gait3d.vdot[i], MultibodyForces(plant)) \
+                - plant.CalcGravityGeneralizedForces(ctx) + damping * gait3d.v[i]
+            if mode == "semi-active":
+                need -= spring_generalized_force(h, gait3d.q[i], gait.springs)
+            supply = B @ gait3d.tau[mode][i]
+            for k, leg in enumerate(LEGS):
+                J = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, frames[leg], np.zeros(3),
+                                                      plant.world_frame(), plant.world_frame())
+                supply += J.T @ gait3d.wrench[mode][i, k]
+            gap = np.abs(need - supply)
+            where = f"{mode}, t = {gait.time[i]:.3f} s (phase {gait.phase[i]})"
+            assert float(np.max(gap[:6])) < 1e-6, f"{where}: base rows off by {np.max(gap[:6]):.2e}"
+            assert float(np.max(gap)) <= gait3d.residual[mode][i] + 1e-6, \
+                f"{where}: a joint row off by {np.max(gap):.3e} > reported residual {gait3d.residual[mode][i]:.3e}"
+            W = gait3d.wrench[mode][i]
+            for k, leg in enumerate(LEGS):
+                if W[k, 5] > 0:
+                    ratio = np.hypot(W[k, 3], W[k, 4]) / W[k, 5]
+                    assert ratio <= config.foot.mu_static, f"{where}, {leg} foot: friction {ratio:.3f}"
+
+
 def test_evaluate_gait_3d_checks(gait, gait3d, config):
-    """The 3D evaluator on hand-altered copies of the gait: without sideways forces the friction
-    is the sagittal design's (<= mu); a pelvis 2 cm lower in single support puts the swing sole
-    under the floor; the report names its first failing check."""
+    """The 3D evaluator on hand-altered copies of a feasible gait, one check broken at a time:
+    a sideways push beyond friction on one foot in DSP1, a roll moment that moves the stance
+    CoP 20 cm sideways in SSP (ZMP), a pelvis 2 cm lower in single support (the swing sole
+    under the floor), the step's last sample a degree off (periodicity)."""
     import copy
 
     from biped_drake.frontal import evaluate_gait_3d
 
     rep = evaluate_gait_3d(gait, gait3d, config)
     assert set(rep) >= {"max_friction_ratio", "min_normal_force_N", "min_zmp_margin_m", "min_clearance_m",
-                        "periodicity_error_rad", "feasible", "first_failing_check"}
+                        "periodicity_error_rad", "feasible", "first_failing_check", "max_passive_torque_ratio"}
     assert rep["feasible"] == (rep["first_failing_check"] is None)
-    flat = copy.deepcopy(gait3d)
-    flat.wrench["semi-active"][:, :, 1:4] = 0.0  # no m_y, m_z, f_x
-    r = evaluate_gait_3d(gait, flat, config)
-    assert r["max_friction_ratio"] <= config.foot.mu_static, f"sagittal friction {r['max_friction_ratio']:.3f} > mu"
+    i = gait.phase_slice(1)[len(gait.phase_slice(1)) // 2]
+    slip = copy.deepcopy(gait3d)
+    slip.wrench["semi-active"][i, 1, 3] += 2 * config.foot.mu_static * slip.wrench["semi-active"][i, 1, 5]
+    r = evaluate_gait_3d(gait, slip, config)
+    assert r["first_failing_check"] == "friction", f"friction {r['max_friction_ratio']:.3f}: {r['first_failing_check']}"
+    out = copy.deepcopy(gait3d)
+    j = gait.phase_slice(0)[len(gait.phase_slice(0)) // 2]
+    out.wrench["semi-active"][j, 0, 1] += 0.2 * out.wrench["semi-active"][j, 0, 5]
+    r = evaluate_gait_3d(gait, out, config)
+    assert r["first_failing_check"] == "ZMP", f"ZMP margin {r['min_zmp_margin_m']:.4f} m: {r['first_failing_check']}"
     low = copy.deepcopy(gait3d)
     low.q[gait.phase == 0, 6] -= 0.02
     r = evaluate_gait_3d(gait, low, config)
     assert r["min_clearance_m"] < -0.01, f"swing sole {r['min_clearance_m']:.4f} m: should be under the floor"
     assert not r["feasible"]
+    odd = copy.deepcopy(gait3d)
+    odd.joints[-1, 1] += np.radians(1.0)
+    r = evaluate_gait_3d(gait, odd, config)
+    assert r["first_failing_check"] == "periodicity", r["first_failing_check"]
