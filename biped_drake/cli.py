@@ -255,6 +255,11 @@ def _cmd_compare(args) -> int:
     else:
         for mode in ("semi_active", "powered"):
             print(_headline(result["summary"][mode]))
+        for mode, r in result["summary"].get("gait3d_evaluation", {}).items():
+            print(f"3D gait ({mode.replace('_', '-')}) at design level: feasible {r['feasible']}"
+                  f"{'' if r['feasible'] else ' (' + r['first_failing_check'] + ')'}: friction {r['max_friction_ratio']:.3f}, "
+                  f"ZMP margin {1e3 * r['min_zmp_margin_m']:.2f} mm, clearance {1e3 * r['min_clearance_m']:.2f} mm, "
+                  f"periodicity {r['periodicity_error_rad']:.1e}")
         print(f"electrical energy ratio semi-active / powered = {result['summary']['electrical_ratio']:.3f}; "
               f"report: {result['report']}")
     fell = [m for m in ("semi_active", "powered") if result["summary"][m]["fell"]]

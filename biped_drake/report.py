@@ -38,6 +38,10 @@ def compare_modes(gait, config, *, dim="sagittal", steps=10, out: Path, progress
                if powered["mechanical_abs_energy_J"] > 0 else math.nan,
                "gait": {k: gait.info.get(k) for k in ("method", "solver", "J", "durations_s")},
                "springs": gait.springs.as_summary()}
+    if gait3d is not None:
+        from .frontal import evaluate_gait_3d
+        summary["gait3d_evaluation"] = {m.replace("-", "_"): evaluate_gait_3d(gait, gait3d, config, m)
+                                        for m in ("semi-active", "powered")}
     out.mkdir(parents=True, exist_ok=True)
     figures = write_figures(gait, config, runs, out, gait3d=gait3d)
     text = report_markdown(summary, figures, config)
@@ -229,6 +233,21 @@ def zmp_figure(metrics, log, config):
     return fig
 
 
+def _gait3d_lines(evaluation) -> list[str]:
+    """The 3D gait's design checks (frontal.evaluate_gait_3d), one row per mode."""
+    if not evaluation:
+        return []
+    rows = ["## The 3D gait at design level (its own grid)", "",
+            "| mode | feasible | friction / mu_s | ZMP margin (mm) | clearance (mm) | periodicity (rad) | passive torque / peak |",
+            "|---|---|---|---|---|---|---|"]
+    for mode, r in evaluation.items():
+        verdict = "yes" if r["feasible"] else f"no ({r['first_failing_check']})"
+        rows.append(f"| {mode.replace('_', '-')} | {verdict} | {r['max_friction_ratio']:.3f} / {r['mu_s']:.2f} | "
+                    f"{1e3 * r['min_zmp_margin_m']:.2f} | {1e3 * r['min_clearance_m']:.2f} | "
+                    f"{r['periodicity_error_rad']:.1e} | {100 * r['max_passive_torque_ratio']:.2f} % |")
+    return rows + [""]
+
+
 def report_markdown(summary, figures, config) -> str:
     s, p = summary["semi_active"], summary["powered"]
     rows = ["| | semi-active | powered |", "|---|---|---|"]
@@ -267,6 +286,7 @@ def report_markdown(summary, figures, config) -> str:
         "",
         *rows,
         "",
+        *_gait3d_lines(summary.get("gait3d_evaluation")),
         "## Table III: C_et (the paper's rows, and this simulation)",
         "",
         *table3,

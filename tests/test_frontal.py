@@ -150,6 +150,8 @@ def test_compare_3d_writes_the_frontal_figures(gait, config, tmp_path):
     summary = result["summary"]
     for mode in ("semi_active", "powered"):
         assert summary[mode]["dim"] == "3d" and "lateral_drift_m" in summary[mode], f"{mode}: 3D metrics missing"
+        assert summary["gait3d_evaluation"][mode]["feasible"] in (True, False), f"{mode}: 3D design checks missing"
+    assert "## The 3D gait at design level" in (tmp_path / "report.md").read_text()
     assert not summary["powered"]["fell"], f"powered 3D step fell: {summary['powered'].get('fall')}"
 
 
