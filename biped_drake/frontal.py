@@ -2,13 +2,14 @@
 
 The sagittal Gait fixes the pitch joints, the pelvis's forward position, height and pitch. In 3D
 the pelvis also moves sideways by delta(t): over the stance foot in SSP (delta = -A for the left
-foot, the left hip at x = -w/2), across to the other foot during DSP1 + DSP2 (a quintic, zero
-rate and acceleration at both ends), so each step hands over to the mirrored one. Hip yaw is
-held at zero (DESIGN: the pelvis stays square). Every sample's 12 joint angles and pelvis height
-come from inverse kinematics on the 3D plant with the feet on their tracks (x = -+w/2, flat, at
-the sagittal gait's positions), so hip and ankle roll follow from the sway; rates and
-accelerations by differentiating along each phase's grid; joint torques by the 3D eq. (2) with
-the contact wrenches shared by least squares.
+foot, the left hip at x = -w/2), across to the other foot during DSP1 + DSP2 along a QP path that
+keeps the sideways ZMP between the feet, so each step hands over to the mirrored one. The pelvis
+stays level and square (DESIGN). Every sample's 12 joint angles and pelvis height come from
+inverse kinematics on the 3D plant with each foot at its sagittal pose moved onto its track
+(x = -+w/2): a foot on the floor neither twists nor slides, and roll (and a little yaw) follow
+from the sway. Rates and accelerations are the sagittal gait's plus the derivatives of what the
+sway adds; joint torques and foot wrenches come from the 3D eq. (2) by a QP per sample with
+friction cones (`_wrench_qp`).
 """
 
 from __future__ import annotations
@@ -139,11 +140,11 @@ def _flat_q(handles, gait: Gait, i: int) -> np.ndarray:
 
 
 class _RollIK:
-    """Newton iterations on the hip and ankle roll of the legs on the floor and the pelvis height:
-    those feet flat and on their tracks (x, z); pitch joints stay the sagittal gait's but for the
-    stance knees and ankles' sub-degree correction, hip yaw 0. A leg in the air rolls so that its
-    foot stays level sideways and over its track (nearly parallel to the stance leg), and lands
-    flat where the next double support puts it."""
+    """Newton iterations on all 12 joints and the pelvis height, the pelvis's other coordinates
+    prescribed (sagittal y and pitch, the sway sideways, level, square): each foot at the sagittal
+    gait's pose (flat on the floor, or the swing's height and pitch) moved onto its track
+    sideways, so a foot on the floor neither twists nor slides. That leaves one freedom (pelvis
+    height against the knees), spent on staying nearest the sagittal pitch joints and height."""
 
     def __init__(self, handles):
         self.plant = handles.plant
@@ -152,9 +153,8 @@ class _RollIK:
         joint = {n: self.plant.GetJointByName(n, handles.model) for n in handles.joint_names}
         self.roll_q = {leg: [joint[f"{leg}_{k}"].position_start() for k in ("hip_roll", "ankle_roll")] for leg in LEGS}
         self.roll_v = {leg: [joint[f"{leg}_{k}"].velocity_start() for k in ("hip_roll", "ankle_roll")] for leg in LEGS}
-        # a stance leg's knee and ankle pitch take up the second-order mismatch (the roll axes
-        # tilt with the pelvis's pitch): a fraction of a degree
-        adjust = ("hip_roll", "ankle_roll", "knee", "ankle_pitch")
+        # the roll axes tilt with the pelvis's pitch: yaw and pitch joints correct by ~1 deg
+        adjust = ("hip_roll", "ankle_roll", "hip_yaw", "hip_pitch", "knee", "ankle_pitch")
         self.adjust_q = {leg: [joint[f"{leg}_{k}"].position_start() for k in adjust] for leg in LEGS}
         self.adjust_v = {leg: [joint[f"{leg}_{k}"].velocity_start() for k in adjust] for leg in LEGS}
 
@@ -162,15 +162,11 @@ class _RollIK:
         self.plant.SetPositions(self.context, q)
         return self.plant.CalcRelativeTransform(self.context, self.plant.world_frame(), self.frames[leg])
 
-    def solve(self, q, targets, support, reference, tol=1e-12, iterations=40):
-        """q with the feet on `targets` (support: flat on the floor; the others in the air); of the
-        poses that do so, the one whose knees, ankle pitches and pelvis height are nearest `reference`'s."""
+    def solve(self, q, targets, reference, tol=1e-12, iterations=40):
+        """q with both feet at `targets` (whole poses); of the poses that do so, the one whose yaw
+        and pitch joints and pelvis height are nearest `reference`'s (the rolls are free)."""
         q = q.copy()
-        air = [leg for leg in LEGS if leg not in support]
-        # feet on the floor: flat (about x, y) and on their track (x, z); a foot in the air: level
-        # sideways, on its track's x, at the sagittal swing's height and pitch (so lift-off and
-        # landing meet the double supports' poses exactly)
-        rows = {leg: np.array([0, 1, 3, 5]) for leg in LEGS}
+        rows = {leg: np.arange(6) for leg in LEGS}  # the whole pose: a foot on the floor neither twists nor slides
         q_cols = np.array([c for leg in LEGS for c in self.adjust_q[leg]] + [6], dtype=int)  # pelvis z: q 6
         v_cols = np.array([c for leg in LEGS for c in self.adjust_v[leg]] + [5], dtype=int)  # its velocity: v 5
         rolls = np.isin(q_cols, [c for leg in LEGS for c in self.roll_q[leg]])
@@ -200,7 +196,7 @@ class _RollIK:
 
 
 TRACK_M = 0.045  # m, each foot's track sideways of the midline (under its hip)
-LATERAL_FORCE_COST_N = 50.0  # N: a sideways force of f_z / 50 on a foot costs as much as 1 N*m of torque (README: the semi-active 3D walk needs 20-50)
+LATERAL_FORCE_COST_N = 5.0  # N: a sideways force of f_z / 5 on a foot costs as much as 1 N*m of torque
 
 
 def _com(plant, context, q):
@@ -216,7 +212,7 @@ def _com_per_sway(handles, gait: Gait, ik, amplitude_m: float) -> np.ndarray:
         targets = {leg: ik.pose(flat, leg) for leg in LEGS}
         q = flat.copy()
         q[4] += amplitude_m
-        q = ik.solve(q, targets, ("left",) if gait.phase[i] == 0 else LEGS, flat)
+        q = ik.solve(q, targets, flat)
         out[i] = _com(ik.plant, ik.context, q)[0] / amplitude_m
     return out
 
@@ -273,7 +269,7 @@ def build_gait_3d(gait: Gait, config: BipedConfig, *, amplitude_m: float, swing_
             for leg in LEGS:
                 q[ik.roll_q[leg]] = q_prev[ik.roll_q[leg]]
             q[6] = q_prev[6]
-        Q[i] = ik.solve(q, targets, ("left",) if gait.phase[i] == 0 else LEGS, flat)
+        Q[i] = ik.solve(q, targets, flat)
         q_prev = Q[i]
     # rates: the sagittal gait's own (exact: the swing's lift-off transient is too fast to
     # differentiate on its grid) plus the derivatives of what the sway adds to it

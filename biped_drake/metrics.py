@@ -127,18 +127,21 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
     fz = np.nan_to_num(log.feet[:, [2, 8]])
     in_contact = fz > contact_threshold
     zmp = zmp_from_feet(log.feet)
+    # the polygon holds every sole whose force enters the ZMP (a landing foot's first 0.2 N
+    # moves it 1.4 mm), the threshold only decides which feet are loaded (slip, tilt)
+    bearing = fz > 0
     half = config.foot.length_m / 2
     margins = np.full(len(t), np.nan)
     if dim == "3d":  # the 2D polygon of the soles in contact
         zmp_xy = zmp_xy_from_feet(log.feet)
         for i in range(len(t)):
-            poly = support_polygon([log.foot_xyz["left"][i, :2], log.foot_xyz["right"][i, :2]], in_contact[i],
+            poly = support_polygon([log.foot_xyz["left"][i, :2], log.foot_xyz["right"][i, :2]], bearing[i],
                                    half, config.foot.width_m / 2,
                                    [log.foot_yaw_rad["left"][i], log.foot_yaw_rad["right"][i]])
             margins[i] = polygon_margin(zmp_xy[i], poly)
     else:
         for i in range(len(t)):
-            lo, hi = support_interval([log.foot_xyz["left"][i, 1], log.foot_xyz["right"][i, 1]], in_contact[i], half)
+            lo, hi = support_interval([log.foot_xyz["left"][i, 1], log.foot_xyz["right"][i, 1]], bearing[i], half)
             if not math.isnan(lo) and not math.isnan(zmp[i]):
                 margins[i] = min(zmp[i] - lo, hi - zmp[i])
     walking = t <= walk_time

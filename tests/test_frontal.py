@@ -34,31 +34,36 @@ def test_sway_profile_is_smooth_and_periodic(gait):
     assert abs(dd[t3]) < 1e-12 and abs(ddd[t3]) < 1e-12, "t3: the sway starts from rest"
 
 
-def test_feet_stay_flat_on_their_tracks_and_pitch_joints_follow_the_sagittal_gait(gait, gait3d, config):
+def test_feet_keep_the_sagittal_poses_on_their_tracks_and_pitch_joints_stay_close(gait, gait3d, config):
+    """Every sample, both feet: the sagittal gait's foot pose (flat on the floor, or the swing's
+    height and pitch) moved onto its track sideways: no twist about the vertical, no slide
+    forward; the pitch joints depart from the sagittal gait's by a second-order amount only."""
+    from biped_drake.walking import initial_positions
+
     h = make_biped_plant(config, dim="3d", springs="none")
     plant = h.plant
     ctx = plant.CreateDefaultContext()
     frames = {leg: plant.GetFrameByName(f"{leg}_foot", h.model) for leg in LEGS}
     track = {"left": -0.045, "right": 0.045}
     for i in range(0, len(gait.time), 7):
+        plant.SetPositions(ctx, initial_positions(h, gait, i))
+        flat = {leg: plant.CalcRelativeTransform(ctx, plant.world_frame(), frames[leg]) for leg in LEGS}
         plant.SetPositions(ctx, gait3d.q[i])
-        support = ("left",) if gait.phase[i] == 0 else LEGS
         for leg in LEGS:
             X = plant.CalcRelativeTransform(ctx, plant.world_frame(), frames[leg])
-            tilt = float(np.linalg.norm(X.rotation().matrix()[:2, 2]))  # sole normal's horizontal part, ~rad
+            turn = float(np.linalg.norm(X.rotation().matrix() - flat[leg].rotation().matrix()))
+            assert turn < 1e-9, f"sample {i} ({leg}): sole turned {turn:.2e} from the sagittal pose (twist or tilt)"
             assert abs(X.translation()[0] - track[leg]) < 1e-9, f"sample {i}: {leg} foot off its track sideways"
-            if leg in support:
-                assert tilt < 1e-9, f"sample {i} ({leg}, on the floor): sole tilted {tilt:.2e} rad"
-                assert abs(X.translation()[2] - config.foot.ankle_height_m) < 1e-9, f"sample {i}: {leg} ankle height"
+            gap = np.abs(X.translation()[1:] - flat[leg].translation()[1:])
+            assert np.max(gap) < 1e-9, f"sample {i}: {leg} foot off its sagittal position (y, z) by {np.max(gap):.2e} m"
     names = list(gait3d.joint_names)
     roll = np.degrees(gait3d.joints[:, names.index("left_hip_roll")])
-    # hip/ankle pitch exact; the stance knee and ankle correct for the roll axes tilting with the
-    # pelvis's pitch, a second-order effect: below max roll x max pelvis pitch (rad)
+    # the roll axes tilt with the pelvis's pitch: the pitch (and yaw) joints correct by a
+    # second-order amount, below max roll x max pelvis pitch (rad)
     bound = np.degrees(np.radians(np.max(np.abs(roll))) * np.max(np.abs(gait.q[:, 2])))
     for k, n in enumerate(JOINT_ORDER):
         d = np.degrees(np.abs(gait3d.joints[:, names.index(n)] - gait.q[:, 3 + k]))
-        limit = 1e-9 if n.endswith("hip_pitch") else bound
-        assert d.max() <= limit, f"{n}: 3D angle departs {d.max():.3g} deg from the sagittal gait (bound {limit:.3g})"
+        assert d.max() <= bound, f"{n}: 3D angle departs {d.max():.3g} deg from the sagittal gait (bound {bound:.3g})"
     assert 10 < np.max(np.abs(roll)) < 25, f"hip roll {np.max(np.abs(roll)):.1f} deg for a 5 cm sway"
 
 
