@@ -23,7 +23,7 @@ from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
 from .config import LEGS, BipedConfig
 from .gait import JOINT_ORDER, Gait
 from .model import make_biped_plant
-from .springs import spring_generalized_force
+from .springs import SpringSet, spring_generalized_force
 
 ROLL_YAW = ("hip_yaw", "hip_roll", "ankle_roll")
 PASSIVE_POWERED_3D = ROLL_YAW  # the passive leg's motors kept on in 3D (README: why)
@@ -131,6 +131,8 @@ class Gait3D:
     # [m_x, m_y, m_z (N*m), f_x, f_y, f_z (N)]; zero when the foot is in the air
     sway_amplitude_m: float
     joint_names: tuple
+    springs: SpringSet  # the semi-active robot's springs: the Gait's pitch springs and the frontal ones
+    info: dict = dc.field(default_factory=dict)  # frontal spring design: J with and without them (N^2*m^2*s)
 
 
 def _flat_q(handles, gait: Gait, i: int) -> np.ndarray:
@@ -238,11 +240,15 @@ def _differentiate(values, time, phase):
 
 
 def build_gait_3d(gait: Gait, config: BipedConfig, *, amplitude_m: float, swing_powered=("ankle_pitch",),
-                  passive_powered=(), lateral: str = "load-share") -> Gait3D:
+                  passive_powered=(), lateral: str = "load-share", frontal_springs: str = "designed") -> Gait3D:
     """The 3D motion of `gait` with sway amplitude A (pelvis, m), and the motor torques of each mode.
 
     lateral "load-share": in DSP the sideways path follows `lateral_com_path` (the ZMP between
-    the feet in the proportion of the sagittal gait's loads); "quintic": `sway` alone."""
+    the feet in the proportion of the sagittal gait's loads); "quintic": `sway` alone.
+    frontal_springs "designed": the roll and yaw springs of the semi-active robot by
+    `design_frontal_springs` on this motion; "config": as the Gait carries them (the config's)."""
+    if frontal_springs not in ("designed", "config"):
+        raise ValueError(f"frontal_springs = {frontal_springs!r}: must be 'designed' or 'config'")
     handles = make_biped_plant(config, dim="3d", springs="none")
     plant = handles.plant
     ik = _RollIK(handles)
@@ -282,12 +288,46 @@ def build_gait_3d(gait: Gait, config: BipedConfig, *, amplitude_m: float, swing_
     extra_rate = _differentiate(extra, gait.time, gait.phase)
     V = _sagittal_to_3d(handles, gait.v) + extra_rate
     A = _sagittal_to_3d(handles, gait.a) + _differentiate(extra_rate, gait.time, gait.phase)
+    kw = dict(swing_powered=swing_powered, passive_powered=passive_powered)
+    springs, info = gait.springs, {"frontal_springs": frontal_springs}
+    if frontal_springs == "designed":
+        bare = dc.replace(gait.springs, stiffness=gait.springs.stiffness | {k: 0.0 for k in FRONTAL_JOINTS})
+        tau0, _, _, _, on0 = _torques(handles, config, gait, Q, V, A, mode="semi-active", springs=bare, **kw)
+        springs = design_frontal_springs(bare, names, Q[:, jq], tau0, on0, gait.time,
+                                         config.springs.stiffness_bounds_Nm_per_rad)
+        info["J_without_frontal_springs"] = _effort(tau0, gait.time)
     taus, residuals, wrenches = {}, {}, {}
     for mode in ("semi-active", "powered"):
-        taus[mode], residuals[mode], wrenches[mode], _ = _torques(handles, config, gait, Q, V, A, mode=mode,
-                                                               swing_powered=swing_powered,
-                                                               passive_powered=passive_powered)
-    return Gait3D(Q, V, A, Q[:, jq], V[:, jv], taus, residuals, wrenches, float(amplitude_m), names)
+        taus[mode], residuals[mode], wrenches[mode], _, _ = _torques(handles, config, gait, Q, V, A, mode=mode,
+                                                                  springs=springs, **kw)
+    info["J"] = {mode: _effort(taus[mode], gait.time) for mode in taus}
+    return Gait3D(Q, V, A, Q[:, jq], V[:, jv], taus, residuals, wrenches, float(amplitude_m), names, springs, info)
+
+
+FRONTAL_JOINTS = ("hip_roll", "ankle_roll", "hip_yaw")
+
+
+def _effort(tau, time) -> float:
+    """int |u|^2 dt over the step, N^2*m^2*s (eq. 15 on all 12 motors)."""
+    return float(np.trapezoid(np.sum(tau**2, axis=1), time))
+
+
+def design_frontal_springs(springs: SpringSet, names, joints, tau_without, powered, time, bounds) -> SpringSet:
+    """`springs` with linear springs on the roll and yaw joints (both legs equal, rest angles
+    kept) that minimize the motors' int u^2 dt there. With a spring k the motor gives
+    u = u0 + k (q - rest), u0 the torque without it, so per joint kind
+        k = -int u0 (q - rest) dt / int (q - rest)^2 dt
+    over the samples where that motor is on, within the stiffness bounds (N*m/rad).
+    names (12,), joints (N, 12) rad, tau_without (N, 12) N*m, powered (N, 12) bool, time (N,) s."""
+    stiffness = dict(springs.stiffness)
+    lo, hi = bounds
+    for kind in FRONTAL_JOINTS:
+        cols = [i for i, n in enumerate(names) if n.split("_", 1)[1] == kind]
+        d = (joints[:, cols] - springs.rest_rad.get(kind, 0.0)) * powered[:, cols]
+        num = -np.trapezoid(np.sum(tau_without[:, cols] * d, axis=1), time)
+        den = np.trapezoid(np.sum(d * d, axis=1), time)
+        stiffness[kind] = float(np.clip(num / den, lo, hi)) if den > 0 else float(lo)
+    return dc.replace(springs, stiffness=stiffness)
 
 
 @dc.dataclass
@@ -360,13 +400,16 @@ def _wrench_qp(M, b, n_u, n_r, design, foot: _FootLimits, *, time, phase):
     return result.GetSolution(x), float(result.GetSolution(s))
 
 
-def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, swing_powered, passive_powered):
+def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, swing_powered, passive_powered,
+             springs: SpringSet | None = None):
     """Eq. (2) in 3D per sample: M a + C v - tau_g + damping - springs = B u + sum J_i^T F_i over
     the feet on the floor, u on that mode's powered motors, solved by `_wrench_qp`: the least
     torque with each foot's wrench near the sagittal gait's (m_x, f_y, f_z at the ankle) and
     little sideways load, inside its friction cone and with its CoP in its sole. In single
     support the motion fixes everything; in double support the split between the feet is free.
-    Returns (torques (N, 12), residual (N,), foot wrenches (N, 2, 6), constraint slack (N,))."""
+    springs: the semi-active robot's (default the Gait's); the powered robot has none.
+    Returns (torques (N, 12), residual (N,), foot wrenches (N, 2, 6), constraint slack (N,),
+    powered motors (N, 12) bool)."""
     plant = handles.plant
     context = plant.CreateDefaultContext()
     names = handles.joint_names
@@ -383,6 +426,7 @@ def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, sw
     res = np.zeros(len(Q))
     wrench = np.zeros((len(Q), 2, 6))
     worst_slack = np.zeros(len(Q))
+    powered = np.zeros((len(Q), len(names)), bool)
     forces = MultibodyForces(plant)
     for i in range(len(Q)):
         plant.SetPositions(context, Q[i])
@@ -392,7 +436,7 @@ def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, sw
         b = plant.CalcInverseDynamics(context, A[i], forces) - plant.CalcGravityGeneralizedForces(context) \
             + damping * V[i]
         if mode == "semi-active":
-            b = b - spring_generalized_force(handles, Q[i], gait.springs)
+            b = b - spring_generalized_force(handles, Q[i], springs if springs is not None else gait.springs)
         p = int(gait.phase[i])
         support = ("left",) if p == 0 else ("left", "right")
         if mode == "powered":
@@ -420,13 +464,14 @@ def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, sw
         n_u, n_r = int(on.sum()), int(held.sum())
         x, slack = _wrench_qp(M[rows], b[rows], n_u, n_r, design, foot, time=gait.time[i], phase=p)
         out[i, on] = x[:n_u]
+        powered[i] = on
         x_motors = x.copy()
         x_motors[n_u:n_u + n_r] = 0.0
         res[i] = float(np.max(np.abs(M @ x_motors - b)))  # the passive torques the motion needs
         worst_slack[i] = slack
         for j, leg in enumerate(support):
             wrench[i, LEGS.index(leg)] = x[n_u + n_r + 6 * j: n_u + n_r + 6 * (j + 1)]
-    return out, res, wrench, worst_slack
+    return out, res, wrench, worst_slack, powered
 
 
 def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "semi-active") -> dict:

@@ -40,6 +40,8 @@ def compare_modes(gait, config, *, dim="sagittal", steps=10, out: Path, progress
                "springs": gait.springs.as_summary()}
     if gait3d is not None:
         from .frontal import evaluate_gait_3d
+        summary["springs"] = gait3d.springs.as_summary()  # with the frontal springs designed in 3D
+        summary["frontal_design"] = gait3d.info
         summary["gait3d_evaluation"] = {m.replace("-", "_"): evaluate_gait_3d(gait, gait3d, config, m)
                                         for m in ("semi-active", "powered")}
     out.mkdir(parents=True, exist_ok=True)
@@ -276,7 +278,9 @@ def report_markdown(summary, figures, config) -> str:
         "",
         f"Gait: method {g.get('method')}, solver {g.get('solver')}, J = {(g.get('J') or float('nan')):.4f} N^2 m^2 s, "
         f"durations SSP/DSP1/DSP2 = {', '.join(f'{d:.2f}' for d in g.get('durations_s') or [])} s; "
-        f"K ankle/knee/hip = {k['ankle_pitch']:.3f}/{k['knee']:.3f}/{k['hip_pitch']:.3f} N m/rad.",
+        f"K ankle/knee/hip = {k['ankle_pitch']:.3f}/{k['knee']:.3f}/{k['hip_pitch']:.3f} N m/rad"
+        + (f"; frontal (3D) hip roll/ankle roll/hip yaw = {k['hip_roll']:.3f}/{k['ankle_roll']:.3f}/{k['hip_yaw']:.3f} N m/rad"
+           if "frontal_design" in summary else "") + ".",
         f"Steps: {s['steps']}, model: {s['dim']}; motor model: {config.motor.name} "
         f"(R = {config.motor.winding_resistance_ohm} ohm, k_t = {config.motor.torque_constant_Nm_per_A} N m/A, "
         f"N = {config.motor.gear_ratio}, efficiency {config.motor.gearbox_efficiency}; no regeneration).",

@@ -295,6 +295,8 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
             amplitude = sway_amplitude_m if sway_amplitude_m is not None else SWAY_AMPLITUDE_M
             gait3d = build_gait_3d(gait, config, amplitude_m=amplitude, swing_powered=swing_powered,
                                    passive_powered=passive_powered)
+        if mode == "semi-active":
+            spring_set = gait3d.springs  # with the frontal springs designed on the 3D motion
 
     def make_reference(handles):
         return GaitReference(gait, handles.joint_names, num_steps=steps, mode=mode, gait3d=gait3d)
@@ -357,7 +359,7 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
         bd.meshcat_visualizer.StopRecording()
         bd.meshcat_visualizer.PublishRecording()
     context = simulator.get_context()
-    log = _collect(bd, context, gait)
+    log = _collect(bd, context, gait, spring_set)
     metrics = walking_metrics(log, config, gait, timing=timing, steps=steps, mode=mode, dim=dim)
     sim_time = float(context.get_time())
     metrics.update({"fell": bool(fall), "real_time_factor": sim_time / wall, "wall_time_s": wall,
@@ -370,7 +372,7 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
     return metrics, log, bd
 
 
-def _collect(bd, context, gait) -> WalkingLog:
+def _collect(bd, context, gait, spring_set=None) -> WalkingLog:
     handles = bd.handles
     plant = handles.plant
     xs = bd.state_logger.FindLog(context)
@@ -388,7 +390,7 @@ def _collect(bd, context, gait) -> WalkingLog:
     qi = handles.actuated_position_indices()
     vi = handles.actuated_velocity_indices() + nq
     kinds = [n_.split("_", 1)[1] for n_ in handles.joint_names]
-    springs = gait.springs
+    springs = spring_set if spring_set is not None else gait.springs
     if handles.springs == "none":
         ks = np.zeros((n, len(kinds)))
     else:

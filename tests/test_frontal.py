@@ -196,7 +196,7 @@ def test_wrench_qp_balances_the_3d_dynamics(gait, gait3d, config):
             need = plant.CalcInverseDynamics(ctx, gait3d.vdot[i], MultibodyForces(plant)) \
                 - plant.CalcGravityGeneralizedForces(ctx) + damping * gait3d.v[i]
             if mode == "semi-active":
-                need -= spring_generalized_force(h, gait3d.q[i], gait.springs)
+                need -= spring_generalized_force(h, gait3d.q[i], gait3d.springs)
             supply = B @ gait3d.tau[mode][i]
             for k, leg in enumerate(LEGS):
                 J = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, frames[leg], np.zeros(3),
@@ -246,3 +246,28 @@ def test_evaluate_gait_3d_checks(gait, gait3d, config):
     odd.joints[-1, 1] += np.radians(1.0)
     r = evaluate_gait_3d(gait, odd, config)
     assert r["first_failing_check"] == "periodicity", r["first_failing_check"]
+
+
+def test_frontal_spring_design_recovers_a_known_spring_and_lowers_the_effort(gait, gait3d, config):
+    """design_frontal_springs on a hand-made torque that a spring of 0.7 N*m/rad would cancel
+    exactly gives 0.7 for that joint kind (and the lower bound where the spring would push the
+    wrong way); on the 3D gait the designed springs lower the semi-active int u^2 dt."""
+    from biped_drake.frontal import FRONTAL_JOINTS, design_frontal_springs
+
+    names = list(gait3d.joint_names)
+    q = gait3d.joints
+    bare = gait3d.springs
+    tau = np.zeros_like(q)
+    for i, n in enumerate(names):
+        kind = n.split("_", 1)[1]
+        if kind == "hip_roll":
+            tau[:, i] = -0.7 * (q[:, i] - bare.rest_rad[kind])
+        elif kind == "ankle_roll":
+            tau[:, i] = +0.7 * (q[:, i] - bare.rest_rad[kind])  # a negative spring would cancel it
+    designed = design_frontal_springs(bare, names, q, tau, np.ones_like(q, bool), gait.time, (0.0, 3.0))
+    assert abs(designed.stiffness["hip_roll"] - 0.7) < 1e-12, designed.stiffness
+    assert designed.stiffness["ankle_roll"] == 0.0, designed.stiffness
+    for kind in set(designed.stiffness) - set(FRONTAL_JOINTS):
+        assert designed.stiffness[kind] == bare.stiffness[kind], f"{kind}: a pitch spring changed"
+    info = gait3d.info
+    assert info["J"]["semi-active"] < info["J_without_frontal_springs"], info
