@@ -87,6 +87,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="model dimension (default sagittal; 3d: lateral sway added, "
                             "the passive leg's roll and yaw powered, README)")
         p.add_argument("--steps", type=int, default=10, help="number of steps (default 10)")
+        p.add_argument("--gait3d", default=None, help="3D gait file from `biped-drake frontal` (with --dim 3d; "
+                                                      "default: built from --gait)")
         p.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
         if name == "simulate":
             p.add_argument("--mode", choices=("semi-active", "powered"), default="semi-active",
@@ -97,7 +99,75 @@ def build_parser() -> argparse.ArgumentParser:
         else:
             p.add_argument("--out", required=True, help="folder for report.md, report.html, PNGs and metrics.json")
             p.set_defaults(run=_cmd_compare)
+    fr = sub.add_parser("frontal", help="the 3D gait of a Gait: lateral sway, 3D feedforward, frontal springs, checked",
+                        description="Build the 3D gait of a sagittal Gait (lateral sway over the stance foot, the pose "
+                                    "by IK on the 12-DOF plant with the feet square, torques and foot wrenches by a QP "
+                                    "per sample, the roll and yaw springs designed on it), check it with the 3D "
+                                    "evaluator (friction, ZMP, clearance, periodicity) and save it (.npz + .yaml, "
+                                    "atomic). Exit 3 if a mode fails the evaluator (the file is still written, marked).")
+    fr.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
+    fr.add_argument("--gait", required=True, help="Gait file (.npz or .yaml) from `biped-drake optimize`")
+    fr.add_argument("--sway", type=_positive_float, default=None, help="pelvis sway over the stance foot, m (default 0.05)")
+    fr.add_argument("--frontal-springs", choices=("designed", "config"), default="designed",
+                    help="roll and yaw springs: designed on the 3D motion (default) or the config's")
+    fr.add_argument("--out", default="results", help="folder for gait3d.npz / gait3d.yaml (default results)")
+    fr.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    fr.set_defaults(run=_cmd_frontal)
     return parser
+
+
+def _cmd_frontal(args) -> int:
+    from .frontal import PASSIVE_POWERED_3D, SWAY_AMPLITUDE_M, FrontalError, build_gait_3d, evaluate_gait_3d
+    from .gait import Gait, GaitFileError, _plain
+    from .walking import SWING_POWERED
+
+    config = _load(args.config)
+    try:
+        gait = Gait.load(args.gait)
+    except GaitFileError as e:
+        raise CliError(str(e)) from None
+    sway = args.sway if args.sway is not None else SWAY_AMPLITUDE_M
+    try:
+        g3 = build_gait_3d(gait, config, amplitude_m=sway, swing_powered=SWING_POWERED,
+                           passive_powered=PASSIVE_POWERED_3D, frontal_springs=args.frontal_springs)
+    except FrontalError as e:
+        raise CliError(str(e), EXIT_INFEASIBLE) from None
+    evaluation = {m.replace("-", "_"): evaluate_gait_3d(gait, g3, config, m) for m in ("semi-active", "powered")}
+    npz, _ = g3.save(Path(args.out) / "gait3d", gait, evaluation)
+    k = g3.springs.stiffness
+    summary = {"gait3d_file": str(npz), "sway_amplitude_m": sway, "frontal_springs": args.frontal_springs,
+               "springs_Nm_per_rad": {j: k[j] for j in ("hip_roll", "ankle_roll", "hip_yaw")},
+               "J": g3.info["J"], "J_without_frontal_springs": g3.info.get("J_without_frontal_springs"),
+               "evaluation": evaluation}
+    if args.json:
+        print(json.dumps(_plain(summary)))
+    else:
+        print(f"3D gait: sway {100 * sway:.1f} cm, frontal springs hip roll/ankle roll/hip yaw = "
+              f"{k['hip_roll']:.3f}/{k['ankle_roll']:.3f}/{k['hip_yaw']:.3f} N*m/rad ({args.frontal_springs}), "
+              f"int u^2 dt semi-active {g3.info['J']['semi-active']:.4f}, powered {g3.info['J']['powered']:.4f} N^2*m^2*s; wrote {npz}")
+        for mode, r in evaluation.items():
+            print(f"  {mode.replace('_', '-')}: feasible {r['feasible']}: friction {r['max_friction_ratio']:.3f}, "
+                  f"ZMP margin {1e3 * r['min_zmp_margin_m']:.2f} mm, clearance {1e3 * r['min_clearance_m']:.2f} mm, "
+                  f"periodicity {r['periodicity_error_rad']:.1e}, passive torque {100 * r['max_passive_torque_ratio']:.1f} % of peak")
+    failing = [m for m, r in evaluation.items() if not r["feasible"]]
+    for mode in failing:
+        print(f"error: the 3D gait fails the evaluator in {mode.replace('_', '-')} mode: "
+              f"{evaluation[mode]['first_failing_check']}; saved as {npz}, marked infeasible", file=sys.stderr)
+    return EXIT_INFEASIBLE if failing else 0
+
+
+def _gait3d(args, gait):
+    """The 3D gait file named by --gait3d (checked against the Gait), or None."""
+    if not getattr(args, "gait3d", None):
+        return None
+    if args.dim != "3d":
+        raise CliError("--gait3d needs --dim 3d")
+    from .frontal import Gait3D
+    from .gait import GaitFileError
+    try:
+        return Gait3D.load(args.gait3d, gait)
+    except GaitFileError as e:
+        raise CliError(str(e)) from None
 
 
 def _load(path):
@@ -232,7 +302,8 @@ def _cmd_simulate(args) -> int:
     config = _load(args.config)
     gait = _gait(args)
     meshcat = _meshcat(args)
-    metrics, _, _ = run_walking(gait, config, mode=args.mode, dim=args.dim, steps=args.steps, meshcat=meshcat)
+    metrics, _, _ = run_walking(gait, config, mode=args.mode, dim=args.dim, steps=args.steps, meshcat=meshcat,
+                                gait3d=_gait3d(args, gait))
     _save_html(meshcat, args.html)
     print(json.dumps(_plain(metrics)) if args.json else _headline(metrics))
     if metrics["fell"]:
@@ -249,7 +320,7 @@ def _cmd_compare(args) -> int:
 
     config = _load(args.config)
     gait = _gait(args)
-    result = compare_modes(gait, config, dim=args.dim, steps=args.steps, out=Path(args.out))
+    result = compare_modes(gait, config, dim=args.dim, steps=args.steps, out=Path(args.out), gait3d=_gait3d(args, gait))
     if args.json:
         print(json.dumps(_plain(result["summary"])))
     else:

@@ -134,6 +134,106 @@ class Gait3D:
     springs: SpringSet  # the semi-active robot's springs: the Gait's pitch springs and the frontal ones
     info: dict = dc.field(default_factory=dict)  # frontal spring design: J with and without them (N^2*m^2*s)
 
+    # --- files -------------------------------------------------------------------------------
+    def save(self, stem, gait: Gait, evaluation: dict | None = None):
+        """`stem`.npz (arrays, schema, the sagittal Gait's fingerprint) and `stem`.yaml (a summary:
+        sway, springs, the design's J, the evaluator's report), both written atomically."""
+        import io
+        import json
+        from pathlib import Path
+
+        import yaml
+
+        from .gait import _plain
+        from .io import write_atomic
+
+        stem = Path(stem)
+        arrays = {"schema": np.array(SCHEMA_3D), "gait_fingerprint": np.array(gait_fingerprint(gait)),
+                  "q": self.q, "v": self.v, "vdot": self.vdot, "joints": self.joints, "joint_rates": self.joint_rates,
+                  "joint_names": np.array(self.joint_names), "sway_amplitude_m": np.array(self.sway_amplitude_m),
+                  "springs_json": np.array(json.dumps(_spring_record(self.springs))),
+                  "info_json": np.array(json.dumps(_plain(self.info)))}
+        for mode in MODES_3D:
+            key = mode.replace("-", "_")
+            arrays[f"tau_{key}"], arrays[f"residual_{key}"] = self.tau[mode], self.residual[mode]
+            arrays[f"wrench_{key}"] = self.wrench[mode]
+        buffer = io.BytesIO()
+        np.savez_compressed(buffer, **arrays)
+        npz = write_atomic(stem.with_suffix(".npz"), buffer.getvalue())
+        summary = {"schema": SCHEMA_3D, "sagittal_gait": gait.info.get("method"), "sway_amplitude_m": self.sway_amplitude_m,
+                   "springs": self.springs.as_summary(), **self.info, "evaluation": evaluation or {}, "arrays": npz.name}
+        yml = write_atomic(stem.with_suffix(".yaml"), yaml.safe_dump(_plain(summary), sort_keys=False))
+        return npz, yml
+
+    @classmethod
+    def load(cls, path, gait: Gait | None = None) -> "Gait3D":
+        """A 3D gait file; with `gait`, also checks that it was built from that sagittal Gait.
+        GaitFileError when missing, corrupt, foreign or built from another gait."""
+        import json
+        from pathlib import Path
+
+        from .gait import GaitFileError
+
+        path = Path(path)
+        if path.suffix == ".yaml":
+            path = path.with_suffix(".npz")
+        if not path.is_file():
+            raise GaitFileError(f"{path}: 3D gait file not found")
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                data = {k: z[k] for k in z.files}
+        except Exception as e:
+            raise GaitFileError(f"{path}: not a readable 3D gait file ({type(e).__name__}: {e})") from None
+        if "schema" not in data or str(data["schema"]) != SCHEMA_3D:
+            raise GaitFileError(f"{path}: not a biped_drake 3D gait (schema {data.get('schema', 'missing')!s}, want {SCHEMA_3D})")
+        try:
+            g3 = cls(q=data["q"], v=data["v"], vdot=data["vdot"], joints=data["joints"], joint_rates=data["joint_rates"],
+                     tau={m: data[f"tau_{m.replace('-', '_')}"] for m in MODES_3D},
+                     residual={m: data[f"residual_{m.replace('-', '_')}"] for m in MODES_3D},
+                     wrench={m: data[f"wrench_{m.replace('-', '_')}"] for m in MODES_3D},
+                     sway_amplitude_m=float(data["sway_amplitude_m"]),
+                     joint_names=tuple(str(n) for n in data["joint_names"]),
+                     springs=_spring_set(json.loads(str(data["springs_json"]))), info=json.loads(str(data["info_json"])))
+            fingerprint = str(data["gait_fingerprint"])
+        except (KeyError, ValueError, TypeError) as e:
+            raise GaitFileError(f"{path}: 3D gait file is incomplete or corrupt ({e})") from None
+        n = len(g3.q)
+        for name in ("v", "vdot", "joints", "joint_rates"):
+            if len(getattr(g3, name)) != n:
+                raise GaitFileError(f"{path}: array {name} has {len(getattr(g3, name))} rows, q has {n}")
+        if gait is not None and fingerprint != gait_fingerprint(gait):
+            raise GaitFileError(f"{path}: this 3D gait was built from another sagittal gait (fingerprint "
+                                f"{fingerprint[:12]} vs {gait_fingerprint(gait)[:12]})")
+        return g3
+
+
+SCHEMA_3D = "biped_drake.gait3d/1"
+MODES_3D = ("semi-active", "powered")
+
+
+def gait_fingerprint(gait: Gait) -> str:
+    """SHA-256 of the sagittal Gait's time grid, positions and springs: a 3D gait names its source."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for a in (gait.time, gait.q, gait.phase_times):
+        h.update(np.ascontiguousarray(a, dtype=float).tobytes())
+    h.update(repr(sorted(gait.springs.stiffness.items())).encode())
+    return h.hexdigest()
+
+
+def _spring_record(springs: SpringSet) -> dict:
+    return {"mode": springs.mode, "stiffness": springs.stiffness, "rest_rad": springs.rest_rad,
+            "appended": {j: dc.asdict(a) for j, a in springs.appended.items()}}
+
+
+def _spring_set(record: dict) -> SpringSet:
+    from .springs import AppendedSpring
+
+    return SpringSet(record["mode"], {k: float(v) for k, v in record["stiffness"].items()},
+                     {k: float(v) for k, v in record["rest_rad"].items()},
+                     {j: AppendedSpring(**a) for j, a in record["appended"].items()})
+
 
 def _flat_q(handles, gait: Gait, i: int) -> np.ndarray:
     from .walking import initial_positions

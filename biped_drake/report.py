@@ -15,13 +15,13 @@ TABLE_III = [("Human", 0.2), ("Our semi-active biped (paper, hardware)", 1.81), 
              ("Honda's Asimo", 3.2), ("Cornell's powered biped", 0.2)]
 
 
-def compare_modes(gait, config, *, dim="sagittal", steps=10, out: Path, progress=True) -> dict:
-    """Walk both modes, write report.md, report.html, PNG figures and metrics.json into `out`."""
+def compare_modes(gait, config, *, dim="sagittal", steps=10, out: Path, progress=True, gait3d=None) -> dict:
+    """Walk both modes, write report.md, report.html, PNG figures and metrics.json into `out`.
+    dim "3d": `gait3d` (a frontal.Gait3D of `gait`), else built here."""
     from .walking import run_walking
 
     out = Path(out)
-    gait3d = None
-    if dim == "3d":  # built once: it holds both modes' torques, and the frontal figure draws it
+    if dim == "3d" and gait3d is None:  # built once: it holds both modes' torques, and the frontal figure draws it
         from .frontal import PASSIVE_POWERED_3D, SWAY_AMPLITUDE_M, build_gait_3d
         from .walking import SWING_POWERED
         gait3d = build_gait_3d(gait, config, amplitude_m=SWAY_AMPLITUDE_M, swing_powered=SWING_POWERED,

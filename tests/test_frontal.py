@@ -271,3 +271,55 @@ def test_frontal_spring_design_recovers_a_known_spring_and_lowers_the_effort(gai
         assert designed.stiffness[kind] == bare.stiffness[kind], f"{kind}: a pitch spring changed"
     info = gait3d.info
     assert info["J"]["semi-active"] < info["J_without_frontal_springs"], info
+
+
+def test_gait3d_file_round_trip_and_bad_files(gait, gait3d, tmp_path):
+    """Gait3D.save / load: the same arrays, springs and info; a sagittal Gait file, a truncated
+    file and a 3D gait of another sagittal gait end with GaitFileError naming the problem."""
+    import copy
+
+    from biped_drake.frontal import Gait3D
+    from biped_drake.gait import GaitFileError
+
+    npz, yml = gait3d.save(tmp_path / "g3", gait, {"semi_active": {"feasible": True}})
+    assert yml.is_file() and "schema: biped_drake.gait3d/1" in yml.read_text()
+    back = Gait3D.load(npz, gait)
+    for name in ("q", "v", "vdot", "joints", "joint_rates"):
+        assert np.array_equal(getattr(back, name), getattr(gait3d, name)), f"{name} changed on the round trip"
+    for mode in ("semi-active", "powered"):
+        assert np.array_equal(back.tau[mode], gait3d.tau[mode]) and np.array_equal(back.wrench[mode], gait3d.wrench[mode]), mode
+    assert back.springs == gait3d.springs and back.joint_names == gait3d.joint_names
+    assert back.info["J"] == gait3d.info["J"]
+    sag, _ = gait.save(tmp_path / "sagittal")
+    with pytest.raises(GaitFileError, match="not a biped_drake 3D gait"):
+        Gait3D.load(sag)
+    cut = tmp_path / "cut.npz"
+    cut.write_bytes(npz.read_bytes()[:300])
+    with pytest.raises(GaitFileError, match="not a readable 3D gait file"):
+        Gait3D.load(cut)
+    other = copy.deepcopy(gait)
+    other.q = other.q + 1e-6
+    with pytest.raises(GaitFileError, match="built from another sagittal gait"):
+        Gait3D.load(npz, other)
+
+
+def test_cli_frontal_writes_the_3d_gait_and_simulate_uses_it(gait, tmp_path):
+    """`biped-drake frontal --json` builds, checks and saves the 3D gait; `simulate --gait3d` walks
+    it; --gait3d without --dim 3d is bad input (exit 2, one line)."""
+    import json
+    import subprocess
+    import sys
+
+    sag, _ = gait.save(tmp_path / "gait")
+    run = lambda *a: subprocess.run([sys.executable, "-m", "biped_drake", *a], capture_output=True, text=True, timeout=600)  # noqa: E731
+    out = run("frontal", "--gait", str(sag), "--out", str(tmp_path), "--json")
+    assert out.returncode == 0, out.stderr
+    summary = json.loads(out.stdout)
+    assert set(summary) >= {"gait3d_file", "springs_Nm_per_rad", "J", "evaluation"}
+    assert summary["evaluation"]["semi_active"]["feasible"], summary["evaluation"]["semi_active"]
+    g3 = summary["gait3d_file"]
+    walk = run("simulate", "--gait", str(sag), "--gait3d", g3, "--dim", "3d", "--steps", "1", "--json")
+    assert walk.returncode == 0, walk.stderr
+    assert json.loads(walk.stdout)["dim"] == "3d"
+    bad = run("simulate", "--gait", str(sag), "--gait3d", g3, "--steps", "1")
+    assert bad.returncode == 2 and bad.stderr.strip() == "error: --gait3d needs --dim 3d", bad.stderr
