@@ -117,7 +117,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _cmd_frontal(args) -> int:
-    from .frontal import PASSIVE_POWERED_3D, SWAY_AMPLITUDE_M, FrontalError, build_gait_3d, evaluate_gait_3d
+    from .frontal import (PASSIVE_POWERED_3D, SWAY_AMPLITUDE_M, FrontalError, SwayUnreachable, build_gait_3d,
+                          evaluate_gait_3d)
     from .gait import Gait, GaitFileError, _plain
     from .walking import SWING_POWERED
 
@@ -130,6 +131,8 @@ def _cmd_frontal(args) -> int:
     try:
         g3 = build_gait_3d(gait, config, amplitude_m=sway, swing_powered=SWING_POWERED,
                            passive_powered=PASSIVE_POWERED_3D, frontal_springs=args.frontal_springs)
+    except SwayUnreachable as e:
+        raise CliError(f"--sway = {sway} m: {e}") from None
     except FrontalError as e:
         raise CliError(str(e), EXIT_INFEASIBLE) from None
     evaluation = {m.replace("-", "_"): evaluate_gait_3d(gait, g3, config, m) for m in ("semi-active", "powered")}

@@ -33,7 +33,12 @@ ROWS = np.array([0, 1, 3, 4, 5])  # of a foot's spatial pose error: rotation abo
 
 
 class FrontalError(RuntimeError):
-    """The 3D gait cannot be built (an unreachable sway, IK that does not converge)."""
+    """The 3D gait cannot be built (a solver failure; see SwayUnreachable)."""
+
+
+class SwayUnreachable(FrontalError):
+    """The requested sway cannot be reached: the legs cannot keep the feet on their tracks, or no
+    sideways path keeps the ZMP between the feet (bad input, like an unreachable posture)."""
 
 
 def sway(time, phase, phase_times, amplitude_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -108,7 +113,7 @@ def lateral_com_path(gait: Gait, com_reach_m: float, foot_half_width_m: float, t
     result = Solve(prog)
     if not result.is_success():
         worst = int(np.argmin(hi - lo))
-        raise FrontalError(f"3D sway: no sideways centre-of-mass path keeps the ZMP between the feet in "
+        raise SwayUnreachable(f"3D sway: no sideways centre-of-mass path keeps the ZMP between the feet in "
                            f"double support (narrowest at t = {t_all[worst]:.2f} s, band {1000 * (hi[worst] - lo[worst]):.1f} mm; "
                            f"reach {1000 * float(np.min(reach)):.1f} mm)")
     xc = result.GetSolution(x)
@@ -293,7 +298,7 @@ class _RollIK:
             if np.max(np.abs(r)) < tol and np.max(np.abs(pull)) < tol:
                 return q
             q[q_cols] += pinv @ r + pull
-        raise FrontalError(f"3D sway: feet cannot be kept on their tracks (pose error {np.max(np.abs(r)):.2e}); "
+        raise SwayUnreachable(f"3D sway: feet cannot be kept on their tracks (pose error {np.max(np.abs(r)):.2e}); "
                            f"sway amplitude too large for the legs?")
 
 

@@ -305,7 +305,8 @@ def test_gait3d_file_round_trip_and_bad_files(gait, gait3d, tmp_path):
 
 def test_cli_frontal_writes_the_3d_gait_and_simulate_uses_it(gait, tmp_path):
     """`biped-drake frontal --json` builds, checks and saves the 3D gait; `simulate --gait3d` walks
-    it; --gait3d without --dim 3d is bad input (exit 2, one line)."""
+    it; --gait3d without --dim 3d, and a sway the legs cannot reach, are bad input (exit 2, one
+    line, nothing written)."""
     import json
     import subprocess
     import sys
@@ -323,3 +324,7 @@ def test_cli_frontal_writes_the_3d_gait_and_simulate_uses_it(gait, tmp_path):
     assert json.loads(walk.stdout)["dim"] == "3d"
     bad = run("simulate", "--gait", str(sag), "--gait3d", g3, "--steps", "1")
     assert bad.returncode == 2 and bad.stderr.strip() == "error: --gait3d needs --dim 3d", bad.stderr
+    far = run("frontal", "--gait", str(sag), "--out", str(tmp_path / "far"), "--sway", "0.3")
+    lines = far.stderr.strip().splitlines()
+    assert far.returncode == 2 and len(lines) == 1 and lines[0].startswith("error: --sway = 0.3 m:"), far.stderr
+    assert not (tmp_path / "far").exists(), "no file may be written for an unreachable sway"
