@@ -34,6 +34,10 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def _sway(text: str):
+    return "optimal" if text == "optimal" else _positive_float(text)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="biped-drake",
@@ -107,7 +111,9 @@ def build_parser() -> argparse.ArgumentParser:
                                     "atomic). Exit 3 if a mode fails the evaluator (the file is still written, marked).")
     fr.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
     fr.add_argument("--gait", required=True, help="Gait file (.npz or .yaml) from `biped-drake optimize`")
-    fr.add_argument("--sway", type=_positive_float, default=None, help="pelvis sway over the stance foot, m (default 0.05)")
+    fr.add_argument("--sway", type=_sway, default=None,
+                    help="pelvis sway over the stance foot, m (default 0.05), or 'optimal': the least-effort "
+                         "sway in [0.02, 0.06] m that passes the 3D evaluator with the configured ZMP margin")
     fr.add_argument("--frontal-springs", choices=("designed", "config"), default="designed",
                     help="roll and yaw springs: designed on the 3D motion (default) or the config's")
     fr.add_argument("--out", default="results", help="folder for gait3d.npz / gait3d.yaml (default results)")
@@ -118,7 +124,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _cmd_frontal(args) -> int:
     from .frontal import (PASSIVE_POWERED_3D, SWAY_AMPLITUDE_M, FrontalError, SwayUnreachable, build_gait_3d,
-                          evaluate_gait_3d)
+                          evaluate_gait_3d, optimize_sway)
     from .gait import Gait, GaitFileError, _plain
     from .walking import SWING_POWERED
 
@@ -128,20 +134,29 @@ def _cmd_frontal(args) -> int:
     except GaitFileError as e:
         raise CliError(str(e)) from None
     sway = args.sway if args.sway is not None else SWAY_AMPLITUDE_M
+    kw = dict(swing_powered=SWING_POWERED, passive_powered=PASSIVE_POWERED_3D, frontal_springs=args.frontal_springs)
+    tries = None
     try:
-        g3 = build_gait_3d(gait, config, amplitude_m=sway, swing_powered=SWING_POWERED,
-                           passive_powered=PASSIVE_POWERED_3D, frontal_springs=args.frontal_springs)
+        if sway == "optimal":
+            sway, g3, tries = optimize_sway(gait, config, progress=not args.json, **kw)
+        else:
+            g3 = build_gait_3d(gait, config, amplitude_m=sway, **kw)
     except SwayUnreachable as e:
-        raise CliError(f"--sway = {sway} m: {e}") from None
+        given = args.sway if args.sway is not None else sway
+        raise CliError(f"--sway = {given}{'' if given == 'optimal' else ' m'}: {e}") from None
     except FrontalError as e:
         raise CliError(str(e), EXIT_INFEASIBLE) from None
     evaluation = {m.replace("-", "_"): evaluate_gait_3d(gait, g3, config, m) for m in ("semi-active", "powered")}
+    if tries is not None:
+        g3.info["sway_tries"] = [{"sway_m": a, "J": j, "passes": ok, "failing": why} for a, j, ok, why in tries]
     npz, _ = g3.save(Path(args.out) / "gait3d", gait, evaluation)
     k = g3.springs.stiffness
     summary = {"gait3d_file": str(npz), "sway_amplitude_m": sway, "frontal_springs": args.frontal_springs,
                "springs_Nm_per_rad": {j: k[j] for j in ("hip_roll", "ankle_roll", "hip_yaw")},
                "J": g3.info["J"], "J_without_frontal_springs": g3.info.get("J_without_frontal_springs"),
                "evaluation": evaluation}
+    if tries is not None:
+        summary["sway_tries"] = g3.info["sway_tries"]
     if args.json:
         print(json.dumps(_plain(summary)))
     else:

@@ -409,6 +409,55 @@ def build_gait_3d(gait: Gait, config: BipedConfig, *, amplitude_m: float, swing_
     return Gait3D(Q, V, A, Q[:, jq], V[:, jv], taus, residuals, wrenches, float(amplitude_m), names, springs, info)
 
 
+def optimize_sway(gait: Gait, config: BipedConfig, *, bounds=(0.02, 0.06), step_m: float = 0.005,
+                  tolerance_m: float = 0.001, progress: bool = True, **build_kw):
+    """The sway amplitude A (m) of least semi-active int u^2 dt whose 3D gait passes the 3D
+    evaluator in both modes with a ZMP margin of at least `optimization.zmp_margin_m`: a grid
+    over `bounds` every `step_m`, then bisection to `tolerance_m` toward the infeasible
+    neighbour of the best point. Returns (A, its Gait3D, the table of tries
+    [(A, J, feasible, first failing check or None)]). SwayUnreachable if no A passes."""
+    from tqdm import tqdm
+
+    margin = config.optimization.zmp_margin_m
+    tried = {}
+
+    def attempt(a):
+        a = round(float(a), 6)
+        if a not in tried:
+            try:
+                g3 = build_gait_3d(gait, config, amplitude_m=a, **build_kw)
+                reports = [evaluate_gait_3d(gait, g3, config, m) for m in MODES_3D]
+                failing = next((r["first_failing_check"] for r in reports if not r["feasible"]), None)
+                if failing is None and min(r["min_zmp_margin_m"] for r in reports) < margin:
+                    failing = f"ZMP margin < {1e3 * margin:g} mm"
+                tried[a] = (g3.info["J"]["semi-active"], failing is None, failing, g3)
+            except SwayUnreachable as e:
+                tried[a] = (math.inf, False, str(e), None)
+        return tried[a]
+
+    lo, hi = bounds
+    grid = np.arange(hi, lo - 1e-12, -step_m)
+    for a in tqdm(grid, desc="sway amplitude", disable=not progress, unit="A"):
+        attempt(a)
+    ok = [a for a, t in tried.items() if t[1]]
+    if not ok:
+        worst = min(tried.items(), key=lambda kv: kv[0])
+        raise SwayUnreachable(f"3D sway: no amplitude in [{lo}, {hi}] m passes the 3D evaluator "
+                              f"(at {worst[0]} m: {worst[1][2]})")
+    best = min(ok, key=lambda a: tried[a][0])
+    below = [a for a in tried if a < best and not tried[a][1]]
+    if below:  # the best sits on the feasibility edge: close in on it
+        bad = max(below)
+        while best - bad > tolerance_m:
+            mid = 0.5 * (best + bad)
+            if attempt(mid)[1] and tried[round(mid, 6)][0] <= tried[best][0]:
+                best = round(mid, 6)
+            else:
+                bad = mid
+    table = [(a, t[0], t[1], t[2]) for a, t in sorted(tried.items())]
+    return best, tried[best][3], table
+
+
 FRONTAL_JOINTS = ("hip_roll", "ankle_roll", "hip_yaw")
 
 

@@ -328,3 +328,20 @@ def test_cli_frontal_writes_the_3d_gait_and_simulate_uses_it(gait, tmp_path):
     lines = far.stderr.strip().splitlines()
     assert far.returncode == 2 and len(lines) == 1 and lines[0].startswith("error: --sway = 0.3 m:"), far.stderr
     assert not (tmp_path / "far").exists(), "no file may be written for an unreachable sway"
+
+
+def test_optimize_sway_takes_the_least_effort_amplitude_that_passes(gait, config):
+    """optimize_sway on a coarse grid (2 to 3 cm): the amplitude it returns passes the 3D
+    evaluator with the ZMP margin, no passing amplitude it tried has a lower effort, and it
+    sits within the tolerance of one that fails (the effort grows with the sway here)."""
+    from biped_drake.frontal import PASSIVE_POWERED_3D, evaluate_gait_3d, optimize_sway
+
+    a, g3, table = optimize_sway(gait, config, bounds=(0.02, 0.03), step_m=0.005, tolerance_m=0.002,
+                                 progress=False, passive_powered=PASSIVE_POWERED_3D)
+    for mode in ("semi-active", "powered"):
+        r = evaluate_gait_3d(gait, g3, config, mode)
+        assert r["feasible"] and r["min_zmp_margin_m"] >= config.optimization.zmp_margin_m, (mode, r)
+    passing = {row[0]: row[1] for row in table if row[2]}
+    assert passing[a] == min(passing.values()), table
+    failing = [row[0] for row in table if not row[2]]
+    assert failing and min(abs(a - f) for f in failing) <= 0.002 + 1e-9, table
