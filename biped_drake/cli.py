@@ -124,7 +124,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _cmd_frontal(args) -> int:
     from .frontal import (PASSIVE_POWERED_3D, SWAY_AMPLITUDE_M, FrontalError, SwayUnreachable, build_gait_3d,
-                          evaluate_gait_3d, optimize_sway)
+                          evaluate_gait_3d, optimize_sway, posture_rolls_vs_table_ii)
     from .gait import Gait, GaitFileError, _plain
     from .walking import SWING_POWERED
 
@@ -149,12 +149,13 @@ def _cmd_frontal(args) -> int:
     evaluation = {m.replace("-", "_"): evaluate_gait_3d(gait, g3, config, m) for m in ("semi-active", "powered")}
     if tries is not None:
         g3.info["sway_tries"] = [{"sway_m": a, "J": j, "passes": ok, "failing": why} for a, j, ok, why in tries]
+    g3.info["rolls_vs_table_ii"] = rolls = posture_rolls_vs_table_ii(gait, g3, config)
     npz, _ = g3.save(Path(args.out) / "gait3d", gait, evaluation)
     k = g3.springs.stiffness
     summary = {"gait3d_file": str(npz), "sway_amplitude_m": sway, "frontal_springs": args.frontal_springs,
                "springs_Nm_per_rad": {j: k[j] for j in ("hip_roll", "ankle_roll", "hip_yaw")},
                "J": g3.info["J"], "J_without_frontal_springs": g3.info.get("J_without_frontal_springs"),
-               "evaluation": evaluation}
+               "rolls_vs_table_ii": rolls, "evaluation": evaluation}
     if tries is not None:
         summary["sway_tries"] = g3.info["sway_tries"]
     if args.json:
@@ -163,6 +164,9 @@ def _cmd_frontal(args) -> int:
         print(f"3D gait: sway {100 * sway:.1f} cm, frontal springs hip roll/ankle roll/hip yaw = "
               f"{k['hip_roll']:.3f}/{k['ankle_roll']:.3f}/{k['hip_yaw']:.3f} N*m/rad ({args.frontal_springs}), "
               f"int u^2 dt semi-active {g3.info['J']['semi-active']:.4f}, powered {g3.info['J']['powered']:.4f} N^2*m^2*s; wrote {npz}")
+        for posture, row in rolls.items():
+            print(f"  {posture}: " + ", ".join(f"{sym} {v['ours_deg']:.1f} deg (Table II {v['table_ii_deg']:.1f}, "
+                                               f"{v['difference_deg']:+.1f})" for sym, v in row.items()))
         for mode, r in evaluation.items():
             print(f"  {mode.replace('_', '-')}: feasible {r['feasible']}: friction {r['max_friction_ratio']:.3f}, "
                   f"ZMP margin {1e3 * r['min_zmp_margin_m']:.2f} mm, clearance {1e3 * r['min_clearance_m']:.2f} mm, "

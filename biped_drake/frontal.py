@@ -458,6 +458,23 @@ def optimize_sway(gait: Gait, config: BipedConfig, *, bounds=(0.02, 0.06), step_
     return best, tried[best][3], table
 
 
+def posture_rolls_vs_table_ii(gait: Gait, g3: Gait3D, config: BipedConfig) -> dict:
+    """The active (left) leg's ankle roll (theta_1,r) and hip roll (theta_3,r) at postures 1 and 3
+    (t1 and t3), deg, beside Table II's (config.postures) and the difference. The paper's sign
+    convention for roll is not given: magnitudes are compared."""
+    names = list(g3.joint_names)
+    out = {}
+    for posture, i in ((1, 0), (3, int(gait.phase_slice(0)[-1]))):
+        table = getattr(config.postures, f"posture{posture}")
+        row = {}
+        for symbol, joint, paper in (("theta1_r", "left_ankle_roll", table.theta1_roll_deg),
+                                     ("theta3_r", "left_hip_roll", table.theta3_roll_deg)):
+            ours = abs(math.degrees(float(g3.joints[i, names.index(joint)])))
+            row[symbol] = {"ours_deg": ours, "table_ii_deg": abs(paper), "difference_deg": ours - abs(paper)}
+        out[f"posture{posture}"] = row
+    return out
+
+
 FRONTAL_JOINTS = ("hip_roll", "ankle_roll", "hip_yaw")
 
 

@@ -316,7 +316,10 @@ def test_cli_frontal_writes_the_3d_gait_and_simulate_uses_it(gait, tmp_path):
     out = run("frontal", "--gait", str(sag), "--out", str(tmp_path), "--json")
     assert out.returncode == 0, out.stderr
     summary = json.loads(out.stdout)
-    assert set(summary) >= {"gait3d_file", "springs_Nm_per_rad", "J", "evaluation"}
+    assert set(summary) >= {"gait3d_file", "springs_Nm_per_rad", "J", "evaluation", "rolls_vs_table_ii"}
+    rolls = summary["rolls_vs_table_ii"]
+    assert set(rolls) == {"posture1", "posture3"} and all(set(r) == {"theta1_r", "theta3_r"} for r in rolls.values())
+    assert all(5 < v["ours_deg"] < 30 for r in rolls.values() for v in r.values()), rolls
     assert summary["evaluation"]["semi_active"]["feasible"], summary["evaluation"]["semi_active"]
     g3 = summary["gait3d_file"]
     walk = run("simulate", "--gait", str(sag), "--gait3d", g3, "--dim", "3d", "--steps", "1", "--json")
