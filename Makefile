@@ -14,11 +14,15 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 # the main job on the default config: optimal step (from the committed warm start), then
-# 10 steps semi-active and powered, the report in results/compare/
+# 10 steps semi-active and powered, the report in results/compare/; the 3D gait of that step
+# (results/gait3d.npz) and its 10 steps in 3D, the report in results/compare3d/
 demo: $(STAMP)
 	$(BIN)/biped-drake optimize --warm-start configs/warm_starts/paper_linear.yaml --out results
 	$(BIN)/biped-drake compare --gait results/gait_simultaneous_linear.npz --steps 10 --out results/compare
-	@echo "report: results/compare/report.md (and report.html, metrics.json, PNG figures)"
+	$(BIN)/biped-drake frontal --gait results/gait_simultaneous_linear.npz --out results
+	$(BIN)/biped-drake compare --dim 3d --gait results/gait_simultaneous_linear.npz --gait3d results/gait3d.npz \
+		--steps 10 --out results/compare3d
+	@echo "reports: results/compare/report.md (sagittal), results/compare3d/report.md (3D); report.html, metrics.json, PNG figures"
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
