@@ -175,22 +175,10 @@ class Gait3D:
         """A 3D gait file; with `gait`, also checks that it was built from that sagittal Gait.
         GaitFileError when missing, corrupt, foreign or built from another gait."""
         import json
-        from pathlib import Path
 
-        from .gait import GaitFileError
+        from .gait import GaitFileError, read_npz
 
-        path = Path(path)
-        if path.suffix == ".yaml":
-            path = path.with_suffix(".npz")
-        if not path.is_file():
-            raise GaitFileError(f"{path}: 3D gait file not found")
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                data = {k: z[k] for k in z.files}
-        except Exception as e:
-            raise GaitFileError(f"{path}: not a readable 3D gait file ({type(e).__name__}: {e})") from None
-        if "schema" not in data or str(data["schema"]) != SCHEMA_3D:
-            raise GaitFileError(f"{path}: not a biped_drake 3D gait (schema {data.get('schema', 'missing')!s}, want {SCHEMA_3D})")
+        path, data = read_npz(path, SCHEMA_3D, "3D gait")
         try:
             g3 = cls(q=data["q"], v=data["v"], vdot=data["vdot"], joints=data["joints"], joint_rates=data["joint_rates"],
                      tau={m: data[f"tau_{m.replace('-', '_')}"] for m in MODES_3D},
@@ -259,7 +247,6 @@ class _RollIK:
         self.frames = {leg: self.plant.GetFrameByName(f"{leg}_foot", handles.model) for leg in LEGS}
         joint = {n: self.plant.GetJointByName(n, handles.model) for n in handles.joint_names}
         self.roll_q = {leg: [joint[f"{leg}_{k}"].position_start() for k in ("hip_roll", "ankle_roll")] for leg in LEGS}
-        self.roll_v = {leg: [joint[f"{leg}_{k}"].velocity_start() for k in ("hip_roll", "ankle_roll")] for leg in LEGS}
         # the roll axes tilt with the pelvis's pitch: yaw and pitch joints correct by ~1 deg
         adjust = ("hip_roll", "ankle_roll", "hip_yaw", "hip_pitch", "knee", "ankle_pitch")
         self.adjust_q = {leg: [joint[f"{leg}_{k}"].position_start() for k in adjust] for leg in LEGS}

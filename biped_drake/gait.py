@@ -36,6 +36,24 @@ class GaitFileError(ValueError):
     """A gait file is missing, corrupt or of another kind."""
 
 
+def read_npz(path: str | Path, schema: str, kind: str) -> tuple[Path, dict]:
+    """(path, arrays) of a biped_drake .npz of `schema` (a .yaml names its .npz); GaitFileError
+    naming the file and `kind` ("gait", "3D gait") when it is missing, unreadable or foreign."""
+    path = Path(path)
+    if path.suffix == ".yaml":
+        path = path.with_suffix(".npz")
+    if not path.is_file():
+        raise GaitFileError(f"{path}: {kind} file not found")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            data = {k: z[k] for k in z.files}
+    except Exception as e:
+        raise GaitFileError(f"{path}: not a readable {kind} file ({type(e).__name__}: {e})") from None
+    if "schema" not in data or str(data["schema"]) != schema:
+        raise GaitFileError(f"{path}: not a biped_drake {kind} (schema {data.get('schema', 'missing')!s}, want {schema})")
+    return path, data
+
+
 @dc.dataclass
 class Gait:
     time: np.ndarray
@@ -89,18 +107,7 @@ class Gait:
 
     @classmethod
     def load(cls, path: str | Path) -> "Gait":
-        path = Path(path)
-        if path.suffix == ".yaml":
-            path = path.with_suffix(".npz")
-        if not path.is_file():
-            raise GaitFileError(f"{path}: gait file not found")
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                data = {k: z[k] for k in z.files}
-        except Exception as e:
-            raise GaitFileError(f"{path}: not a readable gait file ({type(e).__name__}: {e})") from None
-        if "schema" not in data or str(data["schema"]) != SCHEMA:
-            raise GaitFileError(f"{path}: not a biped_drake gait (schema {data.get('schema', 'missing')!s}, want {SCHEMA})")
+        path, data = read_npz(path, SCHEMA, "gait")
         try:
             mode = str(data["spring_mode"])
             stiffness = {j: float(k) for j, k in zip(PITCH_JOINTS, data["stiffness"])}
