@@ -29,7 +29,6 @@ ROLL_YAW = ("hip_yaw", "hip_roll", "ankle_roll")
 PASSIVE_POWERED_3D = ROLL_YAW  # the passive leg's motors kept on in 3D (README: why)
 SWAY_AMPLITUDE_M = 0.05  # m, pelvis sideways over the stance foot: COM 2.8 cm out of the 4.5 cm to
 # the foot's centre (hip roll about 17 deg; Table II: 22.5 deg); an assumption
-ROWS = np.array([0, 1, 3, 4, 5])  # of a foot's spatial pose error: rotation about x, y; position
 
 
 class FrontalError(RuntimeError):
@@ -64,14 +63,14 @@ def lateral_com_path(gait: Gait, com_reach_m: float, foot_half_width_m: float, t
         [ -(t + w)(1 - s) + (t - w) s ,  -(t - w)(1 - s) + (t + w) s ]   (minus a margin),
     s = f_z,right / (f_z,left + f_z,right) from the sagittal gait's wrenches, t the feet's track
     half-width, w a sole's half-width. Minimizes the distance to the middle of that band plus
-    a smoothing term on x_c''; x_c from -reach to +reach, at rest at both ends, within +-reach
-    (the single-support sway) throughout. com_reach_m: a number, or one per DSP sample (the
+    a smoothing term on x_c'' (one convex QP, Clarabel); x_c from -reach to +reach, at rest at
+    both ends, within +-reach (the single-support sway) throughout. com_reach_m: a number, or one per DSP sample (the
     centre of mass's offset at full sway in that posture, so the path ends exactly at full
     sway on both sides). Instants within
     the hand-over window around t4 (handover_s wide) are left free: there the selector blends
     the legs' torques, and the loads jump in the sagittal gait.
     Returns (times (n,), x_c (n,), band lo (n,), hi (n,)) on the DSP grid (t4 once)."""
-    from pydrake.solvers import MathematicalProgram, Solve
+    from pydrake.solvers import ClarabelSolver, MathematicalProgram
 
     idx = np.flatnonzero(gait.phase > 0)
     t_all = gait.time[idx]
@@ -83,39 +82,35 @@ def lateral_com_path(gait: Gait, com_reach_m: float, foot_half_width_m: float, t
     n = len(times)
     reach = np.zeros(n)
     reach[node] = np.broadcast_to(np.asarray(com_reach_m, float), t_all.shape)
+    # second differences on the (possibly uneven) grid: row i-1 gives x''(t_i), 0 < i < n - 1
+    h = np.diff(times)
+    dd = np.zeros((n - 2, n))
+    for i in range(1, n - 1):
+        a, b = h[i - 1], h[i]
+        dd[i - 1, i - 1:i + 2] = 2 / (a * (a + b)), -2 / (a * b), 2 / (b * (a + b))
+    k = com_height_m / 9.81
+    zmp = np.eye(n)
+    zmp[1:-1] -= k * dd  # sideways ZMP x - (z / g) x'' at each node (the end nodes are at rest)
+    t4 = float(gait.phase_times[2])
+    kept = np.abs(t_all - t4) >= 0.5 * handover_s
+    rows = zmp[node[kept]]
+    mid = 0.5 * (lo + hi)[kept]
     prog = MathematicalProgram()
     x = prog.NewContinuousVariables(n, "x_c")
-    h = np.diff(times)
-    k = com_height_m / 9.81
-    for i in range(1, n - 1):  # second differences on the (possibly uneven) grid
-        a, b = h[i - 1], h[i]
-        dd = np.zeros(n)
-        dd[i - 1], dd[i], dd[i + 1] = 2 / (a * (a + b)), -2 / (a * b), 2 / (b * (a + b))
-        prog.AddQuadraticCost(smoothing * np.outer(dd, dd) * 2, np.zeros(n), x)
-    t4 = float(gait.phase_times[2])
-    for j, i in enumerate(node):
-        if abs(t_all[j] - t4) < 0.5 * handover_s:
-            continue
-        e = np.zeros(n)
-        e[i] = 1.0
-        zmp = e.copy()
-        if 0 < i < n - 1:
-            a, b = h[i - 1], h[i]
-            zmp[i - 1] -= k * 2 / (a * (a + b))
-            zmp[i] -= k * -2 / (a * b)
-            zmp[i + 1] -= k * 2 / (b * (a + b))
-        prog.AddLinearConstraint(zmp[None, :], [lo[j]], [hi[j]], x)
-        prog.AddQuadraticErrorCost(np.eye(1), [0.5 * (lo[j] + hi[j])], x[i:i + 1])
-    # at rest at full sway at both ends (the second node repeats the first: zero rate there)
-    for i, v in ((0, -reach[0]), (1, -reach[0] * reach[1] / reach[0]), (n - 2, reach[n - 2]), (n - 1, reach[n - 1])):
+    pick = np.eye(n)[node[kept]]
+    # smoothing |x''|^2 + sum over kept instants of (x_i - band middle)^2
+    prog.AddQuadraticCost(2 * (smoothing * dd.T @ dd + pick.T @ pick), -2 * pick.T @ mid, x)
+    prog.AddLinearConstraint(rows, lo[kept], hi[kept], x)
+    # at rest at full sway at both ends: the pelvis at -A on the first two nodes, +A on the last two
+    for i, v in ((0, -reach[0]), (1, -reach[1]), (n - 2, reach[n - 2]), (n - 1, reach[n - 1])):
         prog.AddLinearEqualityConstraint(x[i] == v)
     prog.AddBoundingBoxConstraint(-reach, reach, x)  # no further out than in single support
-    result = Solve(prog)
+    result = ClarabelSolver().Solve(prog)
     if not result.is_success():
         worst = int(np.argmin(hi - lo))
         raise SwayUnreachable(f"3D sway: no sideways centre-of-mass path keeps the ZMP between the feet in "
-                           f"double support (narrowest at t = {t_all[worst]:.2f} s, band {1000 * (hi[worst] - lo[worst]):.1f} mm; "
-                           f"reach {1000 * float(np.min(reach)):.1f} mm)")
+                              f"double support (narrowest at t = {t_all[worst]:.2f} s, band {1000 * (hi[worst] - lo[worst]):.1f} mm; "
+                              f"reach {1000 * float(np.min(reach)):.1f} mm)")
     xc = result.GetSolution(x)
     return times, xc, lo, hi
 
@@ -260,7 +255,6 @@ class _RollIK:
         """q with both feet at `targets` (whole poses); of the poses that do so, the one whose yaw
         and pitch joints and pelvis height are nearest `reference`'s (the rolls are free)."""
         q = q.copy()
-        rows = {leg: np.arange(6) for leg in LEGS}  # the whole pose: a foot on the floor neither twists nor slides
         q_cols = np.array([c for leg in LEGS for c in self.adjust_q[leg]] + [6], dtype=int)  # pelvis z: q 6
         v_cols = np.array([c for leg in LEGS for c in self.adjust_v[leg]] + [5], dtype=int)  # its velocity: v 5
         rolls = np.isin(q_cols, [c for leg in LEGS for c in self.roll_q[leg]])
@@ -272,10 +266,10 @@ class _RollIK:
                 T = targets[leg]
                 R_err = T.rotation().matrix() @ X.rotation().matrix().T
                 w = 0.5 * np.array([R_err[2, 1] - R_err[1, 2], R_err[0, 2] - R_err[2, 0], R_err[1, 0] - R_err[0, 1]])
-                r.append(np.r_[w, T.translation() - X.translation()][rows[leg]])
+                r.append(np.r_[w, T.translation() - X.translation()])  # the whole pose: no twist, no slide
                 J.append(self.plant.CalcJacobianSpatialVelocity(self.context, JacobianWrtVariable.kV, self.frames[leg],
                                                                 np.zeros(3), self.plant.world_frame(),
-                                                                self.plant.world_frame())[rows[leg]][:, v_cols])
+                                                                self.plant.world_frame())[:, v_cols])
             r, J = np.concatenate(r), np.vstack(J)
             # a stance leg leaves one freedom (pelvis height against its knee): the pitch joints
             # and height are pulled toward the reference within it, the rolls are not
@@ -298,16 +292,13 @@ def _com(plant, context, q):
     return plant.CalcCenterOfMassPositionInWorld(context)
 
 
-def _com_per_sway(handles, gait: Gait, ik, amplitude_m: float) -> np.ndarray:
+def _com_per_sway(ik, flats, targets, amplitude_m: float) -> np.ndarray:
     """(N,) d(COM x)/d(pelvis x) at each sample, at sway +A (the legs rolled, feet on track)."""
-    out = np.zeros(len(gait.time))
-    for i in range(len(gait.time)):
-        flat = _flat_q(handles, gait, i)
-        targets = {leg: ik.pose(flat, leg) for leg in LEGS}
+    out = np.zeros(len(flats))
+    for i, (flat, target) in enumerate(zip(flats, targets)):
         q = flat.copy()
         q[4] += amplitude_m
-        q = ik.solve(q, targets, flat)
-        out[i] = _com(ik.plant, ik.context, q)[0] / amplitude_m
+        out[i] = _com(ik.plant, ik.context, ik.solve(q, target, flat))[0] / amplitude_m
     return out
 
 
@@ -346,11 +337,13 @@ def build_gait_3d(gait: Gait, config: BipedConfig, *, amplitude_m: float, swing_
     ik = _RollIK(handles)
     names = tuple(handles.joint_names)
     N = len(gait.time)
+    flats = np.array([_flat_q(handles, gait, i) for i in range(N)])  # the sagittal poses on the 3D plant
+    targets = [{leg: ik.pose(flat, leg) for leg in LEGS} for flat in flats]
     delta, _, _ = sway(gait.time, gait.phase, gait.phase_times, amplitude_m)
     if lateral == "load-share":
         # how far the centre of mass moves sideways per metre of pelvis sway, sample by sample
-        reach = _com_per_sway(handles, gait, ik, amplitude_m)
-        com_z = float(np.mean([_com(ik.plant, ik.context, _flat_q(handles, gait, i))[2] for i in range(0, N, 10)]))
+        reach = _com_per_sway(ik, flats, targets, amplitude_m)
+        com_z = float(np.mean([_com(ik.plant, ik.context, flat)[2] for flat in flats[::10]]))
         handover = config.controller.handover_fraction_of_cycle * gait.step_duration
         times, xc, _, _ = lateral_com_path(gait, amplitude_m * reach[gait.phase > 0],
                                            config.foot.width_m / 2, TRACK_M, com_z, handover_s=handover)
@@ -359,39 +352,36 @@ def build_gait_3d(gait: Gait, config: BipedConfig, *, amplitude_m: float, swing_
     Q = np.zeros((N, plant.num_positions()))
     q_prev = None
     for i in range(N):
-        flat = _flat_q(handles, gait, i)
-        targets = {leg: ik.pose(flat, leg) for leg in LEGS}
-        q = flat.copy()
+        q = flats[i].copy()
         q[4] += delta[i]
         if q_prev is not None:  # start from the previous sample's roll and height
             for leg in LEGS:
                 q[ik.roll_q[leg]] = q_prev[ik.roll_q[leg]]
             q[6] = q_prev[6]
-        Q[i] = ik.solve(q, targets, flat)
+        Q[i] = ik.solve(q, targets[i], flats[i])
         q_prev = Q[i]
     # rates: the sagittal gait's own (exact: the swing's lift-off transient is too fast to
     # differentiate on its grid) plus the derivatives of what the sway adds to it
     jq = handles.actuated_position_indices()
     jv = np.array([plant.GetJointByName(n, handles.model).velocity_start() for n in names])
-    flat = np.array([_flat_q(handles, gait, i) for i in range(N)])
     extra = np.zeros((N, plant.num_velocities()))
-    extra[:, 3:6] = Q[:, 4:7] - flat[:, 4:7]  # pelvis position (the pelvis's pitch is the sagittal one)
-    extra[:, jv] = Q[:, jq] - flat[:, jq]
+    extra[:, 3:6] = Q[:, 4:7] - flats[:, 4:7]  # pelvis position (the pelvis's pitch is the sagittal one)
+    extra[:, jv] = Q[:, jq] - flats[:, jq]
     extra_rate = _differentiate(extra, gait.time, gait.phase)
     V = _sagittal_to_3d(handles, gait.v) + extra_rate
     A = _sagittal_to_3d(handles, gait.a) + _differentiate(extra_rate, gait.time, gait.phase)
     kw = dict(swing_powered=swing_powered, passive_powered=passive_powered)
     springs, info = gait.springs, {"frontal_springs": frontal_springs}
     if frontal_springs == "designed":
-        bare = dc.replace(gait.springs, stiffness=gait.springs.stiffness | {k: 0.0 for k in FRONTAL_JOINTS})
-        tau0, _, _, _, on0 = _torques(handles, config, gait, Q, V, A, mode="semi-active", springs=bare, **kw)
+        bare = dc.replace(gait.springs, stiffness=gait.springs.stiffness | {k: 0.0 for k in ROLL_YAW})
+        tau0, _, _, on0 = _torques(handles, config, gait, Q, V, A, mode="semi-active", springs=bare, **kw)
         springs = design_frontal_springs(bare, names, Q[:, jq], tau0, on0, gait.time,
                                          config.springs.stiffness_bounds_Nm_per_rad)
         info["J_without_frontal_springs"] = _effort(tau0, gait.time)
     taus, residuals, wrenches = {}, {}, {}
-    for mode in ("semi-active", "powered"):
-        taus[mode], residuals[mode], wrenches[mode], _, _ = _torques(handles, config, gait, Q, V, A, mode=mode,
-                                                                  springs=springs, **kw)
+    for mode in MODES_3D:
+        taus[mode], residuals[mode], wrenches[mode], _ = _torques(handles, config, gait, Q, V, A, mode=mode,
+                                                               springs=springs, **kw)
     info["J"] = {mode: _effort(taus[mode], gait.time) for mode in taus}
     return Gait3D(Q, V, A, Q[:, jq], V[:, jv], taus, residuals, wrenches, float(amplitude_m), names, springs, info)
 
@@ -409,7 +399,7 @@ def optimize_sway(gait: Gait, config: BipedConfig, *, bounds=(0.02, 0.06), step_
     tried = {}
 
     def attempt(a):
-        a = round(float(a), 6)
+        a = round(float(a), 6)  # the key of `tried`
         if a not in tried:
             try:
                 g3 = build_gait_3d(gait, config, amplitude_m=a, **build_kw)
@@ -436,9 +426,10 @@ def optimize_sway(gait: Gait, config: BipedConfig, *, bounds=(0.02, 0.06), step_
     if below:  # the best sits on the feasibility edge: close in on it
         bad = max(below)
         while best - bad > tolerance_m:
-            mid = 0.5 * (best + bad)
-            if attempt(mid)[1] and tried[round(mid, 6)][0] <= tried[best][0]:
-                best = round(mid, 6)
+            mid = round(0.5 * (best + bad), 6)
+            J, ok_mid, _, _ = attempt(mid)
+            if ok_mid and J <= tried[best][0]:
+                best = mid
             else:
                 bad = mid
     table = [(a, t[0], t[1], t[2]) for a, t in sorted(tried.items())]
@@ -462,9 +453,6 @@ def posture_rolls_vs_table_ii(gait: Gait, g3: Gait3D, config: BipedConfig) -> di
     return out
 
 
-FRONTAL_JOINTS = ("hip_roll", "ankle_roll", "hip_yaw")
-
-
 def _effort(tau, time) -> float:
     """int |u|^2 dt over the step, N^2*m^2*s (eq. 15 on all 12 motors)."""
     return float(np.trapezoid(np.sum(tau**2, axis=1), time))
@@ -479,7 +467,7 @@ def design_frontal_springs(springs: SpringSet, names, joints, tau_without, power
     names (12,), joints (N, 12) rad, tau_without (N, 12) N*m, powered (N, 12) bool, time (N,) s."""
     stiffness = dict(springs.stiffness)
     lo, hi = bounds
-    for kind in FRONTAL_JOINTS:
+    for kind in ROLL_YAW:
         cols = [i for i, n in enumerate(names) if n.split("_", 1)[1] == kind]
         d = (joints[:, cols] - springs.rest_rad.get(kind, 0.0)) * powered[:, cols]
         num = -np.trapezoid(np.sum(tau_without[:, cols] * d, axis=1), time)
@@ -518,8 +506,9 @@ def _wrench_qp(M, b, n_u, n_r, design, foot: _FootLimits, *, time, phase):
     M [u; r; F] = b (u motor torques, r torques at unpowered joints of legs on the floor, W =
     PASSIVE_TORQUE_WEIGHT), each foot's F = [m_x, m_y, m_z, f_x, f_y, f_z] (world, at its ankle)
     in the friction cone mu f_z >= |f_t| and, by the `per_foot` ZMP rule, with its CoP in its
-    sole (linear in F), both relaxed by s >= 0 (reported).
-    Returns (x = [u; r; F...], s); FrontalError if the solver fails."""
+    sole (linear in F), both relaxed by s >= 0 so the QP always has a solution (a shortfall
+    shows in the evaluator's friction and ZMP checks, which read F).
+    Returns x = [u; r; F...]; FrontalError if the solver fails."""
     from pydrake.solvers import ClarabelSolver, MathematicalProgram
 
     prog = MathematicalProgram()
@@ -555,7 +544,7 @@ def _wrench_qp(M, b, n_u, n_r, design, foot: _FootLimits, *, time, phase):
     if not result.is_success():
         raise FrontalError(f"3D torques: the wrench QP failed at t = {time:.3f} s ({('SSP', 'DSP1', 'DSP2')[phase]}): "
                            f"{result.get_solution_result()}")
-    return result.GetSolution(x), float(result.GetSolution(s))
+    return result.GetSolution(x)
 
 
 def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, swing_powered, passive_powered,
@@ -566,8 +555,7 @@ def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, sw
     little sideways load, inside its friction cone and with its CoP in its sole. In single
     support the motion fixes everything; in double support the split between the feet is free.
     springs: the semi-active robot's (default the Gait's); the powered robot has none.
-    Returns (torques (N, 12), residual (N,), foot wrenches (N, 2, 6), constraint slack (N,),
-    powered motors (N, 12) bool)."""
+    Returns (torques (N, 12), residual (N,), foot wrenches (N, 2, 6), powered motors (N, 12) bool)."""
     plant = handles.plant
     context = plant.CreateDefaultContext()
     names = handles.joint_names
@@ -583,7 +571,6 @@ def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, sw
     out = np.zeros((len(Q), len(names)))
     res = np.zeros(len(Q))
     wrench = np.zeros((len(Q), 2, 6))
-    worst_slack = np.zeros(len(Q))
     powered = np.zeros((len(Q), len(names)), bool)
     forces = MultibodyForces(plant)
     for i in range(len(Q)):
@@ -620,16 +607,15 @@ def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, sw
         for d, leg in zip(design, support):
             d[sag_rows] = gait.wrench(leg)[i]
         n_u, n_r = int(on.sum()), int(held.sum())
-        x, slack = _wrench_qp(M[rows], b[rows], n_u, n_r, design, foot, time=gait.time[i], phase=p)
+        x = _wrench_qp(M[rows], b[rows], n_u, n_r, design, foot, time=gait.time[i], phase=p)
         out[i, on] = x[:n_u]
         powered[i] = on
         x_motors = x.copy()
         x_motors[n_u:n_u + n_r] = 0.0
         res[i] = float(np.max(np.abs(M @ x_motors - b)))  # the passive torques the motion needs
-        worst_slack[i] = slack
         for j, leg in enumerate(support):
             wrench[i, LEGS.index(leg)] = x[n_u + n_r + 6 * j: n_u + n_r + 6 * (j + 1)]
-    return out, res, wrench, worst_slack, powered
+    return out, res, wrench, powered
 
 
 def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "semi-active") -> dict:

@@ -163,7 +163,7 @@ def frontal_stick_figure(gait, config, gait3d=None, frames: int = 9):
     ax.set_ylim(-1, 26)
     ax.set_xlabel(f"sideways x (cm), frame k drawn {100 * shift:.0f} k cm to the right")
     ax.set_ylabel("height z (cm)")
-    ax.set_title(f"One step, frontal view, sway {100 * SWAY_AMPLITUDE_M:.0f} cm (solid: left leg, dashed: right; "
+    ax.set_title(f"One step, frontal view, sway {100 * g3.sway_amplitude_m:.1f} cm (solid: left leg, dashed: right; "
                  "blue SSP, orange DSP1, green DSP2)", fontsize=9)
     return fig
 
@@ -176,12 +176,11 @@ def zmp_ground_figure(metrics, log, config):
 
     fig, ax = plt.subplots(figsize=(9, 4))
     fz = np.nan_to_num(log.feet[:, [2, 8]])
-    weight = metrics["mass_kg"] * 9.81
     hw, hl = config.foot.width_m / 2, config.foot.length_m / 2
     step = max(1, int(round(0.25 / np.median(np.diff(log.times)))))
     for i in range(0, len(log.times), step):
         for k, leg in enumerate(("left", "right")):
-            if fz[i, k] > 0.02 * weight:
+            if fz[i, k] > 0:  # the soles the ZMP metric's polygon holds
                 x, y = log.foot_xyz[leg][i, :2]
                 ax.add_patch(plt.Rectangle(((y - hl) * 100, (x - hw) * 100), 2 * hl * 100, 2 * hw * 100,
                                            fill=False, color="0.6", lw=0.5))
@@ -223,9 +222,9 @@ def zmp_figure(metrics, log, config):
     fig, ax = plt.subplots(figsize=(9, 3.5))
     zmp = zmp_from_feet(log.feet)
     fz = np.nan_to_num(log.feet[:, [2, 8]])
-    weight = metrics["mass_kg"] * 9.81
+    # the soles bearing any load, as in the ZMP metric (metrics.walking_metrics)
     bounds = np.array([support_interval([log.foot_xyz["left"][i, 1], log.foot_xyz["right"][i, 1]],
-                                        fz[i] > 0.02 * weight, config.foot.length_m / 2) for i in range(len(log.times))])
+                                        fz[i] > 0, config.foot.length_m / 2) for i in range(len(log.times))])
     ax.fill_between(log.times, bounds[:, 0] * 100, bounds[:, 1] * 100, color="0.85", label="support polygon")
     ax.plot(log.times, zmp * 100, lw=0.8, label="ZMP (simulated contact forces)")
     ax.set_xlabel("time (s)")

@@ -252,7 +252,7 @@ def test_frontal_spring_design_recovers_a_known_spring_and_lowers_the_effort(gai
     """design_frontal_springs on a hand-made torque that a spring of 0.7 N*m/rad would cancel
     exactly gives 0.7 for that joint kind (and the lower bound where the spring would push the
     wrong way); on the 3D gait the designed springs lower the semi-active int u^2 dt."""
-    from biped_drake.frontal import FRONTAL_JOINTS, design_frontal_springs
+    from biped_drake.frontal import ROLL_YAW, design_frontal_springs
 
     names = list(gait3d.joint_names)
     q = gait3d.joints
@@ -267,7 +267,7 @@ def test_frontal_spring_design_recovers_a_known_spring_and_lowers_the_effort(gai
     designed = design_frontal_springs(bare, names, q, tau, np.ones_like(q, bool), gait.time, (0.0, 3.0))
     assert abs(designed.stiffness["hip_roll"] - 0.7) < 1e-12, designed.stiffness
     assert designed.stiffness["ankle_roll"] == 0.0, designed.stiffness
-    for kind in set(designed.stiffness) - set(FRONTAL_JOINTS):
+    for kind in set(designed.stiffness) - set(ROLL_YAW):
         assert designed.stiffness[kind] == bare.stiffness[kind], f"{kind}: a pitch spring changed"
     info = gait3d.info
     assert info["J"]["semi-active"] < info["J_without_frontal_springs"], info
