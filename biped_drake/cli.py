@@ -125,14 +125,11 @@ def build_parser() -> argparse.ArgumentParser:
 def _cmd_frontal(args) -> int:
     from .frontal import (PASSIVE_POWERED_3D, SWAY_AMPLITUDE_M, FrontalError, SwayUnreachable, build_gait_3d,
                           evaluate_gait_3d, optimize_sway, posture_rolls_vs_table_ii)
-    from .gait import Gait, GaitFileError, _plain
+    from .gait import _plain
     from .walking import SWING_POWERED
 
     config = _load(args.config)
-    try:
-        gait = Gait.load(args.gait)
-    except GaitFileError as e:
-        raise CliError(str(e)) from None
+    gait = _load_gait(args.gait)
     sway = args.sway if args.sway is not None else SWAY_AMPLITUDE_M
     kw = dict(swing_powered=SWING_POWERED, passive_powered=PASSIVE_POWERED_3D, frontal_springs=args.frontal_springs)
     tries = None
@@ -300,14 +297,18 @@ def _cmd_optimize(args) -> int:
     return 0
 
 
-def _gait(args):
+def _load_gait(path):
     from .gait import Gait, GaitFileError
-    if args.steps < 1:
-        raise CliError(f"--steps = {args.steps}: must be >= 1")
     try:
-        return Gait.load(args.gait)
+        return Gait.load(path)
     except GaitFileError as e:
         raise CliError(str(e)) from None
+
+
+def _gait(args):
+    if args.steps < 1:
+        raise CliError(f"--steps = {args.steps}: must be >= 1")
+    return _load_gait(args.gait)
 
 
 def _headline(m) -> str:
@@ -364,8 +365,6 @@ def _cmd_compare(args) -> int:
 
 
 def _cmd_optimize_collocation(args, config) -> int:
-    import math as _math
-
     from .evaluate import evaluate_gait, public
     from .gait import _plain
     from .optimize import optimize_collocation

@@ -424,7 +424,7 @@ def optimize_paper(config: BipedConfig, *, solver: str | None = None, spring_mod
     V's rule, phases in sequence with ZMP relaxed, then the ZMP check and lengthening of the
     failing phase (re-solved at the best K), then composite springs by eq. (19).
     free_rest_angles: the same procedure with the rest angles solved in the SSP stage (with the
-    swing they shape) instead of the rule, the closest variant that finds a step on this model."""
+    swing they shape) instead of the rule (on configs/paper.yaml it finds no step either, README)."""
     from tqdm import tqdm
 
     solver = solver or config.optimization.solver
@@ -479,7 +479,6 @@ def optimize_paper(config: BipedConfig, *, solver: str | None = None, spring_mod
             raise StepOptimizationError(f"paper method: ZMP still fails in {', '.join(failing)} at the longest "
                                         f"durations", chosen)
         grid = [tuple(chosen.shooting.spring_set(chosen.x).stiffness[j] for j in PITCH_JOINTS)]  # re-solve at the best K
-    wall = time.perf_counter() - start_time
     if spring_mode == "composite":
         composite = with_appended_springs(config, best.shooting.spring_set(best.x), eng.postures)
         st = eng.shooting(composite, best.shooting.durations, free_rest_angles=free_rest_angles)
