@@ -1,6 +1,5 @@
 """The three notebooks run end to end in short mode, and none is committed with outputs."""
 
-import os
 from pathlib import Path
 
 import nbformat

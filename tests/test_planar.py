@@ -8,7 +8,6 @@ from scipy.integrate import solve_ivp
 
 from biped_drake.dynamics import SagittalDynamics
 from biped_drake.gaitopt import Engine
-from biped_drake.planar import PlanarBiped
 from biped_drake import swing_kernel
 from biped_drake.stepmodel import (KIND_INDEX, SWING_ROWS, SpringParams, poly_basis, poly_eval, ssp_rollout, ssp_state,
                                    swing_derivative)
