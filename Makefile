@@ -13,11 +13,12 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-# the main job on the default config: optimal step (from the committed warm start), then
-# 10 steps semi-active and powered, the report in results/compare/; the 3D gait of that step
-# (results/gait3d.npz) and its 10 steps in 3D, the report in results/compare3d/
+# the main job on the default config: the optimal step from the default guess at the paper's
+# timing (SSP/DSP1/DSP2 0.5 s each), then 10 steps semi-active and powered, the report in
+# results/compare/; the 3D gait of that step (results/gait3d.npz) and its 10 steps in 3D, the
+# report in results/compare3d/
 demo: $(STAMP)
-	$(BIN)/biped-drake optimize --warm-start configs/warm_starts/paper_linear.yaml --out results
+	$(BIN)/biped-drake optimize --out results
 	$(BIN)/biped-drake compare --gait results/gait_simultaneous_linear.npz --steps 10 --out results/compare
 	$(BIN)/biped-drake frontal --gait results/gait_simultaneous_linear.npz --out results
 	$(BIN)/biped-drake compare --dim 3d --gait results/gait_simultaneous_linear.npz --gait3d results/gait3d.npz \

@@ -78,7 +78,7 @@ def main():
         r_g = model.pb.inverse_dynamics(q, zero, zero)
         r_i = model.pb.inverse_dynamics(q, v, a) - r_g
         r_d = np.zeros_like(v)
-        r_d[:, 3:] = model.b * v[:, 3:]
+        r_d[:, 3:] = np.where(ph.powered, model.b_on, model.b_off) * v[:, 3:]
         for name, r in (("gravity", r_g), ("inertia + Coriolis", r_i), ("joint damping", r_d)):
             part = np.where(ph.powered, joint_torque_of(model, ph.name, q, r), 0.0)
             parts_total[name] = parts_total.get(name, 0.0) + float(w @ np.sum(part ** 2, axis=1))

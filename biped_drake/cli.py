@@ -45,7 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
     stand = sub.add_parser("stand", help="hold posture 1 under PD + gravity feedforward and report drift and slip",
-                           description="Simulate the biped standing in posture 1 (both feet flat, l_step apart) "
+                           description="Simulate the biped standing in posture 1 (both feet flat, l_step / 2 apart) "
                                        "under PD + static feedforward, and report fall, drift, slip and speed.")
     stand.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
     stand.add_argument("--dim", choices=("sagittal", "3d"), default="3d", help="model dimension (default 3d)")
@@ -126,12 +126,11 @@ def _cmd_frontal(args) -> int:
     from .frontal import (PASSIVE_POWERED_3D, SWAY_AMPLITUDE_M, FrontalError, SwayUnreachable, build_gait_3d,
                           evaluate_gait_3d, optimize_sway, posture_rolls_vs_table_ii)
     from .gait import _plain
-    from .walking import SWING_POWERED
 
     config = _load(args.config)
     gait = _load_gait(args.gait)
     sway = args.sway if args.sway is not None else SWAY_AMPLITUDE_M
-    kw = dict(swing_powered=SWING_POWERED, passive_powered=PASSIVE_POWERED_3D, frontal_springs=args.frontal_springs)
+    kw = dict(swing_powered=gait.passive_motors(0), passive_powered=PASSIVE_POWERED_3D, frontal_springs=args.frontal_springs)
     tries = None
     try:
         if sway == "optimal":
@@ -266,7 +265,11 @@ def _cmd_optimize(args) -> int:
         print(f"error: {e}", file=sys.stderr)
         return EXIT_INFEASIBLE
     gait = solution_gait(sol, engine)
-    report = gait.info["evaluation"]
+    report = dict(gait.info["evaluation"])
+    powered = gait.info["evaluation_powered"]
+    if not powered["feasible"]:  # the same motion must also pass with the springs removed, all motors on
+        report["feasible"] = False
+        report["first_failing_check"] = report["first_failing_check"] or f"powered: {powered['first_failing_check']}"
     gait.info["feasible"] = bool(report["feasible"])
     stem = Path(args.out) / f"gait_{args.method}_{args.springs}"
     npz, _ = gait.save(stem)
@@ -288,6 +291,11 @@ def _cmd_optimize(args) -> int:
               f"clearance {1e3 * e['min_clearance_m']:.2f} mm, friction {e['max_friction_ratio']:.3f}, "
               f"ZMP margin {1e3 * e['min_zmp_margin_m']:.2f} mm (lift-off: {1e3 * e['liftoff_min_zmp_margin_m']:.1f} mm "
               f"for {1e3 * e['liftoff_zmp_outside_s']:.0f} ms), periodicity {e['periodicity_error']:.1e}")
+        for label, ev in (("semi-active", e), ("powered", gait.info.get("evaluation_powered"))):
+            if ev is not None:
+                cop = ", ".join(f"{where} {1e3 * m:.2f}" for where, m in ev["min_cop_margin_by_foot_m"].items())
+                print(f"  {label}: each foot's own CoP margin (mm, outside the lift-off window) {cop}; "
+                      f"feasible {ev['feasible']}")
         k = gait.springs.stiffness
         print(f"  K ankle/knee/hip = {k['ankle_pitch']:.3f}/{k['knee']:.3f}/{k['hip_pitch']:.3f} N*m/rad")
     if not report["feasible"]:

@@ -14,6 +14,7 @@ import math
 import typing
 from pathlib import Path
 
+import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_load_typed, yaml_dump_typed
 
@@ -47,7 +48,7 @@ class RobotParams:
         default_factory=lambda: LinkParams(0.09, 0.19, [0.045, -0.01, 0.025]))
     small_link_mass_kg: float = 0.002  # kg, assumption: each of the 3 intermediate links per leg
     foot_mass_kg: float = 0.01  # kg, assumption: the paper neglects the foot's weight
-    joint_damping_Nms_per_rad: float = 0.488  # N*m*s/rad, section V (identified on the prototype)
+    joint_damping_Nms_per_rad: float = 0.0165  # N*m*s/rad, mechanical (gears, bearings), motor on or off: section V's identified 0.488 less the servo's back-EMF damping 0.4715 (MotorParams; DESIGN)
 
 
 @dc.dataclass
@@ -71,7 +72,19 @@ class GaitTiming:
     t3_s: float = 0.5  # s, posture 3: swing foot lands, DSP starts (section V)
     t4_s: float = 1.0  # s, posture 4: control passes to the front leg (section V)
     t5_s: float = 1.5  # s, posture 5 = posture 1 with legs exchanged (section V)
-    step_length_m: float = 0.08  # m, distance between the ankles in DSP (section V, l_step)
+    step_length_m: float = 0.08  # m, l_step: the swing foot's travel per step (section V, DESIGN)
+
+    @property
+    def ankle_separation_m(self) -> float:
+        """Distance between the ankles in double support, m: l_step / 2 (the swing foot goes from
+        l_step / 2 behind the stance ankle to l_step / 2 in front of it, DESIGN)."""
+        return 0.5 * self.step_length_m
+
+    @property
+    def pelvis_advance_m(self) -> float:
+        """How far the robot moves forward per step, m: l_step / 2 (the paper's speed
+        l_step / (2 (t5 - t1)), section V)."""
+        return 0.5 * self.step_length_m
 
     @property
     def step_duration_s(self) -> float:
@@ -149,20 +162,38 @@ class SpringParams:
 class MotorParams:
     """DC gearmotor per joint (section VI: 'DC motors with gear reduction'; the paper names none).
 
-    Default: Pololu item 4845, "47:1 Metal Gearmotor 25Dx67L mm HP 12V" (46.85:1 spur gearbox).
-    Its published figures at 12 V: no-load 220 rpm and 0.3 A, stall 15 kg*cm (1.47 N*m) and 5.0 A.
-    Derived: R = 12 V / 5.0 A; k_t = (12 V - 0.3 A * R) / (220 rpm * 46.85) at the motor shaft;
-    efficiency = 1.47 N*m / (k_t * (5.0 - 0.3) A * 46.85). Assumption: the paper's motors are unknown.
+    Default: the ROBOTIS Dynamixel AX-12A servo, whose back-EMF damping (k_t N)^2 / R = 0.47
+    N*m*s/rad is section V's identified 0.488 (DESIGN). Its published figures at 12 V: stall
+    1.5 N*m at 1.5 A, no-load 59 rpm, 254:1 gear. Derived: R = 12 V / 1.5 A; k_e N = 12 V / 59 rpm
+    at the output, k_t = that / 254 at the motor; efficiency = 1.5 N*m / (k_t N * 1.5 A).
+    configs/readings/mechanical_damping.yaml has the earlier motor, a Pololu 4845 gearmotor on a
+    torque drive. Assumption: the paper's motors are unknown.
     """
 
-    name: str = "Pololu 4845: 47:1 Metal Gearmotor 25Dx67L mm HP 12V"
+    name: str = "ROBOTIS Dynamixel AX-12A (12 V, 254:1)"
     supply_voltage_V: float = 12.0  # V, datasheet nominal
-    winding_resistance_ohm: float = 2.4  # ohm, 12 V / 5.0 A stall (datasheet)
-    torque_constant_Nm_per_A: float = 0.01045  # N*m/A (= V*s/rad) at the motor shaft, from the no-load point
-    gear_ratio: float = 46.85  # 1, datasheet
-    gearbox_efficiency: float = 0.64  # 1, from the stall torque (see docstring)
-    no_load_current_A: float = 0.3  # A, datasheet (drawn only while the motor is powered and turning)
+    winding_resistance_ohm: float = 8.0  # ohm, 12 V / 1.5 A stall (datasheet)
+    torque_constant_Nm_per_A: float = 0.007647  # N*m/A (= V*s/rad) at the motor shaft, from the no-load speed
+    gear_ratio: float = 254.0  # 1, datasheet
+    gearbox_efficiency: float = 0.515  # 1, from the stall torque (see docstring)
+    no_load_current_A: float = 0.0  # A, not published (drawn only while the motor is powered and turning)
     count_no_load_current: bool = False  # add the no-load current to |I| of a powered motor (metrics)
+    back_emf_compensated: bool = False  # true: the drive cancels the back-EMF (torque control), no electrical damping; false: a voltage drive, whose back-EMF damps the joint by (k_t N)^2 / R while its driver is on (section II's d)
+
+    @property
+    def back_emf_damping_Nms_per_rad(self) -> float:
+        """Joint damping of the motor's back-EMF while its driver is on, N*m*s/rad:
+        (k_t N)^2 / R for an uncompensated voltage drive, 0 when the drive compensates it."""
+        if self.back_emf_compensated:
+            return 0.0
+        return (self.torque_constant_Nm_per_A * self.gear_ratio) ** 2 / self.winding_resistance_ohm
+
+
+def joint_damping(config: "BipedConfig", powered) -> np.ndarray:
+    """Damping a joint feels, N*m*s/rad: mechanical always, plus the motor's back-EMF damping
+    where its driver is on (`powered`: bool or bool array)."""
+    return config.robot.joint_damping_Nms_per_rad + config.motor.back_emf_damping_Nms_per_rad * np.asarray(
+        powered, float)
 
 
 @dc.dataclass
@@ -204,8 +235,9 @@ class OptimizationParams:
     min_normal_force_fraction: float = 0.05  # each foot in contact carries at least this share of the weight; assumption (margin for the simulation)
     zmp_margin_m: float = 0.001  # m, ZMP / CoP kept this far inside (the evaluator checks >= 0); assumption
     integration_step_s: float = 0.01  # s, largest Gamma_SSP step (linearly implicit trapezoid; finer after lift-off); assumption
-    dsp_samples: int = 61  # instants per DSP phase for J and the constraints; assumption
-    zmp_rule: str = "support_polygon"  # support_polygon (section III: ZMP of both feet) | per_foot (each foot's CoP in its sole)
+    dsp_samples: int = 121  # instants per DSP phase for J and the constraints; assumption
+    zmp_rule: str = "per_foot"  # per_foot (each loaded foot's CoP in its own sole, and so the ZMP of both in the polygon) | support_polygon (section III as written: only the ZMP of both feet)
+    dsp_passive_ankle: str = "passive"  # passive (the paper) | powered: the passive leg's ankle pitch motor on in double support, to hold its foot's CoP in its sole (README)
     liftoff_zmp_window_s: float = 0.05  # s, after lift-off the stance CoP is reported, not bounded (README); assumption
 
 
@@ -242,15 +274,19 @@ def dump_config(config: BipedConfig) -> str:
 
 
 def load_config(path: str | Path | None = None) -> BipedConfig:
-    """Load and validate a YAML config (default: configs/paper.yaml). Raises ConfigError."""
+    """Load and validate a YAML config (default: configs/paper.yaml). Raises ConfigError.
+
+    A config may name another as `base: FILE` (relative to itself): its own fields then
+    override the base's, section by section (a reading of the paper as a few changed values)."""
     path = Path(path) if path is not None else default_config_path()
     if not path.is_file():
         raise ConfigError(f"{path}: config file not found")
     text = path.read_text()
-    return config_from_yaml(text, source=str(path))
+    return config_from_yaml(text, source=str(path), folder=path.parent)
 
 
-def config_from_yaml(text: str, *, source: str = "<string>") -> BipedConfig:
+def _read_raw(text: str, source: str, folder: Path | None, seen: tuple = ()) -> dict:
+    """The YAML mapping of a config, its `base` chain merged in."""
     try:
         raw = yaml.safe_load(text)
     except yaml.YAMLError as e:
@@ -259,6 +295,30 @@ def config_from_yaml(text: str, *, source: str = "<string>") -> BipedConfig:
         raw = {}
     if not isinstance(raw, dict):
         raise ConfigError(f"{source}: top level must be a mapping of sections")
+    if "base" not in raw:
+        return raw
+    base = raw.pop("base")
+    if not isinstance(base, str) or folder is None:
+        raise ConfigError(f"{source}: base = {base!r}: expected the path of another config file")
+    path = (folder / base).resolve()
+    if not path.is_file():
+        raise ConfigError(f"{source}: base: {path}: config file not found")
+    if path in seen:
+        raise ConfigError(f"{source}: base: {path} includes itself")
+    return _merge(_read_raw(path.read_text(), str(path), path.parent, seen + (path,)), raw)
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = dict(base)
+    for key, value in over.items():
+        out[key] = _merge(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
+    return out
+
+
+def config_from_yaml(text: str, *, source: str = "<string>", folder: Path | None = None) -> BipedConfig:
+    raw = _read_raw(text, source, folder)
+    if "base" in text:  # merged from its base: load what was merged
+        text = yaml.safe_dump(raw, sort_keys=False)
     _check_schema(raw, BipedConfig, "", source)
     try:
         config = yaml_load_typed(schema=BipedConfig, data=text)
@@ -434,6 +494,8 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("optimization.zmp_margin_m", o.zmp_margin_m, "must be >= 0 and less than half the foot length")
     if o.zmp_rule not in ("support_polygon", "per_foot"):
         fail("optimization.zmp_rule", o.zmp_rule, "must be support_polygon or per_foot")
+    if o.dsp_passive_ankle not in ("powered", "passive"):
+        fail("optimization.dsp_passive_ankle", o.dsp_passive_ankle, "must be powered or passive")
     if o.dsp_samples < 5:
         fail("optimization.dsp_samples", o.dsp_samples, "must be >= 5")
     if o.liftoff_zmp_window_s < 0:

@@ -46,7 +46,8 @@ class SemiActiveSelector(LeafSystem):
 
     Inputs  `torque_command` (n_u, N*m), `fsm`, `active_leg`, `time_in_step` (from GaitSchedule).
     Output  `actuation` (n_u, N*m).
-    mode "semi-active": the powered leg's joints pass with gain 1, the other leg's with 0; the
+    mode "semi-active": the powered leg's joints pass with gain 1, the other leg's with 0 (but for
+    `swing_powered` in SSP, `dsp_powered` in DSP1/DSP2 and `passive_powered` always); the
     gains cross smoothly within `controller.handover_fraction_of_cycle` of one walking cycle,
     where a cycle is one step t1..t5 (the paper's eq. 15 cycle; 1.5 % of 1.5 s = 22.5 ms).
     mode "powered": every joint passes with gain 1.
@@ -58,12 +59,16 @@ class SemiActiveSelector(LeafSystem):
 
     def __init__(self, actuator_legs: np.ndarray, config: BipedConfig, *, mode: str = "semi-active",
                  effort_limits: np.ndarray | None = None, swing_powered: np.ndarray | None = None,
-                 passive_powered: np.ndarray | None = None):
+                 passive_powered: np.ndarray | None = None, dsp_powered: np.ndarray | None = None):
         super().__init__()
         # joints that stay powered on the leg in the air during SSP (the swing ankle, which sets
         # the light foot level for landing; README), one bool per actuator
         self._swing_powered = (np.zeros(len(actuator_legs), bool) if swing_powered is None
                                else np.asarray(swing_powered, bool))
+        # joints powered on both legs in double support (the passive ankle pitch, when the Gait
+        # was designed with it on: optimization.dsp_passive_ankle)
+        self._dsp_powered = (np.zeros(len(actuator_legs), bool) if dsp_powered is None
+                             else np.asarray(dsp_powered, bool))
         # joints powered on the passive leg in every phase (3D: its roll and yaw; README)
         self._passive_powered = (np.zeros(len(actuator_legs), bool) if passive_powered is None
                                  else np.asarray(passive_powered, bool))
@@ -98,6 +103,10 @@ class SemiActiveSelector(LeafSystem):
             fsm = int(round(self.GetInputPort("fsm").Eval(context)[0]))
             if fsm == Phase.SSP:
                 g = np.where(self._swing_powered, 1.0, g)
+        if self.mode == "semi-active" and self._dsp_powered.any():
+            fsm = int(round(self.GetInputPort("fsm").Eval(context)[0]))
+            if fsm in (Phase.DSP1, Phase.DSP2):
+                g = np.where(self._dsp_powered, 1.0, g)
         if self.mode == "semi-active" and self._passive_powered.any():
             g = np.where(self._passive_powered, 1.0, g)
         return g

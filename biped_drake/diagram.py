@@ -14,7 +14,9 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from .config import BipedConfig
+import numpy as np
+
+from .config import BipedConfig, joint_damping
 from .control import PdFeedforwardController, SemiActiveSelector
 from .model import AddBipedMultibody, BipedHandles
 from .schedule import GaitSchedule
@@ -37,11 +39,35 @@ class BipedDiagram:
     def plant_context(self, root_context):
         return self.handles.plant.GetMyContextFromRoot(root_context)
 
+    def apply_driver_damping(self, root_context, config: BipedConfig) -> None:
+        """Each joint's damping from its driver's state, as the plant's joint damping parameter:
+        mechanical always, plus the motor's back-EMF damping b_e times its driver gain (the
+        selector's `joint_gains` now). SAP integrates joint damping implicitly; the same torque
+        fed back through the actuation input would be explicit, and unstable on the light swing
+        foot (b_e dt / I_foot >> 2). Call it wherever the gains change (`driver_breakpoints`)."""
+        gains = self.selector.GetOutputPort("joint_gains").Eval(self.selector.GetMyContextFromRoot(root_context))
+        context = self.plant_context(root_context)
+        damping = joint_damping(config, gains)
+        for name, b in zip(self.handles.joint_names, damping):
+            self.handles.joint(name).SetDamping(context, float(b))
+
+
+def driver_breakpoints(timing, *, num_steps: int, window_s: float, time_step_s: float) -> np.ndarray:
+    """Times (s) at which a driver gain can change: each phase start, and every plant step
+    inside each hand-over window (the gains cross there, section VI)."""
+    T = timing.step_duration_s
+    t4 = timing.t4_s - timing.t1_s
+    times = [0.0]
+    for k in range(num_steps):
+        t0 = k * T
+        window = t0 + t4 - 0.5 * window_s + np.arange(0.0, window_s + time_step_s, time_step_s)
+        times.extend([t0, t0 + timing.t3_s - timing.t1_s, *window, t0 + T])
+    return np.unique(np.round(times, 9))
 
 def build_biped_diagram(config: BipedConfig, *, dim: str, springs: str, mode: str,
                         make_reference, num_steps: int, spring_set=None, log_period_s: float = 0.005,
                         meshcat=None, timing=None, swing_powered=None, passive_powered=None,
-                        level_passive_foot=False, extra=None) -> BipedDiagram:
+                        dsp_powered=None, level_passive_foot=False, extra=None) -> BipedDiagram:
     """Assemble the diagram. `make_reference(handles)` returns the reference LeafSystem."""
     builder = DiagramBuilder()
     handles = AddBipedMultibody(builder, config, dim=dim, springs=springs, spring_set=spring_set)
@@ -51,12 +77,12 @@ def build_biped_diagram(config: BipedConfig, *, dim: str, springs: str, mode: st
         timing, num_steps=num_steps, first_leg=config.controller.first_active_leg))
     reference = builder.AddNamedSystem("reference", make_reference(handles))
     controller = builder.AddNamedSystem("pd_feedforward", PdFeedforwardController.for_biped(handles, config))
+    def mask(kinds):  # joint kinds -> one bool per actuator
+        return None if kinds is None else [n.split("_", 1)[1] in kinds for n in handles.joint_names]
+
     selector = builder.AddNamedSystem("selector", SemiActiveSelector(
         handles.actuator_legs, dc.replace(config, timing=timing), mode=mode, effort_limits=handles.effort_limits(),
-        swing_powered=None if swing_powered is None else [n.split("_", 1)[1] in swing_powered
-                                                           for n in handles.joint_names],
-        passive_powered=None if passive_powered is None else [n.split("_", 1)[1] in passive_powered
-                                                               for n in handles.joint_names]))
+        swing_powered=mask(swing_powered), passive_powered=mask(passive_powered), dsp_powered=mask(dsp_powered)))
     builder.Connect(plant.get_state_output_port(), controller.GetInputPort("plant_state"))
     desired = reference.GetOutputPort("desired_state")
     if level_passive_foot:
@@ -86,12 +112,16 @@ def build_biped_diagram(config: BipedConfig, *, dim: str, springs: str, mode: st
                         state_logger, actuation_logger, gains_logger, visualizer, extras)
 
 
-def make_simulator(bd: BipedDiagram, q0, v0=None) -> Simulator:
+def make_simulator(bd: BipedDiagram, q0, v0=None, config: BipedConfig | None = None) -> Simulator:
+    """A simulator at positions q0 (and velocities v0); with `config`, the joints' damping
+    set from the drivers' state at t = 0 (`apply_driver_damping`)."""
     simulator = Simulator(bd.diagram)
     context = simulator.get_mutable_context()
     plant_context = bd.plant_context(context)
     bd.handles.plant.SetPositions(plant_context, q0)
     if v0 is not None:
         bd.handles.plant.SetVelocities(plant_context, v0)
+    if config is not None:
+        bd.apply_driver_damping(context, config)
     simulator.Initialize()
     return simulator

@@ -91,10 +91,11 @@ class SagittalDynamics:
         return np.array(out)
 
     # --- eq. (2) ----------------------------------------------------------------------------
-    def residual(self, q, v, a, u, wrenches: dict, k: dict, rest: dict, appended=None):
+    def residual(self, q, v, a, u, wrenches: dict, k: dict, rest: dict, appended=None, damping=None):
         """Generalized-force residual of eq. (2), size nv (zero on a consistent motion).
 
-        u: joint torques in actuator order (size 6); wrenches: leg -> (m_x, f_y, f_z).
+        u: joint torques in actuator order (size 6); wrenches: leg -> (m_x, f_y, f_z);
+        damping: per joint in actuator order, N*m*s/rad (default the config's mechanical one).
         """
         is_ad = any(_is_autodiff(x) for x in (q, v, a, u, *wrenches.values(), list(k.values())))
         T = AutoDiffXd if is_ad else float
@@ -110,7 +111,8 @@ class SagittalDynamics:
             F = SpatialForce_[T](np.array([w[0], zero, zero]), np.array([zero, w[1], w[2]]))
             impl.feet[leg].AddInForce(context, np.zeros(3), F, plant.world_frame(), forces)
         tau_id = plant.CalcInverseDynamics(context, _as(T, a), forces)
-        tau_joint = self.spring_torque(q, k, rest, appended) + self.damping * np.array(
+        b = self.damping if damping is None else damping
+        tau_joint = self.spring_torque(q, k, rest, appended) + b * np.array(
             [v[self.v_index[n]] for n in self.joint_names]) - u
         return tau_id + self.B @ tau_joint
 

@@ -5,31 +5,53 @@ interval and, at every sample, re-solves eq. (2) for the ground wrenches and the
 torques by linear algebra: the wrenches must balance the pelvis rows exactly; in double support
 the remaining freedom (the feet's internal force) is used to relieve the unpowered joints;
 what the unpowered joints would still need is the "passive torque" (zero for a truly
-semi-active gait). Then it checks sections III's constraints on those numbers.
+semi-active gait). A motor on the passive leg in double support (its ankle pitch, with
+`optimization.dsp_passive_ankle: powered`) gives the torque the Gait plans for it, as the
+feedforward does in the simulation, so the split of the load between the feet is the Gait's.
+Then it checks sections III's constraints on those numbers, and that each loaded foot's own
+centre of pressure is inside its sole (a flat foot can make no other wrench).
 """
 
 from __future__ import annotations
 
+import dataclasses as dc
 import math
 
 import numpy as np
 
-from .config import BipedConfig
+from .config import BipedConfig, joint_damping
 from .dynamics import SagittalDynamics
 from .gait import PHASE_NAMES, Gait
+from .springs import SpringSet
 
 CONTACTS = {0: ("left",), 1: ("left", "right"), 2: ("left", "right")}
+ACTIVE_LEG_COLUMNS = {0: range(0, 3), 1: range(0, 3), 2: range(3, 6)}  # tau columns of the active leg
 
 
-def solve_sample(dyn: SagittalDynamics, gait: Gait, phase: int, q, v, a):
-    """(powered torques (6,), wrenches {leg: (3,)}, passive torques (6,)) at one sample."""
+def prescribed_joints(gait: Gait, phase: int) -> np.ndarray:
+    """Columns of the motors on the passive leg in double support, whose torque the Gait plans
+    (the wrench split cannot set it: it sets the split)."""
+    if phase == 0:
+        return np.zeros(0, int)
+    return np.array([i for i in np.flatnonzero(gait.powered[phase]) if i not in ACTIVE_LEG_COLUMNS[phase]], int)
+
+
+def solve_sample(dyn: SagittalDynamics, gait: Gait, phase: int, q, v, a, planned=None, planned_wrenches=None):
+    """(powered torques (6,), wrenches {leg: (3,)}, passive torques (6,)) at one sample;
+    `planned` (6,) the Gait's torques there, used at `prescribed_joints` (none when None); `planned_wrenches`
+    {leg: (3,)}: where the unpowered joints leave the feet's split free, the split nearest them."""
     springs = gait.springs
     appended = springs.appended if springs.mode == "composite" else None
-    r0 = dyn.residual(q, v, a, np.zeros(6), {}, springs.stiffness, springs.rest_rad, appended)
+    fixed = prescribed_joints(gait, phase) if planned is not None else np.zeros(0, int)
+    given = np.zeros(6)
+    if fixed.size:
+        given[fixed] = planned[fixed]
+    damping = joint_damping(dyn.config, gait.powered[phase])  # back-EMF damping only where the driver is on
+    r0 = dyn.residual(q, v, a, given, {}, springs.stiffness, springs.rest_rad, appended, damping=damping)
     legs = CONTACTS[phase]
     # generalized force of each foot's (m_x, f_y, f_z) at its ankle point
     G = np.hstack([dyn.foot_jacobian(q, leg).T for leg in legs])
-    powered = np.flatnonzero(gait.powered[phase])
+    powered = np.array([i for i in np.flatnonzero(gait.powered[phase]) if i not in fixed], int)
     joint_rows = 3 + np.arange(6)  # the planar base owns rows 0..2; joints follow in actuator order
     unpowered_rows = np.array([joint_rows[i] for i in range(6) if i not in powered], dtype=int)
     base = np.arange(3)
@@ -43,10 +65,12 @@ def solve_sample(dyn: SagittalDynamics, gait: Gait, phase: int, q, v, a):
         Gu = G[unpowered_rows]
         y, *_ = np.linalg.lstsq(Gu @ N, r0[unpowered_rows] - Gu @ F0, rcond=None)
         F = F0 + N @ y
+    elif N.size and planned_wrenches is not None:
+        F = F0 + N @ (N.T @ (np.concatenate([planned_wrenches[leg] for leg in legs]) - F0))
     else:
         F = F0
     rest = r0 - G @ F
-    u = np.zeros(6)
+    u = given.copy()
     u[powered] = rest[joint_rows[powered]]
     passive = np.zeros(6)
     passive[[i for i in range(6) if i not in powered]] = rest[unpowered_rows]
@@ -66,17 +90,24 @@ def project_on_contacts(dyn: SagittalDynamics, q, v, a, legs):
 
 
 def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | None = None,
-                  oversample: int = 10, scheme: str = "hermite") -> dict:
+                  oversample: int = 10, scheme: str = "hermite", mode: str = "semi-active") -> dict:
     """Report of section III's constraints on a densely resampled gait; see module docstring.
 
-    `scheme` is the interpolation between knots (`Gait.sample`)."""
+    `scheme` is the interpolation between knots (`Gait.sample`). mode "powered": the same motion
+    on the robot without springs and with every motor on (the paper's comparison), the feet's
+    split of the load the one the Gait plans (its feedforward's) as far as balance allows."""
+    if mode not in ("semi-active", "powered"):
+        raise ValueError(f"mode = {mode!r}: must be semi-active or powered")
+    if mode == "powered":
+        gait = dc.replace(gait, powered=np.ones_like(gait.powered),
+                          springs=SpringSet("none", {j: 0.0 for j in gait.springs.stiffness}, dict(gait.springs.rest_rad), {}))
     dyn = dyn or SagittalDynamics(config)
     foot = config.foot
     L2 = foot.length_m / 2
     ha = foot.ankle_height_m
     mu = foot.mu_static
-    l_step = config.timing.step_length_m
-    foot_y = {"left": 0.0, "right": l_step}
+    spacing = config.timing.ankle_separation_m
+    foot_y = {"left": 0.0, "right": spacing}
     samples = []
     for p in range(3):
         idx = gait.phase_slice(p)
@@ -90,7 +121,13 @@ def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | No
         # the interpolant between knots leaves the contact feet's velocity and acceleration
         # slightly off zero; project them back (reported, so it is not hidden)
         v, a, contact_acc = project_on_contacts(dyn, q, v, a, CONTACTS[p])
-        u, wrenches, passive = solve_sample(dyn, gait, p, q, v, a)
+        _, i0, i1, _, s = gait.segment(t, phase=p)
+        planned = (1 - s) * gait.tau[i0] + s * gait.tau[i1]  # as GaitReference plays it
+        planned_wrenches = None
+        if mode == "powered":  # every motor on: the split is the feedforward's, no torque is prescribed
+            planned_wrenches = {leg: (1 - s) * gait.wrench(leg)[i0] + s * gait.wrench(leg)[i1] for leg in CONTACTS[p]}
+            planned = None
+        u, wrenches, passive = solve_sample(dyn, gait, p, q, v, a, planned, planned_wrenches)
         row = {"phase": p, "t": t, "u": u, "passive": passive, "wrenches": wrenches, "q": q,
                "contact_acc": contact_acc}
         legs = CONTACTS[p]
@@ -102,8 +139,10 @@ def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | No
         row["zmp_margin"] = min(row["zmp_y"] - lo, hi - row["zmp_y"]) if fz > 1e-9 else -math.inf
         row["friction"] = max(abs(w[1]) / w[2] if w[2] > 1e-9 else math.inf for w in wrenches.values())
         row["min_fn"] = min(w[2] for w in wrenches.values())
-        row["cop_margin"] = min(L2 - abs((w[0] - ha * w[1]) / w[2]) if w[2] > 1e-9 else -math.inf
-                                for w in wrenches.values())
+        # each foot's own CoP (m from its ankle, on the sole) against its half-length
+        row["cop_margin_by_foot"] = {leg: L2 - abs((w[0] - ha * w[1]) / w[2]) if w[2] > 1e-9 else -math.inf
+                                     for leg, w in wrenches.items()}
+        row["cop_margin"] = min(row["cop_margin_by_foot"].values())
         row["stance_drift"] = max(float(np.max(np.abs(dyn.foot_pose(q, leg) - [foot_y[leg], ha, 0.0])))
                                   for leg in legs)
         if p == 0:
@@ -138,10 +177,11 @@ def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | No
     posture_speed = max(float(np.max(np.abs(gait.v[i]))) for i in (first, t3_end, t3_start, last))
     q1 = gait.q[first].copy()
     q5_expected = dyn.mirror(q1)
-    q5_expected[0] += l_step
+    q5_expected[0] += spacing
     periodicity = max(float(np.max(np.abs(gait.q[last] - q5_expected))),
                       float(np.max(np.abs(gait.v[last] - dyn.mirror_v(gait.v[first])))))
     report = {
+        "mode": mode,
         "samples": len(rows),
         "oversample": oversample,
         "interpolation": scheme,
@@ -157,7 +197,10 @@ def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | No
         "liftoff_zmp_outside_s": float(sum(dt_window)),
         "worst_passive_torque_at": {"phase": PHASE_NAMES[worst_passive["phase"]], "t_s": float(worst_passive["t"])},
         "zmp_rule": config.optimization.zmp_rule,
-        "min_cop_margin_m": min(r["cop_margin"] for r in rows),
+        "min_cop_margin_m": min(r["cop_margin"] for r in outside),
+        "min_cop_margin_by_foot_m": {
+            f"{PHASE_NAMES[p]} {leg}": min(r["cop_margin_by_foot"][leg] for r in outside if r["phase"] == p)
+            for p in range(3) for leg in CONTACTS[p]},
         "max_stance_foot_drift": max(r["stance_drift"] for r in rows),
         "max_contact_acceleration_projected": max(r["contact_acc"] for r in rows),
         "max_continuity_error": cont,

@@ -27,8 +27,9 @@ from .springs import SpringSet, spring_generalized_force
 
 ROLL_YAW = ("hip_yaw", "hip_roll", "ankle_roll")
 PASSIVE_POWERED_3D = ROLL_YAW  # the passive leg's motors kept on in 3D (README: why)
-SWAY_AMPLITUDE_M = 0.05  # m, pelvis sideways over the stance foot: COM 2.8 cm out of the 4.5 cm to
-# the foot's centre (hip roll about 17 deg; Table II: 22.5 deg); an assumption
+SWAY_AMPLITUDE_M = 0.04  # m, pelvis sideways over the stance foot (hip roll about 12 deg; Table II:
+# 22.5 deg); an assumption: at 5 cm the 0.5 s DSP2 cannot stop the sway in time, and the sideways
+# ZMP passes the new stance sole's outer edge by 8.8 mm at t5 (README)
 
 
 class FrontalError(RuntimeError):
@@ -129,6 +130,7 @@ class Gait3D:
     # SSP the swing leg's unpowered joints (the 3D motion is not exactly its own passive swing)
     wrench: dict  # mode -> (N, 2, 6) ground wrench on each foot (left, right) at its ankle, world
     # [m_x, m_y, m_z (N*m), f_x, f_y, f_z (N)]; zero when the foot is in the air
+    powered: dict  # mode -> (N, 12) bool: the motors whose drivers are on (their back-EMF damps them)
     sway_amplitude_m: float
     joint_names: tuple
     springs: SpringSet  # the semi-active robot's springs: the Gait's pitch springs and the frontal ones
@@ -156,7 +158,7 @@ class Gait3D:
         for mode in MODES_3D:
             key = mode.replace("-", "_")
             arrays[f"tau_{key}"], arrays[f"residual_{key}"] = self.tau[mode], self.residual[mode]
-            arrays[f"wrench_{key}"] = self.wrench[mode]
+            arrays[f"wrench_{key}"], arrays[f"powered_{key}"] = self.wrench[mode], self.powered[mode]
         buffer = io.BytesIO()
         np.savez_compressed(buffer, **arrays)
         npz = write_atomic(stem.with_suffix(".npz"), buffer.getvalue())
@@ -179,6 +181,7 @@ class Gait3D:
                      tau={m: data[f"tau_{m.replace('-', '_')}"] for m in MODES_3D},
                      residual={m: data[f"residual_{m.replace('-', '_')}"] for m in MODES_3D},
                      wrench={m: data[f"wrench_{m.replace('-', '_')}"] for m in MODES_3D},
+                     powered={m: data[f"powered_{m.replace('-', '_')}"].astype(bool) for m in MODES_3D},
                      sway_amplitude_m=float(data["sway_amplitude_m"]),
                      joint_names=tuple(str(n) for n in data["joint_names"]),
                      springs=_spring_set(json.loads(str(data["springs_json"]))), info=json.loads(str(data["info_json"])))
@@ -195,7 +198,7 @@ class Gait3D:
         return g3
 
 
-SCHEMA_3D = "biped_drake.gait3d/1"
+SCHEMA_3D = "biped_drake.gait3d/2"  # /2: the motors on per sample (`powered`)
 MODES_3D = ("semi-active", "powered")
 
 
@@ -378,12 +381,13 @@ def build_gait_3d(gait: Gait, config: BipedConfig, *, amplitude_m: float, swing_
         springs = design_frontal_springs(bare, names, Q[:, jq], tau0, on0, gait.time,
                                          config.springs.stiffness_bounds_Nm_per_rad)
         info["J_without_frontal_springs"] = _effort(tau0, gait.time)
-    taus, residuals, wrenches = {}, {}, {}
+    taus, residuals, wrenches, on = {}, {}, {}, {}
     for mode in MODES_3D:
-        taus[mode], residuals[mode], wrenches[mode], _ = _torques(handles, config, gait, Q, V, A, mode=mode,
-                                                               springs=springs, **kw)
+        taus[mode], residuals[mode], wrenches[mode], on[mode] = _torques(handles, config, gait, Q, V, A, mode=mode,
+                                                                      springs=springs, **kw)
     info["J"] = {mode: _effort(taus[mode], gait.time) for mode in taus}
-    return Gait3D(Q, V, A, Q[:, jq], V[:, jv], taus, residuals, wrenches, float(amplitude_m), names, springs, info)
+    return Gait3D(Q, V, A, Q[:, jq], V[:, jv], taus, residuals, wrenches, on, float(amplitude_m), names, springs,
+                  info)
 
 
 def optimize_sway(gait: Gait, config: BipedConfig, *, bounds=(0.02, 0.06), step_m: float = 0.005,
@@ -562,7 +566,8 @@ def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, sw
     B = plant.MakeActuationMatrix()
     jv = np.array([plant.GetJointByName(n, handles.model).velocity_start() for n in names])
     damping = np.zeros(plant.num_velocities())
-    damping[jv] = [plant.GetJointByName(n, handles.model).default_damping() for n in names]
+    damping[jv] = [plant.GetJointByName(n, handles.model).default_damping() for n in names]  # mechanical
+    back_emf = config.motor.back_emf_damping_Nms_per_rad
     frames = {leg: plant.GetFrameByName(f"{leg}_foot", handles.model) for leg in LEGS}
     sag_rows = np.array([0, 4, 5])  # of [m_x, m_y, m_z, f_x, f_y, f_z]: the sagittal gait's part
     foot = _FootLimits(config)
@@ -588,9 +593,10 @@ def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, sw
             on = np.ones(len(names), bool)
         else:
             active = 0 if p in (0, 1) else 1
-            on = (leg_of == active) | np.array([k in passive_powered for k in kind])
+            on = (leg_of == active) | np.array([k in passive_powered or k in gait.passive_motors(p) for k in kind])
             if p == 0:
                 on |= np.array([k in swing_powered for k in kind])
+        b[jv[on]] += back_emf * V[i][jv[on]]  # a driver that is on adds its back-EMF damping
         Js = [plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, frames[leg], np.zeros(3),
                                                 plant.world_frame(), plant.world_frame()) for leg in support]
         # an unpowered joint of a leg in the air has neither motor nor floor to balance its row:

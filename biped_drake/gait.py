@@ -79,6 +79,13 @@ class Gait:
     def phase_slice(self, index: int) -> np.ndarray:
         return np.flatnonzero(self.phase == index)
 
+    def passive_motors(self, phase: int) -> tuple[str, ...]:
+        """Joint kinds whose motors are on at the passive leg in `phase` (0 SSP, 1 DSP1, 2 DSP2):
+        the swing ankle in SSP; the ankle in DSP with `optimization.dsp_passive_ankle: powered`.
+        The passive leg is the right one in SSP and DSP1 and the left one in DSP2."""
+        cols = range(3, 6) if phase in (0, 1) else range(0, 3)
+        return tuple(JOINT_ORDER[i].split("_", 1)[1] for i in cols if self.powered[phase][i])
+
     # --- files -------------------------------------------------------------------------------
     def save(self, stem: str | Path) -> tuple[Path, Path]:
         stem = Path(stem)

@@ -165,6 +165,32 @@ def _solve_all(st: StepShooting, x, *, solver, enforce_zmp, restarts=2):
     return x, m, n
 
 
+ZMP_HOMOTOPY_M = (-0.03, -0.02, -0.01, -0.005, 0.0)  # m, CoP margins on the way to the config's
+
+
+def _solve_enforced(st: StepShooting, x, *, solver):
+    """ZMP enforced from a ZMP-relaxed step: directly, and if that fails, by homotopy on the CoP
+    margin (the CoPs first allowed 3 cm outside their soles, then drawn in step by step to
+    `optimization.zmp_margin_m`); a jump from far outside lands SNOPT in a poor infeasible
+    point (measured: 'SSP: swing leg at posture 3' short by 0.015, J 2.95 against 0.63 relaxed).
+    Returns (x, measure, evaluations, path: the margins used)."""
+    final, m, n = _solve_all(st, x, solver=solver, enforce_zmp=True)
+    if m.violation <= FEASIBLE:
+        return final, m, n, [st.zmp_margin]
+    target = st.zmp_margin
+    path = [h for h in ZMP_HOMOTOPY_M if h < target] + [target]
+    try:
+        for margin in path:
+            st.zmp_margin = margin
+            x, m, k = _solve_all(st, x, solver=solver, enforce_zmp=True)
+            n += k
+            if m.violation > FEASIBLE:
+                break
+    finally:
+        st.zmp_margin = target
+    return x, measure(st, x), n, path
+
+
 def zmp_failing_phases(st: StepShooting, x) -> list[str]:
     """Phases whose ZMP / centre-of-pressure constraints fail at x (ZMP relaxed solutions)."""
     _, G, lo, hi, names = st.outputs(x[None], enforce_zmp=True)
@@ -232,9 +258,10 @@ def optimize_simultaneous(config: BipedConfig, *, solver: str | None = None, spr
             if m1.violation > FEASIBLE:
                 results.append((m1, None))
                 continue
-            final, m2, n2 = _solve_all(st, relaxed, solver=solver, enforce_zmp=True)
+            final, m2, n2, path = _solve_enforced(st, relaxed, solver=solver)
             evaluations += n2
-            log(f"  ... ZMP enforced J = {m2.J:.4g}, worst violation {m2.violation:.2e} ({m2.worst}) "
+            how = "" if len(path) == 1 else f" (CoP margin homotopy {', '.join(f'{1e3 * h:g}' for h in path)} mm)"
+            log(f"  ... ZMP enforced{how} J = {m2.J:.4g}, worst violation {m2.violation:.2e} ({m2.worst}) "
                 f"[{n2} evaluations, {time.perf_counter() - start_time:.0f} s]")
             results.append((m1, m2))
         ok = [m2 for _, m2 in results if m2 is not None and m2.violation <= FEASIBLE]
@@ -311,6 +338,20 @@ def load_warm_start(path):
     return {"parameters": gait.info["parameters"], "durations_s": gait.info["durations_s"]}
 
 
+def save_warm_start(gait, path, *, config_path: str, note: str):
+    """Write a Gait's optimizer parameters and durations as a warm-start YAML (atomic)."""
+    import yaml
+
+    from .io import write_atomic
+
+    info = gait.info
+    doc = {"schema": WARM_START_SCHEMA, "note": note, "config": config_path, "spring_mode": info["spring_mode"],
+           "free_rest_angles": info["free_rest_angles"], "J": float(info["J"]),
+           "durations_s": [float(d) for d in info["durations_s"]],
+           "parameters": [round(float(v), 12) for v in info["parameters"]]}
+    return write_atomic(path, yaml.safe_dump(doc, sort_keys=False, width=100))
+
+
 def _closest(factors, f):
     return int(np.argmin([abs(a - f) for a in factors]))
 
@@ -365,6 +406,7 @@ def solution_gait(sol: StepSolution, eng: Engine, *, evaluate: bool = True):
     if evaluate:
         report = evaluate_gait(gait, eng.config, dyn=eng.dyn)
         gait.info["evaluation"] = public(report)
+        gait.info["evaluation_powered"] = public(evaluate_gait(gait, eng.config, dyn=eng.dyn, mode="powered"))
     return gait
 
 
@@ -412,9 +454,12 @@ def _paper_phases(st: StepShooting, x, *, solver, log):
     """SSP, then DSP1 from its end state, then DSP2 from DSP1's (section IV, third modification)."""
     L = st.layout
     x, info = _paper_ssp(st, x, solver=solver, log=log)
-    d1 = np.r_[np.arange(L.size)[L.dsp1], np.arange(L.size)[L.t4_state]]
+    idx = np.arange(L.size)
+    ankle = lambda s: idx[s] if s is not None else idx[:0]  # noqa: E731  the passive ankle's torque, when powered
+    d1 = np.r_[idx[L.dsp1], idx[L.t4_state], ankle(L.dsp1_ankle)]
     x, _, _ = solve_subset(st, x, d1, ("DSP1",), solver=solver, enforce_zmp=False)
-    x, _, _ = solve_subset(st, x, np.arange(L.size)[L.dsp2], ("DSP2",), solver=solver, enforce_zmp=False)
+    x, _, _ = solve_subset(st, x, np.r_[idx[L.dsp2], ankle(L.dsp2_ankle)], ("DSP2",), solver=solver,
+                           enforce_zmp=False)
     return x, info
 
 

@@ -58,7 +58,7 @@ class StepProblem:
 
     @property
     def foot_y(self) -> dict:
-        return {"left": 0.0, "right": self.config.timing.step_length_m}
+        return {"left": 0.0, "right": self.config.timing.ankle_separation_m}
 
     def posture_q(self, index: int) -> np.ndarray:
         return self.postures.q_sagittal(index)

@@ -1,8 +1,9 @@
 """Quasi-static postures 1, 3, 5 (section III-2) by inverse kinematics on the sagittal model.
 
-Posture 1: both feet flat, the active (left) foot at y = 0, the passive foot l_step behind;
-posture 3: the swing foot has just landed l_step ahead of the active foot; posture 5: posture 1
-with the legs exchanged, l_step further on (periodicity, theta_d^1 = theta_d^5 mirrored).
+Posture 1: both feet flat, the active (left) foot at y = 0, the passive foot l_step / 2 behind;
+posture 3: the swing foot has just landed l_step / 2 ahead of the active foot (it travelled
+l_step); posture 5: posture 1 with the legs exchanged, l_step / 2 further on (periodicity,
+theta_d^1 = theta_d^5 mirrored). l_step / 2 = `timing.ankle_separation_m`.
 At 1 and 3 the COM is over the active foot (inside its sole, `postures.com_margin_m` in from
 the edges) and joint speeds are zero. Among such postures we take the one closest (least
 squares, rad) to Table II's active-leg angles, mapped onto the URDF convention as
@@ -120,11 +121,11 @@ def solve_postures(config: BipedConfig) -> Postures:
     if key in _POSTURES_CACHE:
         return _POSTURES_CACHE[key]
     handles = make_biped_plant(config, dim="sagittal", springs="none")
-    l_step = config.timing.step_length_m
+    spacing = config.timing.ankle_separation_m
     targets = {1: table_ii_targets(config.postures.posture1), 3: table_ii_targets(config.postures.posture3)}
-    p1 = _solve_one(handles, config, index=1, passive_foot_y=-l_step, target=targets[1])
-    p3 = _solve_one(handles, config, index=3, passive_foot_y=+l_step, target=targets[3])
-    result = Postures(by_index={1: p1, 3: p3, 5: p1.mirrored(l_step)}, active_leg="left", targets=targets,
+    p1 = _solve_one(handles, config, index=1, passive_foot_y=-spacing, target=targets[1])
+    p3 = _solve_one(handles, config, index=3, passive_foot_y=+spacing, target=targets[3])
+    result = Postures(by_index={1: p1, 3: p3, 5: p1.mirrored(spacing)}, active_leg="left", targets=targets,
                       handles=handles)
     _POSTURES_CACHE[key] = result
     return result
@@ -179,7 +180,7 @@ def _solve_one(handles, config: BipedConfig, *, index: int, passive_foot_y: floa
             f"{what}: unreachable ({result.get_solver_id().name()}: {result.get_solution_result().name}); "
             f"legs of {leg_length:.3f} m with knees bent at least "
             f"{config.postures.min_knee_flexion_deg} deg cannot span timing.step_length_m = "
-            f"{config.timing.step_length_m} m with the COM over the active foot")
+            f"{config.timing.step_length_m} m (ankles {abs(passive_foot_y):.3f} m apart) with the COM over the active foot")
     qs = result.GetSolution(q)
     joints = {f"{leg}_{j}": 0.0 for leg in LEGS for j in LEG_JOINTS}
     for name in handles.joint_names:

@@ -23,8 +23,7 @@ def compare_modes(gait, config, *, dim="sagittal", steps=10, out: Path, progress
     out = Path(out)
     if dim == "3d" and gait3d is None:  # built once: it holds both modes' torques, and the frontal figure draws it
         from .frontal import PASSIVE_POWERED_3D, SWAY_AMPLITUDE_M, build_gait_3d
-        from .walking import SWING_POWERED
-        gait3d = build_gait_3d(gait, config, amplitude_m=SWAY_AMPLITUDE_M, swing_powered=SWING_POWERED,
+        gait3d = build_gait_3d(gait, config, amplitude_m=SWAY_AMPLITUDE_M, swing_powered=gait.passive_motors(0),
                                passive_powered=PASSIVE_POWERED_3D)
     runs = {}
     for mode in ("semi-active", "powered"):

@@ -2,7 +2,8 @@
 
 Parameters: 7th-order polynomial coefficients of the active leg per phase (eq. 16), the active
 leg's state at t4, and the spring constants (tied between the legs, PITCH_JOINTS order) and,
-optionally, their rest angles. Everything else is computed: the swing leg by Gamma_SSP, the
+optionally, their rest angles; with `optimization.dsp_passive_ankle: powered`, the passive leg's
+ankle pitch torque in each DSP (a quintic: its end values and four bumps). Everything else is computed: the swing leg by Gamma_SSP, the
 passive leg in double support by Gamma_DSP, the wrenches and torques by eqs. (7) and (9).
 `StepShooting.outputs` evaluates a whole batch of parameter vectors at once and returns the
 cost J (eq. 15, trapezoid on each phase's grid) and every constraint of section III.
@@ -15,11 +16,11 @@ import math
 
 import numpy as np
 
-from .config import PITCH_JOINTS, BipedConfig
+from .config import PITCH_JOINTS, BipedConfig, joint_damping
 from .planar import PlanarBiped
 from .springs import SpringSet
-from .stepmodel import (BASE, LEG_COLS, SpringParams, StepModel, poly_basis, poly_eval, ssp_rollout,
-                        ssp_solution, wrench_rows)
+from .stepmodel import (BASE, LEG_COLS, SSP_POWERED, SpringParams, StepModel, poly_basis, poly_eval,
+                        ssp_rollout, ssp_solution, wrench_rows)
 
 
 class Layout:
@@ -31,18 +32,27 @@ class Layout:
     dsp2 = slice(30, 42)
     k = slice(42, 45)
 
-    def __init__(self, free_rest: bool, free_k_prime: bool = False, free_activation: bool = False):
+    def __init__(self, free_rest: bool, free_k_prime: bool = False, free_activation: bool = False,
+                 dsp_ankle: bool = False):
         self.rest = slice(45, 48) if free_rest else None
         end = 48 if free_rest else 45
         self.k_prime = slice(end, end + 3) if free_k_prime else None  # appended springs' k' (composite)
         end += 3 if free_k_prime else 0
         self.activation = slice(end, end + 3) if free_activation else None  # their activation angles
-        self.size = end + 3 if free_activation else end
+        end += 3 if free_activation else 0
+        # the passive ankle's motor torque in DSP1 and DSP2 (N*m), ANKLE_TORQUE_TERMS each
+        self.dsp1_ankle = slice(end, end + ANKLE_TORQUE_TERMS) if dsp_ankle else None
+        self.dsp2_ankle = slice(end + ANKLE_TORQUE_TERMS, end + 2 * ANKLE_TORQUE_TERMS) if dsp_ankle else None
+        self.size = end + 2 * ANKLE_TORQUE_TERMS if dsp_ankle else end
 
     def spring_columns(self) -> np.ndarray:
         """Columns of the spring numbers (K, and rest angles, k' and activation angles when free)."""
         idx = np.arange(self.size)
         return np.concatenate([idx[b] for b in (self.k, self.rest, self.k_prime, self.activation) if b is not None])
+
+
+ANKLE_TORQUE_TERMS = 6
+ANKLE_TORQUE_BASIS = [0, 2, 4, 5, 6, 7]  # poly_basis columns: the end values and the four bumps
 
 
 @dc.dataclass
@@ -70,15 +80,21 @@ class StepShooting:
                  dsp_samples: int | None = None):
         o = config.optimization
         self.config = config
-        self.model = StepModel(planar, damping=config.robot.joint_damping_Nms_per_rad,
-                               ankle_height=config.foot.ankle_height_m, step_length=config.timing.step_length_m,
+        self.model = StepModel(planar, damping_on=float(joint_damping(config, True)),
+                               damping_off=float(joint_damping(config, False)),
+                               ankle_height=config.foot.ankle_height_m, ankle_separation=config.timing.ankle_separation_m,
                                foot_length=config.foot.length_m)
         self.postures = postures
         self.springs = springs
         self.durations = tuple(float(d) for d in durations)
         if (free_k_prime or free_activation) and springs.mode != "composite":
             raise ValueError("free k' or activation angles need composite springs")
-        self.layout = Layout(free_rest_angles, free_k_prime, free_activation)
+        self.dsp_ankle_powered = o.dsp_passive_ankle == "powered"
+        self.layout = Layout(free_rest_angles, free_k_prime, free_activation, dsp_ankle=self.dsp_ankle_powered)
+        # motors on in double support, by active leg: that leg's, and the passive ankle's if powered
+        a = self.dsp_ankle_powered
+        self.dsp_powered = {"left": np.array([True, True, True, False, False, a]),
+                            "right": np.array([False, False, a, True, True, True])}
         h = integration_step or o.integration_step_s
         self.t_ssp = ssp_grid(self.durations[0], h)
         self.n_ssp = len(self.t_ssp) - 1
@@ -86,8 +102,9 @@ class StepShooting:
         self.n_dsp = dsp_samples or o.dsp_samples
         self.basis_ssp = poly_basis(self.t_ssp / self.durations[0])
         self.basis_dsp = poly_basis(np.linspace(0, 1, self.n_dsp))
+        self.basis_ankle = self.basis_dsp[0][:, ANKLE_TORQUE_BASIS]  # (n_dsp, 6)
         self.q1, self.q3, self.q5 = (postures.q_sagittal(i) for i in (1, 3, 5))
-        self.l_step = config.timing.step_length_m
+        self.spacing = config.timing.ankle_separation_m  # m, ankle to ankle in DSP
         self.weight = planar.mass * 9.81
         self.mu = config.foot.mu_static
         self.effort = float(min(effort_limits))
@@ -166,33 +183,36 @@ class StepShooting:
         x0 = np.tile(np.r_[self.q1[6:8], 0.0, 0.0], (len(first), 1))
         Xs = ssp_rollout(m, th[first], thd[first], thdd[first], x0, self.h, sub)
         q, v, a, F, tau = (arr[inverse] for arr in ssp_solution(m, th[first], thd[first], thdd[first], Xs, sub))
-        powered = np.array([True, True, True, False, False, True])
-        out.append(PhaseArrays("SSP", self.times["SSP"], q, v, a, F, np.zeros_like(F), tau, powered))
-        # DSP1: left leg active from posture 3 to the t4 state, right leg passive on its foot at +l
+        out.append(PhaseArrays("SSP", self.times["SSP"], q, v, a, F, np.zeros_like(F), tau, SSP_POWERED.copy()))
+        # DSP1: left leg active from posture 3 to the t4 state, right leg passive on its foot at +s
         # each DSP depends on its own coefficients, the t4 state and the springs: unique rows again
         idx = np.arange(L.size)
-        first, inverse = _unique_rows(X, np.r_[idx[L.dsp1], idx[L.t4_state], L.spring_columns()])
+        ankle1, ankle2 = (idx[s] if s is not None else idx[:0] for s in (L.dsp1_ankle, L.dsp2_ankle))
+        first, inverse = _unique_rows(X, np.r_[idx[L.dsp1], idx[L.t4_state], L.spring_columns(), ankle1])
         s4, n = X[first][:, L.t4_state], len(first)
         th, thd, thdd = poly_eval(self.basis_dsp, np.tile(self.q3[3:6], (n, 1)), zero[:n], s4[:, :3], s4[:, 3:],
                                   X[first][:, L.dsp1].reshape(n, 3, 4), self.durations[1])
-        d1 = [None if a is None else a[inverse] for a in self._dsp(th, thd, thdd, "left", 0.0, self.l_step,
-                                                                    sp.rows(first))]
-        out.append(PhaseArrays("DSP1", self.times["DSP1"], *d1[:6],
-                               np.array([True, True, True, False, False, False]), d1[6]))
+        d1 = [None if a is None else a[inverse] for a in self._dsp(th, thd, thdd, "left", 0.0, self.spacing,
+                                                                    sp.rows(first), self._ankle(X[first], ankle1))]
+        out.append(PhaseArrays("DSP1", self.times["DSP1"], *d1[:6], self.dsp_powered["left"], d1[6]))
         # DSP2: right leg active from its t4 state (continuity) to posture 5, left leg passive
-        first, inverse = _unique_rows(X, np.r_[idx[L.dsp2], idx[L.t4_state], L.spring_columns()])
+        first, inverse = _unique_rows(X, np.r_[idx[L.dsp2], idx[L.t4_state], L.spring_columns(), ankle2])
         n = len(first)
         q4, v4 = d1[0][first, -1], d1[1][first, -1]
         th, thd, thdd = poly_eval(self.basis_dsp, q4[:, 6:9], v4[:, 6:9], np.tile(self.q5[6:9], (n, 1)), zero[:n],
                                   X[first][:, L.dsp2].reshape(n, 3, 4), self.durations[2])
-        d2 = [None if a is None else a[inverse] for a in self._dsp(th, thd, thdd, "right", self.l_step, 0.0,
-                                                                    sp.rows(first))]
-        out.append(PhaseArrays("DSP2", self.times["DSP2"], *d2[:6],
-                               np.array([False, False, False, True, True, True]), d2[6]))
+        d2 = [None if a is None else a[inverse] for a in self._dsp(th, thd, thdd, "right", self.spacing, 0.0,
+                                                                    sp.rows(first), self._ankle(X[first], ankle2))]
+        out.append(PhaseArrays("DSP2", self.times["DSP2"], *d2[:6], self.dsp_powered["right"], d2[6]))
         return out
 
-    def _dsp(self, th, thd, thdd, active, active_y, passive_y, sp):
-        """Gamma_DSP and eqs. (7), (9): both feet flat and still, passive joints torque-free."""
+    def _ankle(self, X, cols):
+        """The passive ankle's motor torque on the DSP grid (B, n_dsp), N*m; None when unpowered."""
+        return None if len(cols) == 0 else X[:, cols] @ self.basis_ankle.T
+
+    def _dsp(self, th, thd, thdd, active, active_y, passive_y, sp, ankle_torque=None):
+        """Gamma_DSP and eqs. (7), (9): both feet flat and still, the passive joints torque-free
+        but for `ankle_torque` (B, n) at the passive ankle pitch when its motor is on."""
         m = self.model
         passive = "right" if active == "left" else "left"
         ca, cp = LEG_COLS[active], LEG_COLS[passive]
@@ -212,13 +232,17 @@ class StepShooting:
         a[..., ca] = thdd
         a = m.solve_unknown(JA, m.contact_bias(q, v, active, frames), a, BASE)
         a = m.solve_unknown(JP, m.contact_bias(q, v, passive, frames), a, cp)
-        r = wrench_rows(m, q, v, a, sp)
+        r = wrench_rows(m, q, v, a, sp, self.dsp_powered[active])
+        if ankle_torque is not None:
+            r[..., cp[2]] -= ankle_torque
         FP = np.linalg.solve(np.swapaxes(JP[..., :, cp], -1, -2), r[..., cp][..., None])[..., 0]
         r = r - np.einsum("...ji,...j->...i", JP, FP)
         FA = np.linalg.solve(np.swapaxes(JA[..., :, BASE], -1, -2), r[..., BASE][..., None])[..., 0]
         r = r - np.einsum("...ji,...j->...i", JA, FA)
         tau = r[..., 3:]
         tau[..., cp - 3] = 0.0  # zero by construction (solved above); keep exact zeros
+        if ankle_torque is not None:
+            tau[..., cp[2] - 3] = ankle_torque
         fl, fr = (FA, FP) if active == "left" else (FP, FA)
         return q, v, a, fl, fr, tau, reach
 
@@ -232,10 +256,13 @@ class StepShooting:
         J = np.zeros(B)
         g, lo, names = [], [], []
 
-        def add(name, values, lower):
+        up = []
+
+        def add(name, values, lower, upper=np.inf):
             values = values.reshape(B, -1)
             g.append(values)
             lo.append(np.full(values.shape[1], lower))
+            up.append(np.full(values.shape[1], upper))
             names.extend([name] * values.shape[1])
 
         for ph in phases:
@@ -260,19 +287,21 @@ class StepShooting:
             if ph.name != "SSP" and self.zmp_rule == "support_polygon":
                 # ZMP of both feet inside [rear heel, front toe] (the paper's criterion), N*m
                 moment, fz = 0.0, 0.0
-                for y, f in ((0.0, ph.f_left), (self.l_step, ph.f_right)):
+                for y, f in ((0.0, ph.f_left), (self.spacing, ph.f_right)):
                     moment = moment + y * f[..., 2] + f[..., 0] - self.model.ankle_z * f[..., 1]
                     fz = fz + f[..., 2]
                 lo_y = -self.model.foot_half + self.zmp_margin
-                hi_y = self.l_step + self.model.foot_half - self.zmp_margin
+                hi_y = self.spacing + self.model.foot_half - self.zmp_margin
                 margin = np.minimum(moment - lo_y * fz, hi_y * fz - moment)
                 add(f"{ph.name}: ZMP in the support polygon", margin, 0.0 if enforce_zmp else -np.inf)
             if ph.reach is not None:
                 add(f"{ph.name}: passive leg reach", 0.995 - ph.reach, 0.0)
         ssp = phases[0]
         end = np.concatenate([ssp.q[:, -1, 6:8] - self.q3[6:8], ssp.v[:, -1, 6:8]], axis=-1)
-        add("SSP: swing leg at posture 3 (angle, rate)", end, 0.0)
-        g_eq = len(names) - 4
+        add("SSP: swing leg at posture 3 (angle, rate)", end, 0.0, 0.0)
+        # a motor on through the hand-over keeps its torque continuous at t4 (N*m)
+        on = phases[1].powered & phases[2].powered
+        add("DSP2: torque continuous at t4", phases[2].tau[:, 0, on] - phases[1].tau[:, -1, on], 0.0, 0.0)
         _, origins, _ = self.model.pb.frames(ssp.q)
         sole = origins[..., self.model.foot["right"], 1] - self.model.ankle_z
         s = ssp.time / ssp.time[-1]
@@ -280,8 +309,7 @@ class StepShooting:
         add("SSP: swing foot clearance", clear[:, ::max(1, self.ssp_stride // 2)], 0.0)
         G = np.concatenate(g, axis=1)
         lower = np.concatenate(lo)
-        upper = np.full(lower.shape, np.inf)
-        upper[g_eq:g_eq + 4] = 0.0
+        upper = np.concatenate(up)
         return J, G, lower, upper, names
 
 

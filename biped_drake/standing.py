@@ -1,4 +1,4 @@
-"""Standing under PD + static feedforward in posture 1 (both feet flat, l_step apart)."""
+"""Standing under PD + static feedforward in posture 1 (both feet flat, l_step / 2 apart)."""
 
 from __future__ import annotations
 
@@ -53,7 +53,7 @@ def run_standing(config: BipedConfig, *, dim: str = "3d", springs: str | None = 
                              make_reference=make_reference, num_steps=0, spring_set=spring_set,
                              meshcat=meshcat)
     q0 = posture_to_q(bd.handles, postures.by_index[1])
-    simulator = make_simulator(bd, q0)
+    simulator = make_simulator(bd, q0, config=config)
     if meshcat is not None:
         bd.meshcat_visualizer.StartRecording()
     start = time.perf_counter()

@@ -1,7 +1,7 @@
 """The paper's step operators on the fast sagittal model (section II), batched.
 
-One step, left leg active until t4, left foot at y = 0, right foot at -l_step (posture 1) and
-+l_step after landing (posture 3). Active-leg joints follow 7th-order polynomials (eq. 16);
+One step, left leg active until t4, left foot at y = 0, right foot at -s (posture 1) and +s
+after landing (posture 3), s = l_step / 2 the ankle separation (the swing foot travels l_step). Active-leg joints follow 7th-order polynomials (eq. 16);
 everything else follows from them:
   Gamma_SSP  the swing leg (hip, knee) integrated forward (RK4) under its springs and damping
              alone, with the stance foot flat and fixed; the swing ankle keeps the light foot
@@ -98,12 +98,13 @@ class SpringParams:
 class StepModel:
     """Kinematics and dynamics of one semi-active step, batched."""
 
-    def __init__(self, planar: PlanarBiped, *, damping: float, ankle_height: float, step_length: float,
-                 foot_length: float):
+    def __init__(self, planar: PlanarBiped, *, damping_on: float, damping_off: float, ankle_height: float,
+                 ankle_separation: float, foot_length: float):
         self.pb = planar
-        self.b = damping
+        self.b_on = damping_on  # N*m*s/rad, a joint whose motor driver is on (config.joint_damping)
+        self.b_off = damping_off  # N*m*s/rad, a joint whose driver is off
         self.ankle_z = ankle_height
-        self.l_step = step_length
+        self.spacing = ankle_separation  # m, ankle to ankle in double support
         self.foot_half = foot_length / 2
         g = planar.groups
         self.knee_offset = g[planar.by_name["left_shank"]].offset  # knee in the thigh frame
@@ -165,9 +166,10 @@ class StepModel:
         return x
 
     # dynamics --------------------------------------------------------------------------------
-    def joint_torque(self, q, v, springs: SpringParams):
-        """Springs and damping at the six joints (paper's sign, as eq. 2's K(theta - rest) + d)."""
-        return springs.torque(q[..., 3:]) + self.b * v[..., 3:]
+    def joint_torque(self, q, v, springs: SpringParams, powered):
+        """Springs and damping at the six joints (paper's sign, as eq. 2's K(theta - rest) + d);
+        `powered` (6,) bool: whose driver is on (and so whose back-EMF damps it)."""
+        return springs.torque(q[..., 3:]) + np.where(powered, self.b_on, self.b_off) * v[..., 3:]
 
 
 # --- single support: Gamma_SSP --------------------------------------------------------------
@@ -211,6 +213,7 @@ def _stance_acceleration(model: StepModel, q, v, frames, J, thdd_a):
 
 
 SWING_ROWS = np.array([6, 7])
+SSP_POWERED = np.array([True, True, True, False, False, True])  # the stance leg and the swing ankle
 # a = a_known + SWING_DIRECTIONS @ (swing hip, knee accelerations): the swing ankle keeps the
 # foot level, ankle = -(pelvis pitch + hip - knee)
 SWING_DIRECTIONS = np.zeros((9, 2))
@@ -231,7 +234,7 @@ def swing_derivative(model: StepModel, qs, vs, as_, x, springs: SpringParams, su
     v[..., 8] = -(vs[..., 2] + x[..., 2] - x[..., 3])
     a[..., 8] = -as_[..., 2]
     Mr, hr = model.pb.mass_matrix_rows_and_bias(q, v, SWING_ROWS, subtree)
-    tau_j = model.joint_torque(q, v, springs)[..., 3:5]
+    tau_j = model.joint_torque(q, v, springs, SSP_POWERED)[..., 3:5]
     lhs = Mr @ SWING_DIRECTIONS
     rhs = -(np.einsum("...ij,...j->...i", Mr, a) + hr + tau_j)
     w = np.linalg.solve(lhs, rhs[..., None])[..., 0]
@@ -250,13 +253,15 @@ def ssp_rollout(model: StepModel, th_a, thd_a, thdd_a, x0, h, springs: SpringPar
         model.swing_tables = swing_kernel.SwingTables(model.pb, SWING_ROWS)
     qs, vs, as_ = stance_motion(model, th_a, thd_a, thdd_a)
     spring = swing_kernel.spring_rows(springs, KIND_INDEX[3], KIND_INDEX[4])
-    return swing_kernel.rollout(model.swing_tables, qs, vs, as_, x0, h, spring, model.b)
+    assert not SSP_POWERED[3:5].any(), "the kernel damps the swing hip and knee as unpowered joints"
+    return swing_kernel.rollout(model.swing_tables, qs, vs, as_, x0, h, spring, model.b_off)
 
 
-def wrench_rows(model: StepModel, q, v, a, springs: SpringParams, frames=None):
-    """Generalized force eq. (2) needs before motors and ground: ID + springs + damping."""
+def wrench_rows(model: StepModel, q, v, a, springs: SpringParams, powered):
+    """Generalized force eq. (2) needs before motors and ground: ID + springs + damping
+    (`powered` (6,) bool: the joints whose drivers are on)."""
     r = model.pb.inverse_dynamics(q, v, a)
-    r[..., 3:] += model.joint_torque(q, v, springs)
+    r[..., 3:] += model.joint_torque(q, v, springs, powered)
     return r
 
 
@@ -272,7 +277,7 @@ def ssp_solution(model: StepModel, th_a, thd_a, thdd_a, X, springs: SpringParams
     a[..., :6] = as_
     a[..., 8] = -as_[..., 2]
     a += np.einsum("ij,...j->...i", SWING_DIRECTIONS, w)
-    r = wrench_rows(model, q, v, a, springs)
+    r = wrench_rows(model, q, v, a, springs, SSP_POWERED)
     F = np.linalg.solve(np.swapaxes(J[..., :, BASE], -1, -2), r[..., BASE][..., None])[..., 0]
     tau = r[..., 3:] - np.einsum("...ji,...j->...i", J[..., :, 3:], F)
     return q, v, a, F, tau

@@ -20,7 +20,7 @@ from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem, Valu
 from pydrake.systems.primitives import LogVectorOutput
 
 from .config import LEGS, BipedConfig, GaitTiming
-from .diagram import build_biped_diagram, make_simulator
+from .diagram import build_biped_diagram, driver_breakpoints, make_simulator
 from .gait import JOINT_ORDER, Gait
 from .postures import Posture, posture_to_q
 from .springs import spring_torque
@@ -28,7 +28,6 @@ from .schedule import Phase, schedule_at
 
 MODES = ("semi-active", "powered")
 DSP_CONTACT_GRACE_S = 0.1  # s after landing before a foot without contact counts as a fall
-SWING_POWERED = ("ankle_pitch",)
 
 
 class WalkingError(RuntimeError):
@@ -55,10 +54,13 @@ class GaitReference(LeafSystem):
     odd k; before t = 0 and after the last step it holds the first / last posture.
     Outputs `desired_state` [q_d; v_d] (2 n_u, rad, rad/s) and `feedforward_torque` (n_u, N*m)
     in the plant's actuator order; joints the Gait does not move (roll, yaw) get zeros.
-    mode "powered": the feedforward adds the torques the removed springs gave, -K (theta - rest).
+    mode "powered": the feedforward adds the torques the removed springs gave, -K (theta - rest),
+    and, at the joints the Gait leaves unpowered, the back-EMF damping their drivers now add
+    (b_e theta_dot, N*m*s/rad; zero for a compensated drive).
     """
 
-    def __init__(self, gait: Gait, joint_names, *, num_steps: int, mode: str, gait3d=None):
+    def __init__(self, gait: Gait, joint_names, *, num_steps: int, mode: str, gait3d=None,
+                 back_emf_damping: float = 0.0):
         super().__init__()
         self.gait = gait
         self.gait3d = gait3d
@@ -75,6 +77,8 @@ class GaitReference(LeafSystem):
         if mode == "powered" and gait.springs.mode != "none":
             # eq. (2): u = ... + K (theta - rest) ...; without the springs the motors give -K (theta - rest)
             ff = ff - np.stack([spring_torque(k, gait.q[:, 3 + i], gait.springs) for i, k in enumerate(kinds)], axis=1)
+        if mode == "powered":
+            ff = ff + back_emf_damping * gait.v[:, 3:9] * ~gait.powered[gait.phase]
         self._ff = ff
         n = len(joint_names)
         # one sample per context time, shared by both outputs (they are evaluated every step)
@@ -287,7 +291,8 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
     springs = gait.springs.mode if mode == "semi-active" else "none"
     spring_set = gait.springs if mode == "semi-active" else None
 
-    swing_powered = tuple(swing_powered) if swing_powered is not None else SWING_POWERED
+    swing_powered = tuple(swing_powered) if swing_powered is not None else gait.passive_motors(0)
+    dsp_powered = tuple(sorted(set(gait.passive_motors(1)) | set(gait.passive_motors(2))))
     if dim == "3d":
         from .frontal import PASSIVE_POWERED_3D, SWAY_AMPLITUDE_M, build_gait_3d
         passive_powered = tuple(passive_powered) if passive_powered is not None else PASSIVE_POWERED_3D
@@ -299,7 +304,8 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
             spring_set = gait3d.springs  # with the frontal springs designed on the 3D motion
 
     def make_reference(handles):
-        return GaitReference(gait, handles.joint_names, num_steps=steps, mode=mode, gait3d=gait3d)
+        return GaitReference(gait, handles.joint_names, num_steps=steps, mode=mode, gait3d=gait3d,
+                             back_emf_damping=config.motor.back_emf_damping_Nms_per_rad)
 
     def extra(builder, handles, schedule):
         contacts = builder.AddNamedSystem("foot_contacts", FootContacts(handles.plant, handles.model))
@@ -311,14 +317,15 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
 
     bd = build_biped_diagram(config, dim=dim, springs=springs, mode=mode, make_reference=make_reference,
                              num_steps=steps, spring_set=spring_set, meshcat=meshcat, timing=timing,
-                             swing_powered=swing_powered, passive_powered=passive_powered, extra=extra,
+                             swing_powered=swing_powered, passive_powered=passive_powered,
+                             dsp_powered=dsp_powered, extra=extra,
                              log_period_s=log_period_s,
                              level_passive_foot=(dim == "3d" and mode == "semi-active") if level_passive_foot is None
                              else level_passive_foot)
     handles = bd.handles
     plant = handles.plant
     q0 = gait3d.q[0] if gait3d is not None else initial_positions(handles, gait)
-    simulator = make_simulator(bd, q0)
+    simulator = make_simulator(bd, q0, config=config)
     pelvis = plant.GetBodyByName("pelvis", handles.model)
     fall_height = config.simulation.fall_pelvis_height_m
     fall_roll = config.simulation.fall_pelvis_roll_deg
@@ -353,13 +360,21 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
         bd.meshcat_visualizer.StartRecording()
     duration = steps * timing.step_duration_s + rest_s
     start = time.perf_counter()
-    simulator.AdvanceTo(duration)
+    if config.motor.back_emf_damping_Nms_per_rad > 0:  # the drivers' damping follows their gains
+        context = simulator.get_mutable_context()
+        for t in driver_breakpoints(timing, num_steps=steps, window_s=bd.selector.window_s,
+                                    time_step_s=config.simulation.time_step_s):
+            if t > 0 and not fall:
+                simulator.AdvanceTo(min(t, duration))
+                bd.apply_driver_damping(context, config)
+    if not fall:
+        simulator.AdvanceTo(duration)
     wall = time.perf_counter() - start
     if meshcat is not None:
         bd.meshcat_visualizer.StopRecording()
         bd.meshcat_visualizer.PublishRecording()
     context = simulator.get_context()
-    log = _collect(bd, context, gait, spring_set)
+    log = _collect(bd, context, gait, spring_set, config.motor.back_emf_damping_Nms_per_rad)
     metrics = walking_metrics(log, config, gait, timing=timing, steps=steps, mode=mode, dim=dim)
     sim_time = float(context.get_time())
     metrics.update({"fell": bool(fall), "real_time_factor": sim_time / wall, "wall_time_s": wall,
@@ -372,7 +387,9 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
     return metrics, log, bd
 
 
-def _collect(bd, context, gait, spring_set=None) -> WalkingLog:
+def _collect(bd, context, gait, spring_set=None, back_emf_damping: float = 0.0) -> WalkingLog:
+    """The run's logs; the motor torque is the commanded one less the back-EMF's g b_e w (the
+    plant applies that part as joint damping, `BipedDiagram.apply_driver_damping`)."""
     handles = bd.handles
     plant = handles.plant
     xs = bd.state_logger.FindLog(context)
@@ -396,6 +413,7 @@ def _collect(bd, context, gait, spring_set=None) -> WalkingLog:
     else:
         ks = np.stack([spring_torque(k, X[:, qi[i]], springs) if k in springs.stiffness else np.zeros(n)
                        for i, k in enumerate(kinds)], axis=1)
+    tau = tau - back_emf_damping * gains * X[:, vi]
     return WalkingLog(times, X[:, :nq], X[:, nq:], tau, gains, desired, feet, X[:, qi], X[:, vi],
                       tracks["pelvis"], {leg: tracks[f"{leg}_foot"] for leg in LEGS}, list(handles.joint_names), ks,
                       *foot_orientations(handles, X[:, :nq]))

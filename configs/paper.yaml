@@ -17,7 +17,7 @@ robot:
     com_m: [0.045, -0.01, 0.025]  # m, Table I r_c,3 from the left hip
   small_link_mass_kg: 0.002     # kg, assumption: each intermediate (yaw, roll, ankle) link
   foot_mass_kg: 0.01            # kg, assumption: the paper neglects the foot's weight
-  joint_damping_Nms_per_rad: 0.488  # N*m*s/rad, section V (identified on the prototype)
+  joint_damping_Nms_per_rad: 0.0165  # N*m*s/rad, mechanical (gears, bearings), motor on or off: section V's identified 0.488 less the servo's back-EMF 0.4715 (motor: below; DESIGN)
 
 foot:
   length_m: 0.07                # m, along y; assumption (not in the paper)
@@ -33,7 +33,7 @@ timing:
   t3_s: 0.5                     # s, posture 3, section V
   t4_s: 1.0                     # s, posture 4 (control hand-over), section V
   t5_s: 1.5                     # s, posture 5, section V
-  step_length_m: 0.08           # m, l_step: distance between the ankles in DSP, section V
+  step_length_m: 0.08           # m, l_step, section V: the swing foot's travel per step (4 cm behind the stance ankle to 4 cm in front); the ankles are l_step/2 apart in DSP and the pelvis advances l_step/2 per step (DESIGN)
 
 postures:
   posture1:                     # Table II posture 1, degrees (printed "X/180", unit rad)
@@ -75,15 +75,16 @@ springs:
     activation_angles_deg: {}   # deg, explicit per pitch joint (overrides the margin rule)
     k_prime_Nm_per_rad: {}      # N*m/rad, explicit per pitch joint (overrides eq. 19)
 
-motor:                          # Pololu 4845 (47:1 25D HP 12 V gearmotor); assumption: paper names none
-  name: "Pololu 4845: 47:1 Metal Gearmotor 25Dx67L mm HP 12V"
-  supply_voltage_V: 12.0        # V, datasheet
-  winding_resistance_ohm: 2.4   # ohm, 12 V / 5.0 A stall current (datasheet)
-  torque_constant_Nm_per_A: 0.01045  # N*m/A at the motor, from 220 rpm, 0.3 A no-load at 12 V
-  gear_ratio: 46.85             # 1, datasheet
-  gearbox_efficiency: 0.64      # 1, from the 15 kg*cm (1.47 N*m) stall torque
-  no_load_current_A: 0.3        # A, datasheet
+motor:                          # ROBOTIS Dynamixel AX-12A servo (the paper names none; assumption). Its 12 V figures (ROBOTIS e-Manual): stall 1.5 N*m at 1.5 A, no-load 59 rpm, 254:1 gear
+  name: "ROBOTIS Dynamixel AX-12A (12 V, 254:1)"
+  supply_voltage_V: 12.0        # V, e-Manual (recommended 11.1 V, 12 V rated figures)
+  winding_resistance_ohm: 8.0   # ohm, 12 V / 1.5 A stall current
+  torque_constant_Nm_per_A: 0.007647  # N*m/A at the motor: k_e N = 12 V / (59 rpm = 6.18 rad/s) = 1.942 V*s/rad, / 254
+  gear_ratio: 254.0             # 1, e-Manual
+  gearbox_efficiency: 0.515     # 1, 1.5 N*m / (1.942 N*m/A * 1.5 A) at stall
+  no_load_current_A: 0.0        # A, not published (and not counted: count_no_load_current false)
   count_no_load_current: false  # add the no-load current to a powered motor's current in the energy metrics
+  back_emf_compensated: false   # the servo's driver sets a voltage: its back-EMF damps the joint by (k_t N)^2 / R = 1.942^2 / 8 = 0.4715 N*m*s/rad while on, nothing when off (DESIGN: that is section V's identified 0.488)
 
 controller:                     # PD + feedforward, section VI
   kp_Nm_per_rad:                # N*m/rad; assumption (tuned in simulation)
@@ -120,6 +121,7 @@ optimization:
   swing_clearance_m: 0.005      # m, swing sole >= this x sin(pi s) in SSP (eq. 13 made strict); assumption
   solver: snopt                 # snopt | ipopt (both in the drake wheel)
   integration_step_s: 0.01      # s, largest Gamma_SSP step (0.5 ms after lift-off, growing); assumption
-  dsp_samples: 61               # instants per DSP phase (J, constraints); assumption
-  zmp_rule: support_polygon     # section III: ZMP of both feet in their polygon | per_foot (each CoP in its sole)
+  dsp_samples: 121              # instants per DSP phase (J, constraints); assumption (at 61 the rear foot's CoP dipped 2.6 mm below its margin between knots as it unloaded before t5, README)
+  zmp_rule: per_foot            # per_foot: each loaded foot's CoP in its own sole (a flat foot can make no other wrench), which keeps the ZMP of both (section III) in the polygon too | support_polygon: section III's ZMP alone
+  dsp_passive_ankle: passive    # passive (the paper: the passive leg's motors all off) | powered: its ankle pitch motor on in DSP, to hold that foot's CoP in its sole where the ankle's spring and damping cannot (counted in J and the energy; README)
   liftoff_zmp_window_s: 0.05    # s, stance CoP reported but not bounded this long after lift-off (README); assumption

@@ -76,8 +76,8 @@ def test_semi_active_3d_walk(gait, config, steps):
 
     m, _, _ = run_walking(gait, config, mode="semi-active", dim="3d", steps=steps)
     assert not m["fell"], f"semi-active 3D walk fell: {m.get('fall')}"
-    least = {2: 1.7, 10: 9.0}[steps]  # step lengths; 10 steps: the pelvis travel >= 9 l_step
-    assert m["distance_m"] > least * config.timing.step_length_m, f"travelled {m['distance_m']:.3f} m in {steps} steps"
+    least = {2: 1.7, 10: 9.0}[steps]  # pelvis advances per step; 10 steps: the pelvis travel >= 9 of them
+    assert m["distance_m"] > least * config.timing.pelvis_advance_m, f"travelled {m['distance_m']:.3f} m in {steps} steps"
     assert m["zmp_inside_fraction"] == 1.0, f"ZMP outside the 2D polygon in {100 * (1 - m['zmp_inside_fraction']):.2f} % of samples (min margin {m['min_zmp_margin_m']:.4f} m)"
     if steps == 10:
         assert abs(m["heading_change_deg"]) < 2.0 and abs(m["lateral_drift_m"]) < 0.01, \
@@ -187,10 +187,12 @@ def test_wrench_qp_balances_the_3d_dynamics(gait, gait3d, config):
     B = plant.MakeActuationMatrix()
     frames = {leg: plant.GetFrameByName(f"{leg}_foot", h.model) for leg in LEGS}
     jv = np.array([plant.GetJointByName(n, h.model).velocity_start() for n in h.joint_names])
-    damping = np.zeros(plant.num_velocities())
-    damping[jv] = [plant.GetJointByName(n, h.model).default_damping() for n in h.joint_names]
+    from biped_drake.config import joint_damping
+
     for mode in ("semi-active", "powered"):
         for i in range(0, len(gait.time), 5):
+            damping = np.zeros(plant.num_velocities())
+            damping[jv] = joint_damping(config, gait3d.powered[mode][i])  # back-EMF where the driver is on
             plant.SetPositions(ctx, gait3d.q[i])
             plant.SetVelocities(ctx, gait3d.v[i])
             need = plant.CalcInverseDynamics(ctx, gait3d.vdot[i], MultibodyForces(plant)) \
@@ -282,7 +284,7 @@ def test_gait3d_file_round_trip_and_bad_files(gait, gait3d, tmp_path):
     from biped_drake.gait import GaitFileError
 
     npz, yml = gait3d.save(tmp_path / "g3", gait, {"semi_active": {"feasible": True}})
-    assert yml.is_file() and "schema: biped_drake.gait3d/1" in yml.read_text()
+    assert yml.is_file() and "schema: biped_drake.gait3d/2" in yml.read_text()
     back = Gait3D.load(npz, gait)
     for name in ("q", "v", "vdot", "joints", "joint_rates"):
         assert np.array_equal(getattr(back, name), getattr(gait3d, name)), f"{name} changed on the round trip"

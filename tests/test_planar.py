@@ -64,7 +64,7 @@ def test_compiled_swing_derivative_equals_numpy(engine, config):
     for i in range(30):
         qs, vs, as_ = rng.uniform(-0.6, 0.6, 6), rng.uniform(-2, 2, 6), rng.uniform(-10, 10, 6)
         x = np.r_[rng.uniform(-0.8, 0.8, 2), rng.uniform(-3, 3, 2)]
-        ours = swing_kernel.derivative(tables, qs, vs, as_, x, spring, model.b)
+        ours = swing_kernel.derivative(tables, qs, vs, as_, x, spring, model.b_off)
         ref = swing_derivative(model, qs[None], vs[None], as_[None], x[None], sp)[0]
         err = np.max(np.abs(ours - ref)) / (1 + np.max(np.abs(ref)))
         assert err < 1e-10, f"state {i}: compiled swing derivative differs from numpy by {err:.2e} (relative)"
@@ -119,7 +119,10 @@ def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, engine):
 
 def test_wrenches_balance_the_robot(config, engine):
     """In every phase, the plant's eq. (2) residual with our wrenches and torques is zero:
-    base rows (total momentum rate) and the unpowered joints (torque-free) to 1e-9."""
+    base rows (total momentum rate) and the unpowered joints (torque-free) to 1e-9, each joint
+    damped as its driver's state says."""
+    from biped_drake.config import joint_damping
+
     springs = engine.springs("linear", {"ankle_pitch": 0.3, "knee": 1.0, "hip_pitch": 0.5})
     st = engine.shooting(springs, (1.0, 0.5, 0.5))
     x = st.initial_parameters()
@@ -132,7 +135,8 @@ def test_wrenches_balance_the_robot(config, engine):
             wrenches = {"left": ph.f_left[0, i]}
             if ph.name != "SSP":
                 wrenches["right"] = ph.f_right[0, i]
-            r = dyn.residual(q, v, a, u, wrenches, springs.stiffness, springs.rest_rad)
+            damping = joint_damping(config, ph.powered)  # back-EMF damping where the driver is on
+            r = dyn.residual(q, v, a, u, wrenches, springs.stiffness, springs.rest_rad, damping=damping)
             assert np.max(np.abs(r)) < 1e-9, f"{ph.name} t = {ph.time[i]:.3f} s: eq. (2) residual {np.abs(r).max():.2e}"
 
 

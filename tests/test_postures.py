@@ -14,8 +14,11 @@ def plant3d(config):
     return make_biped_plant(config, dim="3d", springs="none")
 
 
-@pytest.mark.parametrize("index, rear_y, front_y", [(1, -0.08, 0.0), (3, 0.0, 0.08), (5, 0.0, 0.08)])
-def test_feet_flat_on_the_floor_l_step_apart(config, postures, plant3d, index, rear_y, front_y):
+@pytest.mark.parametrize("index, rear, front", [(1, -1, 0), (3, 0, 1), (5, 0, 1)])
+def test_feet_flat_on_the_floor_half_l_step_apart(config, postures, plant3d, index, rear, front):
+    """The ankles l_step / 2 apart at postures 1, 3, 5 (l_step is the swing foot's travel)."""
+    s = config.timing.step_length_m / 2
+    rear_y, front_y = rear * s, front * s
     plant = plant3d.plant
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, posture_to_q(plant3d, postures.by_index[index]))
@@ -40,12 +43,13 @@ def test_com_over_the_active_foot(config, postures, plant3d, index, support):
     assert abs(com[1] - foot[1]) <= half + 1e-6, f"posture {index}: COM {com[1] - foot[1]:+.4f} m from the {support} ankle"
 
 
-def test_posture5_is_posture1_mirrored(postures):
+def test_posture5_is_posture1_mirrored(config, postures):
+    """Periodicity: the legs exchanged, the pelvis l_step / 2 further on (the swing foot went l_step)."""
     p1, p5 = postures.by_index[1], postures.by_index[5]
     for j in ("hip_pitch", "knee", "ankle_pitch"):
         assert p5.joints[f"right_{j}"] == p1.joints[f"left_{j}"]
         assert p5.joints[f"left_{j}"] == p1.joints[f"right_{j}"]
-    assert p5.base_y_m - p1.base_y_m == pytest.approx(0.08)
+    assert p5.base_y_m - p1.base_y_m == pytest.approx(config.timing.step_length_m / 2)
 
 
 def test_knees_stay_bent(config, postures):

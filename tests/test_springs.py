@@ -141,7 +141,8 @@ def test_linear_springs_conserve_energy(config):
     r = springs.rest_rad
     start = {"left_hip_pitch": r["hip_pitch"] + 0.3, "left_knee": r["knee"] - 0.3,
              "left_ankle_pitch": r["ankle_pitch"] + 0.2, "left_hip_roll": 0.1}
-    e0, angles = swing_energy(c, "linear", springs, start)
+    # 1 s: at 1.15 s this swing's left foot strikes the right leg (a collision, which dissipates)
+    e0, angles = swing_energy(c, "linear", springs, start, duration=1.0)
     assert e0 > 1e-3 and np.ptp(angles) > 0.2, "the leg must actually swing"
 
 

@@ -105,15 +105,15 @@ def test_semi_active_and_powered_walk(optimized, config):
                 "mechanical_positive_work_J", "mechanical_abs_energy_J", "C_et", "zmp_inside_fraction",
                 "min_zmp_margin_m", "max_foot_slip_m", "real_time_factor"):
         assert key in m, key
-    l_step = config.timing.step_length_m
+    advance = config.timing.pelvis_advance_m  # m per step
     assert not m["fell"] and m["steps_completed"] == 2
-    assert m["distance_m"] >= 1.8 * l_step, f"pelvis travelled {m['distance_m']:.4f} m in 2 steps"
+    assert m["distance_m"] >= 1.8 * advance, f"pelvis travelled {m['distance_m']:.4f} m in 2 steps"
     assert m["zmp_inside_fraction"] == 1.0, f"ZMP left the support polygon (min margin {m['min_zmp_margin_m']})"
     assert m["electrical_energy_J"] > 0 and m["C_et"] > 0
     r = _run("simulate", "--gait", str(path), "--mode", "powered", "--steps", "1", "--json")
     assert r.returncode == 0, r.stderr[-2000:]
     p = json.loads(r.stdout)
-    assert not p["fell"] and p["distance_m"] >= 0.9 * l_step, f"powered walking travelled {p['distance_m']:.4f} m"
+    assert not p["fell"] and p["distance_m"] >= 0.9 * advance, f"powered walking travelled {p['distance_m']:.4f} m"
 
 
 def test_compare_writes_report(optimized, tmp_path):
