@@ -317,7 +317,7 @@ def _merge(base: dict, over: dict) -> dict:
 
 def config_from_yaml(text: str, *, source: str = "<string>", folder: Path | None = None) -> BipedConfig:
     raw = _read_raw(text, source, folder)
-    if "base" in text:  # merged from its base: load what was merged
+    if folder is not None:  # what was read, its `base` merged in
         text = yaml.safe_dump(raw, sort_keys=False)
     _check_schema(raw, BipedConfig, "", source)
     try:

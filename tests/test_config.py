@@ -2,6 +2,7 @@
 
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -68,3 +69,28 @@ def test_cli_missing_config_exits_2_naming_the_path(tmp_path):
 def test_load_config_missing_file(tmp_path):
     with pytest.raises(ConfigError, match="not found"):
         load_config(tmp_path / "missing.yaml")
+
+
+def test_a_reading_overrides_its_base(tmp_path):
+    """`base:` merges section by section: the fields a reading names change, the rest stay."""
+    base = load_config()
+    reading = load_config(Path(__file__).resolve().parent.parent / "configs" / "readings" / "mechanical_damping.yaml")
+    assert reading.robot.joint_damping_Nms_per_rad == 0.488 and reading.motor.back_emf_compensated
+    assert reading.motor.back_emf_damping_Nms_per_rad == 0.0
+    assert reading.robot.shank == base.robot.shank and reading.timing == base.timing, "unnamed fields must stay"
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("base: nope.yaml\n")
+    with pytest.raises(ConfigError, match=r"base: .*nope.yaml: config file not found"):
+        load_config(bad)
+    loop = tmp_path / "loop.yaml"
+    loop.write_text("base: loop.yaml\n")
+    with pytest.raises(ConfigError, match="includes itself"):
+        load_config(loop)
+
+
+def test_back_emf_damping_is_k_t_n_squared_over_r(config):
+    """The default servo: (k_t N)^2 / R = (0.007647 * 254)^2 / 8 = 0.4716 N*m*s/rad while its driver
+    is on; with the mechanical 0.0165 that is section V's identified 0.488."""
+    m = config.motor
+    assert m.back_emf_damping_Nms_per_rad == pytest.approx(0.4716, abs=1e-4)
+    assert config.robot.joint_damping_Nms_per_rad + m.back_emf_damping_Nms_per_rad == pytest.approx(0.488, abs=1e-3)
