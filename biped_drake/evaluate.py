@@ -25,7 +25,6 @@ from .gait import PHASE_NAMES, Gait
 from .springs import SpringSet
 
 CONTACTS = {0: ("left",), 1: ("left", "right"), 2: ("left", "right")}
-ACTIVE_LEG_COLUMNS = {0: range(0, 3), 1: range(0, 3), 2: range(3, 6)}  # tau columns of the active leg
 
 
 def prescribed_joints(gait: Gait, phase: int) -> np.ndarray:
@@ -33,7 +32,7 @@ def prescribed_joints(gait: Gait, phase: int) -> np.ndarray:
     (the wrench split cannot set it: it sets the split)."""
     if phase == 0:
         return np.zeros(0, int)
-    return np.array([i for i in np.flatnonzero(gait.powered[phase]) if i not in ACTIVE_LEG_COLUMNS[phase]], int)
+    return np.array([i for i in gait.passive_columns(phase) if gait.powered[phase][i]], int)
 
 
 def solve_sample(dyn: SagittalDynamics, gait: Gait, phase: int, q, v, a, planned=None, planned_wrenches=None):
@@ -122,11 +121,12 @@ def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | No
         # slightly off zero; project them back (reported, so it is not hidden)
         v, a, contact_acc = project_on_contacts(dyn, q, v, a, CONTACTS[p])
         _, i0, i1, _, s = gait.segment(t, phase=p)
-        planned = (1 - s) * gait.tau[i0] + s * gait.tau[i1]  # as GaitReference plays it
-        planned_wrenches = None
         if mode == "powered":  # every motor on: the split is the feedforward's, no torque is prescribed
-            planned_wrenches = {leg: (1 - s) * gait.wrench(leg)[i0] + s * gait.wrench(leg)[i1] for leg in CONTACTS[p]}
             planned = None
+            planned_wrenches = {leg: (1 - s) * gait.wrench(leg)[i0] + s * gait.wrench(leg)[i1] for leg in CONTACTS[p]}
+        else:
+            planned = (1 - s) * gait.tau[i0] + s * gait.tau[i1]  # as GaitReference plays it
+            planned_wrenches = None
         u, wrenches, passive = solve_sample(dyn, gait, p, q, v, a, planned, planned_wrenches)
         row = {"phase": p, "t": t, "u": u, "passive": passive, "wrenches": wrenches, "q": q,
                "contact_acc": contact_acc}

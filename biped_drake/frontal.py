@@ -21,7 +21,7 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
 
 from .config import LEGS, BipedConfig
-from .gait import JOINT_ORDER, Gait
+from .gait import ACTIVE_LEG, JOINT_ORDER, Gait
 from .model import make_biped_plant
 from .springs import SpringSet, spring_generalized_force
 
@@ -592,7 +592,7 @@ def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, sw
         if mode == "powered":
             on = np.ones(len(names), bool)
         else:
-            active = 0 if p in (0, 1) else 1
+            active = LEGS.index(ACTIVE_LEG[p])
             on = (leg_of == active) | np.array([k in passive_powered or k in gait.passive_motors(p) for k in kind])
             if p == 0:
                 on |= np.array([k in swing_powered for k in kind])

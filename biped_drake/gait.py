@@ -30,6 +30,8 @@ from .springs import AppendedSpring, SpringSet
 SCHEMA = "biped_drake.gait/1"
 JOINT_ORDER = ("left_hip_pitch", "left_knee", "left_ankle_pitch", "right_hip_pitch", "right_knee", "right_ankle_pitch")
 PHASE_NAMES = ("SSP", "DSP1", "DSP2")
+ACTIVE_LEG = ("left", "left", "right")  # the powered leg of the stored step in SSP, DSP1, DSP2
+LEG_COLUMNS = {"left": range(0, 3), "right": range(3, 6)}  # a leg's columns of tau / powered
 
 
 class GaitFileError(ValueError):
@@ -83,8 +85,11 @@ class Gait:
         """Joint kinds whose motors are on at the passive leg in `phase` (0 SSP, 1 DSP1, 2 DSP2):
         the swing ankle in SSP; the ankle in DSP with `optimization.dsp_passive_ankle: powered`.
         The passive leg is the right one in SSP and DSP1 and the left one in DSP2."""
-        cols = range(3, 6) if phase in (0, 1) else range(0, 3)
-        return tuple(JOINT_ORDER[i].split("_", 1)[1] for i in cols if self.powered[phase][i])
+        return tuple(JOINT_ORDER[i].split("_", 1)[1] for i in self.passive_columns(phase) if self.powered[phase][i])
+
+    def passive_columns(self, phase: int) -> range:
+        """The passive leg's columns of tau and powered in `phase`."""
+        return LEG_COLUMNS["right" if ACTIVE_LEG[phase] == "left" else "left"]
 
     # --- files -------------------------------------------------------------------------------
     def save(self, stem: str | Path) -> tuple[Path, Path]:

@@ -454,11 +454,9 @@ def _paper_phases(st: StepShooting, x, *, solver, log):
     """SSP, then DSP1 from its end state, then DSP2 from DSP1's (section IV, third modification)."""
     L = st.layout
     x, info = _paper_ssp(st, x, solver=solver, log=log)
-    idx = np.arange(L.size)
-    ankle = lambda s: idx[s] if s is not None else idx[:0]  # noqa: E731  the passive ankle's torque, when powered
-    d1 = np.r_[idx[L.dsp1], idx[L.t4_state], ankle(L.dsp1_ankle)]
+    d1 = np.r_[L.columns(L.dsp1), L.columns(L.t4_state), L.columns(L.dsp1_ankle)]
     x, _, _ = solve_subset(st, x, d1, ("DSP1",), solver=solver, enforce_zmp=False)
-    x, _, _ = solve_subset(st, x, np.r_[idx[L.dsp2], ankle(L.dsp2_ankle)], ("DSP2",), solver=solver,
+    x, _, _ = solve_subset(st, x, np.r_[L.columns(L.dsp2), L.columns(L.dsp2_ankle)], ("DSP2",), solver=solver,
                            enforce_zmp=False)
     return x, info
 

@@ -45,10 +45,13 @@ class Layout:
         self.dsp2_ankle = slice(end + ANKLE_TORQUE_TERMS, end + 2 * ANKLE_TORQUE_TERMS) if dsp_ankle else None
         self.size = end + 2 * ANKLE_TORQUE_TERMS if dsp_ankle else end
 
+    def columns(self, block: slice | None) -> np.ndarray:
+        """The parameter indices of `block` (none when the block is absent)."""
+        return np.arange(self.size)[block] if block is not None else np.zeros(0, int)
+
     def spring_columns(self) -> np.ndarray:
         """Columns of the spring numbers (K, and rest angles, k' and activation angles when free)."""
-        idx = np.arange(self.size)
-        return np.concatenate([idx[b] for b in (self.k, self.rest, self.k_prime, self.activation) if b is not None])
+        return np.concatenate([self.columns(b) for b in (self.k, self.rest, self.k_prime, self.activation)])
 
 
 ANKLE_TORQUE_TERMS = 6
@@ -178,7 +181,7 @@ class StepShooting:
         th, thd, thdd = poly_eval(self.basis_ssp, np.tile(self.q1[3:6], (B, 1)), zero, np.tile(self.q3[3:6], (B, 1)),
                                   zero, X[:, L.ssp].reshape(B, 3, 4), self.durations[0])
         # the SSP depends on its own coefficients and the springs only: integrate unique rows
-        first, inverse = _unique_rows(X, np.r_[np.arange(L.size)[L.ssp], L.spring_columns()])
+        first, inverse = _unique_rows(X, np.r_[L.columns(L.ssp), L.spring_columns()])
         sub = sp.rows(first)
         x0 = np.tile(np.r_[self.q1[6:8], 0.0, 0.0], (len(first), 1))
         Xs = ssp_rollout(m, th[first], thd[first], thdd[first], x0, self.h, sub)
@@ -186,9 +189,8 @@ class StepShooting:
         out.append(PhaseArrays("SSP", self.times["SSP"], q, v, a, F, np.zeros_like(F), tau, SSP_POWERED.copy()))
         # DSP1: left leg active from posture 3 to the t4 state, right leg passive on its foot at +s
         # each DSP depends on its own coefficients, the t4 state and the springs: unique rows again
-        idx = np.arange(L.size)
-        ankle1, ankle2 = (idx[s] if s is not None else idx[:0] for s in (L.dsp1_ankle, L.dsp2_ankle))
-        first, inverse = _unique_rows(X, np.r_[idx[L.dsp1], idx[L.t4_state], L.spring_columns(), ankle1])
+        ankle1, ankle2 = L.columns(L.dsp1_ankle), L.columns(L.dsp2_ankle)
+        first, inverse = _unique_rows(X, np.r_[L.columns(L.dsp1), L.columns(L.t4_state), L.spring_columns(), ankle1])
         s4, n = X[first][:, L.t4_state], len(first)
         th, thd, thdd = poly_eval(self.basis_dsp, np.tile(self.q3[3:6], (n, 1)), zero[:n], s4[:, :3], s4[:, 3:],
                                   X[first][:, L.dsp1].reshape(n, 3, 4), self.durations[1])
@@ -196,7 +198,7 @@ class StepShooting:
                                                                     sp.rows(first), self._ankle(X[first], ankle1))]
         out.append(PhaseArrays("DSP1", self.times["DSP1"], *d1[:6], self.dsp_powered["left"], d1[6]))
         # DSP2: right leg active from its t4 state (continuity) to posture 5, left leg passive
-        first, inverse = _unique_rows(X, np.r_[idx[L.dsp2], idx[L.t4_state], L.spring_columns(), ankle2])
+        first, inverse = _unique_rows(X, np.r_[L.columns(L.dsp2), L.columns(L.t4_state), L.spring_columns(), ankle2])
         n = len(first)
         q4, v4 = d1[0][first, -1], d1[1][first, -1]
         th, thd, thdd = poly_eval(self.basis_dsp, q4[:, 6:9], v4[:, 6:9], np.tile(self.q5[6:9], (n, 1)), zero[:n],

@@ -16,10 +16,12 @@
     hip_roll, ankle_roll axis +y; hip_yaw axis +z.
   Springs, the floating base or sagittal constraint, and contact parameters are added by
   biped_drake.model.AddBipedMultibody from the config: this file carries only what is fixed.
-  Damping 0.488 N*m*s/rad on every joint: section V (identified on the prototype).
+  Joint damping: the damping="0.488" below (section V's identified value) is replaced by
+  AddBipedMultibody with the config's mechanical damping, and the motors' back-EMF damping is
+  added while their drivers are on (configs/paper.yaml, DESIGN).
   Effort limit 1.47 N*m and velocity limit 23 rad/s: the stall torque (15 kg*cm) and no-load
-  speed (220 rpm) of the default gearmotor (configs/paper.yaml, motor: Pololu 4845, 47:1 HP 12V);
-  assumption: the paper does not name its motors.
+  speed (220 rpm) of a Pololu 4845 gearmotor (47:1 HP 12V), the earlier default motor; the
+  default AX-12A stalls at 1.5 N*m. Assumption: the paper does not name its motors.
 -->
 <robot name="semi_active_biped">
   <material name="pelvis_blue"><color rgba="0.20 0.35 0.70 1"/></material>

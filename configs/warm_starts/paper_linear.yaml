@@ -1,7 +1,7 @@
 schema: biped_drake.warm_start/1
 note: 'Parameters of the step `biped-drake optimize` finds from the default guess on configs/paper.yaml
   (SSP/DSP1/DSP2 0.5/0.5/0.5 s, ZMP relaxed then enforced). A starting point only: `biped-drake optimize
-  --warm-start` re-solves from it and the evaluator re-checks; it gives the same J. Layout: biped_drake/shooting.py.'
+  --warm-start` re-solves from it and the evaluator re-checks; it gives the same J. Layout: biped_drake/shooting.py; written by gaitopt.save_warm_start.'
 config: configs/paper.yaml
 spring_mode: linear
 free_rest_angles: true
