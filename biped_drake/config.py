@@ -60,7 +60,7 @@ class FootParams:
     ankle_height_m: float = 0.015  # m, ankle axes above the sole; assumption (matches the URDF)
     contact_sphere_radius_m: float = 0.002  # m, one sphere at each sole corner; assumption
     mu_static: float = 1.05  # 1, section V (identified on the prototype)
-    point_contact_stiffness_N_per_m: float = 1.0e5  # N/m per corner; assumption: stiff floor
+    point_contact_stiffness_N_per_m: float = 1.0e6  # N/m per corner; assumption: a hard floor, as the design's rigid one (configs/paper.yaml)
     dissipation_time_s: float = 0.01  # s, SAP relaxation time; assumption
 
 

@@ -25,7 +25,7 @@ foot:
   ankle_height_m: 0.015         # m, ankle axes above the sole; assumption
   contact_sphere_radius_m: 0.002  # m, a contact sphere at each sole corner; assumption
   mu_static: 1.05               # 1, section V
-  point_contact_stiffness_N_per_m: 100000.0  # N/m per corner; assumption: stiff floor
+  point_contact_stiffness_N_per_m: 1000000.0  # N/m per corner; assumption: a hard floor, as the design's rigid one (at 1e5 the loaded stance foot rocked 0.9 deg and the passive swing landed shorter each step: 3D semi-active 2.48 cm/s; at 1e6 2.54, at 3e6 no gain; README)
   dissipation_time_s: 0.01      # s, SAP relaxation time; assumption
 
 timing:
