@@ -78,6 +78,9 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--warm-start", default=None,
                      help="a Gait .npz (or a warm-start .yaml, e.g. configs/warm_starts/paper_linear.yaml) whose "
                           "parameters and durations start the solve")
+    opt.add_argument("--cost", choices=("torque_squared", "electrical"), default=None,
+                     help="objective: the paper's integral of |tau_a|^2, or the step's supply energy through the "
+                          "motor drive model (default: optimization.cost)")
     opt.add_argument("--out", default="results", help="folder for the gait files (default results)")
     opt.add_argument("--json", action="store_true", help="print the result as one JSON object")
     opt.set_defaults(run=_cmd_optimize)
@@ -239,6 +242,8 @@ def _cmd_optimize(args) -> int:
     if args.starts < 1:
         raise CliError(f"--starts = {args.starts}: must be >= 1")
     config = _load(args.config)
+    if args.cost is not None:
+        config.optimization.cost = args.cost
     if args.method == "collocation":
         return _cmd_optimize_collocation(args, config)
     from .gait import GaitFileError, _plain
@@ -277,7 +282,8 @@ def _cmd_optimize(args) -> int:
         "method": args.method, "solver": gait.info["solver"], "J": report["J"], "J_phases": report["J_phases"],
         "J_optimizer": sol.J, "springs": gait.springs.as_summary(), "durations_s": gait.info["durations_s"],
         "durations_tried": gait.info["durations_tried"], "wall_time_s": gait.info["wall_time_s"],
-        "gait_file": str(npz), "evaluation": report,
+        "gait_file": str(npz), "evaluation": report, "cost": gait.info.get("cost"),
+        "step_energy": gait.info.get("step_energy"),
     }
     if args.json:
         print(json.dumps(_plain(summary)))
@@ -298,6 +304,12 @@ def _cmd_optimize(args) -> int:
                       f"feasible {ev['feasible']}")
         k = gait.springs.stiffness
         print(f"  K ankle/knee/hip = {k['ankle_pitch']:.3f}/{k['knee']:.3f}/{k['hip_pitch']:.3f} N*m/rad")
+        se = gait.info["step_energy"]
+        semi, pw = se["semi-active"], se["powered"]
+        print(f"  drive model ({semi['drive']}), one designed step: cost {gait.info['cost']}; semi-active J_tau "
+              f"{semi['J_tau']:.4f} N^2*m^2*s, supply {semi['supply_J']:.3f} J (copper i^2 R {semi['copper_J']:.3f} J); "
+              f"powered J_tau {pw['J_tau']:.4f}, supply {pw['supply_J']:.3f} J (copper {pw['copper_J']:.3f} J); "
+              f"ratio {semi['supply_J'] / pw['supply_J']:.3f}")
     if not report["feasible"]:
         print(f"error: the evaluator rejects the gait: first failing check {report['first_failing_check']}; "
               f"saved as {npz}, marked infeasible", file=sys.stderr)

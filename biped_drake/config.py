@@ -178,6 +178,7 @@ class MotorParams:
     gearbox_efficiency: float = 0.515  # 1, from the stall torque (see docstring)
     no_load_current_A: float = 0.0  # A, not published (drawn only while the motor is powered and turning)
     count_no_load_current: bool = False  # add the no-load current to |I| of a powered motor (metrics)
+    drive: str = "pwm"  # pwm (H-bridge, takes nothing back) | pwm_regenerative (returns braking power) | linear (the supply pays V_supply |i|); biped_drake/motor.py
     back_emf_compensated: bool = False  # true: the drive cancels the back-EMF (torque control), no electrical damping; false: a voltage drive, whose back-EMF damps the joint by (k_t N)^2 / R while its driver is on (section II's d)
 
     @property
@@ -238,6 +239,7 @@ class OptimizationParams:
     dsp_samples: int = 121  # instants per DSP phase for J and the constraints; assumption
     zmp_rule: str = "per_foot"  # per_foot (each loaded foot's CoP in its own sole, and so the ZMP of both in the polygon) | support_polygon (section III as written: only the ZMP of both feet)
     dsp_passive_ankle: str = "passive"  # passive (the paper) | powered: the passive leg's ankle pitch motor on in double support, to hold its foot's CoP in its sole (README)
+    cost: str = "torque_squared"  # torque_squared: J = integral of |tau_a|^2 (eq. 15) | electrical: the step's supply energy through the drive model (motor.smooth_supply_power), J
     liftoff_zmp_window_s: float = 0.05  # s, after lift-off the stance CoP is reported, not bounded (README); assumption
 
 
@@ -449,6 +451,8 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("motor.gearbox_efficiency", m.gearbox_efficiency, "must be in (0, 1]")
     if m.no_load_current_A < 0:
         fail("motor.no_load_current_A", m.no_load_current_A, "must be >= 0")
+    if m.drive not in ("pwm", "pwm_regenerative", "linear"):
+        fail("motor.drive", m.drive, "must be one of pwm, pwm_regenerative, linear")
 
     ctrl = config.controller
     for joint, k in ctrl.kp_Nm_per_rad.as_dict().items():
@@ -494,6 +498,8 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("optimization.zmp_margin_m", o.zmp_margin_m, "must be >= 0 and less than half the foot length")
     if o.zmp_rule not in ("support_polygon", "per_foot"):
         fail("optimization.zmp_rule", o.zmp_rule, "must be support_polygon or per_foot")
+    if o.cost not in ("torque_squared", "electrical"):
+        fail("optimization.cost", o.cost, "must be torque_squared or electrical")
     if o.dsp_passive_ankle not in ("powered", "passive"):
         fail("optimization.dsp_passive_ankle", o.dsp_passive_ankle, "must be powered or passive")
     if o.dsp_samples < 5:

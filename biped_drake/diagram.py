@@ -1,9 +1,11 @@
-"""The simulation diagram: plant + springs + schedule + reference + PD/FF + selector + loggers.
+"""The simulation diagram: plant + springs + schedule + reference + PD/FF + selector + drives + loggers.
 
   GaitSchedule ──fsm, active_leg, time_in_step──────────────┐
-  reference ──desired_state, feedforward──► PdFeedforward ──► SemiActiveSelector ──► plant
-  plant ──state──► PdFeedforward, CompositeSpring (composite mode) ──► plant
-Loggers record the plant state, the actuation and the selector's leg gains.
+  reference ──desired_state, feedforward──► PdFeedforward ──► SemiActiveSelector ──actuation, joint_gains──►
+      MotorDrive ──actuation──► plant
+  plant ──state──► PdFeedforward, MotorDrive, CompositeSpring (composite mode) ──► plant
+Loggers record the plant state, the drive's actuation and its electrical quantities (`log`), and
+the selector's joint gains.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import numpy as np
 
 from .config import BipedConfig, joint_damping
 from .control import PdFeedforwardController, SemiActiveSelector
+from .motor import MotorDrive
 from .model import AddBipedMultibody, BipedHandles
 from .schedule import GaitSchedule
 
@@ -33,6 +36,8 @@ class BipedDiagram:
     state_logger: object
     actuation_logger: object
     gains_logger: object
+    drive: object = None
+    drive_logger: object = None
     meshcat_visualizer: object | None = None
     extras: dict = dc.field(default_factory=dict)
 
@@ -98,9 +103,16 @@ def build_biped_diagram(config: BipedConfig, *, dim: str, springs: str, mode: st
     builder.Connect(controller.GetOutputPort("torque"), selector.GetInputPort("torque_command"))
     for name in ("fsm", "active_leg", "time_in_step"):
         builder.Connect(schedule.GetOutputPort(name), selector.GetInputPort(name))
-    builder.Connect(selector.GetOutputPort("actuation"), plant.get_actuation_input_port())
+    drive = builder.AddNamedSystem("motor_drive", MotorDrive(
+        config.motor, v_index=handles.actuated_velocity_indices(), num_positions=plant.num_positions(),
+        num_velocities=plant.num_velocities()))
+    builder.Connect(selector.GetOutputPort("actuation"), drive.GetInputPort("torque_command"))
+    builder.Connect(selector.GetOutputPort("joint_gains"), drive.GetInputPort("enable"))
+    builder.Connect(plant.get_state_output_port(), drive.GetInputPort("plant_state"))
+    builder.Connect(drive.GetOutputPort("actuation"), plant.get_actuation_input_port())
     state_logger = LogVectorOutput(plant.get_state_output_port(), builder, log_period_s)
-    actuation_logger = LogVectorOutput(selector.GetOutputPort("actuation"), builder, log_period_s)
+    actuation_logger = LogVectorOutput(drive.GetOutputPort("actuation"), builder, log_period_s)
+    drive_logger = LogVectorOutput(drive.GetOutputPort("log"), builder, log_period_s)
     gains_logger = LogVectorOutput(selector.GetOutputPort("joint_gains"), builder, log_period_s)
     extras = extra(builder, handles, schedule) if extra is not None else {}
     visualizer = None
@@ -109,7 +121,7 @@ def build_biped_diagram(config: BipedConfig, *, dim: str, springs: str, mode: st
         visualizer = MeshcatVisualizer.AddToBuilder(builder, handles.scene_graph, meshcat)
     diagram = builder.Build()
     return BipedDiagram(diagram, handles, schedule, selector, controller, reference,
-                        state_logger, actuation_logger, gains_logger, visualizer, extras)
+                        state_logger, actuation_logger, gains_logger, drive, drive_logger, visualizer, extras)
 
 
 def make_simulator(bd: BipedDiagram, q0, v0=None, config: BipedConfig | None = None) -> Simulator:

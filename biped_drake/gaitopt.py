@@ -100,7 +100,7 @@ def solve_subset(st: StepShooting, x, free, phase_prefixes, *, solver="snopt", e
         J = np.zeros(X.shape[0])
         for ph in phases:
             if ph.name in cost_phases:
-                e = np.sum(ph.tau[..., ph.powered] ** 2, axis=-1)
+                e = st.cost_rate(ph)
                 J += np.sum(0.5 * (e[:, 1:] + e[:, :-1]) * np.diff(ph.time), axis=-1)
         G = st.constraints_from_phases(phases, enforce_zmp=enforce_zmp)[1]
         return Outputs(J, G[:, keep])
@@ -407,6 +407,11 @@ def solution_gait(sol: StepSolution, eng: Engine, *, evaluate: bool = True):
         report = evaluate_gait(gait, eng.config, dyn=eng.dyn)
         gait.info["evaluation"] = public(report)
         gait.info["evaluation_powered"] = public(evaluate_gait(gait, eng.config, dyn=eng.dyn, mode="powered"))
+    from .energy import step_energy
+    gait.info["cost"] = eng.config.optimization.cost
+    gait.info["step_energy"] = {mode: {k: v for k, v in step_energy(gait, eng.config, mode=mode, dyn=eng.dyn).items()
+                                       if k in ("J_tau", "supply_J", "copper_J", "mechanical_abs_J", "drive")}
+                                for mode in ("semi-active", "powered")}
     return gait
 
 

@@ -1,11 +1,8 @@
 """Energy, cost of transport, ZMP and tracking metrics: plain numpy on logged arrays (section VI).
 
-Motor model (one DC gearmotor per joint, `config.motor`): joint torque tau and speed w give the
-motor current I = tau / (k_t N eta) when the motor drives (tau w >= 0) and I = tau eta / (k_t N)
-when the load drives it, and the terminal voltage V = I R + k_t N w. Electrical power
-P = V I, counted only when positive (the drive does not regenerate) and only while the motor is
-on (selector gain > 0; a motor that is off draws nothing). The no-load current is added to |I|
-only when `motor.count_no_load_current` is true. Mechanical power per joint: tau w.
+The electrical quantities are the motor drives' own, logged from their ports during the run
+(`motor.MotorDrive`, `WalkingLog.drive`): supply power by drive type, current, copper and gear
+losses. Mechanical power per joint: tau w.
 """
 
 from __future__ import annotations
@@ -13,21 +10,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
-
-def motor_power(tau, omega, on, motor):
-    """(electrical power (N, n) W, current (N, n) A, mechanical power (N, n) W)."""
-    tau = np.asarray(tau, float)
-    omega = np.asarray(omega, float)
-    kN = motor.torque_constant_Nm_per_A * motor.gear_ratio
-    eta = motor.gearbox_efficiency
-    driving = tau * omega >= 0
-    current = np.where(driving, tau / (kN * eta), tau * eta / kN)
-    if motor.count_no_load_current:
-        current = current + np.sign(current) * motor.no_load_current_A
-    voltage = current * motor.winding_resistance_ohm + kN * omega
-    p_el = np.where(on, np.maximum(voltage * current, 0.0), 0.0)
-    return p_el, np.where(on, current, 0.0), tau * omega
 
 
 def integrate(t, p):
@@ -117,8 +99,11 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
     t = log.times
     m = float(gait.info.get("mass_kg", 0.0)) or _mass(config)
     weight = m * 9.81
-    p_el, current, p_mech = motor_power(log.tau, log.joint_v, log.gains > 0, config.motor)
-    e_el = float(integrate(t, p_el.sum(axis=1)))
+    d = log.drive
+    p_mech = d.joint_power
+    e_el = float(integrate(t, d.supply_power.sum(axis=1)))
+    copper = float(integrate(t, d.copper_loss.sum(axis=1)))
+    gear = float(integrate(t, d.gear_loss.sum(axis=1)))
     w_pos = float(integrate(t, np.maximum(p_mech, 0.0).sum(axis=1)))
     e_abs = float(integrate(t, np.abs(p_mech).sum(axis=1)))
     distance = float(log.pelvis[-1, 1] - log.pelvis[0, 1])
@@ -167,6 +152,10 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
         "distance_m": distance,
         "speed_m_s": distance / walk_time if walk_time > 0 else 0.0,
         "electrical_energy_J": e_el,
+        "copper_loss_J": copper,
+        "gear_loss_J": gear,
+        "drive_loss_J": float(integrate(t, d.drive_loss.sum(axis=1))),
+        "supply_saturated_fraction": float(np.mean(d.saturated[walking] > 0)),
         "mechanical_positive_work_J": w_pos,
         "mechanical_abs_energy_J": e_abs,
         "C_et": e_el / (weight * distance) if distance > 1e-6 else math.inf,
@@ -178,8 +167,10 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
         "tracking_rms_rad": rms,
         "max_tracking_rms_rad": max(rms.values()),
         "peak_motor_torque_Nm": float(np.max(np.abs(log.tau))),
-        "peak_motor_current_A": float(np.max(np.abs(current))),
+        "peak_motor_current_A": float(np.max(np.abs(d.current))),
+        "peak_motor_voltage_V": float(np.max(np.abs(d.voltage))),
         "motor": config.motor.name,
+        "drive": config.motor.drive,
         "mass_kg": m,
     }
 

@@ -9,7 +9,6 @@ from pathlib import Path
 import numpy as np
 
 from .io import write_atomic, write_json
-from .metrics import motor_power
 
 TABLE_III = [("Human", 0.2), ("Our semi-active biped (paper, hardware)", 1.81), ("T.U. Delft's Denise", 5.3),
              ("Honda's Asimo", 3.2), ("Cornell's powered biped", 0.2)]
@@ -199,7 +198,7 @@ def power_figure(runs, config):
 
     fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
     for mode, (m, log) in runs.items():
-        p_el, _, p_mech = motor_power(log.tau, log.joint_v, log.gains > 0, config.motor)
+        p_el, p_mech = log.drive.supply_power, log.drive.joint_power
         axes[0].plot(log.times, p_el.sum(axis=1), label=f"{mode} ({m['electrical_energy_J']:.1f} J)", lw=0.9)
         axes[1].plot(log.times, np.abs(p_mech).sum(axis=1), label=f"{mode} ({m['mechanical_abs_energy_J']:.2f} J)", lw=0.9)
     axes[0].set_ylabel("electrical power (W)")

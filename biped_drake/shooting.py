@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from .config import PITCH_JOINTS, BipedConfig, joint_damping
+from .motor import smooth_supply_power
 from .planar import PlanarBiped
 from .springs import SpringSet
 from .stepmodel import (BASE, LEG_COLS, SSP_POWERED, SpringParams, StepModel, poly_basis, poly_eval,
@@ -114,6 +115,8 @@ class StepShooting:
         self.clearance = o.swing_clearance_m
         self.window = o.liftoff_zmp_window_s
         self.zmp_rule = o.zmp_rule
+        self.cost = o.cost
+        self.back_emf_damping = config.motor.back_emf_damping_Nms_per_rad
         self.min_fz = o.min_normal_force_fraction * self.weight
         self.zmp_margin = o.zmp_margin_m
         self.times = self._times()
@@ -249,6 +252,16 @@ class StepShooting:
         return q, v, a, fl, fr, tau, reach
 
     # --- cost and constraints -----------------------------------------------------------------
+    def cost_rate(self, ph: PhaseArrays) -> np.ndarray:
+        """The cost's integrand (B, n) on a phase's grid: |tau_a|^2 of the drivers that are on
+        (N^2 m^2, eq. 15), or with `optimization.cost: electrical` their supply power (W) through
+        the drive model, of the torque they deliver (tau less the back-EMF damping b_e w)."""
+        if self.cost == "electrical":
+            w = ph.v[..., 3:][..., ph.powered]
+            delivered = ph.tau[..., ph.powered] - self.back_emf_damping * w
+            return np.sum(smooth_supply_power(delivered, w, self.config.motor), axis=-1)
+        return np.sum(ph.tau[..., ph.powered] ** 2, axis=-1)
+
     def outputs(self, X, *, enforce_zmp: bool = True):
         """(J (B,), constraints g (B, m), lower (m,), upper (m,), names) for parameters X (B, n)."""
         return self.constraints_from_phases(self.phases(X), enforce_zmp=enforce_zmp)
@@ -268,8 +281,7 @@ class StepShooting:
             names.extend([name] * values.shape[1])
 
         for ph in phases:
-            e = np.sum(ph.tau[..., ph.powered] ** 2, axis=-1)
-            J += _trapezoid(e, ph.time)
+            J += _trapezoid(self.cost_rate(ph), ph.time)
             k = self.ssp_rows if ph.name == "SSP" else slice(None)
             add(f"{ph.name}: torque limit", self.effort - np.abs(ph.tau[:, k][..., ph.powered]), 0.0)
             for leg, f in (("left", ph.f_left), ("right", ph.f_right)):

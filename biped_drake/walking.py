@@ -19,7 +19,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem, ValueProducer
 from pydrake.systems.primitives import LogVectorOutput
 
-from .config import LEGS, BipedConfig, GaitTiming
+from .config import LEGS, BipedConfig, GaitTiming, joint_damping
 from .diagram import build_biped_diagram, driver_breakpoints, make_simulator
 from .gait import JOINT_ORDER, Gait
 from .postures import Posture, posture_to_q
@@ -57,10 +57,11 @@ class GaitReference(LeafSystem):
     mode "powered": the feedforward adds the torques the removed springs gave, -K (theta - rest),
     and, at the joints the Gait leaves unpowered, the back-EMF damping their drivers now add
     (b_e theta_dot, N*m*s/rad; zero for a compensated drive).
+    `feedforward` (N, 6) in JOINT_ORDER on the Gait's knots replaces it (`open_chain_feedforward`).
     """
 
     def __init__(self, gait: Gait, joint_names, *, num_steps: int, mode: str, gait3d=None,
-                 back_emf_damping: float = 0.0):
+                 back_emf_damping: float = 0.0, feedforward: np.ndarray | None = None):
         super().__init__()
         self.gait = gait
         self.gait3d = gait3d
@@ -79,7 +80,7 @@ class GaitReference(LeafSystem):
             ff = ff - np.stack([spring_torque(k, gait.q[:, 3 + i], gait.springs) for i, k in enumerate(kinds)], axis=1)
         if mode == "powered":
             ff = ff + back_emf_damping * gait.v[:, 3:9] * ~gait.powered[gait.phase]
-        self._ff = ff
+        self._ff = ff if feedforward is None else np.asarray(feedforward, float)
         n = len(joint_names)
         # one sample per context time, shared by both outputs (they are evaluated every step)
         self._sample_cache = self.DeclareCacheEntry(
@@ -261,6 +262,44 @@ class WalkingLog:
     spring_torque: np.ndarray  # (N, n_u) N*m (zeros in powered mode)
     foot_tilt_deg: dict  # leg -> (N,) angle between the sole's normal and the vertical, deg
     foot_yaw_rad: dict  # leg -> (N,) the sole's turn about the vertical, rad
+    plant_actuation: np.ndarray | None = None  # (N, n_u) N*m, the plant's actuation input (the drive's output)
+    drive: object = None  # motor.DriveLog: current (A), voltage (V), supply power (W), losses (W), (N, n_u)
+
+
+FEEDFORWARDS = ("gait", "open_chain")
+
+
+def open_chain_feedforward(gait: Gait, config: BipedConfig, dyn=None) -> np.ndarray:
+    """Powered feedforward (N, 6) N*m on the Gait's knots, as a controller on a real robot has it:
+    without the closed chain's wrench split. Springs removed, every driver on; the inverse
+    dynamics with the whole load on one foot: the stance foot in SSP, and in double support the
+    rear-foot-only and front-foot-only solutions blended linearly in time, t3 to t5 (a time-based
+    weight transfer). The PD corrects what that split gets wrong."""
+    from .dynamics import SagittalDynamics
+    from .energy import powered_gait
+
+    dyn = dyn or SagittalDynamics(config)
+    g = powered_gait(gait)
+    zero_k = {j: 0.0 for j in g.springs.stiffness}
+    rows, base = 3 + np.arange(6), np.arange(3)
+    b_on = joint_damping(config, True)
+    t3, t5 = float(gait.phase_times[1]), float(gait.phase_times[3])
+    out = np.zeros((len(g.time), 6))
+    for i in range(len(g.time)):
+        q, v, a = g.q[i], g.v[i], g.a[i]
+        r0 = dyn.residual(q, v, a, np.zeros(6), {}, zero_k, g.springs.rest_rad, damping=b_on)
+
+        def on_one_foot(leg):
+            G = dyn.foot_jacobian(q, leg).T  # nv x 3
+            F = np.linalg.solve(G[base], r0[base])
+            return (r0 - G @ F)[rows]
+
+        if int(g.phase[i]) == 0:
+            out[i] = on_one_foot("left")
+        else:
+            s = float(np.clip((g.time[i] - t3) / (t5 - t3), 0.0, 1.0))
+            out[i] = (1 - s) * on_one_foot("left") + s * on_one_foot("right")
+    return out
 
 
 def initial_positions(handles, gait: Gait, i: int = 0) -> np.ndarray:
@@ -275,18 +314,25 @@ def initial_positions(handles, gait: Gait, i: int = 0) -> np.ndarray:
 def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", dim: str = "sagittal",
                 steps: int = 10, rest_s: float = 0.5, meshcat=None, log_period_s: float = 0.005,
                 sway_amplitude_m: float | None = None, swing_powered=None, passive_powered=None,
-                level_passive_foot: bool | None = None, gait3d=None):
+                level_passive_foot: bool | None = None, gait3d=None, feedforward: str = "gait"):
     """Simulate `steps` steps of `gait`; returns (metrics dict, WalkingLog). WalkingError on a fall.
 
     dim "3d" (README): the gait with lateral sway (frontal.build_gait_3d) on the
     free-floating 12-DOF plant, the passive leg's roll and yaw motors on (`passive_powered`);
-    `gait3d`: one already built (it holds both modes' torques), else built here."""
+    `gait3d`: one already built (it holds both modes' torques), else built here.
+    feedforward "open_chain" (powered, sagittal): `open_chain_feedforward`, in place of the Gait's
+    closed-chain torques less the springs'."""
     from .metrics import walking_metrics
 
     if mode not in MODES:
         raise ValueError(f"mode = {mode!r}: must be one of {', '.join(MODES)}")
     if steps < 1:
         raise ValueError(f"steps = {steps}: must be >= 1")
+    if feedforward not in FEEDFORWARDS:
+        raise ValueError(f"feedforward = {feedforward!r}: must be one of {', '.join(FEEDFORWARDS)}")
+    if feedforward != "gait" and (mode != "powered" or dim != "sagittal"):
+        raise ValueError(f"feedforward = {feedforward!r} is a powered, sagittal baseline")
+    ff_table = open_chain_feedforward(gait, config) if feedforward == "open_chain" else None
     timing = gait_timing(gait, config.timing.step_length_m)
     springs = gait.springs.mode if mode == "semi-active" else "none"
     spring_set = gait.springs if mode == "semi-active" else None
@@ -305,7 +351,7 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
 
     def make_reference(handles):
         return GaitReference(gait, handles.joint_names, num_steps=steps, mode=mode, gait3d=gait3d,
-                             back_emf_damping=config.motor.back_emf_damping_Nms_per_rad)
+                             back_emf_damping=config.motor.back_emf_damping_Nms_per_rad, feedforward=ff_table)
 
     def extra(builder, handles, schedule):
         contacts = builder.AddNamedSystem("foot_contacts", FootContacts(handles.plant, handles.model))
@@ -374,7 +420,7 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
         bd.meshcat_visualizer.StopRecording()
         bd.meshcat_visualizer.PublishRecording()
     context = simulator.get_context()
-    log = _collect(bd, context, gait, spring_set, config.motor.back_emf_damping_Nms_per_rad)
+    log = _collect(bd, context, gait, spring_set)
     metrics = walking_metrics(log, config, gait, timing=timing, steps=steps, mode=mode, dim=dim)
     sim_time = float(context.get_time())
     metrics.update({"fell": bool(fall), "real_time_factor": sim_time / wall, "wall_time_s": wall,
@@ -387,21 +433,26 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
     return metrics, log, bd
 
 
-def _collect(bd, context, gait, spring_set=None, back_emf_damping: float = 0.0) -> WalkingLog:
-    """The run's logs; the motor torque is the commanded one less the back-EMF's g b_e w (the
-    plant applies that part as joint damping, `BipedDiagram.apply_driver_damping`)."""
+def _collect(bd, context, gait, spring_set=None) -> WalkingLog:
+    """The run's logs; the motor torques and electrical quantities are the drive's (`MotorDrive`:
+    its `log` port, the joint torque net of the back-EMF damping the plant applies)."""
+    from .motor import DriveLog
+
     handles = bd.handles
     plant = handles.plant
     xs = bd.state_logger.FindLog(context)
     times = xs.sample_times()
     X = xs.data().T
     nq = plant.num_positions()
-    tau = bd.actuation_logger.FindLog(context).data().T
+    drive_rows = bd.drive_logger.FindLog(context).data().T
+    actuation = bd.actuation_logger.FindLog(context).data().T
     gains = bd.gains_logger.FindLog(context).data().T
     feet = bd.extras["contacts_logger"].FindLog(context).data().T
     desired = bd.extras["desired_logger"].FindLog(context).data().T
-    n = min(len(times), len(tau), len(gains), len(feet), len(desired))
-    times, X, tau, gains, feet, desired = times[:n], X[:n], tau[:n], gains[:n], feet[:n], desired[:n]
+    n = min(len(times), len(drive_rows), len(actuation), len(gains), len(feet), len(desired))
+    times, X, drive_rows, gains, feet, desired = times[:n], X[:n], drive_rows[:n], gains[:n], feet[:n], desired[:n]
+    actuation = actuation[:n]
+    drive = DriveLog.from_rows(drive_rows, len(handles.joint_names))
     from .standing import track_bodies
     tracks = track_bodies(handles, times, X.T, ["pelvis", "left_foot", "right_foot"])
     qi = handles.actuated_position_indices()
@@ -413,10 +464,9 @@ def _collect(bd, context, gait, spring_set=None, back_emf_damping: float = 0.0) 
     else:
         ks = np.stack([spring_torque(k, X[:, qi[i]], springs) if k in springs.stiffness else np.zeros(n)
                        for i, k in enumerate(kinds)], axis=1)
-    tau = tau - back_emf_damping * gains * X[:, vi]
-    return WalkingLog(times, X[:, :nq], X[:, nq:], tau, gains, desired, feet, X[:, qi], X[:, vi],
+    return WalkingLog(times, X[:, :nq], X[:, nq:], drive.joint_torque, gains, desired, feet, X[:, qi], X[:, vi],
                       tracks["pelvis"], {leg: tracks[f"{leg}_foot"] for leg in LEGS}, list(handles.joint_names), ks,
-                      *foot_orientations(handles, X[:, :nq]))
+                      *foot_orientations(handles, X[:, :nq]), drive=drive, plant_actuation=actuation)
 
 
 def foot_orientations(handles, Q):

@@ -84,6 +84,7 @@ motor:                          # ROBOTIS Dynamixel AX-12A servo (the paper name
   gearbox_efficiency: 0.515     # 1, 1.5 N*m / (1.942 N*m/A * 1.5 A) at stall
   no_load_current_A: 0.0        # A, not published (and not counted: count_no_load_current false)
   count_no_load_current: false  # add the no-load current to a powered motor's current in the energy metrics
+  drive: pwm                    # pwm: the AX-12A's own H-bridge, which returns nothing to the supply | pwm_regenerative | linear (supply pays 12 V x |i|); biped_drake/motor.py
   back_emf_compensated: false   # the servo's driver sets a voltage: its back-EMF damps the joint by (k_t N)^2 / R = 1.942^2 / 8 = 0.4715 N*m*s/rad while on, nothing when off (DESIGN: that is section V's identified 0.488)
 
 controller:                     # PD + feedforward, section VI
@@ -124,4 +125,5 @@ optimization:
   dsp_samples: 121              # instants per DSP phase (J, constraints); assumption (at 61 the rear foot's CoP dipped 2.6 mm below its margin between knots as it unloaded before t5, README)
   zmp_rule: per_foot            # per_foot: each loaded foot's CoP in its own sole (a flat foot can make no other wrench), which keeps the ZMP of both (section III) in the polygon too | support_polygon: section III's ZMP alone
   dsp_passive_ankle: passive    # passive (the paper: the passive leg's motors all off) | powered: its ankle pitch motor on in DSP, to hold that foot's CoP in its sole where the ankle's spring and damping cannot (counted in J and the energy; README)
+  cost: torque_squared          # torque_squared: eq. (15), the integral of |tau_a|^2 | electrical: the step's supply energy through the drive model (--cost)
   liftoff_zmp_window_s: 0.05    # s, stance CoP reported but not bounded this long after lift-off (README); assumption

@@ -11,36 +11,10 @@ import numpy as np
 import pytest
 
 from biped_drake.gait import Gait
-from biped_drake.metrics import foot_slip, integrate, motor_power, support_interval, zmp_from_feet
+from biped_drake.metrics import foot_slip, integrate, support_interval, zmp_from_feet
 
 ROOT = Path(__file__).resolve().parent.parent
 WARM = ROOT / "configs" / "warm_starts" / "paper_linear.yaml"
-
-
-def test_motor_power_analytic(config):
-    m = config.motor
-    kN = m.torque_constant_Nm_per_A * m.gear_ratio
-    # holding 1 N*m at rest: I = 1 / (k_t N eta), P = I^2 R
-    p, i, pm = motor_power(np.array([[1.0]]), np.array([[0.0]]), np.array([[True]]), m)
-    assert i[0, 0] == pytest.approx(1.0 / (kN * m.gearbox_efficiency), rel=1e-12)
-    assert p[0, 0] == pytest.approx(i[0, 0] ** 2 * m.winding_resistance_ohm, rel=1e-12)
-    assert pm[0, 0] == 0.0
-    # a motor that is off draws nothing, whatever the joint does
-    p, i, _ = motor_power(np.array([[1.0]]), np.array([[2.0]]), np.array([[False]]), m)
-    assert p[0, 0] == 0.0 and i[0, 0] == 0.0
-    # back-driven hard: V I < 0 would be regeneration, which the drive does not do -> 0
-    p, _, pm = motor_power(np.array([[0.01]]), np.array([[-20.0]]), np.array([[True]]), m)
-    assert pm[0, 0] < 0 and p[0, 0] == 0.0
-    # driving: P = V I = I^2 R + k_t N w I, larger than the mechanical power tau w
-    p, i, pm = motor_power(np.array([[0.5]]), np.array([[2.0]]), np.array([[True]]), m)
-    assert p[0, 0] == pytest.approx(i[0, 0] ** 2 * m.winding_resistance_ohm + kN * 2.0 * i[0, 0], rel=1e-12)
-    assert p[0, 0] > pm[0, 0] > 0
-    # with the no-load current counted, the same point draws I + I0
-    import dataclasses as dc
-    m0 = dc.replace(m, count_no_load_current=True)
-    p0, i0, _ = motor_power(np.array([[0.5]]), np.array([[2.0]]), np.array([[True]]), m0)
-    assert i0[0, 0] == pytest.approx(i[0, 0] + m.no_load_current_A, rel=1e-12)
-    assert p0[0, 0] == pytest.approx(i0[0, 0] ** 2 * m.winding_resistance_ohm + kN * 2.0 * i0[0, 0], rel=1e-12)
 
 
 def test_integrate_and_zmp_helpers():

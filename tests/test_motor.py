@@ -1,0 +1,113 @@
+"""The motor drive (biped_drake.motor) against analytic DC-motor cases, and its energy balance over a
+walking run checked against the plant's own actuation and joint rates."""
+
+import dataclasses as dc
+
+import numpy as np
+import pytest
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from biped_drake.motor import QUANTITIES, MotorDrive, drive_quantities, supply_limited_torque
+
+
+def _constants(m):
+    return m.torque_constant_Nm_per_A * m.gear_ratio, m.winding_resistance_ohm, m.gearbox_efficiency
+
+
+def _drive_outputs(motor, u, gain, w):
+    """The MotorDrive System's ports for one joint at command u, gain and rate w."""
+    builder = DiagramBuilder()
+    drive = builder.AddSystem(MotorDrive(motor, v_index=[0], num_positions=1, num_velocities=1))
+    for port, value in (("torque_command", [u]), ("enable", [gain]), ("plant_state", [0.0, w])):
+        src = builder.AddSystem(ConstantVectorSource(np.array(value, float)))
+        builder.Connect(src.get_output_port(), drive.GetInputPort(port))
+    diagram = builder.Build()
+    context = drive.GetMyContextFromRoot(diagram.CreateDefaultContext())
+    log = drive.GetOutputPort("log").Eval(context)
+    out = {name: log[k] for k, name in enumerate(QUANTITIES)}
+    out["actuation"] = drive.GetOutputPort("actuation").Eval(context)[0]
+    return out
+
+
+def test_stall_current_and_torque(config):
+    m = config.motor
+    kN, R, eta = _constants(m)
+    out = _drive_outputs(m, 100.0, 1.0, 0.0)  # far more than the motor can give, at rest
+    assert out["saturated"] == 1.0
+    assert out["current"] == pytest.approx(m.supply_voltage_V / R, rel=1e-12), "stall current V/R"
+    assert out["voltage"] == pytest.approx(m.supply_voltage_V, rel=1e-12)
+    # the AX-12A's published stall: 1.5 N*m at 1.5 A (config.py MotorParams)
+    assert out["joint_torque"] == pytest.approx(eta * kN * m.supply_voltage_V / R, rel=1e-12)
+    assert out["joint_torque"] == pytest.approx(1.5, rel=2e-3), "datasheet stall torque"
+    assert out["current"] == pytest.approx(1.5, rel=1e-12), "datasheet stall current"
+
+
+def test_no_load_speed(config):
+    m = config.motor
+    kN, R, eta = _constants(m)
+    w0 = m.supply_voltage_V / kN  # rad/s at the joint
+    assert w0 * 60 / (2 * np.pi) == pytest.approx(59.0, rel=2e-3), "datasheet no-load speed 59 rpm"
+    at = _drive_outputs(m, 100.0, 1.0, w0)
+    assert abs(at["joint_torque"]) < 1e-12 and abs(at["current"]) < 1e-12, "no torque at the no-load speed"
+    below = _drive_outputs(m, 100.0, 1.0, 0.5 * w0)  # the torque-speed line halfway: half the stall torque
+    assert below["joint_torque"] == pytest.approx(0.5 * eta * kN * m.supply_voltage_V / R, rel=1e-12)
+
+
+def test_zero_current_when_disabled(config):
+    for w in (-3.0, 0.0, 2.0):
+        out = _drive_outputs(config.motor, 0.0, 0.0, w)
+        assert out["current"] == 0.0 and out["supply_power"] == 0.0 and out["joint_torque"] == 0.0, f"w = {w}"
+        assert out["actuation"] == 0.0 and out["voltage"] == 0.0, f"w = {w}"
+
+
+def test_back_emf_damping_at_zero_volts(config):
+    m = dc.replace(config.motor, gearbox_efficiency=1.0)  # an ideal gear: zero command is zero volts
+    kN, R, _ = _constants(m)
+    assert m.back_emf_damping_Nms_per_rad == pytest.approx(kN ** 2 / R, rel=1e-12)
+    out = _drive_outputs(m, 0.0, 1.0, 2.0)
+    assert out["voltage"] == pytest.approx(0.0, abs=1e-12), "zero command is a shorted winding"
+    assert out["joint_torque"] / 2.0 == pytest.approx(-kN ** 2 / R, rel=1e-12), "(k_e N)^2 / R"
+    assert out["actuation"] == 0.0, "the damping is the plant's joint damping, not explicit actuation"
+    compensated = dc.replace(m, back_emf_compensated=True)
+    assert _drive_outputs(compensated, 0.0, 1.0, 2.0)["joint_torque"] == 0.0
+
+
+def test_drive_types(config):
+    m = config.motor
+    tau = np.array([0.3, 0.3, -0.2])
+    w = np.array([1.0, -4.0, 3.0])  # driving, braking hard, braking
+    g = np.ones(3)
+    q = {d: drive_quantities(tau, w, g, dc.replace(m, drive=d)) for d in ("pwm", "pwm_regenerative", "linear")}
+    vi = q["pwm"]["voltage"] * q["pwm"]["current"]
+    assert np.allclose(q["pwm_regenerative"]["supply_power"], vi)
+    assert np.allclose(q["pwm"]["supply_power"], np.maximum(vi, 0))
+    assert np.allclose(q["linear"]["supply_power"], m.supply_voltage_V * np.abs(q["pwm"]["current"]))
+    for d, x in q.items():
+        assert np.all(x["gear_loss"] >= -1e-15), f"{d}: the gear made power"
+        assert np.all(x["drive_loss"] >= -1e-15) or d == "pwm_regenerative", f"{d}: the drive made power"
+    u, cut = supply_limited_torque(np.array([0.2]), np.array([0.0]), np.array([1.0]), m)
+    assert not cut[0] and u[0] == 0.2
+
+
+def test_energy_balance_over_a_walking_run(config, warm_gait):
+    """Supply energy = copper loss + mechanical work at the joints + gear loss + drive loss, with the
+    mechanical work taken from the plant's side: its actuation input less the driver damping it
+    applies (g b_e w), times its joint rates."""
+    from biped_drake.metrics import integrate
+    from biped_drake.walking import run_walking
+
+    m, log, _ = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0)
+    assert not m["fell"], m.get("fall")
+    d, t = log.drive, log.times
+    b_e = config.motor.back_emf_damping_Nms_per_rad
+    plant_tau = log.plant_actuation - b_e * log.gains * log.joint_v
+    assert np.allclose(plant_tau, d.joint_torque, atol=1e-12), "drive's joint torque vs the plant's"
+    supply = float(integrate(t, d.supply_power.sum(axis=1)))
+    assert supply > 0.5, f"supply energy {supply:.3f} J over one step"
+    for k, name in enumerate(log.joint_names):
+        s = float(integrate(t, d.supply_power[:, k]))
+        parts = {x: float(integrate(t, getattr(d, x)[:, k])) for x in ("copper_loss", "gear_loss", "drive_loss")}
+        parts["joint work"] = float(integrate(t, plant_tau[:, k] * log.joint_v[:, k]))
+        assert abs(s - sum(parts.values())) <= 1e-6 * supply, f"{name}: supply {s:.9f} J vs {parts}"
+        assert parts["copper_loss"] >= 0 and parts["gear_loss"] >= -1e-12 and parts["drive_loss"] >= -1e-12, name
