@@ -122,7 +122,41 @@ def build_parser() -> argparse.ArgumentParser:
     fr.add_argument("--out", default="results", help="folder for gait3d.npz / gait3d.yaml (default results)")
     fr.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     fr.set_defaults(run=_cmd_frontal)
+
+    en = sub.add_parser("energy", help="the energy study: readings (damping, drive type) x powered baselines",
+                        description="For each reading config: the optimal step, then the walk semi-active and "
+                                    "powered (baselines a: the Gait's feedforward, c: open-chain feedforward), "
+                                    "sagittal. Prints the table (energy per step, ratio, C_et, |mechanical| ratio) "
+                                    "and writes energy.md, energy.json and a per-joint, per-cause attribution "
+                                    "figure per reading.")
+    en.add_argument("--readings", nargs="+", default=None,
+                    help="reading configs (default: configs/paper.yaml and configs/readings/*: servo_regenerative, "
+                         "servo_linear_amplifier, servo_torque_drive, mechanical_damping)")
+    en.add_argument("--steps", type=int, default=10, help="steps per walk (default 10)")
+    en.add_argument("--out", default="results/energy", help="output folder (default results/energy)")
+    en.set_defaults(run=_cmd_energy)
     return parser
+
+
+def _cmd_energy(args) -> int:
+    from .study import DEFAULT_READINGS, main_study
+
+    if args.steps < 1:
+        raise CliError(f"--steps = {args.steps}: must be >= 1")
+    root = Path(__file__).resolve().parent.parent
+    readings = args.readings or list(DEFAULT_READINGS)
+    for r in readings:  # every config is read and checked before any work
+        _load(r if Path(r).is_absolute() or Path(r).exists() else root / r)
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as e:
+        raise CliError(f"--out {out}: cannot write there ({e.strerror})") from None
+    return main_study([r if Path(r).exists() else str(root / r) for r in readings], steps=args.steps, out=out,
+                      root=Path.cwd())
 
 
 def _cmd_frontal(args) -> int:

@@ -112,9 +112,19 @@ def step_energy(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
             "copper_J": integral(d["copper_loss"].sum(axis=1)),
             "mechanical_abs_J": integral(np.abs(d["joint_power"]).sum(axis=1)),
             "per_joint_supply_J": [integral(d["supply_power"][:, j]) for j in range(6)],
+            "per_phase_joint_supply_J": [[_trapezoid(d["supply_power"][idx, j], gait.time[idx]) for j in range(6)]
+                                         for idx in phases],
             "causes": shares, "joints": list(JOINT_ORDER),
             "model_residual_Nm": float(np.max(np.abs(np.where(
                 on, parts["total"] + config.motor.back_emf_damping_Nms_per_rad * w - gait_torque(gait, mode, config), 0))))}
+
+
+def passive_leg_share(gait: Gait, powered_energy: dict) -> float:
+    """Of the powered step's supply energy (`step_energy(..., mode="powered")`), the part drawn by the
+    joints that the semi-active step leaves unpowered, phase by phase (J): what switching them
+    off saves at most, if the springs cost the active leg nothing."""
+    E = np.asarray(powered_energy["per_phase_joint_supply_J"])
+    return float(sum(E[p, j] for p in range(3) for j in range(6) if not gait.powered[p][j]))
 
 
 def gait_torque(gait: Gait, mode: str, config: BipedConfig) -> np.ndarray:

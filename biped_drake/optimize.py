@@ -296,3 +296,45 @@ def guess_from_gait(tr: StepTranscription, gait: Gait) -> np.ndarray:
     if tr.rest is not None:
         prog.SetDecisionVariableValueInVector(tr.rest, [gait.springs.rest_rad[j] for j in PITCH_JOINTS], guess)
     return guess
+
+
+def optimize_powered(config: BipedConfig, *, solver: str | None = None, warm_start: Gait | None = None,
+                     intervals=None, durations=None, major_iterations: int = 300) -> Gait:
+    """Baseline b: the powered robot's own optimal step. No springs (K = 0), every motor on in
+    every phase, the same postures, timing and constraints as the semi-active step; eq. (2) with
+    each joint's damping with its driver on; J = integral of |tau|^2 over all six joints. A Drake
+    MathematicalProgram (Hermite-Simpson, `StepTranscription`), warm-started from `warm_start` (the
+    semi-active optimum) when given. Returns the Gait; info["solver_success"] says if it solved."""
+    from .transcription import all_powered
+
+    solver = solver or config.optimization.solver
+    t = config.timing
+    durations = durations or (t.t3_s - t.t1_s, t.t4_s - t.t3_s, t.t5_s - t.t4_s)
+    intervals = tuple(intervals or config.optimization.intervals)
+    problem = StepProblem.make(config, "linear")
+    springs = SpringSet("none", {j: 0.0 for j in problem.springs.stiffness}, dict(problem.springs.rest_rad), {})
+    phases = all_powered(config, step_phases(config, problem.dyn, durations=durations, intervals=intervals))
+    o = config.optimization
+    # the semi-active step's margins (shooting.py): CoP 1 mm inside, 0.95 mu, 5 % of the weight per foot
+    options = TranscriptionOptions(spring_variables=False, free_rest_angles=False, clearance_m=o.swing_clearance_m,
+                                   contact_scheme=o.contact_scheme, cop_margin_m=o.zmp_margin_m, friction_margin=0.95,
+                                   min_normal_force_N=o.min_normal_force_fraction * problem.dyn.mass * 9.81)
+    start = time.perf_counter()
+    tr = StepTranscription(problem.dyn, config, phases, springs=springs, options=options, foot_y=problem.foot_y,
+                           fixed_knots=[(0, 0), (0, -1), (2, -1)])
+    tr.fix_state(0, 0, problem.posture_q(1), np.zeros(problem.dyn.nv))
+    tr.fix_state(0, -1, problem.posture_q(3), np.zeros(problem.dyn.nv))
+    tr.fix_state(2, -1, problem.posture_q(5), np.zeros(problem.dyn.nv))
+    if warm_start is not None:  # its motion on the spring-less robot, every motor on: dynamically consistent
+        from .energy import gait_torque, powered_gait
+        start_gait = dc.replace(powered_gait(warm_start), tau=gait_torque(warm_start, "powered", config))
+        guess = guess_from_gait(tr, start_gait)
+    else:
+        guess = initial_guess(problem, tr, None, noise=0.0)
+    result = tr.solve(solver, guess, major_iterations=major_iterations)
+    info = {"method": "powered_optimum", "solver": solver, "J_optimizer": float(result.get_optimal_cost()),
+            "J_phases_optimizer": phase_costs(tr, result), "solver_success": bool(result.is_success()),
+            "solver_status": result.get_solution_result().name, "max_constraint_violation": _violation(tr, result),
+            "durations_s": list(durations), "intervals": list(intervals), "wall_time_s": time.perf_counter() - start,
+            "mass_kg": float(problem.dyn.mass), "config_hash": config.hash(), "spring_mode": "none"}
+    return gait_from_solution(problem, tr, result, springs=springs, info=info)

@@ -18,7 +18,7 @@ import math
 import numpy as np
 from pydrake.solvers import IpoptSolver, MathematicalProgram, SnoptSolver, SolverOptions
 
-from .config import PITCH_JOINTS, BipedConfig
+from .config import PITCH_JOINTS, BipedConfig, joint_damping
 from .dynamics import SagittalDynamics
 
 
@@ -34,6 +34,7 @@ class PhaseSpec:
     powered: tuple  # actuator indices whose motor is on
     active_leg: str
     swing_leg: str | None = None  # SSP: the leg in the air
+    damping: np.ndarray | None = None  # per actuator, N*m*s/rad: what each joint feels (back-EMF where on)
 
     @property
     def h(self) -> float:
@@ -57,12 +58,25 @@ def step_phases(config: BipedConfig, dyn: SagittalDynamics, *, durations=None, i
     t3 = t.t1_s + d_ssp
     t4 = t3 + d_dsp1
     t5 = t4 + d_dsp2
+    n = len(dyn.joint_names)
+
+    def damping(powered):  # mechanical always, the back-EMF's where the driver is on
+        return joint_damping(config, np.isin(np.arange(n), powered))
+
+    ssp = tuple(sorted(active + swing_powered))
     return [
-        PhaseSpec("SSP", t.t1_s, t3, intervals[0], (active_leg,), tuple(sorted(active + swing_powered)),
-                  active_leg, swing_leg=other),
-        PhaseSpec("DSP1", t3, t4, intervals[1], (active_leg, other), active, active_leg),
-        PhaseSpec("DSP2", t4, t5, intervals[2], (active_leg, other), front, other),
+        PhaseSpec("SSP", t.t1_s, t3, intervals[0], (active_leg,), ssp, active_leg, swing_leg=other,
+                  damping=damping(ssp)),
+        PhaseSpec("DSP1", t3, t4, intervals[1], (active_leg, other), active, active_leg, damping=damping(active)),
+        PhaseSpec("DSP2", t4, t5, intervals[2], (active_leg, other), front, other, damping=damping(front)),
     ]
+
+
+def all_powered(config: BipedConfig, phases: list[PhaseSpec]) -> list[PhaseSpec]:
+    """The same phases with every motor on (the powered robot's own optimum, baseline b)."""
+    n = len(phases[0].damping)
+    every = tuple(range(n))
+    return [dc.replace(p, powered=every, damping=joint_damping(config, np.ones(n, bool))) for p in phases]
 
 
 @dc.dataclass
@@ -219,7 +233,7 @@ class StepTranscription:
                 wrenches[leg] = tail[i:i + 3]
                 i += 3
             k, r = self._spring_args(*self._split_extra(tail[i:]))
-            return dyn.residual(q, v, a, self._full_u(spec, up), wrenches, k, r, appended)
+            return dyn.residual(q, v, a, self._full_u(spec, up), wrenches, k, r, appended, damping=spec.damping)
 
         def knot_residual(x):
             return residual_with(x[:nq], x[nq:nq + nv], x[nq + nv:nq + 2 * nv], x[nq + 2 * nv:])
