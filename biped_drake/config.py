@@ -239,7 +239,7 @@ class OptimizationParams:
     dsp_samples: int = 121  # instants per DSP phase for J and the constraints; assumption
     zmp_rule: str = "per_foot"  # per_foot (each loaded foot's CoP in its own sole, and so the ZMP of both in the polygon) | support_polygon (section III as written: only the ZMP of both feet)
     dsp_passive_ankle: str = "passive"  # passive (the paper) | powered: the passive leg's ankle pitch motor on in double support, to hold its foot's CoP in its sole (README)
-    cost: str = "torque_squared"  # torque_squared: J = integral of |tau_a|^2 (eq. 15) | electrical: the step's supply energy through the drive model (motor.smooth_supply_power), J
+    cost: str = "torque_squared"  # torque_squared: J = integral of |tau_a|^2 (eq. 15) | electrical: the step's supply energy through the drive model (motor.smooth_supply_power), J | powered_torque_squared: baseline b' (shooting.StepShooting.cost_rate)
     liftoff_zmp_window_s: float = 0.05  # s, after lift-off the stance CoP is reported, not bounded (README); assumption
 
 
@@ -498,8 +498,8 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("optimization.zmp_margin_m", o.zmp_margin_m, "must be >= 0 and less than half the foot length")
     if o.zmp_rule not in ("support_polygon", "per_foot"):
         fail("optimization.zmp_rule", o.zmp_rule, "must be support_polygon or per_foot")
-    if o.cost not in ("torque_squared", "electrical"):
-        fail("optimization.cost", o.cost, "must be torque_squared or electrical")
+    if o.cost not in ("torque_squared", "electrical", "powered_torque_squared"):
+        fail("optimization.cost", o.cost, "must be torque_squared, electrical or powered_torque_squared")
     if o.dsp_passive_ankle not in ("powered", "passive"):
         fail("optimization.dsp_passive_ankle", o.dsp_passive_ankle, "must be powered or passive")
     if o.dsp_samples < 5:

@@ -73,6 +73,7 @@ class PhaseArrays:
     tau: np.ndarray
     powered: np.ndarray  # (6,) bool
     reach: np.ndarray | None = None  # DSP: passive leg stretch / full length
+    spring_tau: np.ndarray | None = None  # (B, n, 6) N*m, the springs' torque K (theta - rest)
 
 
 class StepShooting:
@@ -209,6 +210,8 @@ class StepShooting:
         d2 = [None if a is None else a[inverse] for a in self._dsp(th, thd, thdd, "right", self.spacing, 0.0,
                                                                     sp.rows(first), self._ankle(X[first], ankle2))]
         out.append(PhaseArrays("DSP2", self.times["DSP2"], *d2[:6], self.dsp_powered["right"], d2[6]))
+        for ph in out:
+            ph.spring_tau = sp.torque(ph.q[..., 3:])
         return out
 
     def _ankle(self, X, cols):
@@ -254,12 +257,18 @@ class StepShooting:
     # --- cost and constraints -----------------------------------------------------------------
     def cost_rate(self, ph: PhaseArrays) -> np.ndarray:
         """The cost's integrand (B, n) on a phase's grid: |tau_a|^2 of the drivers that are on
-        (N^2 m^2, eq. 15), or with `optimization.cost: electrical` their supply power (W) through
-        the drive model, of the torque they deliver (tau less the back-EMF damping b_e w)."""
+        (N^2 m^2, eq. 15); with `optimization.cost: electrical` their supply power (W) through
+        the drive model, of the torque they deliver (tau less the back-EMF damping b_e w); with
+        `powered_torque_squared` |tau|^2 of all six motors of the same motion with the springs
+        removed and every driver on (baseline b', the powered robot's best gait of this family)."""
         if self.cost == "electrical":
             w = ph.v[..., 3:][..., ph.powered]
             delivered = ph.tau[..., ph.powered] - self.back_emf_damping * w
             return np.sum(smooth_supply_power(delivered, w, self.config.motor), axis=-1)
+        if self.cost == "powered_torque_squared":  # the same motion, springs removed, every driver on
+            unpowered = (~ph.powered).astype(float)
+            tau = ph.tau - ph.spring_tau + self.back_emf_damping * ph.v[..., 3:] * unpowered
+            return np.sum(tau ** 2, axis=-1)
         return np.sum(ph.tau[..., ph.powered] ** 2, axis=-1)
 
     def outputs(self, X, *, enforce_zmp: bool = True):

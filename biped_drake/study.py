@@ -6,8 +6,12 @@ walk semi-active and powered, sagittal, `steps` steps each. Baselines:
      own closed-chain split (the paper's experiment);
   c  the same, with the open-chain feedforward a real robot's controller has
      (`walking.open_chain_feedforward`).
-  b  (the powered robot's own optimal gait, K = 0) is not built: the step model leaves the passive
-     leg's motion to its dynamics, and has no parametrization for a powered swing.
+  b' the powered robot's best gait of the semi-active step's family: the step's parameters
+     re-optimized, from the semi-active optimum, for the powered cost (`optimization.cost:
+     powered_torque_squared`: the motion with the springs removed, every driver on), then walked
+     powered. The springs only shape the motion; the family keeps the passive swing's dynamics, so
+     this bounds the true powered optimum (b) from above. b itself (K = 0, any motion) needs a
+     powered swing's parametrization; `optimize.optimize_powered` is the attempt (docs/energy.md).
 Readings that differ only in `motor.drive` share their gait and their walks (the drive type
 changes no dynamics); their supply power is the drive's, from the logged joint torques, rates and
 driver gains (`motor.drive_quantities`, the function the drive's port evaluates).
@@ -28,7 +32,8 @@ from .config import BipedConfig, dump_config, load_config
 from .metrics import integrate
 from .motor import drive_quantities
 
-BASELINES = {"a": "springs removed, the Gait's feedforward", "c": "springs removed, open-chain feedforward"}
+BASELINES = {"a": "springs removed, the Gait's feedforward", "b'": "the powered robot's best gait of the step's family",
+             "c": "springs removed, open-chain feedforward"}
 DEFAULT_READINGS = ("configs/paper.yaml", "configs/readings/servo_regenerative.yaml",
                     "configs/readings/servo_linear_amplifier.yaml", "configs/readings/servo_torque_drive.yaml",
                     "configs/readings/mechanical_damping.yaml", "configs/readings/mechanical_damping_paper_zmp.yaml")
@@ -70,10 +75,25 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print) -> dict:
                 entry["feasible"] = bool(ok)
                 log(f"    optimize: J = {sol.J:.4f} N^2*m^2*s, durations {'/'.join(f'{d:.2f}' for d in sol.shooting.durations)} s, "
                     f"evaluator feasible {ok} [{time.perf_counter() - start:.0f} s]")
+                powered_config = dc.replace(config, optimization=dc.replace(config.optimization,
+                                                                            cost="powered_torque_squared"))
+                pe = Engine(powered_config)
+                try:
+                    bsol = optimize_simultaneous(powered_config, engine=pe, warm_start=gait, log=lambda m: None)
+                    entry["gait_b"] = solution_gait(bsol, pe)
+                    log(f"    b': powered J = {bsol.J:.4f} N^2*m^2*s (the semi-active optimum's: "
+                        f"{gait.info['step_energy']['powered']['J_tau']:.4f})")
+                except StepOptimizationError as e:
+                    entry["gait_b"] = None
+                    log(f"    b': no step ({str(e).splitlines()[0]})")
                 walks = {}
-                for label, mode, ff in (("semi", "semi-active", "gait"), ("a", "powered", "gait"), ("c", "powered", "open_chain")):
+                for label, mode, ff in (("semi", "semi-active", "gait"), ("a", "powered", "gait"), ("b'", "powered", "gait"),
+                                        ("c", "powered", "open_chain")):
+                    if label == "b'" and entry["gait_b"] is None:
+                        continue
                     try:
-                        m, wl, _ = run_walking(gait, config, mode=mode, steps=steps, feedforward=ff)
+                        g = entry["gait_b"] if label == "b'" else gait
+                        m, wl, _ = run_walking(g, config, mode=mode, steps=steps, feedforward=ff)
                     except WalkingError as e:
                         m, wl = {"fell": True, "fall": str(e)}, None
                     walks[label] = (m, wl)
@@ -81,7 +101,7 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print) -> dict:
                         f"{m.get('electrical_energy_J', math.nan):.2f} J")
                 entry["walks"] = walks
             except StepOptimizationError as e:
-                entry["error"] = str(e).splitlines()[0]
+                entry = {"error": str(e).splitlines()[0]}
                 log(f"    no step: {entry['error']}")
             cache[key] = entry
         entry = cache[key]
@@ -93,13 +113,18 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print) -> dict:
         shares[name] = passive_leg_share(gait, designs[name]["powered"])
         semi_m, semi_log = entry["walks"]["semi"]
         weight = float(gait.info["mass_kg"]) * 9.81
-        for b in ("a", "c"):
+        for b in ("a", "b'", "c"):
+            if b not in entry["walks"]:
+                continue
             m, wl = entry["walks"][b]
+            g = entry["gait_b"] if b == "b'" else gait
             row = {"reading": name, "drive": config.motor.drive, "baseline": b,
-                   "durations_s": [float(d) for d in gait.info["durations_s"]], "J": float(gait.info["J"]),
-                   "K_Nm_per_rad": {j: float(gait.springs.stiffness[j]) for j in ("ankle_pitch", "knee", "hip_pitch")},
+                   "durations_s": [float(d) for d in g.info["durations_s"]],
+                   "J": float(g.info["step_energy"]["semi-active"]["J_tau"]),
+                   "J_powered": float(g.info["step_energy"]["powered"]["J_tau"]),
+                   "K_Nm_per_rad": {j: float(g.springs.stiffness[j]) for j in ("ankle_pitch", "knee", "hip_pitch")},
                    "feasible": entry["feasible"], "fell": bool(semi_m["fell"] or m["fell"]),
-                   "min_cop_margin_per_foot_m": min(min(gait.info[e]["min_cop_margin_by_foot_m"].values())
+                   "min_cop_margin_per_foot_m": min(min(g.info[e]["min_cop_margin_by_foot_m"].values())
                                                     for e in ("evaluation", "evaluation_powered"))}
             if semi_log is not None and wl is not None:
                 e_semi, mech_semi = _supply_per_step(semi_log, config.motor, steps)
@@ -114,7 +139,7 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print) -> dict:
 
 
 def table_markdown(study: dict) -> str:
-    head = ("| reading | drive | baseline | SSP/DSP1/DSP2 (s) | J (N²·m²·s) | K ankle/knee/hip (N·m/rad) | "
+    head = ("| reading | drive | baseline | SSP/DSP1/DSP2 (s) | J semi / powered (N²·m²·s) | K ankle/knee/hip (N·m/rad) | "
             "E semi (J/step) | E powered (J/step) | ratio | C_et semi | C_et powered | \\|mech\\| ratio | "
             "least CoP margin per foot (mm) |")
     lines = [head, "|" + "---|" * 13]
@@ -127,11 +152,11 @@ def table_markdown(study: dict) -> str:
         if "ratio" not in r or r["fell"]:
             why = "fell" if r["fell"] else "no walk"
             flag = "" if r["feasible"] else " (evaluator: infeasible)"
-            lines.append(f"| {r['reading']} | {r['drive']} | {r['baseline']} | {d} | {r['J']:.4f}{flag} | "
+            lines.append(f"| {r['reading']} | {r['drive']} | {r['baseline']} | {d} | {r['J']:.4f} / {r['J_powered']:.4f}{flag} | "
                          f"{k['ankle_pitch']:.3f}/{k['knee']:.3f}/{k['hip_pitch']:.3f} | {why} |" + " |" * 5
                          + f" {1e3 * r['min_cop_margin_per_foot_m']:.1f} |")
             continue
-        lines.append(f"| {r['reading']} | {r['drive']} | {r['baseline']} | {d} | {r['J']:.4f} | "
+        lines.append(f"| {r['reading']} | {r['drive']} | {r['baseline']} | {d} | {r['J']:.4f} / {r['J_powered']:.4f} | "
                      f"{k['ankle_pitch']:.3f}/{k['knee']:.3f}/{k['hip_pitch']:.3f} | {r['E_semi_J_per_step']:.3f} | "
                      f"{r['E_powered_J_per_step']:.3f} | {r['ratio']:.3f} | {r['C_et_semi']:.2f} | "
                      f"{r['C_et_powered']:.2f} | {r['mechanical_ratio']:.3f} | {1e3 * r['min_cop_margin_per_foot_m']:.1f} |")
@@ -161,7 +186,7 @@ def write_study(study: dict, out: Path) -> list[Path]:
     md = ["# Energy study: readings x powered baselines", "",
           f"Sagittal, {study['steps']} steps per walk; energies per step from the drives' supply power. "
           "Baselines: " + "; ".join(f"{k}: {v}" for k, v in BASELINES.items()) +
-          "; b (the powered robot's own optimum) is not built (biped_drake/study.py).", "",
+          "; b (the powered robot's own optimum, any motion) is not built (biped_drake/study.py).", "",
           table_markdown(study), "",
           "Design-level (one step of the Gait through the drive model, per cause; figures attribution_*.png):", ""]
     for name, e in study["designs"].items():

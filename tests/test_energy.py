@@ -92,7 +92,7 @@ def test_energy_study_end_to_end(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     study = json.loads((tmp_path / "energy.json").read_text())
     rows = {row["baseline"]: row for row in study["rows"]}
-    assert set(rows) == {"a", "c"}, rows
+    assert set(rows) == {"a", "b'", "c"}, rows
     for b, row in rows.items():
         assert not row["fell"], f"baseline {b} fell"
         assert row["ratio"] == pytest.approx(row["E_semi_J_per_step"] / row["E_powered_J_per_step"], rel=1e-12)
