@@ -253,6 +253,9 @@ def report_markdown(summary, figures, config) -> str:
     for key, label, fmt in (("steps_completed", "steps completed", "{}"), ("fell", "fell", "{}"),
                             ("distance_m", "pelvis travel (m)", "{:.4f}"), ("speed_m_s", "speed (m/s)", "{:.4f}"),
                             ("electrical_energy_J", "electrical energy (J)", "{:.2f}"),
+                            ("copper_loss_J", "of which copper loss i^2 R (J)", "{:.2f}"),
+                            ("gear_loss_J", "gear loss (J)", "{:.2f}"),
+                            ("supply_saturated_fraction", "samples at the supply voltage (fraction)", "{:.4f}"),
                             ("mechanical_positive_work_J", "positive mechanical work (J)", "{:.3f}"),
                             ("mechanical_abs_energy_J", "integral of |mechanical power| (J)", "{:.3f}"),
                             ("C_et", "C_et (electrical / (m g d))", "{:.2f}"),
@@ -263,6 +266,7 @@ def report_markdown(summary, figures, config) -> str:
                             ("max_tracking_rms_rad", "worst joint tracking RMS (rad)", "{:.4f}"),
                             ("peak_motor_torque_Nm", "peak motor torque (N*m)", "{:.3f}"),
                             ("peak_motor_current_A", "peak motor current (A)", "{:.2f}"),
+                            ("peak_motor_voltage_V", "peak motor voltage (V)", "{:.2f}"),
                             ("real_time_factor", "real-time factor", "{:.2f}")):
         rows.append(f"| {label} | {fmt.format(s[key])} | {fmt.format(p[key])} |")
     table3 = ["| Walking object | C_et |", "|---|---|"] + [f"| {n} | {c} |" for n, c in TABLE_III]
