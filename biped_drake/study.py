@@ -197,8 +197,8 @@ def write_study(study: dict, out: Path) -> list[Path]:
         md.append(f"- {name}: supply {s['supply_J']:.3f} J semi-active / {p['supply_J']:.3f} J powered "
                   f"(copper {s['copper_J']:.3f}/{p['copper_J']:.3f} J); by cause (semi/powered, J): {causes}. "
                   f"The joints the semi-active step leaves off draw {share:.3f} J of the powered step "
-                  f"({100 * share / p['supply_J']:.0f} %): with springs that cost the active leg nothing, the "
-                  f"ratio could fall to {1 - share / p['supply_J']:.2f}, no lower.")
+                  f"({100 * share / p['supply_J']:.0f} %): switching them off saves no more; any saving beyond "
+                  f"must come from the springs unloading the active leg.")
     written.append(write_atomic(out / "energy.md", "\n".join(md) + "\n"))
     plain = json.loads(json.dumps(study, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o)))
     written.append(write_json(out / "energy.json", plain))
