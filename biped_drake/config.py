@@ -178,6 +178,7 @@ class MotorParams:
     gearbox_efficiency: float = 0.515  # 1, from the stall torque (see docstring)
     no_load_current_A: float = 0.0  # A, not published (drawn only while the motor is powered and turning)
     count_no_load_current: bool = False  # add the no-load current to |I| of a powered motor (metrics)
+    off_state: str = "open"  # open: a disabled driver is an open circuit (no current, no damping) | short: it shorts the winding (short-brake: the back-EMF damping stays, the supply pays nothing)
     drive: str = "pwm"  # pwm (H-bridge, takes nothing back) | pwm_regenerative (returns braking power) | linear (the supply pays V_supply |i|); biped_drake/motor.py
     back_emf_compensated: bool = False  # true: the drive cancels the back-EMF (torque control), no electrical damping; false: a voltage drive, whose back-EMF damps the joint by (k_t N)^2 / R while its driver is on (section II's d)
 
@@ -192,9 +193,24 @@ class MotorParams:
 
 def joint_damping(config: "BipedConfig", powered) -> np.ndarray:
     """Damping a joint feels, N*m*s/rad: mechanical always, plus the motor's back-EMF damping
-    where its driver is on (`powered`: bool or bool array)."""
-    return config.robot.joint_damping_Nms_per_rad + config.motor.back_emf_damping_Nms_per_rad * np.asarray(
-        powered, float)
+    where its driver is on (`powered`: bool, bool array or gains 0..1), and everywhere when a
+    disabled driver shorts its winding (`motor.off_state: short`)."""
+    on = np.asarray(powered, float)
+    if config.motor.off_state == "short":
+        on = np.ones_like(on)
+    return config.robot.joint_damping_Nms_per_rad + config.motor.back_emf_damping_Nms_per_rad * on
+
+
+def driver_damping_gain(motor, gain):
+    """Share (0..1) of the back-EMF damping b_e a joint feels at driver gain g: g for an open
+    circuit when off, 1 when off means a shorted winding."""
+    gain = np.asarray(gain, float)
+    return np.ones_like(gain) if motor.off_state == "short" else gain
+
+
+def added_powered_damping(config: "BipedConfig") -> float:
+    """N*m*s/rad a joint gains when its driver goes from off to on."""
+    return float(joint_damping(config, True) - joint_damping(config, False))
 
 
 @dc.dataclass
@@ -451,6 +467,8 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("motor.gearbox_efficiency", m.gearbox_efficiency, "must be in (0, 1]")
     if m.no_load_current_A < 0:
         fail("motor.no_load_current_A", m.no_load_current_A, "must be >= 0")
+    if m.off_state not in ("open", "short"):
+        fail("motor.off_state", m.off_state, "must be open or short")
     if m.drive not in ("pwm", "pwm_regenerative", "linear"):
         fail("motor.drive", m.drive, "must be one of pwm, pwm_regenerative, linear")
 

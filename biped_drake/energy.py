@@ -21,7 +21,7 @@ import dataclasses as dc
 
 import numpy as np
 
-from .config import BipedConfig
+from .config import BipedConfig, added_powered_damping
 from .gait import JOINT_ORDER, Gait
 from .motor import drive_quantities
 from .springs import SpringSet
@@ -138,7 +138,7 @@ def gait_torque(gait: Gait, mode: str, config: BipedConfig) -> np.ndarray:
     tau = gait.tau.copy()
     if gait.springs.mode != "none":
         tau = tau - np.stack([spring_torque(k, gait.q[:, 3 + i], gait.springs) for i, k in enumerate(kinds)], axis=1)
-    return tau + config.motor.back_emf_damping_Nms_per_rad * gait.v[:, 3:9] * ~gait.powered[gait.phase]
+    return tau + added_powered_damping(config) * gait.v[:, 3:9] * ~gait.powered[gait.phase]
 
 
 def attribution_figure(energies: dict, title: str):

@@ -20,7 +20,7 @@ import math
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
 
-from .config import LEGS, BipedConfig
+from .config import LEGS, BipedConfig, joint_damping
 from .gait import ACTIVE_LEG, JOINT_ORDER, Gait
 from .model import make_biped_plant
 from .springs import SpringSet, spring_generalized_force
@@ -567,7 +567,6 @@ def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, sw
     jv = np.array([plant.GetJointByName(n, handles.model).velocity_start() for n in names])
     damping = np.zeros(plant.num_velocities())
     damping[jv] = [plant.GetJointByName(n, handles.model).default_damping() for n in names]  # mechanical
-    back_emf = config.motor.back_emf_damping_Nms_per_rad
     frames = {leg: plant.GetFrameByName(f"{leg}_foot", handles.model) for leg in LEGS}
     sag_rows = np.array([0, 4, 5])  # of [m_x, m_y, m_z, f_x, f_y, f_z]: the sagittal gait's part
     foot = _FootLimits(config)
@@ -596,7 +595,7 @@ def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, sw
             on = (leg_of == active) | np.array([k in passive_powered or k in gait.passive_motors(p) for k in kind])
             if p == 0:
                 on |= np.array([k in swing_powered for k in kind])
-        b[jv[on]] += back_emf * V[i][jv[on]]  # a driver that is on adds its back-EMF damping
+        b[jv] += (joint_damping(config, on) - config.robot.joint_damping_Nms_per_rad) * V[i][jv]  # the back-EMF's part
         Js = [plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, frames[leg], np.zeros(3),
                                                 plant.world_frame(), plant.world_frame()) for leg in support]
         # an unpowered joint of a leg in the air has neither motor nor floor to balance its row:

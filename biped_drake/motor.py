@@ -14,7 +14,9 @@ same torque fed back explicitly is unstable (b_e dt / I_foot >> 2). The drive's 
 is the rest: the enabled command u, so the joint torque the motor delivers is
 tau_j = u - g b_e w (g the driver gain, 0 off .. 1 on). A compensated (torque) drive has b_e = 0.
 The back-EMF damping at the joint is the identified figure b_e, through an ideal gear; the gear's
-efficiency enters the current. Disabled (g = 0) is an open circuit: no torque, no current.
+efficiency enters the current. Disabled (g = 0) is an open circuit (`motor.off_state: open`): no
+torque, no current; or a shorted winding (`short`, short-brake): V = 0, i = -k N w / R, the joint
+damped by b_e, the supply paying nothing (the brake's power heats the winding).
 
 Supply saturation: |V| <= V_supply. A command that needs more is cut to the torque the supply
 can give at that rate (a torque-speed line), so the drive never delivers more than the motor can.
@@ -35,6 +37,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
+from .config import driver_damping_gain
+
 DRIVES = ("pwm", "pwm_regenerative", "linear")
 # the quantities of `drive_quantities`, in the order of the drive's `log` port
 QUANTITIES = ("joint_torque", "current", "voltage", "supply_power", "copper_loss", "joint_power",
@@ -42,8 +46,9 @@ QUANTITIES = ("joint_torque", "current", "voltage", "supply_power", "copper_loss
 
 
 def supply_limited_torque(u, w, gain, motor):
-    """The enabled command u (N*m) cut where the joint torque it gives, u - g b_e w, would need more
-    than the supply voltage at joint rate w (rad/s); also returns where it was cut (bool)."""
+    """The enabled command u (N*m) cut where the joint torque it gives, u - d b_e w (d the damping
+    gain, `config.driver_damping_gain`), would need more than the supply voltage at joint rate w
+    (rad/s); also returns where it was cut (bool)."""
     kN = motor.torque_constant_Nm_per_A * motor.gear_ratio
     R = motor.winding_resistance_ohm
     eta = motor.gearbox_efficiency
@@ -51,7 +56,8 @@ def supply_limited_torque(u, w, gain, motor):
     u = np.asarray(u, float)
     w = np.asarray(w, float)
     gain = np.asarray(gain, float)
-    tau = u - gain * b_e * w
+    d = driver_damping_gain(motor, gain)
+    tau = u - d * b_e * w
     _, voltage = _current_voltage(tau, w, motor)
     limit = motor.supply_voltage_V
     over = (gain > 0) & (np.abs(voltage) > limit * (1 + 1e-12))
@@ -63,7 +69,7 @@ def supply_limited_torque(u, w, gain, motor):
     tau_drive = (sign * limit - kN * w) * kN * eta / R
     tau_back = (sign * limit - kN * w) * kN / (eta * R)
     tau_lim = np.where(tau_drive * w >= 0, tau_drive, tau_back)
-    return np.where(over, tau_lim + gain * b_e * w, u), over
+    return np.where(over, tau_lim + d * b_e * w, u), over
 
 
 def _current_voltage(tau, w, motor):
@@ -83,7 +89,10 @@ def drive_quantities(tau, w, gain, motor) -> dict:
     current, _ = _current_voltage(tau, w, motor)
     if motor.count_no_load_current:  # a powered, turning motor's own friction, as a current
         current = current + np.where(on, np.sign(current) * motor.no_load_current_A, 0.0)
-    current = np.where(on, current, 0.0)  # disabled: open circuit
+    if motor.off_state == "short":  # disabled: the winding shorted, V = 0, i = -k N w / R
+        current = np.where(on, current, -kN * w / motor.winding_resistance_ohm)
+    else:
+        current = np.where(on, current, 0.0)  # disabled: open circuit
     voltage = np.where(on, current * motor.winding_resistance_ohm + kN * w, 0.0)
     electrical = voltage * current
     if motor.drive == "pwm_regenerative":
@@ -95,6 +104,8 @@ def drive_quantities(tau, w, gain, motor) -> dict:
     else:
         raise ValueError(f"motor.drive = {motor.drive!r}: must be one of {', '.join(DRIVES)}")
     joint_power = tau * w
+    if motor.off_state == "short":  # the brake's current flows in the winding, not from the supply
+        supply = np.where(on, supply, 0.0)
     return {"joint_torque": tau, "current": current, "voltage": voltage, "supply_power": supply,
             "copper_loss": current ** 2 * motor.winding_resistance_ohm, "joint_power": joint_power,
             "gear_loss": kN * w * current - joint_power, "drive_loss": supply - electrical,
@@ -177,7 +188,7 @@ class MotorDrive(LeafSystem):
         g = self.GetInputPort("enable").Eval(context)
         w = self.GetInputPort("plant_state").Eval(context)[self._vi]
         u, cut = supply_limited_torque(u, w, g, m)
-        tau = u - g * m.back_emf_damping_Nms_per_rad * w
+        tau = u - driver_damping_gain(m, g) * m.back_emf_damping_Nms_per_rad * w
         q = drive_quantities(tau, w, g, m)
         q["saturated"] = cut.astype(float)
         out = np.stack([q[name] for name in QUANTITIES] + [u])

@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from .config import PITCH_JOINTS, BipedConfig, joint_damping
+from .config import PITCH_JOINTS, BipedConfig, added_powered_damping, joint_damping
 from .motor import smooth_supply_power
 from .planar import PlanarBiped
 from .springs import SpringSet
@@ -118,6 +118,7 @@ class StepShooting:
         self.zmp_rule = o.zmp_rule
         self.cost = o.cost
         self.back_emf_damping = config.motor.back_emf_damping_Nms_per_rad
+        self.added_powered_damping = added_powered_damping(config)
         self.min_fz = o.min_normal_force_fraction * self.weight
         self.zmp_margin = o.zmp_margin_m
         self.times = self._times()
@@ -267,7 +268,7 @@ class StepShooting:
             return np.sum(smooth_supply_power(delivered, w, self.config.motor), axis=-1)
         if self.cost == "powered_torque_squared":  # the same motion, springs removed, every driver on
             unpowered = (~ph.powered).astype(float)
-            tau = ph.tau - ph.spring_tau + self.back_emf_damping * ph.v[..., 3:] * unpowered
+            tau = ph.tau - ph.spring_tau + self.added_powered_damping * ph.v[..., 3:] * unpowered
             return np.sum(tau ** 2, axis=-1)
         return np.sum(ph.tau[..., ph.powered] ** 2, axis=-1)
 

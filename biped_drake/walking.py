@@ -19,7 +19,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem, ValueProducer
 from pydrake.systems.primitives import LogVectorOutput
 
-from .config import LEGS, BipedConfig, GaitTiming, joint_damping
+from .config import LEGS, BipedConfig, GaitTiming, added_powered_damping, joint_damping
 from .diagram import build_biped_diagram, driver_breakpoints, make_simulator
 from .gait import JOINT_ORDER, Gait
 from .postures import Posture, posture_to_q
@@ -351,7 +351,7 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
 
     def make_reference(handles):
         return GaitReference(gait, handles.joint_names, num_steps=steps, mode=mode, gait3d=gait3d,
-                             back_emf_damping=config.motor.back_emf_damping_Nms_per_rad, feedforward=ff_table)
+                             back_emf_damping=added_powered_damping(config), feedforward=ff_table)
 
     def extra(builder, handles, schedule):
         contacts = builder.AddNamedSystem("foot_contacts", FootContacts(handles.plant, handles.model))

@@ -84,6 +84,7 @@ motor:                          # ROBOTIS Dynamixel AX-12A servo (the paper name
   gearbox_efficiency: 0.515     # 1, 1.5 N*m / (1.942 N*m/A * 1.5 A) at stall
   no_load_current_A: 0.0        # A, not published (and not counted: count_no_load_current false)
   count_no_load_current: false  # add the no-load current to a powered motor's current in the energy metrics
+  off_state: open               # a disabled driver is an open circuit (the AX-12A's torque-off) | short (short-brake: the back-EMF damping stays)
   drive: pwm                    # pwm: the AX-12A's own H-bridge, which returns nothing to the supply | pwm_regenerative | linear (supply pays 12 V x |i|); biped_drake/motor.py
   back_emf_compensated: false   # the servo's driver sets a voltage: its back-EMF damps the joint by (k_t N)^2 / R = 1.942^2 / 8 = 0.4715 N*m*s/rad while on, nothing when off (DESIGN: that is section V's identified 0.488)
 

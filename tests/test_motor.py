@@ -61,6 +61,24 @@ def test_zero_current_when_disabled(config):
         assert out["actuation"] == 0.0 and out["voltage"] == 0.0, f"w = {w}"
 
 
+def test_short_brake_when_disabled(config):
+    """off_state short: a disabled driver shorts its winding: V = 0, i = -k N w / R, the joint damped
+    by (k N)^2 / R (through the plant's joint damping), nothing drawn from the supply."""
+    from biped_drake.config import joint_damping
+
+    m = dc.replace(config.motor, off_state="short")
+    kN, R, _ = _constants(m)
+    out = _drive_outputs(m, 0.0, 0.0, 2.0)
+    assert out["voltage"] == 0.0 and out["supply_power"] == 0.0
+    assert out["current"] == pytest.approx(-kN * 2.0 / R, rel=1e-12)
+    assert out["joint_torque"] == pytest.approx(-kN ** 2 / R * 2.0, rel=1e-12)
+    assert out["copper_loss"] == pytest.approx(-out["joint_power"], rel=1e-12), "the brake's power heats the winding"
+    assert out["actuation"] == 0.0
+    c = dc.replace(config, motor=m)
+    assert joint_damping(c, False) == pytest.approx(config.robot.joint_damping_Nms_per_rad + kN ** 2 / R, rel=1e-12)
+    assert joint_damping(config, False) == config.robot.joint_damping_Nms_per_rad, "open circuit: mechanical only"
+
+
 def test_back_emf_damping_at_zero_volts(config):
     m = dc.replace(config.motor, gearbox_efficiency=1.0)  # an ideal gear: zero command is zero volts
     kN, R, _ = _constants(m)
@@ -100,8 +118,9 @@ def test_energy_balance_over_a_walking_run(config, warm_gait):
     m, log, _ = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0)
     assert not m["fell"], m.get("fall")
     d, t = log.drive, log.times
+    from biped_drake.config import driver_damping_gain
     b_e = config.motor.back_emf_damping_Nms_per_rad
-    plant_tau = log.plant_actuation - b_e * log.gains * log.joint_v
+    plant_tau = log.plant_actuation - b_e * driver_damping_gain(config.motor, log.gains) * log.joint_v
     assert np.allclose(plant_tau, d.joint_torque, atol=1e-12), "drive's joint torque vs the plant's"
     supply = float(integrate(t, d.supply_power.sum(axis=1)))
     assert supply > 0.5, f"supply energy {supply:.3f} J over one step"
