@@ -17,14 +17,11 @@ gear (the gear's direction that of the whole torque): the shares sum to the tota
 
 from __future__ import annotations
 
-import dataclasses as dc
-
 import numpy as np
 
 from .config import BipedConfig, added_powered_damping
 from .gait import JOINT_ORDER, Gait
 from .motor import drive_quantities
-from .springs import SpringSet
 
 CAUSES = ("gravity", "inertia", "damping", "springs")
 WHEN = {"semi-active": "springs as designed, the passive leg's drivers off",
@@ -35,12 +32,6 @@ def _trapezoid(y, t):
     return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t))) if len(t) > 1 else 0.0
 
 
-def powered_gait(gait: Gait) -> Gait:
-    """The same Gait on the robot without springs, every motor on (the paper's comparison)."""
-    return dc.replace(gait, powered=np.ones_like(gait.powered),
-                      springs=SpringSet("none", {j: 0.0 for j in gait.springs.stiffness}, dict(gait.springs.rest_rad), {}))
-
-
 def torque_causes(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", dyn=None) -> dict:
     """Per knot, each cause's share (N, 6) of the joint torque the motors deliver (N*m, JOINT_ORDER),
     their sum `total` and the drivers `on`. mode "powered": springs removed, every driver on."""
@@ -49,7 +40,7 @@ def torque_causes(gait: Gait, config: BipedConfig, *, mode: str = "semi-active",
     if mode not in WHEN:
         raise ValueError(f"mode = {mode!r}: must be one of {', '.join(WHEN)}")
     dyn = dyn or SagittalDynamics(config)
-    g = powered_gait(gait) if mode == "powered" else gait
+    g = gait.powered_version() if mode == "powered" else gait
     springs = g.springs
     zero_k = {j: 0.0 for j in springs.stiffness}
     appended = springs.appended if springs.mode == "composite" else None
@@ -57,7 +48,7 @@ def torque_causes(gait: Gait, config: BipedConfig, *, mode: str = "semi-active",
     weight = dyn.mass * 9.81
     out = {c: np.zeros((len(g.time), 6)) for c in CAUSES}
     for i in range(len(g.time)):
-        q, v, a, p = g.q[i], g.v[i], g.a[i], int(g.phase[i])
+        q, v, a = g.q[i], g.v[i], g.a[i]
         F = {"left": g.wrench_left[i], "right": g.wrench_right[i]}
         F = {leg: w for leg, w in F.items() if np.any(w != 0)}
         fz = sum(w[2] for w in F.values())
@@ -128,17 +119,9 @@ def passive_leg_share(gait: Gait, powered_energy: dict) -> float:
 
 
 def gait_torque(gait: Gait, mode: str, config: BipedConfig) -> np.ndarray:
-    """The motor torques the walk's feedforward plays (GaitReference): the Gait's, and powered,
-    less the removed springs' torque and plus the back-EMF damping of the drivers now on."""
-    from .springs import spring_torque
-
-    if mode == "semi-active":
-        return gait.tau
-    kinds = [n.split("_", 1)[1] for n in JOINT_ORDER]
-    tau = gait.tau.copy()
-    if gait.springs.mode != "none":
-        tau = tau - np.stack([spring_torque(k, gait.q[:, 3 + i], gait.springs) for i, k in enumerate(kinds)], axis=1)
-    return tau + added_powered_damping(config) * gait.v[:, 3:9] * ~gait.powered[gait.phase]
+    """The motor torques the walk's feedforward plays (GaitReference): the Gait's, or powered,
+    `Gait.powered_torque`."""
+    return gait.tau if mode == "semi-active" else gait.powered_torque(added_powered_damping(config))
 
 
 def attribution_figure(energies: dict, title: str):

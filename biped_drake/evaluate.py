@@ -14,7 +14,6 @@ centre of pressure is inside its sole (a flat foot can make no other wrench).
 
 from __future__ import annotations
 
-import dataclasses as dc
 import math
 
 import numpy as np
@@ -22,7 +21,6 @@ import numpy as np
 from .config import BipedConfig, joint_damping
 from .dynamics import SagittalDynamics
 from .gait import PHASE_NAMES, Gait
-from .springs import SpringSet
 
 CONTACTS = {0: ("left",), 1: ("left", "right"), 2: ("left", "right")}
 
@@ -98,8 +96,7 @@ def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | No
     if mode not in ("semi-active", "powered"):
         raise ValueError(f"mode = {mode!r}: must be semi-active or powered")
     if mode == "powered":
-        gait = dc.replace(gait, powered=np.ones_like(gait.powered),
-                          springs=SpringSet("none", {j: 0.0 for j in gait.springs.stiffness}, dict(gait.springs.rest_rad), {}))
+        gait = gait.powered_version()
     dyn = dyn or SagittalDynamics(config)
     foot = config.foot
     L2 = foot.length_m / 2

@@ -91,6 +91,24 @@ class Gait:
         """The passive leg's columns of tau and powered in `phase`."""
         return LEG_COLUMNS["right" if ACTIVE_LEG[phase] == "left" else "left"]
 
+    def powered_version(self) -> "Gait":
+        """The same motion and wrenches on the robot without springs, every motor on (the paper's
+        comparison); its torques are `powered_torque`'s."""
+        return dc.replace(self, powered=np.ones_like(self.powered), springs=self.springs.removed())
+
+    def powered_torque(self, added_damping: float) -> np.ndarray:
+        """Motor torques (N, 6) N*m of the same motion with the springs removed and every driver on:
+        tau less the springs' K (theta - rest), plus `added_damping` (N*m*s/rad, what a driver adds
+        when it goes on: `config.added_powered_damping`) times the rate at the joints this Gait
+        leaves unpowered."""
+        from .springs import spring_torque
+
+        tau = self.tau.copy()
+        if self.springs.mode != "none":
+            kinds = [n.split("_", 1)[1] for n in JOINT_ORDER]
+            tau = tau - np.stack([spring_torque(k, self.q[:, 3 + i], self.springs) for i, k in enumerate(kinds)], axis=1)
+        return tau + added_damping * self.v[:, 3:9] * ~self.powered[self.phase]
+
     # --- files -------------------------------------------------------------------------------
     def save(self, stem: str | Path) -> tuple[Path, Path]:
         stem = Path(stem)

@@ -312,7 +312,7 @@ def optimize_powered(config: BipedConfig, *, solver: str | None = None, warm_sta
     durations = durations or (t.t3_s - t.t1_s, t.t4_s - t.t3_s, t.t5_s - t.t4_s)
     intervals = tuple(intervals or config.optimization.intervals)
     problem = StepProblem.make(config, "linear")
-    springs = SpringSet("none", {j: 0.0 for j in problem.springs.stiffness}, dict(problem.springs.rest_rad), {})
+    springs = problem.springs.removed()
     phases = all_powered(config, step_phases(config, problem.dyn, durations=durations, intervals=intervals))
     o = config.optimization
     # the semi-active step's margins (shooting.py): CoP 1 mm inside, 0.95 mu, 5 % of the weight per foot
@@ -326,8 +326,8 @@ def optimize_powered(config: BipedConfig, *, solver: str | None = None, warm_sta
     tr.fix_state(0, -1, problem.posture_q(3), np.zeros(problem.dyn.nv))
     tr.fix_state(2, -1, problem.posture_q(5), np.zeros(problem.dyn.nv))
     if warm_start is not None:  # its motion on the spring-less robot, every motor on: dynamically consistent
-        from .energy import gait_torque, powered_gait
-        start_gait = dc.replace(powered_gait(warm_start), tau=gait_torque(warm_start, "powered", config))
+        from .config import added_powered_damping
+        start_gait = dc.replace(warm_start.powered_version(), tau=warm_start.powered_torque(added_powered_damping(config)))
         guess = guess_from_gait(tr, start_gait)
     else:
         guess = initial_guess(problem, tr, None, noise=0.0)

@@ -43,6 +43,10 @@ class SpringSet:
     rest_rad: dict[str, float]
     appended: dict[str, AppendedSpring] = dc.field(default_factory=dict)
 
+    def removed(self) -> "SpringSet":
+        """The same joints with no springs (mode none, K = 0; rest angles kept for reference)."""
+        return SpringSet("none", {j: 0.0 for j in self.stiffness}, dict(self.rest_rad), {})
+
     def as_summary(self) -> dict:
         out = {
             "mode": self.mode,

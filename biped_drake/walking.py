@@ -73,13 +73,7 @@ class GaitReference(LeafSystem):
         self.mode = mode
         self.T = gait.step_duration
         self._cols = np.array([JOINT_ORDER.index(n) if n in JOINT_ORDER else -1 for n in joint_names])
-        kinds = [n.split("_", 1)[1] for n in JOINT_ORDER]
-        ff = gait.tau.copy()
-        if mode == "powered" and gait.springs.mode != "none":
-            # eq. (2): u = ... + K (theta - rest) ...; without the springs the motors give -K (theta - rest)
-            ff = ff - np.stack([spring_torque(k, gait.q[:, 3 + i], gait.springs) for i, k in enumerate(kinds)], axis=1)
-        if mode == "powered":
-            ff = ff + back_emf_damping * gait.v[:, 3:9] * ~gait.powered[gait.phase]
+        ff = gait.powered_torque(back_emf_damping) if mode == "powered" else gait.tau
         self._ff = ff if feedforward is None else np.asarray(feedforward, float)
         n = len(joint_names)
         # one sample per context time, shared by both outputs (they are evaluated every step)
@@ -276,10 +270,9 @@ def open_chain_feedforward(gait: Gait, config: BipedConfig, dyn=None) -> np.ndar
     rear-foot-only and front-foot-only solutions blended linearly in time, t3 to t5 (a time-based
     weight transfer). The PD corrects what that split gets wrong."""
     from .dynamics import SagittalDynamics
-    from .energy import powered_gait
 
     dyn = dyn or SagittalDynamics(config)
-    g = powered_gait(gait)
+    g = gait.powered_version()
     zero_k = {j: 0.0 for j in g.springs.stiffness}
     rows, base = 3 + np.arange(6), np.arange(3)
     b_on = joint_damping(config, True)
