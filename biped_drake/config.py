@@ -195,10 +195,8 @@ def joint_damping(config: "BipedConfig", powered) -> np.ndarray:
     """Damping a joint feels, N*m*s/rad: mechanical always, plus the motor's back-EMF damping
     where its driver is on (`powered`: bool, bool array or gains 0..1), and everywhere when a
     disabled driver shorts its winding (`motor.off_state: short`)."""
-    on = np.asarray(powered, float)
-    if config.motor.off_state == "short":
-        on = np.ones_like(on)
-    return config.robot.joint_damping_Nms_per_rad + config.motor.back_emf_damping_Nms_per_rad * on
+    return (config.robot.joint_damping_Nms_per_rad
+            + config.motor.back_emf_damping_Nms_per_rad * driver_damping_gain(config.motor, powered))
 
 
 def driver_damping_gain(motor, gain):

@@ -21,7 +21,7 @@ import numpy as np
 
 from .config import BipedConfig, added_powered_damping
 from .gait import JOINT_ORDER, Gait
-from .motor import drive_quantities
+from .motor import amps_per_newton_metre, drive_quantities, supply_per_amp
 
 CAUSES = ("gravity", "inertia", "damping", "springs")
 WHEN = {"semi-active": "springs as designed, the passive leg's drivers off",
@@ -75,16 +75,9 @@ def step_energy(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
     u = np.where(on, parts["total"], 0.0)
     w = gait.v[:, 3:9]
     d = drive_quantities(u, w, on.astype(float), motor)
-    kN = motor.torque_constant_Nm_per_A * motor.gear_ratio
-    eta = motor.gearbox_efficiency
-    to_current = np.where(u * w >= 0, 1.0 / (kN * eta), eta / kN) * on
-    i, V = d["current"], d["voltage"]
-    if motor.drive == "pwm":
-        lam = np.where(V * i > 0, V, 0.0)
-    elif motor.drive == "pwm_regenerative":
-        lam = V
-    else:
-        lam = motor.supply_voltage_V * np.sign(i)
+    to_current = amps_per_newton_metre(u, w, motor) * on
+    i = d["current"]
+    lam = supply_per_amp(d["voltage"], i, motor)
     R = motor.winding_resistance_ohm
     phases = [np.flatnonzero(gait.phase == p) for p in range(3)]
 

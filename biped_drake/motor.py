@@ -72,10 +72,29 @@ def supply_limited_torque(u, w, gain, motor):
     return np.where(over, tau_lim + d * b_e * w, u), over
 
 
-def _current_voltage(tau, w, motor):
+def amps_per_newton_metre(tau, w, motor):
+    """Current per joint torque through the gear (A/(N*m)): 1 / (eta k N) where the motor drives
+    (tau w >= 0), eta / (k N) where the joint back-drives it."""
     kN = motor.torque_constant_Nm_per_A * motor.gear_ratio
     eta = motor.gearbox_efficiency
-    current = np.where(tau * w >= 0, tau / (kN * eta), tau * eta / kN)
+    return np.where(np.asarray(tau) * np.asarray(w) >= 0, 1.0 / (kN * eta), eta / kN)
+
+
+def supply_per_amp(voltage, current, motor):
+    """lambda (V) with supply power = lambda i, by drive type: V where V i > 0 and 0 elsewhere
+    (pwm), V (pwm_regenerative), V_supply sign(i) (linear)."""
+    if motor.drive == "pwm_regenerative":
+        return voltage
+    if motor.drive == "pwm":
+        return np.where(voltage * current > 0, voltage, 0.0)
+    if motor.drive == "linear":
+        return motor.supply_voltage_V * np.sign(current)
+    raise ValueError(f"motor.drive = {motor.drive!r}: must be one of {', '.join(DRIVES)}")
+
+
+def _current_voltage(tau, w, motor):
+    kN = motor.torque_constant_Nm_per_A * motor.gear_ratio
+    current = tau * amps_per_newton_metre(tau, w, motor)
     return current, current * motor.winding_resistance_ohm + kN * w
 
 
@@ -95,14 +114,7 @@ def drive_quantities(tau, w, gain, motor) -> dict:
         current = np.where(on, current, 0.0)  # disabled: open circuit
     voltage = np.where(on, current * motor.winding_resistance_ohm + kN * w, 0.0)
     electrical = voltage * current
-    if motor.drive == "pwm_regenerative":
-        supply = electrical
-    elif motor.drive == "pwm":
-        supply = np.maximum(electrical, 0.0)
-    elif motor.drive == "linear":
-        supply = motor.supply_voltage_V * np.abs(current)
-    else:
-        raise ValueError(f"motor.drive = {motor.drive!r}: must be one of {', '.join(DRIVES)}")
+    supply = supply_per_amp(voltage, current, motor) * current
     joint_power = tau * w
     if motor.off_state == "short":  # the brake's current flows in the winding, not from the supply
         supply = np.where(on, supply, 0.0)

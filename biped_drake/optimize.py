@@ -221,11 +221,7 @@ def _collocation_solve(problem: StepProblem, springs: SpringSet, *, solver, seed
                                    foot_acceleration=foot_acceleration,
                                    contact_scheme=config.optimization.contact_scheme)
     for start in range(starts):
-        tr = StepTranscription(problem.dyn, config, phases, springs=springs, options=options,
-                               foot_y=problem.foot_y, fixed_knots=[(0, 0), (0, -1), (2, -1)])
-        tr.fix_state(0, 0, problem.posture_q(1), np.zeros(problem.dyn.nv))
-        tr.fix_state(0, -1, problem.posture_q(3), np.zeros(problem.dyn.nv))
-        tr.fix_state(2, -1, problem.posture_q(5), np.zeros(problem.dyn.nv))
+        tr = _at_rest_between_postures(problem, phases, springs, options)
         if warm_start is not None and start == 0:
             guess = guess_from_gait(tr, warm_start)
         else:
@@ -250,6 +246,16 @@ def _collocation_solve(problem: StepProblem, springs: SpringSet, *, solver, seed
             "solver_success": bool(result.is_success()), "solver_status": result.get_solution_result().name,
             "max_constraint_violation": float(violation)}
     return gait_from_solution(problem, tr, result, springs=solved, info=info)
+
+
+def _at_rest_between_postures(problem: StepProblem, phases, springs: SpringSet,
+                              options: TranscriptionOptions) -> StepTranscription:
+    """The step's program with postures 1, 3 and 5 fixed at rest at t1, t3 and t5."""
+    tr = StepTranscription(problem.dyn, problem.config, phases, springs=springs, options=options,
+                           foot_y=problem.foot_y, fixed_knots=[(0, 0), (0, -1), (2, -1)])
+    for phase, knot, posture in ((0, 0, 1), (0, -1, 3), (2, -1, 5)):
+        tr.fix_state(phase, knot, problem.posture_q(posture), np.zeros(problem.dyn.nv))
+    return tr
 
 
 def _violation(tr: StepTranscription, result) -> float:
@@ -320,11 +326,7 @@ def optimize_powered(config: BipedConfig, *, solver: str | None = None, warm_sta
                                    contact_scheme=o.contact_scheme, cop_margin_m=o.zmp_margin_m, friction_margin=0.95,
                                    min_normal_force_N=o.min_normal_force_fraction * problem.dyn.mass * 9.81)
     start = time.perf_counter()
-    tr = StepTranscription(problem.dyn, config, phases, springs=springs, options=options, foot_y=problem.foot_y,
-                           fixed_knots=[(0, 0), (0, -1), (2, -1)])
-    tr.fix_state(0, 0, problem.posture_q(1), np.zeros(problem.dyn.nv))
-    tr.fix_state(0, -1, problem.posture_q(3), np.zeros(problem.dyn.nv))
-    tr.fix_state(2, -1, problem.posture_q(5), np.zeros(problem.dyn.nv))
+    tr = _at_rest_between_postures(problem, phases, springs, options)
     if warm_start is not None:  # its motion on the spring-less robot, every motor on: dynamically consistent
         from .config import added_powered_damping
         start_gait = dc.replace(warm_start.powered_version(), tau=warm_start.powered_torque(added_powered_damping(config)))

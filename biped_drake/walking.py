@@ -56,12 +56,13 @@ class GaitReference(LeafSystem):
     in the plant's actuator order; joints the Gait does not move (roll, yaw) get zeros.
     mode "powered": the feedforward adds the torques the removed springs gave, -K (theta - rest),
     and, at the joints the Gait leaves unpowered, the back-EMF damping their drivers now add
-    (b_e theta_dot, N*m*s/rad; zero for a compensated drive).
+    (`added_damping` theta_dot, N*m*s/rad: b_e for an open-circuit driver, zero for a compensated
+    drive or a short-brake).
     `feedforward` (N, 6) in JOINT_ORDER on the Gait's knots replaces it (`open_chain_feedforward`).
     """
 
     def __init__(self, gait: Gait, joint_names, *, num_steps: int, mode: str, gait3d=None,
-                 back_emf_damping: float = 0.0, feedforward: np.ndarray | None = None):
+                 added_damping: float = 0.0, feedforward: np.ndarray | None = None):
         super().__init__()
         self.gait = gait
         self.gait3d = gait3d
@@ -73,7 +74,7 @@ class GaitReference(LeafSystem):
         self.mode = mode
         self.T = gait.step_duration
         self._cols = np.array([JOINT_ORDER.index(n) if n in JOINT_ORDER else -1 for n in joint_names])
-        ff = gait.powered_torque(back_emf_damping) if mode == "powered" else gait.tau
+        ff = gait.powered_torque(added_damping) if mode == "powered" else gait.tau
         self._ff = ff if feedforward is None else np.asarray(feedforward, float)
         n = len(joint_names)
         # one sample per context time, shared by both outputs (they are evaluated every step)
@@ -344,7 +345,7 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
 
     def make_reference(handles):
         return GaitReference(gait, handles.joint_names, num_steps=steps, mode=mode, gait3d=gait3d,
-                             back_emf_damping=added_powered_damping(config), feedforward=ff_table)
+                             added_damping=added_powered_damping(config), feedforward=ff_table)
 
     def extra(builder, handles, schedule):
         contacts = builder.AddNamedSystem("foot_contacts", FootContacts(handles.plant, handles.model))
@@ -399,7 +400,7 @@ def run_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
         bd.meshcat_visualizer.StartRecording()
     duration = steps * timing.step_duration_s + rest_s
     start = time.perf_counter()
-    if config.motor.back_emf_damping_Nms_per_rad > 0:  # the drivers' damping follows their gains
+    if added_powered_damping(config) > 0:  # the joints' damping follows their drivers' gains
         context = simulator.get_mutable_context()
         for t in driver_breakpoints(timing, num_steps=steps, window_s=bd.selector.window_s,
                                     time_step_s=config.simulation.time_step_s):
