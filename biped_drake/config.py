@@ -49,6 +49,8 @@ class RobotParams:
     small_link_mass_kg: float = 0.002  # kg, assumption: each of the 3 intermediate links per leg
     foot_mass_kg: float = 0.01  # kg, assumption: the paper neglects the foot's weight
     joint_damping_Nms_per_rad: float = 0.0165  # N*m*s/rad, mechanical (gears, bearings), motor on or off: section V's identified 0.488 less the servo's back-EMF damping 0.4715 (MotorParams; DESIGN)
+    gear_coulomb_friction_Nm: float = 0.0  # N*m at the joint, the gear's dry friction, motor on or off; 0: no published figure (configs/readings/servo_gear_friction.yaml sets one); simulation only, the design's eq. (2) has the viscous part
+    gear_friction_slip_rad_per_s: float = 1.0e-3  # rad/s, below this rate the dry friction acts as the viscous mu / w_s (the plant integrates it implicitly); assumption: far below the gait's joint rates
 
 
 @dc.dataclass
@@ -413,6 +415,9 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
     positive("robot.foot_mass_kg", r.foot_mass_kg)
     if r.joint_damping_Nms_per_rad < 0:
         fail("robot.joint_damping_Nms_per_rad", r.joint_damping_Nms_per_rad, "damping must be >= 0")
+    if r.gear_coulomb_friction_Nm < 0:
+        fail("robot.gear_coulomb_friction_Nm", r.gear_coulomb_friction_Nm, "friction torque must be >= 0")
+    positive("robot.gear_friction_slip_rad_per_s", r.gear_friction_slip_rad_per_s)
 
     f = config.foot
     for name in ("length_m", "width_m", "ankle_height_m", "contact_sphere_radius_m",

@@ -5,7 +5,8 @@
       MotorDrive ──actuation──► plant
   plant ──state──► PdFeedforward, MotorDrive, CompositeSpring (composite mode) ──► plant
 Loggers record the plant state, the drive's actuation and its electrical quantities (`log`), and
-the selector's joint gains.
+the selector's joint gains; with gear friction (`model.add_gear_friction`) the plant's actuation is
+[drive; zeros] and its net actuation, the friction included, is logged too.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import dataclasses as dc
 
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Multiplexer
 
 import numpy as np
 
@@ -38,6 +39,7 @@ class BipedDiagram:
     gains_logger: object
     drive: object = None
     drive_logger: object = None
+    friction_logger: object = None  # the plant's net actuation, [motors; gear friction], when it has gear friction
     meshcat_visualizer: object | None = None
     extras: dict = dc.field(default_factory=dict)
 
@@ -109,7 +111,19 @@ def build_biped_diagram(config: BipedConfig, *, dim: str, springs: str, mode: st
     builder.Connect(selector.GetOutputPort("actuation"), drive.GetInputPort("torque_command"))
     builder.Connect(selector.GetOutputPort("joint_gains"), drive.GetInputPort("enable"))
     builder.Connect(plant.get_state_output_port(), drive.GetInputPort("plant_state"))
-    builder.Connect(drive.GetOutputPort("actuation"), plant.get_actuation_input_port())
+    friction_logger = None
+    if handles.gear_friction:  # the plant's own friction actuators: zero input, zero desired rate
+        n = handles.num_actuators
+        mux = builder.AddNamedSystem("actuation_with_gear_friction", Multiplexer([n, n]))
+        builder.Connect(drive.GetOutputPort("actuation"), mux.get_input_port(0))
+        builder.Connect(builder.AddSystem(ConstantVectorSource(np.zeros(n))).get_output_port(), mux.get_input_port(1))
+        builder.Connect(mux.get_output_port(), plant.get_actuation_input_port())
+        desired_zero = np.zeros(plant.get_desired_state_input_port(handles.model).size())
+        builder.Connect(builder.AddSystem(ConstantVectorSource(desired_zero)).get_output_port(),
+                        plant.get_desired_state_input_port(handles.model))
+        friction_logger = LogVectorOutput(plant.get_net_actuation_output_port(), builder, log_period_s)
+    else:
+        builder.Connect(drive.GetOutputPort("actuation"), plant.get_actuation_input_port())
     state_logger = LogVectorOutput(plant.get_state_output_port(), builder, log_period_s)
     actuation_logger = LogVectorOutput(drive.GetOutputPort("actuation"), builder, log_period_s)
     drive_logger = LogVectorOutput(drive.GetOutputPort("log"), builder, log_period_s)
@@ -121,7 +135,8 @@ def build_biped_diagram(config: BipedConfig, *, dim: str, springs: str, mode: st
         visualizer = MeshcatVisualizer.AddToBuilder(builder, handles.scene_graph, meshcat)
     diagram = builder.Build()
     return BipedDiagram(diagram, handles, schedule, selector, controller, reference,
-                        state_logger, actuation_logger, gains_logger, drive, drive_logger, visualizer, extras)
+                        state_logger, actuation_logger, gains_logger, drive, drive_logger, friction_logger,
+                        visualizer, extras)
 
 
 def make_simulator(bd: BipedDiagram, q0, v0=None, config: BipedConfig | None = None) -> Simulator:

@@ -155,6 +155,8 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
         "copper_loss_J": copper,
         "gear_loss_J": gear,
         "drive_loss_J": float(integrate(t, d.drive_loss.sum(axis=1))),
+        "gear_friction_loss_J": float(integrate(t, -(log.gear_friction_torque * log.joint_v).sum(axis=1)))
+        if log.gear_friction_torque is not None else 0.0,
         "supply_saturated_fraction": float(np.mean(d.saturated[walking] > 0)),
         "mechanical_positive_work_J": w_pos,
         "mechanical_abs_energy_J": e_abs,

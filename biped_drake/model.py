@@ -28,7 +28,7 @@ from pydrake.multibody.plant import (
     AddMultibodyPlant, CoulombFriction, MultibodyPlant, MultibodyPlantConfig,
 )
 from pydrake.multibody.tree import (
-    FixedOffsetFrame, ModelInstanceIndex, PlanarJoint, RevoluteSpring, WeldJoint,
+    FixedOffsetFrame, ModelInstanceIndex, PdControllerGains, PlanarJoint, RevoluteSpring, WeldJoint,
 )
 from pydrake.systems.framework import DiagramBuilder
 
@@ -83,6 +83,7 @@ class BipedHandles:
     joint_names: list[str]  # the joints that move (sagittal: 6 pitch joints), actuator order
     actuator_legs: np.ndarray  # per actuator: 0 = left, 1 = right
     composite_spring: object | None = None  # the CompositeSpring system, when springs == composite
+    gear_friction: bool = False  # the plant has a gear-friction actuator after the motors (`add_gear_friction`)
 
     @property
     def num_actuators(self) -> int:
@@ -98,8 +99,7 @@ class BipedHandles:
     def effort_limits(self) -> np.ndarray:
         """Motor torque limit of each actuator (URDF effort), N*m."""
         plant = self.plant
-        return np.array([plant.get_joint_actuator(i).effort_limit()
-                         for i in plant.GetJointActuatorIndices(self.model)])
+        return np.array([plant.get_joint_actuator(i).effort_limit() for i in motor_actuators(self)])
 
     def actuated_velocity_indices(self) -> np.ndarray:
         return np.array([self.joint(n).velocity_start() for n in self.joint_names])
@@ -130,6 +130,8 @@ def AddBipedMultibody(builder: DiagramBuilder, config: BipedConfig, *, dim: str 
         spring_set = resolve_spring_set(config)
     handles = add_biped_to_plant(plant, config, dim=dim, springs=springs, spring_set=spring_set,
                                  scene_graph=scene_graph, pelvis_height_m=pelvis_height_m)
+    if config.robot.gear_coulomb_friction_Nm > 0:
+        add_gear_friction(plant, handles, config)
     plant.Finalize()
     check_actuator_order(handles)
     if springs == "composite":
@@ -165,10 +167,34 @@ def make_biped_plant(config: BipedConfig, *, dim: str = "sagittal", springs: str
     return handles
 
 
-def check_actuator_order(handles: BipedHandles) -> None:
-    """The actuators of the finalized plant drive `handles.joint_names`, in that order."""
+def add_gear_friction(plant: MultibodyPlant, handles: BipedHandles, config: BipedConfig) -> None:
+    """Each actuated joint's dry gear friction (robot.gear_coulomb_friction_Nm, mu), as a second
+    actuator of the joint that the plant controls itself: PD gains (0, mu / w_s) towards zero
+    rate, saturated at mu. SAP integrates that implicitly, so the torque is -mu sign(w) while
+    the joint slides and holds it still below mu; w_s = robot.gear_friction_slip_rad_per_s.
+    The same torque fed back through the actuation input would be explicit, and unstable on the
+    light foot. Its desired state is zero (`build_biped_diagram`); its actuation input is zero."""
+    r = config.robot
+    mu = r.gear_coulomb_friction_Nm
+    for name in handles.joint_names:
+        actuator = plant.AddJointActuator(f"{name}_gear_friction", handles.joint(name), effort_limit=mu)
+        actuator.set_controller_gains(PdControllerGains(p=0.0, d=mu / r.gear_friction_slip_rad_per_s))
+    handles.gear_friction = True
+
+
+def motor_actuators(handles: BipedHandles) -> list:
+    """The motors' actuator indices (the URDF's `*_motor`), without the gear-friction ones."""
     plant = handles.plant
-    got = [plant.get_joint_actuator(i).joint().name() for i in plant.GetJointActuatorIndices(handles.model)]
+    return [i for i in plant.GetJointActuatorIndices(handles.model)
+            if plant.get_joint_actuator(i).name().endswith("_motor")]
+
+
+def check_actuator_order(handles: BipedHandles) -> None:
+    """The motors of the finalized plant drive `handles.joint_names`, in that order (the gear-friction
+    actuators, added after the URDF's, follow: the actuation input is [motors; gear friction])."""
+    plant = handles.plant
+    motors = motor_actuators(handles)
+    got = [plant.get_joint_actuator(i).joint().name() for i in motors]
     if got != handles.joint_names:
         raise ModelError(f"actuator order {got} differs from the joint order {handles.joint_names}")
 

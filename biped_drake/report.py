@@ -255,6 +255,7 @@ def report_markdown(summary, figures, config) -> str:
                             ("electrical_energy_J", "electrical energy (J)", "{:.2f}"),
                             ("copper_loss_J", "of which copper loss i^2 R (J)", "{:.2f}"),
                             ("gear_loss_J", "gear loss (J)", "{:.2f}"),
+                            ("gear_friction_loss_J", "gear dry-friction loss (J)", "{:.2f}"),
                             ("supply_saturated_fraction", "samples at the supply voltage (fraction)", "{:.4f}"),
                             ("mechanical_positive_work_J", "positive mechanical work (J)", "{:.3f}"),
                             ("mechanical_abs_energy_J", "integral of |mechanical power| (J)", "{:.3f}"),

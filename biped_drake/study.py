@@ -36,7 +36,8 @@ BASELINES = {"a": "springs removed, the Gait's feedforward", "b'": "the powered 
              "c": "springs removed, open-chain feedforward"}
 DEFAULT_READINGS = ("configs/paper.yaml", "configs/readings/servo_regenerative.yaml",
                     "configs/readings/servo_linear_amplifier.yaml", "configs/readings/servo_torque_drive.yaml",
-                    "configs/readings/mechanical_damping.yaml", "configs/readings/mechanical_damping_paper_zmp.yaml")
+                    "configs/readings/servo_gear_friction.yaml", "configs/readings/mechanical_damping.yaml",
+                    "configs/readings/mechanical_damping_paper_zmp.yaml")
 
 
 def _dynamics_key(config: BipedConfig) -> str:

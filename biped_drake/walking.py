@@ -259,6 +259,7 @@ class WalkingLog:
     foot_yaw_rad: dict  # leg -> (N,) the sole's turn about the vertical, rad
     plant_actuation: np.ndarray | None = None  # (N, n_u) N*m, the plant's actuation input (the drive's output)
     drive: object = None  # motor.DriveLog: current (A), voltage (V), supply power (W), losses (W), (N, n_u)
+    gear_friction_torque: np.ndarray | None = None  # (N, n_u) N*m, the gears' dry friction the plant applied (zeros without)
 
 
 FEEDFORWARDS = ("gait", "open_chain")
@@ -447,6 +448,9 @@ def _collect(bd, context, gait, spring_set=None) -> WalkingLog:
     times, X, drive_rows, gains, feet, desired = times[:n], X[:n], drive_rows[:n], gains[:n], feet[:n], desired[:n]
     actuation = actuation[:n]
     drive = DriveLog.from_rows(drive_rows, len(handles.joint_names))
+    n_u = len(handles.joint_names)
+    friction = (bd.friction_logger.FindLog(context).data().T[:n, n_u:] if bd.friction_logger is not None
+                else np.zeros((n, n_u)))
     from .standing import track_bodies
     tracks = track_bodies(handles, times, X.T, ["pelvis", "left_foot", "right_foot"])
     qi = handles.actuated_position_indices()
@@ -460,7 +464,8 @@ def _collect(bd, context, gait, spring_set=None) -> WalkingLog:
                        for i, k in enumerate(kinds)], axis=1)
     return WalkingLog(times, X[:, :nq], X[:, nq:], drive.joint_torque, gains, desired, feet, X[:, qi], X[:, vi],
                       tracks["pelvis"], {leg: tracks[f"{leg}_foot"] for leg in LEGS}, list(handles.joint_names), ks,
-                      *foot_orientations(handles, X[:, :nq]), drive=drive, plant_actuation=actuation)
+                      *foot_orientations(handles, X[:, :nq]), drive=drive, plant_actuation=actuation,
+                      gear_friction_torque=friction)
 
 
 def foot_orientations(handles, Q):

@@ -130,3 +130,71 @@ def test_energy_balance_over_a_walking_run(config, warm_gait):
         parts["joint work"] = float(integrate(t, plant_tau[:, k] * log.joint_v[:, k]))
         assert abs(s - sum(parts.values())) <= 1e-6 * supply, f"{name}: supply {s:.9f} J vs {parts}"
         assert parts["copper_loss"] >= 0 and parts["gear_loss"] >= -1e-12 and parts["drive_loss"] >= -1e-12, name
+
+
+def _spin_down(config, mu: float, v0, duration_s: float):
+    """Joint rates after `duration_s` of the pelvis-held robot (no floor contact, no motor input),
+    started at rates v0, with gear friction mu (N*m); and the mass matrix at the start."""
+    from pydrake.systems.analysis import Simulator
+
+    from biped_drake.model import AddBipedMultibody
+
+    c = dc.replace(config, robot=dc.replace(config.robot, gear_coulomb_friction_Nm=mu, joint_damping_Nms_per_rad=0.0))
+    builder = DiagramBuilder()
+    h = AddBipedMultibody(builder, c, dim="fixed", springs="none", pelvis_height_m=1.0)
+    plant = h.plant
+    assert h.gear_friction == (mu > 0)
+    ports = [plant.get_actuation_input_port()] + ([plant.get_desired_state_input_port(h.model)] if mu > 0 else [])
+    for port in ports:
+        builder.Connect(builder.AddSystem(ConstantVectorSource(np.zeros(port.size()))).get_output_port(), port)
+    simulator = Simulator(builder.Build())
+    context = plant.GetMyContextFromRoot(simulator.get_mutable_context())
+    plant.SetVelocities(context, v0)
+    M = plant.CalcMassMatrix(context)
+    simulator.AdvanceTo(duration_s)
+    return plant.GetVelocities(context), M, h
+
+
+def test_gear_friction_is_coulomb_friction(config):
+    """Dry gear friction mu on every joint changes the joint rates by -M^-1 mu sign(v) dt, against
+    the same motion without it (a second method: the mass matrix). mu is small enough that no joint
+    stops within dt."""
+    rng = np.random.default_rng(0)
+    v0 = rng.uniform(1.0, 3.0, 12) * rng.choice([-1.0, 1.0], 12)
+    mu, dt = 1e-4, 5e-3
+    with_friction, M, h = _spin_down(config, mu, v0, dt)
+    without, _, _ = _spin_down(config, 0.0, v0, dt)
+    expected = -np.linalg.solve(M, mu * np.sign(v0)) * dt
+    err = np.abs(with_friction - without - expected)
+    worst = int(np.argmax(err))
+    assert err[worst] <= 0.02 * np.max(np.abs(expected)), (
+        f"{h.joint_names[worst]}: rate change {with_friction[worst] - without[worst]:.3e} rad/s from gear friction, "
+        f"-M^-1 mu sign(v) dt = {expected[worst]:.3e}")
+
+
+def test_gear_friction_over_a_walking_run(config, warm_gait):
+    """With gear friction the plant's net actuation is the drive's actuation plus a friction torque
+    of at most mu that never does positive work; supply = copper + gear + drive losses + the net
+    work at the joints + the friction loss, per joint, within 1e-6 of the supply energy."""
+    from biped_drake.config import driver_damping_gain
+    from biped_drake.metrics import integrate
+    from biped_drake.walking import run_walking
+
+    mu = 0.015
+    c = dc.replace(config, robot=dc.replace(config.robot, gear_coulomb_friction_Nm=mu))
+    m, log, _ = run_walking(warm_gait, c, mode="semi-active", steps=1, rest_s=0.0)
+    assert not m["fell"], m.get("fall")
+    f, w, t, d = log.gear_friction_torque, log.joint_v, log.times, log.drive
+    assert np.max(np.abs(f)) <= mu * (1 + 1e-9), f"friction torque {np.max(np.abs(f)):.5f} N*m above mu = {mu}"
+    assert np.max(np.abs(f)) >= 0.99 * mu, "the gears never slid"
+    assert np.all(f * w <= 1e-9), f"gear friction made power: {np.max(f * w):.3e} W"
+    assert m["gear_friction_loss_J"] > 0
+    b_e = config.motor.back_emf_damping_Nms_per_rad
+    motor_tau = log.plant_actuation - b_e * driver_damping_gain(config.motor, log.gains) * w
+    supply = float(integrate(t, d.supply_power.sum(axis=1)))
+    for k, name in enumerate(log.joint_names):
+        s = float(integrate(t, d.supply_power[:, k]))
+        parts = {x: float(integrate(t, getattr(d, x)[:, k])) for x in ("copper_loss", "gear_loss", "drive_loss")}
+        parts["net joint work"] = float(integrate(t, (motor_tau[:, k] + f[:, k]) * w[:, k]))
+        parts["friction loss"] = float(integrate(t, -f[:, k] * w[:, k]))
+        assert abs(s - sum(parts.values())) <= 1e-6 * supply, f"{name}: supply {s:.9f} J vs {parts}"
