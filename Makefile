@@ -5,12 +5,14 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 export MPLBACKEND := Agg
 
-.PHONY: demo test benchmark clean
+.PHONY: demo test lint format lock benchmark clean
 
-$(STAMP): pyproject.toml
+# the exact versions of requirements.lock, then the package itself (its ranges already met)
+$(STAMP): pyproject.toml requirements.lock
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet -r requirements.lock
+	$(BIN)/python -m pip install --quiet --no-deps -e .
 	touch $(STAMP)
 
 # the main job on the default config: the optimal step from the default guess at the paper's
@@ -28,9 +30,24 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
+# ruff: lint and format, checked (`make format` applies the format)
+lint: $(STAMP)
+	$(BIN)/ruff check biped_drake tests benchmarks
+	$(BIN)/ruff format --check biped_drake tests benchmarks
+
+format: $(STAMP)
+	$(BIN)/ruff format biped_drake tests benchmarks
+
+# requirements.lock from pyproject.toml's ranges, held to the versions installed now (pip-tools)
+lock: $(STAMP)
+	$(BIN)/python -m pip install --quiet pip-tools
+	$(BIN)/pip freeze --exclude-editable > $(VENV)/freeze.txt
+	$(BIN)/pip-compile --quiet --extra test --strip-extras -c $(VENV)/freeze.txt --no-emit-index-url \
+		--no-emit-find-links --no-annotate --no-header --output-file requirements.lock pyproject.toml
+
 benchmark: $(STAMP)
 	$(BIN)/python benchmarks/simulate.py
 	$(BIN)/python benchmarks/optimize.py
 
 clean:
-	rm -rf $(VENV) results .pytest_cache
+	rm -rf $(VENV) results .pytest_cache .ruff_cache

@@ -16,8 +16,9 @@ import time
 from pathlib import Path
 
 from biped_drake.config import load_config
-from biped_drake.gaitopt import (Engine, StepOptimizationError, load_warm_start, optimize_paper,
-                                 optimize_simultaneous, solution_gait)
+from biped_drake.design.engine import Engine, StepOptimizationError, load_warm_start, solution_gait
+from biped_drake.design.paper_procedure import optimize_paper
+from biped_drake.design.simultaneous import optimize_simultaneous
 
 WARM = Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml"
 

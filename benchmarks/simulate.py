@@ -15,14 +15,15 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from biped_drake.config import load_config
-from biped_drake.model import AddBipedMultibody
-from biped_drake.postures import posture_to_q, solve_postures
-from biped_drake.standing import run_standing
+from biped_drake.model.plant import AddBipedMultibody
+from biped_drake.model.postures import posture_to_q, solve_postures
+from biped_drake.model.spring_sizing import resolve_spring_set
+from biped_drake.sim.standing import run_standing
 
 
 def bare_plant_rtf(config, dim, duration):
     builder = DiagramBuilder()
-    handles = AddBipedMultibody(builder, config, dim=dim, springs="linear")
+    handles = AddBipedMultibody(builder, config, dim=dim, springs="linear", spring_set=resolve_spring_set(config))
     diagram = builder.Build()
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
@@ -41,7 +42,7 @@ def walking_gait(config):
 
     import numpy as np
 
-    from biped_drake.gaitopt import Engine, load_warm_start, measure, solution_gait
+    from biped_drake.design.engine import Engine, load_warm_start, measure, solution_gait
 
     warm = load_warm_start(Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml")
     engine = Engine(config)
@@ -60,7 +61,7 @@ def main():
     args = parser.parse_args()
     config = load_config()
     if args.walk_steps > 0:
-        from biped_drake.walking import run_walking
+        from biped_drake.analysis.walk import run_walking
         gait = walking_gait(config)
         sim_s = args.walk_steps * gait.step_duration + 0.5
         full = statistics.median(run_walking(gait, config, mode="semi-active", steps=args.walk_steps)[0]
@@ -70,7 +71,9 @@ def main():
         print(f"  full diagram RTF {full:.2f}, bare plant RTF {bare:.2f}, ratio {full / bare:.2f}")
         if args.walk_3d_steps > 0:
             sim3 = args.walk_3d_steps * gait.step_duration + 0.5
-            full3 = statistics.median(run_walking(gait, config, mode="semi-active", dim="3d",
+            from biped_drake.design.frontal import walking_gait_3d
+            g3 = walking_gait_3d(gait, config)
+            full3 = statistics.median(run_walking(gait, config, mode="semi-active", dim="3d", gait3d=g3,
                                                   steps=args.walk_3d_steps)[0]["real_time_factor"]
                                       for _ in range(args.repeats))
             bare3 = statistics.median(bare_plant_rtf(config, "3d", sim3) for _ in range(args.repeats))

@@ -19,8 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from biped_drake.config import PITCH_JOINTS, load_config
-from biped_drake.gaitopt import Engine, load_warm_start, optimize_simultaneous
-from biped_drake.stepmodel import BASE, KIND_INDEX, LEG_COLS
+from biped_drake.design.engine import Engine, load_warm_start
+from biped_drake.design.simultaneous import optimize_simultaneous
+from biped_drake.design.stepmodel import BASE, KIND_INDEX, LEG_COLS
 
 WARM = Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml"
 

@@ -1,5 +1,5 @@
 """`python -m biped_drake` runs the CLI."""
 
-from .cli import main
+from biped_drake.cli import main
 
 raise SystemExit(main())

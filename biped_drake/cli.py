@@ -13,6 +13,8 @@ import math
 import sys
 from pathlib import Path
 
+from biped_drake.design import METHODS
+
 EXIT_BAD_INPUT = 2
 EXIT_INFEASIBLE = 3
 EXIT_FELL = 4
@@ -62,10 +64,10 @@ def build_parser() -> argparse.ArgumentParser:
                          description="Solve one semi-active step and its spring constants (section IV), check it with "
                                      "the independent evaluator (the plant's dynamics at 10x resampling), and save the "
                                      "Gait (.npz + .yaml, atomic). Methods: simultaneous (every phase, K and the rest "
-                                     "angles in one program, ZMP enforced; default), collocation (Hermite-Simpson "
-                                     "transcription, experimental: README). Exit 3 when no feasible step is found.")
+                                     "angles in one program, ZMP enforced; default), paper (section IV's K grid and "
+                                     "phase-by-phase solve). Exit 3 when no feasible step is found.")
     opt.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
-    opt.add_argument("--method", choices=("simultaneous", "paper", "collocation"), default="simultaneous",
+    opt.add_argument("--method", choices=METHODS, default="simultaneous",
                      help="optimizer (default simultaneous)")
     opt.add_argument("--solver", choices=("snopt", "ipopt"), default=None, help="NLP solver (default: optimization.solver)")
     opt.add_argument("--springs", choices=("linear", "composite"), default="linear", help="spring model (default linear)")
@@ -74,7 +76,6 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--rest-angles", choices=("free", "rule"), default=None,
                      help="spring rest angles: decision variables or section V's rule (default: free for "
                           "simultaneous, rule for paper, as the paper writes it)")
-    opt.add_argument("--free-rest-angles", action="store_true", help="same as --rest-angles free (collocation method)")
     opt.add_argument("--warm-start", default=None,
                      help="a Gait .npz (or a warm-start .yaml, e.g. configs/warm_starts/paper_linear.yaml) whose "
                           "parameters and durations start the solve")
@@ -115,7 +116,7 @@ def build_parser() -> argparse.ArgumentParser:
     fr.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
     fr.add_argument("--gait", required=True, help="Gait file (.npz or .yaml) from `biped-drake optimize`")
     fr.add_argument("--sway", type=_sway, default=None,
-                    help="pelvis sway over the stance foot, m (default 0.05), or 'optimal': the least-effort "
+                    help="pelvis sway over the stance foot, m (default 0.04, design.frontal.SWAY_AMPLITUDE_M), or 'optimal': the least-effort "
                          "sway in [0.02, 0.06] m that passes the 3D evaluator with the configured ZMP margin")
     fr.add_argument("--frontal-springs", choices=("designed", "config"), default="designed",
                     help="roll and yaw springs: designed on the 3D motion (default) or the config's")
@@ -130,8 +131,8 @@ def build_parser() -> argparse.ArgumentParser:
                                     "and writes energy.md, energy.json and a per-joint, per-cause attribution "
                                     "figure per reading.")
     en.add_argument("--readings", nargs="+", default=None,
-                    help="reading configs (default: configs/paper.yaml and configs/readings/*: servo_regenerative, "
-                         "servo_linear_amplifier, servo_torque_drive, mechanical_damping)")
+                    help="reading configs (default: configs/paper.yaml and every configs/readings/*.yaml but "
+                         "ankles_8cm_apart, which has no step at the paper's timing)")
     en.add_argument("--steps", type=int, default=10, help="steps per walk (default 10)")
     en.add_argument("--out", default="results/energy", help="output folder (default results/energy)")
     en.set_defaults(run=_cmd_energy)
@@ -139,7 +140,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _cmd_energy(args) -> int:
-    from .study import DEFAULT_READINGS, main_study
+    from biped_drake.analysis.study import DEFAULT_READINGS, main_study
 
     if args.steps < 1:
         raise CliError(f"--steps = {args.steps}: must be >= 1")
@@ -160,9 +161,17 @@ def _cmd_energy(args) -> int:
 
 
 def _cmd_frontal(args) -> int:
-    from .frontal import (PASSIVE_POWERED_3D, SWAY_AMPLITUDE_M, FrontalError, SwayUnreachable, build_gait_3d,
-                          evaluate_gait_3d, optimize_sway, posture_rolls_vs_table_ii)
-    from .gait import _plain
+    from biped_drake.design.frontal import (
+        PASSIVE_POWERED_3D,
+        SWAY_AMPLITUDE_M,
+        FrontalError,
+        SwayUnreachable,
+        build_gait_3d,
+        optimize_sway,
+        posture_rolls_vs_table_ii,
+    )
+    from biped_drake.design.frontal_wrench import evaluate_gait_3d
+    from biped_drake.gait import _plain
 
     config = _load(args.config)
     gait = _load_gait(args.gait)
@@ -211,14 +220,21 @@ def _cmd_frontal(args) -> int:
     return EXIT_INFEASIBLE if failing else 0
 
 
-def _gait3d(args, gait):
-    """The 3D gait file named by --gait3d (checked against the Gait), or None."""
+def _gait3d(args, gait, config):
+    """With --dim 3d: the 3D gait file named by --gait3d (checked against the Gait), else the Gait3D
+    built from the Gait at the default sway; None in the sagittal plane."""
     if not getattr(args, "gait3d", None):
-        return None
+        if getattr(args, "dim", "sagittal") != "3d":
+            return None
+        from biped_drake.design.frontal import FrontalError, walking_gait_3d
+        try:
+            return walking_gait_3d(gait, config)
+        except FrontalError as e:
+            raise CliError(f"--dim 3d: the Gait's 3D gait cannot be built: {e}") from None
     if args.dim != "3d":
         raise CliError("--gait3d needs --dim 3d")
-    from .frontal import Gait3D
-    from .gait import GaitFileError
+    from biped_drake.gait3d import Gait3D
+    from biped_drake.gait import GaitFileError
     try:
         return Gait3D.load(args.gait3d, gait)
     except GaitFileError as e:
@@ -226,7 +242,7 @@ def _gait3d(args, gait):
 
 
 def _load(path):
-    from .config import load_config
+    from biped_drake.config import load_config
     return load_config(path)
 
 
@@ -241,21 +257,21 @@ def _meshcat(args):
 
 def _save_html(meshcat, path):
     if meshcat is not None and path:
-        from .io import write_atomic
+        from biped_drake.io import write_atomic
         write_atomic(path, meshcat.StaticHtml())
         print(f"wrote {path}", file=sys.stderr)
 
 
 def _cmd_stand(args) -> int:
-    from .standing import run_standing
-    from .io import write_json
+    from biped_drake.sim.standing import run_standing
+    from biped_drake.io import write_json
 
     config = _load(args.config)
     meshcat = _meshcat(args)
     result = run_standing(config, dim=args.dim, springs=args.springs, duration_s=args.duration, meshcat=meshcat)
     m = result.metrics
     if args.out:
-        from .plots import plot_standing
+        from biped_drake.analysis.plots import plot_standing
         paths = [write_json(Path(args.out) / "stand.json", m), plot_standing(result, Path(args.out) / "stand.png")]
         if not args.json:
             print("wrote " + ", ".join(str(p) for p in paths))
@@ -278,10 +294,9 @@ def _cmd_optimize(args) -> int:
     config = _load(args.config)
     if args.cost is not None:
         config.optimization.cost = args.cost
-    if args.method == "collocation":
-        return _cmd_optimize_collocation(args, config)
-    from .gait import GaitFileError, _plain
-    from .gaitopt import Engine, StepOptimizationError, load_warm_start, optimize_simultaneous, solution_gait
+    from biped_drake.gait import GaitFileError, _plain
+    from biped_drake.design import optimize
+    from biped_drake.design.engine import Engine, StepOptimizationError, load_warm_start, solution_gait
 
     warm = None
     if args.warm_start:
@@ -293,13 +308,12 @@ def _cmd_optimize(args) -> int:
     log = (lambda m: None) if args.json else (lambda m: print(m, file=sys.stderr, flush=True))
     try:
         if args.method == "paper":
-            from .gaitopt import optimize_paper
-            sol = optimize_paper(config, solver=args.solver, spring_mode=args.springs, engine=engine, log=log,
-                                 progress=not args.json, free_rest_angles=args.rest_angles == "free")
+            options = {"progress": not args.json, "free_rest_angles": args.rest_angles == "free"}
         else:
-            sol = optimize_simultaneous(config, solver=args.solver, spring_mode=args.springs, seed=args.seed,
-                                        starts=args.starts, free_rest_angles=args.rest_angles in (None, "free"),
-                                        warm_start=warm, engine=engine, log=log)
+            options = {"seed": args.seed, "starts": args.starts, "warm_start": warm,
+                       "free_rest_angles": args.rest_angles in (None, "free")}
+        sol = optimize(config, method=args.method, solver=args.solver, spring_mode=args.springs, engine=engine,
+                       log=log, **options)
     except StepOptimizationError as e:
         print(f"error: {e}", file=sys.stderr)
         return EXIT_INFEASIBLE
@@ -352,7 +366,7 @@ def _cmd_optimize(args) -> int:
 
 
 def _load_gait(path):
-    from .gait import Gait, GaitFileError
+    from biped_drake.gait import Gait, GaitFileError
     try:
         return Gait.load(path)
     except GaitFileError as e:
@@ -373,14 +387,14 @@ def _headline(m) -> str:
 
 
 def _cmd_simulate(args) -> int:
-    from .gait import _plain
-    from .walking import run_walking
+    from biped_drake.gait import _plain
+    from biped_drake.analysis.walk import run_walking
 
     config = _load(args.config)
     gait = _gait(args)
     meshcat = _meshcat(args)
     metrics, _, _ = run_walking(gait, config, mode=args.mode, dim=args.dim, steps=args.steps, meshcat=meshcat,
-                                gait3d=_gait3d(args, gait))
+                                gait3d=_gait3d(args, gait, config))
     _save_html(meshcat, args.html)
     print(json.dumps(_plain(metrics)) if args.json else _headline(metrics))
     if metrics["fell"]:
@@ -392,12 +406,12 @@ def _cmd_simulate(args) -> int:
 
 
 def _cmd_compare(args) -> int:
-    from .gait import _plain
-    from .report import compare_modes
+    from biped_drake.gait import _plain
+    from biped_drake.analysis.report import compare_modes
 
     config = _load(args.config)
     gait = _gait(args)
-    result = compare_modes(gait, config, dim=args.dim, steps=args.steps, out=Path(args.out), gait3d=_gait3d(args, gait))
+    result = compare_modes(gait, config, dim=args.dim, steps=args.steps, out=Path(args.out), gait3d=_gait3d(args, gait, config))
     if args.json:
         print(json.dumps(_plain(result["summary"])))
     else:
@@ -418,39 +432,14 @@ def _cmd_compare(args) -> int:
     return EXIT_FELL if fell else 0
 
 
-def _cmd_optimize_collocation(args, config) -> int:
-    from .evaluate import evaluate_gait, public
-    from .gait import _plain
-    from .optimize import optimize_collocation
-
-    gait = optimize_collocation(config, solver=args.solver, spring_mode=args.springs, seed=args.seed,
-                                starts=args.starts, free_rest_angles=args.free_rest_angles)
-    report = public(evaluate_gait(gait, config))
-    gait.info["evaluation"] = report
-    gait.info["feasible"] = bool(report["feasible"])
-    stem = Path(args.out) / f"gait_{args.method}_{args.springs}"
-    npz, _ = gait.save(stem)
-    summary = {"method": args.method, "solver": gait.info["solver"], "J": report["J"],
-               "J_optimizer": gait.info["J_optimizer"], "solver_success": gait.info["solver_success"],
-               "gait_file": str(npz), "feasible": report["feasible"],
-               "first_failing_check": report["first_failing_check"]}
-    print(json.dumps(_plain(summary)) if args.json else
-          f"{args.method}: J = {report['J']:.4f}, feasible {report['feasible']}; wrote {npz}")
-    if not report["feasible"]:
-        print(f"error: no feasible gait: the evaluator's first failing check is {report['first_failing_check']}; "
-              f"the best result is saved as {npz}, marked infeasible", file=sys.stderr)
-        return EXIT_INFEASIBLE
-    return 0
-
-
 def main(argv: list[str] | None = None) -> int:
     logging.getLogger("drake").setLevel(logging.ERROR)
     parser = build_parser()
     args = parser.parse_args(argv)
-    from .config import ConfigError
-    from .model import ModelError
-    from .postures import PostureError
-    from .springs import SpringSizingError
+    from biped_drake.config import ConfigError
+    from biped_drake.model.plant import ModelError
+    from biped_drake.model.postures import PostureError
+    from biped_drake.model.springs import SpringSizingError
     try:
         return args.run(args)
     except (ConfigError, ModelError, PostureError, SpringSizingError) as e:

@@ -172,7 +172,7 @@ class MotorParams:
     torque drive. Assumption: the paper's motors are unknown.
     """
 
-    name: str = "ROBOTIS Dynamixel AX-12A (12 V, 254:1)"
+    name: str = "ROBOTIS Dynamixel AX-12A (12 V, 254:1)"  # the part, named in reports (docstring: its datasheet figures)
     supply_voltage_V: float = 12.0  # V, datasheet nominal
     winding_resistance_ohm: float = 8.0  # ohm, 12 V / 1.5 A stall (datasheet)
     torque_constant_Nm_per_A: float = 0.007647  # N*m/A (= V*s/rad) at the motor shaft, from the no-load speed
@@ -243,11 +243,9 @@ class OptimizationParams:
 
     polynomial_order: int = 7  # eq. (16), section V
     samples_per_step: int = 31  # N equally spaced instants in [t1, t5] (section IV); assumption
-    intervals: list[int] = dc.field(default_factory=lambda: [12, 5, 5])  # collocation intervals in SSP, DSP1, DSP2; assumption
     ssp_lengthen_factors: list[float] = dc.field(default_factory=lambda: [1.0, 2.0, 3.0])  # SSP durations tried, x (t3 - t1), first feasible kept (section IV's lengthening rule); assumption
     swing_clearance_m: float = 0.005  # m, swing sole at least this x sin(pi s) above the floor in SSP (eq. 13 made strict); assumption
     solver: str = "snopt"  # snopt | ipopt
-    contact_scheme: str = "position"  # position | posa (see biped_drake/transcription.py)
     dsp_lengthen_factors: list[float] = dc.field(default_factory=lambda: [1.0, 2.0])  # DSP1, DSP2 durations tried, x (t4 - t3), (t5 - t4) (section IV); assumption
     min_normal_force_fraction: float = 0.05  # each foot in contact carries at least this share of the weight; assumption (margin for the simulation)
     zmp_margin_m: float = 0.001  # m, ZMP / CoP kept this far inside (the evaluator checks >= 0); assumption
@@ -503,8 +501,6 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("optimization.polynomial_order", o.polynomial_order, "must be >= 1")
     if o.samples_per_step < 4:
         fail("optimization.samples_per_step", o.samples_per_step, "must be >= 4")
-    if len(o.intervals) != 3 or min(o.intervals) < 2:
-        fail("optimization.intervals", o.intervals, "must be three integers >= 2 (SSP, DSP1, DSP2)")
     if not o.ssp_lengthen_factors or min(o.ssp_lengthen_factors) < 1.0:
         fail("optimization.ssp_lengthen_factors", o.ssp_lengthen_factors, "must be a non-empty list of factors >= 1")
     if o.swing_clearance_m < 0:

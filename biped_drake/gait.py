@@ -14,6 +14,8 @@ at posture 1 with the left foot at y = 0); phase boundaries appear twice (once p
 
 from __future__ import annotations
 
+
+
 import dataclasses as dc
 import io
 import json
@@ -23,9 +25,10 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .config import PITCH_JOINTS
-from .io import write_atomic
-from .springs import AppendedSpring, SpringSet
+from biped_drake.config import PITCH_JOINTS
+from biped_drake.io import write_atomic
+from biped_drake.model.postures import Posture, posture_to_q
+from biped_drake.model.springs import AppendedSpring, SpringSet
 
 SCHEMA = "biped_drake.gait/1"
 JOINT_ORDER = ("left_hip_pitch", "left_knee", "left_ankle_pitch", "right_hip_pitch", "right_knee", "right_ankle_pitch")
@@ -101,7 +104,7 @@ class Gait:
         tau less the springs' K (theta - rest), plus `added_damping` (N*m*s/rad, what a driver adds
         when it goes on: `config.added_powered_damping`) times the rate at the joints this Gait
         leaves unpowered."""
-        from .springs import spring_torque
+        from biped_drake.model.springs import spring_torque
 
         tau = self.tau.copy()
         if self.springs.mode != "none":
@@ -236,3 +239,12 @@ def quintic(p0, v0, a0, p1, v1, a1, h, s):
     first = sum(c * b for c, b in zip(coeffs, dH)) / h
     second = sum(c * b for c, b in zip(coeffs, ddH)) / (h * h)
     return value, first, second
+
+
+def initial_positions(handles, gait: Gait, i: int = 0) -> np.ndarray:
+    """The plant's positions at the gait's sample i (roll and yaw zero in 3D)."""
+    q = gait.q[i]
+    joints = {n: 0.0 for n in handles.joint_names}
+    for i, n in enumerate(JOINT_ORDER):
+        joints[n] = float(q[3 + i])
+    return posture_to_q(handles, Posture(float(q[0]), float(q[1]), float(q[2]), joints))

@@ -115,7 +115,6 @@ simulation:
 optimization:
   polynomial_order: 7           # eq. (16), section V
   samples_per_step: 31          # N instants in [t1, t5], section IV; assumption
-  intervals: [12, 5, 5]         # collocation intervals in SSP, DSP1, DSP2; assumption
   ssp_lengthen_factors: [1.0, 2.0, 3.0]  # SSP durations tried (x 0.5 s) until feasible; section IV's lengthening rule
   dsp_lengthen_factors: [1.0, 2.0]  # DSP1, DSP2 durations tried (x 0.5 s) when their ZMP fails; section IV
   min_normal_force_fraction: 0.05  # each foot in contact carries >= 5 % of the weight; assumption (margin for the simulation)

@@ -13,7 +13,7 @@ def config():
 
 @pytest.fixture(scope="session")
 def postures(config):
-    from biped_drake.postures import solve_postures
+    from biped_drake.model.postures import solve_postures
     return solve_postures(config)
 
 
@@ -24,7 +24,7 @@ def warm_gait(config):
 
     import numpy as np
 
-    from biped_drake.gaitopt import Engine, gait_from_shooting, load_warm_start
+    from biped_drake.design.engine import Engine, gait_from_shooting, load_warm_start
 
     ws = load_warm_start(Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml")
     eng = Engine(config)

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
 
-from biped_drake.dynamics import SagittalDynamics
-from biped_drake.model import make_biped_plant
-from biped_drake.springs import resolve_spring_set
+from biped_drake.model.dynamics import SagittalDynamics
+from biped_drake.model.plant import make_biped_plant
+from biped_drake.model.spring_sizing import resolve_spring_set
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +33,7 @@ def test_residual_vanishes_on_the_plants_forward_dynamics(config, postures, dyn,
 
 def test_contact_wrench_enters_as_a_foot_force(config, postures, dyn):
     """A pure vertical force on the left foot equals J^T F from the plant's own Jacobian."""
-    from biped_drake.statics import foot_wrench_jacobian
+    from biped_drake.model.statics import foot_wrench_jacobian
     springs = resolve_spring_set(config, postures, mode="linear")
     q = postures.q_sagittal(1)
     v = a = np.zeros(9)

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from biped_drake.energy import CAUSES, gait_torque, step_energy
+from biped_drake.design.energy import CAUSES, gait_torque, step_energy
 
 ROOT = Path(__file__).resolve().parent.parent
 WARM = ROOT / "configs" / "warm_starts" / "paper_linear.yaml"
@@ -34,8 +34,8 @@ def test_causes_sum_to_the_totals(config, warm_gait, mode, drive):
 
 def test_designed_energy_matches_the_simulated_walk(config, warm_gait):
     """The drive model on the designed step against the drive System in a 4-step walk."""
-    from biped_drake.metrics import integrate
-    from biped_drake.walking import run_walking
+    from biped_drake.analysis.metrics import integrate
+    from biped_drake.analysis.walk import run_walking
 
     steps = 4
     for mode in ("semi-active", "powered"):
@@ -49,7 +49,7 @@ def test_designed_energy_matches_the_simulated_walk(config, warm_gait):
 
 
 def test_open_chain_feedforward_is_the_closed_chain_one_in_single_support(config, warm_gait):
-    from biped_drake.walking import open_chain_feedforward
+    from biped_drake.sim.walking import open_chain_feedforward
 
     ff = open_chain_feedforward(warm_gait, config)
     closed = gait_torque(warm_gait, "powered", config)

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from biped_drake.dynamics import SagittalDynamics
-from biped_drake.evaluate import evaluate_gait, public, solve_sample
+from biped_drake.model.dynamics import SagittalDynamics
+from biped_drake.design.evaluate import evaluate_gait, public, solve_sample
 from biped_drake.gait import Gait
-from biped_drake.springs import resolve_spring_set
+from biped_drake.model.spring_sizing import resolve_spring_set
 
 
 @pytest.fixture(scope="module")

@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 
 from biped_drake.config import LEGS
-from biped_drake.frontal import SWAY_AMPLITUDE_M, build_gait_3d, sway
+from biped_drake.design.frontal import SWAY_AMPLITUDE_M, build_gait_3d, sway
 from biped_drake.gait import JOINT_ORDER
-from biped_drake.gaitopt import Engine, load_warm_start, optimize_simultaneous, solution_gait
-from biped_drake.model import make_biped_plant
+from biped_drake.design.engine import Engine, load_warm_start, solution_gait
+from biped_drake.design.simultaneous import optimize_simultaneous
+from biped_drake.model.plant import make_biped_plant
 
 WARM = Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml"
 
@@ -26,6 +27,14 @@ def gait3d(gait, config):
     return build_gait_3d(gait, config, amplitude_m=SWAY_AMPLITUDE_M)
 
 
+@pytest.fixture(scope="module")
+def walked_gait3d(gait, config):
+    """The Gait3D that `compare --dim 3d` builds when given none (the passive leg's roll, yaw on)."""
+    from biped_drake.design.frontal import walking_gait_3d
+
+    return walking_gait_3d(gait, config)
+
+
 def test_sway_profile_is_smooth_and_periodic(gait):
     d, dd, ddd = sway(gait.time, gait.phase, gait.phase_times, 0.05)
     assert np.allclose(d[gait.phase == 0], -0.05), "SSP: pelvis over the left foot"
@@ -38,7 +47,7 @@ def test_feet_keep_the_sagittal_poses_on_their_tracks_and_pitch_joints_stay_clos
     """Every sample, both feet: the sagittal gait's foot pose (flat on the floor, or the swing's
     height and pitch) moved onto its track sideways: no twist about the vertical, no slide
     forward; the pitch joints depart from the sagittal gait's by a second-order amount only."""
-    from biped_drake.walking import initial_positions
+    from biped_drake.gait import initial_positions
 
     h = make_biped_plant(config, dim="3d", springs="none")
     plant = h.plant
@@ -68,13 +77,13 @@ def test_feet_keep_the_sagittal_poses_on_their_tracks_and_pitch_joints_stay_clos
 
 
 @pytest.mark.parametrize("steps", [2, 10])
-def test_semi_active_3d_walk(gait, config, steps):
+def test_semi_active_3d_walk(gait, walked_gait3d, config, steps):
     """Semi-active steps on the 12-DOF plant: no fall, forward travel, ZMP inside the soles' 2D
     polygon; over the 10 steps of the acceptance run, little drift sideways or in heading (the
     heading swings within a step: -3 deg after two, README)."""
-    from biped_drake.walking import run_walking
+    from biped_drake.analysis.walk import run_walking
 
-    m, _, _ = run_walking(gait, config, mode="semi-active", dim="3d", steps=steps)
+    m, _, _ = run_walking(gait, config, mode="semi-active", dim="3d", steps=steps, gait3d=walked_gait3d)
     assert not m["fell"], f"semi-active 3D walk fell: {m.get('fall')}"
     least = {2: 1.7, 10: 9.0}[steps]  # pelvis advances per step; 10 steps: the issue's pelvis travel >= 9 of them
     assert m["distance_m"] > least * config.timing.pelvis_advance_m, f"travelled {m['distance_m']:.3f} m in {steps} steps"
@@ -87,7 +96,7 @@ def test_semi_active_3d_walk(gait, config, steps):
 def test_lateral_com_path_keeps_the_zmp_between_the_feet(gait, config):
     """The QP's path: at rest at +-reach at t3 and t5, within +-reach, and its sideways ZMP
     (x - z/g x'') inside the load-share band at every DSP instant outside the hand-over window."""
-    from biped_drake.frontal import TRACK_M, lateral_com_path
+    from biped_drake.design.frontal import TRACK_M, lateral_com_path
 
     reach, z = 0.027, 0.15
     handover = config.controller.handover_fraction_of_cycle * gait.step_duration
@@ -110,8 +119,8 @@ def test_passive_foot_leveler_corrects_only_the_passive_ankle(config):
     """SwingFootLeveler: with the pelvis tilted sideways by r and the passive hip roll off by e,
     the passive ankle roll's desired angle drops by r + e; in SSP its ankle pitch by (hip error
     - knee error); every other entry is passed through."""
-    from biped_drake.schedule import Phase
-    from biped_drake.walking import SwingFootLeveler
+    from biped_drake.sim.schedule import Phase
+    from biped_drake.sim.reference import SwingFootLeveler
 
     h = make_biped_plant(config, dim="3d", springs="none")
     plant = h.plant
@@ -143,12 +152,12 @@ def test_passive_foot_leveler_corrects_only_the_passive_ankle(config):
         assert np.max(np.abs(out - expect)) < 1e-12, f"{Phase(fsm).name}: leveler output differs by {np.abs(out - expect).max():.2e}"
 
 
-def test_compare_3d_writes_the_frontal_figures(gait, config, tmp_path):
+def test_compare_3d_writes_the_frontal_figures(gait, walked_gait3d, config, tmp_path):
     """compare in 3D: the report gains the frontal stick figure and the ZMP path on the floor,
     and the metrics carry the 3D numbers (lateral drift, heading) for both modes."""
-    from biped_drake.report import compare_modes
+    from biped_drake.analysis.report import compare_modes
 
-    result = compare_modes(gait, config, dim="3d", steps=1, out=tmp_path)
+    result = compare_modes(gait, config, dim="3d", steps=1, out=tmp_path, gait3d=walked_gait3d)
     for name in ("stick_figures_frontal.png", "zmp.png", "tracking.png", "report.md", "metrics.json"):
         assert (tmp_path / name).is_file() and (tmp_path / name).stat().st_size > 1000, f"{name} missing or empty"
     assert (tmp_path / "stick_figures_frontal.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -164,7 +173,7 @@ def test_compare_3d_writes_the_frontal_figures(gait, config, tmp_path):
 def test_3d_gait_passes_the_evaluator(gait, gait3d, config, mode):
     """The frontal gait by the sagittal evaluator's rules: friction <= mu_s, ZMP inside the 2D
     polygon outside the lift-off window, swing sole above the floor, periodic to 1e-6 rad."""
-    from biped_drake.frontal import evaluate_gait_3d
+    from biped_drake.design.frontal_wrench import evaluate_gait_3d
 
     r = evaluate_gait_3d(gait, gait3d, config, mode)
     assert r["feasible"], (f"{mode}: 3D gait fails '{r['first_failing_check']}': friction {r['max_friction_ratio']:.3f}, "
@@ -179,7 +188,7 @@ def test_wrench_qp_balances_the_3d_dynamics(gait, gait3d, config):
     foot's wrench is inside its friction cone."""
     from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
 
-    from biped_drake.springs import spring_generalized_force
+    from biped_drake.model.springs import spring_generalized_force
 
     h = make_biped_plant(config, dim="3d", springs="none")
     plant = h.plant
@@ -223,7 +232,7 @@ def test_evaluate_gait_3d_checks(gait, gait3d, config):
     under the floor), the step's last sample a degree off (periodicity)."""
     import copy
 
-    from biped_drake.frontal import evaluate_gait_3d
+    from biped_drake.design.frontal_wrench import evaluate_gait_3d
 
     rep = evaluate_gait_3d(gait, gait3d, config)
     assert set(rep) >= {"max_friction_ratio", "min_normal_force_N", "min_zmp_margin_m", "min_clearance_m",
@@ -254,7 +263,7 @@ def test_frontal_spring_design_recovers_a_known_spring_and_lowers_the_effort(gai
     """design_frontal_springs on a hand-made torque that a spring of 0.7 N*m/rad would cancel
     exactly gives 0.7 for that joint kind (and the lower bound where the spring would push the
     wrong way); on the 3D gait the designed springs lower the semi-active int u^2 dt."""
-    from biped_drake.frontal import ROLL_YAW, design_frontal_springs
+    from biped_drake.design.frontal import ROLL_YAW, design_frontal_springs
 
     names = list(gait3d.joint_names)
     q = gait3d.joints
@@ -280,7 +289,7 @@ def test_gait3d_file_round_trip_and_bad_files(gait, gait3d, tmp_path):
     file and a 3D gait of another sagittal gait end with GaitFileError naming the problem."""
     import copy
 
-    from biped_drake.frontal import Gait3D
+    from biped_drake.gait3d import Gait3D
     from biped_drake.gait import GaitFileError
 
     npz, yml = gait3d.save(tmp_path / "g3", gait, {"semi_active": {"feasible": True}})
@@ -339,7 +348,8 @@ def test_optimize_sway_takes_the_least_effort_amplitude_that_passes(gait, config
     """optimize_sway on a coarse grid (2 to 3 cm): the amplitude it returns passes the 3D
     evaluator with the ZMP margin, no passing amplitude it tried has a lower effort, and it
     sits within the tolerance of one that fails (the effort grows with the sway here)."""
-    from biped_drake.frontal import PASSIVE_POWERED_3D, evaluate_gait_3d, optimize_sway
+    from biped_drake.design.frontal import PASSIVE_POWERED_3D, optimize_sway
+    from biped_drake.design.frontal_wrench import evaluate_gait_3d
 
     a, g3, table = optimize_sway(gait, config, bounds=(0.02, 0.03), step_m=0.005, tolerance_m=0.002,
                                  progress=False, passive_powered=PASSIVE_POWERED_3D)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from biped_drake.gait import Gait, GaitFileError, hermite, hermite_derivative
-from biped_drake.springs import AppendedSpring, SpringSet
+from biped_drake.model.springs import AppendedSpring, SpringSet
 
 
 def small_gait():

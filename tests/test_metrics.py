@@ -2,7 +2,7 @@
 
 def test_support_polygon_and_margin_on_known_shapes():
     """Two 7 x 5 cm soles side by side: the hull is their bounding box; margins by hand."""
-    from biped_drake.metrics import polygon_margin, support_polygon
+    from biped_drake.model.support import polygon_margin, support_polygon
 
     poly = support_polygon([(-0.045, 0.0), (0.045, 0.0)], [True, True], 0.035, 0.025)
     assert len(poly) == 4, f"hull of two aligned rectangles has 4 corners, got {poly}"
@@ -21,7 +21,7 @@ def test_support_polygon_follows_the_sole_yaw():
     """A 7 x 5 cm sole turned by 90 deg spans 3.5 cm sideways and 2.5 cm fore and aft."""
     import math
 
-    from biped_drake.metrics import polygon_margin, support_polygon
+    from biped_drake.model.support import polygon_margin, support_polygon
 
     poly = support_polygon([(0.0, 0.0)], [True], 0.035, 0.025, [math.pi / 2])
     assert abs(polygon_margin((0.0, 0.0), poly) - 0.025) < 1e-12, "centre: 2.5 cm to the nearer edges"

@@ -8,7 +8,7 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from biped_drake.motor import QUANTITIES, MotorDrive, drive_quantities, supply_limited_torque
+from biped_drake.model.motor import QUANTITIES, MotorDrive, drive_quantities, supply_limited_torque
 
 
 def _constants(m):
@@ -112,8 +112,8 @@ def test_energy_balance_over_a_walking_run(config, warm_gait):
     """Supply energy = copper loss + mechanical work at the joints + gear loss + drive loss, with the
     mechanical work taken from the plant's side: its actuation input less the driver damping it
     applies (g b_e w), times its joint rates."""
-    from biped_drake.metrics import integrate
-    from biped_drake.walking import run_walking
+    from biped_drake.analysis.metrics import integrate
+    from biped_drake.analysis.walk import run_walking
 
     m, log, _ = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0)
     assert not m["fell"], m.get("fall")
@@ -137,7 +137,7 @@ def _spin_down(config, mu: float, v0, duration_s: float):
     started at rates v0, with gear friction mu (N*m); and the mass matrix at the start."""
     from pydrake.systems.analysis import Simulator
 
-    from biped_drake.model import AddBipedMultibody
+    from biped_drake.model.plant import AddBipedMultibody
 
     c = dc.replace(config, robot=dc.replace(config.robot, gear_coulomb_friction_Nm=mu, joint_damping_Nms_per_rad=0.0))
     builder = DiagramBuilder()
@@ -177,8 +177,8 @@ def test_gear_friction_over_a_walking_run(config, warm_gait):
     of at most mu that never does positive work; supply = copper + gear + drive losses + the net
     work at the joints + the friction loss, per joint, within 1e-6 of the supply energy."""
     from biped_drake.config import driver_damping_gain
-    from biped_drake.metrics import integrate
-    from biped_drake.walking import run_walking
+    from biped_drake.analysis.metrics import integrate
+    from biped_drake.analysis.walk import run_walking
 
     mu = 0.015
     c = dc.replace(config, robot=dc.replace(config.robot, gear_coulomb_friction_Nm=mu))

@@ -6,11 +6,19 @@ import pytest
 from pydrake.multibody.tree import MultibodyForces
 from scipy.integrate import solve_ivp
 
-from biped_drake.dynamics import SagittalDynamics
-from biped_drake.gaitopt import Engine
-from biped_drake import swing_kernel
-from biped_drake.stepmodel import (KIND_INDEX, SWING_ROWS, SpringParams, poly_basis, poly_eval, ssp_rollout, ssp_state,
-                                   swing_derivative)
+from biped_drake.model.dynamics import SagittalDynamics
+from biped_drake.design.engine import Engine
+from biped_drake.design import swing_kernel
+from biped_drake.design.stepmodel import (
+    KIND_INDEX,
+    SWING_ROWS,
+    SpringParams,
+    poly_basis,
+    poly_eval,
+    ssp_rollout,
+    ssp_state,
+    swing_derivative,
+)
 
 
 @pytest.fixture(scope="module")
@@ -144,7 +152,7 @@ def test_composite_with_zero_k_prime_is_the_linear_step(engine):
     """The free-k' and activation layout: k' = 0 gives the linear springs' step exactly (cost and
     every constraint) at any activation angles, and k' and the activation angles read back from
     the parameters are what the springs carry."""
-    from biped_drake.springs import with_appended_springs
+    from biped_drake.model.spring_sizing import with_appended_springs
 
     linear = engine.springs("linear", {"ankle_pitch": 0.3, "knee": 1.0, "hip_pitch": 0.5})
     composite = with_appended_springs(engine.config, linear, engine.postures)

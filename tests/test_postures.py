@@ -5,8 +5,8 @@ from copy import deepcopy
 
 import pytest
 
-from biped_drake.model import make_biped_plant
-from biped_drake.postures import PostureError, posture_to_q, solve_postures
+from biped_drake.model.plant import make_biped_plant
+from biped_drake.model.postures import PostureError, posture_to_q, solve_postures
 
 
 @pytest.fixture(scope="module")

@@ -6,9 +6,10 @@ from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from biped_drake.config import PITCH_JOINTS
-from biped_drake.model import AddBipedMultibody
-from biped_drake.springs import AppendedSpring, SpringSet, resolve_spring_set, spring_potential, spring_torque
-from biped_drake.statics import foot_wrench_jacobian
+from biped_drake.model.plant import AddBipedMultibody
+from biped_drake.model.springs import AppendedSpring, SpringSet, spring_potential, spring_torque
+from biped_drake.model.spring_sizing import resolve_spring_set
+from biped_drake.model.statics import foot_wrench_jacobian
 
 K, REST, KP, ACT = 2.0, 0.1, 5.0, 0.3
 

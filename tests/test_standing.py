@@ -7,11 +7,11 @@ import sys
 import numpy as np
 import pytest
 
-from biped_drake.standing import run_standing
-from biped_drake.statics import static_feedforward
-from biped_drake.model import make_biped_plant
-from biped_drake.postures import posture_to_q
-from biped_drake.springs import resolve_spring_set
+from biped_drake.sim.standing import run_standing
+from biped_drake.model.statics import static_feedforward
+from biped_drake.model.plant import make_biped_plant
+from biped_drake.model.postures import posture_to_q
+from biped_drake.model.spring_sizing import resolve_spring_set
 
 
 @pytest.mark.parametrize("dim, springs", [("3d", "linear"), ("sagittal", "linear"), ("3d", "composite"),
@@ -25,7 +25,7 @@ def test_stands_still(config, dim, springs):
 
 def test_without_feedforward_it_sags(config, monkeypatch):
     """The static feedforward matters: with PD alone the pelvis sags >10x further."""
-    from biped_drake import standing
+    from biped_drake.sim import standing
     with_ff = run_standing(config, dim="sagittal", springs="none", duration_s=1.0).metrics
     monkeypatch.setattr(standing, "static_feedforward",
                         lambda handles, q, **kw: (np.zeros(handles.num_actuators), None, 0.0))

@@ -3,8 +3,13 @@
 import numpy as np
 import pytest
 
-from biped_drake.control import ConstantReference, PdFeedforwardController, SemiActiveSelector, handover_gains
-from biped_drake.schedule import BOTH, LEFT, RIGHT, GaitSchedule, Phase
+from biped_drake.sim.control import (
+    ConstantReference,
+    PdFeedforwardController,
+    SemiActiveSelector,
+    handover_gains,
+)
+from biped_drake.sim.schedule import BOTH, LEFT, RIGHT, GaitSchedule, Phase
 
 LEGS12 = np.array([0] * 6 + [1] * 6)
 

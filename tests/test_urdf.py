@@ -10,7 +10,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import RevoluteJoint
 
 from biped_drake.config import LEG_JOINTS, LEGS
-from biped_drake.model import URDF_URL, make_parser, urdf_dir
+from biped_drake.model.plant import URDF_URL, make_parser, urdf_dir
 
 SMALL_LINKS_PER_LEG = 3  # hip_yaw_link, hip_roll_link, ankle_link
 

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from biped_drake.gait import Gait
-from biped_drake.metrics import foot_slip, integrate, support_interval, zmp_from_feet
+from biped_drake.analysis.metrics import foot_slip, integrate, zmp_from_feet
+from biped_drake.model.support import support_interval
 
 ROOT = Path(__file__).resolve().parent.parent
 WARM = ROOT / "configs" / "warm_starts" / "paper_linear.yaml"
@@ -57,7 +58,7 @@ def test_optimized_step_is_feasible(optimized, config):
 
 
 def test_gait_reference_mirrors_odd_steps(optimized):
-    from biped_drake.walking import GaitReference
+    from biped_drake.sim.reference import GaitReference
     gait = Gait.load(optimized[1])
     from biped_drake.gait import JOINT_ORDER
     ref = GaitReference(gait, list(JOINT_ORDER), num_steps=3, mode="semi-active")
@@ -126,13 +127,14 @@ def test_foot_contacts_time_without_contact(config, postures):
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
 
-    from biped_drake.model import AddBipedMultibody
-    from biped_drake.postures import posture_to_q
-    from biped_drake.walking import FootContacts
+    from biped_drake.model.plant import AddBipedMultibody
+    from biped_drake.model.postures import posture_to_q
+    from biped_drake.model.spring_sizing import resolve_spring_set
+    from biped_drake.sim.contacts import FootContacts
 
     for lift, expect_off in ((0.05, True), (0.0, False)):
         builder = DiagramBuilder()
-        h = AddBipedMultibody(builder, config, dim="sagittal", springs="linear")
+        h = AddBipedMultibody(builder, config, dim="sagittal", springs="linear", spring_set=resolve_spring_set(config))
         contacts = builder.AddSystem(FootContacts(h.plant, h.model))
         builder.Connect(h.plant.get_contact_results_output_port(), contacts.get_input_port(0))
         diagram = builder.Build()

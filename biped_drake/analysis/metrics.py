@@ -1,0 +1,153 @@
+"""Energy, cost of transport, ZMP and tracking metrics: plain numpy on logged arrays (section VI).
+
+The electrical quantities are the motor drives' own, logged from their ports during the run
+(`model.motor.MotorDrive`, `WalkingLog.drive`): supply power by drive type, current, copper and gear
+losses. Mechanical power per joint: tau w.
+"""
+
+from __future__ import annotations
+
+from biped_drake.model.support import polygon_margin, support_interval, support_polygon
+
+import math
+
+import numpy as np
+
+
+def integrate(t, p):
+    """Trapezoidal integral over time of p (N, ...) -> (...)."""
+    t = np.asarray(t, float)
+    p = np.asarray(p, float)
+    if len(t) < 2:
+        return np.zeros(p.shape[1:])
+    dt = np.diff(t).reshape((-1,) + (1,) * (p.ndim - 1))
+    return np.sum(0.5 * (p[1:] + p[:-1]) * dt, axis=0)
+
+
+
+
+
+
+
+
+def zmp_xy_from_feet(feet):
+    """ZMP (x, y) (m) from `FootContacts` rows (N, 13): the centre of pressure of both feet."""
+    fz = np.nan_to_num(feet[:, [2, 8]])
+    total = fz.sum(axis=1)
+    out = np.full((len(feet), 2), np.nan)
+    for c, cols in enumerate(([3, 9], [4, 10])):
+        cop = np.nan_to_num(feet[:, cols])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out[:, c] = np.where(total > 1e-9, (fz * cop).sum(axis=1) / total, np.nan)
+    return out
+
+
+def zmp_from_feet(feet):
+    """ZMP y (m) from per-foot force and CoP rows (N, 13) of `FootContacts`: the CoP of all."""
+    fz = np.nan_to_num(feet[:, [2, 8]])
+    cop = np.nan_to_num(feet[:, [4, 10]])
+    total = fz.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(total > 1e-9, (fz * cop).sum(axis=1) / total, np.nan)
+
+
+def foot_slip(foot_xy, in_contact):
+    """Largest horizontal travel (m) of a foot during any one contact episode."""
+    worst, anchor = 0.0, None
+    for p, c in zip(foot_xy, in_contact):
+        if c:
+            anchor = p if anchor is None else anchor
+            worst = max(worst, float(np.linalg.norm(p - anchor)))
+        else:
+            anchor = None
+    return worst
+
+
+def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
+    """Everything section VI measures, from a WalkingLog."""
+    t = log.times
+    m = float(gait.info.get("mass_kg", 0.0)) or _mass(config)
+    weight = m * 9.81
+    d = log.drive
+    p_mech = d.joint_power
+    e_el = float(integrate(t, d.supply_power.sum(axis=1)))
+    copper = float(integrate(t, d.copper_loss.sum(axis=1)))
+    gear = float(integrate(t, d.gear_loss.sum(axis=1)))
+    w_pos = float(integrate(t, np.maximum(p_mech, 0.0).sum(axis=1)))
+    e_abs = float(integrate(t, np.abs(p_mech).sum(axis=1)))
+    distance = float(log.pelvis[-1, 1] - log.pelvis[0, 1])
+    walk_time = min(float(t[-1]), steps * timing.step_duration_s)
+    contact_threshold = 0.02 * weight
+    fz = np.nan_to_num(log.feet[:, [2, 8]])
+    in_contact = fz > contact_threshold
+    zmp = zmp_from_feet(log.feet)
+    # the polygon holds every sole whose force enters the ZMP (a landing foot's first 0.2 N
+    # moves it 1.4 mm), the threshold only decides which feet are loaded (slip, tilt)
+    bearing = fz > 0
+    half = config.foot.length_m / 2
+    margins = np.full(len(t), np.nan)
+    if dim == "3d":  # the 2D polygon of the soles in contact
+        zmp_xy = zmp_xy_from_feet(log.feet)
+        for i in range(len(t)):
+            poly = support_polygon([log.foot_xyz["left"][i, :2], log.foot_xyz["right"][i, :2]], bearing[i],
+                                   half, config.foot.width_m / 2,
+                                   [log.foot_yaw_rad["left"][i], log.foot_yaw_rad["right"][i]])
+            margins[i] = polygon_margin(zmp_xy[i], poly)
+    else:
+        for i in range(len(t)):
+            lo, hi = support_interval([log.foot_xyz["left"][i, 1], log.foot_xyz["right"][i, 1]], bearing[i], half)
+            if not math.isnan(lo) and not math.isnan(zmp[i]):
+                margins[i] = min(zmp[i] - lo, hi - zmp[i])
+    walking = t <= walk_time
+    valid = walking & ~np.isnan(margins)
+    slip = max(foot_slip(log.foot_xyz[leg][:, :2], in_contact[:, k]) for k, leg in enumerate(("left", "right")))
+    # the simulated CoP always lies among the contact points: a ZMP "outside" shows as a foot that
+    # tips instead, so the feet's tilt while they carry load is the telling number
+    tilt = max(float(np.max(log.foot_tilt_deg[leg][walking & in_contact[:, k]], initial=0.0))
+               for k, leg in enumerate(("left", "right")))
+    n = len(log.joint_names)
+    err = log.joint_q - log.desired[:, :n]
+    rms = {name: float(np.sqrt(np.mean(err[walking, i] ** 2))) for i, name in enumerate(log.joint_names)}
+    extra = {}
+    if dim == "3d":  # the feet's midline sideways, and the pelvis's turn about the vertical
+        mid = 0.5 * (log.foot_xyz["left"][:, 0] + log.foot_xyz["right"][:, 0])
+        w, x, y, z = (log.q[:, k] for k in range(4))
+        yaw = np.unwrap(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+        extra = {"lateral_drift_m": float(mid[-1] - mid[0]), "heading_change_deg": float(np.degrees(yaw[-1] - yaw[0]))}
+    return extra | {
+        "mode": mode,
+        "dim": dim,
+        "steps": steps,
+        "distance_m": distance,
+        "speed_m_s": distance / walk_time if walk_time > 0 else 0.0,
+        "electrical_energy_J": e_el,
+        "copper_loss_J": copper,
+        "gear_loss_J": gear,
+        "drive_loss_J": float(integrate(t, d.drive_loss.sum(axis=1))),
+        "gear_friction_loss_J": float(integrate(t, -(log.gear_friction_torque * log.joint_v).sum(axis=1)))
+        if log.gear_friction_torque is not None else 0.0,
+        "supply_saturated_fraction": float(np.mean(d.saturated[walking] > 0)),
+        "mechanical_positive_work_J": w_pos,
+        "mechanical_abs_energy_J": e_abs,
+        "C_et": e_el / (weight * distance) if distance > 1e-6 else math.inf,
+        "mean_electrical_power_W": e_el / float(t[-1]) if t[-1] > 0 else 0.0,
+        "zmp_inside_fraction": float(np.mean(margins[valid] >= 0)) if valid.any() else 0.0,
+        "min_zmp_margin_m": float(np.min(margins[valid])) if valid.any() else -math.inf,
+        "max_foot_slip_m": slip,
+        "max_loaded_foot_tilt_deg": tilt,
+        "tracking_rms_rad": rms,
+        "max_tracking_rms_rad": max(rms.values()),
+        "peak_motor_torque_Nm": float(np.max(np.abs(log.tau))),
+        "peak_motor_current_A": float(np.max(np.abs(d.current))),
+        "peak_motor_voltage_V": float(np.max(np.abs(d.voltage))),
+        "motor": config.motor.name,
+        "drive": config.motor.drive,
+        "mass_kg": m,
+    }
+
+
+def _mass(config) -> float:
+    from biped_drake.model.plant import make_biped_plant
+
+    h = make_biped_plant(config, dim="sagittal", springs="none")
+    return float(h.plant.CalcTotalMass(h.plant.CreateDefaultContext()))

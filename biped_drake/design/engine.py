@@ -1,0 +1,321 @@
+"""Optimal semi-active steps on the shooting model: the paper's procedure and a simultaneous one.
+
+paper (section IV, Fig. 4): K on a grid, point by point; for each K the phases are solved one
+after another (SSP, then DSP1 from its end state, then DSP2), ZMP relaxed; the SSP falls back
+to the hip / other-joints cross-iteration when the joint solve fails; the lowest J is kept;
+then ZMP is checked and the failing phase lengthened; composite springs: k' by eq. (19) for
+the optimal K and the phases re-solved.
+simultaneous: every phase, K (and optionally the rest angles) in one program with ZMP
+enforced, warm-started from the paper result or from a sequential solve; multi-start by seed.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+
+import numpy as np
+
+from biped_drake.config import BipedConfig
+from biped_drake.model.dynamics import SagittalDynamics
+from biped_drake.design.nlp import BatchedProblem, Outputs
+from biped_drake.design.planar import PlanarBiped
+from biped_drake.model.postures import solve_postures
+from biped_drake.design.shooting import StepShooting
+from biped_drake.model.springs import SpringSet
+from biped_drake.model.spring_sizing import resolve_spring_set, with_appended_springs
+
+PHASES = ("SSP", "DSP1", "DSP2")
+
+
+class StepOptimizationError(RuntimeError):
+    """No feasible step; `best` holds the least-violating parameters and their shooting setup."""
+
+    def __init__(self, message, best=None):
+        super().__init__(message)
+        self.best = best
+
+
+@dc.dataclass
+class StepSolution:
+    shooting: StepShooting
+    x: np.ndarray
+    J: float
+    J_phases: dict
+    violation: float
+    worst: str
+    info: dict = dc.field(default_factory=dict)
+
+
+class Engine:
+    """Model, postures and springs for one config (built once, shared by every solve)."""
+
+    def __init__(self, config: BipedConfig):
+        self.config = config
+        self.dyn = SagittalDynamics(config)
+        self.planar = PlanarBiped(self.dyn.handles)
+        self.postures = solve_postures(config)
+        self.effort = self.dyn.handles.effort_limits()
+
+    def springs(self, mode: str, stiffness=None) -> SpringSet:
+        s = resolve_spring_set(self.config, self.postures, mode="linear")
+        if stiffness is not None:
+            s.stiffness.update(stiffness)
+        return with_appended_springs(self.config, s, self.postures) if mode == "composite" else s
+
+    def shooting(self, springs: SpringSet, durations, free_rest_angles=False, free_k_prime=False,
+                 free_activation=False) -> StepShooting:
+        return StepShooting(self.config, self.planar, self.postures, springs, durations=durations,
+                            effort_limits=self.effort, free_rest_angles=free_rest_angles,
+                            free_k_prime=free_k_prime, free_activation=free_activation)
+
+
+def measure(st: StepShooting, x, *, enforce_zmp=True) -> StepSolution:
+    J, G, lo, hi, names = st.outputs(x[None], enforce_zmp=enforce_zmp)
+    bad = np.maximum(lo - G[0], G[0] - hi)
+    i = int(np.argmax(bad))
+    phases = st.phases(x[None])
+    J_phases = {}
+    for ph in phases:
+        e = np.sum(ph.tau[0][..., ph.powered] ** 2, axis=-1)
+        J_phases[ph.name] = float(np.sum(0.5 * (e[1:] + e[:-1]) * np.diff(ph.time)))
+    return StepSolution(st, np.array(x, float), float(J[0]), J_phases, float(max(bad[i], 0.0)), names[i])
+
+
+def solve_subset(st: StepShooting, x, free, phase_prefixes, *, solver="snopt", enforce_zmp=True,
+                 drop=(), cost_phases=None):
+    """Optimize x[free] with the constraints whose name starts with one of `phase_prefixes`
+    (and does not contain any of `drop`); cost J of `cost_phases` (default: those phases)."""
+    x = np.array(x, float)
+    _, _, lo, hi, names = st.outputs(x[None], enforce_zmp=enforce_zmp)
+    keep = np.array([n.split(":")[0] in phase_prefixes and not any(d in n for d in drop) for n in names])
+    cost_phases = cost_phases or phase_prefixes
+    free = np.asarray(free)
+
+    def evaluate(Xs):
+        X = np.tile(x, (Xs.shape[0], 1))
+        X[:, free] = Xs
+        phases = st.phases(X)
+        J = np.zeros(X.shape[0])
+        for ph in phases:
+            if ph.name in cost_phases:
+                e = st.cost_rate(ph)
+                J += np.sum(0.5 * (e[:, 1:] + e[:, :-1]) * np.diff(ph.time), axis=-1)
+        G = st.constraints_from_phases(phases, enforce_zmp=enforce_zmp)[1]
+        return Outputs(J, G[:, keep])
+
+    x_lo, x_hi = bounds(st)
+    prob = BatchedProblem(evaluate, len(free), lo[keep], hi[keep], x_lo=x_lo[free], x_hi=x_hi[free])
+    result = prob.solve(x[free], solver)
+    x_new = x.copy()
+    x_new[free] = result.GetSolution(prob.x)
+    return x_new, result, prob
+
+
+def bounds(st: StepShooting):
+    L = st.layout
+    lo = np.full(L.size, -8.0)
+    hi = np.full(L.size, 8.0)
+    lo[L.t4_state] = np.r_[np.full(3, -2.0), np.full(3, -5.0)]
+    hi[L.t4_state] = np.r_[np.full(3, 2.0), np.full(3, 5.0)]
+    k_lo, k_hi = st.config.springs.stiffness_bounds_Nm_per_rad
+    lo[L.k], hi[L.k] = k_lo, k_hi
+    if L.rest is not None:
+        lo[L.rest], hi[L.rest] = -math.pi / 2, math.pi / 2
+    if L.k_prime is not None:  # appended springs: the same stiffness range as the linear ones
+        lo[L.k_prime], hi[L.k_prime] = k_lo, k_hi
+    if L.activation is not None:
+        lo[L.activation], hi[L.activation] = -math.pi / 2, math.pi / 2
+    return lo, hi
+
+
+def gait_from_shooting(st: StepShooting, x, info: dict):
+    """The solved step as a Gait artifact (every grid instant of every phase)."""
+    from biped_drake.gait import Gait
+
+    phases = st.phases(np.asarray(x, float)[None])
+    cat = lambda f: np.concatenate([f(ph) for ph in phases])  # noqa: E731
+    return Gait(time=cat(lambda p: p.time), phase=cat(lambda p: np.full(len(p.time), PHASES.index(p.name))),
+                q=cat(lambda p: p.q[0]), v=cat(lambda p: p.v[0]), a=cat(lambda p: p.a[0]),
+                tau=cat(lambda p: np.where(p.powered, p.tau[0], 0.0)),
+                wrench_left=cat(lambda p: p.f_left[0]), wrench_right=cat(lambda p: p.f_right[0]),
+                phase_times=np.array([0.0, st.durations[0], st.durations[0] + st.durations[1], sum(st.durations)]),
+                powered=np.array([p.powered for p in phases]), springs=st.spring_set(x), info=dict(info))
+
+
+FEASIBLE = 1e-5  # largest constraint violation accepted from the solver (N, N*m, rad, m); the
+# evaluator then checks the physical limits, which the optimizer keeps with margins (0.95 mu, ...)
+
+
+def _solve_all(st: StepShooting, x, *, solver, enforce_zmp, restarts=2):
+    """All parameters at once; warm restarts (up to `restarts`) while a small violation is left."""
+    free = np.arange(st.layout.size)
+    x, result, prob = solve_subset(st, x, free, PHASES, solver=solver, enforce_zmp=enforce_zmp)
+    n = prob.evaluations
+    m = measure(st, x, enforce_zmp=enforce_zmp)
+    for _ in range(restarts):
+        if m.violation <= FEASIBLE or m.violation > 1e-2:
+            break
+        again, _, prob = solve_subset(st, x, free, PHASES, solver=solver, enforce_zmp=enforce_zmp)
+        n += prob.evaluations
+        m2 = measure(st, again, enforce_zmp=enforce_zmp)
+        if m2.violation < m.violation:
+            x, m = again, m2
+    return x, m, n
+
+
+ZMP_HOMOTOPY_M = (-0.03, -0.02, -0.01, -0.005, 0.0)  # m, CoP margins on the way to the config's
+
+
+def _solve_enforced(st: StepShooting, x, *, solver):
+    """ZMP enforced from a ZMP-relaxed step: directly, and if that fails, by homotopy on the CoP
+    margin (the CoPs first allowed 3 cm outside their soles, then drawn in step by step to
+    `optimization.zmp_margin_m`); a jump from far outside lands SNOPT in a poor infeasible
+    point (measured: 'SSP: swing leg at posture 3' short by 0.015, J 2.95 against 0.63 relaxed).
+    Returns (x, measure, evaluations, path: the margins used)."""
+    final, m, n = _solve_all(st, x, solver=solver, enforce_zmp=True)
+    if m.violation <= FEASIBLE:
+        return final, m, n, [st.zmp_margin]
+    target = st.zmp_margin
+    path = [h for h in ZMP_HOMOTOPY_M if h < target] + [target]
+    try:
+        for margin in path:
+            st.zmp_margin = margin
+            x, m, k = _solve_all(st, x, solver=solver, enforce_zmp=True)
+            n += k
+            if m.violation > FEASIBLE:
+                break
+    finally:
+        st.zmp_margin = target
+    return x, measure(st, x), n, path
+
+
+def zmp_failing_phases(st: StepShooting, x) -> list[str]:
+    """Phases whose ZMP / centre-of-pressure constraints fail at x (ZMP relaxed solutions)."""
+    _, G, lo, hi, names = st.outputs(x[None], enforce_zmp=True)
+    bad = np.maximum(lo - G[0], G[0] - hi) > 1e-7
+    return sorted({n.split(":")[0] for n, b in zip(names, bad) if b and ("ZMP" in n or "centre of pressure" in n)})
+
+
+
+
+WARM_START_SCHEMA = "biped_drake.warm_start/1"
+
+
+def load_warm_start(path):
+    """A Gait (.npz) with stored parameters, or a warm-start YAML; dict(parameters, durations_s)."""
+    from pathlib import Path
+
+    import yaml
+
+    from biped_drake.gait import Gait, GaitFileError
+
+    path = Path(path)
+    if path.suffix in (".yaml", ".yml"):
+        if not path.is_file():
+            raise GaitFileError(f"{path}: warm-start file not found")
+        try:
+            doc = yaml.safe_load(path.read_text())
+        except yaml.YAMLError as e:
+            raise GaitFileError(f"{path}: not YAML ({e})") from None
+        if isinstance(doc, dict) and doc.get("schema") == WARM_START_SCHEMA:
+            return {"parameters": doc["parameters"], "durations_s": doc["durations_s"]}
+        path = path.with_suffix(".npz")
+    gait = Gait.load(path)
+    if "parameters" not in gait.info:
+        raise GaitFileError(f"{path}: this gait stores no optimizer parameters to start from")
+    return {"parameters": gait.info["parameters"], "durations_s": gait.info["durations_s"]}
+
+
+def save_warm_start(gait, path, *, config_path: str, note: str):
+    """Write a Gait's optimizer parameters and durations as a warm-start YAML (atomic)."""
+    import yaml
+
+    from biped_drake.io import write_atomic
+
+    info = gait.info
+    doc = {"schema": WARM_START_SCHEMA, "note": note, "config": config_path, "spring_mode": info["spring_mode"],
+           "free_rest_angles": info["free_rest_angles"], "J": float(info["J"]),
+           "durations_s": [float(d) for d in info["durations_s"]],
+           "parameters": [round(float(v), 12) for v in info["parameters"]]}
+    return write_atomic(path, yaml.safe_dump(doc, sort_keys=False, width=100))
+
+
+def _closest(factors, f):
+    return int(np.argmin([abs(a - f) for a in factors]))
+
+
+def _composite_resolve(eng: Engine, sol: StepSolution, *, solver, log):
+    """Section V, simultaneously: appended springs added to the linear optimum and every number
+    re-optimized at once (trajectories, K, rest angles, k' within the stiffness bounds and the
+    activation angles). Starts: k' and activation by eq. (19) with the activation 5 deg from
+    posture 3 (the paper's sizing); k' = 0 (the linear optimum itself, so composite J <= linear
+    J by construction); and k' = 0.5 N*m/rad at those activation angles (so the optimizer sees
+    the appended springs engaged). The lowest feasible J is kept."""
+    st0 = sol.shooting
+    composite = with_appended_springs(eng.config, st0.spring_set(sol.x), eng.postures)
+    st = eng.shooting(composite, st0.durations, free_rest_angles=st0.layout.rest is not None, free_k_prime=True,
+                      free_activation=True)
+    L = st.layout
+    free = np.arange(L.size)
+    start = st.initial_parameters()
+    start[:len(sol.x)] = sol.x
+    lo, hi = bounds(st)
+    results, records = [], []
+    for label, kp in (("eq. (19)", np.clip(start[L.k_prime], lo[L.k_prime], hi[L.k_prime])),
+                      ("k' = 0", np.zeros(3)), ("k' = 0.5", np.full(3, 0.5))):
+        x = start.copy()
+        x[L.k_prime] = kp
+        x, result, prob = solve_subset(st, x, free, PHASES, solver=solver, enforce_zmp=True)
+        m = measure(st, x)
+        log(f"  composite springs, start {label}: J = {m.J:.4g}, k' = {np.round(x[L.k_prime], 3).tolist()} N*m/rad, "
+            f"activation {np.round(np.degrees(x[L.activation]), 1).tolist()} deg, worst violation {m.violation:.2e} "
+            f"({m.worst}) [{prob.evaluations} evaluations]")
+        results.append(m)
+        records.append({"start": label, "J": m.J, "k_prime_Nm_per_rad": [float(v) for v in x[L.k_prime]],
+                        "activation_deg": [float(v) for v in np.degrees(x[L.activation])],
+                        "worst_violation": m.violation, "worst_constraint": m.worst})
+    ok = [m for m in results if m.violation <= FEASIBLE]
+    if not ok:
+        m = min(results, key=lambda r: r.violation)
+        raise StepOptimizationError(f"composite re-solve infeasible: '{m.worst}' violated by {m.violation:.3g}", m)
+    return min(ok, key=lambda r: r.J), records
+
+
+def solution_gait(sol: StepSolution, eng: Engine, *, evaluate: bool = True):
+    """The Gait artifact of a solution: arrays, parameters, J, springs and the evaluator's report."""
+    from biped_drake.design.evaluate import evaluate_gait, public
+
+    st = sol.shooting
+    info = dict(sol.info)
+    info.update({"J": sol.J, "J_phases": sol.J_phases, "max_constraint_violation": sol.violation,
+                 "durations_s": list(st.durations), "parameters": [float(v) for v in sol.x],
+                 "mass_kg": float(eng.planar.mass), "postures_vs_table_ii_deg": eng.postures.table_ii_difference_deg()})
+    gait = gait_from_shooting(st, sol.x, info)
+    if evaluate:
+        report = evaluate_gait(gait, eng.config, dyn=eng.dyn)
+        gait.info["evaluation"] = public(report)
+        gait.info["evaluation_powered"] = public(evaluate_gait(gait, eng.config, dyn=eng.dyn, mode="powered"))
+    from biped_drake.design.energy import step_energy
+    gait.info["cost"] = eng.config.optimization.cost
+    gait.info["step_energy"] = {mode: {k: v for k, v in step_energy(gait, eng.config, mode=mode, dyn=eng.dyn).items()
+                                       if k in ("J_tau", "supply_J", "copper_J", "mechanical_abs_J", "drive")}
+                                for mode in ("semi-active", "powered")}
+    return gait
+
+
+# --- the paper's procedure (section IV, Fig. 4) -----------------------------------------------
+def _phase_violation(st: StepShooting, x, phase: str, *, enforce_zmp=False) -> tuple[float, str]:
+    _, G, lo, hi, names = st.outputs(x[None], enforce_zmp=enforce_zmp)
+    bad = np.maximum(lo - G[0], G[0] - hi)
+    mask = np.array([n.split(":")[0] == phase for n in names])
+    if not mask.any():
+        return 0.0, ""
+    i = int(np.argmax(np.where(mask, bad, -np.inf)))
+    return float(max(bad[i], 0.0)), names[i]
+
+
+
+
+
+

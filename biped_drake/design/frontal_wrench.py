@@ -1,0 +1,243 @@
+"""The 3D step's joint torques and foot wrenches: eq. (2) on the 3D plant, split per sample by a QP
+with friction cones and each foot's CoP in its sole (`_wrench_qp`); and the 3D evaluator."""
+
+from __future__ import annotations
+
+from biped_drake.gait3d import ROLL_YAW, Gait3D
+
+import dataclasses as dc
+import math
+import numpy as np
+from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
+from biped_drake.config import LEGS, BipedConfig, joint_damping
+from biped_drake.gait import ACTIVE_LEG, Gait
+from biped_drake.model.plant import make_biped_plant
+from biped_drake.model.springs import SpringSet, spring_generalized_force
+
+
+@dc.dataclass
+class _FootLimits:
+    """What a sole can carry (config.foot): friction mu (a hair inside mu_s, so the check holds
+    to the solver's tolerance), CoP half-extents less the ZMP margin, ankle height."""
+
+    mu: float
+    half_width_m: float
+    half_length_m: float
+    ankle_height_m: float
+    per_foot_cop: bool  # optimization.zmp_rule "per_foot": each foot's CoP in its sole
+
+    def __init__(self, config: BipedConfig):
+        f, m = config.foot, config.optimization.zmp_margin_m
+        self.per_foot_cop = config.optimization.zmp_rule == "per_foot"
+        self.mu = f.mu_static * (1 - 1e-3)
+        self.half_width_m, self.half_length_m = f.width_m / 2 - m, f.length_m / 2 - m
+        self.ankle_height_m = f.ankle_height_m
+
+
+SAGITTAL_WRENCH_WEIGHT = 10.0  # a foot's sagittal wrench moved 0.1 N (N*m) off the design costs 1 N*m of torque
+
+
+LATERAL_MOMENT_WEIGHT = 20.0  # a foot's m_y, m_z: 0.1 N*m on 5 N moves its CoP 2 cm
+
+
+PASSIVE_TORQUE_WEIGHT = 100.0  # 0.01 N*m at an unpowered joint costs as much as 1 N*m at a motor
+
+
+SLACK_COST = 1.0e3  # per N of friction or CoP shortfall (exact penalty: used only where nothing else works)
+
+
+def _wrench_qp(M, b, n_u, n_r, design, foot: _FootLimits, *, time, phase):
+    """min |u|^2 + |W r|^2 + sum_feet |D (F - F_design)|^2 + SLACK_COST s  subject to
+    M [u; r; F] = b (u motor torques, r torques at unpowered joints of legs on the floor, W =
+    PASSIVE_TORQUE_WEIGHT), each foot's F = [m_x, m_y, m_z, f_x, f_y, f_z] (world, at its ankle)
+    in the friction cone mu f_z >= |f_t| and, by the `per_foot` ZMP rule, with its CoP in its
+    sole (linear in F), both relaxed by s >= 0 so the QP always has a solution (a shortfall
+    shows in the evaluator's friction and ZMP checks, which read F).
+    Returns x = [u; r; F...]; FrontalError if the solver fails."""
+    from pydrake.solvers import ClarabelSolver, MathematicalProgram
+
+    prog = MathematicalProgram()
+    x = prog.NewContinuousVariables(M.shape[1], "x")
+    s = prog.NewContinuousVariables(1, "s")[0]
+    prog.AddLinearEqualityConstraint(M, b, x)
+    prog.AddQuadraticCost(2 * np.eye(n_u), np.zeros(n_u), x[:n_u])
+    if n_r:
+        prog.AddQuadraticCost(2 * PASSIVE_TORQUE_WEIGHT**2 * np.eye(n_r), np.zeros(n_r), x[n_u:n_u + n_r])
+    prog.AddLinearCost(SLACK_COST * s)
+    prog.AddBoundingBoxConstraint(0.0, np.inf, s)
+    h, cx, cy = foot.ankle_height_m, foot.half_width_m, foot.half_length_m
+    for j, F_design in enumerate(design):
+        F = x[n_u + n_r + 6 * j: n_u + n_r + 6 * (j + 1)]
+        mx, my, mz, fx, fy, fz = F
+        fz_design = max(F_design[5], 0.1)
+        # a sideways force costs by the friction it uses (f_x / f_z)
+        D = np.array([SAGITTAL_WRENCH_WEIGHT, LATERAL_MOMENT_WEIGHT, LATERAL_MOMENT_WEIGHT,
+                      LATERAL_FORCE_COST_N / fz_design, SAGITTAL_WRENCH_WEIGHT, SAGITTAL_WRENCH_WEIGHT])
+        prog.AddQuadraticErrorCost(np.diag(D**2), F_design, F)
+        prog.AddLinearConstraint(fz + s >= 0)
+        # (mu f_z + s, f_x, f_y) in the Lorentz cone
+        prog.AddLorentzConeConstraint(np.array([[0, 0, 0, 0, 0, foot.mu, 1], [0, 0, 0, 1, 0, 0, 0],
+                                                [0, 0, 0, 0, 1, 0, 0]], float), np.zeros(3), np.r_[F, s])
+        if not foot.per_foot_cop:
+            continue
+        # CoP (sideways -(m_y + h f_x) / f_z, forward (m_x - h f_y) / f_z) inside the sole
+        prog.AddLinearConstraint(my + h * fx <= cx * fz + s)
+        prog.AddLinearConstraint(-(my + h * fx) <= cx * fz + s)
+        prog.AddLinearConstraint(mx - h * fy <= cy * fz + s)
+        prog.AddLinearConstraint(-(mx - h * fy) <= cy * fz + s)
+    result = ClarabelSolver().Solve(prog)
+    if not result.is_success():
+        raise FrontalError(f"3D torques: the wrench QP failed at t = {time:.3f} s ({('SSP', 'DSP1', 'DSP2')[phase]}): "
+                           f"{result.get_solution_result()}")
+    return result.GetSolution(x)
+
+
+def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, swing_powered, passive_powered,
+             springs: SpringSet | None = None):
+    """Eq. (2) in 3D per sample: M a + C v - tau_g + damping - springs = B u + sum J_i^T F_i over
+    the feet on the floor, u on that mode's powered motors, solved by `_wrench_qp`: the least
+    torque with each foot's wrench near the sagittal gait's (m_x, f_y, f_z at the ankle) and
+    little sideways load, inside its friction cone and with its CoP in its sole. In single
+    support the motion fixes everything; in double support the split between the feet is free.
+    springs: the semi-active robot's (default the Gait's); the powered robot has none.
+    Returns (torques (N, 12), residual (N,), foot wrenches (N, 2, 6), powered motors (N, 12) bool)."""
+    plant = handles.plant
+    context = plant.CreateDefaultContext()
+    names = handles.joint_names
+    B = plant.MakeActuationMatrix()
+    jv = np.array([plant.GetJointByName(n, handles.model).velocity_start() for n in names])
+    damping = np.zeros(plant.num_velocities())
+    damping[jv] = [plant.GetJointByName(n, handles.model).default_damping() for n in names]  # mechanical
+    frames = {leg: plant.GetFrameByName(f"{leg}_foot", handles.model) for leg in LEGS}
+    sag_rows = np.array([0, 4, 5])  # of [m_x, m_y, m_z, f_x, f_y, f_z]: the sagittal gait's part
+    foot = _FootLimits(config)
+    leg_of = np.array([0 if n.startswith("left") else 1 for n in names])
+    kind = [n.split("_", 1)[1] for n in names]
+    out = np.zeros((len(Q), len(names)))
+    res = np.zeros(len(Q))
+    wrench = np.zeros((len(Q), 2, 6))
+    powered = np.zeros((len(Q), len(names)), bool)
+    forces = MultibodyForces(plant)
+    for i in range(len(Q)):
+        plant.SetPositions(context, Q[i])
+        plant.SetVelocities(context, V[i])
+        forces.SetZero()
+        # CalcInverseDynamics with no applied forces is M a + C v; gravity, damping, springs added here
+        b = plant.CalcInverseDynamics(context, A[i], forces) - plant.CalcGravityGeneralizedForces(context) \
+            + damping * V[i]
+        if mode == "semi-active":
+            b = b - spring_generalized_force(handles, Q[i], springs if springs is not None else gait.springs)
+        p = int(gait.phase[i])
+        support = ("left",) if p == 0 else ("left", "right")
+        if mode == "powered":
+            on = np.ones(len(names), bool)
+        else:
+            active = LEGS.index(ACTIVE_LEG[p])
+            on = (leg_of == active) | np.array([k in passive_powered or k in gait.passive_motors(p) for k in kind])
+            if p == 0:
+                on |= np.array([k in swing_powered for k in kind])
+        b[jv] += (joint_damping(config, on) - config.robot.joint_damping_Nms_per_rad) * V[i][jv]  # the back-EMF's part
+        Js = [plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, frames[leg], np.zeros(3),
+                                                plant.world_frame(), plant.world_frame()) for leg in support]
+        # an unpowered joint of a leg in the air has neither motor nor floor to balance its row:
+        # that row is what the motion would need there (reported), the others are met exactly;
+        # an unpowered joint of a leg on the floor gets a penalized torque (reported) should its
+        # foot's friction not suffice to hold it on the designed motion
+        free = np.array([not on[k] and LEGS[leg_of[k]] not in support for k in range(len(names))])
+        held = np.array([not on[k] and LEGS[leg_of[k]] in support for k in range(len(names))])
+        rows = np.setdiff1d(np.arange(len(b)), jv[free])
+        P = np.zeros((len(b), int(held.sum())))
+        P[jv[held], np.arange(held.sum())] = 1.0
+        M = np.hstack([B[:, on], P] + [J.T for J in Js])
+        design = [np.zeros(6) for _ in support]
+        for d, leg in zip(design, support):
+            d[sag_rows] = gait.wrench(leg)[i]
+        n_u, n_r = int(on.sum()), int(held.sum())
+        x = _wrench_qp(M[rows], b[rows], n_u, n_r, design, foot, time=gait.time[i], phase=p)
+        out[i, on] = x[:n_u]
+        powered[i] = on
+        x_motors = x.copy()
+        x_motors[n_u:n_u + n_r] = 0.0
+        res[i] = float(np.max(np.abs(M @ x_motors - b)))  # the passive torques the motion needs
+        for j, leg in enumerate(support):
+            wrench[i, LEGS.index(leg)] = x[n_u + n_r + 6 * j: n_u + n_r + 6 * (j + 1)]
+    return out, res, wrench, powered
+
+
+def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "semi-active") -> dict:
+    """The evaluator's checks on a 3D gait (its own grid), from its kinematics and foot wrenches,
+    by the sagittal evaluator's rules: friction |f_t| / f_n per foot against mu_s, the smallest
+    normal force of a foot on the floor, the ZMP (from both feet's wrenches) margin to the soles'
+    2D polygon outside the lift-off window (`optimization.liftoff_zmp_window_s`; reported inside
+    it), the swing sole's lowest corner inside the SSP (its first and last 2 % excluded: lift-off
+    and landing), and periodicity (the step's end, legs exchanged and mirrored, against its start:
+    joint angles, rad); reported too: each foot's CoP margin in its sole, and the largest torque
+    the motion needs at an unpowered joint against the peak motor torque. `feasible` with the
+    first failing check named."""
+    from biped_drake.model.support import polygon_margin, support_polygon
+
+    handles = make_biped_plant(config, dim="3d", springs="none")
+    plant = handles.plant
+    context = plant.CreateDefaultContext()
+    frames = {leg: plant.GetFrameByName(f"{leg}_foot", handles.model) for leg in LEGS}
+    f = config.foot
+    h = f.ankle_height_m
+    sole = np.array([[sx * f.width_m / 2, sy * f.length_m / 2, -h] for sx in (-1, 1) for sy in (-1, 1)]).T
+    W = g3.wrench[mode]
+    fz = W[:, :, 5]
+    on = fz > 0
+    ft = np.hypot(W[:, :, 3], W[:, :, 4])
+    friction = float(np.max(np.where(on, ft / np.where(on, fz, 1.0), 0.0)))
+    min_fz = float(np.min(np.where(on | (gait.phase[:, None] > 0), fz, np.inf)))
+    t1, t3 = gait.phase_times[0], gait.phase_times[1]
+    window = config.optimization.liftoff_zmp_window_s
+    span = t3 - t1
+    margins, liftoff_margins, cop_margins, clearance = [], [], [], np.inf
+    for i in range(len(gait.time)):
+        plant.SetPositions(context, g3.q[i])
+        X = {leg: plant.CalcRelativeTransform(context, plant.world_frame(), frames[leg]) for leg in LEGS}
+        cops, loads = [], []
+        for k, leg in enumerate(LEGS):
+            if on[i, k]:
+                p, (mx, my, _mz, fx, fy, f_z) = X[leg].translation(), W[i, k]
+                # the point on the floor about which the wrench has no horizontal moment
+                offset = np.array([-(my + h * fx) / f_z, (mx - h * fy) / f_z])
+                cops.append(p[:2] + offset)
+                loads.append(f_z)
+                cop_margins.append(min(f.width_m / 2 - abs(offset[0]), f.length_m / 2 - abs(offset[1])))
+        if cops:
+            zmp = np.average(np.array(cops), axis=0, weights=loads)
+            yaw = [np.arctan2(X[leg].rotation().matrix()[1, 0], X[leg].rotation().matrix()[0, 0]) for leg in LEGS]
+            poly = support_polygon([X[leg].translation()[:2] for leg in LEGS], on[i], f.length_m / 2,
+                                   f.width_m / 2, yaw)
+            in_window = gait.phase[i] == 0 and gait.time[i] < t1 + window
+            (liftoff_margins if in_window else margins).append(polygon_margin(zmp, poly))
+        if gait.phase[i] == 0 and t1 + 0.02 * span < gait.time[i] < t3 - 0.02 * span:
+            corners = plant.CalcPointsPositions(context, frames["right"], sole, plant.world_frame())
+            clearance = min(clearance, float(np.min(corners[2])))
+    n = len(g3.joint_names) // 2
+    sign = np.array([-1.0 if nm.split("_", 1)[1] in ROLL_YAW else 1.0 for nm in g3.joint_names])
+    end = sign * np.r_[g3.joints[-1, n:], g3.joints[-1, :n]]
+    periodicity = float(np.max(np.abs(end - g3.joints[0])))
+    peak = float(np.max(np.abs(g3.tau[mode])))
+    report = {"max_friction_ratio": friction, "mu_s": f.mu_static, "min_normal_force_N": min_fz,
+              "min_zmp_margin_m": float(np.min(margins)), "liftoff_window_s": window,
+              "liftoff_min_zmp_margin_m": float(np.min(liftoff_margins)) if liftoff_margins else math.nan,
+              "min_cop_margin_m": float(np.min(cop_margins)), "min_clearance_m": clearance,
+              "periodicity_error_rad": periodicity, "max_passive_torque_Nm": float(np.max(g3.residual[mode])),
+              "max_active_torque_Nm": peak,
+              "max_passive_torque_ratio": float(np.max(g3.residual[mode])) / peak if peak > 0 else math.inf}
+    checks = [("friction", friction <= f.mu_static), ("normal force", min_fz >= 0.0),
+              ("ZMP", report["min_zmp_margin_m"] >= 0.0), ("clearance", clearance > 0.0),
+              ("periodicity", periodicity <= 1e-6)]
+    failing = [name for name, ok in checks if not ok]
+    report["feasible"] = not failing
+    report["first_failing_check"] = failing[0] if failing else None
+    return report
+
+
+class FrontalError(RuntimeError):
+    """The 3D gait cannot be built (a solver failure; see SwayUnreachable)."""
+
+
+LATERAL_FORCE_COST_N = 5.0  # N: a sideways force of f_z / 5 on a foot costs as much as 1 N*m of torque

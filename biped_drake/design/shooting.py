@@ -1,0 +1,374 @@
+"""One semi-active step as a function of its parameters (the paper's section IV problem).
+
+Parameters: 7th-order polynomial coefficients of the active leg per phase (eq. 16), the active
+leg's state at t4, and the spring constants (tied between the legs, PITCH_JOINTS order) and,
+optionally, their rest angles; with `optimization.dsp_passive_ankle: powered`, the passive leg's
+ankle pitch torque in each DSP (a quintic: its end values and four bumps). Everything else is computed: the swing leg by Gamma_SSP, the
+passive leg in double support by Gamma_DSP, the wrenches and torques by eqs. (7) and (9).
+`StepShooting.outputs` evaluates a whole batch of parameter vectors at once and returns the
+cost J (eq. 15, trapezoid on each phase's grid) and every constraint of section III.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+
+import numpy as np
+
+from biped_drake.config import PITCH_JOINTS, BipedConfig, added_powered_damping, joint_damping
+from biped_drake.model.motor import smooth_supply_power
+from biped_drake.design.planar import PlanarBiped
+from biped_drake.model.springs import SpringSet
+from biped_drake.design.stepmodel import (
+    BASE,
+    LEG_COLS,
+    SSP_POWERED,
+    SpringParams,
+    StepModel,
+    poly_basis,
+    poly_eval,
+    ssp_rollout,
+    ssp_solution,
+    wrench_rows,
+)
+
+
+class Layout:
+    """Where each block lives in a parameter vector."""
+
+    ssp = slice(0, 12)
+    dsp1 = slice(12, 24)
+    t4_state = slice(24, 30)  # left hip, knee, ankle at t4 and their rates
+    dsp2 = slice(30, 42)
+    k = slice(42, 45)
+
+    def __init__(self, free_rest: bool, free_k_prime: bool = False, free_activation: bool = False,
+                 dsp_ankle: bool = False):
+        self.rest = slice(45, 48) if free_rest else None
+        end = 48 if free_rest else 45
+        self.k_prime = slice(end, end + 3) if free_k_prime else None  # appended springs' k' (composite)
+        end += 3 if free_k_prime else 0
+        self.activation = slice(end, end + 3) if free_activation else None  # their activation angles
+        end += 3 if free_activation else 0
+        # the passive ankle's motor torque in DSP1 and DSP2 (N*m), ANKLE_TORQUE_TERMS each
+        self.dsp1_ankle = slice(end, end + ANKLE_TORQUE_TERMS) if dsp_ankle else None
+        self.dsp2_ankle = slice(end + ANKLE_TORQUE_TERMS, end + 2 * ANKLE_TORQUE_TERMS) if dsp_ankle else None
+        self.size = end + 2 * ANKLE_TORQUE_TERMS if dsp_ankle else end
+
+    def columns(self, block: slice | None) -> np.ndarray:
+        """The parameter indices of `block` (none when the block is absent)."""
+        return np.arange(self.size)[block] if block is not None else np.zeros(0, int)
+
+    def spring_columns(self) -> np.ndarray:
+        """Columns of the spring numbers (K, and rest angles, k' and activation angles when free)."""
+        return np.concatenate([self.columns(b) for b in (self.k, self.rest, self.k_prime, self.activation)])
+
+
+ANKLE_TORQUE_TERMS = 6
+ANKLE_TORQUE_BASIS = [0, 2, 4, 5, 6, 7]  # poly_basis columns: the end values and the four bumps
+
+
+@dc.dataclass
+class PhaseArrays:
+    """One phase on its grid, batched: time (n,), q, v, a (B, n, 9), wrenches (B, n, 3), tau (B, n, 6)."""
+
+    name: str
+    time: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    f_left: np.ndarray
+    f_right: np.ndarray
+    tau: np.ndarray
+    powered: np.ndarray  # (6,) bool
+    reach: np.ndarray | None = None  # DSP: passive leg stretch / full length
+    spring_tau: np.ndarray | None = None  # (B, n, 6) N*m, the springs' torque K (theta - rest)
+
+
+class StepShooting:
+    """The step problem for one config, durations and spring mode."""
+
+    def __init__(self, config: BipedConfig, planar: PlanarBiped, postures, springs: SpringSet, *,
+                 durations, effort_limits, free_rest_angles: bool = False, free_k_prime: bool = False,
+                 free_activation: bool = False, integration_step: float | None = None,
+                 dsp_samples: int | None = None):
+        o = config.optimization
+        self.config = config
+        self.model = StepModel(planar, damping_on=float(joint_damping(config, True)),
+                               damping_off=float(joint_damping(config, False)),
+                               ankle_height=config.foot.ankle_height_m, ankle_separation=config.timing.ankle_separation_m,
+                               foot_length=config.foot.length_m)
+        self.postures = postures
+        self.springs = springs
+        self.durations = tuple(float(d) for d in durations)
+        if (free_k_prime or free_activation) and springs.mode != "composite":
+            raise ValueError("free k' or activation angles need composite springs")
+        self.dsp_ankle_powered = o.dsp_passive_ankle == "powered"
+        self.layout = Layout(free_rest_angles, free_k_prime, free_activation, dsp_ankle=self.dsp_ankle_powered)
+        # motors on in double support, by active leg: that leg's, and the passive ankle's if powered
+        a = self.dsp_ankle_powered
+        self.dsp_powered = {"left": np.array([True, True, True, False, False, a]),
+                            "right": np.array([False, False, a, True, True, True])}
+        h = integration_step or o.integration_step_s
+        self.t_ssp = ssp_grid(self.durations[0], h)
+        self.n_ssp = len(self.t_ssp) - 1
+        self.h = np.diff(self.t_ssp)
+        self.n_dsp = dsp_samples or o.dsp_samples
+        self.basis_ssp = poly_basis(self.t_ssp / self.durations[0])
+        self.basis_dsp = poly_basis(np.linspace(0, 1, self.n_dsp))
+        self.basis_ankle = self.basis_dsp[0][:, ANKLE_TORQUE_BASIS]  # (n_dsp, 6)
+        self.q1, self.q3, self.q5 = (postures.q_sagittal(i) for i in (1, 3, 5))
+        self.spacing = config.timing.ankle_separation_m  # m, ankle to ankle in DSP
+        self.weight = planar.mass * 9.81
+        self.mu = config.foot.mu_static
+        self.effort = float(min(effort_limits))
+        self.clearance = o.swing_clearance_m
+        self.window = o.liftoff_zmp_window_s
+        self.zmp_rule = o.zmp_rule
+        self.cost = o.cost
+        self.back_emf_damping = config.motor.back_emf_damping_Nms_per_rad
+        self.added_powered_damping = added_powered_damping(config)
+        self.min_fz = o.min_normal_force_fraction * self.weight
+        self.zmp_margin = o.zmp_margin_m
+        self.times = self._times()
+        # SSP path constraints: every instant of the fine lift-off steps, then about every 20 ms
+        stride = max(1, int(round(0.02 / float(np.max(self.h)))))
+        fine = np.flatnonzero(self.t_ssp < 0.1)
+        self.ssp_rows = np.unique(np.r_[fine, np.arange(fine[-1], self.n_ssp + 1, stride), self.n_ssp])
+        self.ssp_stride = stride
+
+    # --- parameters ---------------------------------------------------------------------------
+    def initial_parameters(self) -> np.ndarray:
+        """Zero polynomial bumps, the t4 state halfway between postures 3 and 5, springs as given."""
+        x = np.zeros(self.layout.size)
+        d = self.durations[1] + self.durations[2]
+        x[self.layout.t4_state] = np.r_[0.5 * (self.q3[3:6] + self.q5[3:6]), (self.q5[3:6] - self.q3[3:6]) / d]
+        x[self.layout.k] = [self.springs.stiffness[j] for j in PITCH_JOINTS]
+        if self.layout.rest is not None:
+            x[self.layout.rest] = [self.springs.rest_rad[j] for j in PITCH_JOINTS]
+        if self.layout.k_prime is not None:
+            x[self.layout.k_prime] = [self.springs.appended[j].k_prime_Nm_per_rad for j in PITCH_JOINTS]
+        if self.layout.activation is not None:
+            x[self.layout.activation] = [self.springs.appended[j].activation_rad for j in PITCH_JOINTS]
+        return x
+
+    def spring_params(self, X) -> SpringParams:
+        B = X.shape[0]
+        sp = SpringParams.from_spring_set(self.springs, B)
+        sp.k = X[:, self.layout.k].copy()
+        if self.layout.rest is not None:
+            sp.rest = X[:, self.layout.rest].copy()
+        if self.layout.k_prime is not None:
+            sp.k_prime = X[:, self.layout.k_prime].copy()
+        if self.layout.activation is not None:
+            sp.activation = X[:, self.layout.activation].copy()
+        return sp
+
+    def spring_set(self, x) -> SpringSet:
+        s = SpringSet(self.springs.mode, dict(self.springs.stiffness), dict(self.springs.rest_rad),
+                      dict(self.springs.appended))
+        for i, j in enumerate(PITCH_JOINTS):
+            s.stiffness[j] = float(x[self.layout.k][i])
+            if self.layout.rest is not None:
+                s.rest_rad[j] = float(x[self.layout.rest][i])
+            if self.layout.k_prime is not None:
+                s.appended[j] = dc.replace(s.appended[j], k_prime_Nm_per_rad=float(x[self.layout.k_prime][i]))
+            if self.layout.activation is not None:
+                s.appended[j] = dc.replace(s.appended[j], activation_rad=float(x[self.layout.activation][i]))
+        return s
+
+    def _times(self):
+        d1, d2, d3 = self.durations
+        return {"SSP": self.t_ssp, "DSP1": d1 + np.linspace(0, d2, self.n_dsp),
+                "DSP2": d1 + d2 + np.linspace(0, d3, self.n_dsp)}
+
+    # --- the three phases ---------------------------------------------------------------------
+    def phases(self, X) -> list[PhaseArrays]:
+        X = np.atleast_2d(X)
+        B = X.shape[0]
+        L = self.layout
+        sp = self.spring_params(X)
+        m = self.model
+        zero = np.zeros((B, 3))
+        out = []
+        # SSP: left leg from posture 1 to 3, right leg swings
+        th, thd, thdd = poly_eval(self.basis_ssp, np.tile(self.q1[3:6], (B, 1)), zero, np.tile(self.q3[3:6], (B, 1)),
+                                  zero, X[:, L.ssp].reshape(B, 3, 4), self.durations[0])
+        # the SSP depends on its own coefficients and the springs only: integrate unique rows
+        first, inverse = _unique_rows(X, np.r_[L.columns(L.ssp), L.spring_columns()])
+        sub = sp.rows(first)
+        x0 = np.tile(np.r_[self.q1[6:8], 0.0, 0.0], (len(first), 1))
+        Xs = ssp_rollout(m, th[first], thd[first], thdd[first], x0, self.h, sub)
+        q, v, a, F, tau = (arr[inverse] for arr in ssp_solution(m, th[first], thd[first], thdd[first], Xs, sub))
+        out.append(PhaseArrays("SSP", self.times["SSP"], q, v, a, F, np.zeros_like(F), tau, SSP_POWERED.copy()))
+        # DSP1: left leg active from posture 3 to the t4 state, right leg passive on its foot at +s
+        # each DSP depends on its own coefficients, the t4 state and the springs: unique rows again
+        ankle1, ankle2 = L.columns(L.dsp1_ankle), L.columns(L.dsp2_ankle)
+        first, inverse = _unique_rows(X, np.r_[L.columns(L.dsp1), L.columns(L.t4_state), L.spring_columns(), ankle1])
+        s4, n = X[first][:, L.t4_state], len(first)
+        th, thd, thdd = poly_eval(self.basis_dsp, np.tile(self.q3[3:6], (n, 1)), zero[:n], s4[:, :3], s4[:, 3:],
+                                  X[first][:, L.dsp1].reshape(n, 3, 4), self.durations[1])
+        d1 = [None if a is None else a[inverse] for a in self._dsp(th, thd, thdd, "left", 0.0, self.spacing,
+                                                                    sp.rows(first), self._ankle(X[first], ankle1))]
+        out.append(PhaseArrays("DSP1", self.times["DSP1"], *d1[:6], self.dsp_powered["left"], d1[6]))
+        # DSP2: right leg active from its t4 state (continuity) to posture 5, left leg passive
+        first, inverse = _unique_rows(X, np.r_[L.columns(L.dsp2), L.columns(L.t4_state), L.spring_columns(), ankle2])
+        n = len(first)
+        q4, v4 = d1[0][first, -1], d1[1][first, -1]
+        th, thd, thdd = poly_eval(self.basis_dsp, q4[:, 6:9], v4[:, 6:9], np.tile(self.q5[6:9], (n, 1)), zero[:n],
+                                  X[first][:, L.dsp2].reshape(n, 3, 4), self.durations[2])
+        d2 = [None if a is None else a[inverse] for a in self._dsp(th, thd, thdd, "right", self.spacing, 0.0,
+                                                                    sp.rows(first), self._ankle(X[first], ankle2))]
+        out.append(PhaseArrays("DSP2", self.times["DSP2"], *d2[:6], self.dsp_powered["right"], d2[6]))
+        for ph in out:
+            ph.spring_tau = sp.torque(ph.q[..., 3:])
+        return out
+
+    def _ankle(self, X, cols):
+        """The passive ankle's motor torque on the DSP grid (B, n_dsp), N*m; None when unpowered."""
+        return None if len(cols) == 0 else X[:, cols] @ self.basis_ankle.T
+
+    def _dsp(self, th, thd, thdd, active, active_y, passive_y, sp, ankle_torque=None):
+        """Gamma_DSP and eqs. (7), (9): both feet flat and still, the passive joints torque-free
+        but for `ankle_torque` (B, n) at the passive ankle pitch when its motor is on."""
+        m = self.model
+        passive = "right" if active == "left" else "left"
+        ca, cp = LEG_COLS[active], LEG_COLS[passive]
+        shape = th.shape[:-1]
+        q = np.zeros(shape + (9,))
+        q[..., ca] = th
+        q[..., BASE] = m.base_from_stance(th, active_y)
+        q[..., cp], reach = m.leg_to_foot(q[..., BASE], passive_y)
+        frames = m.pb.frames(q)
+        JA, _ = m.contact_jacobian(q, active, frames)
+        JP, _ = m.contact_jacobian(q, passive, frames)
+        v = np.zeros(q.shape)
+        v[..., ca] = thd
+        v = m.solve_unknown(JA, np.zeros(shape + (3,)), v, BASE)
+        v = m.solve_unknown(JP, np.zeros(shape + (3,)), v, cp)
+        a = np.zeros(q.shape)
+        a[..., ca] = thdd
+        a = m.solve_unknown(JA, m.contact_bias(q, v, active, frames), a, BASE)
+        a = m.solve_unknown(JP, m.contact_bias(q, v, passive, frames), a, cp)
+        r = wrench_rows(m, q, v, a, sp, self.dsp_powered[active])
+        if ankle_torque is not None:
+            r[..., cp[2]] -= ankle_torque
+        FP = np.linalg.solve(np.swapaxes(JP[..., :, cp], -1, -2), r[..., cp][..., None])[..., 0]
+        r = r - np.einsum("...ji,...j->...i", JP, FP)
+        FA = np.linalg.solve(np.swapaxes(JA[..., :, BASE], -1, -2), r[..., BASE][..., None])[..., 0]
+        r = r - np.einsum("...ji,...j->...i", JA, FA)
+        tau = r[..., 3:]
+        tau[..., cp - 3] = 0.0  # zero by construction (solved above); keep exact zeros
+        if ankle_torque is not None:
+            tau[..., cp[2] - 3] = ankle_torque
+        fl, fr = (FA, FP) if active == "left" else (FP, FA)
+        return q, v, a, fl, fr, tau, reach
+
+    # --- cost and constraints -----------------------------------------------------------------
+    def cost_rate(self, ph: PhaseArrays) -> np.ndarray:
+        """The cost's integrand (B, n) on a phase's grid: |tau_a|^2 of the drivers that are on
+        (N^2 m^2, eq. 15); with `optimization.cost: electrical` their supply power (W) through
+        the drive model, of the torque they deliver (tau less the back-EMF damping b_e w); with
+        `powered_torque_squared` |tau|^2 of all six motors of the same motion with the springs
+        removed and every driver on (baseline b', the powered robot's best gait of this family)."""
+        if self.cost == "electrical":
+            w = ph.v[..., 3:][..., ph.powered]
+            delivered = ph.tau[..., ph.powered] - self.back_emf_damping * w
+            return np.sum(smooth_supply_power(delivered, w, self.config.motor), axis=-1)
+        if self.cost == "powered_torque_squared":  # the same motion, springs removed, every driver on
+            unpowered = (~ph.powered).astype(float)
+            tau = ph.tau - ph.spring_tau + self.added_powered_damping * ph.v[..., 3:] * unpowered
+            return np.sum(tau ** 2, axis=-1)
+        return np.sum(ph.tau[..., ph.powered] ** 2, axis=-1)
+
+    def outputs(self, X, *, enforce_zmp: bool = True):
+        """(J (B,), constraints g (B, m), lower (m,), upper (m,), names) for parameters X (B, n)."""
+        return self.constraints_from_phases(self.phases(X), enforce_zmp=enforce_zmp)
+
+    def constraints_from_phases(self, phases, *, enforce_zmp: bool = True):
+        B = phases[0].q.shape[0]
+        J = np.zeros(B)
+        g, lo, names = [], [], []
+
+        up = []
+
+        def add(name, values, lower, upper=np.inf):
+            values = values.reshape(B, -1)
+            g.append(values)
+            lo.append(np.full(values.shape[1], lower))
+            up.append(np.full(values.shape[1], upper))
+            names.extend([name] * values.shape[1])
+
+        for ph in phases:
+            J += _trapezoid(self.cost_rate(ph), ph.time)
+            k = self.ssp_rows if ph.name == "SSP" else slice(None)
+            add(f"{ph.name}: torque limit", self.effort - np.abs(ph.tau[:, k][..., ph.powered]), 0.0)
+            for leg, f in (("left", ph.f_left), ("right", ph.f_right)):
+                if ph.name == "SSP" and leg == "right":
+                    continue
+                f = f[:, k]
+                t = ph.time[k]
+                add(f"{ph.name}: {leg} normal force", f[..., 2] - self.min_fz, 0.0)
+                add(f"{ph.name}: {leg} friction", 0.95 * self.mu * f[..., 2] - np.abs(f[..., 1]), 0.0)
+                if ph.name == "SSP" or self.zmp_rule == "per_foot":
+                    # CoP inside the sole, as a wrench inequality: |m_x - h f_y| <= (L/2) f_z (N*m)
+                    margin = ((self.model.foot_half - self.zmp_margin) * f[..., 2]
+                              - np.abs(f[..., 0] - self.model.ankle_z * f[..., 1]))
+                    if ph.name == "SSP":
+                        margin = np.where(t[None, :] < self.window, 1.0, margin)
+                    add(f"{ph.name}: {leg} centre of pressure", margin, 0.0 if enforce_zmp else -np.inf)
+            if ph.name != "SSP" and self.zmp_rule == "support_polygon":
+                # ZMP of both feet inside [rear heel, front toe] (the paper's criterion), N*m
+                moment, fz = 0.0, 0.0
+                for y, f in ((0.0, ph.f_left), (self.spacing, ph.f_right)):
+                    moment = moment + y * f[..., 2] + f[..., 0] - self.model.ankle_z * f[..., 1]
+                    fz = fz + f[..., 2]
+                lo_y = -self.model.foot_half + self.zmp_margin
+                hi_y = self.spacing + self.model.foot_half - self.zmp_margin
+                margin = np.minimum(moment - lo_y * fz, hi_y * fz - moment)
+                add(f"{ph.name}: ZMP in the support polygon", margin, 0.0 if enforce_zmp else -np.inf)
+            if ph.reach is not None:
+                add(f"{ph.name}: passive leg reach", 0.995 - ph.reach, 0.0)
+        ssp = phases[0]
+        end = np.concatenate([ssp.q[:, -1, 6:8] - self.q3[6:8], ssp.v[:, -1, 6:8]], axis=-1)
+        add("SSP: swing leg at posture 3 (angle, rate)", end, 0.0, 0.0)
+        # a motor on through the hand-over keeps its torque continuous at t4 (N*m)
+        on = phases[1].powered & phases[2].powered
+        add("DSP2: torque continuous at t4", phases[2].tau[:, 0, on] - phases[1].tau[:, -1, on], 0.0, 0.0)
+        _, origins, _ = self.model.pb.frames(ssp.q)
+        sole = origins[..., self.model.foot["right"], 1] - self.model.ankle_z
+        s = ssp.time / ssp.time[-1]
+        clear = (sole - self.clearance * np.sin(np.pi * s) ** 2)[:, 1:-1]
+        add("SSP: swing foot clearance", clear[:, ::max(1, self.ssp_stride // 2)], 0.0)
+        G = np.concatenate(g, axis=1)
+        lower = np.concatenate(lo)
+        upper = np.concatenate(up)
+        return J, G, lower, upper, names
+
+
+def _unique_rows(X, cols):
+    """(first, inverse): rows of X that differ in `cols`, and each row's index among them
+    (a phase that depends only on `cols` is computed once per distinct row)."""
+    _, first, inverse = np.unique(X[:, cols], axis=0, return_index=True, return_inverse=True)
+    return first, inverse.ravel()
+
+
+def ssp_grid(duration: float, h_max: float, h0: float = 5e-4, growth: float = 1.15) -> np.ndarray:
+    """SSP instants: steps from h0 growing by `growth` up to h_max, then h_max (s).
+
+    Lift-off starts a fast transient (the swing leg's damping against its inertia, time
+    constants down to 0.5 ms); the fine start resolves it, the rest needs no such steps."""
+    steps, h = [], h0
+    while sum(steps) + h < duration and h < h_max:
+        steps.append(h)
+        h *= growth
+    rest = duration - sum(steps)
+    n = max(1, int(math.ceil(rest / h_max - 1e-9)))
+    steps.extend([rest / n] * n)
+    return np.concatenate([[0.0], np.cumsum(steps)])
+
+
+def _trapezoid(e, t):
+    dt = np.diff(t)
+    return np.sum(0.5 * (e[..., 1:] + e[..., :-1]) * dt, axis=-1)

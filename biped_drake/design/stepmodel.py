@@ -1,0 +1,283 @@
+"""The paper's step operators on the fast sagittal model (section II), batched.
+
+One step, left leg active until t4, left foot at y = 0, right foot at -s (posture 1) and +s
+after landing (posture 3), s = l_step / 2 the ankle separation (the swing foot travels l_step). Active-leg joints follow 7th-order polynomials (eq. 16);
+everything else follows from them:
+  Gamma_SSP  the swing leg (hip, knee) integrated forward (RK4) under its springs and damping
+             alone, with the stance foot flat and fixed; the swing ankle keeps the light foot
+             level (powered: the paper lumps the foot into f_P, section II);
+  Gamma_DSP  the closed chain: the passive leg's angles from the pelvis and the fixed foot;
+  f_P, f_A   (eqs. 7, 9) the wrenches that make the passive joints torque-free and balance the
+             base, and the active torques that remain.
+Arrays carry a leading batch axis (finite-difference copies) and a time axis.
+Joint columns of q are [left hip, knee, ankle, right hip, knee, ankle] = q[3:9].
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+
+from biped_drake.config import PITCH_JOINTS
+from biped_drake.design import swing_kernel
+from biped_drake.design.planar import PlanarBiped, rotate
+
+KIND = {0: "hip_pitch", 1: "knee", 2: "ankle_pitch"}  # joint column within a leg
+KIND_INDEX = np.array([PITCH_JOINTS.index(KIND[i % 3]) for i in range(6)])  # -> index in PITCH_JOINTS
+LEG_COLS = {"left": np.array([3, 4, 5]), "right": np.array([6, 7, 8])}
+FOOT_GROUP = {"left": "left_ankle_link", "right": "right_ankle_link"}
+
+
+# --- 7th-order polynomials (eq. 16) -----------------------------------------------------------
+def poly_basis(s):
+    """(3, len(s), 8) basis of value, d/ds, d2/ds2 for [p0, v0*T, p1, v1*T, c0..c3].
+
+    The cubic Hermite part meets the boundary values; c_k scale 16 s^2 (1-s)^2 s^k, which
+    leaves them untouched, so the four c's per joint are the free coefficients of eq. (16)."""
+    s = np.asarray(s, dtype=float)
+    P = np.zeros((3, len(s), 8))
+    herm = [np.array([2, -3, 0, 1.0]), np.array([1, -2, 1, 0.0]), np.array([-2, 3, 0, 0.0]), np.array([1, -1, 0, 0.0])]
+    for i, c in enumerate(herm):
+        p = np.poly1d(c)
+        P[0, :, i], P[1, :, i], P[2, :, i] = p(s), p.deriv()(s), p.deriv(2)(s)
+    bump = np.poly1d([1.0, -2.0, 1.0, 0.0, 0.0]) * 16.0  # 16 s^2 (1-s)^2
+    for k in range(4):
+        p = bump * np.poly1d([1.0] + [0.0] * k)
+        P[0, :, 4 + k], P[1, :, 4 + k], P[2, :, 4 + k] = p(s), p.deriv()(s), p.deriv(2)(s)
+    return P
+
+
+def poly_eval(basis, p0, v0, p1, v1, c, T):
+    """theta, theta_dot, theta_ddot (B, n, J) from boundary values (B, J) and c (B, J, 4)."""
+    coef = np.concatenate([p0[..., None], (v0 * T)[..., None], p1[..., None], (v1 * T)[..., None], c], axis=-1)
+    out = np.einsum("dnk,bjk->dbnj", basis, coef)
+    return out[0], out[1] / T, out[2] / T**2
+
+
+# --- springs ----------------------------------------------------------------------------------
+@dc.dataclass
+class SpringParams:
+    """Spring numbers as arrays over PITCH_JOINTS (ankle, knee, hip), batched (B, 3)."""
+
+    k: np.ndarray
+    rest: np.ndarray
+    k_prime: np.ndarray  # zero for linear springs
+    activation: np.ndarray
+    side: np.ndarray
+
+    def torque(self, theta):
+        """tau_k (eq. 18) for the six joints; theta (B, ..., 6) -> (B, ..., 6)."""
+        def per_joint(x):
+            x = x[:, KIND_INDEX]
+            return x.reshape((x.shape[0],) + (1,) * (theta.ndim - 2) + (6,))
+        tau = per_joint(self.k) * (theta - per_joint(self.rest))
+        side = per_joint(self.side)
+        engaged = np.maximum(0.0, side * (theta - per_joint(self.activation)))
+        return tau + per_joint(self.k_prime) * side * engaged
+
+    def rows(self, index) -> "SpringParams":
+        """The batch members `index`."""
+        return SpringParams(*[getattr(self, f.name)[index] for f in dc.fields(SpringParams)])
+
+    @classmethod
+    def from_spring_set(cls, springs, batch: int = 1) -> "SpringParams":
+        ap = springs.appended if springs.mode == "composite" else {}
+        def arr(f):
+            return np.tile(np.array([f(j) for j in PITCH_JOINTS], dtype=float), (batch, 1))
+        if springs.mode == "none":
+            zero = np.zeros((batch, 3))
+            return cls(zero, zero, zero, zero, np.ones((batch, 3)))
+        return cls(arr(lambda j: springs.stiffness[j]), arr(lambda j: springs.rest_rad[j]),
+                   arr(lambda j: ap[j].k_prime_Nm_per_rad if j in ap else 0.0),
+                   arr(lambda j: ap[j].activation_rad if j in ap else 0.0),
+                   arr(lambda j: ap[j].side if j in ap else 1.0))
+
+
+# --- the step ---------------------------------------------------------------------------------
+class StepModel:
+    """Kinematics and dynamics of one semi-active step, batched."""
+
+    def __init__(self, planar: PlanarBiped, *, damping_on: float, damping_off: float, ankle_height: float,
+                 ankle_separation: float, foot_length: float):
+        self.pb = planar
+        self.b_on = damping_on  # N*m*s/rad, a joint whose motor driver is on (config.joint_damping)
+        self.b_off = damping_off  # N*m*s/rad, a joint whose driver is off
+        self.ankle_z = ankle_height
+        self.spacing = ankle_separation  # m, ankle to ankle in double support
+        self.foot_half = foot_length / 2
+        g = planar.groups
+        self.knee_offset = g[planar.by_name["left_shank"]].offset  # knee in the thigh frame
+        self.ankle_offset = g[planar.by_name["left_ankle_link"]].offset  # ankle in the shank frame
+        self.l1 = float(np.linalg.norm(self.knee_offset))
+        self.l2 = float(np.linalg.norm(self.ankle_offset))
+        assert abs(self.knee_offset[0]) < 1e-12 and abs(self.ankle_offset[0]) < 1e-12
+        for name in ("left_thigh", "right_thigh"):
+            assert np.allclose(g[planar.by_name[name]].offset, 0.0), "hips at the pelvis origin"
+        self.foot = {leg: planar.by_name[FOOT_GROUP[leg]] for leg in ("left", "right")}
+        self.swing_tables = None  # built on first use by ssp_rollout
+
+    # kinematics ------------------------------------------------------------------------------
+    def base_from_stance(self, leg_angles, foot_y):
+        """Pelvis (y, z, pitch) with `leg`'s foot flat, ankle at (foot_y, ankle height)."""
+        h, k, a = leg_angles[..., 0], leg_angles[..., 1], leg_angles[..., 2]
+        phi = -h + k - a
+        at, ash = k - a, -a  # thigh and shank absolute angles
+        ankle_rel = rotate(at, self.knee_offset) + rotate(ash, self.ankle_offset)
+        y = foot_y - ankle_rel[..., 0]
+        z = self.ankle_z - ankle_rel[..., 1]
+        return np.stack([y, z, phi], axis=-1)
+
+    def leg_to_foot(self, base, foot_y):
+        """Hip, knee, ankle angles of a leg whose flat foot's ankle is at (foot_y, ankle height)
+        (knee bent forward); also the reach ratio |hip-ankle| / (l1 + l2)."""
+        d = np.stack([foot_y - base[..., 0], self.ankle_z - base[..., 1]], axis=-1)
+        D = np.linalg.norm(d, axis=-1)
+        reach = D / (self.l1 + self.l2)
+        Dc = np.minimum(D, 0.999999 * (self.l1 + self.l2))
+        beta = np.arctan2(d[..., 0], -d[..., 1])
+        g1 = np.arccos(np.clip((self.l1**2 + Dc**2 - self.l2**2) / (2 * self.l1 * Dc), -1, 1))
+        g2 = np.arccos(np.clip((self.l2**2 + Dc**2 - self.l1**2) / (2 * self.l2 * Dc), -1, 1))
+        at, ash = beta + g1, beta - g2
+        return np.stack([at - base[..., 2], at - ash, -ash], axis=-1), reach
+
+    def contact_jacobian(self, q, leg, frames=None):
+        """(..., 3, 9) rows (foot pitch rate, ankle y, z velocity) and (..., 3) bias term."""
+        alpha, origins, _ = frames if frames is not None else self.pb.frames(q)
+        g = self.foot[leg]
+        p = origins[..., g, :]
+        J = np.concatenate([np.broadcast_to(self.pb.A[g], q.shape)[..., None, :],
+                            self.pb.point_jacobian(g, p, origins)], axis=-2)
+        return J, p
+
+    def contact_bias(self, q, v, leg, frames):
+        alpha, origins, _ = frames
+        g = self.foot[leg]
+        p = origins[..., g, :]
+        b = self.pb.point_bias(g, p, alpha, origins, v)
+        return np.concatenate([np.zeros(b.shape[:-1] + (1,)), b], axis=-1)
+
+    def solve_unknown(self, J, rhs_bias, x, cols):
+        """x with x[cols] set so that J x + rhs_bias = 0 (J square in cols), batched."""
+        x = x.copy()
+        x[..., cols] = 0.0
+        r = np.einsum("...ij,...j->...i", J, x) + rhs_bias
+        x[..., cols] = -np.linalg.solve(J[..., cols], r[..., None])[..., 0]
+        return x
+
+    # dynamics --------------------------------------------------------------------------------
+    def joint_torque(self, q, v, springs: SpringParams, powered):
+        """Springs and damping at the six joints (paper's sign, as eq. 2's K(theta - rest) + d);
+        `powered` (6,) bool: whose driver is on (and so whose back-EMF damps it)."""
+        return springs.torque(q[..., 3:]) + np.where(powered, self.b_on, self.b_off) * v[..., 3:]
+
+
+# --- single support: Gamma_SSP --------------------------------------------------------------
+def ssp_state(model: StepModel, th_a, thd_a, x, stance_y=0.0):
+    """Full (q, v, frames) in SSP from the left (stance) leg's angles/rates and the swing state
+    x = (right hip, right knee, their rates), the right foot kept level."""
+    shape = x.shape[:-1]
+    q = np.zeros(shape + (9,))
+    q[..., 3:6] = th_a
+    q[..., 6:8] = x[..., 0:2]
+    base = model.base_from_stance(th_a, stance_y)
+    q[..., 0:3] = base
+    q[..., 8] = -(base[..., 2] + q[..., 6] - q[..., 7])
+    frames = model.pb.frames(q)
+    v = np.zeros(shape + (9,))
+    v[..., 3:6] = thd_a
+    v[..., 6:8] = x[..., 2:4]
+    phid = -(thd_a[..., 0] - thd_a[..., 1] + thd_a[..., 2])
+    v[..., 8] = -(phid + v[..., 6] - v[..., 7])
+    J, _ = model.contact_jacobian(q, "left", frames)
+    v = model.solve_unknown(J, np.zeros(shape + (3,)), v, BASE)
+    return q, v, frames, J
+
+
+BASE = np.array([0, 1, 2])
+
+
+def stance_motion(model: StepModel, th_a, thd_a, thdd_a):
+    """Pelvis and stance-leg q, v, a (..., 6) in SSP: fixed by the stance leg alone (the stance
+    foot is flat and still), whatever the swing leg does."""
+    q, v, frames, J = ssp_state(model, th_a, thd_a, np.zeros(th_a.shape[:-1] + (4,)))
+    return q[..., :6], v[..., :6], _stance_acceleration(model, q, v, frames, J, thdd_a)
+
+
+def _stance_acceleration(model: StepModel, q, v, frames, J, thdd_a):
+    """Pelvis and stance-leg accelerations (..., 6): the stance foot's contact rows, which do not
+    involve the swing leg."""
+    a = np.zeros(q.shape)
+    a[..., 3:6] = thdd_a
+    return model.solve_unknown(J, model.contact_bias(q, v, "left", frames), a, BASE)[..., :6]
+
+
+SWING_ROWS = np.array([6, 7])
+SSP_POWERED = np.array([True, True, True, False, False, True])  # the stance leg and the swing ankle
+# a = a_known + SWING_DIRECTIONS @ (swing hip, knee accelerations): the swing ankle keeps the
+# foot level, ankle = -(pelvis pitch + hip - knee)
+SWING_DIRECTIONS = np.zeros((9, 2))
+SWING_DIRECTIONS[6, 0], SWING_DIRECTIONS[8, 0] = 1.0, -1.0
+SWING_DIRECTIONS[7, 1], SWING_DIRECTIONS[8, 1] = 1.0, 1.0
+
+
+def swing_derivative(model: StepModel, qs, vs, as_, x, springs: SpringParams, subtree=None):
+    """d/dt of the swing state x = (hip, knee, rates) (..., 4): eq. (2)'s swing hip and knee rows
+    with zero motor torque, given the pelvis/stance motion qs, vs, as_ (..., 6)."""
+    shape = x.shape[:-1]
+    q = np.zeros(shape + (9,))
+    v = np.zeros(shape + (9,))
+    a = np.zeros(shape + (9,))
+    q[..., :6], v[..., :6], a[..., :6] = qs, vs, as_
+    q[..., 6:8], v[..., 6:8] = x[..., 0:2], x[..., 2:4]
+    q[..., 8] = -(qs[..., 2] + x[..., 0] - x[..., 1])
+    v[..., 8] = -(vs[..., 2] + x[..., 2] - x[..., 3])
+    a[..., 8] = -as_[..., 2]
+    Mr, hr = model.pb.mass_matrix_rows_and_bias(q, v, SWING_ROWS, subtree)
+    tau_j = model.joint_torque(q, v, springs, SSP_POWERED)[..., 3:5]
+    lhs = Mr @ SWING_DIRECTIONS
+    rhs = -(np.einsum("...ij,...j->...i", Mr, a) + hr + tau_j)
+    w = np.linalg.solve(lhs, rhs[..., None])[..., 0]
+    return np.concatenate([x[..., 2:4], w], axis=-1)
+
+
+def ssp_rollout(model: StepModel, th_a, thd_a, thdd_a, x0, h, springs: SpringParams):
+    """Swing leg (hip, knee, rates) integrated over a time grid with steps h (N,), x (B, N+1, 4).
+
+    th_a, thd_a, thdd_a (B, N+1, 3): the stance leg on the grid; the pelvis and stance motion
+    follow from it alone. The swing leg's damping against its small inertia is stiff (time
+    constants down to 0.5 ms), so the scheme is the linearly implicit trapezoidal rule (second
+    order, A-stable) with a complex-step Jacobian, on `swing_derivative`'s equations,
+    compiled (swing_kernel: a sequential loop of small dense steps)."""
+    if model.swing_tables is None:
+        model.swing_tables = swing_kernel.SwingTables(model.pb, SWING_ROWS)
+    qs, vs, as_ = stance_motion(model, th_a, thd_a, thdd_a)
+    spring = swing_kernel.spring_rows(springs, KIND_INDEX[3], KIND_INDEX[4])
+    assert not SSP_POWERED[3:5].any(), "the kernel damps the swing hip and knee as unpowered joints"
+    return swing_kernel.rollout(model.swing_tables, qs, vs, as_, x0, h, spring, model.b_off)
+
+
+def wrench_rows(model: StepModel, q, v, a, springs: SpringParams, powered):
+    """Generalized force eq. (2) needs before motors and ground: ID + springs + damping
+    (`powered` (6,) bool: the joints whose drivers are on)."""
+    r = model.pb.inverse_dynamics(q, v, a)
+    r[..., 3:] += model.joint_torque(q, v, springs, powered)
+    return r
+
+
+def ssp_solution(model: StepModel, th_a, thd_a, thdd_a, X, springs: SpringParams):
+    """q, v, a, stance wrench F (m_x, f_y, f_z) and joint torques (6, motors) on the SSP grid.
+
+    The base rows give the stance wrench (eq. 9); the joint rows what the motors supply; the
+    swing hip and knee rows are zero by construction (checked by the evaluator)."""
+    q, v, frames, J = ssp_state(model, th_a, thd_a, X)
+    as_ = _stance_acceleration(model, q, v, frames, J, thdd_a)
+    w = swing_derivative(model, q[..., :6], v[..., :6], as_, X, springs)[..., 2:4]
+    a = np.zeros(q.shape)
+    a[..., :6] = as_
+    a[..., 8] = -as_[..., 2]
+    a += np.einsum("ij,...j->...i", SWING_DIRECTIONS, w)
+    r = wrench_rows(model, q, v, a, springs, SSP_POWERED)
+    F = np.linalg.solve(np.swapaxes(J[..., :, BASE], -1, -2), r[..., BASE][..., None])[..., 0]
+    tau = r[..., 3:] - np.einsum("...ji,...j->...i", J[..., :, 3:], F)
+    return q, v, a, F, tau

@@ -1,0 +1,207 @@
+"""The DC gearmotor drive of every joint, as a System between the semi-active selector and the plant.
+
+Electrical model per motor (SI, at the joint: k N is the torque constant through the gear, in
+N*m/A = V*s/rad):
+  V = i R + k N w                  terminal voltage, V; w the joint rate, rad/s
+  tau_j = eta k N i    (tau_j w >= 0, the motor drives the joint)
+  tau_j = k N i / eta  (tau_j w <  0, the joint back-drives the motor)
+so the gear loses (1 - eta) of the power in whichever direction it flows.
+
+What the plant gets. An uncompensated voltage drive (`motor.back_emf_compensated: false`) damps its
+joint by b_e = (k N)^2 / R while it is enabled; SAP applies that part as the joint's damping, which
+it integrates implicitly (`BipedDiagram.apply_driver_damping`), because on the light swing foot the
+same torque fed back explicitly is unstable (b_e dt / I_foot >> 2). The drive's `actuation` output
+is the rest: the enabled command u, so the joint torque the motor delivers is
+tau_j = u - g b_e w (g the driver gain, 0 off .. 1 on). A compensated (torque) drive has b_e = 0.
+The back-EMF damping at the joint is the identified figure b_e, through an ideal gear; the gear's
+efficiency enters the current. Disabled (g = 0) is an open circuit (`motor.off_state: open`): no
+torque, no current; or a shorted winding (`short`, short-brake): V = 0, i = -k N w / R, the joint
+damped by b_e, the supply paying nothing (the brake's power heats the winding).
+
+Supply saturation: |V| <= V_supply. A command that needs more is cut to the torque the supply
+can give at that rate (a torque-speed line), so the drive never delivers more than the motor can.
+
+Supply power by drive type (`motor.drive`):
+  pwm_regenerative  V i (negative when the motor brakes into the supply)
+  pwm               max(V i, 0) (an H-bridge whose supply takes nothing back)
+  linear            V_supply |i| (a linear amplifier: the supply pays V_supply at the current drawn)
+Energy balance, per motor and instant: supply = i^2 R (copper) + tau_j w (mechanical, at the joint)
++ (k N w i - tau_j w) (gear loss) + (supply - V i) (drive loss).
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+
+from biped_drake.config import driver_damping_gain
+
+DRIVES = ("pwm", "pwm_regenerative", "linear")
+# the quantities of `drive_quantities`, in the order of the drive's `log` port
+QUANTITIES = ("joint_torque", "current", "voltage", "supply_power", "copper_loss", "joint_power",
+              "gear_loss", "drive_loss", "saturated")
+
+
+def supply_limited_torque(u, w, gain, motor):
+    """The enabled command u (N*m) cut where the joint torque it gives, u - d b_e w (d the damping
+    gain, `config.driver_damping_gain`), would need more than the supply voltage at joint rate w
+    (rad/s); also returns where it was cut (bool)."""
+    kN = motor.torque_constant_Nm_per_A * motor.gear_ratio
+    R = motor.winding_resistance_ohm
+    eta = motor.gearbox_efficiency
+    b_e = motor.back_emf_damping_Nms_per_rad
+    u = np.asarray(u, float)
+    w = np.asarray(w, float)
+    gain = np.asarray(gain, float)
+    d = driver_damping_gain(motor, gain)
+    tau = u - d * b_e * w
+    _, voltage = _current_voltage(tau, w, motor)
+    limit = motor.supply_voltage_V
+    over = (gain > 0) & (np.abs(voltage) > limit * (1 + 1e-12))
+    if not over.any():
+        return u, over
+    sign = np.sign(voltage)
+    # the torque at |V| = g V_supply: tau = (+-g V_s - k N w) k N eta^(+-1) / R, the eta of the
+    # direction that torque has against w
+    tau_drive = (sign * limit - kN * w) * kN * eta / R
+    tau_back = (sign * limit - kN * w) * kN / (eta * R)
+    tau_lim = np.where(tau_drive * w >= 0, tau_drive, tau_back)
+    return np.where(over, tau_lim + d * b_e * w, u), over
+
+
+def amps_per_newton_metre(tau, w, motor):
+    """Current per joint torque through the gear (A/(N*m)): 1 / (eta k N) where the motor drives
+    (tau w >= 0), eta / (k N) where the joint back-drives it."""
+    kN = motor.torque_constant_Nm_per_A * motor.gear_ratio
+    eta = motor.gearbox_efficiency
+    return np.where(np.asarray(tau) * np.asarray(w) >= 0, 1.0 / (kN * eta), eta / kN)
+
+
+def supply_per_amp(voltage, current, motor):
+    """lambda (V) with supply power = lambda i, by drive type: V where V i > 0 and 0 elsewhere
+    (pwm), V (pwm_regenerative), V_supply sign(i) (linear)."""
+    if motor.drive == "pwm_regenerative":
+        return voltage
+    if motor.drive == "pwm":
+        return np.where(voltage * current > 0, voltage, 0.0)
+    if motor.drive == "linear":
+        return motor.supply_voltage_V * np.sign(current)
+    raise ValueError(f"motor.drive = {motor.drive!r}: must be one of {', '.join(DRIVES)}")
+
+
+def _current_voltage(tau, w, motor):
+    kN = motor.torque_constant_Nm_per_A * motor.gear_ratio
+    current = tau * amps_per_newton_metre(tau, w, motor)
+    return current, current * motor.winding_resistance_ohm + kN * w
+
+
+def drive_quantities(tau, w, gain, motor) -> dict:
+    """Electrical and mechanical quantities of motors delivering joint torque tau (N*m) at joint rate
+    w (rad/s) with driver gain g (0 off .. 1 on), arrays of one shape: `QUANTITIES` (A, V, W)."""
+    tau = np.asarray(tau, float)
+    w = np.asarray(w, float)
+    on = np.asarray(gain, float) > 0
+    kN = motor.torque_constant_Nm_per_A * motor.gear_ratio
+    current, _ = _current_voltage(tau, w, motor)
+    if motor.count_no_load_current:  # a powered, turning motor's own friction, as a current
+        current = current + np.where(on, np.sign(current) * motor.no_load_current_A, 0.0)
+    if motor.off_state == "short":  # disabled: the winding shorted, V = 0, i = -k N w / R
+        current = np.where(on, current, -kN * w / motor.winding_resistance_ohm)
+    else:
+        current = np.where(on, current, 0.0)  # disabled: open circuit
+    voltage = np.where(on, current * motor.winding_resistance_ohm + kN * w, 0.0)
+    electrical = voltage * current
+    supply = supply_per_amp(voltage, current, motor) * current
+    joint_power = tau * w
+    if motor.off_state == "short":  # the brake's current flows in the winding, not from the supply
+        supply = np.where(on, supply, 0.0)
+    return {"joint_torque": tau, "current": current, "voltage": voltage, "supply_power": supply,
+            "copper_loss": current ** 2 * motor.winding_resistance_ohm, "joint_power": joint_power,
+            "gear_loss": kN * w * current - joint_power, "drive_loss": supply - electrical,
+            "saturated": np.zeros_like(tau)}
+
+
+def smooth_supply_power(tau, w, motor, *, smoothing_W: float = 1e-3):
+    """Supply power (W) of `drive_quantities` made smooth for a gradient-based optimizer: the gear's
+    direction blended by tanh(tau w / smoothing_W), and max(V i, 0) of the pwm drive and |i| of
+    the linear one by a softplus / hypot of that scale. Equal to it within about smoothing_W."""
+    kN = motor.torque_constant_Nm_per_A * motor.gear_ratio
+    eta = motor.gearbox_efficiency
+    s = 0.5 * (1.0 + np.tanh(tau * w / smoothing_W))
+    current = tau * (s / (kN * eta) + (1.0 - s) * eta / kN)
+    p = (current * motor.winding_resistance_ohm + kN * w) * current
+    if motor.drive == "pwm_regenerative":
+        return p
+    if motor.drive == "pwm":
+        return smoothing_W * np.logaddexp(0.0, p / smoothing_W)
+    i_scale = smoothing_W / motor.supply_voltage_V
+    return motor.supply_voltage_V * np.sqrt(current ** 2 + i_scale ** 2)
+
+
+@dc.dataclass
+class DriveLog:
+    """The drive's `log` port over a run: each of `QUANTITIES` as (N, n_u)."""
+
+    data: dict
+
+    @classmethod
+    def from_rows(cls, rows: np.ndarray, n: int) -> "DriveLog":
+        return cls({name: rows[:, k * n:(k + 1) * n] for k, name in enumerate(QUANTITIES)})
+
+    def __getattr__(self, name):
+        try:
+            return self.data[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+
+class MotorDrive(LeafSystem):
+    """One DC gearmotor drive per actuator, vectorized (module docstring has the model).
+
+    Inputs  `torque_command` (n_u, N*m: the selector's enabled command u),
+            `enable` (n_u, driver gain 0 off .. 1 on), `plant_state` [q; v].
+    Outputs `actuation` (n_u, N*m, to the plant; the back-EMF damping is the plant's joint damping),
+            `joint_torque` (n_u, N*m delivered), `current` (A), `voltage` (V), `supply_power` (W),
+            `log` (len(QUANTITIES) n_u: every quantity, for one logger).
+    """
+
+    def __init__(self, motor, *, v_index, num_positions: int, num_velocities: int):
+        super().__init__()
+        if motor.drive not in DRIVES:
+            raise ValueError(f"motor.drive = {motor.drive!r}: must be one of {', '.join(DRIVES)}")
+        self._motor = motor
+        self._vi = np.asarray(v_index, int) + num_positions
+        n = self._n = len(self._vi)
+        self.DeclareVectorInputPort("torque_command", n)
+        self.DeclareVectorInputPort("enable", n)
+        self.DeclareVectorInputPort("plant_state", num_positions + num_velocities)
+        self._cache = self.DeclareCacheEntry(
+            "drive", ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros((len(QUANTITIES) + 1, n))),
+                                   calc=self._calc_all),
+            {self.all_input_ports_ticket()})
+        self.DeclareVectorOutputPort("actuation", n, self._output(len(QUANTITIES)), {self._cache.ticket()})
+        for name in ("joint_torque", "current", "voltage", "supply_power"):
+            self.DeclareVectorOutputPort(name, n, self._output(QUANTITIES.index(name)), {self._cache.ticket()})
+        self.DeclareVectorOutputPort("log", len(QUANTITIES) * n,
+                                     lambda c, o: o.SetFromVector(self._cache.Eval(c)[:-1].ravel()),
+                                     {self._cache.ticket()})
+
+    def _output(self, row: int):
+        def calc(context, output: BasicVector):
+            output.SetFromVector(self._cache.Eval(context)[row])
+        return calc
+
+    def _calc_all(self, context, value) -> None:
+        m = self._motor
+        u = self.GetInputPort("torque_command").Eval(context)
+        g = self.GetInputPort("enable").Eval(context)
+        w = self.GetInputPort("plant_state").Eval(context)[self._vi]
+        u, cut = supply_limited_torque(u, w, g, m)
+        tau = u - driver_damping_gain(m, g) * m.back_emf_damping_Nms_per_rad * w
+        q = drive_quantities(tau, w, g, m)
+        q["saturated"] = cut.astype(float)
+        out = np.stack([q[name] for name in QUANTITIES] + [u])
+        value.set_value(out)

@@ -1,0 +1,172 @@
+"""PD + feedforward control (section VI) and the semi-active actuation selector.
+
+All torques are joint torques in N*m, in the plant's actuator order (`BipedHandles.joint_names`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from biped_drake.config import BipedConfig, GaitTiming
+from biped_drake.sim.schedule import BOTH, Phase
+
+
+def smoothstep5(s: np.ndarray | float):
+    """0 for s <= 0, 1 for s >= 1, 6 s^5 - 15 s^4 + 10 s^3 between (C2-smooth)."""
+    s = np.clip(s, 0.0, 1.0)
+    return np.clip(s * s * s * (s * (6.0 * s - 15.0) + 10.0), 0.0, 1.0)  # rounding can pass 1
+
+
+def handover_gains(time_in_step: float, active_leg: int, fsm: int, *, timing: GaitTiming,
+                   window_s: float) -> np.ndarray:
+    """[gain_left, gain_right] of the semi-active hand-over (section VI).
+
+    Outside the window the powered leg has gain 1, the other 0; the window of width window_s
+    is centred on t4, where control passes to the front leg; the gains cross by `smoothstep5`
+    and sum to 1. In STAND both legs have gain 1.
+    """
+    if fsm == Phase.STAND or active_leg == BOTH:
+        return np.ones(2)
+    t4 = timing.t4_s - timing.t1_s
+    start = t4 - 0.5 * window_s
+    gains = np.zeros(2)
+    if fsm == Phase.SSP or time_in_step <= start or time_in_step >= start + window_s:
+        gains[active_leg] = 1.0
+        return gains
+    incoming = active_leg if time_in_step >= t4 else 1 - active_leg
+    s = float(smoothstep5((time_in_step - start) / window_s))
+    gains[incoming] = s
+    gains[1 - incoming] = 1.0 - s
+    return gains
+
+
+class SemiActiveSelector(LeafSystem):
+    """Actuation = leg gain x commanded torque, joint by joint (section VI).
+
+    Inputs  `torque_command` (n_u, N*m), `fsm`, `active_leg`, `time_in_step` (from GaitSchedule).
+    Output  `actuation` (n_u, N*m).
+    mode "semi-active": the powered leg's joints pass with gain 1, the other leg's with 0 (but for
+    `swing_powered` in SSP, `dsp_powered` in DSP1/DSP2 and `passive_powered` always); the
+    gains cross smoothly within `controller.handover_fraction_of_cycle` of one walking cycle,
+    where a cycle is one step t1..t5 (the paper's eq. 15 cycle; 1.5 % of 1.5 s = 22.5 ms).
+    mode "powered": every joint passes with gain 1.
+    The result is saturated at each motor's torque limit (`effort_limits`, N*m): a gearmotor
+    cannot deliver more than its stall torque.
+    """
+
+    MODES = ("semi-active", "powered")
+
+    def __init__(self, actuator_legs: np.ndarray, config: BipedConfig, *, mode: str = "semi-active",
+                 effort_limits: np.ndarray | None = None, swing_powered: np.ndarray | None = None,
+                 passive_powered: np.ndarray | None = None, dsp_powered: np.ndarray | None = None):
+        super().__init__()
+        # joints that stay powered on the leg in the air during SSP (the swing ankle, which sets
+        # the light foot level for landing; README), one bool per actuator
+        self._swing_powered = (np.zeros(len(actuator_legs), bool) if swing_powered is None
+                               else np.asarray(swing_powered, bool))
+        # joints powered on both legs in double support (the passive ankle pitch, when the Gait
+        # was designed with it on: optimization.dsp_passive_ankle)
+        self._dsp_powered = (np.zeros(len(actuator_legs), bool) if dsp_powered is None
+                             else np.asarray(dsp_powered, bool))
+        # joints powered on the passive leg in every phase (3D: its roll and yaw; README)
+        self._passive_powered = (np.zeros(len(actuator_legs), bool) if passive_powered is None
+                                 else np.asarray(passive_powered, bool))
+        if mode not in self.MODES:
+            raise ValueError(f"mode = {mode!r}: must be one of {', '.join(self.MODES)}")
+        self._legs = np.asarray(actuator_legs, dtype=int)
+        self._timing = config.timing
+        self.window_s = config.controller.handover_fraction_of_cycle * config.timing.step_duration_s
+        self.mode = mode
+        n = len(self._legs)
+        self._limit = np.full(n, np.inf) if effort_limits is None else np.asarray(effort_limits, dtype=float)
+        self.DeclareVectorInputPort("torque_command", n)
+        self.DeclareVectorInputPort("fsm", 1)
+        self.DeclareVectorInputPort("active_leg", 1)
+        self.DeclareVectorInputPort("time_in_step", 1)
+        self.DeclareVectorOutputPort("actuation", n, self._calc)
+        self.DeclareVectorOutputPort("leg_gains", 2, self._calc_gains)
+        self.DeclareVectorOutputPort("joint_gains", n, lambda c, o: o.SetFromVector(self.joint_gains(c)))
+
+    def gains(self, context) -> np.ndarray:
+        if self.mode == "powered":
+            return np.ones(2)
+        fsm = int(round(self.GetInputPort("fsm").Eval(context)[0]))
+        leg = int(round(self.GetInputPort("active_leg").Eval(context)[0]))
+        tau = float(self.GetInputPort("time_in_step").Eval(context)[0])
+        return handover_gains(tau, leg, fsm, timing=self._timing, window_s=self.window_s)
+
+    def joint_gains(self, context) -> np.ndarray:
+        """Gain per actuator (0 off .. 1 on)."""
+        g = self.gains(context)[self._legs]
+        if self.mode == "semi-active" and self._swing_powered.any():
+            fsm = int(round(self.GetInputPort("fsm").Eval(context)[0]))
+            if fsm == Phase.SSP:
+                g = np.where(self._swing_powered, 1.0, g)
+        if self.mode == "semi-active" and self._dsp_powered.any():
+            fsm = int(round(self.GetInputPort("fsm").Eval(context)[0]))
+            if fsm in (Phase.DSP1, Phase.DSP2):
+                g = np.where(self._dsp_powered, 1.0, g)
+        if self.mode == "semi-active" and self._passive_powered.any():
+            g = np.where(self._passive_powered, 1.0, g)
+        return g
+
+    def _calc(self, context, output: BasicVector) -> None:
+        u = self.GetInputPort("torque_command").Eval(context)
+        output.SetFromVector(np.clip(self.joint_gains(context) * u, -self._limit, self._limit))
+
+    def _calc_gains(self, context, output: BasicVector) -> None:
+        output.SetFromVector(self.gains(context))
+
+
+class PdFeedforwardController(LeafSystem):
+    """tau = tau_ff + Kp (q_d - q) + Kd (v_d - v), per actuated joint (section VI).
+
+    Inputs  `plant_state` [q; v], `desired_state` [q_d; v_d] (2 n_u, rad and rad/s),
+            `feedforward_torque` (n_u, N*m).
+    Output  `torque` (n_u, N*m).
+    """
+
+    def __init__(self, *, kp: np.ndarray, kd: np.ndarray, q_index: np.ndarray, v_index: np.ndarray,
+                 num_positions: int, num_velocities: int):
+        super().__init__()
+        self._kp = np.asarray(kp, dtype=float)
+        self._kd = np.asarray(kd, dtype=float)
+        self._qi = np.asarray(q_index, dtype=int)
+        self._vi = np.asarray(v_index, dtype=int) + num_positions
+        n = len(self._kp)
+        self.DeclareVectorInputPort("plant_state", num_positions + num_velocities)
+        self.DeclareVectorInputPort("desired_state", 2 * n)
+        self.DeclareVectorInputPort("feedforward_torque", n)
+        self.DeclareVectorOutputPort("torque", n, self._calc)
+
+    @classmethod
+    def for_biped(cls, handles, config: BipedConfig) -> "PdFeedforwardController":
+        kinds = [n.split("_", 1)[1] for n in handles.joint_names]
+        kp = config.controller.kp_Nm_per_rad.as_dict()
+        kd = config.controller.kd_Nms_per_rad.as_dict()
+        plant = handles.plant
+        return cls(kp=[kp[k] for k in kinds], kd=[kd[k] for k in kinds],
+                   q_index=handles.actuated_position_indices(),
+                   v_index=handles.actuated_velocity_indices(),
+                   num_positions=plant.num_positions(), num_velocities=plant.num_velocities())
+
+    def _calc(self, context, output: BasicVector) -> None:
+        x = self.GetInputPort("plant_state").Eval(context)
+        xd = self.GetInputPort("desired_state").Eval(context)
+        ff = self.GetInputPort("feedforward_torque").Eval(context)
+        n = len(self._kp)
+        output.SetFromVector(ff + self._kp * (xd[:n] - x[self._qi]) + self._kd * (xd[n:] - x[self._vi]))
+
+
+class ConstantReference(LeafSystem):
+    """Outputs a fixed `desired_state` [q_d; v_d] (2 n_u) and `feedforward_torque` (n_u, N*m)."""
+
+    def __init__(self, q_desired: np.ndarray, tau_feedforward: np.ndarray, v_desired: np.ndarray | None = None):
+        super().__init__()
+        q_desired = np.asarray(q_desired, dtype=float)
+        v_desired = np.zeros_like(q_desired) if v_desired is None else np.asarray(v_desired, dtype=float)
+        self._xd = np.concatenate([q_desired, v_desired])
+        self._ff = np.asarray(tau_feedforward, dtype=float)
+        self.DeclareVectorOutputPort("desired_state", len(self._xd), lambda c, o: o.SetFromVector(self._xd))
+        self.DeclareVectorOutputPort("feedforward_torque", len(self._ff), lambda c, o: o.SetFromVector(self._ff))

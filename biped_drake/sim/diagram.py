@@ -1,0 +1,154 @@
+"""The simulation diagram: plant + springs + schedule + reference + PD/FF + selector + drives + loggers.
+
+  GaitSchedule ──fsm, active_leg, time_in_step──────────────┐
+  reference ──desired_state, feedforward──► PdFeedforward ──► SemiActiveSelector ──actuation, joint_gains──►
+      MotorDrive ──actuation──► plant
+  plant ──state──► PdFeedforward, MotorDrive, CompositeSpring (composite mode) ──► plant
+Loggers record the plant state, the drive's actuation and its electrical quantities (`log`), and
+the selector's joint gains; with gear friction (`model.plant.add_gear_friction`) the plant's actuation is
+[drive; zeros] and its net actuation, the friction included, is logged too.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Multiplexer
+
+import numpy as np
+
+from biped_drake.config import BipedConfig, joint_damping
+from biped_drake.sim.control import PdFeedforwardController, SemiActiveSelector
+from biped_drake.model.motor import MotorDrive
+from biped_drake.model.plant import AddBipedMultibody, BipedHandles
+from biped_drake.sim.schedule import GaitSchedule
+
+
+@dc.dataclass
+class BipedDiagram:
+    diagram: Diagram
+    handles: BipedHandles
+    schedule: GaitSchedule
+    selector: SemiActiveSelector
+    controller: PdFeedforwardController
+    reference: object
+    state_logger: object
+    actuation_logger: object
+    gains_logger: object
+    drive: object = None
+    drive_logger: object = None
+    friction_logger: object = None  # the plant's net actuation, [motors; gear friction], when it has gear friction
+    meshcat_visualizer: object | None = None
+    extras: dict = dc.field(default_factory=dict)
+
+    def plant_context(self, root_context):
+        return self.handles.plant.GetMyContextFromRoot(root_context)
+
+    def apply_driver_damping(self, root_context, config: BipedConfig) -> None:
+        """Each joint's damping from its driver's state, as the plant's joint damping parameter:
+        mechanical always, plus the motor's back-EMF damping b_e times its driver gain (the
+        selector's `joint_gains` now). SAP integrates joint damping implicitly; the same torque
+        fed back through the actuation input would be explicit, and unstable on the light swing
+        foot (b_e dt / I_foot >> 2). Call it wherever the gains change (`driver_breakpoints`)."""
+        gains = self.selector.GetOutputPort("joint_gains").Eval(self.selector.GetMyContextFromRoot(root_context))
+        context = self.plant_context(root_context)
+        damping = joint_damping(config, gains)
+        for name, b in zip(self.handles.joint_names, damping):
+            self.handles.joint(name).SetDamping(context, float(b))
+
+
+def driver_breakpoints(timing, *, num_steps: int, window_s: float, time_step_s: float) -> np.ndarray:
+    """Times (s) at which a driver gain can change: each phase start, and every plant step
+    inside each hand-over window (the gains cross there, section VI)."""
+    T = timing.step_duration_s
+    t4 = timing.t4_s - timing.t1_s
+    times = [0.0]
+    for k in range(num_steps):
+        t0 = k * T
+        window = t0 + t4 - 0.5 * window_s + np.arange(0.0, window_s + time_step_s, time_step_s)
+        times.extend([t0, t0 + timing.t3_s - timing.t1_s, *window, t0 + T])
+    return np.unique(np.round(times, 9))
+
+def build_biped_diagram(config: BipedConfig, *, dim: str, springs: str, mode: str,
+                        make_reference, num_steps: int, spring_set=None, log_period_s: float = 0.005,
+                        meshcat=None, timing=None, swing_powered=None, passive_powered=None,
+                        dsp_powered=None, level_passive_foot=False, extra=None) -> BipedDiagram:
+    """Assemble the diagram. `make_reference(handles)` returns the reference LeafSystem."""
+    builder = DiagramBuilder()
+    handles = AddBipedMultibody(builder, config, dim=dim, springs=springs, spring_set=spring_set)
+    plant = handles.plant
+    timing = timing or config.timing
+    schedule = builder.AddNamedSystem("schedule", GaitSchedule(
+        timing, num_steps=num_steps, first_leg=config.controller.first_active_leg))
+    reference = builder.AddNamedSystem("reference", make_reference(handles))
+    controller = builder.AddNamedSystem("pd_feedforward", PdFeedforwardController.for_biped(handles, config))
+    def mask(kinds):  # joint kinds -> one bool per actuator
+        return None if kinds is None else [n.split("_", 1)[1] in kinds for n in handles.joint_names]
+
+    selector = builder.AddNamedSystem("selector", SemiActiveSelector(
+        handles.actuator_legs, dc.replace(config, timing=timing), mode=mode, effort_limits=handles.effort_limits(),
+        swing_powered=mask(swing_powered), passive_powered=mask(passive_powered), dsp_powered=mask(dsp_powered)))
+    builder.Connect(plant.get_state_output_port(), controller.GetInputPort("plant_state"))
+    desired = reference.GetOutputPort("desired_state")
+    if level_passive_foot:
+        from biped_drake.sim.reference import SwingFootLeveler
+        leveler = builder.AddNamedSystem("passive_foot_leveler", SwingFootLeveler(handles))
+        builder.Connect(desired, leveler.GetInputPort("desired_state"))
+        builder.Connect(plant.get_state_output_port(), leveler.GetInputPort("plant_state"))
+        builder.Connect(schedule.GetOutputPort("active_leg"), leveler.GetInputPort("active_leg"))
+        builder.Connect(schedule.GetOutputPort("fsm"), leveler.GetInputPort("fsm"))
+        desired = leveler.GetOutputPort("desired_state")
+    builder.Connect(desired, controller.GetInputPort("desired_state"))
+    builder.Connect(reference.GetOutputPort("feedforward_torque"), controller.GetInputPort("feedforward_torque"))
+    builder.Connect(controller.GetOutputPort("torque"), selector.GetInputPort("torque_command"))
+    for name in ("fsm", "active_leg", "time_in_step"):
+        builder.Connect(schedule.GetOutputPort(name), selector.GetInputPort(name))
+    drive = builder.AddNamedSystem("motor_drive", MotorDrive(
+        config.motor, v_index=handles.actuated_velocity_indices(), num_positions=plant.num_positions(),
+        num_velocities=plant.num_velocities()))
+    builder.Connect(selector.GetOutputPort("actuation"), drive.GetInputPort("torque_command"))
+    builder.Connect(selector.GetOutputPort("joint_gains"), drive.GetInputPort("enable"))
+    builder.Connect(plant.get_state_output_port(), drive.GetInputPort("plant_state"))
+    friction_logger = None
+    if handles.gear_friction:  # the plant's own friction actuators: zero input, zero desired rate
+        n = handles.num_actuators
+        mux = builder.AddNamedSystem("actuation_with_gear_friction", Multiplexer([n, n]))
+        builder.Connect(drive.GetOutputPort("actuation"), mux.get_input_port(0))
+        builder.Connect(builder.AddSystem(ConstantVectorSource(np.zeros(n))).get_output_port(), mux.get_input_port(1))
+        builder.Connect(mux.get_output_port(), plant.get_actuation_input_port())
+        desired_zero = np.zeros(plant.get_desired_state_input_port(handles.model).size())
+        builder.Connect(builder.AddSystem(ConstantVectorSource(desired_zero)).get_output_port(),
+                        plant.get_desired_state_input_port(handles.model))
+        friction_logger = LogVectorOutput(plant.get_net_actuation_output_port(), builder, log_period_s)
+    else:
+        builder.Connect(drive.GetOutputPort("actuation"), plant.get_actuation_input_port())
+    state_logger = LogVectorOutput(plant.get_state_output_port(), builder, log_period_s)
+    actuation_logger = LogVectorOutput(drive.GetOutputPort("actuation"), builder, log_period_s)
+    drive_logger = LogVectorOutput(drive.GetOutputPort("log"), builder, log_period_s)
+    gains_logger = LogVectorOutput(selector.GetOutputPort("joint_gains"), builder, log_period_s)
+    extras = extra(builder, handles, schedule) if extra is not None else {}
+    visualizer = None
+    if meshcat is not None:
+        from pydrake.geometry import MeshcatVisualizer
+        visualizer = MeshcatVisualizer.AddToBuilder(builder, handles.scene_graph, meshcat)
+    diagram = builder.Build()
+    return BipedDiagram(diagram, handles, schedule, selector, controller, reference,
+                        state_logger, actuation_logger, gains_logger, drive, drive_logger, friction_logger,
+                        visualizer, extras)
+
+
+def make_simulator(bd: BipedDiagram, q0, v0=None, config: BipedConfig | None = None) -> Simulator:
+    """A simulator at positions q0 (and velocities v0); with `config`, the joints' damping
+    set from the drivers' state at t = 0 (`apply_driver_damping`)."""
+    simulator = Simulator(bd.diagram)
+    context = simulator.get_mutable_context()
+    plant_context = bd.plant_context(context)
+    bd.handles.plant.SetPositions(plant_context, q0)
+    if v0 is not None:
+        bd.handles.plant.SetVelocities(plant_context, v0)
+    if config is not None:
+        bd.apply_driver_damping(context, config)
+    simulator.Initialize()
+    return simulator

@@ -1,0 +1,155 @@
+"""What the controller tracks: the Gait played step after step (mirrored per step), and the passive
+foot's levelling in 3D."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from biped_drake.config import LEGS
+from biped_drake.gait import JOINT_ORDER, Gait
+from biped_drake.sim.schedule import Phase
+
+
+class GaitReference(LeafSystem):
+    """Desired joint angles, rates and feedforward torques along `num_steps` steps of a Gait.
+
+    Step k plays the Gait (left leg active) for even k and the Gait with its legs exchanged for
+    odd k; before t = 0 and after the last step it holds the first / last posture.
+    Outputs `desired_state` [q_d; v_d] (2 n_u, rad, rad/s) and `feedforward_torque` (n_u, N*m)
+    in the plant's actuator order; joints the Gait does not move (roll, yaw) get zeros.
+    mode "powered": the feedforward adds the torques the removed springs gave, -K (theta - rest),
+    and, at the joints the Gait leaves unpowered, the back-EMF damping their drivers now add
+    (`added_damping` theta_dot, N*m*s/rad: b_e for an open-circuit driver, zero for a compensated
+    drive or a short-brake).
+    `feedforward` (N, 6) in JOINT_ORDER on the Gait's knots replaces it (`open_chain_feedforward`).
+    """
+
+    def __init__(self, gait: Gait, joint_names, *, num_steps: int, mode: str, gait3d=None,
+                 added_damping: float = 0.0, feedforward: np.ndarray | None = None):
+        super().__init__()
+        self.gait = gait
+        self.gait3d = gait3d
+        if gait3d is not None:
+            assert tuple(joint_names) == tuple(gait3d.joint_names), "3D gait built for another joint order"
+            from biped_drake.gait3d import ROLL_YAW
+            self._mirror_sign = np.array([-1.0 if n.split("_", 1)[1] in ROLL_YAW else 1.0 for n in joint_names])
+        self.num_steps = int(num_steps)
+        self.mode = mode
+        self.T = gait.step_duration
+        self._cols = np.array([JOINT_ORDER.index(n) if n in JOINT_ORDER else -1 for n in joint_names])
+        ff = gait.powered_torque(added_damping) if mode == "powered" else gait.tau
+        self._ff = ff if feedforward is None else np.asarray(feedforward, float)
+        n = len(joint_names)
+        # one sample per context time, shared by both outputs (they are evaluated every step)
+        self._sample_cache = self.DeclareCacheEntry(
+            "gait_sample", ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(3 * n)), calc=self._calc_sample),
+            {self.time_ticket()})
+        self.DeclareVectorOutputPort("desired_state", 2 * n, self._calc_state, {self._sample_cache.ticket()})
+        self.DeclareVectorOutputPort("feedforward_torque", n, self._calc_ff, {self._sample_cache.ticket()})
+
+    def _step_time(self, t: float):
+        if t <= 0.0:
+            return 0, 0.0
+        if t >= self.num_steps * self.T:
+            return self.num_steps - 1, self.T
+        k = int(t // self.T)
+        return k, t - k * self.T
+
+    def sample_3d(self, t: float):
+        """(q, v, tau_ff) of the 12 joints in actuator order at time t: the 3D gait, its legs
+        exchanged on odd steps (mirrored: roll and yaw change sign)."""
+        from biped_drake.gait import hermite
+
+        g3 = self.gait3d
+        k, tau = self._step_time(t)
+        _, i0, i1, h, s = self.gait.segment(tau)
+        q = hermite(g3.joints[i0], g3.joint_rates[i0], g3.joints[i1], g3.joint_rates[i1], h, s)
+        v = (1 - s) * g3.joint_rates[i0] + s * g3.joint_rates[i1]
+        ff = (1 - s) * g3.tau[self.mode][i0] + s * g3.tau[self.mode][i1]
+        if t >= self.num_steps * self.T:
+            v = np.zeros_like(v)
+        if k % 2 == 1:
+            n = len(q) // 2
+            q, v, ff = (self._mirror_sign * np.r_[x[n:], x[:n]] for x in (q, v, ff))
+        return q, v, ff
+
+    def sample(self, t: float):
+        """(q_j, v_j, tau_ff) of the six pitch joints in JOINT_ORDER at time t."""
+        g = self.gait
+        k, tau = self._step_time(t)
+        p, q, v, _ = g.sample(tau)
+        idx = g.phase_slice(p)
+        ff = np.array([np.interp(tau, g.time[idx], self._ff[idx, j]) for j in range(6)])
+        qj, vj = q[3:9], v[3:9]
+        if t >= self.num_steps * self.T:
+            vj = np.zeros(6)
+        if k % 2 == 1:
+            qj, vj, ff = _swap(qj), _swap(vj), _swap(ff)
+        return qj, vj, ff
+
+    def _expand(self, x):
+        out = np.zeros(len(self._cols))
+        m = self._cols >= 0
+        out[m] = x[self._cols[m]]
+        return out
+
+    def _calc_sample(self, context, value):
+        if self.gait3d is not None:
+            value.set_value(np.concatenate(self.sample_3d(context.get_time())))
+        else:
+            value.set_value(np.concatenate([self._expand(x) for x in self.sample(context.get_time())]))
+
+    def _calc_state(self, context, output: BasicVector):
+        n = len(self._cols)
+        output.SetFromVector(self._sample_cache.Eval(context)[:2 * n])
+
+    def _calc_ff(self, context, output: BasicVector):
+        n = len(self._cols)
+        output.SetFromVector(self._sample_cache.Eval(context)[2 * n:])
+
+
+class SwingFootLeveler(LeafSystem):
+    """3D: the passive leg's desired ankle angles corrected, to first order, for what tilts its sole
+    away from the reference's: the pelvis's sideways tilt (the reference has it level; under load
+    the stance leg's roll joints give a little) and the passive hip's tracking error, so the
+    landing foot does not hit an edge. Passive ankle roll: minus (pelvis roll + hip roll error),
+    every phase; in SSP the swing ankle pitch: minus (hip pitch error - knee error) (the unpowered
+    swing runs a little off the design in 3D).
+    Input `desired_state` [q_d; v_d] (2 n_u), `plant_state`, `active_leg` (0 left, 1 right),
+    `fsm`; output `desired_state` (2 n_u), other joints unchanged."""
+
+    def __init__(self, handles):
+        super().__init__()
+        plant = handles.plant
+        names = list(handles.joint_names)
+        self.n = len(names)
+        self._q = {n: plant.GetJointByName(n, handles.model).position_start() for n in names}
+        self._col = {n: i for i, n in enumerate(names)}
+        self.DeclareVectorInputPort("desired_state", 2 * self.n)
+        self.DeclareVectorInputPort("plant_state", plant.num_positions() + plant.num_velocities())
+        self.DeclareVectorInputPort("active_leg", 1)
+        self.DeclareVectorInputPort("fsm", 1)
+        self.DeclareVectorOutputPort("desired_state", 2 * self.n, self._calc)
+
+    def _calc(self, context, output):
+        d = self.get_input_port(0).Eval(context).copy()
+        x = self.get_input_port(1).Eval(context)
+        active = int(round(self.get_input_port(2).Eval(context)[0]))
+        fsm = int(round(self.get_input_port(3).Eval(context)[0]))
+        if fsm == Phase.STAND:
+            output.SetFromVector(d)
+            return
+        w, qx, qy, qz = x[0:4] / np.linalg.norm(x[0:4])
+        # the pelvis z axis's x component: its sideways tilt about the forward axis
+        roll = float(np.arcsin(np.clip(2 * (qx * qz + w * qy), -1.0, 1.0)))
+        leg = LEGS[1 - active]
+        err = lambda k: x[self._q[f"{leg}_{k}"]] - d[self._col[f"{leg}_{k}"]]  # noqa: E731  measured - desired
+        d[self._col[f"{leg}_ankle_roll"]] -= roll + err("hip_roll")
+        if fsm == Phase.SSP:
+            d[self._col[f"{leg}_ankle_pitch"]] -= err("hip_pitch") - err("knee")
+        output.SetFromVector(d)
+
+
+def _swap(x):
+    return np.concatenate([x[3:6], x[0:3]])

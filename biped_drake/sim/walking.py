@@ -1,0 +1,211 @@
+"""Walking in simulation: a Gait played step after step, semi-active or powered (section VI).
+
+  GaitSchedule (timing from the Gait) ──fsm──► SemiActiveSelector
+  GaitReference ──desired_state, feedforward_torque──► PdFeedforward ──► selector ──► plant
+  plant ──contact results──► FootContacts ──► logger (per-foot force and centre of pressure)
+semi-active: springs as designed, the passive leg's motors off (the swing ankle stays on in SSP,
+README); powered: springs removed, every joint tracked, the feedforward from the spring-less
+robot's inverse dynamics along the same Gait (same contact wrenches: tau - K (theta - rest)).
+"""
+
+from __future__ import annotations
+
+from biped_drake.gait import initial_positions
+from biped_drake.gait3d import PASSIVE_POWERED_3D
+from biped_drake.sim.contacts import FootContacts
+from biped_drake.sim.logs import _collect
+from biped_drake.sim.reference import GaitReference
+
+import time
+
+import numpy as np
+from pydrake.systems.framework import EventStatus
+from pydrake.systems.primitives import LogVectorOutput
+
+from biped_drake.config import LEGS, BipedConfig, GaitTiming, added_powered_damping, joint_damping
+from biped_drake.sim.diagram import build_biped_diagram, driver_breakpoints, make_simulator
+from biped_drake.gait import Gait
+from biped_drake.sim.schedule import Phase, schedule_at
+
+MODES = ("semi-active", "powered")
+DSP_CONTACT_GRACE_S = 0.1  # s after landing before a foot without contact counts as a fall
+
+
+class WalkingError(RuntimeError):
+    """The robot fell or the run could not be set up; `result` keeps the log up to the fall."""
+
+    def __init__(self, message, result=None):
+        super().__init__(message)
+        self.result = result
+
+
+def gait_timing(gait: Gait, step_length: float) -> GaitTiming:
+    t1, t3, t4, t5 = (float(t) for t in gait.phase_times)
+    return GaitTiming(t1_s=t1, t3_s=t3, t4_s=t4, t5_s=t5, step_length_m=step_length)
+
+
+
+
+
+
+
+
+
+
+
+
+FEEDFORWARDS = ("gait", "open_chain")
+
+
+def open_chain_feedforward(gait: Gait, config: BipedConfig, dyn=None) -> np.ndarray:
+    """Powered feedforward (N, 6) N*m on the Gait's knots, as a controller on a real robot has it:
+    without the closed chain's wrench split. Springs removed, every driver on; the inverse
+    dynamics with the whole load on one foot: the stance foot in SSP, and in double support the
+    rear-foot-only and front-foot-only solutions blended linearly in time, t3 to t5 (a time-based
+    weight transfer). The PD corrects what that split gets wrong."""
+    from biped_drake.model.dynamics import SagittalDynamics
+
+    dyn = dyn or SagittalDynamics(config)
+    g = gait.powered_version()
+    zero_k = {j: 0.0 for j in g.springs.stiffness}
+    rows, base = 3 + np.arange(6), np.arange(3)
+    b_on = joint_damping(config, True)
+    t3, t5 = float(gait.phase_times[1]), float(gait.phase_times[3])
+    out = np.zeros((len(g.time), 6))
+    for i in range(len(g.time)):
+        q, v, a = g.q[i], g.v[i], g.a[i]
+        r0 = dyn.residual(q, v, a, np.zeros(6), {}, zero_k, g.springs.rest_rad, damping=b_on)
+
+        def on_one_foot(leg):
+            G = dyn.foot_jacobian(q, leg).T  # nv x 3
+            F = np.linalg.solve(G[base], r0[base])
+            return (r0 - G @ F)[rows]
+
+        if int(g.phase[i]) == 0:
+            out[i] = on_one_foot("left")
+        else:
+            s = float(np.clip((g.time[i] - t3) / (t5 - t3), 0.0, 1.0))
+            out[i] = (1 - s) * on_one_foot("left") + s * on_one_foot("right")
+    return out
+
+
+
+
+def simulate_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", dim: str = "sagittal",
+                steps: int = 10, rest_s: float = 0.5, meshcat=None, log_period_s: float = 0.005,
+                swing_powered=None, passive_powered=None,
+                level_passive_foot: bool | None = None, gait3d=None, feedforward: str = "gait"):
+    """Simulate `steps` steps of `gait`; returns (WalkingLog, run, diagram), `run` a dict: mode, dim,
+    steps, timing, fell (and `fall`: t, step, phase, reason), steps_completed, real_time_factor,
+    wall_time_s, simulated_s. `analysis.walk.run_walking` adds the metrics.
+
+    dim "3d": the gait with lateral sway (a Gait3D, from design.frontal) on the
+    free-floating 12-DOF plant, the passive leg's roll and yaw motors on (`passive_powered`);
+    `gait3d` (required for 3D): the Gait3D of `gait`, which holds both modes' torques.
+    feedforward "open_chain" (powered, sagittal): `open_chain_feedforward`, in place of the Gait's
+    closed-chain torques less the springs'."""
+    if mode not in MODES:
+        raise ValueError(f"mode = {mode!r}: must be one of {', '.join(MODES)}")
+    if steps < 1:
+        raise ValueError(f"steps = {steps}: must be >= 1")
+    if feedforward not in FEEDFORWARDS:
+        raise ValueError(f"feedforward = {feedforward!r}: must be one of {', '.join(FEEDFORWARDS)}")
+    if feedforward != "gait" and (mode != "powered" or dim != "sagittal"):
+        raise ValueError(f"feedforward = {feedforward!r} is a powered, sagittal baseline")
+    ff_table = open_chain_feedforward(gait, config) if feedforward == "open_chain" else None
+    timing = gait_timing(gait, config.timing.step_length_m)
+    springs = gait.springs.mode if mode == "semi-active" else "none"
+    spring_set = gait.springs if mode == "semi-active" else None
+
+    swing_powered = tuple(swing_powered) if swing_powered is not None else gait.passive_motors(0)
+    dsp_powered = tuple(sorted(set(gait.passive_motors(1)) | set(gait.passive_motors(2))))
+    if dim == "3d":
+        if gait3d is None:
+            raise ValueError("dim = '3d' walks a Gait3D of the gait: pass gait3d (design.frontal.build_gait_3d)")
+        passive_powered = tuple(passive_powered) if passive_powered is not None else PASSIVE_POWERED_3D
+        if mode == "semi-active":
+            spring_set = gait3d.springs  # with the frontal springs designed on the 3D motion
+
+    def make_reference(handles):
+        return GaitReference(gait, handles.joint_names, num_steps=steps, mode=mode, gait3d=gait3d,
+                             added_damping=added_powered_damping(config), feedforward=ff_table)
+
+    def extra(builder, handles, schedule):
+        contacts = builder.AddNamedSystem("foot_contacts", FootContacts(handles.plant, handles.model))
+        builder.Connect(handles.plant.get_contact_results_output_port(), contacts.get_input_port(0))
+        reference = builder.GetSubsystemByName("reference")
+        return {"contacts": contacts,
+                "contacts_logger": LogVectorOutput(contacts.get_output_port(0), builder, log_period_s),
+                "desired_logger": LogVectorOutput(reference.GetOutputPort("desired_state"), builder, log_period_s)}
+
+    bd = build_biped_diagram(config, dim=dim, springs=springs, mode=mode, make_reference=make_reference,
+                             num_steps=steps, spring_set=spring_set, meshcat=meshcat, timing=timing,
+                             swing_powered=swing_powered, passive_powered=passive_powered,
+                             dsp_powered=dsp_powered, extra=extra,
+                             log_period_s=log_period_s,
+                             level_passive_foot=(dim == "3d" and mode == "semi-active") if level_passive_foot is None
+                             else level_passive_foot)
+    handles = bd.handles
+    plant = handles.plant
+    q0 = gait3d.q[0] if gait3d is not None else initial_positions(handles, gait)
+    simulator = make_simulator(bd, q0, config=config)
+    pelvis = plant.GetBodyByName("pelvis", handles.model)
+    fall_height = config.simulation.fall_pelvis_height_m
+    fall_roll = config.simulation.fall_pelvis_roll_deg
+    loss_limit = config.simulation.dsp_contact_loss_s
+    fall = {}
+
+    def monitor(root_context):
+        pc = plant.GetMyContextFromRoot(root_context)
+        X = plant.EvalBodyPoseInWorld(pc, pelvis)
+        z = X.translation()[2]
+        roll = float(np.degrees(np.arcsin(np.clip(X.rotation().matrix()[2, 0], -1.0, 1.0))))  # lateral axis's rise
+        other = bd.extras["contacts"].get_output_port(0).Eval(
+            bd.extras["contacts"].GetMyContextFromRoot(root_context))[12]
+        t = root_context.get_time()
+        phase, leg, k, tau = schedule_at(t, timing, num_steps=steps)
+        lost = None
+        if phase in (Phase.DSP1, Phase.DSP2) and tau - (timing.t3_s - timing.t1_s) > DSP_CONTACT_GRACE_S:
+            contacts = bd.extras["contacts"]
+            off = contacts.GetOutputPort("time_without_contact").Eval(contacts.GetMyContextFromRoot(root_context))
+            lost = [name for i, name in enumerate(LEGS) if off[i] > loss_limit]
+        if z < fall_height or abs(roll) > fall_roll or other > 0 or lost:
+            fall.update(t=t, step=int(k), phase=Phase(phase).name,
+                        reason=f"pelvis at {z:.3f} m < {fall_height} m" if z < fall_height
+                        else f"pelvis tilted {roll:.1f} deg sideways (limit {fall_roll:g} deg)" if abs(roll) > fall_roll
+                        else f"{int(other)} contact(s) on a body other than the feet" if other > 0
+                        else f"the {lost[0]} foot off the floor for more than {loss_limit} s in double support")
+            return EventStatus.ReachedTermination(bd.diagram, "fell")
+        return EventStatus.Succeeded()
+
+    simulator.set_monitor(monitor)
+    if meshcat is not None:
+        bd.meshcat_visualizer.StartRecording()
+    duration = steps * timing.step_duration_s + rest_s
+    start = time.perf_counter()
+    if added_powered_damping(config) > 0:  # the joints' damping follows their drivers' gains
+        context = simulator.get_mutable_context()
+        for t in driver_breakpoints(timing, num_steps=steps, window_s=bd.selector.window_s,
+                                    time_step_s=config.simulation.time_step_s):
+            if t > 0 and not fall:
+                simulator.AdvanceTo(min(t, duration))
+                bd.apply_driver_damping(context, config)
+    if not fall:
+        simulator.AdvanceTo(duration)
+    wall = time.perf_counter() - start
+    if meshcat is not None:
+        bd.meshcat_visualizer.StopRecording()
+        bd.meshcat_visualizer.PublishRecording()
+    context = simulator.get_context()
+    log = _collect(bd, context, gait, spring_set)
+    sim_time = float(context.get_time())
+    run = {"mode": mode, "dim": dim, "steps": steps, "timing": timing, "fell": bool(fall),
+           "real_time_factor": sim_time / wall, "wall_time_s": wall, "simulated_s": sim_time,
+           "steps_completed": fall["step"] if fall else steps}
+    if fall:
+        run["fall"] = fall
+    return log, run, bd
+
+
+
+
