@@ -27,7 +27,7 @@ demo: $(STAMP)
 		--steps 10 --out results/compare3d
 	@echo "reports: results/compare/report.md (sagittal), results/compare3d/report.md (3D); report.html, metrics.json, PNG figures"
 
-test: $(STAMP)
+test: $(STAMP) lint
 	$(BIN)/python -m pytest -q
 
 # ruff: lint and format, checked (`make format` applies the format)

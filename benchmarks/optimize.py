@@ -31,15 +31,22 @@ def run(optimize, engine, **kw):
         return {"wall": time.perf_counter() - start, "J": None, "message": str(e)}
     wall = time.perf_counter() - start
     ev = solution_gait(sol, engine).info["evaluation"]
-    return {"wall": wall, "J": sol.J, "feasible": ev["feasible"], "durations": sol.shooting.durations,
-            "evaluations": sol.info.get("evaluations")}
+    return {
+        "wall": wall,
+        "J": sol.J,
+        "feasible": ev["feasible"],
+        "durations": sol.shooting.durations,
+        "evaluations": sol.info.get("evaluations"),
+    }
 
 
 def describe(r):
     if r["J"] is None:
         return f"wall {r['wall']:.1f} s, no step: {r['message']}"
-    return (f"wall {r['wall']:.1f} s, J = {r['J']:.10g}, evaluator feasible: {r['feasible']}, durations "
-            f"{tuple(round(d, 3) for d in r['durations'])} s, evaluations {r['evaluations']}")
+    return (
+        f"wall {r['wall']:.1f} s, J = {r['J']:.10g}, evaluator feasible: {r['feasible']}, durations "
+        f"{tuple(round(d, 3) for d in r['durations'])} s, evaluations {r['evaluations']}"
+    )
 
 
 def main():
@@ -60,8 +67,7 @@ def main():
         print(f"  run {i}: {describe(r)}")
     Js = [r["J"] for r in runs if r["J"] is not None]
     median = statistics.median(r["wall"] for r in runs)
-    print(f"  median wall time {median:.1f} s; J spread over runs "
-          f"{(max(Js) - min(Js)) if Js else float('nan'):.3g}")
+    print(f"  median wall time {median:.1f} s; J spread over runs {(max(Js) - min(Js)) if Js else float('nan'):.3g}")
     if args.warm_start:
         r = run(optimize_simultaneous, engine, solver=args.solver, warm_start=load_warm_start(WARM))
         print(f"simultaneous from {WARM.name}: {describe(r)}")
@@ -73,8 +79,10 @@ def main():
         points = paper_config.springs.stiffness_grid_points
         r = run(optimize_paper, paper_engine, solver=args.solver, progress=False)
         print(f"paper method ({points}^3 K grid): {describe(r)}")
-        print(f"  ratio paper / simultaneous: wall {r['wall'] / median:.2f}"
-              + (f", J {r['J'] / min(Js):.3f}" if r["J"] is not None and Js else ", J: the paper method found no step"))
+        print(
+            f"  ratio paper / simultaneous: wall {r['wall'] / median:.2f}"
+            + (f", J {r['J'] / min(Js):.3f}" if r["J"] is not None and Js else ", J: the paper method found no step")
+        )
 
 
 if __name__ == "__main__":

@@ -62,29 +62,42 @@ def main():
     config = load_config()
     if args.walk_steps > 0:
         from biped_drake.analysis.walk import run_walking
+
         gait = walking_gait(config)
         sim_s = args.walk_steps * gait.step_duration + 0.5
-        full = statistics.median(run_walking(gait, config, mode="semi-active", steps=args.walk_steps)[0]
-                                 ["real_time_factor"] for _ in range(args.repeats))
+        full = statistics.median(
+            run_walking(gait, config, mode="semi-active", steps=args.walk_steps)[0]["real_time_factor"]
+            for _ in range(args.repeats)
+        )
         bare = statistics.median(bare_plant_rtf(config, "sagittal", sim_s) for _ in range(args.repeats))
         print(f"walking {args.walk_steps} sagittal steps ({sim_s:.1f} s simulated), median of {args.repeats} runs:")
         print(f"  full diagram RTF {full:.2f}, bare plant RTF {bare:.2f}, ratio {full / bare:.2f}")
         if args.walk_3d_steps > 0:
             sim3 = args.walk_3d_steps * gait.step_duration + 0.5
             from biped_drake.design.frontal import walking_gait_3d
+
             g3 = walking_gait_3d(gait, config)
-            full3 = statistics.median(run_walking(gait, config, mode="semi-active", dim="3d", gait3d=g3,
-                                                  steps=args.walk_3d_steps)[0]["real_time_factor"]
-                                      for _ in range(args.repeats))
+            full3 = statistics.median(
+                run_walking(gait, config, mode="semi-active", dim="3d", gait3d=g3, steps=args.walk_3d_steps)[0][
+                    "real_time_factor"
+                ]
+                for _ in range(args.repeats)
+            )
             bare3 = statistics.median(bare_plant_rtf(config, "3d", sim3) for _ in range(args.repeats))
-            print(f"walking {args.walk_3d_steps} 3D steps, semi-active ({sim3:.1f} s simulated), median of {args.repeats} runs:")
+            print(
+                f"walking {args.walk_3d_steps} 3D steps, semi-active ({sim3:.1f} s simulated), median of {args.repeats} runs:"
+            )
             print(f"  full diagram RTF {full3:.2f}, bare plant RTF {bare3:.2f}, ratio {full3 / bare3:.2f}")
-    print(f"standing {args.duration:.1f} s, time step {config.simulation.time_step_s * 1e3:.1f} ms, "
-          f"median of {args.repeats} runs")
+    print(
+        f"standing {args.duration:.1f} s, time step {config.simulation.time_step_s * 1e3:.1f} ms, "
+        f"median of {args.repeats} runs"
+    )
     print(f"{'dim':<9} {'full diagram RTF':>17} {'bare plant RTF':>15} {'ratio':>7}")
     for dim in ("sagittal", "3d"):
-        full = statistics.median(run_standing(config, dim=dim, springs="linear", duration_s=args.duration)
-                                 .metrics["real_time_factor"] for _ in range(args.repeats))
+        full = statistics.median(
+            run_standing(config, dim=dim, springs="linear", duration_s=args.duration).metrics["real_time_factor"]
+            for _ in range(args.repeats)
+        )
         bare = statistics.median(bare_plant_rtf(config, dim, args.duration) for _ in range(args.repeats))
         print(f"{dim:<9} {full:>17.2f} {bare:>15.2f} {full / bare:>7.2f}")
 

@@ -61,8 +61,11 @@ def main():
     st, x = sol.shooting, sol.x
     springs = st.spring_params(x[None])
     model = st.model
-    print(f"step: durations {st.durations} s, J = {sol.J:.4f}, K ankle/knee/hip = "
-          + "/".join(f"{k:.3f}" for k in x[st.layout.k]) + " N*m/rad")
+    print(
+        f"step: durations {st.durations} s, J = {sol.J:.4f}, K ankle/knee/hip = "
+        + "/".join(f"{k:.3f}" for k in x[st.layout.k])
+        + " N*m/rad"
+    )
     print("1. J per phase (N^2*m^2*s): semi-active (springs, active motors) | powered (no springs, all motors)")
     J_semi = J_pow = 0.0
     parts_total = {}
@@ -72,7 +75,7 @@ def main():
         w = weights(ph.time)
         tau = np.where(ph.powered, ph.tau[0], 0.0)
         no_spring = tau - springs.torque(ph.q[:, :, 3:])[0]
-        js, jp = float(w @ np.sum(tau ** 2, axis=1)), float(w @ np.sum(no_spring ** 2, axis=1))
+        js, jp = float(w @ np.sum(tau**2, axis=1)), float(w @ np.sum(no_spring**2, axis=1))
         J_semi, J_pow = J_semi + js, J_pow + jp
         print(f"   {ph.name:5s} {js:.4f} | {jp:.4f}")
         zero = np.zeros_like(v)
@@ -82,7 +85,7 @@ def main():
         r_d[:, 3:] = np.where(ph.powered, model.b_on, model.b_off) * v[:, 3:]
         for name, r in (("gravity", r_g), ("inertia + Coriolis", r_i), ("joint damping", r_d)):
             part = np.where(ph.powered, joint_torque_of(model, ph.name, q, r), 0.0)
-            parts_total[name] = parts_total.get(name, 0.0) + float(w @ np.sum(part ** 2, axis=1))
+            parts_total[name] = parts_total.get(name, 0.0) + float(w @ np.sum(part**2, axis=1))
         for j in np.flatnonzero(ph.powered):
             X = np.stack([q[:, 3 + j], np.ones(len(w))], axis=1)
             f = fit[KIND_INDEX[j]]
@@ -102,8 +105,10 @@ def main():
         nonneg += best if p[0] >= 0 else f["c"]
         rest = np.degrees(-p[1] / p[0]) if abs(p[0]) > 1e-12 else float("nan")
         print(f"   {kind:12s} K {p[0]:+.3f} N*m/rad, rest {rest:+.1f} deg: active J {f['c']:.4f} -> {best:.4f}")
-    print(f"   bound on J_semi / J_powered: {free / J_pow:.3f} (K free), {nonneg / J_pow:.3f} (K >= 0); "
-          f"the optimizer's springs: {J_semi / J_pow:.3f}")
+    print(
+        f"   bound on J_semi / J_powered: {free / J_pow:.3f} (K free), {nonneg / J_pow:.3f} (K >= 0); "
+        f"the optimizer's springs: {J_semi / J_pow:.3f}"
+    )
 
 
 if __name__ == "__main__":

@@ -6,8 +6,6 @@ loaded with `pydrake.common.yaml.yaml_load_typed`; `load_config` adds the checks
 offending field (unknown key, wrong type, out-of-range value) and raises `ConfigError`.
 """
 
-
-
 import dataclasses as dc
 import hashlib
 import math
@@ -16,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from pydrake.common.yaml import yaml_load_typed, yaml_dump_typed
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 LEG_JOINTS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
 PITCH_JOINTS = ("ankle_pitch", "knee", "hip_pitch")
@@ -41,11 +39,14 @@ class RobotParams:
     """Table I of the paper (kinematic and mass data) and section V joint damping."""
 
     shank: LinkParams = dc.field(  # Table I, i = 1
-        default_factory=lambda: LinkParams(0.1, 0.25, [0.0, -0.01, 0.01]))
+        default_factory=lambda: LinkParams(0.1, 0.25, [0.0, -0.01, 0.01])
+    )
     thigh: LinkParams = dc.field(  # Table I, i = 2
-        default_factory=lambda: LinkParams(0.1, 0.24, [0.0, -0.01, 0.085]))
+        default_factory=lambda: LinkParams(0.1, 0.24, [0.0, -0.01, 0.085])
+    )
     pelvis: LinkParams = dc.field(  # Table I, i = 3 (length = distance between the hips)
-        default_factory=lambda: LinkParams(0.09, 0.19, [0.045, -0.01, 0.025]))
+        default_factory=lambda: LinkParams(0.09, 0.19, [0.045, -0.01, 0.025])
+    )
     small_link_mass_kg: float = 0.002  # kg, assumption: each of the 3 intermediate links per leg
     foot_mass_kg: float = 0.01  # kg, assumption: the paper neglects the foot's weight
     joint_damping_Nms_per_rad: float = 0.0165  # N*m*s/rad, mechanical (gears, bearings), motor on or off: section V's identified 0.488 less the servo's back-EMF damping 0.4715 (MotorParams; DESIGN)
@@ -62,7 +63,9 @@ class FootParams:
     ankle_height_m: float = 0.015  # m, ankle axes above the sole; assumption (matches the URDF)
     contact_sphere_radius_m: float = 0.002  # m, one sphere at each sole corner; assumption
     mu_static: float = 1.05  # 1, section V (identified on the prototype)
-    point_contact_stiffness_N_per_m: float = 1.0e6  # N/m per corner; assumption: a hard floor, as the design's rigid one (configs/paper.yaml)
+    point_contact_stiffness_N_per_m: float = (
+        1.0e6  # N/m per corner; assumption: a hard floor, as the design's rigid one (configs/paper.yaml)
+    )
     dissipation_time_s: float = 0.01  # s, SAP relaxation time; assumption
 
 
@@ -114,11 +117,15 @@ class PostureParams:
     """Targets and margins of the quasi-static postures 1, 3, 5 (section III-2)."""
 
     posture1: TableIIPosture = dc.field(  # Table II, posture 1
-        default_factory=lambda: TableIIPosture(18.0, 33.1, -20.0, 22.5, 22.5))
+        default_factory=lambda: TableIIPosture(18.0, 33.1, -20.0, 22.5, 22.5)
+    )
     posture3: TableIIPosture = dc.field(  # Table II, posture 3
-        default_factory=lambda: TableIIPosture(13.9, 30.8, -0.65, 22.5, 22.5))
+        default_factory=lambda: TableIIPosture(13.9, 30.8, -0.65, 22.5, 22.5)
+    )
     com_margin_m: float = 0.01  # m, COM at least this far inside the active foot; assumption
-    min_knee_flexion_deg: float = 30.0  # deg, knees bent at least this much at postures 1, 3, 5; assumption (README: passive swing)
+    min_knee_flexion_deg: float = (
+        30.0  # deg, knees bent at least this much at postures 1, 3, 5; assumption (README: passive swing)
+    )
 
 
 @dc.dataclass
@@ -141,8 +148,12 @@ class CompositeParams:
     """Appended springs of eq. (18) on the pitch joints, sized by eq. (19) (section V)."""
 
     activation_margin_deg: float = 5.0  # deg, activation angle this far from posture 3, on the loaded side; assumption ("close to posture 3"; 2 deg overloads the motors at posture 1)
-    activation_angles_deg: dict[str, float] = dc.field(default_factory=dict)  # deg, explicit per pitch joint, overrides the margin rule
-    k_prime_Nm_per_rad: dict[str, float] = dc.field(default_factory=dict)  # N*m/rad, explicit per pitch joint, overrides eq. (19)
+    activation_angles_deg: dict[str, float] = dc.field(
+        default_factory=dict
+    )  # deg, explicit per pitch joint, overrides the margin rule
+    k_prime_Nm_per_rad: dict[str, float] = dc.field(
+        default_factory=dict
+    )  # N*m/rad, explicit per pitch joint, overrides eq. (19)
 
 
 @dc.dataclass
@@ -151,11 +162,17 @@ class SpringParams:
 
     mode: str = "linear"  # none | linear | composite (eq. 18)
     stiffness_Nm_per_rad: JointValues = dc.field(  # N*m/rad; assumption until optimised (issue: optimal gaits)
-        default_factory=lambda: JointValues(hip_yaw=0.5, hip_roll=0.5, hip_pitch=0.5, knee=0.5,
-                                            ankle_pitch=0.5, ankle_roll=0.5))
+        default_factory=lambda: JointValues(
+            hip_yaw=0.5, hip_roll=0.5, hip_pitch=0.5, knee=0.5, ankle_pitch=0.5, ankle_roll=0.5
+        )
+    )
     rest_angle_rule: str = "average_postures_1_3"  # average_postures_1_3 (section V) | explicit
-    rest_angles_deg: JointValues = dc.field(default_factory=JointValues)  # deg, used by 'explicit' and for roll/yaw joints
-    stiffness_bounds_Nm_per_rad: list[float] = dc.field(default_factory=lambda: [0.0, 3.0])  # N*m/rad, paper's K bounds (section IV); assumption: values not given
+    rest_angles_deg: JointValues = dc.field(
+        default_factory=JointValues
+    )  # deg, used by 'explicit' and for roll/yaw joints
+    stiffness_bounds_Nm_per_rad: list[float] = dc.field(
+        default_factory=lambda: [0.0, 3.0]
+    )  # N*m/rad, paper's K bounds (section IV); assumption: values not given
     stiffness_grid_points: int = 4  # points per pitch joint on the K grid (section IV); assumption
     composite: CompositeParams = dc.field(default_factory=CompositeParams)
 
@@ -172,7 +189,9 @@ class MotorParams:
     torque drive. Assumption: the paper's motors are unknown.
     """
 
-    name: str = "ROBOTIS Dynamixel AX-12A (12 V, 254:1)"  # the part, named in reports (docstring: its datasheet figures)
+    name: str = (
+        "ROBOTIS Dynamixel AX-12A (12 V, 254:1)"  # the part, named in reports (docstring: its datasheet figures)
+    )
     supply_voltage_V: float = 12.0  # V, datasheet nominal
     winding_resistance_ohm: float = 8.0  # ohm, 12 V / 1.5 A stall (datasheet)
     torque_constant_Nm_per_A: float = 0.007647  # N*m/A (= V*s/rad) at the motor shaft, from the no-load speed
@@ -197,8 +216,9 @@ def joint_damping(config: "BipedConfig", powered) -> np.ndarray:
     """Damping a joint feels, N*m*s/rad: mechanical always, plus the motor's back-EMF damping
     where its driver is on (`powered`: bool, bool array or gains 0..1), and everywhere when a
     disabled driver shorts its winding (`motor.off_state: short`)."""
-    return (config.robot.joint_damping_Nms_per_rad
-            + config.motor.back_emf_damping_Nms_per_rad * driver_damping_gain(config.motor, powered))
+    return config.robot.joint_damping_Nms_per_rad + config.motor.back_emf_damping_Nms_per_rad * driver_damping_gain(
+        config.motor, powered
+    )
 
 
 def driver_damping_gain(motor, gain):
@@ -218,11 +238,15 @@ class ControllerParams:
     """PD + feedforward (section VI) and the semi-active hand-over."""
 
     kp_Nm_per_rad: JointValues = dc.field(  # N*m/rad; assumption (tuned in simulation)
-        default_factory=lambda: JointValues(hip_yaw=50.0, hip_roll=10.0, hip_pitch=10.0, knee=10.0,
-                                            ankle_pitch=10.0, ankle_roll=10.0))
+        default_factory=lambda: JointValues(
+            hip_yaw=50.0, hip_roll=10.0, hip_pitch=10.0, knee=10.0, ankle_pitch=10.0, ankle_roll=10.0
+        )
+    )
     kd_Nms_per_rad: JointValues = dc.field(  # N*m*s/rad; assumption
-        default_factory=lambda: JointValues(hip_yaw=0.5, hip_roll=0.1, hip_pitch=0.1, knee=0.1,
-                                            ankle_pitch=0.1, ankle_roll=0.1))
+        default_factory=lambda: JointValues(
+            hip_yaw=0.5, hip_roll=0.1, hip_pitch=0.1, knee=0.1, ankle_pitch=0.1, ankle_roll=0.1
+        )
+    )
     handover_fraction_of_cycle: float = 0.015  # 1, section VI: gains cross within 1.5 % of a cycle (one step)
     first_active_leg: str = "left"  # left | right: the leg powered in the first SSP (Fig. 2)
 
@@ -233,7 +257,9 @@ class SimulationParams:
 
     time_step_s: float = 1.0e-3  # s, plant update period; assumption
     fall_pelvis_height_m: float = 0.12  # m, pelvis below this is a fall; assumption (hip height ~0.18 m)
-    fall_pelvis_roll_deg: float = 30.0  # deg, pelvis tilted sideways (its lateral axis off the horizontal) beyond this is a fall (3D); assumption
+    fall_pelvis_roll_deg: float = (
+        30.0  # deg, pelvis tilted sideways (its lateral axis off the horizontal) beyond this is a fall (3D); assumption
+    )
     dsp_contact_loss_s: float = 0.05  # s, a foot off the floor this long in double support is a fall; assumption
 
 
@@ -243,13 +269,23 @@ class OptimizationParams:
 
     polynomial_order: int = 7  # eq. (16), section V
     samples_per_step: int = 31  # N equally spaced instants in [t1, t5] (section IV); assumption
-    ssp_lengthen_factors: list[float] = dc.field(default_factory=lambda: [1.0, 2.0, 3.0])  # SSP durations tried, x (t3 - t1), first feasible kept (section IV's lengthening rule); assumption
-    swing_clearance_m: float = 0.005  # m, swing sole at least this x sin(pi s) above the floor in SSP (eq. 13 made strict); assumption
+    ssp_lengthen_factors: list[float] = dc.field(
+        default_factory=lambda: [1.0, 2.0, 3.0]
+    )  # SSP durations tried, x (t3 - t1), first feasible kept (section IV's lengthening rule); assumption
+    swing_clearance_m: float = (
+        0.005  # m, swing sole at least this x sin(pi s) above the floor in SSP (eq. 13 made strict); assumption
+    )
     solver: str = "snopt"  # snopt | ipopt
-    dsp_lengthen_factors: list[float] = dc.field(default_factory=lambda: [1.0, 2.0])  # DSP1, DSP2 durations tried, x (t4 - t3), (t5 - t4) (section IV); assumption
-    min_normal_force_fraction: float = 0.05  # each foot in contact carries at least this share of the weight; assumption (margin for the simulation)
+    dsp_lengthen_factors: list[float] = dc.field(
+        default_factory=lambda: [1.0, 2.0]
+    )  # DSP1, DSP2 durations tried, x (t4 - t3), (t5 - t4) (section IV); assumption
+    min_normal_force_fraction: float = (
+        0.05  # each foot in contact carries at least this share of the weight; assumption (margin for the simulation)
+    )
     zmp_margin_m: float = 0.001  # m, ZMP / CoP kept this far inside (the evaluator checks >= 0); assumption
-    integration_step_s: float = 0.01  # s, largest Gamma_SSP step (linearly implicit trapezoid; finer after lift-off); assumption
+    integration_step_s: float = (
+        0.01  # s, largest Gamma_SSP step (linearly implicit trapezoid; finer after lift-off); assumption
+    )
     dsp_samples: int = 121  # instants per DSP phase for J and the constraints; assumption
     zmp_rule: str = "per_foot"  # per_foot (each loaded foot's CoP in its own sole, and so the ZMP of both in the polygon) | support_polygon (section III as written: only the ZMP of both feet)
     dsp_passive_ankle: str = "passive"  # passive (the paper) | powered: the passive leg's ankle pitch motor on in double support, to hold its foot's CoP in its sole (README)
@@ -282,6 +318,7 @@ def default_config_path() -> Path:
     if source_tree.is_file():
         return source_tree
     from importlib import resources
+
     return Path(str(resources.files("biped_drake.configs") / "paper.yaml"))
 
 
@@ -418,8 +455,14 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
     positive("robot.gear_friction_slip_rad_per_s", r.gear_friction_slip_rad_per_s)
 
     f = config.foot
-    for name in ("length_m", "width_m", "ankle_height_m", "contact_sphere_radius_m",
-                 "point_contact_stiffness_N_per_m", "dissipation_time_s"):
+    for name in (
+        "length_m",
+        "width_m",
+        "ankle_height_m",
+        "contact_sphere_radius_m",
+        "point_contact_stiffness_N_per_m",
+        "dissipation_time_s",
+    ):
         positive(f"foot.{name}", getattr(f, name))
     if not f.mu_static > 0:
         fail("foot.mu_static", f.mu_static, "friction coefficient must be > 0")
@@ -453,7 +496,10 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
     c = s.composite
     if c.activation_margin_deg <= 0:
         fail("springs.composite.activation_margin_deg", c.activation_margin_deg, "must be > 0")
-    for table, name in ((c.activation_angles_deg, "activation_angles_deg"), (c.k_prime_Nm_per_rad, "k_prime_Nm_per_rad")):
+    for table, name in (
+        (c.activation_angles_deg, "activation_angles_deg"),
+        (c.k_prime_Nm_per_rad, "k_prime_Nm_per_rad"),
+    ):
         for joint, value in table.items():
             if joint not in PITCH_JOINTS:
                 fail(f"springs.composite.{name}.{joint}", value, f"joint must be one of {', '.join(PITCH_JOINTS)}")
@@ -484,8 +530,11 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("controller.handover_fraction_of_cycle", ctrl.handover_fraction_of_cycle, "must be in (0, 0.5)")
     window = ctrl.handover_fraction_of_cycle * t.step_duration_s
     if window / 2 > min(t.t4_s - t.t3_s, t.t5_s - t.t4_s):
-        fail("controller.handover_fraction_of_cycle", ctrl.handover_fraction_of_cycle,
-             "hand-over window must fit inside the double support phase")
+        fail(
+            "controller.handover_fraction_of_cycle",
+            ctrl.handover_fraction_of_cycle,
+            "hand-over window must fit inside the double support phase",
+        )
     if ctrl.first_active_leg not in LEGS:
         fail("controller.first_active_leg", ctrl.first_active_leg, "must be left or right")
 

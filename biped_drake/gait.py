@@ -14,8 +14,6 @@ at posture 1 with the left foot at y = 0); phase boundaries appear twice (once p
 
 from __future__ import annotations
 
-
-
 import dataclasses as dc
 import io
 import json
@@ -55,7 +53,9 @@ def read_npz(path: str | Path, schema: str, kind: str) -> tuple[Path, dict]:
     except Exception as e:
         raise GaitFileError(f"{path}: not a readable {kind} file ({type(e).__name__}: {e})") from None
     if "schema" not in data or str(data["schema"]) != schema:
-        raise GaitFileError(f"{path}: not a biped_drake {kind} (schema {data.get('schema', 'missing')!s}, want {schema})")
+        raise GaitFileError(
+            f"{path}: not a biped_drake {kind} (schema {data.get('schema', 'missing')!s}, want {schema})"
+        )
     return path, data
 
 
@@ -109,7 +109,9 @@ class Gait:
         tau = self.tau.copy()
         if self.springs.mode != "none":
             kinds = [n.split("_", 1)[1] for n in JOINT_ORDER]
-            tau = tau - np.stack([spring_torque(k, self.q[:, 3 + i], self.springs) for i, k in enumerate(kinds)], axis=1)
+            tau = tau - np.stack(
+                [spring_torque(k, self.q[:, 3 + i], self.springs) for i, k in enumerate(kinds)], axis=1
+            )
         return tau + added_damping * self.v[:, 3:9] * ~self.powered[self.phase]
 
     # --- files -------------------------------------------------------------------------------
@@ -117,9 +119,17 @@ class Gait:
         stem = Path(stem)
         s = self.springs
         arrays = dict(
-            schema=np.array(SCHEMA), time=self.time, phase=self.phase, q=self.q, v=self.v, a=self.a,
-            tau=self.tau, wrench_left=self.wrench_left, wrench_right=self.wrench_right,
-            phase_times=self.phase_times, powered=self.powered,
+            schema=np.array(SCHEMA),
+            time=self.time,
+            phase=self.phase,
+            q=self.q,
+            v=self.v,
+            a=self.a,
+            tau=self.tau,
+            wrench_left=self.wrench_left,
+            wrench_right=self.wrench_right,
+            phase_times=self.phase_times,
+            powered=self.powered,
             spring_mode=np.array(s.mode),
             stiffness=np.array([s.stiffness[j] for j in PITCH_JOINTS]),
             rest_rad=np.array([s.rest_rad[j] for j in PITCH_JOINTS]),
@@ -133,8 +143,13 @@ class Gait:
         buffer = io.BytesIO()
         np.savez_compressed(buffer, **arrays)
         npz = write_atomic(stem.with_suffix(".npz"), buffer.getvalue())
-        summary = {"schema": SCHEMA, **self.info, "springs": s.as_summary(),
-                   "phase_times_s": [float(t) for t in self.phase_times], "arrays": npz.name}
+        summary = {
+            "schema": SCHEMA,
+            **self.info,
+            "springs": s.as_summary(),
+            "phase_times_s": [float(t) for t in self.phase_times],
+            "arrays": npz.name,
+        }
         yml = write_atomic(stem.with_suffix(".yaml"), yaml.safe_dump(_plain(summary), sort_keys=False))
         return npz, yml
 
@@ -145,16 +160,30 @@ class Gait:
             mode = str(data["spring_mode"])
             stiffness = {j: float(k) for j, k in zip(PITCH_JOINTS, data["stiffness"])}
             rest = {j: float(r) for j, r in zip(PITCH_JOINTS, data["rest_rad"])}
-            for j, k, r in zip(("hip_yaw", "hip_roll", "ankle_roll"), data["frontal_stiffness"], data["frontal_rest_rad"]):
+            for j, k, r in zip(
+                ("hip_yaw", "hip_roll", "ankle_roll"), data["frontal_stiffness"], data["frontal_rest_rad"]
+            ):
                 stiffness[j], rest[j] = float(k), float(r)
             appended = {}
             if mode == "composite":
-                appended = {j: AppendedSpring(float(kp), float(act), int(sd)) for j, kp, act, sd in
-                            zip(PITCH_JOINTS, data["k_prime"], data["activation_rad"], data["side"])}
-            gait = cls(time=data["time"], phase=data["phase"].astype(int), q=data["q"], v=data["v"], a=data["a"],
-                       tau=data["tau"], wrench_left=data["wrench_left"], wrench_right=data["wrench_right"],
-                       phase_times=data["phase_times"], powered=data["powered"].astype(bool),
-                       springs=SpringSet(mode, stiffness, rest, appended), info=json.loads(str(data["info_json"])))
+                appended = {
+                    j: AppendedSpring(float(kp), float(act), int(sd))
+                    for j, kp, act, sd in zip(PITCH_JOINTS, data["k_prime"], data["activation_rad"], data["side"])
+                }
+            gait = cls(
+                time=data["time"],
+                phase=data["phase"].astype(int),
+                q=data["q"],
+                v=data["v"],
+                a=data["a"],
+                tau=data["tau"],
+                wrench_left=data["wrench_left"],
+                wrench_right=data["wrench_right"],
+                phase_times=data["phase_times"],
+                powered=data["powered"].astype(bool),
+                springs=SpringSet(mode, stiffness, rest, appended),
+                info=json.loads(str(data["info_json"])),
+            )
         except (KeyError, ValueError) as e:
             raise GaitFileError(f"{path}: gait file is incomplete or corrupt ({e})") from None
         n = len(gait.time)
@@ -228,12 +257,36 @@ def quintic(p0, v0, a0, p1, v1, a1, h, s):
     """Quintic Hermite through (p, v, a) at both ends: (value, first, second derivative) at s."""
     # basis in s on [0, 1]; derivatives scaled by 1/h
     s2, s3, s4, s5 = s * s, s**3, s**4, s**5
-    H = np.array([1 - 10 * s3 + 15 * s4 - 6 * s5, s - 6 * s3 + 8 * s4 - 3 * s5, 0.5 * (s2 - 3 * s3 + 3 * s4 - s5),
-                  10 * s3 - 15 * s4 + 6 * s5, -4 * s3 + 7 * s4 - 3 * s5, 0.5 * (s3 - 2 * s4 + s5)])
-    dH = np.array([-30 * s2 + 60 * s3 - 30 * s4, 1 - 18 * s2 + 32 * s3 - 15 * s4, s - 4.5 * s2 + 6 * s3 - 2.5 * s4,
-                   30 * s2 - 60 * s3 + 30 * s4, -12 * s2 + 28 * s3 - 15 * s4, 1.5 * s2 - 4 * s3 + 2.5 * s4])
-    ddH = np.array([-60 * s + 180 * s2 - 120 * s3, -36 * s + 96 * s2 - 60 * s3, 1 - 9 * s + 18 * s2 - 10 * s3,
-                    60 * s - 180 * s2 + 120 * s3, -24 * s + 84 * s2 - 60 * s3, 3 * s - 12 * s2 + 10 * s3])
+    H = np.array(
+        [
+            1 - 10 * s3 + 15 * s4 - 6 * s5,
+            s - 6 * s3 + 8 * s4 - 3 * s5,
+            0.5 * (s2 - 3 * s3 + 3 * s4 - s5),
+            10 * s3 - 15 * s4 + 6 * s5,
+            -4 * s3 + 7 * s4 - 3 * s5,
+            0.5 * (s3 - 2 * s4 + s5),
+        ]
+    )
+    dH = np.array(
+        [
+            -30 * s2 + 60 * s3 - 30 * s4,
+            1 - 18 * s2 + 32 * s3 - 15 * s4,
+            s - 4.5 * s2 + 6 * s3 - 2.5 * s4,
+            30 * s2 - 60 * s3 + 30 * s4,
+            -12 * s2 + 28 * s3 - 15 * s4,
+            1.5 * s2 - 4 * s3 + 2.5 * s4,
+        ]
+    )
+    ddH = np.array(
+        [
+            -60 * s + 180 * s2 - 120 * s3,
+            -36 * s + 96 * s2 - 60 * s3,
+            1 - 9 * s + 18 * s2 - 10 * s3,
+            60 * s - 180 * s2 + 120 * s3,
+            -24 * s + 84 * s2 - 60 * s3,
+            3 * s - 12 * s2 + 10 * s3,
+        ]
+    )
     coeffs = [p0, h * v0, h * h * a0, p1, h * v1, h * h * a1]
     value = sum(c * b for c, b in zip(coeffs, H))
     first = sum(c * b for c, b in zip(coeffs, dH)) / h

@@ -3,22 +3,16 @@ both modes' torques, saved and loaded against the Gait it was built from."""
 
 from __future__ import annotations
 
-
-
 import dataclasses as dc
+
 import numpy as np
+
 from biped_drake.gait import Gait
 from biped_drake.model.springs import SpringSet
 
-ROLL_YAW = ("hip_yaw", "hip_roll", "ankle_roll")
-
-
-PASSIVE_POWERED_3D = ROLL_YAW  # the passive leg's motors kept on in 3D (README: why)
-
-
+ROLL_YAW = ("hip_yaw", "hip_roll", "ankle_roll")  # the joints the sagittal Gait holds at zero
+PASSIVE_POWERED_3D = ROLL_YAW  # the passive leg's motors kept on in 3D (docs/results.md: why)
 SCHEMA_3D = "biped_drake.gait3d/2"  # /2: the motors on per sample (`powered`)
-
-
 MODES_3D = ("semi-active", "powered")
 
 
@@ -56,11 +50,19 @@ class Gait3D:
         from biped_drake.io import write_atomic
 
         stem = Path(stem)
-        arrays = {"schema": np.array(SCHEMA_3D), "gait_fingerprint": np.array(gait_fingerprint(gait)),
-                  "q": self.q, "v": self.v, "vdot": self.vdot, "joints": self.joints, "joint_rates": self.joint_rates,
-                  "joint_names": np.array(self.joint_names), "sway_amplitude_m": np.array(self.sway_amplitude_m),
-                  "springs_json": np.array(json.dumps(_spring_record(self.springs))),
-                  "info_json": np.array(json.dumps(_plain(self.info)))}
+        arrays = {
+            "schema": np.array(SCHEMA_3D),
+            "gait_fingerprint": np.array(gait_fingerprint(gait)),
+            "q": self.q,
+            "v": self.v,
+            "vdot": self.vdot,
+            "joints": self.joints,
+            "joint_rates": self.joint_rates,
+            "joint_names": np.array(self.joint_names),
+            "sway_amplitude_m": np.array(self.sway_amplitude_m),
+            "springs_json": np.array(json.dumps(_spring_record(self.springs))),
+            "info_json": np.array(json.dumps(_plain(self.info))),
+        }
         for mode in MODES_3D:
             key = mode.replace("-", "_")
             arrays[f"tau_{key}"], arrays[f"residual_{key}"] = self.tau[mode], self.residual[mode]
@@ -68,8 +70,15 @@ class Gait3D:
         buffer = io.BytesIO()
         np.savez_compressed(buffer, **arrays)
         npz = write_atomic(stem.with_suffix(".npz"), buffer.getvalue())
-        summary = {"schema": SCHEMA_3D, "sagittal_gait": gait.info.get("method"), "sway_amplitude_m": self.sway_amplitude_m,
-                   "springs": self.springs.as_summary(), **self.info, "evaluation": evaluation or {}, "arrays": npz.name}
+        summary = {
+            "schema": SCHEMA_3D,
+            "sagittal_gait": gait.info.get("method"),
+            "sway_amplitude_m": self.sway_amplitude_m,
+            "springs": self.springs.as_summary(),
+            **self.info,
+            "evaluation": evaluation or {},
+            "arrays": npz.name,
+        }
         yml = write_atomic(stem.with_suffix(".yaml"), yaml.safe_dump(_plain(summary), sort_keys=False))
         return npz, yml
 
@@ -83,14 +92,21 @@ class Gait3D:
 
         path, data = read_npz(path, SCHEMA_3D, "3D gait")
         try:
-            g3 = cls(q=data["q"], v=data["v"], vdot=data["vdot"], joints=data["joints"], joint_rates=data["joint_rates"],
-                     tau={m: data[f"tau_{m.replace('-', '_')}"] for m in MODES_3D},
-                     residual={m: data[f"residual_{m.replace('-', '_')}"] for m in MODES_3D},
-                     wrench={m: data[f"wrench_{m.replace('-', '_')}"] for m in MODES_3D},
-                     powered={m: data[f"powered_{m.replace('-', '_')}"].astype(bool) for m in MODES_3D},
-                     sway_amplitude_m=float(data["sway_amplitude_m"]),
-                     joint_names=tuple(str(n) for n in data["joint_names"]),
-                     springs=_spring_set(json.loads(str(data["springs_json"]))), info=json.loads(str(data["info_json"])))
+            g3 = cls(
+                q=data["q"],
+                v=data["v"],
+                vdot=data["vdot"],
+                joints=data["joints"],
+                joint_rates=data["joint_rates"],
+                tau={m: data[f"tau_{m.replace('-', '_')}"] for m in MODES_3D},
+                residual={m: data[f"residual_{m.replace('-', '_')}"] for m in MODES_3D},
+                wrench={m: data[f"wrench_{m.replace('-', '_')}"] for m in MODES_3D},
+                powered={m: data[f"powered_{m.replace('-', '_')}"].astype(bool) for m in MODES_3D},
+                sway_amplitude_m=float(data["sway_amplitude_m"]),
+                joint_names=tuple(str(n) for n in data["joint_names"]),
+                springs=_spring_set(json.loads(str(data["springs_json"]))),
+                info=json.loads(str(data["info_json"])),
+            )
             fingerprint = str(data["gait_fingerprint"])
         except (KeyError, ValueError, TypeError) as e:
             raise GaitFileError(f"{path}: 3D gait file is incomplete or corrupt ({e})") from None
@@ -99,8 +115,10 @@ class Gait3D:
             if len(getattr(g3, name)) != n:
                 raise GaitFileError(f"{path}: array {name} has {len(getattr(g3, name))} rows, q has {n}")
         if gait is not None and fingerprint != gait_fingerprint(gait):
-            raise GaitFileError(f"{path}: this 3D gait was built from another sagittal gait (fingerprint "
-                                f"{fingerprint[:12]} vs {gait_fingerprint(gait)[:12]})")
+            raise GaitFileError(
+                f"{path}: this 3D gait was built from another sagittal gait (fingerprint "
+                f"{fingerprint[:12]} vs {gait_fingerprint(gait)[:12]})"
+            )
         return g3
 
 
@@ -116,13 +134,20 @@ def gait_fingerprint(gait: Gait) -> str:
 
 
 def _spring_record(springs: SpringSet) -> dict:
-    return {"mode": springs.mode, "stiffness": springs.stiffness, "rest_rad": springs.rest_rad,
-            "appended": {j: dc.asdict(a) for j, a in springs.appended.items()}}
+    return {
+        "mode": springs.mode,
+        "stiffness": springs.stiffness,
+        "rest_rad": springs.rest_rad,
+        "appended": {j: dc.asdict(a) for j, a in springs.appended.items()},
+    }
 
 
 def _spring_set(record: dict) -> SpringSet:
     from biped_drake.model.springs import AppendedSpring
 
-    return SpringSet(record["mode"], {k: float(v) for k, v in record["stiffness"].items()},
-                     {k: float(v) for k, v in record["rest_rad"].items()},
-                     {j: AppendedSpring(**a) for j, a in record["appended"].items()})
+    return SpringSet(
+        record["mode"],
+        {k: float(v) for k, v in record["stiffness"].items()},
+        {k: float(v) for k, v in record["rest_rad"].items()},
+        {j: AppendedSpring(**a) for j, a in record["appended"].items()},
+    )

@@ -8,12 +8,14 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 @pytest.fixture(scope="session")
 def config():
     from biped_drake.config import load_config
+
     return load_config()
 
 
 @pytest.fixture(scope="session")
 def postures(config):
     from biped_drake.model.postures import solve_postures
+
     return solve_postures(config)
 
 

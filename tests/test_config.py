@@ -14,23 +14,26 @@ def test_paper_yaml_is_the_default(config):
     assert config.timing.t3_s == 0.5 and config.foot.mu_static == 1.05
 
 
-@pytest.mark.parametrize("text, field", [
-    ("robot: {shank: {mass_kg: -1.0}}", "robot.shank.mass_kg"),
-    ("robot: {thigh: {length_m: 0.0}}", "robot.thigh.length_m"),
-    ("timing: {t3_s: 1.2}", "timing"),
-    ("timing: {t5_s: 0.9}", "timing"),
-    ("springs: {stiffness_Nm_per_rad: {knee: -3.0}}", "springs.stiffness_Nm_per_rad.knee"),
-    ("foot: {mu_static: 0.0}", "foot.mu_static"),
-    ("foot: {mu_static: -1.0}", "foot.mu_static"),
-    ("springs: {modee: linear}", "springs.modee"),
-    ("sprungs: {}", "sprungs"),
-    ("robot: {shank: {mass_kg: heavy}}", "robot.shank.mass_kg"),
-    ("timing: {t1_s: [0]}", "timing.t1_s"),
-    ("springs: {mode: nonlinear}", "springs.mode"),
-    ("optimization: {polynomial_order: 7.5}", "optimization.polynomial_order"),
-    ("controller: {handover_fraction_of_cycle: 0.9}", "controller.handover_fraction_of_cycle"),
-    ("simulation: {fall_pelvis_roll_deg: 95.0}", "simulation.fall_pelvis_roll_deg"),
-])
+@pytest.mark.parametrize(
+    "text, field",
+    [
+        ("robot: {shank: {mass_kg: -1.0}}", "robot.shank.mass_kg"),
+        ("robot: {thigh: {length_m: 0.0}}", "robot.thigh.length_m"),
+        ("timing: {t3_s: 1.2}", "timing"),
+        ("timing: {t5_s: 0.9}", "timing"),
+        ("springs: {stiffness_Nm_per_rad: {knee: -3.0}}", "springs.stiffness_Nm_per_rad.knee"),
+        ("foot: {mu_static: 0.0}", "foot.mu_static"),
+        ("foot: {mu_static: -1.0}", "foot.mu_static"),
+        ("springs: {modee: linear}", "springs.modee"),
+        ("sprungs: {}", "sprungs"),
+        ("robot: {shank: {mass_kg: heavy}}", "robot.shank.mass_kg"),
+        ("timing: {t1_s: [0]}", "timing.t1_s"),
+        ("springs: {mode: nonlinear}", "springs.mode"),
+        ("optimization: {polynomial_order: 7.5}", "optimization.polynomial_order"),
+        ("controller: {handover_fraction_of_cycle: 0.9}", "controller.handover_fraction_of_cycle"),
+        ("simulation: {fall_pelvis_roll_deg: 95.0}", "simulation.fall_pelvis_roll_deg"),
+    ],
+)
 def test_bad_value_names_the_field(text, field):
     with pytest.raises(ConfigError) as info:
         config_from_yaml(text, source="bad.yaml")
@@ -40,7 +43,9 @@ def test_bad_value_names_the_field(text, field):
 
 
 def test_negative_stiffness_message_reads_as_documented():
-    with pytest.raises(ConfigError, match=r"^bad.yaml: springs.stiffness_Nm_per_rad.knee = -3.0: stiffness must be >= 0$"):
+    with pytest.raises(
+        ConfigError, match=r"^bad.yaml: springs.stiffness_Nm_per_rad.knee = -3.0: stiffness must be >= 0$"
+    ):
         config_from_yaml("springs: {stiffness_Nm_per_rad: {knee: -3.0}}", source="bad.yaml")
 
 

@@ -49,4 +49,5 @@ def test_config_md_is_generated_from_config_py():
     from biped_drake.config_doc import config_markdown
 
     assert (DOCS / "config.md").read_text() == config_markdown(), (
-        "docs/config.md differs from config.py: regenerate it with `python -m biped_drake.config_doc > docs/config.md`")
+        "docs/config.md differs from config.py: regenerate it with `python -m biped_drake.config_doc > docs/config.md`"
+    )

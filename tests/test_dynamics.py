@@ -34,6 +34,7 @@ def test_residual_vanishes_on_the_plants_forward_dynamics(config, postures, dyn,
 def test_contact_wrench_enters_as_a_foot_force(config, postures, dyn):
     """A pure vertical force on the left foot equals J^T F from the plant's own Jacobian."""
     from biped_drake.model.statics import foot_wrench_jacobian
+
     springs = resolve_spring_set(config, postures, mode="linear")
     q = postures.q_sagittal(1)
     v = a = np.zeros(9)

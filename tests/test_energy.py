@@ -21,7 +21,9 @@ WARM = ROOT / "configs" / "warm_starts" / "paper_linear.yaml"
 @pytest.mark.parametrize("mode", ["semi-active", "powered"])
 def test_causes_sum_to_the_totals(config, warm_gait, mode, drive):
     e = step_energy(warm_gait, config, mode=mode, motor=dc.replace(config.motor, drive=drive))
-    assert e["model_residual_Nm"] < 1e-6, f"{mode}: causes do not rebuild the Gait's torques ({e['model_residual_Nm']:.2e} N*m)"
+    assert e["model_residual_Nm"] < 1e-6, (
+        f"{mode}: causes do not rebuild the Gait's torques ({e['model_residual_Nm']:.2e} N*m)"
+    )
     for j, name in enumerate(e["joints"]):
         s = sum(e["causes"][c]["supply_J"][j] for c in CAUSES)
         assert s == pytest.approx(e["per_joint_supply_J"][j], rel=1e-9, abs=1e-12), f"{mode} {drive} {name}: supply"
@@ -45,7 +47,9 @@ def test_designed_energy_matches_the_simulated_walk(config, warm_gait):
         T = warm_gait.step_duration
         later = log.times >= T  # after the first step's start from rest
         simulated = float(integrate(log.times[later], log.drive.supply_power[later].sum(axis=1))) / (steps - 1)
-        assert simulated == pytest.approx(design, rel=0.06), f"{mode}: simulated {simulated:.4f} J/step vs designed {design:.4f}"
+        assert simulated == pytest.approx(design, rel=0.06), (
+            f"{mode}: simulated {simulated:.4f} J/step vs designed {design:.4f}"
+        )
 
 
 def test_open_chain_feedforward_is_the_closed_chain_one_in_single_support(config, warm_gait):
@@ -62,8 +66,25 @@ def test_open_chain_feedforward_is_the_closed_chain_one_in_single_support(config
 def test_optimizer_electrical_cost_lowers_the_supply_energy(tmp_path):
     runs = {}
     for cost in ("torque_squared", "electrical"):
-        r = subprocess.run([sys.executable, "-m", "biped_drake", "optimize", "--warm-start", str(WARM), "--cost", cost,
-                            "--out", str(tmp_path / cost), "--json"], capture_output=True, text=True, cwd=ROOT, timeout=600)
+        r = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "biped_drake",
+                "optimize",
+                "--warm-start",
+                str(WARM),
+                "--cost",
+                cost,
+                "--out",
+                str(tmp_path / cost),
+                "--json",
+            ],
+            capture_output=True,
+            text=True,
+            cwd=ROOT,
+            timeout=600,
+        )
         assert r.returncode == 0, r.stderr[-2000:]
         runs[cost] = json.loads(r.stdout)
     t, e = runs["torque_squared"], runs["electrical"]
@@ -74,21 +95,47 @@ def test_optimizer_electrical_cost_lowers_the_supply_energy(tmp_path):
 
 
 def test_energy_cli_refuses_bad_input_before_work(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "biped_drake", "energy", "--steps", "0", "--out", str(tmp_path)],
-                       capture_output=True, text=True, cwd=ROOT, timeout=60)
+    r = subprocess.run(
+        [sys.executable, "-m", "biped_drake", "energy", "--steps", "0", "--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=60,
+    )
     assert r.returncode == 2 and "--steps" in r.stderr and "Traceback" not in r.stderr, r.stderr
     bad = tmp_path / "bad.yaml"
     bad.write_text("motor:\n  drive: diesel\n")
-    r = subprocess.run([sys.executable, "-m", "biped_drake", "energy", "--readings", str(bad), "--out", str(tmp_path / "o")],
-                       capture_output=True, text=True, cwd=ROOT, timeout=60)
+    r = subprocess.run(
+        [sys.executable, "-m", "biped_drake", "energy", "--readings", str(bad), "--out", str(tmp_path / "o")],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=60,
+    )
     assert r.returncode == 2 and "motor.drive" in r.stderr and "Traceback" not in r.stderr, r.stderr
     assert not (tmp_path / "o").exists(), "nothing written on bad input"
 
 
 def test_energy_study_end_to_end(tmp_path):
     """One reading, one step per walk: the table, the figure and the numbers agree with each other."""
-    r = subprocess.run([sys.executable, "-m", "biped_drake", "energy", "--readings", "configs/readings/servo_regenerative.yaml",
-                        "--steps", "1", "--out", str(tmp_path)], capture_output=True, text=True, cwd=ROOT, timeout=900)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "biped_drake",
+            "energy",
+            "--readings",
+            "configs/readings/servo_regenerative.yaml",
+            "--steps",
+            "1",
+            "--out",
+            str(tmp_path),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=900,
+    )
     assert r.returncode == 0, r.stderr[-2000:]
     study = json.loads((tmp_path / "energy.json").read_text())
     rows = {row["baseline"]: row for row in study["rows"]}

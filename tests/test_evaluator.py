@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from biped_drake.model.dynamics import SagittalDynamics
 from biped_drake.design.evaluate import evaluate_gait, public, solve_sample
 from biped_drake.gait import Gait
+from biped_drake.model.dynamics import SagittalDynamics
 from biped_drake.model.spring_sizing import resolve_spring_set
 
 
@@ -22,10 +22,19 @@ def frozen_gait(config, postures, q):
     powered[0, [0, 1, 2, 5]] = True  # SSP: left leg + swing ankle
     powered[1, [0, 1, 2]] = True
     powered[2, [3, 4, 5]] = True
-    return Gait(time=t, phase=np.array([0] * 4 + [1] * 3 + [2] * 3), q=np.tile(q, (n, 1)), v=np.zeros((n, 9)),
-                a=np.zeros((n, 9)), tau=np.zeros((n, 6)), wrench_left=np.zeros((n, 3)), wrench_right=np.zeros((n, 3)),
-                phase_times=np.array([0.0, 0.5, 1.0, 1.5]), powered=powered,
-                springs=resolve_spring_set(config, postures, mode="linear"))
+    return Gait(
+        time=t,
+        phase=np.array([0] * 4 + [1] * 3 + [2] * 3),
+        q=np.tile(q, (n, 1)),
+        v=np.zeros((n, 9)),
+        a=np.zeros((n, 9)),
+        tau=np.zeros((n, 6)),
+        wrench_left=np.zeros((n, 3)),
+        wrench_right=np.zeros((n, 3)),
+        phase_times=np.array([0.0, 0.5, 1.0, 1.5]),
+        powered=powered,
+        springs=resolve_spring_set(config, postures, mode="linear"),
+    )
 
 
 def test_standing_still_is_not_a_step(config, postures, dyn):

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from biped_drake.config import LEGS
-from biped_drake.design.frontal import SWAY_AMPLITUDE_M, build_gait_3d, sway
-from biped_drake.gait import JOINT_ORDER
 from biped_drake.design.engine import Engine, load_warm_start, solution_gait
+from biped_drake.design.frontal import SWAY_AMPLITUDE_M, build_gait_3d, sway
 from biped_drake.design.simultaneous import optimize_simultaneous
+from biped_drake.gait import JOINT_ORDER
 from biped_drake.model.plant import make_biped_plant
 
 WARM = Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml"
@@ -38,7 +38,9 @@ def walked_gait3d(gait, config):
 def test_sway_profile_is_smooth_and_periodic(gait):
     d, dd, ddd = sway(gait.time, gait.phase, gait.phase_times, 0.05)
     assert np.allclose(d[gait.phase == 0], -0.05), "SSP: pelvis over the left foot"
-    assert abs(d[-1] - 0.05) < 1e-12 and abs(dd[-1]) < 1e-12 and abs(ddd[-1]) < 1e-12, "t5: over the right foot, at rest"
+    assert abs(d[-1] - 0.05) < 1e-12 and abs(dd[-1]) < 1e-12 and abs(ddd[-1]) < 1e-12, (
+        "t5: over the right foot, at rest"
+    )
     t3 = gait.phase_slice(1)[0]
     assert abs(dd[t3]) < 1e-12 and abs(ddd[t3]) < 1e-12, "t3: the sway starts from rest"
 
@@ -86,11 +88,16 @@ def test_semi_active_3d_walk(gait, walked_gait3d, config, steps):
     m, _, _ = run_walking(gait, config, mode="semi-active", dim="3d", steps=steps, gait3d=walked_gait3d)
     assert not m["fell"], f"semi-active 3D walk fell: {m.get('fall')}"
     least = {2: 1.7, 10: 9.0}[steps]  # pelvis advances per step; 10 steps: the issue's pelvis travel >= 9 of them
-    assert m["distance_m"] > least * config.timing.pelvis_advance_m, f"travelled {m['distance_m']:.3f} m in {steps} steps"
-    assert m["zmp_inside_fraction"] == 1.0, f"ZMP outside the 2D polygon in {100 * (1 - m['zmp_inside_fraction']):.2f} % of samples (min margin {m['min_zmp_margin_m']:.4f} m)"
+    assert m["distance_m"] > least * config.timing.pelvis_advance_m, (
+        f"travelled {m['distance_m']:.3f} m in {steps} steps"
+    )
+    assert m["zmp_inside_fraction"] == 1.0, (
+        f"ZMP outside the 2D polygon in {100 * (1 - m['zmp_inside_fraction']):.2f} % of samples (min margin {m['min_zmp_margin_m']:.4f} m)"
+    )
     if steps == 10:
-        assert abs(m["heading_change_deg"]) < 2.0 and abs(m["lateral_drift_m"]) < 0.01, \
+        assert abs(m["heading_change_deg"]) < 2.0 and abs(m["lateral_drift_m"]) < 0.01, (
             f"heading {m['heading_change_deg']:.2f} deg, lateral drift {m['lateral_drift_m']:.4f} m after 10 steps"
+        )
 
 
 def test_lateral_com_path_keeps_the_zmp_between_the_feet(gait, config):
@@ -112,15 +119,17 @@ def test_lateral_com_path_keeps_the_zmp_between_the_feet(gait, config):
         if abs(t - t4) < 0.5 * handover or k in (0, len(times) - 1):
             continue
         zmp = xc[k] - z / 9.81 * acc[k]
-        assert lo[j] - 2e-4 <= zmp <= hi[j] + 2e-4, f"t = {t:.3f} s: sideways ZMP {zmp:.4f} outside [{lo[j]:.4f}, {hi[j]:.4f}]"
+        assert lo[j] - 2e-4 <= zmp <= hi[j] + 2e-4, (
+            f"t = {t:.3f} s: sideways ZMP {zmp:.4f} outside [{lo[j]:.4f}, {hi[j]:.4f}]"
+        )
 
 
 def test_passive_foot_leveler_corrects_only_the_passive_ankle(config):
     """SwingFootLeveler: with the pelvis tilted sideways by r and the passive hip roll off by e,
     the passive ankle roll's desired angle drops by r + e; in SSP its ankle pitch by (hip error
     - knee error); every other entry is passed through."""
-    from biped_drake.sim.schedule import Phase
     from biped_drake.sim.reference import SwingFootLeveler
+    from biped_drake.sim.schedule import Phase
 
     h = make_biped_plant(config, dim="3d", springs="none")
     plant = h.plant
@@ -149,7 +158,9 @@ def test_passive_foot_leveler_corrects_only_the_passive_ankle(config):
         expect = desired.copy()
         expect[col["right_ankle_roll"]] -= r + 0.01
         expect[col["right_ankle_pitch"]] -= pitch_change
-        assert np.max(np.abs(out - expect)) < 1e-12, f"{Phase(fsm).name}: leveler output differs by {np.abs(out - expect).max():.2e}"
+        assert np.max(np.abs(out - expect)) < 1e-12, (
+            f"{Phase(fsm).name}: leveler output differs by {np.abs(out - expect).max():.2e}"
+        )
 
 
 def test_compare_3d_writes_the_frontal_figures(gait, walked_gait3d, config, tmp_path):
@@ -176,9 +187,11 @@ def test_3d_gait_passes_the_evaluator(gait, gait3d, config, mode):
     from biped_drake.design.frontal_wrench import evaluate_gait_3d
 
     r = evaluate_gait_3d(gait, gait3d, config, mode)
-    assert r["feasible"], (f"{mode}: 3D gait fails '{r['first_failing_check']}': friction {r['max_friction_ratio']:.3f}, "
-                           f"ZMP margin {1e3 * r['min_zmp_margin_m']:.2f} mm, clearance {1e3 * r['min_clearance_m']:.2f} mm, "
-                           f"periodicity {r['periodicity_error_rad']:.1e}")
+    assert r["feasible"], (
+        f"{mode}: 3D gait fails '{r['first_failing_check']}': friction {r['max_friction_ratio']:.3f}, "
+        f"ZMP margin {1e3 * r['min_zmp_margin_m']:.2f} mm, clearance {1e3 * r['min_clearance_m']:.2f} mm, "
+        f"periodicity {r['periodicity_error_rad']:.1e}"
+    )
 
 
 def test_wrench_qp_balances_the_3d_dynamics(gait, gait3d, config):
@@ -204,20 +217,25 @@ def test_wrench_qp_balances_the_3d_dynamics(gait, gait3d, config):
             damping[jv] = joint_damping(config, gait3d.powered[mode][i])  # back-EMF where the driver is on
             plant.SetPositions(ctx, gait3d.q[i])
             plant.SetVelocities(ctx, gait3d.v[i])
-            need = plant.CalcInverseDynamics(ctx, gait3d.vdot[i], MultibodyForces(plant)) \
-                - plant.CalcGravityGeneralizedForces(ctx) + damping * gait3d.v[i]
+            need = (
+                plant.CalcInverseDynamics(ctx, gait3d.vdot[i], MultibodyForces(plant))
+                - plant.CalcGravityGeneralizedForces(ctx)
+                + damping * gait3d.v[i]
+            )
             if mode == "semi-active":
                 need -= spring_generalized_force(h, gait3d.q[i], gait3d.springs)
             supply = B @ gait3d.tau[mode][i]
             for k, leg in enumerate(LEGS):
-                J = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, frames[leg], np.zeros(3),
-                                                      plant.world_frame(), plant.world_frame())
+                J = plant.CalcJacobianSpatialVelocity(
+                    ctx, JacobianWrtVariable.kV, frames[leg], np.zeros(3), plant.world_frame(), plant.world_frame()
+                )
                 supply += J.T @ gait3d.wrench[mode][i, k]
             gap = np.abs(need - supply)
             where = f"{mode}, t = {gait.time[i]:.3f} s (phase {gait.phase[i]})"
             assert float(np.max(gap[:6])) < 1e-6, f"{where}: base rows off by {np.max(gap[:6]):.2e}"
-            assert float(np.max(gap)) <= gait3d.residual[mode][i] + 1e-6, \
+            assert float(np.max(gap)) <= gait3d.residual[mode][i] + 1e-6, (
                 f"{where}: a joint row off by {np.max(gap):.3e} > reported residual {gait3d.residual[mode][i]:.3e}"
+            )
             W = gait3d.wrench[mode][i]
             for k, leg in enumerate(LEGS):
                 if W[k, 5] > 0:
@@ -235,8 +253,16 @@ def test_evaluate_gait_3d_checks(gait, gait3d, config):
     from biped_drake.design.frontal_wrench import evaluate_gait_3d
 
     rep = evaluate_gait_3d(gait, gait3d, config)
-    assert set(rep) >= {"max_friction_ratio", "min_normal_force_N", "min_zmp_margin_m", "min_clearance_m",
-                        "periodicity_error_rad", "feasible", "first_failing_check", "max_passive_torque_ratio"}
+    assert set(rep) >= {
+        "max_friction_ratio",
+        "min_normal_force_N",
+        "min_zmp_margin_m",
+        "min_clearance_m",
+        "periodicity_error_rad",
+        "feasible",
+        "first_failing_check",
+        "max_passive_torque_ratio",
+    }
     assert rep["feasible"] == (rep["first_failing_check"] is None)
     i = gait.phase_slice(1)[len(gait.phase_slice(1)) // 2]
     slip = copy.deepcopy(gait3d)
@@ -289,8 +315,8 @@ def test_gait3d_file_round_trip_and_bad_files(gait, gait3d, tmp_path):
     file and a 3D gait of another sagittal gait end with GaitFileError naming the problem."""
     import copy
 
-    from biped_drake.gait3d import Gait3D
     from biped_drake.gait import GaitFileError
+    from biped_drake.gait3d import Gait3D
 
     npz, yml = gait3d.save(tmp_path / "g3", gait, {"semi_active": {"feasible": True}})
     assert yml.is_file() and "schema: biped_drake.gait3d/2" in yml.read_text()
@@ -298,7 +324,9 @@ def test_gait3d_file_round_trip_and_bad_files(gait, gait3d, tmp_path):
     for name in ("q", "v", "vdot", "joints", "joint_rates"):
         assert np.array_equal(getattr(back, name), getattr(gait3d, name)), f"{name} changed on the round trip"
     for mode in ("semi-active", "powered"):
-        assert np.array_equal(back.tau[mode], gait3d.tau[mode]) and np.array_equal(back.wrench[mode], gait3d.wrench[mode]), mode
+        assert np.array_equal(back.tau[mode], gait3d.tau[mode]) and np.array_equal(
+            back.wrench[mode], gait3d.wrench[mode]
+        ), mode
     assert back.springs == gait3d.springs and back.joint_names == gait3d.joint_names
     assert back.info["J"] == gait3d.info["J"]
     sag, _ = gait.save(tmp_path / "sagittal")
@@ -323,7 +351,9 @@ def test_cli_frontal_writes_the_3d_gait_and_simulate_uses_it(gait, tmp_path):
     import sys
 
     sag, _ = gait.save(tmp_path / "gait")
-    run = lambda *a: subprocess.run([sys.executable, "-m", "biped_drake", *a], capture_output=True, text=True, timeout=600)  # noqa: E731
+    run = lambda *a: subprocess.run(
+        [sys.executable, "-m", "biped_drake", *a], capture_output=True, text=True, timeout=600
+    )  # noqa: E731
     out = run("frontal", "--gait", str(sag), "--out", str(tmp_path), "--json")
     assert out.returncode == 0, out.stderr
     summary = json.loads(out.stdout)
@@ -351,8 +381,15 @@ def test_optimize_sway_takes_the_least_effort_amplitude_that_passes(gait, config
     from biped_drake.design.frontal import PASSIVE_POWERED_3D, optimize_sway
     from biped_drake.design.frontal_wrench import evaluate_gait_3d
 
-    a, g3, table = optimize_sway(gait, config, bounds=(0.02, 0.03), step_m=0.005, tolerance_m=0.002,
-                                 progress=False, passive_powered=PASSIVE_POWERED_3D)
+    a, g3, table = optimize_sway(
+        gait,
+        config,
+        bounds=(0.02, 0.03),
+        step_m=0.005,
+        tolerance_m=0.002,
+        progress=False,
+        passive_powered=PASSIVE_POWERED_3D,
+    )
     for mode in ("semi-active", "powered"):
         r = evaluate_gait_3d(gait, g3, config, mode)
         assert r["feasible"] and r["min_zmp_margin_m"] >= config.optimization.zmp_margin_m, (mode, r)

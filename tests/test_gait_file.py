@@ -11,16 +11,30 @@ def small_gait():
     t = np.concatenate([np.linspace(0, 0.5, 3), np.linspace(0.5, 1.0, 3), np.linspace(1.0, 1.5, 3)])
     n = len(t)
     rng = np.random.default_rng(0)
-    springs = SpringSet("composite", {"ankle_pitch": 1.0, "knee": 2.0, "hip_pitch": 0.5, "hip_yaw": 0.1,
-                                      "hip_roll": 0.2, "ankle_roll": 0.3},
-                        {"ankle_pitch": 0.1, "knee": 0.5, "hip_pitch": 0.2, "hip_yaw": 0.0, "hip_roll": 0.0,
-                         "ankle_roll": 0.0},
-                        {"ankle_pitch": AppendedSpring(3.0, 0.3, 1), "knee": AppendedSpring(4.0, 0.4, -1),
-                         "hip_pitch": AppendedSpring(5.0, 0.0, 1)})
-    return Gait(time=t, phase=np.repeat([0, 1, 2], 3), q=rng.normal(size=(n, 9)), v=rng.normal(size=(n, 9)),
-                a=rng.normal(size=(n, 9)), tau=rng.normal(size=(n, 6)), wrench_left=rng.normal(size=(n, 3)),
-                wrench_right=rng.normal(size=(n, 3)), phase_times=np.array([0, 0.5, 1.0, 1.5]),
-                powered=np.eye(3, 6, dtype=bool), springs=springs, info={"method": "test", "J": 1.5})
+    springs = SpringSet(
+        "composite",
+        {"ankle_pitch": 1.0, "knee": 2.0, "hip_pitch": 0.5, "hip_yaw": 0.1, "hip_roll": 0.2, "ankle_roll": 0.3},
+        {"ankle_pitch": 0.1, "knee": 0.5, "hip_pitch": 0.2, "hip_yaw": 0.0, "hip_roll": 0.0, "ankle_roll": 0.0},
+        {
+            "ankle_pitch": AppendedSpring(3.0, 0.3, 1),
+            "knee": AppendedSpring(4.0, 0.4, -1),
+            "hip_pitch": AppendedSpring(5.0, 0.0, 1),
+        },
+    )
+    return Gait(
+        time=t,
+        phase=np.repeat([0, 1, 2], 3),
+        q=rng.normal(size=(n, 9)),
+        v=rng.normal(size=(n, 9)),
+        a=rng.normal(size=(n, 9)),
+        tau=rng.normal(size=(n, 6)),
+        wrench_left=rng.normal(size=(n, 3)),
+        wrench_right=rng.normal(size=(n, 3)),
+        phase_times=np.array([0, 0.5, 1.0, 1.5]),
+        powered=np.eye(3, 6, dtype=bool),
+        springs=springs,
+        info={"method": "test", "J": 1.5},
+    )
 
 
 def test_round_trip(tmp_path):

@@ -36,7 +36,7 @@ def _stage(module: str) -> str:
     if len(parts) == 1:
         return "package"
     head = parts[1]
-    return {"gait3d": "gait", "__main__": "cli", "config_doc": "config"}.get(head, head)
+    return {"gait3d": "gait", "__main__": "cli", "commands": "cli", "config_doc": "config"}.get(head, head)
 
 
 def _imports(path: Path, module: str) -> set[str]:
@@ -72,8 +72,12 @@ def test_every_module_has_a_stage(graph):
 
 
 def test_imports_follow_the_data_flow(graph):
-    against = [f"{m} ({_stage(m)}) imports {t} ({_stage(t)})" for m, targets in graph.items() for t in sorted(targets)
-               if _stage(m) in ALLOWED and _stage(t) not in ALLOWED[_stage(m)] | {_stage(m), "package"}]
+    against = [
+        f"{m} ({_stage(m)}) imports {t} ({_stage(t)})"
+        for m, targets in graph.items()
+        for t in sorted(targets)
+        if _stage(m) in ALLOWED and _stage(t) not in ALLOWED[_stage(m)] | {_stage(m), "package"}
+    ]
     assert not against, "imports against the data flow:\n" + "\n".join(against)
 
 
@@ -85,7 +89,7 @@ def test_no_import_cycles(graph):
         stack.append(m)
         for t in sorted(graph.get(m, ())):
             if state.get(t) == "open":
-                cycles.append(" -> ".join(stack[stack.index(t):] + [t]))
+                cycles.append(" -> ".join(stack[stack.index(t) :] + [t]))
             elif t not in state:
                 visit(t)
         stack.pop()

@@ -1,5 +1,3 @@
-
-
 def test_support_polygon_and_margin_on_known_shapes():
     """Two 7 x 5 cm soles side by side: the hull is their bounding box; margins by hand."""
     from biped_drake.model.support import polygon_margin, support_polygon

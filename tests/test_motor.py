@@ -71,21 +71,21 @@ def test_short_brake_when_disabled(config):
     out = _drive_outputs(m, 0.0, 0.0, 2.0)
     assert out["voltage"] == 0.0 and out["supply_power"] == 0.0
     assert out["current"] == pytest.approx(-kN * 2.0 / R, rel=1e-12)
-    assert out["joint_torque"] == pytest.approx(-kN ** 2 / R * 2.0, rel=1e-12)
+    assert out["joint_torque"] == pytest.approx(-(kN**2) / R * 2.0, rel=1e-12)
     assert out["copper_loss"] == pytest.approx(-out["joint_power"], rel=1e-12), "the brake's power heats the winding"
     assert out["actuation"] == 0.0
     c = dc.replace(config, motor=m)
-    assert joint_damping(c, False) == pytest.approx(config.robot.joint_damping_Nms_per_rad + kN ** 2 / R, rel=1e-12)
+    assert joint_damping(c, False) == pytest.approx(config.robot.joint_damping_Nms_per_rad + kN**2 / R, rel=1e-12)
     assert joint_damping(config, False) == config.robot.joint_damping_Nms_per_rad, "open circuit: mechanical only"
 
 
 def test_back_emf_damping_at_zero_volts(config):
     m = dc.replace(config.motor, gearbox_efficiency=1.0)  # an ideal gear: zero command is zero volts
     kN, R, _ = _constants(m)
-    assert m.back_emf_damping_Nms_per_rad == pytest.approx(kN ** 2 / R, rel=1e-12)
+    assert m.back_emf_damping_Nms_per_rad == pytest.approx(kN**2 / R, rel=1e-12)
     out = _drive_outputs(m, 0.0, 1.0, 2.0)
     assert out["voltage"] == pytest.approx(0.0, abs=1e-12), "zero command is a shorted winding"
-    assert out["joint_torque"] / 2.0 == pytest.approx(-kN ** 2 / R, rel=1e-12), "(k_e N)^2 / R"
+    assert out["joint_torque"] / 2.0 == pytest.approx(-(kN**2) / R, rel=1e-12), "(k_e N)^2 / R"
     assert out["actuation"] == 0.0, "the damping is the plant's joint damping, not explicit actuation"
     compensated = dc.replace(m, back_emf_compensated=True)
     assert _drive_outputs(compensated, 0.0, 1.0, 2.0)["joint_torque"] == 0.0
@@ -119,6 +119,7 @@ def test_energy_balance_over_a_walking_run(config, warm_gait):
     assert not m["fell"], m.get("fall")
     d, t = log.drive, log.times
     from biped_drake.config import driver_damping_gain
+
     b_e = config.motor.back_emf_damping_Nms_per_rad
     plant_tau = log.plant_actuation - b_e * driver_damping_gain(config.motor, log.gains) * log.joint_v
     assert np.allclose(plant_tau, d.joint_torque, atol=1e-12), "drive's joint torque vs the plant's"
@@ -169,16 +170,17 @@ def test_gear_friction_is_coulomb_friction(config):
     worst = int(np.argmax(err))
     assert err[worst] <= 0.02 * np.max(np.abs(expected)), (
         f"{h.joint_names[worst]}: rate change {with_friction[worst] - without[worst]:.3e} rad/s from gear friction, "
-        f"-M^-1 mu sign(v) dt = {expected[worst]:.3e}")
+        f"-M^-1 mu sign(v) dt = {expected[worst]:.3e}"
+    )
 
 
 def test_gear_friction_over_a_walking_run(config, warm_gait):
     """With gear friction the plant's net actuation is the drive's actuation plus a friction torque
     of at most mu that never does positive work; supply = copper + gear + drive losses + the net
     work at the joints + the friction loss, per joint, within 1e-6 of the supply energy."""
-    from biped_drake.config import driver_damping_gain
     from biped_drake.analysis.metrics import integrate
     from biped_drake.analysis.walk import run_walking
+    from biped_drake.config import driver_damping_gain
 
     mu = 0.015
     c = dc.replace(config, robot=dc.replace(config.robot, gear_coulomb_friction_Nm=mu))

@@ -10,8 +10,11 @@ NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("
 
 
 def test_there_are_three_notebooks():
-    assert [p.name for p in NOTEBOOKS] == ["01_model_and_springs.ipynb", "02_gait_optimization.ipynb",
-                                          "03_walking_energy_zmp.ipynb"]
+    assert [p.name for p in NOTEBOOKS] == [
+        "01_model_and_springs.ipynb",
+        "02_gait_optimization.ipynb",
+        "03_walking_energy_zmp.ipynb",
+    ]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)

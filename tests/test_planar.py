@@ -6,9 +6,8 @@ import pytest
 from pydrake.multibody.tree import MultibodyForces
 from scipy.integrate import solve_ivp
 
-from biped_drake.model.dynamics import SagittalDynamics
-from biped_drake.design.engine import Engine
 from biped_drake.design import swing_kernel
+from biped_drake.design.engine import Engine
 from biped_drake.design.stepmodel import (
     KIND_INDEX,
     SWING_ROWS,
@@ -19,6 +18,7 @@ from biped_drake.design.stepmodel import (
     ssp_state,
     swing_derivative,
 )
+from biped_drake.model.dynamics import SagittalDynamics
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +39,9 @@ def test_inverse_dynamics_equals_plant(engine):
         plant.CalcForceElementsContribution(context, forces)
         expected = plant.CalcInverseDynamics(context, a, forces)
         got = pb.inverse_dynamics(q, v, a)
-        assert np.max(np.abs(got - expected)) < 1e-9, f"state {i}: inverse dynamics differs by {np.abs(got - expected).max()}"
+        assert np.max(np.abs(got - expected)) < 1e-9, (
+            f"state {i}: inverse dynamics differs by {np.abs(got - expected).max()}"
+        )
         assert np.max(np.abs(pb.mass_matrix(q) - plant.CalcMassMatrix(context))) < 1e-9, f"state {i}: mass matrix"
     # batched evaluation gives the same rows
     Q, V, A = rng.uniform(-1, 1, (7, 9)), rng.uniform(-1, 1, (7, 9)), rng.uniform(-1, 1, (7, 9))
@@ -105,6 +107,7 @@ def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, engine):
         a_th, a_thd, a_thdd = stance(t)
         q, v, frames, J = ssp_state(st.model, a_th, a_thd, x[None])
         q, v = q[0], v[0]
+
         # plant: solve eq. (2) for the swing hip and knee accelerations with the stance foot still
         def residual(w):
             a = np.zeros(9)
@@ -112,9 +115,15 @@ def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, engine):
             a[6:8] = w
             phidd = -(a_thdd[0, 0] - a_thdd[0, 1] + a_thdd[0, 2])
             a[8] = -(phidd + w[0] - w[1])
-            a = st.model.solve_unknown(J[0], st.model.contact_bias(q[None], v[None], "left", st.model.pb.frames(q[None]))[0], a, np.array([0, 1, 2]))
+            a = st.model.solve_unknown(
+                J[0],
+                st.model.contact_bias(q[None], v[None], "left", st.model.pb.frames(q[None]))[0],
+                a,
+                np.array([0, 1, 2]),
+            )
             r = dyn.residual(q, v, a, np.zeros(6), {}, k, rest)
             return r[[6, 7]], a
+
         r0, _ = residual(np.zeros(2))
         cols = np.column_stack([residual(e)[0] - r0 for e in np.eye(2)])
         w = np.linalg.solve(cols, -r0)
@@ -157,8 +166,7 @@ def test_composite_with_zero_k_prime_is_the_linear_step(engine):
     linear = engine.springs("linear", {"ankle_pitch": 0.3, "knee": 1.0, "hip_pitch": 0.5})
     composite = with_appended_springs(engine.config, linear, engine.postures)
     st_lin = engine.shooting(linear, (1.0, 0.5, 0.5), free_rest_angles=True)
-    st_cmp = engine.shooting(composite, (1.0, 0.5, 0.5), free_rest_angles=True, free_k_prime=True,
-                             free_activation=True)
+    st_cmp = engine.shooting(composite, (1.0, 0.5, 0.5), free_rest_angles=True, free_k_prime=True, free_activation=True)
     x = st_lin.initial_parameters()
     x[:42] += 0.05 * np.random.default_rng(2).standard_normal(42)
     xc = np.r_[x, 0.0, 0.0, 0.0, 0.1, 0.5, -0.2]  # k' = 0 at any activation angles

@@ -25,7 +25,9 @@ def test_feet_flat_on_the_floor_half_l_step_apart(config, postures, plant3d, ind
     ys = []
     for leg in ("left", "right"):
         X = plant.EvalBodyPoseInWorld(context, plant.GetBodyByName(f"{leg}_foot"))
-        assert X.translation()[2] == pytest.approx(config.foot.ankle_height_m, abs=1e-6), f"posture {index}: {leg} ankle height"
+        assert X.translation()[2] == pytest.approx(config.foot.ankle_height_m, abs=1e-6), (
+            f"posture {index}: {leg} ankle height"
+        )
         angle = X.rotation().ToAngleAxis().angle()
         assert angle < 1e-6, f"posture {index}: {leg} foot tilted by {angle:.2e} rad"
         ys.append(X.translation()[1])
@@ -40,7 +42,9 @@ def test_com_over_the_active_foot(config, postures, plant3d, index, support):
     com = plant.CalcCenterOfMassPositionInWorld(context)
     foot = plant.EvalBodyPoseInWorld(context, plant.GetBodyByName(f"{support}_foot")).translation()
     half = config.foot.length_m / 2 - config.postures.com_margin_m
-    assert abs(com[1] - foot[1]) <= half + 1e-6, f"posture {index}: COM {com[1] - foot[1]:+.4f} m from the {support} ankle"
+    assert abs(com[1] - foot[1]) <= half + 1e-6, (
+        f"posture {index}: COM {com[1] - foot[1]:+.4f} m from the {support} ankle"
+    )
 
 
 def test_posture5_is_posture1_mirrored(config, postures):

@@ -18,6 +18,7 @@ def test_every_named_command_has_help():
     named = sorted(set(re.findall(r"biped-drake ([a-z]+)", README)))
     assert {"stand", "optimize", "simulate", "compare"} <= set(named), named
     for command in named:
-        r = subprocess.run([sys.executable, "-m", "biped_drake", command, "--help"], capture_output=True, text=True,
-                           timeout=120)
+        r = subprocess.run(
+            [sys.executable, "-m", "biped_drake", command, "--help"], capture_output=True, text=True, timeout=120
+        )
         assert r.returncode == 0 and "usage:" in r.stdout, f"biped-drake {command} --help: {r.stderr}"

@@ -7,24 +7,31 @@ from pydrake.systems.framework import DiagramBuilder
 
 from biped_drake.config import PITCH_JOINTS
 from biped_drake.model.plant import AddBipedMultibody
-from biped_drake.model.springs import AppendedSpring, SpringSet, spring_potential, spring_torque
 from biped_drake.model.spring_sizing import resolve_spring_set
+from biped_drake.model.springs import AppendedSpring, SpringSet, spring_potential, spring_torque
 from biped_drake.model.statics import foot_wrench_jacobian
 
 K, REST, KP, ACT = 2.0, 0.1, 5.0, 0.3
 
 
 def one_joint_springs(side=1):
-    return SpringSet(mode="composite", stiffness={"knee": K}, rest_rad={"knee": REST},
-                     appended={"knee": AppendedSpring(KP, ACT, side)})
+    return SpringSet(
+        mode="composite",
+        stiffness={"knee": K},
+        rest_rad={"knee": REST},
+        appended={"knee": AppendedSpring(KP, ACT, side)},
+    )
 
 
-@pytest.mark.parametrize("q, expected", [
-    (0.2, K * (0.2 - REST)),                          # linear branch, q <= q_act
-    (0.3, K * (0.3 - REST)),                          # at the activation angle
-    (0.5, K * (0.5 - REST) + KP * (0.5 - ACT)),       # appended spring engaged
-    (-0.4, K * (-0.4 - REST)),
-])
+@pytest.mark.parametrize(
+    "q, expected",
+    [
+        (0.2, K * (0.2 - REST)),  # linear branch, q <= q_act
+        (0.3, K * (0.3 - REST)),  # at the activation angle
+        (0.5, K * (0.5 - REST) + KP * (0.5 - ACT)),  # appended spring engaged
+        (-0.4, K * (-0.4 - REST)),
+    ],
+)
 def test_eq18_hand_computed_points(q, expected):
     assert spring_torque("knee", q, one_joint_springs()) == pytest.approx(expected, abs=1e-15)
 
@@ -46,8 +53,7 @@ def test_eq18_continuous_at_activation_angle():
 
 def composite_diagram(config, springs, dim="sagittal", time_step=None):
     builder = DiagramBuilder()
-    handles = AddBipedMultibody(builder, config, dim=dim, springs="composite", spring_set=springs,
-                                time_step=time_step)
+    handles = AddBipedMultibody(builder, config, dim=dim, springs="composite", spring_set=springs, time_step=time_step)
     return builder, handles
 
 
@@ -79,7 +85,8 @@ def test_eq19_composite_springs_hold_posture_3_alone(config, postures):
     plant.SetPositions(context, q3)
     spring_context = handles.composite_spring.CreateDefaultContext()
     handles.composite_spring.get_input_port().FixValue(
-        spring_context, np.concatenate([q3, np.zeros(plant.num_velocities())]))
+        spring_context, np.concatenate([q3, np.zeros(plant.num_velocities())])
+    )
     tau_spring = handles.composite_spring.get_output_port().Eval(spring_context)
     tau = plant.CalcGravityGeneralizedForces(context) + tau_spring
     J = foot_wrench_jacobian(handles, context, "left")
@@ -99,8 +106,9 @@ def swing_energy(config, springs_mode, springs, start, duration=2.0):
     (a limit would dissipate). Dormand-Prince RK5, accuracy 1e-9."""
     config.robot.joint_damping_Nms_per_rad = 0.0
     builder = DiagramBuilder()
-    handles = AddBipedMultibody(builder, config, dim="fixed", springs=springs_mode, spring_set=springs,
-                                time_step=0.0, pelvis_height_m=1.0)  # feet far above the floor
+    handles = AddBipedMultibody(
+        builder, config, dim="fixed", springs=springs_mode, spring_set=springs, time_step=0.0, pelvis_height_m=1.0
+    )  # feet far above the floor
     plant = handles.plant
     plant.mutable_gravity_field().set_gravity_vector([0, 0, 0])
     diagram = builder.Build()
@@ -137,11 +145,16 @@ def swing_energy(config, springs_mode, springs, start, duration=2.0):
 
 def test_linear_springs_conserve_energy(config):
     from copy import deepcopy
+
     c = deepcopy(config)
     springs = resolve_spring_set(c, mode="linear")
     r = springs.rest_rad
-    start = {"left_hip_pitch": r["hip_pitch"] + 0.3, "left_knee": r["knee"] - 0.3,
-             "left_ankle_pitch": r["ankle_pitch"] + 0.2, "left_hip_roll": 0.1}
+    start = {
+        "left_hip_pitch": r["hip_pitch"] + 0.3,
+        "left_knee": r["knee"] - 0.3,
+        "left_ankle_pitch": r["ankle_pitch"] + 0.2,
+        "left_hip_roll": 0.1,
+    }
     # 1 s: at 1.15 s this swing's left foot strikes the right leg (a collision, which dissipates)
     e0, angles = swing_energy(c, "linear", springs, start, duration=1.0)
     assert e0 > 1e-3 and np.ptp(angles) > 0.2, "the leg must actually swing"
@@ -149,6 +162,7 @@ def test_linear_springs_conserve_energy(config):
 
 def test_composite_springs_conserve_energy_through_activation(config, postures):
     from copy import deepcopy
+
     c = deepcopy(config)
     springs = resolve_spring_set(c, postures, mode="composite")
     a = springs.appended
@@ -157,5 +171,6 @@ def test_composite_springs_conserve_energy_through_activation(config, postures):
     start = {f"{leg}_{j}": a[j].activation_rad - a[j].side * 0.15 for j in PITCH_JOINTS for leg in ("left", "right")}
     e0, angles = swing_energy(c, "composite", springs, start)
     side = springs.appended["knee"].side
-    assert np.any(side * (angles - knee_act) > 0) and np.any(side * (angles - knee_act) < 0), \
+    assert np.any(side * (angles - knee_act) > 0) and np.any(side * (angles - knee_act) < 0), (
         "the knee must cross its activation angle during the swing"
+    )

@@ -17,22 +17,27 @@ LEGS12 = np.array([0] * 6 + [1] * 6)
 def eval_schedule(schedule, t):
     context = schedule.CreateDefaultContext()
     context.SetTime(t)
-    return tuple(schedule.GetOutputPort(n).Eval(context)[0] for n in ("fsm", "active_leg", "step_index", "time_in_step"))
+    return tuple(
+        schedule.GetOutputPort(n).Eval(context)[0] for n in ("fsm", "active_leg", "step_index", "time_in_step")
+    )
 
 
-@pytest.mark.parametrize("t, phase, leg, step", [
-    (0.0, Phase.SSP, LEFT, 0),
-    (0.25, Phase.SSP, LEFT, 0),
-    (0.5, Phase.DSP1, LEFT, 0),
-    (0.75, Phase.DSP1, LEFT, 0),
-    (1.0, Phase.DSP2, RIGHT, 0),   # control passes to the front (right) leg at t4
-    (1.25, Phase.DSP2, RIGHT, 0),
-    (1.5, Phase.SSP, RIGHT, 1),    # posture 5 = posture 1 with the legs exchanged
-    (2.0, Phase.DSP1, RIGHT, 1),
-    (2.5, Phase.DSP2, LEFT, 1),
-    (3.0, Phase.SSP, LEFT, 2),
-    (4.5, Phase.STAND, BOTH, 3),   # after the last step
-])
+@pytest.mark.parametrize(
+    "t, phase, leg, step",
+    [
+        (0.0, Phase.SSP, LEFT, 0),
+        (0.25, Phase.SSP, LEFT, 0),
+        (0.5, Phase.DSP1, LEFT, 0),
+        (0.75, Phase.DSP1, LEFT, 0),
+        (1.0, Phase.DSP2, RIGHT, 0),  # control passes to the front (right) leg at t4
+        (1.25, Phase.DSP2, RIGHT, 0),
+        (1.5, Phase.SSP, RIGHT, 1),  # posture 5 = posture 1 with the legs exchanged
+        (2.0, Phase.DSP1, RIGHT, 1),
+        (2.5, Phase.DSP2, LEFT, 1),
+        (3.0, Phase.SSP, LEFT, 2),
+        (4.5, Phase.STAND, BOTH, 3),  # after the last step
+    ],
+)
 def test_schedule_phases(config, t, phase, leg, step):
     schedule = GaitSchedule(config.timing, num_steps=3, first_leg="left")
     fsm, active, k, tau = eval_schedule(schedule, t)
@@ -125,8 +130,9 @@ def test_controller_equals_its_formula():
     nq, nv, n = 9, 9, 6
     q_index = np.array([3, 4, 5, 6, 7, 8])
     kp, kd = rng.uniform(1, 20, n), rng.uniform(0.01, 1, n)
-    controller = PdFeedforwardController(kp=kp, kd=kd, q_index=q_index, v_index=q_index,
-                                         num_positions=nq, num_velocities=nv)
+    controller = PdFeedforwardController(
+        kp=kp, kd=kd, q_index=q_index, v_index=q_index, num_positions=nq, num_velocities=nv
+    )
     context = controller.CreateDefaultContext()
     x = rng.normal(size=nq + nv)
     xd = rng.normal(size=2 * n)

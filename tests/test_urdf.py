@@ -40,8 +40,10 @@ def test_loads_through_package_url_from_package_data():
 def test_twelve_actuated_revolute_joints_with_limits_and_damping():
     plant, model = parse_plant()
     expected = {f"{leg}_{j}" for leg in LEGS for j in LEG_JOINTS}
-    actuated = {plant.get_joint_actuator(i).joint().name(): plant.get_joint_actuator(i)
-                for i in plant.GetJointActuatorIndices(model)}
+    actuated = {
+        plant.get_joint_actuator(i).joint().name(): plant.get_joint_actuator(i)
+        for i in plant.GetJointActuatorIndices(model)
+    }
     assert set(actuated) == expected
     for name, actuator in actuated.items():
         joint = plant.GetJointByName(name, model)
@@ -94,8 +96,11 @@ def test_urdf_foot_collisions_are_the_default_config_foot(config):
         spheres = link.findall("collision")
         assert len(spheres) == 4, leg
         got = sorted(tuple(float(v) for v in c.find("origin").get("xyz").split()) for c in spheres)
-        want = sorted((sx * f.width_m / 2, sy * f.length_m / 2, -f.ankle_height_m + f.contact_sphere_radius_m)
-                      for sx in (-1, 1) for sy in (-1, 1))
+        want = sorted(
+            (sx * f.width_m / 2, sy * f.length_m / 2, -f.ankle_height_m + f.contact_sphere_radius_m)
+            for sx in (-1, 1)
+            for sy in (-1, 1)
+        )
         np.testing.assert_allclose(got, want, atol=1e-9, err_msg=f"{leg} foot corners")
         radius = {float(c.find("geometry/sphere").get("radius")) for c in spheres}
         assert radius == {f.contact_sphere_radius_m}, leg

@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from biped_drake.gait import Gait
 from biped_drake.analysis.metrics import foot_slip, integrate, zmp_from_feet
+from biped_drake.gait import Gait
 from biped_drake.model.support import support_interval
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -33,8 +33,9 @@ def test_integrate_and_zmp_helpers():
 
 
 def _run(*args, timeout=900):
-    return subprocess.run([sys.executable, "-m", "biped_drake", *args], capture_output=True, text=True,
-                          timeout=timeout, cwd=ROOT)
+    return subprocess.run(
+        [sys.executable, "-m", "biped_drake", *args], capture_output=True, text=True, timeout=timeout, cwd=ROOT
+    )
 
 
 @pytest.fixture(scope="module")
@@ -59,8 +60,10 @@ def test_optimized_step_is_feasible(optimized, config):
 
 def test_gait_reference_mirrors_odd_steps(optimized):
     from biped_drake.sim.reference import GaitReference
+
     gait = Gait.load(optimized[1])
     from biped_drake.gait import JOINT_ORDER
+
     ref = GaitReference(gait, list(JOINT_ORDER), num_steps=3, mode="semi-active")
     T = gait.step_duration
     for tau in (0.1, 0.7 * T):
@@ -76,9 +79,21 @@ def test_semi_active_and_powered_walk(optimized, config):
     r = _run("simulate", "--gait", str(path), "--mode", "semi-active", "--steps", "2", "--json")
     assert r.returncode == 0, r.stderr[-2000:]
     m = json.loads(r.stdout)
-    for key in ("mode", "steps_completed", "fell", "distance_m", "speed_m_s", "electrical_energy_J",
-                "mechanical_positive_work_J", "mechanical_abs_energy_J", "C_et", "zmp_inside_fraction",
-                "min_zmp_margin_m", "max_foot_slip_m", "real_time_factor"):
+    for key in (
+        "mode",
+        "steps_completed",
+        "fell",
+        "distance_m",
+        "speed_m_s",
+        "electrical_energy_J",
+        "mechanical_positive_work_J",
+        "mechanical_abs_energy_J",
+        "C_et",
+        "zmp_inside_fraction",
+        "min_zmp_margin_m",
+        "max_foot_slip_m",
+        "real_time_factor",
+    ):
         assert key in m, key
     advance = config.timing.pelvis_advance_m  # m per step
     assert not m["fell"] and m["steps_completed"] == 2
@@ -96,10 +111,19 @@ def test_compare_writes_report(optimized, tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     s = json.loads(r.stdout)
     assert set(s) >= {"semi_active", "powered", "electrical_ratio"}
-    assert s["electrical_ratio"] == pytest.approx(s["semi_active"]["electrical_energy_J"] /
-                                                  s["powered"]["electrical_energy_J"], rel=1e-12)
-    for name in ("report.md", "report.html", "metrics.json", "power.png", "zmp.png", "stick_figures.png",
-                 "tracking.png", "spring_torques.png"):
+    assert s["electrical_ratio"] == pytest.approx(
+        s["semi_active"]["electrical_energy_J"] / s["powered"]["electrical_energy_J"], rel=1e-12
+    )
+    for name in (
+        "report.md",
+        "report.html",
+        "metrics.json",
+        "power.png",
+        "zmp.png",
+        "stick_figures.png",
+        "tracking.png",
+        "spring_torques.png",
+    ):
         assert (tmp_path / "cmp" / name).is_file(), name
     assert "Table III" in (tmp_path / "cmp" / "report.md").read_text()
 

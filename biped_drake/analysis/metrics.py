@@ -7,11 +7,11 @@ losses. Mechanical power per joint: tau w.
 
 from __future__ import annotations
 
-from biped_drake.model.support import polygon_margin, support_interval, support_polygon
-
 import math
 
 import numpy as np
+
+from biped_drake.model.support import polygon_margin, support_interval, support_polygon
 
 
 def integrate(t, p):
@@ -22,12 +22,6 @@ def integrate(t, p):
         return np.zeros(p.shape[1:])
     dt = np.diff(t).reshape((-1,) + (1,) * (p.ndim - 1))
     return np.sum(0.5 * (p[1:] + p[:-1]) * dt, axis=0)
-
-
-
-
-
-
 
 
 def zmp_xy_from_feet(feet):
@@ -89,9 +83,13 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
     if dim == "3d":  # the 2D polygon of the soles in contact
         zmp_xy = zmp_xy_from_feet(log.feet)
         for i in range(len(t)):
-            poly = support_polygon([log.foot_xyz["left"][i, :2], log.foot_xyz["right"][i, :2]], bearing[i],
-                                   half, config.foot.width_m / 2,
-                                   [log.foot_yaw_rad["left"][i], log.foot_yaw_rad["right"][i]])
+            poly = support_polygon(
+                [log.foot_xyz["left"][i, :2], log.foot_xyz["right"][i, :2]],
+                bearing[i],
+                half,
+                config.foot.width_m / 2,
+                [log.foot_yaw_rad["left"][i], log.foot_yaw_rad["right"][i]],
+            )
             margins[i] = polygon_margin(zmp_xy[i], poly)
     else:
         for i in range(len(t)):
@@ -103,8 +101,10 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
     slip = max(foot_slip(log.foot_xyz[leg][:, :2], in_contact[:, k]) for k, leg in enumerate(("left", "right")))
     # the simulated CoP always lies among the contact points: a ZMP "outside" shows as a foot that
     # tips instead, so the feet's tilt while they carry load is the telling number
-    tilt = max(float(np.max(log.foot_tilt_deg[leg][walking & in_contact[:, k]], initial=0.0))
-               for k, leg in enumerate(("left", "right")))
+    tilt = max(
+        float(np.max(log.foot_tilt_deg[leg][walking & in_contact[:, k]], initial=0.0))
+        for k, leg in enumerate(("left", "right"))
+    )
     n = len(log.joint_names)
     err = log.joint_q - log.desired[:, :n]
     rms = {name: float(np.sqrt(np.mean(err[walking, i] ** 2))) for i, name in enumerate(log.joint_names)}
@@ -125,7 +125,8 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
         "gear_loss_J": gear,
         "drive_loss_J": float(integrate(t, d.drive_loss.sum(axis=1))),
         "gear_friction_loss_J": float(integrate(t, -(log.gear_friction_torque * log.joint_v).sum(axis=1)))
-        if log.gear_friction_torque is not None else 0.0,
+        if log.gear_friction_torque is not None
+        else 0.0,
         "supply_saturated_fraction": float(np.mean(d.saturated[walking] > 0)),
         "mechanical_positive_work_J": w_pos,
         "mechanical_abs_energy_J": e_abs,

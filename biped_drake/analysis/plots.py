@@ -20,6 +20,7 @@ def figure_bytes(fig) -> bytes:
 def plot_standing(result, path: str | Path) -> Path:
     """Pelvis displacement and foot slip over a standing run."""
     import matplotlib
+
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
@@ -30,8 +31,9 @@ def plot_standing(result, path: str | Path) -> Path:
     for i, name in enumerate(("x (lateral)", "y (forward)", "z (up)")):
         axes[0].plot(t, d[:, i], label=name)
     axes[0].set_ylabel("pelvis displacement [mm]")
-    axes[0].set_title(f"standing in posture 1, {m['dim']}, springs {m['springs']}: "
-                      f"max drift {1e3 * m['max_pelvis_drift_m']:.3f} mm")
+    axes[0].set_title(
+        f"standing in posture 1, {m['dim']}, springs {m['springs']}: max drift {1e3 * m['max_pelvis_drift_m']:.3f} mm"
+    )
     axes[0].legend(loc="best", fontsize=8)
     axes[0].grid(True, alpha=0.3)
     for leg, xyz in result.feet_xyz.items():

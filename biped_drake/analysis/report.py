@@ -10,8 +10,13 @@ import numpy as np
 
 from biped_drake.io import write_atomic, write_json
 
-TABLE_III = [("Human", 0.2), ("Our semi-active biped (paper, hardware)", 1.81), ("T.U. Delft's Denise", 5.3),
-             ("Honda's Asimo", 3.2), ("Cornell's powered biped", 0.2)]
+TABLE_III = [
+    ("Human", 0.2),
+    ("Our semi-active biped (paper, hardware)", 1.81),
+    ("T.U. Delft's Denise", 5.3),
+    ("Honda's Asimo", 3.2),
+    ("Cornell's powered biped", 0.2),
+]
 
 
 def compare_modes(gait, config, *, dim="sagittal", steps=10, out: Path, progress=True, gait3d=None) -> dict:
@@ -27,25 +32,33 @@ def compare_modes(gait, config, *, dim="sagittal", steps=10, out: Path, progress
         metrics, log, _ = run_walking(gait, config, mode=mode, dim=dim, steps=steps, gait3d=gait3d)
         runs[mode] = (metrics, log)
     semi, powered = runs["semi-active"][0], runs["powered"][0]
-    summary = {"semi_active": semi, "powered": powered,
-               "electrical_ratio": semi["electrical_energy_J"] / powered["electrical_energy_J"]
-               if powered["electrical_energy_J"] > 0 else math.nan,
-               "mechanical_abs_ratio": semi["mechanical_abs_energy_J"] / powered["mechanical_abs_energy_J"]
-               if powered["mechanical_abs_energy_J"] > 0 else math.nan,
-               "gait": {k: gait.info.get(k) for k in ("method", "solver", "J", "durations_s")},
-               "springs": gait.springs.as_summary()}
+    summary = {
+        "semi_active": semi,
+        "powered": powered,
+        "electrical_ratio": semi["electrical_energy_J"] / powered["electrical_energy_J"]
+        if powered["electrical_energy_J"] > 0
+        else math.nan,
+        "mechanical_abs_ratio": semi["mechanical_abs_energy_J"] / powered["mechanical_abs_energy_J"]
+        if powered["mechanical_abs_energy_J"] > 0
+        else math.nan,
+        "gait": {k: gait.info.get(k) for k in ("method", "solver", "J", "durations_s")},
+        "springs": gait.springs.as_summary(),
+    }
     if gait3d is not None:
         from biped_drake.design.frontal_wrench import evaluate_gait_3d
+
         summary["springs"] = gait3d.springs.as_summary()  # with the frontal springs designed in 3D
         summary["frontal_design"] = gait3d.info
-        summary["gait3d_evaluation"] = {m.replace("-", "_"): evaluate_gait_3d(gait, gait3d, config, m)
-                                        for m in ("semi-active", "powered")}
+        summary["gait3d_evaluation"] = {
+            m.replace("-", "_"): evaluate_gait_3d(gait, gait3d, config, m) for m in ("semi-active", "powered")
+        }
     out.mkdir(parents=True, exist_ok=True)
     figures = write_figures(gait, config, runs, out, gait3d=gait3d)
     text = report_markdown(summary, figures, config)
     md = write_atomic(out / "report.md", text)
     write_atomic(out / "report.html", markdown_to_html(text))
     from biped_drake.gait import _plain
+
     write_json(out / "metrics.json", _plain(summary))
     return {"summary": summary, "report": str(md), "figures": figures}
 
@@ -103,8 +116,8 @@ def stick_figure(gait, config, frames: int = 12):
     """Consecutive stick figures of one step, sagittal view (Fig. 2 / Fig. 5), shifted apart."""
     import matplotlib.pyplot as plt
 
-    from biped_drake.model.dynamics import SagittalDynamics
     from biped_drake.design.planar import PlanarBiped
+    from biped_drake.model.dynamics import SagittalDynamics
 
     pb = PlanarBiped(SagittalDynamics(config).handles)
     fig, ax = plt.subplots(figsize=(10, 3.2))
@@ -138,8 +151,10 @@ def frontal_stick_figure(gait, config, gait3d, frames: int = 9):
     handles = make_biped_plant(config, dim="3d", springs="none")
     plant = handles.plant
     context = plant.CreateDefaultContext()
-    body = {n: plant.GetBodyByName(n, handles.model) for n in
-            [f"{leg}_{part}" for leg in LEGS for part in ("thigh", "shank", "ankle_link")] + ["pelvis"]}
+    body = {
+        n: plant.GetBodyByName(n, handles.model)
+        for n in [f"{leg}_{part}" for leg in LEGS for part in ("thigh", "shank", "ankle_link")] + ["pelvis"]
+    }
     fig, ax = plt.subplots(figsize=(10, 3.2))
     colors = {0: "tab:blue", 1: "tab:orange", 2: "tab:green"}
     shift = 0.16
@@ -158,8 +173,11 @@ def frontal_stick_figure(gait, config, gait3d, frames: int = 9):
     ax.set_ylim(-1, 26)
     ax.set_xlabel(f"sideways x (cm), frame k drawn {100 * shift:.0f} k cm to the right")
     ax.set_ylabel("height z (cm)")
-    ax.set_title(f"One step, frontal view, sway {100 * g3.sway_amplitude_m:.1f} cm (solid: left leg, dashed: right; "
-                 "blue SSP, orange DSP1, green DSP2)", fontsize=9)
+    ax.set_title(
+        f"One step, frontal view, sway {100 * g3.sway_amplitude_m:.1f} cm (solid: left leg, dashed: right; "
+        "blue SSP, orange DSP1, green DSP2)",
+        fontsize=9,
+    )
     return fig
 
 
@@ -177,8 +195,11 @@ def zmp_ground_figure(metrics, log, config):
         for k, leg in enumerate(("left", "right")):
             if fz[i, k] > 0:  # the soles the ZMP metric's polygon holds
                 x, y = log.foot_xyz[leg][i, :2]
-                ax.add_patch(plt.Rectangle(((y - hl) * 100, (x - hw) * 100), 2 * hl * 100, 2 * hw * 100,
-                                           fill=False, color="0.6", lw=0.5))
+                ax.add_patch(
+                    plt.Rectangle(
+                        ((y - hl) * 100, (x - hw) * 100), 2 * hl * 100, 2 * hw * 100, fill=False, color="0.6", lw=0.5
+                    )
+                )
     zmp = zmp_xy_from_feet(log.feet)
     ax.plot(zmp[:, 1] * 100, zmp[:, 0] * 100, lw=0.8, label="ZMP (simulated contact forces)")
     ax.set_aspect("equal")
@@ -197,7 +218,9 @@ def power_figure(runs, config):
     for mode, (m, log) in runs.items():
         p_el, p_mech = log.drive.supply_power, log.drive.joint_power
         axes[0].plot(log.times, p_el.sum(axis=1), label=f"{mode} ({m['electrical_energy_J']:.1f} J)", lw=0.9)
-        axes[1].plot(log.times, np.abs(p_mech).sum(axis=1), label=f"{mode} ({m['mechanical_abs_energy_J']:.2f} J)", lw=0.9)
+        axes[1].plot(
+            log.times, np.abs(p_mech).sum(axis=1), label=f"{mode} ({m['mechanical_abs_energy_J']:.2f} J)", lw=0.9
+        )
     axes[0].set_ylabel("electrical power (W)")
     axes[1].set_ylabel("|mechanical power| (W)")
     axes[1].set_xlabel("time (s)")
@@ -212,15 +235,21 @@ def zmp_figure(metrics, log, config):
     """ZMP from the simulated contact forces inside the support polygon, over time."""
     import matplotlib.pyplot as plt
 
-    from biped_drake.model.support import support_interval
     from biped_drake.analysis.metrics import zmp_from_feet
+    from biped_drake.model.support import support_interval
 
     fig, ax = plt.subplots(figsize=(9, 3.5))
     zmp = zmp_from_feet(log.feet)
     fz = np.nan_to_num(log.feet[:, [2, 8]])
     # the soles bearing any load, as in the ZMP metric (metrics.walking_metrics)
-    bounds = np.array([support_interval([log.foot_xyz["left"][i, 1], log.foot_xyz["right"][i, 1]],
-                                        fz[i] > 0, config.foot.length_m / 2) for i in range(len(log.times))])
+    bounds = np.array(
+        [
+            support_interval(
+                [log.foot_xyz["left"][i, 1], log.foot_xyz["right"][i, 1]], fz[i] > 0, config.foot.length_m / 2
+            )
+            for i in range(len(log.times))
+        ]
+    )
     ax.fill_between(log.times, bounds[:, 0] * 100, bounds[:, 1] * 100, color="0.85", label="support polygon")
     ax.plot(log.times, zmp * 100, lw=0.8, label="ZMP (simulated contact forces)")
     ax.set_xlabel("time (s)")
@@ -234,79 +263,96 @@ def _gait3d_lines(evaluation) -> list[str]:
     """The 3D gait's design checks (design.frontal_wrench.evaluate_gait_3d), one row per mode."""
     if not evaluation:
         return []
-    rows = ["## The 3D gait at design level (its own grid)", "",
-            "| mode | feasible | friction / mu_s | ZMP margin (mm) | clearance (mm) | periodicity (rad) | passive torque / peak |",
-            "|---|---|---|---|---|---|---|"]
+    rows = [
+        "## The 3D gait at design level (its own grid)",
+        "",
+        "| mode | feasible | friction / mu_s | ZMP margin (mm) | clearance (mm) | periodicity (rad) | passive torque / peak |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for mode, r in evaluation.items():
         verdict = "yes" if r["feasible"] else f"no ({r['first_failing_check']})"
-        rows.append(f"| {mode.replace('_', '-')} | {verdict} | {r['max_friction_ratio']:.3f} / {r['mu_s']:.2f} | "
-                    f"{1e3 * r['min_zmp_margin_m']:.2f} | {1e3 * r['min_clearance_m']:.2f} | "
-                    f"{r['periodicity_error_rad']:.1e} | {100 * r['max_passive_torque_ratio']:.2f} % |")
+        rows.append(
+            f"| {mode.replace('_', '-')} | {verdict} | {r['max_friction_ratio']:.3f} / {r['mu_s']:.2f} | "
+            f"{1e3 * r['min_zmp_margin_m']:.2f} | {1e3 * r['min_clearance_m']:.2f} | "
+            f"{r['periodicity_error_rad']:.1e} | {100 * r['max_passive_torque_ratio']:.2f} % |"
+        )
     return rows + [""]
 
 
 def report_markdown(summary, figures, config) -> str:
     s, p = summary["semi_active"], summary["powered"]
     rows = ["| | semi-active | powered |", "|---|---|---|"]
-    for key, label, fmt in (("steps_completed", "steps completed", "{}"), ("fell", "fell", "{}"),
-                            ("distance_m", "pelvis travel (m)", "{:.4f}"), ("speed_m_s", "speed (m/s)", "{:.4f}"),
-                            ("electrical_energy_J", "electrical energy (J)", "{:.2f}"),
-                            ("copper_loss_J", "of which copper loss i^2 R (J)", "{:.2f}"),
-                            ("gear_loss_J", "gear loss (J)", "{:.2f}"),
-                            ("gear_friction_loss_J", "gear dry-friction loss (J)", "{:.2f}"),
-                            ("supply_saturated_fraction", "samples at the supply voltage (fraction)", "{:.4f}"),
-                            ("mechanical_positive_work_J", "positive mechanical work (J)", "{:.3f}"),
-                            ("mechanical_abs_energy_J", "integral of |mechanical power| (J)", "{:.3f}"),
-                            ("C_et", "C_et (electrical / (m g d))", "{:.2f}"),
-                            ("zmp_inside_fraction", "ZMP inside support polygon (fraction)", "{:.4f}"),
-                            ("min_zmp_margin_m", "min ZMP margin (m)", "{:.4f}"),
-                            ("max_foot_slip_m", "max foot slip (m)", "{:.4f}"),
-                            ("max_loaded_foot_tilt_deg", "max tilt of a loaded foot (deg)", "{:.2f}"),
-                            ("max_tracking_rms_rad", "worst joint tracking RMS (rad)", "{:.4f}"),
-                            ("peak_motor_torque_Nm", "peak motor torque (N*m)", "{:.3f}"),
-                            ("peak_motor_current_A", "peak motor current (A)", "{:.2f}"),
-                            ("peak_motor_voltage_V", "peak motor voltage (V)", "{:.2f}"),
-                            ("real_time_factor", "real-time factor", "{:.2f}")):
+    for key, label, fmt in (
+        ("steps_completed", "steps completed", "{}"),
+        ("fell", "fell", "{}"),
+        ("distance_m", "pelvis travel (m)", "{:.4f}"),
+        ("speed_m_s", "speed (m/s)", "{:.4f}"),
+        ("electrical_energy_J", "electrical energy (J)", "{:.2f}"),
+        ("copper_loss_J", "of which copper loss i^2 R (J)", "{:.2f}"),
+        ("gear_loss_J", "gear loss (J)", "{:.2f}"),
+        ("gear_friction_loss_J", "gear dry-friction loss (J)", "{:.2f}"),
+        ("supply_saturated_fraction", "samples at the supply voltage (fraction)", "{:.4f}"),
+        ("mechanical_positive_work_J", "positive mechanical work (J)", "{:.3f}"),
+        ("mechanical_abs_energy_J", "integral of |mechanical power| (J)", "{:.3f}"),
+        ("C_et", "C_et (electrical / (m g d))", "{:.2f}"),
+        ("zmp_inside_fraction", "ZMP inside support polygon (fraction)", "{:.4f}"),
+        ("min_zmp_margin_m", "min ZMP margin (m)", "{:.4f}"),
+        ("max_foot_slip_m", "max foot slip (m)", "{:.4f}"),
+        ("max_loaded_foot_tilt_deg", "max tilt of a loaded foot (deg)", "{:.2f}"),
+        ("max_tracking_rms_rad", "worst joint tracking RMS (rad)", "{:.4f}"),
+        ("peak_motor_torque_Nm", "peak motor torque (N*m)", "{:.3f}"),
+        ("peak_motor_current_A", "peak motor current (A)", "{:.2f}"),
+        ("peak_motor_voltage_V", "peak motor voltage (V)", "{:.2f}"),
+        ("real_time_factor", "real-time factor", "{:.2f}"),
+    ):
         rows.append(f"| {label} | {fmt.format(s[key])} | {fmt.format(p[key])} |")
     table3 = ["| Walking object | C_et |", "|---|---|"] + [f"| {n} | {c} |" for n, c in TABLE_III]
     table3.append(f"| **this simulation, semi-active** ({config.motor.name}) | **{s['C_et']:.2f}** |")
     table3.append(f"| this simulation, powered, no springs | {p['C_et']:.2f} |")
     g = summary["gait"]
     k = summary["springs"]["stiffness_Nm_per_rad"]
-    return "\n".join([
-        "# Semi-active vs powered walking (simulated)",
-        "",
-        f"Gait: method {g.get('method')}, solver {g.get('solver')}, J = {(g.get('J') or float('nan')):.4f} N^2 m^2 s, "
-        f"durations SSP/DSP1/DSP2 = {', '.join(f'{d:.2f}' for d in g.get('durations_s') or [])} s; "
-        f"K ankle/knee/hip = {k['ankle_pitch']:.3f}/{k['knee']:.3f}/{k['hip_pitch']:.3f} N m/rad"
-        + (f"; frontal (3D) hip roll/ankle roll/hip yaw = {k['hip_roll']:.3f}/{k['ankle_roll']:.3f}/{k['hip_yaw']:.3f} N m/rad"
-           if "frontal_design" in summary else "") + ".",
-        f"Steps: {s['steps']}, model: {s['dim']}; motor model: {config.motor.name} "
-        f"(R = {config.motor.winding_resistance_ohm} ohm, k_t = {config.motor.torque_constant_Nm_per_A} N m/A, "
-        f"N = {config.motor.gear_ratio}, efficiency {config.motor.gearbox_efficiency}; no regeneration).",
-        "",
-        f"**Electrical energy ratio semi-active / powered: {summary['electrical_ratio']:.3f}** (paper, hardware: about 0.2); "
-        f"|mechanical| energy ratio: {summary['mechanical_abs_ratio']:.3f} (paper: about 1).",
-        "",
-        *rows,
-        "",
-        *_gait3d_lines(summary.get("gait3d_evaluation")),
-        "## Table III: C_et (the paper's rows, and this simulation)",
-        "",
-        *table3,
-        "",
-        "## Figures",
-        "",
-        *[f"![{name}]({path})" for name, path in figures.items()],
-        "",
-    ])
+    return "\n".join(
+        [
+            "# Semi-active vs powered walking (simulated)",
+            "",
+            f"Gait: method {g.get('method')}, solver {g.get('solver')}, J = {(g.get('J') or float('nan')):.4f} N^2 m^2 s, "
+            f"durations SSP/DSP1/DSP2 = {', '.join(f'{d:.2f}' for d in g.get('durations_s') or [])} s; "
+            f"K ankle/knee/hip = {k['ankle_pitch']:.3f}/{k['knee']:.3f}/{k['hip_pitch']:.3f} N m/rad"
+            + (
+                f"; frontal (3D) hip roll/ankle roll/hip yaw = {k['hip_roll']:.3f}/{k['ankle_roll']:.3f}/{k['hip_yaw']:.3f} N m/rad"
+                if "frontal_design" in summary
+                else ""
+            )
+            + ".",
+            f"Steps: {s['steps']}, model: {s['dim']}; motor model: {config.motor.name} "
+            f"(R = {config.motor.winding_resistance_ohm} ohm, k_t = {config.motor.torque_constant_Nm_per_A} N m/A, "
+            f"N = {config.motor.gear_ratio}, efficiency {config.motor.gearbox_efficiency}; no regeneration).",
+            "",
+            f"**Electrical energy ratio semi-active / powered: {summary['electrical_ratio']:.3f}** (paper, hardware: about 0.2); "
+            f"|mechanical| energy ratio: {summary['mechanical_abs_ratio']:.3f} (paper: about 1).",
+            "",
+            *rows,
+            "",
+            *_gait3d_lines(summary.get("gait3d_evaluation")),
+            "## Table III: C_et (the paper's rows, and this simulation)",
+            "",
+            *table3,
+            "",
+            "## Figures",
+            "",
+            *[f"![{name}]({path})" for name, path in figures.items()],
+            "",
+        ]
+    )
 
 
 def markdown_to_html(text: str) -> str:
     """A small Markdown subset (headings, tables, images, paragraphs) as standalone HTML."""
-    out = ["<!doctype html><html><head><meta charset='utf-8'><title>biped_drake report</title>",
-           "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto}table{border-collapse:collapse}"
-           "td,th{border:1px solid #ccc;padding:2px 8px}img{max-width:100%}</style></head><body>"]
+    out = [
+        "<!doctype html><html><head><meta charset='utf-8'><title>biped_drake report</title>",
+        "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto}table{border-collapse:collapse}"
+        "td,th{border:1px solid #ccc;padding:2px 8px}img{max-width:100%}</style></head><body>",
+    ]
     lines = text.splitlines()
     i = 0
     while i < len(lines):
@@ -319,7 +365,9 @@ def markdown_to_html(text: str) -> str:
             while i < len(lines) and lines[i].startswith("|"):
                 cells = [c.strip() for c in lines[i].strip("|").split("|")]
                 if not all(set(c) <= set("-") for c in cells):
-                    out.append("<tr>" + "".join(f"<td>{html.escape(c).replace('**', '')}</td>" for c in cells) + "</tr>")
+                    out.append(
+                        "<tr>" + "".join(f"<td>{html.escape(c).replace('**', '')}</td>" for c in cells) + "</tr>"
+                    )
                 i += 1
             out.append("</table>")
             continue

@@ -28,16 +28,24 @@ from pathlib import Path
 
 import numpy as np
 
-from biped_drake.config import BipedConfig, dump_config, load_config
 from biped_drake.analysis.metrics import integrate
+from biped_drake.config import BipedConfig, dump_config, load_config
 from biped_drake.model.motor import drive_quantities
 
-BASELINES = {"a": "springs removed, the Gait's feedforward", "b'": "the powered robot's best gait of the step's family",
-             "c": "springs removed, open-chain feedforward"}
-DEFAULT_READINGS = ("configs/paper.yaml", "configs/readings/servo_regenerative.yaml",
-                    "configs/readings/servo_linear_amplifier.yaml", "configs/readings/servo_torque_drive.yaml",
-                    "configs/readings/servo_gear_friction.yaml", "configs/readings/mechanical_damping.yaml",
-                    "configs/readings/mechanical_damping_paper_zmp.yaml")
+BASELINES = {
+    "a": "springs removed, the Gait's feedforward",
+    "b'": "the powered robot's best gait of the step's family",
+    "c": "springs removed, open-chain feedforward",
+}
+DEFAULT_READINGS = (
+    "configs/paper.yaml",
+    "configs/readings/servo_regenerative.yaml",
+    "configs/readings/servo_linear_amplifier.yaml",
+    "configs/readings/servo_torque_drive.yaml",
+    "configs/readings/servo_gear_friction.yaml",
+    "configs/readings/mechanical_damping.yaml",
+    "configs/readings/mechanical_damping_paper_zmp.yaml",
+)
 
 
 def _dynamics_key(config: BipedConfig) -> str:
@@ -46,16 +54,18 @@ def _dynamics_key(config: BipedConfig) -> str:
 
 def _supply_per_step(log, motor, steps: int) -> tuple[float, float]:
     d = drive_quantities(log.tau, log.joint_v, log.gains, motor)
-    return (float(integrate(log.times, d["supply_power"].sum(axis=1))) / steps,
-            float(integrate(log.times, np.abs(d["joint_power"]).sum(axis=1))) / steps)
+    return (
+        float(integrate(log.times, d["supply_power"].sum(axis=1))) / steps,
+        float(integrate(log.times, np.abs(d["joint_power"]).sum(axis=1))) / steps,
+    )
 
 
 def run_study(readings, *, steps: int = 10, root: Path, log=print) -> dict:
     """Rows of the study table and the design-level energies per reading (see module docstring)."""
+    from biped_drake.analysis.walk import run_walking
     from biped_drake.design.energy import passive_leg_share, step_energy
     from biped_drake.design.engine import Engine, StepOptimizationError, solution_gait
     from biped_drake.design.simultaneous import optimize_simultaneous
-    from biped_drake.analysis.walk import run_walking
     from biped_drake.sim.walking import WalkingError
 
     cache, rows, designs, shares = {}, [], {}, {}
@@ -64,8 +74,10 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print) -> dict:
         config = load_config(root / path if not Path(path).is_absolute() else path)
         name = Path(path).stem
         key = _dynamics_key(config)
-        log(f"[{n}/{total}] {name}: {config.motor.name}, {config.motor.drive} drive, damping "
-            f"{config.robot.joint_damping_Nms_per_rad:g} + {config.motor.back_emf_damping_Nms_per_rad:.4g} while on N*m*s/rad")
+        log(
+            f"[{n}/{total}] {name}: {config.motor.name}, {config.motor.drive} drive, damping "
+            f"{config.robot.joint_damping_Nms_per_rad:g} + {config.motor.back_emf_damping_Nms_per_rad:.4g} while on N*m*s/rad"
+        )
         if key not in cache:
             start = time.perf_counter()
             entry = {}
@@ -76,22 +88,31 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print) -> dict:
                 entry["gait"] = gait
                 ok = gait.info["evaluation"]["feasible"] and gait.info["evaluation_powered"]["feasible"]
                 entry["feasible"] = bool(ok)
-                log(f"    optimize: J = {sol.J:.4f} N^2*m^2*s, durations {'/'.join(f'{d:.2f}' for d in sol.shooting.durations)} s, "
-                    f"evaluator feasible {ok} [{time.perf_counter() - start:.0f} s]")
-                powered_config = dc.replace(config, optimization=dc.replace(config.optimization,
-                                                                            cost="powered_torque_squared"))
+                log(
+                    f"    optimize: J = {sol.J:.4f} N^2*m^2*s, durations {'/'.join(f'{d:.2f}' for d in sol.shooting.durations)} s, "
+                    f"evaluator feasible {ok} [{time.perf_counter() - start:.0f} s]"
+                )
+                powered_config = dc.replace(
+                    config, optimization=dc.replace(config.optimization, cost="powered_torque_squared")
+                )
                 pe = Engine(powered_config)
                 try:
                     bsol = optimize_simultaneous(powered_config, engine=pe, warm_start=gait, log=lambda m: None)
                     entry["gait_b"] = solution_gait(bsol, pe)
-                    log(f"    b': powered J = {bsol.J:.4f} N^2*m^2*s (the semi-active optimum's: "
-                        f"{gait.info['step_energy']['powered']['J_tau']:.4f})")
+                    log(
+                        f"    b': powered J = {bsol.J:.4f} N^2*m^2*s (the semi-active optimum's: "
+                        f"{gait.info['step_energy']['powered']['J_tau']:.4f})"
+                    )
                 except StepOptimizationError as e:
                     entry["gait_b"] = None
                     log(f"    b': no step ({str(e).splitlines()[0]})")
                 walks = {}
-                for label, mode, ff in (("semi", "semi-active", "gait"), ("a", "powered", "gait"), ("b'", "powered", "gait"),
-                                        ("c", "powered", "open_chain")):
+                for label, mode, ff in (
+                    ("semi", "semi-active", "gait"),
+                    ("a", "powered", "gait"),
+                    ("b'", "powered", "gait"),
+                    ("c", "powered", "open_chain"),
+                ):
                     if label == "b'" and entry["gait_b"] is None:
                         continue
                     try:
@@ -100,8 +121,10 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print) -> dict:
                     except WalkingError as e:
                         m, wl = {"fell": True, "fall": str(e)}, None
                     walks[label] = (m, wl)
-                    log(f"    walk {label}: fell {m['fell']}, {100 * m.get('distance_m', math.nan):.1f} cm, "
-                        f"{m.get('electrical_energy_J', math.nan):.2f} J")
+                    log(
+                        f"    walk {label}: fell {m['fell']}, {100 * m.get('distance_m', math.nan):.1f} cm, "
+                        f"{m.get('electrical_energy_J', math.nan):.2f} J"
+                    )
                 entry["walks"] = walks
             except StepOptimizationError as e:
                 entry = {"error": str(e).splitlines()[0]}
@@ -121,30 +144,45 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print) -> dict:
                 continue
             m, wl = entry["walks"][b]
             g = entry["gait_b"] if b == "b'" else gait
-            row = {"reading": name, "drive": config.motor.drive, "baseline": b,
-                   "durations_s": [float(d) for d in g.info["durations_s"]],
-                   "J": float(g.info["step_energy"]["semi-active"]["J_tau"]),
-                   "J_powered": float(g.info["step_energy"]["powered"]["J_tau"]),
-                   "K_Nm_per_rad": {j: float(g.springs.stiffness[j]) for j in ("ankle_pitch", "knee", "hip_pitch")},
-                   "feasible": entry["feasible"], "fell": bool(semi_m["fell"] or m["fell"]),
-                   "min_cop_margin_per_foot_m": min(min(g.info[e]["min_cop_margin_by_foot_m"].values())
-                                                    for e in ("evaluation", "evaluation_powered"))}
+            row = {
+                "reading": name,
+                "drive": config.motor.drive,
+                "baseline": b,
+                "durations_s": [float(d) for d in g.info["durations_s"]],
+                "J": float(g.info["step_energy"]["semi-active"]["J_tau"]),
+                "J_powered": float(g.info["step_energy"]["powered"]["J_tau"]),
+                "K_Nm_per_rad": {j: float(g.springs.stiffness[j]) for j in ("ankle_pitch", "knee", "hip_pitch")},
+                "feasible": entry["feasible"],
+                "fell": bool(semi_m["fell"] or m["fell"]),
+                "min_cop_margin_per_foot_m": min(
+                    min(g.info[e]["min_cop_margin_by_foot_m"].values()) for e in ("evaluation", "evaluation_powered")
+                ),
+            }
             if semi_log is not None and wl is not None:
                 e_semi, mech_semi = _supply_per_step(semi_log, config.motor, steps)
                 e_pow, mech_pow = _supply_per_step(wl, config.motor, steps)
-                row.update({"E_semi_J_per_step": e_semi, "E_powered_J_per_step": e_pow, "ratio": e_semi / e_pow,
-                            "C_et_semi": e_semi * steps / (weight * semi_m["distance_m"]),
-                            "C_et_powered": e_pow * steps / (weight * m["distance_m"]),
-                            "mechanical_ratio": mech_semi / mech_pow,
-                            "speed_semi_cm_s": 100 * semi_m["speed_m_s"], "speed_powered_cm_s": 100 * m["speed_m_s"]})
+                row.update(
+                    {
+                        "E_semi_J_per_step": e_semi,
+                        "E_powered_J_per_step": e_pow,
+                        "ratio": e_semi / e_pow,
+                        "C_et_semi": e_semi * steps / (weight * semi_m["distance_m"]),
+                        "C_et_powered": e_pow * steps / (weight * m["distance_m"]),
+                        "mechanical_ratio": mech_semi / mech_pow,
+                        "speed_semi_cm_s": 100 * semi_m["speed_m_s"],
+                        "speed_powered_cm_s": 100 * m["speed_m_s"],
+                    }
+                )
             rows.append(row)
     return {"rows": rows, "designs": designs, "passive_share": shares, "steps": steps}
 
 
 def table_markdown(study: dict) -> str:
-    head = ("| reading | drive | baseline | SSP/DSP1/DSP2 (s) | J semi / powered (N²·m²·s) | K ankle/knee/hip (N·m/rad) | "
-            "E semi (J/step) | E powered (J/step) | ratio | C_et semi | C_et powered | \\|mech\\| ratio | "
-            "least CoP margin per foot (mm) |")
+    head = (
+        "| reading | drive | baseline | SSP/DSP1/DSP2 (s) | J semi / powered (N²·m²·s) | K ankle/knee/hip (N·m/rad) | "
+        "E semi (J/step) | E powered (J/step) | ratio | C_et semi | C_et powered | \\|mech\\| ratio | "
+        "least CoP margin per foot (mm) |"
+    )
     lines = [head, "|" + "---|" * 13]
     for r in study["rows"]:
         if "error" in r:
@@ -155,20 +193,26 @@ def table_markdown(study: dict) -> str:
         if "ratio" not in r or r["fell"]:
             why = "fell" if r["fell"] else "no walk"
             flag = "" if r["feasible"] else " (evaluator: infeasible)"
-            lines.append(f"| {r['reading']} | {r['drive']} | {r['baseline']} | {d} | {r['J']:.4f} / {r['J_powered']:.4f}{flag} | "
-                         f"{k['ankle_pitch']:.3f}/{k['knee']:.3f}/{k['hip_pitch']:.3f} | {why} |" + " |" * 5
-                         + f" {1e3 * r['min_cop_margin_per_foot_m']:.1f} |")
+            lines.append(
+                f"| {r['reading']} | {r['drive']} | {r['baseline']} | {d} | {r['J']:.4f} / {r['J_powered']:.4f}{flag} | "
+                f"{k['ankle_pitch']:.3f}/{k['knee']:.3f}/{k['hip_pitch']:.3f} | {why} |"
+                + " |" * 5
+                + f" {1e3 * r['min_cop_margin_per_foot_m']:.1f} |"
+            )
             continue
-        lines.append(f"| {r['reading']} | {r['drive']} | {r['baseline']} | {d} | {r['J']:.4f} / {r['J_powered']:.4f} | "
-                     f"{k['ankle_pitch']:.3f}/{k['knee']:.3f}/{k['hip_pitch']:.3f} | {r['E_semi_J_per_step']:.3f} | "
-                     f"{r['E_powered_J_per_step']:.3f} | {r['ratio']:.3f} | {r['C_et_semi']:.2f} | "
-                     f"{r['C_et_powered']:.2f} | {r['mechanical_ratio']:.3f} | {1e3 * r['min_cop_margin_per_foot_m']:.1f} |")
+        lines.append(
+            f"| {r['reading']} | {r['drive']} | {r['baseline']} | {d} | {r['J']:.4f} / {r['J_powered']:.4f} | "
+            f"{k['ankle_pitch']:.3f}/{k['knee']:.3f}/{k['hip_pitch']:.3f} | {r['E_semi_J_per_step']:.3f} | "
+            f"{r['E_powered_J_per_step']:.3f} | {r['ratio']:.3f} | {r['C_et_semi']:.2f} | "
+            f"{r['C_et_powered']:.2f} | {r['mechanical_ratio']:.3f} | {1e3 * r['min_cop_margin_per_foot_m']:.1f} |"
+        )
     return "\n".join(lines) + "\n"
 
 
 def write_study(study: dict, out: Path) -> list[Path]:
     """energy.md, energy.json and one attribution figure per reading with a step (atomic)."""
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -178,30 +222,43 @@ def write_study(study: dict, out: Path) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     written = []
     for name, energies in study["designs"].items():
-        fig = attribution_figure(energies, f"{name}: supply energy of one designed step per joint and cause "
-                                           f"(drive model, {energies['semi-active']['drive']})")
+        fig = attribution_figure(
+            energies,
+            f"{name}: supply energy of one designed step per joint and cause "
+            f"(drive model, {energies['semi-active']['drive']})",
+        )
         path = out / f"attribution_{name}.png"
         tmp = out / f".attribution_{name}.tmp.png"
         fig.savefig(tmp, dpi=110)
         plt.close(fig)
         tmp.replace(path)
         written.append(path)
-    md = ["# Energy study: readings x powered baselines", "",
-          f"Sagittal, {study['steps']} steps per walk; energies per step from the drives' supply power. "
-          "Baselines: " + "; ".join(f"{k}: {v}" for k, v in BASELINES.items()) +
-          "; b (the powered robot's own optimum, any motion) is bounded by a, not built (docs/energy.md).", "",
-          table_markdown(study), "",
-          "Design-level (one step of the Gait through the drive model, per cause; figures attribution_*.png):", ""]
+    md = [
+        "# Energy study: readings x powered baselines",
+        "",
+        f"Sagittal, {study['steps']} steps per walk; energies per step from the drives' supply power. "
+        "Baselines: "
+        + "; ".join(f"{k}: {v}" for k, v in BASELINES.items())
+        + "; b (the powered robot's own optimum, any motion) is bounded by a, not built (docs/energy.md).",
+        "",
+        table_markdown(study),
+        "",
+        "Design-level (one step of the Gait through the drive model, per cause; figures attribution_*.png):",
+        "",
+    ]
     for name, e in study["designs"].items():
         s, p = e["semi-active"], e["powered"]
-        causes = ", ".join(f"{c} {sum(s['causes'][c]['supply_J']):.3f}/{sum(p['causes'][c]['supply_J']):.3f}"
-                           for c in s["causes"])
+        causes = ", ".join(
+            f"{c} {sum(s['causes'][c]['supply_J']):.3f}/{sum(p['causes'][c]['supply_J']):.3f}" for c in s["causes"]
+        )
         share = study["passive_share"][name]
-        md.append(f"- {name}: supply {s['supply_J']:.3f} J semi-active / {p['supply_J']:.3f} J powered "
-                  f"(copper {s['copper_J']:.3f}/{p['copper_J']:.3f} J); by cause (semi/powered, J): {causes}. "
-                  f"The joints the semi-active step leaves off draw {share:.3f} J of the powered step "
-                  f"({100 * share / p['supply_J']:.0f} %): switching them off saves no more; any saving beyond "
-                  f"must come from the springs unloading the active leg.")
+        md.append(
+            f"- {name}: supply {s['supply_J']:.3f} J semi-active / {p['supply_J']:.3f} J powered "
+            f"(copper {s['copper_J']:.3f}/{p['copper_J']:.3f} J); by cause (semi/powered, J): {causes}. "
+            f"The joints the semi-active step leaves off draw {share:.3f} J of the powered step "
+            f"({100 * share / p['supply_J']:.0f} %): switching them off saves no more; any saving beyond "
+            f"must come from the springs unloading the active leg."
+        )
     written.append(write_atomic(out / "energy.md", "\n".join(md) + "\n"))
     plain = json.loads(json.dumps(study, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o)))
     written.append(write_json(out / "energy.json", plain))

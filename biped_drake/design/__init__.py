@@ -16,8 +16,10 @@ def optimize(config, *, method: str = "simultaneous", **options):
     `design.engine.StepSolution`; `design.engine.solution_gait` makes it a Gait."""
     if method == "simultaneous":
         from biped_drake.design.simultaneous import optimize_simultaneous
+
         return optimize_simultaneous(config, **options)
     if method == "paper":
         from biped_drake.design.paper_procedure import optimize_paper
+
         return optimize_paper(config, **options)
     raise ValueError(f"method = {method!r}: must be one of {', '.join(METHODS)}")

@@ -24,8 +24,10 @@ from biped_drake.gait import JOINT_ORDER, Gait
 from biped_drake.model.motor import amps_per_newton_metre, drive_quantities, supply_per_amp
 
 CAUSES = ("gravity", "inertia", "damping", "springs")
-WHEN = {"semi-active": "springs as designed, the passive leg's drivers off",
-        "powered": "springs removed, every driver on (the same motion and split)"}
+WHEN = {
+    "semi-active": "springs as designed, the passive leg's drivers off",
+    "powered": "springs removed, every driver on (the same motion and split)",
+}
 
 
 def _trapezoid(y, t):
@@ -90,17 +92,33 @@ def step_energy(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
         for j in range(6):
             shares[c]["supply_J"].append(integral(lam[:, j] * ic[:, j]))
             shares[c]["copper_J"].append(integral(R * i[:, j] * ic[:, j]))
-    return {"mode": mode, "drive": motor.drive,
-            "J_tau": integral(np.sum((u + motor.back_emf_damping_Nms_per_rad * w * on) ** 2, axis=1)),
-            "supply_J": integral(d["supply_power"].sum(axis=1)),
-            "copper_J": integral(d["copper_loss"].sum(axis=1)),
-            "mechanical_abs_J": integral(np.abs(d["joint_power"]).sum(axis=1)),
-            "per_joint_supply_J": [integral(d["supply_power"][:, j]) for j in range(6)],
-            "per_phase_joint_supply_J": [[_trapezoid(d["supply_power"][idx, j], gait.time[idx]) for j in range(6)]
-                                         for idx in phases],
-            "causes": shares, "joints": list(JOINT_ORDER),
-            "model_residual_Nm": float(np.max(np.abs(np.where(
-                on, parts["total"] + config.motor.back_emf_damping_Nms_per_rad * w - gait_torque(gait, mode, config), 0))))}
+    return {
+        "mode": mode,
+        "drive": motor.drive,
+        "J_tau": integral(np.sum((u + motor.back_emf_damping_Nms_per_rad * w * on) ** 2, axis=1)),
+        "supply_J": integral(d["supply_power"].sum(axis=1)),
+        "copper_J": integral(d["copper_loss"].sum(axis=1)),
+        "mechanical_abs_J": integral(np.abs(d["joint_power"]).sum(axis=1)),
+        "per_joint_supply_J": [integral(d["supply_power"][:, j]) for j in range(6)],
+        "per_phase_joint_supply_J": [
+            [_trapezoid(d["supply_power"][idx, j], gait.time[idx]) for j in range(6)] for idx in phases
+        ],
+        "causes": shares,
+        "joints": list(JOINT_ORDER),
+        "model_residual_Nm": float(
+            np.max(
+                np.abs(
+                    np.where(
+                        on,
+                        parts["total"]
+                        + config.motor.back_emf_damping_Nms_per_rad * w
+                        - gait_torque(gait, mode, config),
+                        0,
+                    )
+                )
+            )
+        ),
+    }
 
 
 def passive_leg_share(gait: Gait, powered_energy: dict) -> float:

@@ -17,13 +17,13 @@ import math
 import numpy as np
 
 from biped_drake.config import BipedConfig
-from biped_drake.model.dynamics import SagittalDynamics
 from biped_drake.design.nlp import BatchedProblem, Outputs
 from biped_drake.design.planar import PlanarBiped
-from biped_drake.model.postures import solve_postures
 from biped_drake.design.shooting import StepShooting
-from biped_drake.model.springs import SpringSet
+from biped_drake.model.dynamics import SagittalDynamics
+from biped_drake.model.postures import solve_postures
 from biped_drake.model.spring_sizing import resolve_spring_set, with_appended_springs
+from biped_drake.model.springs import SpringSet
 
 PHASES = ("SSP", "DSP1", "DSP2")
 
@@ -63,11 +63,20 @@ class Engine:
             s.stiffness.update(stiffness)
         return with_appended_springs(self.config, s, self.postures) if mode == "composite" else s
 
-    def shooting(self, springs: SpringSet, durations, free_rest_angles=False, free_k_prime=False,
-                 free_activation=False) -> StepShooting:
-        return StepShooting(self.config, self.planar, self.postures, springs, durations=durations,
-                            effort_limits=self.effort, free_rest_angles=free_rest_angles,
-                            free_k_prime=free_k_prime, free_activation=free_activation)
+    def shooting(
+        self, springs: SpringSet, durations, free_rest_angles=False, free_k_prime=False, free_activation=False
+    ) -> StepShooting:
+        return StepShooting(
+            self.config,
+            self.planar,
+            self.postures,
+            springs,
+            durations=durations,
+            effort_limits=self.effort,
+            free_rest_angles=free_rest_angles,
+            free_k_prime=free_k_prime,
+            free_activation=free_activation,
+        )
 
 
 def measure(st: StepShooting, x, *, enforce_zmp=True) -> StepSolution:
@@ -82,8 +91,9 @@ def measure(st: StepShooting, x, *, enforce_zmp=True) -> StepSolution:
     return StepSolution(st, np.array(x, float), float(J[0]), J_phases, float(max(bad[i], 0.0)), names[i])
 
 
-def solve_subset(st: StepShooting, x, free, phase_prefixes, *, solver="snopt", enforce_zmp=True,
-                 drop=(), cost_phases=None):
+def solve_subset(
+    st: StepShooting, x, free, phase_prefixes, *, solver="snopt", enforce_zmp=True, drop=(), cost_phases=None
+):
     """Optimize x[free] with the constraints whose name starts with one of `phase_prefixes`
     (and does not contain any of `drop`); cost J of `cost_phases` (default: those phases)."""
     x = np.array(x, float)
@@ -135,12 +145,20 @@ def gait_from_shooting(st: StepShooting, x, info: dict):
 
     phases = st.phases(np.asarray(x, float)[None])
     cat = lambda f: np.concatenate([f(ph) for ph in phases])  # noqa: E731
-    return Gait(time=cat(lambda p: p.time), phase=cat(lambda p: np.full(len(p.time), PHASES.index(p.name))),
-                q=cat(lambda p: p.q[0]), v=cat(lambda p: p.v[0]), a=cat(lambda p: p.a[0]),
-                tau=cat(lambda p: np.where(p.powered, p.tau[0], 0.0)),
-                wrench_left=cat(lambda p: p.f_left[0]), wrench_right=cat(lambda p: p.f_right[0]),
-                phase_times=np.array([0.0, st.durations[0], st.durations[0] + st.durations[1], sum(st.durations)]),
-                powered=np.array([p.powered for p in phases]), springs=st.spring_set(x), info=dict(info))
+    return Gait(
+        time=cat(lambda p: p.time),
+        phase=cat(lambda p: np.full(len(p.time), PHASES.index(p.name))),
+        q=cat(lambda p: p.q[0]),
+        v=cat(lambda p: p.v[0]),
+        a=cat(lambda p: p.a[0]),
+        tau=cat(lambda p: np.where(p.powered, p.tau[0], 0.0)),
+        wrench_left=cat(lambda p: p.f_left[0]),
+        wrench_right=cat(lambda p: p.f_right[0]),
+        phase_times=np.array([0.0, st.durations[0], st.durations[0] + st.durations[1], sum(st.durations)]),
+        powered=np.array([p.powered for p in phases]),
+        springs=st.spring_set(x),
+        info=dict(info),
+    )
 
 
 FEASIBLE = 1e-5  # largest constraint violation accepted from the solver (N, N*m, rad, m); the
@@ -197,8 +215,6 @@ def zmp_failing_phases(st: StepShooting, x) -> list[str]:
     return sorted({n.split(":")[0] for n, b in zip(names, bad) if b and ("ZMP" in n or "centre of pressure" in n)})
 
 
-
-
 WARM_START_SCHEMA = "biped_drake.warm_start/1"
 
 
@@ -234,10 +250,16 @@ def save_warm_start(gait, path, *, config_path: str, note: str):
     from biped_drake.io import write_atomic
 
     info = gait.info
-    doc = {"schema": WARM_START_SCHEMA, "note": note, "config": config_path, "spring_mode": info["spring_mode"],
-           "free_rest_angles": info["free_rest_angles"], "J": float(info["J"]),
-           "durations_s": [float(d) for d in info["durations_s"]],
-           "parameters": [round(float(v), 12) for v in info["parameters"]]}
+    doc = {
+        "schema": WARM_START_SCHEMA,
+        "note": note,
+        "config": config_path,
+        "spring_mode": info["spring_mode"],
+        "free_rest_angles": info["free_rest_angles"],
+        "J": float(info["J"]),
+        "durations_s": [float(d) for d in info["durations_s"]],
+        "parameters": [round(float(v), 12) for v in info["parameters"]],
+    }
     return write_atomic(path, yaml.safe_dump(doc, sort_keys=False, width=100))
 
 
@@ -254,27 +276,40 @@ def _composite_resolve(eng: Engine, sol: StepSolution, *, solver, log):
     the appended springs engaged). The lowest feasible J is kept."""
     st0 = sol.shooting
     composite = with_appended_springs(eng.config, st0.spring_set(sol.x), eng.postures)
-    st = eng.shooting(composite, st0.durations, free_rest_angles=st0.layout.rest is not None, free_k_prime=True,
-                      free_activation=True)
+    st = eng.shooting(
+        composite, st0.durations, free_rest_angles=st0.layout.rest is not None, free_k_prime=True, free_activation=True
+    )
     L = st.layout
     free = np.arange(L.size)
     start = st.initial_parameters()
-    start[:len(sol.x)] = sol.x
+    start[: len(sol.x)] = sol.x
     lo, hi = bounds(st)
     results, records = [], []
-    for label, kp in (("eq. (19)", np.clip(start[L.k_prime], lo[L.k_prime], hi[L.k_prime])),
-                      ("k' = 0", np.zeros(3)), ("k' = 0.5", np.full(3, 0.5))):
+    for label, kp in (
+        ("eq. (19)", np.clip(start[L.k_prime], lo[L.k_prime], hi[L.k_prime])),
+        ("k' = 0", np.zeros(3)),
+        ("k' = 0.5", np.full(3, 0.5)),
+    ):
         x = start.copy()
         x[L.k_prime] = kp
         x, result, prob = solve_subset(st, x, free, PHASES, solver=solver, enforce_zmp=True)
         m = measure(st, x)
-        log(f"  composite springs, start {label}: J = {m.J:.4g}, k' = {np.round(x[L.k_prime], 3).tolist()} N*m/rad, "
+        log(
+            f"  composite springs, start {label}: J = {m.J:.4g}, k' = {np.round(x[L.k_prime], 3).tolist()} N*m/rad, "
             f"activation {np.round(np.degrees(x[L.activation]), 1).tolist()} deg, worst violation {m.violation:.2e} "
-            f"({m.worst}) [{prob.evaluations} evaluations]")
+            f"({m.worst}) [{prob.evaluations} evaluations]"
+        )
         results.append(m)
-        records.append({"start": label, "J": m.J, "k_prime_Nm_per_rad": [float(v) for v in x[L.k_prime]],
-                        "activation_deg": [float(v) for v in np.degrees(x[L.activation])],
-                        "worst_violation": m.violation, "worst_constraint": m.worst})
+        records.append(
+            {
+                "start": label,
+                "J": m.J,
+                "k_prime_Nm_per_rad": [float(v) for v in x[L.k_prime]],
+                "activation_deg": [float(v) for v in np.degrees(x[L.activation])],
+                "worst_violation": m.violation,
+                "worst_constraint": m.worst,
+            }
+        )
     ok = [m for m in results if m.violation <= FEASIBLE]
     if not ok:
         m = min(results, key=lambda r: r.violation)
@@ -288,19 +323,33 @@ def solution_gait(sol: StepSolution, eng: Engine, *, evaluate: bool = True):
 
     st = sol.shooting
     info = dict(sol.info)
-    info.update({"J": sol.J, "J_phases": sol.J_phases, "max_constraint_violation": sol.violation,
-                 "durations_s": list(st.durations), "parameters": [float(v) for v in sol.x],
-                 "mass_kg": float(eng.planar.mass), "postures_vs_table_ii_deg": eng.postures.table_ii_difference_deg()})
+    info.update(
+        {
+            "J": sol.J,
+            "J_phases": sol.J_phases,
+            "max_constraint_violation": sol.violation,
+            "durations_s": list(st.durations),
+            "parameters": [float(v) for v in sol.x],
+            "mass_kg": float(eng.planar.mass),
+            "postures_vs_table_ii_deg": eng.postures.table_ii_difference_deg(),
+        }
+    )
     gait = gait_from_shooting(st, sol.x, info)
     if evaluate:
         report = evaluate_gait(gait, eng.config, dyn=eng.dyn)
         gait.info["evaluation"] = public(report)
         gait.info["evaluation_powered"] = public(evaluate_gait(gait, eng.config, dyn=eng.dyn, mode="powered"))
     from biped_drake.design.energy import step_energy
+
     gait.info["cost"] = eng.config.optimization.cost
-    gait.info["step_energy"] = {mode: {k: v for k, v in step_energy(gait, eng.config, mode=mode, dyn=eng.dyn).items()
-                                       if k in ("J_tau", "supply_J", "copper_J", "mechanical_abs_J", "drive")}
-                                for mode in ("semi-active", "powered")}
+    gait.info["step_energy"] = {
+        mode: {
+            k: v
+            for k, v in step_energy(gait, eng.config, mode=mode, dyn=eng.dyn).items()
+            if k in ("J_tau", "supply_J", "copper_J", "mechanical_abs_J", "drive")
+        }
+        for mode in ("semi-active", "powered")
+    }
     return gait
 
 
@@ -313,9 +362,3 @@ def _phase_violation(st: StepShooting, x, phase: str, *, enforce_zmp=False) -> t
         return 0.0, ""
     i = int(np.argmax(np.where(mask, bad, -np.inf)))
     return float(max(bad[i], 0.0)), names[i]
-
-
-
-
-
-

@@ -19,8 +19,8 @@ import math
 import numpy as np
 
 from biped_drake.config import BipedConfig, joint_damping
-from biped_drake.model.dynamics import SagittalDynamics
 from biped_drake.gait import PHASE_NAMES, Gait
+from biped_drake.model.dynamics import SagittalDynamics
 
 CONTACTS = {0: ("left",), 1: ("left", "right"), 2: ("left", "right")}
 
@@ -71,7 +71,7 @@ def solve_sample(dyn: SagittalDynamics, gait: Gait, phase: int, q, v, a, planned
     u[powered] = rest[joint_rows[powered]]
     passive = np.zeros(6)
     passive[[i for i in range(6) if i not in powered]] = rest[unpowered_rows]
-    wrenches = {leg: F[3 * i:3 * i + 3] for i, leg in enumerate(legs)}
+    wrenches = {leg: F[3 * i : 3 * i + 3] for i, leg in enumerate(legs)}
     return u, wrenches, passive
 
 
@@ -86,8 +86,15 @@ def project_on_contacts(dyn: SagittalDynamics, q, v, a, legs):
     return v, a - pinv @ foot_acc, float(np.max(np.abs(foot_acc)))
 
 
-def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | None = None,
-                  oversample: int = 10, scheme: str = "hermite", mode: str = "semi-active") -> dict:
+def evaluate_gait(
+    gait: Gait,
+    config: BipedConfig,
+    *,
+    dyn: SagittalDynamics | None = None,
+    oversample: int = 10,
+    scheme: str = "hermite",
+    mode: str = "semi-active",
+) -> dict:
     """Report of section III's constraints on a densely resampled gait; see module docstring.
 
     `scheme` is the interpolation between knots (`Gait.sample`). mode "powered": the same motion
@@ -108,7 +115,9 @@ def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | No
     for p in range(3):
         idx = gait.phase_slice(p)
         t = gait.time[idx]
-        fine = np.concatenate([np.linspace(t[k], t[k + 1], oversample, endpoint=False) for k in range(len(t) - 1)] + [t[-1:]])
+        fine = np.concatenate(
+            [np.linspace(t[k], t[k + 1], oversample, endpoint=False) for k in range(len(t) - 1)] + [t[-1:]]
+        )
         for ti in fine:
             samples.append((p, ti))
     rows = []
@@ -125,8 +134,7 @@ def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | No
             planned = (1 - s) * gait.tau[i0] + s * gait.tau[i1]  # as GaitReference plays it
             planned_wrenches = None
         u, wrenches, passive = solve_sample(dyn, gait, p, q, v, a, planned, planned_wrenches)
-        row = {"phase": p, "t": t, "u": u, "passive": passive, "wrenches": wrenches, "q": q,
-               "contact_acc": contact_acc}
+        row = {"phase": p, "t": t, "u": u, "passive": passive, "wrenches": wrenches, "q": q, "contact_acc": contact_acc}
         legs = CONTACTS[p]
         fz = sum(w[2] for w in wrenches.values())
         num = sum(foot_y[leg] * w[2] + w[0] - ha * w[1] for leg, w in wrenches.items())
@@ -137,11 +145,11 @@ def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | No
         row["friction"] = max(abs(w[1]) / w[2] if w[2] > 1e-9 else math.inf for w in wrenches.values())
         row["min_fn"] = min(w[2] for w in wrenches.values())
         # each foot's own CoP (m from its ankle, on the sole) against its half-length
-        row["cop_margin_by_foot"] = {leg: L2 - abs((w[0] - ha * w[1]) / w[2]) if w[2] > 1e-9 else -math.inf
-                                     for leg, w in wrenches.items()}
+        row["cop_margin_by_foot"] = {
+            leg: L2 - abs((w[0] - ha * w[1]) / w[2]) if w[2] > 1e-9 else -math.inf for leg, w in wrenches.items()
+        }
         row["cop_margin"] = min(row["cop_margin_by_foot"].values())
-        row["stance_drift"] = max(float(np.max(np.abs(dyn.foot_pose(q, leg) - [foot_y[leg], ha, 0.0])))
-                                  for leg in legs)
+        row["stance_drift"] = max(float(np.max(np.abs(dyn.foot_pose(q, leg) - [foot_y[leg], ha, 0.0]))) for leg in legs)
         if p == 0:
             row["clearance"] = float(np.min(dyn.sole_heights(q, "right")))
         rows.append(row)
@@ -157,7 +165,9 @@ def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | No
     dt_window = [b["t"] - a["t"] for a, b in zip(in_window[:-1], in_window[1:]) if a["zmp_margin"] < 0]
     t_ssp = gait.phase_times[:2]
     span = t_ssp[1] - t_ssp[0]
-    inside = [r["clearance"] for r in rows if r["phase"] == 0 and t_ssp[0] + 0.02 * span < r["t"] < t_ssp[1] - 0.02 * span]
+    inside = [
+        r["clearance"] for r in rows if r["phase"] == 0 and t_ssp[0] + 0.02 * span < r["t"] < t_ssp[1] - 0.02 * span
+    ]
     J_phases = {}
     for p in range(3):
         pr = [r for r in rows if r["phase"] == p]
@@ -168,15 +178,20 @@ def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | No
     cont = 0.0
     for p in range(2):
         a_end, b_start = gait.phase_slice(p)[-1], gait.phase_slice(p + 1)[0]
-        cont = max(cont, float(np.max(np.abs(gait.q[a_end] - gait.q[b_start]))),
-                   float(np.max(np.abs(gait.v[a_end] - gait.v[b_start]))))
+        cont = max(
+            cont,
+            float(np.max(np.abs(gait.q[a_end] - gait.q[b_start]))),
+            float(np.max(np.abs(gait.v[a_end] - gait.v[b_start]))),
+        )
     first, t3_end, t3_start, last = 0, gait.phase_slice(0)[-1], gait.phase_slice(1)[0], len(gait.time) - 1
     posture_speed = max(float(np.max(np.abs(gait.v[i]))) for i in (first, t3_end, t3_start, last))
     q1 = gait.q[first].copy()
     q5_expected = dyn.mirror(q1)
     q5_expected[0] += spacing
-    periodicity = max(float(np.max(np.abs(gait.q[last] - q5_expected))),
-                      float(np.max(np.abs(gait.v[last] - dyn.mirror_v(gait.v[first])))))
+    periodicity = max(
+        float(np.max(np.abs(gait.q[last] - q5_expected))),
+        float(np.max(np.abs(gait.v[last] - dyn.mirror_v(gait.v[first])))),
+    )
     report = {
         "mode": mode,
         "samples": len(rows),
@@ -197,7 +212,9 @@ def evaluate_gait(gait: Gait, config: BipedConfig, *, dyn: SagittalDynamics | No
         "min_cop_margin_m": min(r["cop_margin"] for r in outside),
         "min_cop_margin_by_foot_m": {
             f"{PHASE_NAMES[p]} {leg}": min(r["cop_margin_by_foot"][leg] for r in outside if r["phase"] == p)
-            for p in range(3) for leg in CONTACTS[p]},
+            for p in range(3)
+            for leg in CONTACTS[p]
+        },
         "max_stance_foot_drift": max(r["stance_drift"] for r in rows),
         "max_contact_acceleration_projected": max(r["contact_acc"] for r in rows),
         "max_continuity_error": cont,

@@ -14,9 +14,6 @@ friction cones (`_wrench_qp`).
 
 from __future__ import annotations
 
-from biped_drake.design.frontal_wrench import FrontalError, _torques, evaluate_gait_3d
-from biped_drake.gait3d import MODES_3D, PASSIVE_POWERED_3D, ROLL_YAW, Gait3D
-
 import dataclasses as dc
 import math
 
@@ -24,15 +21,15 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from biped_drake.config import LEGS, BipedConfig
+from biped_drake.design.frontal_wrench import FrontalError, _torques, evaluate_gait_3d
 from biped_drake.gait import JOINT_ORDER, Gait
+from biped_drake.gait3d import MODES_3D, PASSIVE_POWERED_3D, ROLL_YAW, Gait3D
 from biped_drake.model.plant import make_biped_plant
 from biped_drake.model.springs import SpringSet
 
 SWAY_AMPLITUDE_M = 0.04  # m, pelvis sideways over the stance foot (hip roll about 12 deg; Table II:
 # 22.5 deg); an assumption: at 5 cm the 0.5 s DSP2 cannot stop the sway in time, and the sideways
 # ZMP passes the new stance sole's outer edge by 8.8 mm at t5 (README)
-
-
 
 
 class SwayUnreachable(FrontalError):
@@ -54,9 +51,17 @@ def sway(time, phase, phase_times, amplitude_m: float) -> tuple[np.ndarray, np.n
     return -A + 2 * A * shape, 2 * A * d1, 2 * A * d2
 
 
-def lateral_com_path(gait: Gait, com_reach_m: float, foot_half_width_m: float, track_m: float,
-                     com_height_m: float, *, handover_s: float = 0.0, margin_m: float = 0.004,
-                     smoothing: float = 1e-5):
+def lateral_com_path(
+    gait: Gait,
+    com_reach_m: float,
+    foot_half_width_m: float,
+    track_m: float,
+    com_height_m: float,
+    *,
+    handover_s: float = 0.0,
+    margin_m: float = 0.004,
+    smoothing: float = 1e-5,
+):
     """The centre of mass's sideways path x_c (m) over DSP1 + DSP2 (left stance before, right after),
     a QP (MathematicalProgram): with two feet the ZMP lies between them in the proportion of
     their loads, so at every DSP instant the sideways ZMP x_c - (z_c / g) x_c'' must stay in
@@ -87,7 +92,7 @@ def lateral_com_path(gait: Gait, com_reach_m: float, foot_half_width_m: float, t
     dd = np.zeros((n - 2, n))
     for i in range(1, n - 1):
         a, b = h[i - 1], h[i]
-        dd[i - 1, i - 1:i + 2] = 2 / (a * (a + b)), -2 / (a * b), 2 / (b * (a + b))
+        dd[i - 1, i - 1 : i + 2] = 2 / (a * (a + b)), -2 / (a * b), 2 / (b * (a + b))
     k = com_height_m / 9.81
     zmp = np.eye(n)
     zmp[1:-1] -= k * dd  # sideways ZMP x - (z / g) x'' at each node (the end nodes are at rest)
@@ -108,21 +113,13 @@ def lateral_com_path(gait: Gait, com_reach_m: float, foot_half_width_m: float, t
     result = ClarabelSolver().Solve(prog)
     if not result.is_success():
         worst = int(np.argmin(hi - lo))
-        raise SwayUnreachable(f"3D sway: no sideways centre-of-mass path keeps the ZMP between the feet in "
-                              f"double support (narrowest at t = {t_all[worst]:.2f} s, band {1000 * (hi[worst] - lo[worst]):.1f} mm; "
-                              f"reach {1000 * float(np.min(reach)):.1f} mm)")
+        raise SwayUnreachable(
+            f"3D sway: no sideways centre-of-mass path keeps the ZMP between the feet in "
+            f"double support (narrowest at t = {t_all[worst]:.2f} s, band {1000 * (hi[worst] - lo[worst]):.1f} mm; "
+            f"reach {1000 * float(np.min(reach)):.1f} mm)"
+        )
     xc = result.GetSolution(x)
     return times, xc, lo, hi
-
-
-
-
-
-
-
-
-
-
 
 
 def _flat_q(handles, gait: Gait, i: int) -> np.ndarray:
@@ -169,9 +166,16 @@ class _RollIK:
                 R_err = T.rotation().matrix() @ X.rotation().matrix().T
                 w = 0.5 * np.array([R_err[2, 1] - R_err[1, 2], R_err[0, 2] - R_err[2, 0], R_err[1, 0] - R_err[0, 1]])
                 r.append(np.r_[w, T.translation() - X.translation()])  # the whole pose: no twist, no slide
-                J.append(self.plant.CalcJacobianSpatialVelocity(self.context, JacobianWrtVariable.kV, self.frames[leg],
-                                                                np.zeros(3), self.plant.world_frame(),
-                                                                self.plant.world_frame())[:, v_cols])
+                J.append(
+                    self.plant.CalcJacobianSpatialVelocity(
+                        self.context,
+                        JacobianWrtVariable.kV,
+                        self.frames[leg],
+                        np.zeros(3),
+                        self.plant.world_frame(),
+                        self.plant.world_frame(),
+                    )[:, v_cols]
+                )
             r, J = np.concatenate(r), np.vstack(J)
             # a stance leg leaves one freedom (pelvis height against its knee): the pitch joints
             # and height are pulled toward the reference within it, the rolls are not
@@ -181,8 +185,10 @@ class _RollIK:
             if np.max(np.abs(r)) < tol and np.max(np.abs(pull)) < tol:
                 return q
             q[q_cols] += pinv @ r + pull
-        raise SwayUnreachable(f"3D sway: feet cannot be kept on their tracks (pose error {np.max(np.abs(r)):.2e}); "
-                           f"sway amplitude too large for the legs?")
+        raise SwayUnreachable(
+            f"3D sway: feet cannot be kept on their tracks (pose error {np.max(np.abs(r)):.2e}); "
+            f"sway amplitude too large for the legs?"
+        )
 
 
 TRACK_M = 0.045  # m, each foot's track sideways of the midline (under its hip)
@@ -223,8 +229,16 @@ def _differentiate(values, time, phase):
     return out
 
 
-def build_gait_3d(gait: Gait, config: BipedConfig, *, amplitude_m: float, swing_powered=("ankle_pitch",),
-                  passive_powered=(), lateral: str = "load-share", frontal_springs: str = "designed") -> Gait3D:
+def build_gait_3d(
+    gait: Gait,
+    config: BipedConfig,
+    *,
+    amplitude_m: float,
+    swing_powered=("ankle_pitch",),
+    passive_powered=(),
+    lateral: str = "load-share",
+    frontal_springs: str = "designed",
+) -> Gait3D:
     """The 3D motion of `gait` with sway amplitude A (pelvis, m), and the motor torques of each mode.
 
     lateral "load-share": in DSP the sideways path follows `lateral_com_path` (the ZMP between
@@ -246,8 +260,9 @@ def build_gait_3d(gait: Gait, config: BipedConfig, *, amplitude_m: float, swing_
         reach = _com_per_sway(ik, flats, targets, amplitude_m)
         com_z = float(np.mean([_com(ik.plant, ik.context, flat)[2] for flat in flats[::10]]))
         handover = config.controller.handover_fraction_of_cycle * gait.step_duration
-        times, xc, _, _ = lateral_com_path(gait, amplitude_m * reach[gait.phase > 0],
-                                           config.foot.width_m / 2, TRACK_M, com_z, handover_s=handover)
+        times, xc, _, _ = lateral_com_path(
+            gait, amplitude_m * reach[gait.phase > 0], config.foot.width_m / 2, TRACK_M, com_z, handover_s=handover
+        )
         dsp = gait.phase > 0
         delta[dsp] = np.interp(gait.time[dsp], times, xc) / reach[dsp]
     Q = np.zeros((N, plant.num_positions()))
@@ -276,27 +291,41 @@ def build_gait_3d(gait: Gait, config: BipedConfig, *, amplitude_m: float, swing_
     if frontal_springs == "designed":
         bare = dc.replace(gait.springs, stiffness=gait.springs.stiffness | {k: 0.0 for k in ROLL_YAW})
         tau0, _, _, on0 = _torques(handles, config, gait, Q, V, A, mode="semi-active", springs=bare, **kw)
-        springs = design_frontal_springs(bare, names, Q[:, jq], tau0, on0, gait.time,
-                                         config.springs.stiffness_bounds_Nm_per_rad)
+        springs = design_frontal_springs(
+            bare, names, Q[:, jq], tau0, on0, gait.time, config.springs.stiffness_bounds_Nm_per_rad
+        )
         info["J_without_frontal_springs"] = _effort(tau0, gait.time)
     taus, residuals, wrenches, on = {}, {}, {}, {}
     for mode in MODES_3D:
-        taus[mode], residuals[mode], wrenches[mode], on[mode] = _torques(handles, config, gait, Q, V, A, mode=mode,
-                                                                      springs=springs, **kw)
+        taus[mode], residuals[mode], wrenches[mode], on[mode] = _torques(
+            handles, config, gait, Q, V, A, mode=mode, springs=springs, **kw
+        )
     info["J"] = {mode: _effort(taus[mode], gait.time) for mode in taus}
-    return Gait3D(Q, V, A, Q[:, jq], V[:, jv], taus, residuals, wrenches, on, float(amplitude_m), names, springs,
-                  info)
+    return Gait3D(Q, V, A, Q[:, jq], V[:, jv], taus, residuals, wrenches, on, float(amplitude_m), names, springs, info)
 
 
 def walking_gait_3d(gait: Gait, config: BipedConfig) -> Gait3D:
     """The Gait3D that `compare --dim 3d` walks when given none: the default sway, the Gait's swing
     motors, and the passive leg's roll and yaw motors on (`PASSIVE_POWERED_3D`)."""
-    return build_gait_3d(gait, config, amplitude_m=SWAY_AMPLITUDE_M, swing_powered=gait.passive_motors(0),
-                         passive_powered=PASSIVE_POWERED_3D)
+    return build_gait_3d(
+        gait,
+        config,
+        amplitude_m=SWAY_AMPLITUDE_M,
+        swing_powered=gait.passive_motors(0),
+        passive_powered=PASSIVE_POWERED_3D,
+    )
 
 
-def optimize_sway(gait: Gait, config: BipedConfig, *, bounds=(0.02, 0.06), step_m: float = 0.005,
-                  tolerance_m: float = 0.001, progress: bool = True, **build_kw):
+def optimize_sway(
+    gait: Gait,
+    config: BipedConfig,
+    *,
+    bounds=(0.02, 0.06),
+    step_m: float = 0.005,
+    tolerance_m: float = 0.001,
+    progress: bool = True,
+    **build_kw,
+):
     """The sway amplitude A (m) of least semi-active int u^2 dt whose 3D gait passes the 3D
     evaluator in both modes with a ZMP margin of at least `optimization.zmp_margin_m`: a grid
     over `bounds` every `step_m`, then bisection to `tolerance_m` toward the infeasible
@@ -328,8 +357,9 @@ def optimize_sway(gait: Gait, config: BipedConfig, *, bounds=(0.02, 0.06), step_
     ok = [a for a, t in tried.items() if t[1]]
     if not ok:
         worst = min(tried.items(), key=lambda kv: kv[0])
-        raise SwayUnreachable(f"3D sway: no amplitude in [{lo}, {hi}] m passes the 3D evaluator "
-                              f"(at {worst[0]} m: {worst[1][2]})")
+        raise SwayUnreachable(
+            f"3D sway: no amplitude in [{lo}, {hi}] m passes the 3D evaluator (at {worst[0]} m: {worst[1][2]})"
+        )
     best = min(ok, key=lambda a: tried[a][0])
     below = [a for a in tried if a < best and not tried[a][1]]
     if below:  # the best sits on the feasibility edge: close in on it
@@ -354,8 +384,10 @@ def posture_rolls_vs_table_ii(gait: Gait, g3: Gait3D, config: BipedConfig) -> di
     for posture, i in ((1, 0), (3, int(gait.phase_slice(0)[-1]))):
         table = getattr(config.postures, f"posture{posture}")
         row = {}
-        for symbol, joint, paper in (("theta1_r", "left_ankle_roll", table.theta1_roll_deg),
-                                     ("theta3_r", "left_hip_roll", table.theta3_roll_deg)):
+        for symbol, joint, paper in (
+            ("theta1_r", "left_ankle_roll", table.theta1_roll_deg),
+            ("theta3_r", "left_hip_roll", table.theta3_roll_deg),
+        ):
             ours = abs(math.degrees(float(g3.joints[i, names.index(joint)])))
             row[symbol] = {"ours_deg": ours, "table_ii_deg": abs(paper), "difference_deg": ours - abs(paper)}
         out[f"posture{posture}"] = row
@@ -383,13 +415,3 @@ def design_frontal_springs(springs: SpringSet, names, joints, tau_without, power
         den = np.trapezoid(np.sum(d * d, axis=1), time)
         stiffness[kind] = float(np.clip(num / den, lo, hi)) if den > 0 else float(lo)
     return dc.replace(springs, stiffness=stiffness)
-
-
-
-
-
-
-
-
-
-

@@ -3,16 +3,24 @@ with friction cones and each foot's CoP in its sole (`_wrench_qp`); and the 3D e
 
 from __future__ import annotations
 
-from biped_drake.gait3d import ROLL_YAW, Gait3D
-
 import dataclasses as dc
 import math
+
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
+
 from biped_drake.config import LEGS, BipedConfig, joint_damping
 from biped_drake.gait import ACTIVE_LEG, Gait
+from biped_drake.gait3d import ROLL_YAW, Gait3D
 from biped_drake.model.plant import make_biped_plant
 from biped_drake.model.springs import SpringSet, spring_generalized_force
+
+
+class FrontalError(RuntimeError):
+    """The 3D gait cannot be built (a solver failure; see SwayUnreachable)."""
+
+
+LATERAL_FORCE_COST_N = 5.0  # N: a sideways force of f_z / 5 on a foot costs as much as 1 N*m of torque
 
 
 @dc.dataclass
@@ -62,22 +70,33 @@ def _wrench_qp(M, b, n_u, n_r, design, foot: _FootLimits, *, time, phase):
     prog.AddLinearEqualityConstraint(M, b, x)
     prog.AddQuadraticCost(2 * np.eye(n_u), np.zeros(n_u), x[:n_u])
     if n_r:
-        prog.AddQuadraticCost(2 * PASSIVE_TORQUE_WEIGHT**2 * np.eye(n_r), np.zeros(n_r), x[n_u:n_u + n_r])
+        prog.AddQuadraticCost(2 * PASSIVE_TORQUE_WEIGHT**2 * np.eye(n_r), np.zeros(n_r), x[n_u : n_u + n_r])
     prog.AddLinearCost(SLACK_COST * s)
     prog.AddBoundingBoxConstraint(0.0, np.inf, s)
     h, cx, cy = foot.ankle_height_m, foot.half_width_m, foot.half_length_m
     for j, F_design in enumerate(design):
-        F = x[n_u + n_r + 6 * j: n_u + n_r + 6 * (j + 1)]
+        F = x[n_u + n_r + 6 * j : n_u + n_r + 6 * (j + 1)]
         mx, my, mz, fx, fy, fz = F
         fz_design = max(F_design[5], 0.1)
         # a sideways force costs by the friction it uses (f_x / f_z)
-        D = np.array([SAGITTAL_WRENCH_WEIGHT, LATERAL_MOMENT_WEIGHT, LATERAL_MOMENT_WEIGHT,
-                      LATERAL_FORCE_COST_N / fz_design, SAGITTAL_WRENCH_WEIGHT, SAGITTAL_WRENCH_WEIGHT])
+        D = np.array(
+            [
+                SAGITTAL_WRENCH_WEIGHT,
+                LATERAL_MOMENT_WEIGHT,
+                LATERAL_MOMENT_WEIGHT,
+                LATERAL_FORCE_COST_N / fz_design,
+                SAGITTAL_WRENCH_WEIGHT,
+                SAGITTAL_WRENCH_WEIGHT,
+            ]
+        )
         prog.AddQuadraticErrorCost(np.diag(D**2), F_design, F)
         prog.AddLinearConstraint(fz + s >= 0)
         # (mu f_z + s, f_x, f_y) in the Lorentz cone
-        prog.AddLorentzConeConstraint(np.array([[0, 0, 0, 0, 0, foot.mu, 1], [0, 0, 0, 1, 0, 0, 0],
-                                                [0, 0, 0, 0, 1, 0, 0]], float), np.zeros(3), np.r_[F, s])
+        prog.AddLorentzConeConstraint(
+            np.array([[0, 0, 0, 0, 0, foot.mu, 1], [0, 0, 0, 1, 0, 0, 0], [0, 0, 0, 0, 1, 0, 0]], float),
+            np.zeros(3),
+            np.r_[F, s],
+        )
         if not foot.per_foot_cop:
             continue
         # CoP (sideways -(m_y + h f_x) / f_z, forward (m_x - h f_y) / f_z) inside the sole
@@ -87,13 +106,26 @@ def _wrench_qp(M, b, n_u, n_r, design, foot: _FootLimits, *, time, phase):
         prog.AddLinearConstraint(-(mx - h * fy) <= cy * fz + s)
     result = ClarabelSolver().Solve(prog)
     if not result.is_success():
-        raise FrontalError(f"3D torques: the wrench QP failed at t = {time:.3f} s ({('SSP', 'DSP1', 'DSP2')[phase]}): "
-                           f"{result.get_solution_result()}")
+        raise FrontalError(
+            f"3D torques: the wrench QP failed at t = {time:.3f} s ({('SSP', 'DSP1', 'DSP2')[phase]}): "
+            f"{result.get_solution_result()}"
+        )
     return result.GetSolution(x)
 
 
-def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, swing_powered, passive_powered,
-             springs: SpringSet | None = None):
+def _torques(
+    handles,
+    config: BipedConfig,
+    gait: Gait,
+    Q,
+    V,
+    A,
+    *,
+    mode: str,
+    swing_powered,
+    passive_powered,
+    springs: SpringSet | None = None,
+):
     """Eq. (2) in 3D per sample: M a + C v - tau_g + damping - springs = B u + sum J_i^T F_i over
     the feet on the floor, u on that mode's powered motors, solved by `_wrench_qp`: the least
     torque with each foot's wrench near the sagittal gait's (m_x, f_y, f_z at the ankle) and
@@ -123,8 +155,11 @@ def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, sw
         plant.SetVelocities(context, V[i])
         forces.SetZero()
         # CalcInverseDynamics with no applied forces is M a + C v; gravity, damping, springs added here
-        b = plant.CalcInverseDynamics(context, A[i], forces) - plant.CalcGravityGeneralizedForces(context) \
+        b = (
+            plant.CalcInverseDynamics(context, A[i], forces)
+            - plant.CalcGravityGeneralizedForces(context)
             + damping * V[i]
+        )
         if mode == "semi-active":
             b = b - spring_generalized_force(handles, Q[i], springs if springs is not None else gait.springs)
         p = int(gait.phase[i])
@@ -137,8 +172,12 @@ def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, sw
             if p == 0:
                 on |= np.array([k in swing_powered for k in kind])
         b[jv] += (joint_damping(config, on) - config.robot.joint_damping_Nms_per_rad) * V[i][jv]  # the back-EMF's part
-        Js = [plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, frames[leg], np.zeros(3),
-                                                plant.world_frame(), plant.world_frame()) for leg in support]
+        Js = [
+            plant.CalcJacobianSpatialVelocity(
+                context, JacobianWrtVariable.kV, frames[leg], np.zeros(3), plant.world_frame(), plant.world_frame()
+            )
+            for leg in support
+        ]
         # an unpowered joint of a leg in the air has neither motor nor floor to balance its row:
         # that row is what the motion would need there (reported), the others are met exactly;
         # an unpowered joint of a leg on the floor gets a penalized torque (reported) should its
@@ -157,10 +196,10 @@ def _torques(handles, config: BipedConfig, gait: Gait, Q, V, A, *, mode: str, sw
         out[i, on] = x[:n_u]
         powered[i] = on
         x_motors = x.copy()
-        x_motors[n_u:n_u + n_r] = 0.0
+        x_motors[n_u : n_u + n_r] = 0.0
         res[i] = float(np.max(np.abs(M @ x_motors - b)))  # the passive torques the motion needs
         for j, leg in enumerate(support):
-            wrench[i, LEGS.index(leg)] = x[n_u + n_r + 6 * j: n_u + n_r + 6 * (j + 1)]
+            wrench[i, LEGS.index(leg)] = x[n_u + n_r + 6 * j : n_u + n_r + 6 * (j + 1)]
     return out, res, wrench, powered
 
 
@@ -208,8 +247,9 @@ def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "s
         if cops:
             zmp = np.average(np.array(cops), axis=0, weights=loads)
             yaw = [np.arctan2(X[leg].rotation().matrix()[1, 0], X[leg].rotation().matrix()[0, 0]) for leg in LEGS]
-            poly = support_polygon([X[leg].translation()[:2] for leg in LEGS], on[i], f.length_m / 2,
-                                   f.width_m / 2, yaw)
+            poly = support_polygon(
+                [X[leg].translation()[:2] for leg in LEGS], on[i], f.length_m / 2, f.width_m / 2, yaw
+            )
             in_window = gait.phase[i] == 0 and gait.time[i] < t1 + window
             (liftoff_margins if in_window else margins).append(polygon_margin(zmp, poly))
         if gait.phase[i] == 0 and t1 + 0.02 * span < gait.time[i] < t3 - 0.02 * span:
@@ -220,24 +260,28 @@ def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "s
     end = sign * np.r_[g3.joints[-1, n:], g3.joints[-1, :n]]
     periodicity = float(np.max(np.abs(end - g3.joints[0])))
     peak = float(np.max(np.abs(g3.tau[mode])))
-    report = {"max_friction_ratio": friction, "mu_s": f.mu_static, "min_normal_force_N": min_fz,
-              "min_zmp_margin_m": float(np.min(margins)), "liftoff_window_s": window,
-              "liftoff_min_zmp_margin_m": float(np.min(liftoff_margins)) if liftoff_margins else math.nan,
-              "min_cop_margin_m": float(np.min(cop_margins)), "min_clearance_m": clearance,
-              "periodicity_error_rad": periodicity, "max_passive_torque_Nm": float(np.max(g3.residual[mode])),
-              "max_active_torque_Nm": peak,
-              "max_passive_torque_ratio": float(np.max(g3.residual[mode])) / peak if peak > 0 else math.inf}
-    checks = [("friction", friction <= f.mu_static), ("normal force", min_fz >= 0.0),
-              ("ZMP", report["min_zmp_margin_m"] >= 0.0), ("clearance", clearance > 0.0),
-              ("periodicity", periodicity <= 1e-6)]
+    report = {
+        "max_friction_ratio": friction,
+        "mu_s": f.mu_static,
+        "min_normal_force_N": min_fz,
+        "min_zmp_margin_m": float(np.min(margins)),
+        "liftoff_window_s": window,
+        "liftoff_min_zmp_margin_m": float(np.min(liftoff_margins)) if liftoff_margins else math.nan,
+        "min_cop_margin_m": float(np.min(cop_margins)),
+        "min_clearance_m": clearance,
+        "periodicity_error_rad": periodicity,
+        "max_passive_torque_Nm": float(np.max(g3.residual[mode])),
+        "max_active_torque_Nm": peak,
+        "max_passive_torque_ratio": float(np.max(g3.residual[mode])) / peak if peak > 0 else math.inf,
+    }
+    checks = [
+        ("friction", friction <= f.mu_static),
+        ("normal force", min_fz >= 0.0),
+        ("ZMP", report["min_zmp_margin_m"] >= 0.0),
+        ("clearance", clearance > 0.0),
+        ("periodicity", periodicity <= 1e-6),
+    ]
     failing = [name for name, ok in checks if not ok]
     report["feasible"] = not failing
     report["first_failing_check"] = failing[0] if failing else None
     return report
-
-
-class FrontalError(RuntimeError):
-    """The 3D gait cannot be built (a solver failure; see SwayUnreachable)."""
-
-
-LATERAL_FORCE_COST_N = 5.0  # N: a sideways force of f_z / 5 on a foot costs as much as 1 N*m of torque

@@ -18,8 +18,12 @@ SOLVER_OPTIONS = {
     # optimality to 1e-4: forward-difference gradients (step 1e-6) are not exact to better than ~1e-5;
     # feasibility to 1e-7 (N, N*m, rad, m): tighter only makes SNOPT run to its iteration limit
     # polishing constraints that are met to far below their physical margins
-    "snopt": {"Major optimality tolerance": 1e-4, "Major feasibility tolerance": 1e-7,
-              "Major iterations limit": 300, "Iterations limit": 100000},
+    "snopt": {
+        "Major optimality tolerance": 1e-4,
+        "Major feasibility tolerance": 1e-7,
+        "Major iterations limit": 300,
+        "Iterations limit": 100000,
+    },
     "ipopt": {"tol": 1e-4, "constr_viol_tol": 1e-7, "max_iter": 300, "print_level": 0},
 }
 
@@ -33,8 +37,18 @@ class Outputs:
 class BatchedProblem:
     """min cost(x) s.t. lb <= g(x) <= ub, x_lo <= x <= x_hi, for `evaluate(X (B, n)) -> Outputs`."""
 
-    def __init__(self, evaluate: Callable[[np.ndarray], Outputs], n: int, lb, ub, *, x_lo=None, x_hi=None,
-                 step: float = 1e-6, scale=None):
+    def __init__(
+        self,
+        evaluate: Callable[[np.ndarray], Outputs],
+        n: int,
+        lb,
+        ub,
+        *,
+        x_lo=None,
+        x_hi=None,
+        step: float = 1e-6,
+        scale=None,
+    ):
         self.evaluate = evaluate
         self.n = n
         self.lb, self.ub = np.asarray(lb, float), np.asarray(ub, float)
@@ -56,9 +70,13 @@ class BatchedProblem:
             X = np.vstack([x, x + np.diag(self.step * self.scale)])
             out = self.evaluate(X)
             self.evaluations += 1
-            d = (self.step * self.scale)
-            self._value = (out.cost[0], (out.cost[1:] - out.cost[0]) / d,
-                           out.constraints[0], ((out.constraints[1:] - out.constraints[0]) / d[:, None]).T)
+            d = self.step * self.scale
+            self._value = (
+                out.cost[0],
+                (out.cost[1:] - out.cost[0]) / d,
+                out.constraints[0],
+                ((out.constraints[1:] - out.constraints[0]) / d[:, None]).T,
+            )
             self._key = key
         return self._value
 

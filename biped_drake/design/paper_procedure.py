@@ -6,14 +6,22 @@ optimal K and the phases re-solved."""
 
 from __future__ import annotations
 
-from biped_drake.design.engine import (FEASIBLE, Engine, StepOptimizationError, _phase_violation, measure,
-                                        solve_subset, zmp_failing_phases)
-
 import itertools
 import math
 import time
+
 import numpy as np
+
 from biped_drake.config import PITCH_JOINTS, BipedConfig
+from biped_drake.design.engine import (
+    FEASIBLE,
+    Engine,
+    StepOptimizationError,
+    _phase_violation,
+    measure,
+    solve_subset,
+    zmp_failing_phases,
+)
 from biped_drake.design.shooting import StepShooting
 from biped_drake.model.spring_sizing import with_appended_springs
 
@@ -35,8 +43,7 @@ def _paper_ssp(st: StepShooting, x, *, solver, log):
         # part 1: the hip, with the posture and non-sliding constraints
         x2, _, _ = solve_subset(st, x2, hip, ("SSP",), solver=solver, enforce_zmp=False, drop=("clearance",))
         # part 2: the other joints, with the clearance and non-sliding constraints
-        x2, _, _ = solve_subset(st, x2, rest, ("SSP",), solver=solver, enforce_zmp=False,
-                                drop=("posture 3",))
+        x2, _, _ = solve_subset(st, x2, rest, ("SSP",), solver=solver, enforce_zmp=False, drop=("posture 3",))
         theta = st.phases(x2[None])[0].q[0, :, 3:6]
         change = math.inf if previous is None else float(np.linalg.norm(theta - previous))
         previous = theta
@@ -53,13 +60,22 @@ def _paper_phases(st: StepShooting, x, *, solver, log):
     x, info = _paper_ssp(st, x, solver=solver, log=log)
     d1 = np.r_[L.columns(L.dsp1), L.columns(L.t4_state), L.columns(L.dsp1_ankle)]
     x, _, _ = solve_subset(st, x, d1, ("DSP1",), solver=solver, enforce_zmp=False)
-    x, _, _ = solve_subset(st, x, np.r_[L.columns(L.dsp2), L.columns(L.dsp2_ankle)], ("DSP2",), solver=solver,
-                           enforce_zmp=False)
+    x, _, _ = solve_subset(
+        st, x, np.r_[L.columns(L.dsp2), L.columns(L.dsp2_ankle)], ("DSP2",), solver=solver, enforce_zmp=False
+    )
     return x, info
 
 
-def optimize_paper(config: BipedConfig, *, solver: str | None = None, spring_mode: str = "linear",
-                   engine: Engine | None = None, log=print, progress: bool = True, free_rest_angles: bool = False):
+def optimize_paper(
+    config: BipedConfig,
+    *,
+    solver: str | None = None,
+    spring_mode: str = "linear",
+    engine: Engine | None = None,
+    log=print,
+    progress: bool = True,
+    free_rest_angles: bool = False,
+):
     """Section IV as written: K on the grid point by point (lowest J kept), rest angles by section
     V's rule, phases in sequence with ZMP relaxed, then the ZMP check and lengthening of the
     failing phase (re-solved at the best K), then composite springs by eq. (19).
@@ -79,8 +95,11 @@ def optimize_paper(config: BipedConfig, *, solver: str | None = None, spring_mod
     i_ssp, i_dsp = 0, 0
     best = None
     while best is None:
-        durations = (base[0] * o.ssp_lengthen_factors[i_ssp], base[1] * o.dsp_lengthen_factors[i_dsp],
-                     base[2] * o.dsp_lengthen_factors[i_dsp])
+        durations = (
+            base[0] * o.ssp_lengthen_factors[i_ssp],
+            base[1] * o.dsp_lengthen_factors[i_dsp],
+            base[2] * o.dsp_lengthen_factors[i_dsp],
+        )
         candidates = []
         bar = tqdm(grid, desc=f"K grid, SSP {durations[0]:.2f} s", disable=not progress, unit="K")
         for k in bar:
@@ -91,22 +110,35 @@ def optimize_paper(config: BipedConfig, *, solver: str | None = None, spring_mod
             candidates.append(m)
             bar.set_postfix(J=f"{m.J:.3g}", viol=f"{m.violation:.1e}")
         feasible = [m for m in candidates if m.violation <= FEASIBLE]
-        tried.append({"durations_s": list(durations), "grid_points": len(grid), "feasible_points": len(feasible),
-                      "J": min((m.J for m in feasible), default=None)})
-        log(f"  durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s: {len(feasible)} of "
-            f"{len(grid)} K points feasible with ZMP relaxed")
+        tried.append(
+            {
+                "durations_s": list(durations),
+                "grid_points": len(grid),
+                "feasible_points": len(feasible),
+                "J": min((m.J for m in feasible), default=None),
+            }
+        )
+        log(
+            f"  durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s: {len(feasible)} of "
+            f"{len(grid)} K points feasible with ZMP relaxed"
+        )
         if not feasible:
             if i_ssp + 1 < len(o.ssp_lengthen_factors):
                 i_ssp += 1
                 continue
             worst = min(candidates, key=lambda m: m.violation)
             worst.info = {"method": "paper", "durations_tried": tried, "free_rest_angles": free_rest_angles}
-            raise StepOptimizationError(f"paper method: no K on the grid gives a step on the lengthening schedule; "
-                                        f"least-violating constraint '{worst.worst}' by {worst.violation:.3g}", worst)
+            raise StepOptimizationError(
+                f"paper method: no K on the grid gives a step on the lengthening schedule; "
+                f"least-violating constraint '{worst.worst}' by {worst.violation:.3g}",
+                worst,
+            )
         chosen = min(feasible, key=lambda m: m.J)
         failing = zmp_failing_phases(chosen.shooting, chosen.x)
-        log(f"  lowest J = {chosen.J:.4g} at K = {chosen.shooting.spring_set(chosen.x).stiffness}; ZMP fails in "
-            f"{failing or 'no phase'}")
+        log(
+            f"  lowest J = {chosen.J:.4g} at K = {chosen.shooting.spring_set(chosen.x).stiffness}; ZMP fails in "
+            f"{failing or 'no phase'}"
+        )
         if not failing:
             best = chosen
             break
@@ -116,18 +148,27 @@ def optimize_paper(config: BipedConfig, *, solver: str | None = None, spring_mod
             i_dsp += 1
         else:
             chosen.info = {"method": "paper", "durations_tried": tried, "free_rest_angles": free_rest_angles}
-            raise StepOptimizationError(f"paper method: ZMP still fails in {', '.join(failing)} at the longest "
-                                        f"durations", chosen)
-        grid = [tuple(chosen.shooting.spring_set(chosen.x).stiffness[j] for j in PITCH_JOINTS)]  # re-solve at the best K
+            raise StepOptimizationError(
+                f"paper method: ZMP still fails in {', '.join(failing)} at the longest durations", chosen
+            )
+        grid = [
+            tuple(chosen.shooting.spring_set(chosen.x).stiffness[j] for j in PITCH_JOINTS)
+        ]  # re-solve at the best K
     if spring_mode == "composite":
         composite = with_appended_springs(config, best.shooting.spring_set(best.x), eng.postures)
         st = eng.shooting(composite, best.shooting.durations, free_rest_angles=free_rest_angles)
         x, _ = _paper_phases(st, best.x, solver=solver, log=log)
         best = measure(st, x, enforce_zmp=True)
-    best.info = {"method": "paper", "solver": solver, "spring_mode": spring_mode, "durations_tried": tried,
-                 "free_rest_angles": free_rest_angles,
-                 "wall_time_s": time.perf_counter() - start_time, "config_hash": config.hash(),
-                 "grid_values_Nm_per_rad": [float(v) for v in values]}
+    best.info = {
+        "method": "paper",
+        "solver": solver,
+        "spring_mode": spring_mode,
+        "durations_tried": tried,
+        "free_rest_angles": free_rest_angles,
+        "wall_time_s": time.perf_counter() - start_time,
+        "config_hash": config.hash(),
+        "grid_values_Nm_per_rad": [float(v) for v in values],
+    }
     if best.violation > FEASIBLE:
         raise StepOptimizationError(f"paper method: '{best.worst}' violated by {best.violation:.3g}", best)
     return best

@@ -76,8 +76,9 @@ class PlanarBiped:
                 assert isinstance(joint, RevoluteJoint), joint.name()
                 parent_body = joint.parent_body()
                 parent = index_of[roots[parent_body.index()].index()]
-                X_RP = plant.CalcRelativeTransform(context, roots[parent_body.index()].body_frame(),
-                                                   joint.frame_on_parent())
+                X_RP = plant.CalcRelativeTransform(
+                    context, roots[parent_body.index()].body_frame(), joint.frame_on_parent()
+                )
                 axis = joint.revolute_axis()
                 assert np.allclose(np.abs(axis), [1, 0, 0]) and np.allclose(X_RP.rotation().matrix(), np.eye(3))
                 assert np.allclose(joint.frame_on_child().GetFixedPoseInBodyFrame().GetAsMatrix4(), np.eye(4))
@@ -193,8 +194,11 @@ class PlanarBiped:
 
     def subtree_rows(self, q_indices):
         """Groups whose motion a joint in q_indices moves (its subtree), and their ancestors."""
-        moved = [g for g in range(self.G) if any(self.groups[k].q_index in q_indices and self.groups[k].parent >= 0
-                                                  for k in self.path[g])]
+        moved = [
+            g
+            for g in range(self.G)
+            if any(self.groups[k].q_index in q_indices and self.groups[k].parent >= 0 for k in self.path[g])
+        ]
         needed = sorted({k for g in moved for k in self.path[g]})
         return moved, needed
 
@@ -207,8 +211,11 @@ class PlanarBiped:
         origins = np.zeros(q.shape[:-1] + (self.G, 2))
         for g in needed:
             grp = self.groups[g]
-            origins[..., g, :] = (q[..., 0:2] if grp.parent < 0 else
-                                  origins[..., grp.parent, :] + rotate(alpha[..., grp.parent], grp.offset))
+            origins[..., g, :] = (
+                q[..., 0:2]
+                if grp.parent < 0
+                else origins[..., grp.parent, :] + rotate(alpha[..., grp.parent], grp.offset)
+            )
         rows = np.asarray(rows)
         Mr = np.zeros(q.shape[:-1] + (len(rows), self.nq))
         hr = np.zeros(q.shape[:-1] + (len(rows),))

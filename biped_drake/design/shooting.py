@@ -17,9 +17,7 @@ import math
 import numpy as np
 
 from biped_drake.config import PITCH_JOINTS, BipedConfig, added_powered_damping, joint_damping
-from biped_drake.model.motor import smooth_supply_power
 from biped_drake.design.planar import PlanarBiped
-from biped_drake.model.springs import SpringSet
 from biped_drake.design.stepmodel import (
     BASE,
     LEG_COLS,
@@ -32,6 +30,8 @@ from biped_drake.design.stepmodel import (
     ssp_solution,
     wrench_rows,
 )
+from biped_drake.model.motor import smooth_supply_power
+from biped_drake.model.springs import SpringSet
 
 
 class Layout:
@@ -43,8 +43,9 @@ class Layout:
     dsp2 = slice(30, 42)
     k = slice(42, 45)
 
-    def __init__(self, free_rest: bool, free_k_prime: bool = False, free_activation: bool = False,
-                 dsp_ankle: bool = False):
+    def __init__(
+        self, free_rest: bool, free_k_prime: bool = False, free_activation: bool = False, dsp_ankle: bool = False
+    ):
         self.rest = slice(45, 48) if free_rest else None
         end = 48 if free_rest else 45
         self.k_prime = slice(end, end + 3) if free_k_prime else None  # appended springs' k' (composite)
@@ -89,16 +90,31 @@ class PhaseArrays:
 class StepShooting:
     """The step problem for one config, durations and spring mode."""
 
-    def __init__(self, config: BipedConfig, planar: PlanarBiped, postures, springs: SpringSet, *,
-                 durations, effort_limits, free_rest_angles: bool = False, free_k_prime: bool = False,
-                 free_activation: bool = False, integration_step: float | None = None,
-                 dsp_samples: int | None = None):
+    def __init__(
+        self,
+        config: BipedConfig,
+        planar: PlanarBiped,
+        postures,
+        springs: SpringSet,
+        *,
+        durations,
+        effort_limits,
+        free_rest_angles: bool = False,
+        free_k_prime: bool = False,
+        free_activation: bool = False,
+        integration_step: float | None = None,
+        dsp_samples: int | None = None,
+    ):
         o = config.optimization
         self.config = config
-        self.model = StepModel(planar, damping_on=float(joint_damping(config, True)),
-                               damping_off=float(joint_damping(config, False)),
-                               ankle_height=config.foot.ankle_height_m, ankle_separation=config.timing.ankle_separation_m,
-                               foot_length=config.foot.length_m)
+        self.model = StepModel(
+            planar,
+            damping_on=float(joint_damping(config, True)),
+            damping_off=float(joint_damping(config, False)),
+            ankle_height=config.foot.ankle_height_m,
+            ankle_separation=config.timing.ankle_separation_m,
+            foot_length=config.foot.length_m,
+        )
         self.postures = postures
         self.springs = springs
         self.durations = tuple(float(d) for d in durations)
@@ -108,8 +124,10 @@ class StepShooting:
         self.layout = Layout(free_rest_angles, free_k_prime, free_activation, dsp_ankle=self.dsp_ankle_powered)
         # motors on in double support, by active leg: that leg's, and the passive ankle's if powered
         a = self.dsp_ankle_powered
-        self.dsp_powered = {"left": np.array([True, True, True, False, False, a]),
-                            "right": np.array([False, False, a, True, True, True])}
+        self.dsp_powered = {
+            "left": np.array([True, True, True, False, False, a]),
+            "right": np.array([False, False, a, True, True, True]),
+        }
         h = integration_step or o.integration_step_s
         self.t_ssp = ssp_grid(self.durations[0], h)
         self.n_ssp = len(self.t_ssp) - 1
@@ -166,8 +184,9 @@ class StepShooting:
         return sp
 
     def spring_set(self, x) -> SpringSet:
-        s = SpringSet(self.springs.mode, dict(self.springs.stiffness), dict(self.springs.rest_rad),
-                      dict(self.springs.appended))
+        s = SpringSet(
+            self.springs.mode, dict(self.springs.stiffness), dict(self.springs.rest_rad), dict(self.springs.appended)
+        )
         for i, j in enumerate(PITCH_JOINTS):
             s.stiffness[j] = float(x[self.layout.k][i])
             if self.layout.rest is not None:
@@ -180,8 +199,11 @@ class StepShooting:
 
     def _times(self):
         d1, d2, d3 = self.durations
-        return {"SSP": self.t_ssp, "DSP1": d1 + np.linspace(0, d2, self.n_dsp),
-                "DSP2": d1 + d2 + np.linspace(0, d3, self.n_dsp)}
+        return {
+            "SSP": self.t_ssp,
+            "DSP1": d1 + np.linspace(0, d2, self.n_dsp),
+            "DSP2": d1 + d2 + np.linspace(0, d3, self.n_dsp),
+        }
 
     # --- the three phases ---------------------------------------------------------------------
     def phases(self, X) -> list[PhaseArrays]:
@@ -193,8 +215,15 @@ class StepShooting:
         zero = np.zeros((B, 3))
         out = []
         # SSP: left leg from posture 1 to 3, right leg swings
-        th, thd, thdd = poly_eval(self.basis_ssp, np.tile(self.q1[3:6], (B, 1)), zero, np.tile(self.q3[3:6], (B, 1)),
-                                  zero, X[:, L.ssp].reshape(B, 3, 4), self.durations[0])
+        th, thd, thdd = poly_eval(
+            self.basis_ssp,
+            np.tile(self.q1[3:6], (B, 1)),
+            zero,
+            np.tile(self.q3[3:6], (B, 1)),
+            zero,
+            X[:, L.ssp].reshape(B, 3, 4),
+            self.durations[0],
+        )
         # the SSP depends on its own coefficients and the springs only: integrate unique rows
         first, inverse = _unique_rows(X, np.r_[L.columns(L.ssp), L.spring_columns()])
         sub = sp.rows(first)
@@ -207,19 +236,37 @@ class StepShooting:
         ankle1, ankle2 = L.columns(L.dsp1_ankle), L.columns(L.dsp2_ankle)
         first, inverse = _unique_rows(X, np.r_[L.columns(L.dsp1), L.columns(L.t4_state), L.spring_columns(), ankle1])
         s4, n = X[first][:, L.t4_state], len(first)
-        th, thd, thdd = poly_eval(self.basis_dsp, np.tile(self.q3[3:6], (n, 1)), zero[:n], s4[:, :3], s4[:, 3:],
-                                  X[first][:, L.dsp1].reshape(n, 3, 4), self.durations[1])
-        d1 = [None if a is None else a[inverse] for a in self._dsp(th, thd, thdd, "left", 0.0, self.spacing,
-                                                                    sp.rows(first), self._ankle(X[first], ankle1))]
+        th, thd, thdd = poly_eval(
+            self.basis_dsp,
+            np.tile(self.q3[3:6], (n, 1)),
+            zero[:n],
+            s4[:, :3],
+            s4[:, 3:],
+            X[first][:, L.dsp1].reshape(n, 3, 4),
+            self.durations[1],
+        )
+        d1 = [
+            None if a is None else a[inverse]
+            for a in self._dsp(th, thd, thdd, "left", 0.0, self.spacing, sp.rows(first), self._ankle(X[first], ankle1))
+        ]
         out.append(PhaseArrays("DSP1", self.times["DSP1"], *d1[:6], self.dsp_powered["left"], d1[6]))
         # DSP2: right leg active from its t4 state (continuity) to posture 5, left leg passive
         first, inverse = _unique_rows(X, np.r_[L.columns(L.dsp2), L.columns(L.t4_state), L.spring_columns(), ankle2])
         n = len(first)
         q4, v4 = d1[0][first, -1], d1[1][first, -1]
-        th, thd, thdd = poly_eval(self.basis_dsp, q4[:, 6:9], v4[:, 6:9], np.tile(self.q5[6:9], (n, 1)), zero[:n],
-                                  X[first][:, L.dsp2].reshape(n, 3, 4), self.durations[2])
-        d2 = [None if a is None else a[inverse] for a in self._dsp(th, thd, thdd, "right", self.spacing, 0.0,
-                                                                    sp.rows(first), self._ankle(X[first], ankle2))]
+        th, thd, thdd = poly_eval(
+            self.basis_dsp,
+            q4[:, 6:9],
+            v4[:, 6:9],
+            np.tile(self.q5[6:9], (n, 1)),
+            zero[:n],
+            X[first][:, L.dsp2].reshape(n, 3, 4),
+            self.durations[2],
+        )
+        d2 = [
+            None if a is None else a[inverse]
+            for a in self._dsp(th, thd, thdd, "right", self.spacing, 0.0, sp.rows(first), self._ankle(X[first], ankle2))
+        ]
         out.append(PhaseArrays("DSP2", self.times["DSP2"], *d2[:6], self.dsp_powered["right"], d2[6]))
         for ph in out:
             ph.spring_tau = sp.torque(ph.q[..., 3:])
@@ -279,7 +326,7 @@ class StepShooting:
         if self.cost == "powered_torque_squared":  # the same motion, springs removed, every driver on
             unpowered = (~ph.powered).astype(float)
             tau = ph.tau - ph.spring_tau + self.added_powered_damping * ph.v[..., 3:] * unpowered
-            return np.sum(tau ** 2, axis=-1)
+            return np.sum(tau**2, axis=-1)
         return np.sum(ph.tau[..., ph.powered] ** 2, axis=-1)
 
     def outputs(self, X, *, enforce_zmp: bool = True):
@@ -313,8 +360,9 @@ class StepShooting:
                 add(f"{ph.name}: {leg} friction", 0.95 * self.mu * f[..., 2] - np.abs(f[..., 1]), 0.0)
                 if ph.name == "SSP" or self.zmp_rule == "per_foot":
                     # CoP inside the sole, as a wrench inequality: |m_x - h f_y| <= (L/2) f_z (N*m)
-                    margin = ((self.model.foot_half - self.zmp_margin) * f[..., 2]
-                              - np.abs(f[..., 0] - self.model.ankle_z * f[..., 1]))
+                    margin = (self.model.foot_half - self.zmp_margin) * f[..., 2] - np.abs(
+                        f[..., 0] - self.model.ankle_z * f[..., 1]
+                    )
                     if ph.name == "SSP":
                         margin = np.where(t[None, :] < self.window, 1.0, margin)
                     add(f"{ph.name}: {leg} centre of pressure", margin, 0.0 if enforce_zmp else -np.inf)
@@ -340,7 +388,7 @@ class StepShooting:
         sole = origins[..., self.model.foot["right"], 1] - self.model.ankle_z
         s = ssp.time / ssp.time[-1]
         clear = (sole - self.clearance * np.sin(np.pi * s) ** 2)[:, 1:-1]
-        add("SSP: swing foot clearance", clear[:, ::max(1, self.ssp_stride // 2)], 0.0)
+        add("SSP: swing foot clearance", clear[:, :: max(1, self.ssp_stride // 2)], 0.0)
         G = np.concatenate(g, axis=1)
         lower = np.concatenate(lo)
         upper = np.concatenate(up)

@@ -3,17 +3,35 @@ enforced, warm-started from a sequential solve; the phases lengthened while no s
 
 from __future__ import annotations
 
-from biped_drake.design.engine import (FEASIBLE, Engine, StepOptimizationError, _closest, _composite_resolve,
-                                        _solve_all, _solve_enforced, zmp_failing_phases)
-
 import time
+
 import numpy as np
+
 from biped_drake.config import BipedConfig
+from biped_drake.design.engine import (
+    FEASIBLE,
+    Engine,
+    StepOptimizationError,
+    _closest,
+    _composite_resolve,
+    _solve_all,
+    _solve_enforced,
+    zmp_failing_phases,
+)
 
 
-def optimize_simultaneous(config: BipedConfig, *, solver: str | None = None, spring_mode: str = "linear",
-                          free_rest_angles: bool = True, seed: int = 0, starts: int = 1, warm_start=None,
-                          engine: Engine | None = None, log=print):
+def optimize_simultaneous(
+    config: BipedConfig,
+    *,
+    solver: str | None = None,
+    spring_mode: str = "linear",
+    free_rest_angles: bool = True,
+    seed: int = 0,
+    starts: int = 1,
+    warm_start=None,
+    engine: Engine | None = None,
+    log=print,
+):
     """Whole step, K (and rest angles) in one program, ZMP enforced; returns a StepSolution.
 
     Durations follow section IV's rule: start from the config's, lengthen the SSP (next
@@ -40,13 +58,16 @@ def optimize_simultaneous(config: BipedConfig, *, solver: str | None = None, spr
     best = None
     evaluations = 0
     while True:
-        durations = (base[0] * o.ssp_lengthen_factors[i_ssp], base[1] * o.dsp_lengthen_factors[i_dsp],
-                     base[2] * o.dsp_lengthen_factors[i_dsp])
+        durations = (
+            base[0] * o.ssp_lengthen_factors[i_ssp],
+            base[1] * o.dsp_lengthen_factors[i_dsp],
+            base[2] * o.dsp_lengthen_factors[i_dsp],
+        )
         st = eng.shooting(springs, durations, free_rest_angles=free_rest_angles)
         if x is None or len(x) != st.layout.size:
             x0 = st.initial_parameters()
             if x is not None:
-                x0[:min(len(x), 45)] = x[:min(len(x), 45)]
+                x0[: min(len(x), 45)] = x[: min(len(x), 45)]
             x = x0
         results = []
         for start in range(starts):
@@ -57,29 +78,34 @@ def optimize_simultaneous(config: BipedConfig, *, solver: str | None = None, spr
                 # a warm start that already meets the ZMP goes straight to the full problem
                 direct, m2, n2 = _solve_all(st, xs, solver=solver, enforce_zmp=True)
                 evaluations += n2
-                log(f"  durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s, warm start: "
+                log(
+                    f"  durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s, warm start: "
                     f"J = {m2.J:.4g}, worst violation {m2.violation:.2e} ({m2.worst}) "
-                    f"[{n2} evaluations, {time.perf_counter() - start_time:.0f} s]")
+                    f"[{n2} evaluations, {time.perf_counter() - start_time:.0f} s]"
+                )
                 if m2.violation <= FEASIBLE:
                     results.append((m2, m2))
                     continue
             relaxed, m1, n1 = _solve_all(st, xs, solver=solver, enforce_zmp=False)
             evaluations += n1
-            log(f"  durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s, start {start}: "
+            log(
+                f"  durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s, start {start}: "
                 f"ZMP relaxed J = {m1.J:.4g}, worst violation {m1.violation:.2e} ({m1.worst}) "
-                f"[{n1} evaluations, {time.perf_counter() - start_time:.0f} s]")
+                f"[{n1} evaluations, {time.perf_counter() - start_time:.0f} s]"
+            )
             if m1.violation > FEASIBLE:
                 results.append((m1, None))
                 continue
             final, m2, n2, path = _solve_enforced(st, relaxed, solver=solver)
             evaluations += n2
             how = "" if len(path) == 1 else f" (CoP margin homotopy {', '.join(f'{1e3 * h:g}' for h in path)} mm)"
-            log(f"  ... ZMP enforced{how} J = {m2.J:.4g}, worst violation {m2.violation:.2e} ({m2.worst}) "
-                f"[{n2} evaluations, {time.perf_counter() - start_time:.0f} s]")
+            log(
+                f"  ... ZMP enforced{how} J = {m2.J:.4g}, worst violation {m2.violation:.2e} ({m2.worst}) "
+                f"[{n2} evaluations, {time.perf_counter() - start_time:.0f} s]"
+            )
             results.append((m1, m2))
         ok = [m2 for _, m2 in results if m2 is not None and m2.violation <= FEASIBLE]
-        tried.append({"durations_s": list(durations), "feasible": bool(ok),
-                      "J": min((m.J for m in ok), default=None)})
+        tried.append({"durations_s": list(durations), "feasible": bool(ok), "J": min((m.J for m in ok), default=None)})
         if ok:
             best = min(ok, key=lambda m: m.J)
             break
@@ -105,16 +131,27 @@ def optimize_simultaneous(config: BipedConfig, *, solver: str | None = None, spr
             else:
                 break
     wall = time.perf_counter() - start_time
-    info = {"method": "simultaneous", "solver": solver, "seed": seed, "starts": starts,
-            "spring_mode": spring_mode, "free_rest_angles": free_rest_angles, "durations_tried": tried,
-            "wall_time_s": wall, "evaluations": evaluations, "config_hash": config.hash()}
+    info = {
+        "method": "simultaneous",
+        "solver": solver,
+        "seed": seed,
+        "starts": starts,
+        "spring_mode": spring_mode,
+        "free_rest_angles": free_rest_angles,
+        "durations_tried": tried,
+        "wall_time_s": wall,
+        "evaluations": evaluations,
+        "config_hash": config.hash(),
+    }
     if best is None:
         enforced = [m2 for _, m2 in results if m2 is not None]
         worst = min(enforced or [m1 for m1, _ in results], key=lambda m: m.violation)
         worst.info = info
         raise StepOptimizationError(
             f"no feasible step within the lengthening schedule: worst constraint '{worst.worst}' "
-            f"violated by {worst.violation:.3g}", worst)
+            f"violated by {worst.violation:.3g}",
+            worst,
+        )
     if spring_mode == "composite":
         info["linear_J"] = best.J
         best, info["composite_starts"] = _composite_resolve(eng, best, solver=solver, log=log)

@@ -68,9 +68,11 @@ class SpringParams:
 
     def torque(self, theta):
         """tau_k (eq. 18) for the six joints; theta (B, ..., 6) -> (B, ..., 6)."""
+
         def per_joint(x):
             x = x[:, KIND_INDEX]
             return x.reshape((x.shape[0],) + (1,) * (theta.ndim - 2) + (6,))
+
         tau = per_joint(self.k) * (theta - per_joint(self.rest))
         side = per_joint(self.side)
         engaged = np.maximum(0.0, side * (theta - per_joint(self.activation)))
@@ -83,23 +85,36 @@ class SpringParams:
     @classmethod
     def from_spring_set(cls, springs, batch: int = 1) -> "SpringParams":
         ap = springs.appended if springs.mode == "composite" else {}
+
         def arr(f):
             return np.tile(np.array([f(j) for j in PITCH_JOINTS], dtype=float), (batch, 1))
+
         if springs.mode == "none":
             zero = np.zeros((batch, 3))
             return cls(zero, zero, zero, zero, np.ones((batch, 3)))
-        return cls(arr(lambda j: springs.stiffness[j]), arr(lambda j: springs.rest_rad[j]),
-                   arr(lambda j: ap[j].k_prime_Nm_per_rad if j in ap else 0.0),
-                   arr(lambda j: ap[j].activation_rad if j in ap else 0.0),
-                   arr(lambda j: ap[j].side if j in ap else 1.0))
+        return cls(
+            arr(lambda j: springs.stiffness[j]),
+            arr(lambda j: springs.rest_rad[j]),
+            arr(lambda j: ap[j].k_prime_Nm_per_rad if j in ap else 0.0),
+            arr(lambda j: ap[j].activation_rad if j in ap else 0.0),
+            arr(lambda j: ap[j].side if j in ap else 1.0),
+        )
 
 
 # --- the step ---------------------------------------------------------------------------------
 class StepModel:
     """Kinematics and dynamics of one semi-active step, batched."""
 
-    def __init__(self, planar: PlanarBiped, *, damping_on: float, damping_off: float, ankle_height: float,
-                 ankle_separation: float, foot_length: float):
+    def __init__(
+        self,
+        planar: PlanarBiped,
+        *,
+        damping_on: float,
+        damping_off: float,
+        ankle_height: float,
+        ankle_separation: float,
+        foot_length: float,
+    ):
         self.pb = planar
         self.b_on = damping_on  # N*m*s/rad, a joint whose motor driver is on (config.joint_damping)
         self.b_off = damping_off  # N*m*s/rad, a joint whose driver is off
@@ -146,8 +161,9 @@ class StepModel:
         alpha, origins, _ = frames if frames is not None else self.pb.frames(q)
         g = self.foot[leg]
         p = origins[..., g, :]
-        J = np.concatenate([np.broadcast_to(self.pb.A[g], q.shape)[..., None, :],
-                            self.pb.point_jacobian(g, p, origins)], axis=-2)
+        J = np.concatenate(
+            [np.broadcast_to(self.pb.A[g], q.shape)[..., None, :], self.pb.point_jacobian(g, p, origins)], axis=-2
+        )
         return J, p
 
     def contact_bias(self, q, v, leg, frames):

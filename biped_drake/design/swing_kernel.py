@@ -33,19 +33,52 @@ class SwingTables:
         self.path = np.full((len(g), depth), -1, dtype=np.int64)
         self.path_len = np.array([len(p) for p in planar.path], dtype=np.int64)
         for i, p in enumerate(planar.path):
-            self.path[i, :len(p)] = p
+            self.path[i, : len(p)] = p
         self.moved = np.array(moved, dtype=np.int64)
         self.needed = np.array(needed, dtype=np.int64)
         self.rows = np.asarray(rows, dtype=np.int64)
 
     def args(self):
-        return (self.parent, self.q_index, self.sign, self.offset, self.com, self.mass, self.inertia, self.A,
-                self.path, self.path_len, self.moved, self.needed, self.rows)
+        return (
+            self.parent,
+            self.q_index,
+            self.sign,
+            self.offset,
+            self.com,
+            self.mass,
+            self.inertia,
+            self.A,
+            self.path,
+            self.path_len,
+            self.moved,
+            self.needed,
+            self.rows,
+        )
 
 
 @numba.njit(cache=True)
-def _derivative(qs, vs, as_, x, spring, damping, parent, q_index, sign, offset, com, mass, inertia, A, path,
-                path_len, moved, needed, rows, out):
+def _derivative(
+    qs,
+    vs,
+    as_,
+    x,
+    spring,
+    damping,
+    parent,
+    q_index,
+    sign,
+    offset,
+    com,
+    mass,
+    inertia,
+    A,
+    path,
+    path_len,
+    moved,
+    needed,
+    rows,
+    out,
+):
     """out (4,) = d/dt (hip, knee, hip rate, knee rate) of the swing leg; spring (10,) =
     [k_h, k_k, rest_h, rest_k, k'_h, k'_k, activation_h, activation_k, side_h, side_k]."""
     nq = 9
@@ -142,8 +175,28 @@ def _derivative(qs, vs, as_, x, spring, damping, parent, q_index, sign, offset, 
 
 
 @numba.njit(cache=True)
-def _rollout(qs, vs, as_, x0, h, spring, damping, parent, q_index, sign, offset, com, mass, inertia, A, path,
-             path_len, moved, needed, rows):
+def _rollout(
+    qs,
+    vs,
+    as_,
+    x0,
+    h,
+    spring,
+    damping,
+    parent,
+    q_index,
+    sign,
+    offset,
+    com,
+    mass,
+    inertia,
+    A,
+    path,
+    path_len,
+    moved,
+    needed,
+    rows,
+):
     B, n1 = qs.shape[0], qs.shape[1]
     X = np.zeros((B, n1, 4))
     f_now = np.zeros(4)
@@ -157,16 +210,76 @@ def _rollout(qs, vs, as_, x0, h, spring, damping, parent, q_index, sign, offset,
         X[b, 0] = x
         for k in range(n1 - 1):
             hk = h[k]
-            _derivative(qs[b, k], vs[b, k], as_[b, k], x, spring[b], damping, parent, q_index, sign, offset, com,
-                        mass, inertia, A, path, path_len, moved, needed, rows, f_now)
-            _derivative(qs[b, k + 1], vs[b, k + 1], as_[b, k + 1], x, spring[b], damping, parent, q_index, sign,
-                        offset, com, mass, inertia, A, path, path_len, moved, needed, rows, f_next)
+            _derivative(
+                qs[b, k],
+                vs[b, k],
+                as_[b, k],
+                x,
+                spring[b],
+                damping,
+                parent,
+                q_index,
+                sign,
+                offset,
+                com,
+                mass,
+                inertia,
+                A,
+                path,
+                path_len,
+                moved,
+                needed,
+                rows,
+                f_now,
+            )
+            _derivative(
+                qs[b, k + 1],
+                vs[b, k + 1],
+                as_[b, k + 1],
+                x,
+                spring[b],
+                damping,
+                parent,
+                q_index,
+                sign,
+                offset,
+                com,
+                mass,
+                inertia,
+                A,
+                path,
+                path_len,
+                moved,
+                needed,
+                rows,
+                f_next,
+            )
             for i in range(4):
                 for j in range(4):
                     xp[j] = x[j]
                 xp[i] += 1j * STEP
-                _derivative(qs[b, k + 1], vs[b, k + 1], as_[b, k + 1], xp, spring[b], damping, parent, q_index,
-                            sign, offset, com, mass, inertia, A, path, path_len, moved, needed, rows, f_pert)
+                _derivative(
+                    qs[b, k + 1],
+                    vs[b, k + 1],
+                    as_[b, k + 1],
+                    xp,
+                    spring[b],
+                    damping,
+                    parent,
+                    q_index,
+                    sign,
+                    offset,
+                    com,
+                    mass,
+                    inertia,
+                    A,
+                    path,
+                    path_len,
+                    moved,
+                    needed,
+                    rows,
+                    f_pert,
+                )
                 for j in range(4):
                     W[j, i] = -0.5 * hk * f_pert[j].imag / STEP
             for j in range(4):
@@ -182,21 +295,47 @@ def _rollout(qs, vs, as_, x0, h, spring, damping, parent, q_index, sign, offset,
 def spring_rows(springs, hip: int, knee: int) -> np.ndarray:
     """(B, 10) spring numbers of the swing hip and knee for the kernel (see `_derivative`)."""
     cols = [hip, knee]
-    return np.ascontiguousarray(np.concatenate(
-        [springs.k[:, cols], springs.rest[:, cols], springs.k_prime[:, cols], springs.activation[:, cols],
-         springs.side[:, cols]], axis=1), dtype=float)
+    return np.ascontiguousarray(
+        np.concatenate(
+            [
+                springs.k[:, cols],
+                springs.rest[:, cols],
+                springs.k_prime[:, cols],
+                springs.activation[:, cols],
+                springs.side[:, cols],
+            ],
+            axis=1,
+        ),
+        dtype=float,
+    )
 
 
 def derivative(tables: SwingTables, qs, vs, as_, x, spring, damping: float) -> np.ndarray:
     """The kernel's swing-state derivative (4,) at one state (for tests)."""
     out = np.zeros(4)
-    _derivative(np.asarray(qs, float), np.asarray(vs, float), np.asarray(as_, float), np.asarray(x, float),
-                np.asarray(spring, float), float(damping), *tables.args(), out)
+    _derivative(
+        np.asarray(qs, float),
+        np.asarray(vs, float),
+        np.asarray(as_, float),
+        np.asarray(x, float),
+        np.asarray(spring, float),
+        float(damping),
+        *tables.args(),
+        out,
+    )
     return out
 
 
 def rollout(tables: SwingTables, qs, vs, as_, x0, h, spring, damping: float) -> np.ndarray:
     """X (B, N+1, 4): the swing state on the grid (see `stepmodel.ssp_rollout`)."""
     c = np.ascontiguousarray
-    return _rollout(c(qs, dtype=float), c(vs, dtype=float), c(as_, dtype=float), c(x0, dtype=float),
-                    c(np.broadcast_to(h, (qs.shape[1] - 1,)), dtype=float), spring, float(damping), *tables.args())
+    return _rollout(
+        c(qs, dtype=float),
+        c(vs, dtype=float),
+        c(as_, dtype=float),
+        c(x0, dtype=float),
+        c(np.broadcast_to(h, (qs.shape[1] - 1,)), dtype=float),
+        spring,
+        float(damping),
+        *tables.args(),
+    )

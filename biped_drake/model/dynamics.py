@@ -60,17 +60,22 @@ class SagittalDynamics:
         self.ankle_height = foot.ankle_height_m
         self.foot_half_length = foot.length_m / 2
         # sole end points (heel, toe) in the foot frame, lowest points of the contact spheres
-        self.sole_points = np.array([[0.0, -foot.length_m / 2, -foot.ankle_height_m],
-                                     [0.0, foot.length_m / 2, -foot.ankle_height_m]]).T
+        self.sole_points = np.array(
+            [[0.0, -foot.length_m / 2, -foot.ankle_height_m], [0.0, foot.length_m / 2, -foot.ankle_height_m]]
+        ).T
         self._impl = {float: self._make(plant), AutoDiffXd: self._make(plant.ToAutoDiffXd())}
         self.mass = plant.CalcTotalMass(plant.CreateDefaultContext())
 
     def _make(self, plant) -> _Impl:
         context = plant.CreateDefaultContext()
         T = float if plant is self.handles.plant else AutoDiffXd
-        return _Impl(plant, context, MultibodyForces_[T](plant),
-                     {leg: plant.GetBodyByName(f"{leg}_foot") for leg in LEGS},
-                     {leg: plant.GetFrameByName(f"{leg}_foot") for leg in LEGS})
+        return _Impl(
+            plant,
+            context,
+            MultibodyForces_[T](plant),
+            {leg: plant.GetBodyByName(f"{leg}_foot") for leg in LEGS},
+            {leg: plant.GetFrameByName(f"{leg}_foot") for leg in LEGS},
+        )
 
     def _impl_for(self, x) -> _Impl:
         return self._impl[AutoDiffXd if _is_autodiff(x) else float]
@@ -112,8 +117,9 @@ class SagittalDynamics:
             impl.feet[leg].AddInForce(context, np.zeros(3), F, plant.world_frame(), forces)
         tau_id = plant.CalcInverseDynamics(context, _as(T, a), forces)
         b = self.damping if damping is None else damping
-        tau_joint = self.spring_torque(q, k, rest, appended) + b * np.array(
-            [v[self.v_index[n]] for n in self.joint_names]) - u
+        tau_joint = (
+            self.spring_torque(q, k, rest, appended) + b * np.array([v[self.v_index[n]] for n in self.joint_names]) - u
+        )
         return tau_id + self.B @ tau_joint
 
     # --- kinematics -------------------------------------------------------------------------
@@ -151,8 +157,9 @@ class SagittalDynamics:
         plant, context = impl.plant, impl.context
         plant.SetPositions(context, _as(T, q))
         world = plant.world_frame()
-        J = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, impl.foot_frames[leg],
-                                              np.zeros(3), world, world)
+        J = plant.CalcJacobianSpatialVelocity(
+            context, JacobianWrtVariable.kV, impl.foot_frames[leg], np.zeros(3), world, world
+        )
         return J[[0, 4, 5], :]
 
     def sole_heights(self, q, leg: str):
@@ -198,5 +205,6 @@ def _as(T, x):
     arr = np.asarray(x)
     if T is float:
         return arr.astype(float)
-    return np.array([e if isinstance(e, AutoDiffXd) else AutoDiffXd(float(e)) for e in arr.ravel()],
-                    dtype=object).reshape(arr.shape)
+    return np.array(
+        [e if isinstance(e, AutoDiffXd) else AutoDiffXd(float(e)) for e in arr.ravel()], dtype=object
+    ).reshape(arr.shape)

@@ -41,8 +41,17 @@ from biped_drake.config import driver_damping_gain
 
 DRIVES = ("pwm", "pwm_regenerative", "linear")
 # the quantities of `drive_quantities`, in the order of the drive's `log` port
-QUANTITIES = ("joint_torque", "current", "voltage", "supply_power", "copper_loss", "joint_power",
-              "gear_loss", "drive_loss", "saturated")
+QUANTITIES = (
+    "joint_torque",
+    "current",
+    "voltage",
+    "supply_power",
+    "copper_loss",
+    "joint_power",
+    "gear_loss",
+    "drive_loss",
+    "saturated",
+)
 
 
 def supply_limited_torque(u, w, gain, motor):
@@ -118,10 +127,17 @@ def drive_quantities(tau, w, gain, motor) -> dict:
     joint_power = tau * w
     if motor.off_state == "short":  # the brake's current flows in the winding, not from the supply
         supply = np.where(on, supply, 0.0)
-    return {"joint_torque": tau, "current": current, "voltage": voltage, "supply_power": supply,
-            "copper_loss": current ** 2 * motor.winding_resistance_ohm, "joint_power": joint_power,
-            "gear_loss": kN * w * current - joint_power, "drive_loss": supply - electrical,
-            "saturated": np.zeros_like(tau)}
+    return {
+        "joint_torque": tau,
+        "current": current,
+        "voltage": voltage,
+        "supply_power": supply,
+        "copper_loss": current**2 * motor.winding_resistance_ohm,
+        "joint_power": joint_power,
+        "gear_loss": kN * w * current - joint_power,
+        "drive_loss": supply - electrical,
+        "saturated": np.zeros_like(tau),
+    }
 
 
 def smooth_supply_power(tau, w, motor, *, smoothing_W: float = 1e-3):
@@ -138,7 +154,7 @@ def smooth_supply_power(tau, w, motor, *, smoothing_W: float = 1e-3):
     if motor.drive == "pwm":
         return smoothing_W * np.logaddexp(0.0, p / smoothing_W)
     i_scale = smoothing_W / motor.supply_voltage_V
-    return motor.supply_voltage_V * np.sqrt(current ** 2 + i_scale ** 2)
+    return motor.supply_voltage_V * np.sqrt(current**2 + i_scale**2)
 
 
 @dc.dataclass
@@ -149,7 +165,7 @@ class DriveLog:
 
     @classmethod
     def from_rows(cls, rows: np.ndarray, n: int) -> "DriveLog":
-        return cls({name: rows[:, k * n:(k + 1) * n] for k, name in enumerate(QUANTITIES)})
+        return cls({name: rows[:, k * n : (k + 1) * n] for k, name in enumerate(QUANTITIES)})
 
     def __getattr__(self, name):
         try:
@@ -179,19 +195,24 @@ class MotorDrive(LeafSystem):
         self.DeclareVectorInputPort("enable", n)
         self.DeclareVectorInputPort("plant_state", num_positions + num_velocities)
         self._cache = self.DeclareCacheEntry(
-            "drive", ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros((len(QUANTITIES) + 1, n))),
-                                   calc=self._calc_all),
-            {self.all_input_ports_ticket()})
+            "drive",
+            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros((len(QUANTITIES) + 1, n))), calc=self._calc_all),
+            {self.all_input_ports_ticket()},
+        )
         self.DeclareVectorOutputPort("actuation", n, self._output(len(QUANTITIES)), {self._cache.ticket()})
         for name in ("joint_torque", "current", "voltage", "supply_power"):
             self.DeclareVectorOutputPort(name, n, self._output(QUANTITIES.index(name)), {self._cache.ticket()})
-        self.DeclareVectorOutputPort("log", len(QUANTITIES) * n,
-                                     lambda c, o: o.SetFromVector(self._cache.Eval(c)[:-1].ravel()),
-                                     {self._cache.ticket()})
+        self.DeclareVectorOutputPort(
+            "log",
+            len(QUANTITIES) * n,
+            lambda c, o: o.SetFromVector(self._cache.Eval(c)[:-1].ravel()),
+            {self._cache.ticket()},
+        )
 
     def _output(self, row: int):
         def calc(context, output: BasicVector):
             output.SetFromVector(self._cache.Eval(context)[row])
+
         return calc
 
     def _calc_all(self, context, value) -> None:

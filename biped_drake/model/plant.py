@@ -25,10 +25,18 @@ from pydrake.geometry import AddContactMaterial, Box, ProximityProperties, Scene
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import (
-    AddMultibodyPlant, CoulombFriction, MultibodyPlant, MultibodyPlantConfig,
+    AddMultibodyPlant,
+    CoulombFriction,
+    MultibodyPlant,
+    MultibodyPlantConfig,
 )
 from pydrake.multibody.tree import (
-    FixedOffsetFrame, ModelInstanceIndex, PdControllerGains, PlanarJoint, RevoluteSpring, WeldJoint,
+    FixedOffsetFrame,
+    ModelInstanceIndex,
+    PdControllerGains,
+    PlanarJoint,
+    RevoluteSpring,
+    WeldJoint,
 )
 from pydrake.systems.framework import DiagramBuilder
 
@@ -105,10 +113,16 @@ class BipedHandles:
         return np.array([self.joint(n).velocity_start() for n in self.joint_names])
 
 
-def AddBipedMultibody(builder: DiagramBuilder, config: BipedConfig, *, dim: str = "3d",
-                      springs: str | None = None, spring_set=None,
-                      time_step: float | None = None,
-                      pelvis_height_m: float | None = None) -> BipedHandles:
+def AddBipedMultibody(
+    builder: DiagramBuilder,
+    config: BipedConfig,
+    *,
+    dim: str = "3d",
+    springs: str | None = None,
+    spring_set=None,
+    time_step: float | None = None,
+    pelvis_height_m: float | None = None,
+) -> BipedHandles:
     """Add the biped to `builder`: discrete SAP plant + scene graph, ground, springs; finalized.
 
     `springs` defaults to config.springs.mode; `spring_set` (a `model.springs.SpringSet`, from
@@ -123,31 +137,50 @@ def AddBipedMultibody(builder: DiagramBuilder, config: BipedConfig, *, dim: str 
         raise ModelError(f"springs = {springs!r}: must be one of {', '.join(SPRING_MODES)}")
     dt = config.simulation.time_step_s if time_step is None else time_step
     plant_config = MultibodyPlantConfig(
-        time_step=dt, contact_model="point",
+        time_step=dt,
+        contact_model="point",
         discrete_contact_approximation="sap" if dt > 0 else "",
     )
     plant, scene_graph = AddMultibodyPlant(plant_config, builder)
     _check_spring_set(springs, spring_set)
-    handles = add_biped_to_plant(plant, config, dim=dim, springs=springs, spring_set=spring_set,
-                                 scene_graph=scene_graph, pelvis_height_m=pelvis_height_m)
+    handles = add_biped_to_plant(
+        plant,
+        config,
+        dim=dim,
+        springs=springs,
+        spring_set=spring_set,
+        scene_graph=scene_graph,
+        pelvis_height_m=pelvis_height_m,
+    )
     if config.robot.gear_coulomb_friction_Nm > 0:
         add_gear_friction(plant, handles, config)
     plant.Finalize()
     check_actuator_order(handles)
     if springs == "composite":
         spring = builder.AddNamedSystem(
-            "composite_spring", CompositeSpring(plant, handles.model, spring_set,
-                                                joints=[j for j in handles.joint_names
-                                                        if j.split("_", 1)[1] in PITCH_JOINTS]))
+            "composite_spring",
+            CompositeSpring(
+                plant,
+                handles.model,
+                spring_set,
+                joints=[j for j in handles.joint_names if j.split("_", 1)[1] in PITCH_JOINTS],
+            ),
+        )
         builder.Connect(plant.get_state_output_port(), spring.get_input_port())
         builder.Connect(spring.get_output_port(), plant.get_applied_generalized_force_input_port())
         handles.composite_spring = spring
     return handles
 
 
-def make_biped_plant(config: BipedConfig, *, dim: str = "sagittal", springs: str = "none",
-                     spring_set=None, time_step: float = 0.0,
-                     pelvis_height_m: float | None = None) -> BipedHandles:
+def make_biped_plant(
+    config: BipedConfig,
+    *,
+    dim: str = "sagittal",
+    springs: str = "none",
+    spring_set=None,
+    time_step: float = 0.0,
+    pelvis_height_m: float | None = None,
+) -> BipedHandles:
     """A finalized plant on its own (no diagram) for analysis: IK, dynamics, statics.
 
     Composite springs are not part of such a plant (they are a System); analysis code adds
@@ -157,8 +190,15 @@ def make_biped_plant(config: BipedConfig, *, dim: str = "sagittal", springs: str
         raise ModelError("make_biped_plant: composite springs need a diagram; use AddBipedMultibody")
     plant = MultibodyPlant(time_step)
     _check_spring_set(springs, spring_set)
-    handles = add_biped_to_plant(plant, config, dim=dim, springs=springs, spring_set=spring_set,
-                                 scene_graph=None, pelvis_height_m=pelvis_height_m)
+    handles = add_biped_to_plant(
+        plant,
+        config,
+        dim=dim,
+        springs=springs,
+        spring_set=spring_set,
+        scene_graph=None,
+        pelvis_height_m=pelvis_height_m,
+    )
     plant.Finalize()
     check_actuator_order(handles)
     return handles
@@ -182,8 +222,9 @@ def add_gear_friction(plant: MultibodyPlant, handles: BipedHandles, config: Bipe
 def motor_actuators(handles: BipedHandles) -> list:
     """The motors' actuator indices (the URDF's `*_motor`), without the gear-friction ones."""
     plant = handles.plant
-    return [i for i in plant.GetJointActuatorIndices(handles.model)
-            if plant.get_joint_actuator(i).name().endswith("_motor")]
+    return [
+        i for i in plant.GetJointActuatorIndices(handles.model) if plant.get_joint_actuator(i).name().endswith("_motor")
+    ]
 
 
 def _check_spring_set(springs: str, spring_set) -> None:
@@ -201,9 +242,16 @@ def check_actuator_order(handles: BipedHandles) -> None:
         raise ModelError(f"actuator order {got} differs from the joint order {handles.joint_names}")
 
 
-def add_biped_to_plant(plant: MultibodyPlant, config: BipedConfig, *, dim: str, springs: str,
-                       spring_set=None, scene_graph: SceneGraph | None = None,
-                       pelvis_height_m: float | None = None) -> BipedHandles:
+def add_biped_to_plant(
+    plant: MultibodyPlant,
+    config: BipedConfig,
+    *,
+    dim: str,
+    springs: str,
+    spring_set=None,
+    scene_graph: SceneGraph | None = None,
+    pelvis_height_m: float | None = None,
+) -> BipedHandles:
     """Parse the URDF into an unfinalized `plant` and add base, damping, contact and springs."""
     if dim not in DIMS:
         raise ModelError(f"dim = {dim!r}: must be one of {', '.join(DIMS)}")
@@ -211,8 +259,7 @@ def add_biped_to_plant(plant: MultibodyPlant, config: BipedConfig, *, dim: str, 
     check_urdf_matches_config(plant, model, config)
     for leg in LEGS:
         for j in LEG_JOINTS:
-            plant.GetJointByName(joint_name(leg, j), model).set_default_damping(
-                config.robot.joint_damping_Nms_per_rad)
+            plant.GetJointByName(joint_name(leg, j), model).set_default_damping(config.robot.joint_damping_Nms_per_rad)
 
     pelvis = plant.GetBodyByName("pelvis", model)
     if dim == "sagittal":
@@ -228,8 +275,9 @@ def add_biped_to_plant(plant: MultibodyPlant, config: BipedConfig, *, dim: str, 
     if scene_graph is not None:
         _register_contact(plant, scene_graph, model, config)
 
-    moving = [joint_name(leg, j) for leg in LEGS for j in LEG_JOINTS
-              if not (dim == "sagittal" and j in SAGITTAL_HELD_JOINTS)]
+    moving = [
+        joint_name(leg, j) for leg in LEGS for j in LEG_JOINTS if not (dim == "sagittal" and j in SAGITTAL_HELD_JOINTS)
+    ]
     actuated = moving  # URDF transmission order; verified after Finalize (check_actuator_order)
     if springs in ("linear", "composite"):
         for name in actuated:
@@ -238,11 +286,17 @@ def add_biped_to_plant(plant: MultibodyPlant, config: BipedConfig, *, dim: str, 
                 continue  # eq. (18) springs come from the CompositeSpring system
             k = spring_set.stiffness[j]
             if k > 0:
-                plant.AddForceElement(RevoluteSpring(plant.GetJointByName(name, model),
-                                                     spring_set.rest_rad[j], k))
+                plant.AddForceElement(RevoluteSpring(plant.GetJointByName(name, model), spring_set.rest_rad[j], k))
     legs = np.array([0 if n.startswith("left_") else 1 for n in actuated])
-    return BipedHandles(plant=plant, scene_graph=scene_graph, model=model, dim=dim, springs=springs,
-                        joint_names=actuated, actuator_legs=legs)
+    return BipedHandles(
+        plant=plant,
+        scene_graph=scene_graph,
+        model=model,
+        dim=dim,
+        springs=springs,
+        joint_names=actuated,
+        actuator_legs=legs,
+    )
 
 
 def _hold_frontal_joints(plant: MultibodyPlant, model: ModelInstanceIndex) -> None:
@@ -257,16 +311,18 @@ def _hold_frontal_joints(plant: MultibodyPlant, model: ModelInstanceIndex) -> No
             plant.AddJoint(WeldJoint(f"{leg}_{j}_held", parent, child, RigidTransform()))
 
 
-def _register_contact(plant: MultibodyPlant, scene_graph: SceneGraph, model: ModelInstanceIndex,
-                      config: BipedConfig) -> None:
+def _register_contact(
+    plant: MultibodyPlant, scene_graph: SceneGraph, model: ModelInstanceIndex, config: BipedConfig
+) -> None:
     """Ground half-space and the foot corner spheres, all from config.foot."""
     foot = config.foot
     friction = CoulombFriction(foot.mu_static, foot.mu_static)
 
     def props() -> ProximityProperties:
         p = ProximityProperties()
-        AddContactMaterial(dissipation=None, point_stiffness=foot.point_contact_stiffness_N_per_m,
-                           friction=friction, properties=p)
+        AddContactMaterial(
+            dissipation=None, point_stiffness=foot.point_contact_stiffness_N_per_m, friction=friction, properties=p
+        )
         p.AddProperty("material", "relaxation_time", foot.dissipation_time_s)
         return p
 
@@ -276,15 +332,18 @@ def _register_contact(plant: MultibodyPlant, scene_graph: SceneGraph, model: Mod
         for gid in plant.GetCollisionGeometriesForBody(body):
             scene_graph.RemoveGeometry(source, gid)
         for i, (sx, sy) in enumerate(_FOOT_CORNERS):
-            X = RigidTransform([sx * foot.width_m / 2, sy * foot.length_m / 2,
-                                -foot.ankle_height_m + foot.contact_sphere_radius_m])
-            plant.RegisterCollisionGeometry(body, X, Sphere(foot.contact_sphere_radius_m),
-                                            f"{leg}_foot_corner_{i}", props())
+            X = RigidTransform(
+                [sx * foot.width_m / 2, sy * foot.length_m / 2, -foot.ankle_height_m + foot.contact_sphere_radius_m]
+            )
+            plant.RegisterCollisionGeometry(
+                body, X, Sphere(foot.contact_sphere_radius_m), f"{leg}_foot_corner_{i}", props()
+            )
     # the floor: a 20 m x 20 m x 1 m box with its top face at z = 0
     X_floor = RigidTransform([0, 0, -0.5])
     plant.RegisterCollisionGeometry(plant.world_body(), X_floor, Box(20.0, 20.0, 1.0), "ground", props())
-    plant.RegisterVisualGeometry(plant.world_body(), X_floor, Box(20.0, 20.0, 1.0), "ground_visual",
-                                 np.array([0.85, 0.85, 0.8, 1.0]))
+    plant.RegisterVisualGeometry(
+        plant.world_body(), X_floor, Box(20.0, 20.0, 1.0), "ground_visual", np.array([0.85, 0.85, 0.8, 1.0])
+    )
 
 
 def nominal_pelvis_height(config: BipedConfig) -> float:
@@ -300,31 +359,45 @@ def check_urdf_matches_config(plant: MultibodyPlant, model: ModelInstanceIndex, 
         "pelvis": (r.pelvis.mass_kg, [r.pelvis.com_m[0] - r.pelvis.length_m / 2, r.pelvis.com_m[1], r.pelvis.com_m[2]]),
     }
     for leg in LEGS:
-        expect[f"{leg}_thigh"] = (r.thigh.mass_kg, [r.thigh.com_m[0], r.thigh.com_m[1], r.thigh.com_m[2] - r.thigh.length_m])
-        expect[f"{leg}_shank"] = (r.shank.mass_kg, [r.shank.com_m[0], r.shank.com_m[1], r.shank.com_m[2] - r.shank.length_m])
+        expect[f"{leg}_thigh"] = (
+            r.thigh.mass_kg,
+            [r.thigh.com_m[0], r.thigh.com_m[1], r.thigh.com_m[2] - r.thigh.length_m],
+        )
+        expect[f"{leg}_shank"] = (
+            r.shank.mass_kg,
+            [r.shank.com_m[0], r.shank.com_m[1], r.shank.com_m[2] - r.shank.length_m],
+        )
         expect[f"{leg}_foot"] = (r.foot_mass_kg, None)
         for small in ("hip_yaw_link", "hip_roll_link", "ankle_link"):
             expect[f"{leg}_{small}"] = (r.small_link_mass_kg, None)
     for body_name, (mass, com) in expect.items():
         body = plant.GetBodyByName(body_name, model)
         if abs(body.default_mass() - mass) > 1e-12:
-            raise ModelError(f"config and URDF disagree on the mass of {body_name}: "
-                             f"{mass} kg in the config, {body.default_mass()} kg in the URDF")
+            raise ModelError(
+                f"config and URDF disagree on the mass of {body_name}: "
+                f"{mass} kg in the config, {body.default_mass()} kg in the URDF"
+            )
         if com is not None:
             got = body.default_com()
             if np.max(np.abs(got - com)) > 1e-12:
-                raise ModelError(f"config and URDF disagree on the COM of {body_name}: "
-                                 f"{com} vs {list(got)} m (link frame at the upper joint)")
+                raise ModelError(
+                    f"config and URDF disagree on the COM of {body_name}: "
+                    f"{com} vs {list(got)} m (link frame at the upper joint)"
+                )
     lengths = {"knee": r.thigh.length_m, "ankle_pitch": r.shank.length_m}
     for leg in LEGS:
         for j, length in lengths.items():
             joint = plant.GetJointByName(joint_name(leg, j), model)
             z = joint.frame_on_parent().GetFixedPoseInBodyFrame().translation()[2]
             if abs(-z - length) > 1e-12:
-                raise ModelError(f"config and URDF disagree on the link above {leg}_{j}: "
-                                 f"{length} m in the config, {-z} m in the URDF")
+                raise ModelError(
+                    f"config and URDF disagree on the link above {leg}_{j}: "
+                    f"{length} m in the config, {-z} m in the URDF"
+                )
         hip = plant.GetJointByName(joint_name(leg, "hip_yaw"), model)
         x = hip.frame_on_parent().GetFixedPoseInBodyFrame().translation()[0]
         if abs(abs(x) * 2 - r.pelvis.length_m) > 1e-12:
-            raise ModelError(f"config and URDF disagree on the pelvis length: "
-                             f"{r.pelvis.length_m} m in the config, {abs(x) * 2} m in the URDF")
+            raise ModelError(
+                f"config and URDF disagree on the pelvis length: "
+                f"{r.pelvis.length_m} m in the config, {abs(x) * 2} m in the URDF"
+            )

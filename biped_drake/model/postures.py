@@ -80,8 +80,8 @@ class Postures:
         out = {}
         for index in (1, 3):
             out[f"posture{index}"] = {
-                j: sign[j] * math.degrees(self.active_angle(index, j) - self.targets[index][j])
-                for j in PITCH_JOINTS}
+                j: sign[j] * math.degrees(self.active_angle(index, j) - self.targets[index][j]) for j in PITCH_JOINTS
+            }
         return out
 
     def report(self) -> dict:
@@ -91,9 +91,12 @@ class Postures:
         out = {}
         for index in (1, 3):
             out[f"posture{index}"] = {
-                paper[j]: {"chosen_deg": sign[j] * math.degrees(self.active_angle(index, j)),
-                           "table_ii_deg": sign[j] * math.degrees(self.targets[index][j])}
-                for j in PITCH_JOINTS}
+                paper[j]: {
+                    "chosen_deg": sign[j] * math.degrees(self.active_angle(index, j)),
+                    "table_ii_deg": sign[j] * math.degrees(self.targets[index][j]),
+                }
+                for j in PITCH_JOINTS
+            }
             out[f"posture{index}"]["pelvis_pitch_deg"] = math.degrees(self.by_index[index].base_pitch_rad)
         return out
 
@@ -109,8 +112,9 @@ def posture_to_q(handles, posture: Posture) -> np.ndarray:
         planar.set_pose(context, [posture.base_y_m, posture.base_z_m], posture.base_pitch_rad)
     elif handles.dim == "3d":
         pelvis = plant.GetBodyByName("pelvis", handles.model)
-        X = RigidTransform(RotationMatrix.MakeXRotation(posture.base_pitch_rad),
-                           [0.0, posture.base_y_m, posture.base_z_m])
+        X = RigidTransform(
+            RotationMatrix.MakeXRotation(posture.base_pitch_rad), [0.0, posture.base_y_m, posture.base_z_m]
+        )
         plant.SetFreeBodyPose(context, pelvis, X)
     return plant.GetPositions(context, handles.model) if handles.dim == "fixed" else plant.GetPositions(context)
 
@@ -125,8 +129,9 @@ def solve_postures(config: BipedConfig) -> Postures:
     targets = {1: table_ii_targets(config.postures.posture1), 3: table_ii_targets(config.postures.posture3)}
     p1 = _solve_one(handles, config, index=1, passive_foot_y=-spacing, target=targets[1])
     p3 = _solve_one(handles, config, index=3, passive_foot_y=+spacing, target=targets[3])
-    result = Postures(by_index={1: p1, 3: p3, 5: p1.mirrored(spacing)}, active_leg="left", targets=targets,
-                      handles=handles)
+    result = Postures(
+        by_index={1: p1, 3: p3, 5: p1.mirrored(spacing)}, active_leg="left", targets=targets, handles=handles
+    )
     _POSTURES_CACHE[key] = result
     return result
 
@@ -134,8 +139,7 @@ def solve_postures(config: BipedConfig) -> Postures:
 _POSTURES_CACHE: dict = {}  # config hash -> Postures (IK is deterministic)
 
 
-def _solve_one(handles, config: BipedConfig, *, index: int, passive_foot_y: float,
-               target: dict[str, float]) -> Posture:
+def _solve_one(handles, config: BipedConfig, *, index: int, passive_foot_y: float, target: dict[str, float]) -> Posture:
     plant = handles.plant
     foot = config.foot
     ik = InverseKinematics(plant, with_joint_limits=True)
@@ -151,7 +155,8 @@ def _solve_one(handles, config: BipedConfig, *, index: int, passive_foot_y: floa
         # flat foot: pitch_pelvis + hip - knee + ankle = 0 (model.py convention)
         idx = [plant.GetJointByName("pelvis_sagittal").position_start() + 2] + [
             plant.GetJointByName(f"{leg}_{j}", handles.model).position_start()
-            for j in ("hip_pitch", "knee", "ankle_pitch")]
+            for j in ("hip_pitch", "knee", "ankle_pitch")
+        ]
         prog.AddLinearEqualityConstraint(np.array([[1.0, 1.0, -1.0, 1.0]]), [0.0], q[idx])
         knee = plant.GetJointByName(f"{leg}_knee", handles.model).position_start()
         prog.AddBoundingBoxConstraint(math.radians(config.postures.min_knee_flexion_deg), inf, q[knee])
@@ -172,15 +177,15 @@ def _solve_one(handles, config: BipedConfig, *, index: int, passive_foot_y: floa
     for i, value in target_idx:
         prog.AddQuadraticErrorCost(np.eye(1), [value], q[[i]])
     result = Solve(prog, guess)
-    what = (f"posture {index} (both feet flat, {abs(passive_foot_y):.3f} m apart, COM over the "
-            f"{active} foot)")
+    what = f"posture {index} (both feet flat, {abs(passive_foot_y):.3f} m apart, COM over the {active} foot)"
     if not result.is_success():
         leg_length = config.robot.thigh.length_m + config.robot.shank.length_m
         raise PostureError(
             f"{what}: unreachable ({result.get_solver_id().name()}: {result.get_solution_result().name}); "
             f"legs of {leg_length:.3f} m with knees bent at least "
             f"{config.postures.min_knee_flexion_deg} deg cannot span timing.step_length_m = "
-            f"{config.timing.step_length_m} m (ankles {abs(passive_foot_y):.3f} m apart) with the COM over the active foot")
+            f"{config.timing.step_length_m} m (ankles {abs(passive_foot_y):.3f} m apart) with the COM over the active foot"
+        )
     qs = result.GetSolution(q)
     joints = {f"{leg}_{j}": 0.0 for leg in LEGS for j in LEG_JOINTS}
     for name in handles.joint_names:

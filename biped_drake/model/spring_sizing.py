@@ -3,10 +3,10 @@ postures 1 and 3), and the appended springs of eq. (18) sized by eq. (19) from t
 
 from __future__ import annotations
 
-from biped_drake.model.springs import AppendedSpring, SpringSet, SpringSizingError
-
 import math
+
 from biped_drake.config import PITCH_JOINTS, BipedConfig
+from biped_drake.model.springs import AppendedSpring, SpringSet, SpringSizingError
 
 
 def resolve_spring_set(config: BipedConfig, postures=None, *, mode: str | None = None) -> SpringSet:
@@ -18,6 +18,7 @@ def resolve_spring_set(config: BipedConfig, postures=None, *, mode: str | None =
     if s.rest_angle_rule == "average_postures_1_3" or mode == "composite":
         if postures is None:
             from biped_drake.model.postures import solve_postures
+
             postures = solve_postures(config)
     if s.rest_angle_rule == "average_postures_1_3":
         # section V: rest angle = mean of the active leg's angle at postures 1 and 3
@@ -65,6 +66,7 @@ def size_appended_springs(config: BipedConfig, springs: SpringSet, postures) -> 
             if k_prime < 0:
                 raise SpringSizingError(
                     f"springs.composite.activation_angles_deg.{j}: eq. (19) gives k' = {k_prime:.4g} N*m/rad < 0; "
-                    f"put the activation angle on the other side of posture 3 ({math.degrees(q3):.2f} deg)")
+                    f"put the activation angle on the other side of posture 3 ({math.degrees(q3):.2f} deg)"
+                )
         out[j] = AppendedSpring(k_prime, q_act, side)
     return out

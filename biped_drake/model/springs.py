@@ -19,7 +19,6 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 
-
 class SpringSizingError(ValueError):
     """Eq. (19) gives no usable appended spring (the load does not match the activation side)."""
 
@@ -54,9 +53,13 @@ class SpringSet:
         }
         if self.appended:
             out["appended"] = {
-                j: {"k_prime_Nm_per_rad": a.k_prime_Nm_per_rad,
-                    "activation_angle_deg": math.degrees(a.activation_rad), "side": a.side}
-                for j, a in self.appended.items()}
+                j: {
+                    "k_prime_Nm_per_rad": a.k_prime_Nm_per_rad,
+                    "activation_angle_deg": math.degrees(a.activation_rad),
+                    "side": a.side,
+                }
+                for j, a in self.appended.items()
+            }
         return out
 
 
@@ -129,10 +132,3 @@ class CompositeSpring(LeafSystem):
         tau = np.zeros(self._nv)
         tau[self._v_index] = -self.torques(x[self._q_index])
         output.SetFromVector(tau)
-
-
-
-
-
-
-

@@ -12,7 +12,7 @@ import functools
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from biped_drake.config import BipedConfig, PITCH_JOINTS
+from biped_drake.config import PITCH_JOINTS, BipedConfig
 from biped_drake.model.springs import SpringSet, spring_generalized_force
 
 
@@ -20,17 +20,23 @@ def foot_wrench_jacobian(handles, context, leg: str) -> np.ndarray:
     """6 x nv Jacobian of the foot frame's spatial velocity (world), transpose maps wrenches."""
     plant = handles.plant
     frame = plant.GetFrameByName(f"{leg}_foot", handles.model)
-    return plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, frame, np.zeros(3),
-                                             plant.world_frame(), plant.world_frame())
+    return plant.CalcJacobianSpatialVelocity(
+        context, JacobianWrtVariable.kV, frame, np.zeros(3), plant.world_frame(), plant.world_frame()
+    )
 
 
 def actuation_matrix(handles) -> np.ndarray:
     return handles.plant.MakeActuationMatrix()
 
 
-def static_feedforward(handles, q: np.ndarray, *, support_legs=("left", "right"),
-                       springs: SpringSet | None = None,
-                       wrench_weights=(1.0, 1.0, 1.0, 1.0, 1.0, 0.01)):
+def static_feedforward(
+    handles,
+    q: np.ndarray,
+    *,
+    support_legs=("left", "right"),
+    springs: SpringSet | None = None,
+    wrench_weights=(1.0, 1.0, 1.0, 1.0, 1.0, 0.01),
+):
     """Joint torques u (actuator order, N*m) and foot wrenches that hold q still.
 
     Minimises |u|^2 + sum_i |W F_i|^2 over all solutions of the balance: statics alone do not
@@ -52,7 +58,7 @@ def static_feedforward(handles, q: np.ndarray, *, support_legs=("left", "right")
     x, *_ = np.linalg.lstsq(A, b, rcond=None)
     nu = B.shape[1]
     u = x[:nu]
-    wrenches = {leg: x[nu + 6 * i: nu + 6 * (i + 1)] / w for i, leg in enumerate(support_legs)}
+    wrenches = {leg: x[nu + 6 * i : nu + 6 * (i + 1)] / w for i, leg in enumerate(support_legs)}
     residual = float(np.max(np.abs(A @ x - b)))
     return u, wrenches, residual
 
@@ -82,11 +88,13 @@ def active_leg_gravity_torque(config: BipedConfig, q_sagittal: np.ndarray, *, ac
 def _sagittal_plant_cached(config_hash: str, config_yaml: str):
     from biped_drake.config import config_from_yaml
     from biped_drake.model.plant import make_biped_plant
+
     return make_biped_plant(config_from_yaml(config_yaml), dim="sagittal", springs="none")
 
 
 def _sagittal_plant(config: BipedConfig):
     from biped_drake.config import dump_config
+
     handles = _sagittal_plant_cached(config.hash(), dump_config(config))
     start = handles.plant.GetJointByName("pelvis_sagittal").velocity_start()
     assert start == 0, "the planar base must own the first velocities"

@@ -4,6 +4,7 @@ contact, and a point's margin inside it (m). Used by the evaluators and the walk
 from __future__ import annotations
 
 import math
+
 import numpy as np
 
 
@@ -25,11 +26,13 @@ def support_polygon(centers, in_contact, half_length, half_width, yaws=None) -> 
         if not on:
             continue
         R = np.array([[np.cos(psi), -np.sin(psi)], [np.sin(psi), np.cos(psi)]])
-        corners += [np.asarray(c, float) + R @ np.array([sx * half_width, sy * half_length])
-                    for sx in (-1, 1) for sy in (-1, 1)]
+        corners += [
+            np.asarray(c, float) + R @ np.array([sx * half_width, sy * half_length]) for sx in (-1, 1) for sy in (-1, 1)
+        ]
     if not corners:
         return np.zeros((0, 2))
     from scipy.spatial import ConvexHull
+
     pts = np.array(corners)
     return pts[ConvexHull(pts).vertices]  # scipy gives 2D hulls counter-clockwise
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import BasicVector, LeafSystem
+
 from biped_drake.config import LEGS
 
 
@@ -49,7 +50,7 @@ class FootContacts(LeafSystem):
             for body, sign in ((b, 1.0), (a, -1.0)):
                 if body in self._feet:
                     k = self._feet[body]
-                    out[6 * k:6 * k + 3] += sign * f
+                    out[6 * k : 6 * k + 3] += sign * f
                     moment[k] += sign * f[2] * p[:2]
                     out[6 * k + 5] += 1
                     break
@@ -57,5 +58,5 @@ class FootContacts(LeafSystem):
                 out[12] += 1
         for k in range(2):
             fz = out[6 * k + 2]
-            out[6 * k + 3:6 * k + 5] = moment[k] / fz if fz > 1e-9 else np.nan
+            out[6 * k + 3 : 6 * k + 5] = moment[k] / fz if fz > 1e-9 else np.nan
         output.SetFromVector(out)

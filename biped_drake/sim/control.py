@@ -18,8 +18,9 @@ def smoothstep5(s: np.ndarray | float):
     return np.clip(s * s * s * (s * (6.0 * s - 15.0) + 10.0), 0.0, 1.0)  # rounding can pass 1
 
 
-def handover_gains(time_in_step: float, active_leg: int, fsm: int, *, timing: GaitTiming,
-                   window_s: float) -> np.ndarray:
+def handover_gains(
+    time_in_step: float, active_leg: int, fsm: int, *, timing: GaitTiming, window_s: float
+) -> np.ndarray:
     """[gain_left, gain_right] of the semi-active hand-over (section VI).
 
     Outside the window the powered leg has gain 1, the other 0; the window of width window_s
@@ -57,21 +58,30 @@ class SemiActiveSelector(LeafSystem):
 
     MODES = ("semi-active", "powered")
 
-    def __init__(self, actuator_legs: np.ndarray, config: BipedConfig, *, mode: str = "semi-active",
-                 effort_limits: np.ndarray | None = None, swing_powered: np.ndarray | None = None,
-                 passive_powered: np.ndarray | None = None, dsp_powered: np.ndarray | None = None):
+    def __init__(
+        self,
+        actuator_legs: np.ndarray,
+        config: BipedConfig,
+        *,
+        mode: str = "semi-active",
+        effort_limits: np.ndarray | None = None,
+        swing_powered: np.ndarray | None = None,
+        passive_powered: np.ndarray | None = None,
+        dsp_powered: np.ndarray | None = None,
+    ):
         super().__init__()
         # joints that stay powered on the leg in the air during SSP (the swing ankle, which sets
         # the light foot level for landing; README), one bool per actuator
-        self._swing_powered = (np.zeros(len(actuator_legs), bool) if swing_powered is None
-                               else np.asarray(swing_powered, bool))
+        self._swing_powered = (
+            np.zeros(len(actuator_legs), bool) if swing_powered is None else np.asarray(swing_powered, bool)
+        )
         # joints powered on both legs in double support (the passive ankle pitch, when the Gait
         # was designed with it on: optimization.dsp_passive_ankle)
-        self._dsp_powered = (np.zeros(len(actuator_legs), bool) if dsp_powered is None
-                             else np.asarray(dsp_powered, bool))
+        self._dsp_powered = np.zeros(len(actuator_legs), bool) if dsp_powered is None else np.asarray(dsp_powered, bool)
         # joints powered on the passive leg in every phase (3D: its roll and yaw; README)
-        self._passive_powered = (np.zeros(len(actuator_legs), bool) if passive_powered is None
-                                 else np.asarray(passive_powered, bool))
+        self._passive_powered = (
+            np.zeros(len(actuator_legs), bool) if passive_powered is None else np.asarray(passive_powered, bool)
+        )
         if mode not in self.MODES:
             raise ValueError(f"mode = {mode!r}: must be one of {', '.join(self.MODES)}")
         self._legs = np.asarray(actuator_legs, dtype=int)
@@ -127,8 +137,16 @@ class PdFeedforwardController(LeafSystem):
     Output  `torque` (n_u, N*m).
     """
 
-    def __init__(self, *, kp: np.ndarray, kd: np.ndarray, q_index: np.ndarray, v_index: np.ndarray,
-                 num_positions: int, num_velocities: int):
+    def __init__(
+        self,
+        *,
+        kp: np.ndarray,
+        kd: np.ndarray,
+        q_index: np.ndarray,
+        v_index: np.ndarray,
+        num_positions: int,
+        num_velocities: int,
+    ):
         super().__init__()
         self._kp = np.asarray(kp, dtype=float)
         self._kd = np.asarray(kd, dtype=float)
@@ -146,10 +164,14 @@ class PdFeedforwardController(LeafSystem):
         kp = config.controller.kp_Nm_per_rad.as_dict()
         kd = config.controller.kd_Nms_per_rad.as_dict()
         plant = handles.plant
-        return cls(kp=[kp[k] for k in kinds], kd=[kd[k] for k in kinds],
-                   q_index=handles.actuated_position_indices(),
-                   v_index=handles.actuated_velocity_indices(),
-                   num_positions=plant.num_positions(), num_velocities=plant.num_velocities())
+        return cls(
+            kp=[kp[k] for k in kinds],
+            kd=[kd[k] for k in kinds],
+            q_index=handles.actuated_position_indices(),
+            v_index=handles.actuated_velocity_indices(),
+            num_positions=plant.num_positions(),
+            num_velocities=plant.num_velocities(),
+        )
 
     def _calc(self, context, output: BasicVector) -> None:
         x = self.GetInputPort("plant_state").Eval(context)

@@ -13,16 +13,15 @@ from __future__ import annotations
 
 import dataclasses as dc
 
+import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Multiplexer
 
-import numpy as np
-
 from biped_drake.config import BipedConfig, joint_damping
-from biped_drake.sim.control import PdFeedforwardController, SemiActiveSelector
 from biped_drake.model.motor import MotorDrive
 from biped_drake.model.plant import AddBipedMultibody, BipedHandles
+from biped_drake.sim.control import PdFeedforwardController, SemiActiveSelector
 from biped_drake.sim.schedule import GaitSchedule
 
 
@@ -71,29 +70,56 @@ def driver_breakpoints(timing, *, num_steps: int, window_s: float, time_step_s: 
         times.extend([t0, t0 + timing.t3_s - timing.t1_s, *window, t0 + T])
     return np.unique(np.round(times, 9))
 
-def build_biped_diagram(config: BipedConfig, *, dim: str, springs: str, mode: str,
-                        make_reference, num_steps: int, spring_set=None, log_period_s: float = 0.005,
-                        meshcat=None, timing=None, swing_powered=None, passive_powered=None,
-                        dsp_powered=None, level_passive_foot=False, extra=None) -> BipedDiagram:
+
+def build_biped_diagram(
+    config: BipedConfig,
+    *,
+    dim: str,
+    springs: str,
+    mode: str,
+    make_reference,
+    num_steps: int,
+    spring_set=None,
+    log_period_s: float = 0.005,
+    meshcat=None,
+    timing=None,
+    swing_powered=None,
+    passive_powered=None,
+    dsp_powered=None,
+    level_passive_foot=False,
+    extra=None,
+) -> BipedDiagram:
     """Assemble the diagram. `make_reference(handles)` returns the reference LeafSystem."""
     builder = DiagramBuilder()
     handles = AddBipedMultibody(builder, config, dim=dim, springs=springs, spring_set=spring_set)
     plant = handles.plant
     timing = timing or config.timing
-    schedule = builder.AddNamedSystem("schedule", GaitSchedule(
-        timing, num_steps=num_steps, first_leg=config.controller.first_active_leg))
+    schedule = builder.AddNamedSystem(
+        "schedule", GaitSchedule(timing, num_steps=num_steps, first_leg=config.controller.first_active_leg)
+    )
     reference = builder.AddNamedSystem("reference", make_reference(handles))
     controller = builder.AddNamedSystem("pd_feedforward", PdFeedforwardController.for_biped(handles, config))
+
     def mask(kinds):  # joint kinds -> one bool per actuator
         return None if kinds is None else [n.split("_", 1)[1] in kinds for n in handles.joint_names]
 
-    selector = builder.AddNamedSystem("selector", SemiActiveSelector(
-        handles.actuator_legs, dc.replace(config, timing=timing), mode=mode, effort_limits=handles.effort_limits(),
-        swing_powered=mask(swing_powered), passive_powered=mask(passive_powered), dsp_powered=mask(dsp_powered)))
+    selector = builder.AddNamedSystem(
+        "selector",
+        SemiActiveSelector(
+            handles.actuator_legs,
+            dc.replace(config, timing=timing),
+            mode=mode,
+            effort_limits=handles.effort_limits(),
+            swing_powered=mask(swing_powered),
+            passive_powered=mask(passive_powered),
+            dsp_powered=mask(dsp_powered),
+        ),
+    )
     builder.Connect(plant.get_state_output_port(), controller.GetInputPort("plant_state"))
     desired = reference.GetOutputPort("desired_state")
     if level_passive_foot:
         from biped_drake.sim.reference import SwingFootLeveler
+
         leveler = builder.AddNamedSystem("passive_foot_leveler", SwingFootLeveler(handles))
         builder.Connect(desired, leveler.GetInputPort("desired_state"))
         builder.Connect(plant.get_state_output_port(), leveler.GetInputPort("plant_state"))
@@ -105,9 +131,15 @@ def build_biped_diagram(config: BipedConfig, *, dim: str, springs: str, mode: st
     builder.Connect(controller.GetOutputPort("torque"), selector.GetInputPort("torque_command"))
     for name in ("fsm", "active_leg", "time_in_step"):
         builder.Connect(schedule.GetOutputPort(name), selector.GetInputPort(name))
-    drive = builder.AddNamedSystem("motor_drive", MotorDrive(
-        config.motor, v_index=handles.actuated_velocity_indices(), num_positions=plant.num_positions(),
-        num_velocities=plant.num_velocities()))
+    drive = builder.AddNamedSystem(
+        "motor_drive",
+        MotorDrive(
+            config.motor,
+            v_index=handles.actuated_velocity_indices(),
+            num_positions=plant.num_positions(),
+            num_velocities=plant.num_velocities(),
+        ),
+    )
     builder.Connect(selector.GetOutputPort("actuation"), drive.GetInputPort("torque_command"))
     builder.Connect(selector.GetOutputPort("joint_gains"), drive.GetInputPort("enable"))
     builder.Connect(plant.get_state_output_port(), drive.GetInputPort("plant_state"))
@@ -119,8 +151,10 @@ def build_biped_diagram(config: BipedConfig, *, dim: str, springs: str, mode: st
         builder.Connect(builder.AddSystem(ConstantVectorSource(np.zeros(n))).get_output_port(), mux.get_input_port(1))
         builder.Connect(mux.get_output_port(), plant.get_actuation_input_port())
         desired_zero = np.zeros(plant.get_desired_state_input_port(handles.model).size())
-        builder.Connect(builder.AddSystem(ConstantVectorSource(desired_zero)).get_output_port(),
-                        plant.get_desired_state_input_port(handles.model))
+        builder.Connect(
+            builder.AddSystem(ConstantVectorSource(desired_zero)).get_output_port(),
+            plant.get_desired_state_input_port(handles.model),
+        )
         friction_logger = LogVectorOutput(plant.get_net_actuation_output_port(), builder, log_period_s)
     else:
         builder.Connect(drive.GetOutputPort("actuation"), plant.get_actuation_input_port())
@@ -132,11 +166,25 @@ def build_biped_diagram(config: BipedConfig, *, dim: str, springs: str, mode: st
     visualizer = None
     if meshcat is not None:
         from pydrake.geometry import MeshcatVisualizer
+
         visualizer = MeshcatVisualizer.AddToBuilder(builder, handles.scene_graph, meshcat)
     diagram = builder.Build()
-    return BipedDiagram(diagram, handles, schedule, selector, controller, reference,
-                        state_logger, actuation_logger, gains_logger, drive, drive_logger, friction_logger,
-                        visualizer, extras)
+    return BipedDiagram(
+        diagram,
+        handles,
+        schedule,
+        selector,
+        controller,
+        reference,
+        state_logger,
+        actuation_logger,
+        gains_logger,
+        drive,
+        drive_logger,
+        friction_logger,
+        visualizer,
+        extras,
+    )
 
 
 def make_simulator(bd: BipedDiagram, q0, v0=None, config: BipedConfig | None = None) -> Simulator:

@@ -4,7 +4,9 @@ foot contacts, body poses, spring and gear-friction torques."""
 from __future__ import annotations
 
 import dataclasses as dc
+
 import numpy as np
+
 from biped_drake.config import LEGS
 from biped_drake.model.springs import spring_torque
 
@@ -28,7 +30,9 @@ class WalkingLog:
     foot_yaw_rad: dict  # leg -> (N,) the sole's turn about the vertical, rad
     plant_actuation: np.ndarray | None = None  # (N, n_u) N*m, the plant's actuation input (the drive's output)
     drive: object = None  # motor.DriveLog: current (A), voltage (V), supply power (W), losses (W), (N, n_u)
-    gear_friction_torque: np.ndarray | None = None  # (N, n_u) N*m, the gears' dry friction the plant applied (zeros without)
+    gear_friction_torque: np.ndarray | None = (
+        None  # (N, n_u) N*m, the gears' dry friction the plant applied (zeros without)
+    )
 
 
 def _collect(bd, context, gait, spring_set=None) -> WalkingLog:
@@ -52,9 +56,11 @@ def _collect(bd, context, gait, spring_set=None) -> WalkingLog:
     actuation = actuation[:n]
     drive = DriveLog.from_rows(drive_rows, len(handles.joint_names))
     n_u = len(handles.joint_names)
-    friction = (bd.friction_logger.FindLog(context).data().T[:n, n_u:] if bd.friction_logger is not None
-                else np.zeros((n, n_u)))
+    friction = (
+        bd.friction_logger.FindLog(context).data().T[:n, n_u:] if bd.friction_logger is not None else np.zeros((n, n_u))
+    )
     from biped_drake.sim.logs import track_bodies
+
     tracks = track_bodies(handles, times, X.T, ["pelvis", "left_foot", "right_foot"])
     qi = handles.actuated_position_indices()
     vi = handles.actuated_velocity_indices() + nq
@@ -63,12 +69,32 @@ def _collect(bd, context, gait, spring_set=None) -> WalkingLog:
     if handles.springs == "none":
         ks = np.zeros((n, len(kinds)))
     else:
-        ks = np.stack([spring_torque(k, X[:, qi[i]], springs) if k in springs.stiffness else np.zeros(n)
-                       for i, k in enumerate(kinds)], axis=1)
-    return WalkingLog(times, X[:, :nq], X[:, nq:], drive.joint_torque, gains, desired, feet, X[:, qi], X[:, vi],
-                      tracks["pelvis"], {leg: tracks[f"{leg}_foot"] for leg in LEGS}, list(handles.joint_names), ks,
-                      *foot_orientations(handles, X[:, :nq]), drive=drive, plant_actuation=actuation,
-                      gear_friction_torque=friction)
+        ks = np.stack(
+            [
+                spring_torque(k, X[:, qi[i]], springs) if k in springs.stiffness else np.zeros(n)
+                for i, k in enumerate(kinds)
+            ],
+            axis=1,
+        )
+    return WalkingLog(
+        times,
+        X[:, :nq],
+        X[:, nq:],
+        drive.joint_torque,
+        gains,
+        desired,
+        feet,
+        X[:, qi],
+        X[:, vi],
+        tracks["pelvis"],
+        {leg: tracks[f"{leg}_foot"] for leg in LEGS},
+        list(handles.joint_names),
+        ks,
+        *foot_orientations(handles, X[:, :nq]),
+        drive=drive,
+        plant_actuation=actuation,
+        gear_friction_torque=friction,
+    )
 
 
 def foot_orientations(handles, Q):

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+
 from biped_drake.config import LEGS
 from biped_drake.gait import JOINT_ORDER, Gait
 from biped_drake.sim.schedule import Phase
@@ -25,14 +26,24 @@ class GaitReference(LeafSystem):
     `feedforward` (N, 6) in JOINT_ORDER on the Gait's knots replaces it (`open_chain_feedforward`).
     """
 
-    def __init__(self, gait: Gait, joint_names, *, num_steps: int, mode: str, gait3d=None,
-                 added_damping: float = 0.0, feedforward: np.ndarray | None = None):
+    def __init__(
+        self,
+        gait: Gait,
+        joint_names,
+        *,
+        num_steps: int,
+        mode: str,
+        gait3d=None,
+        added_damping: float = 0.0,
+        feedforward: np.ndarray | None = None,
+    ):
         super().__init__()
         self.gait = gait
         self.gait3d = gait3d
         if gait3d is not None:
             assert tuple(joint_names) == tuple(gait3d.joint_names), "3D gait built for another joint order"
             from biped_drake.gait3d import ROLL_YAW
+
             self._mirror_sign = np.array([-1.0 if n.split("_", 1)[1] in ROLL_YAW else 1.0 for n in joint_names])
         self.num_steps = int(num_steps)
         self.mode = mode
@@ -43,8 +54,10 @@ class GaitReference(LeafSystem):
         n = len(joint_names)
         # one sample per context time, shared by both outputs (they are evaluated every step)
         self._sample_cache = self.DeclareCacheEntry(
-            "gait_sample", ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(3 * n)), calc=self._calc_sample),
-            {self.time_ticket()})
+            "gait_sample",
+            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(3 * n)), calc=self._calc_sample),
+            {self.time_ticket()},
+        )
         self.DeclareVectorOutputPort("desired_state", 2 * n, self._calc_state, {self._sample_cache.ticket()})
         self.DeclareVectorOutputPort("feedforward_torque", n, self._calc_ff, {self._sample_cache.ticket()})
 
@@ -102,11 +115,11 @@ class GaitReference(LeafSystem):
 
     def _calc_state(self, context, output: BasicVector):
         n = len(self._cols)
-        output.SetFromVector(self._sample_cache.Eval(context)[:2 * n])
+        output.SetFromVector(self._sample_cache.Eval(context)[: 2 * n])
 
     def _calc_ff(self, context, output: BasicVector):
         n = len(self._cols)
-        output.SetFromVector(self._sample_cache.Eval(context)[2 * n:])
+        output.SetFromVector(self._sample_cache.Eval(context)[2 * n :])
 
 
 class SwingFootLeveler(LeafSystem):

@@ -29,8 +29,9 @@ class Phase(enum.IntEnum):
 LEFT, RIGHT, BOTH = 0, 1, -1
 
 
-def schedule_at(t: float, timing: GaitTiming, *, num_steps: int, first_leg: int = LEFT,
-                t_start: float = 0.0) -> tuple[Phase, int, int, float]:
+def schedule_at(
+    t: float, timing: GaitTiming, *, num_steps: int, first_leg: int = LEFT, t_start: float = 0.0
+) -> tuple[Phase, int, int, float]:
     """(phase, active leg, step index, time in step s) at time t (s); the rule of the module."""
     T = timing.step_duration_s
     if num_steps <= 0 or t < t_start:
@@ -51,8 +52,7 @@ class GaitSchedule(LeafSystem):
     """time -> `fsm` (Phase), `active_leg` (0 left, 1 right, -1 both), `step_index`,
     `time_in_step` (s). Stateless: every output is a function of the context time."""
 
-    def __init__(self, timing: GaitTiming, *, num_steps: int, first_leg: str = "left",
-                 t_start: float = 0.0):
+    def __init__(self, timing: GaitTiming, *, num_steps: int, first_leg: str = "left", t_start: float = 0.0):
         super().__init__()
         self._timing = timing
         self._num_steps = int(num_steps)
@@ -68,5 +68,6 @@ class GaitSchedule(LeafSystem):
         return self._num_steps
 
     def _at(self, context):
-        return schedule_at(context.get_time(), self._timing, num_steps=self._num_steps,
-                           first_leg=self._first, t_start=self._t_start)
+        return schedule_at(
+            context.get_time(), self._timing, num_steps=self._num_steps, first_leg=self._first, t_start=self._t_start
+        )

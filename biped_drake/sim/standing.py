@@ -2,19 +2,18 @@
 
 from __future__ import annotations
 
-from biped_drake.sim.logs import track_bodies
-
 import dataclasses as dc
 import time
 
 import numpy as np
 
 from biped_drake.config import LEGS, BipedConfig
-from biped_drake.sim.control import ConstantReference
-from biped_drake.sim.diagram import build_biped_diagram, make_simulator
 from biped_drake.model.postures import posture_to_q, solve_postures
 from biped_drake.model.spring_sizing import resolve_spring_set
 from biped_drake.model.statics import static_feedforward
+from biped_drake.sim.control import ConstantReference
+from biped_drake.sim.diagram import build_biped_diagram, make_simulator
+from biped_drake.sim.logs import track_bodies
 
 
 @dc.dataclass
@@ -25,10 +24,9 @@ class StandingResult:
     feet_xyz: dict  # leg -> (N, 3) m
 
 
-
-
-def run_standing(config: BipedConfig, *, dim: str = "3d", springs: str | None = None,
-                 duration_s: float = 3.0, meshcat=None) -> StandingResult:
+def run_standing(
+    config: BipedConfig, *, dim: str = "3d", springs: str | None = None, duration_s: float = 3.0, meshcat=None
+) -> StandingResult:
     """Simulate standing for duration_s; metrics: fell, drift, slip, real-time factor."""
     springs = springs or config.springs.mode
     postures = solve_postures(config)
@@ -39,9 +37,16 @@ def run_standing(config: BipedConfig, *, dim: str = "3d", springs: str | None = 
         u, _, _ = static_feedforward(handles, q0, springs=spring_set)
         return ConstantReference(q0[handles.actuated_position_indices()], u)
 
-    bd = build_biped_diagram(config, dim=dim, springs=springs, mode="powered",
-                             make_reference=make_reference, num_steps=0, spring_set=spring_set,
-                             meshcat=meshcat)
+    bd = build_biped_diagram(
+        config,
+        dim=dim,
+        springs=springs,
+        mode="powered",
+        make_reference=make_reference,
+        num_steps=0,
+        spring_set=spring_set,
+        meshcat=meshcat,
+    )
     q0 = posture_to_q(bd.handles, postures.by_index[1])
     simulator = make_simulator(bd, q0, config=config)
     if meshcat is not None:

@@ -10,12 +10,6 @@ robot's inverse dynamics along the same Gait (same contact wrenches: tau - K (th
 
 from __future__ import annotations
 
-from biped_drake.gait import initial_positions
-from biped_drake.gait3d import PASSIVE_POWERED_3D
-from biped_drake.sim.contacts import FootContacts
-from biped_drake.sim.logs import _collect
-from biped_drake.sim.reference import GaitReference
-
 import time
 
 import numpy as np
@@ -23,8 +17,12 @@ from pydrake.systems.framework import EventStatus
 from pydrake.systems.primitives import LogVectorOutput
 
 from biped_drake.config import LEGS, BipedConfig, GaitTiming, added_powered_damping, joint_damping
+from biped_drake.gait import Gait, initial_positions
+from biped_drake.gait3d import PASSIVE_POWERED_3D
+from biped_drake.sim.contacts import FootContacts
 from biped_drake.sim.diagram import build_biped_diagram, driver_breakpoints, make_simulator
-from biped_drake.gait import Gait
+from biped_drake.sim.logs import _collect
+from biped_drake.sim.reference import GaitReference
 from biped_drake.sim.schedule import Phase, schedule_at
 
 MODES = ("semi-active", "powered")
@@ -42,16 +40,6 @@ class WalkingError(RuntimeError):
 def gait_timing(gait: Gait, step_length: float) -> GaitTiming:
     t1, t3, t4, t5 = (float(t) for t in gait.phase_times)
     return GaitTiming(t1_s=t1, t3_s=t3, t4_s=t4, t5_s=t5, step_length_m=step_length)
-
-
-
-
-
-
-
-
-
-
 
 
 FEEDFORWARDS = ("gait", "open_chain")
@@ -89,12 +77,22 @@ def open_chain_feedforward(gait: Gait, config: BipedConfig, dyn=None) -> np.ndar
     return out
 
 
-
-
-def simulate_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", dim: str = "sagittal",
-                steps: int = 10, rest_s: float = 0.5, meshcat=None, log_period_s: float = 0.005,
-                swing_powered=None, passive_powered=None,
-                level_passive_foot: bool | None = None, gait3d=None, feedforward: str = "gait"):
+def simulate_walking(
+    gait: Gait,
+    config: BipedConfig,
+    *,
+    mode: str = "semi-active",
+    dim: str = "sagittal",
+    steps: int = 10,
+    rest_s: float = 0.5,
+    meshcat=None,
+    log_period_s: float = 0.005,
+    swing_powered=None,
+    passive_powered=None,
+    level_passive_foot: bool | None = None,
+    gait3d=None,
+    feedforward: str = "gait",
+):
     """Simulate `steps` steps of `gait`; returns (WalkingLog, run, diagram), `run` a dict: mode, dim,
     steps, timing, fell (and `fall`: t, step, phase, reason), steps_completed, real_time_factor,
     wall_time_s, simulated_s. `analysis.walk.run_walking` adds the metrics.
@@ -127,24 +125,45 @@ def simulate_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-activ
             spring_set = gait3d.springs  # with the frontal springs designed on the 3D motion
 
     def make_reference(handles):
-        return GaitReference(gait, handles.joint_names, num_steps=steps, mode=mode, gait3d=gait3d,
-                             added_damping=added_powered_damping(config), feedforward=ff_table)
+        return GaitReference(
+            gait,
+            handles.joint_names,
+            num_steps=steps,
+            mode=mode,
+            gait3d=gait3d,
+            added_damping=added_powered_damping(config),
+            feedforward=ff_table,
+        )
 
     def extra(builder, handles, schedule):
         contacts = builder.AddNamedSystem("foot_contacts", FootContacts(handles.plant, handles.model))
         builder.Connect(handles.plant.get_contact_results_output_port(), contacts.get_input_port(0))
         reference = builder.GetSubsystemByName("reference")
-        return {"contacts": contacts,
-                "contacts_logger": LogVectorOutput(contacts.get_output_port(0), builder, log_period_s),
-                "desired_logger": LogVectorOutput(reference.GetOutputPort("desired_state"), builder, log_period_s)}
+        return {
+            "contacts": contacts,
+            "contacts_logger": LogVectorOutput(contacts.get_output_port(0), builder, log_period_s),
+            "desired_logger": LogVectorOutput(reference.GetOutputPort("desired_state"), builder, log_period_s),
+        }
 
-    bd = build_biped_diagram(config, dim=dim, springs=springs, mode=mode, make_reference=make_reference,
-                             num_steps=steps, spring_set=spring_set, meshcat=meshcat, timing=timing,
-                             swing_powered=swing_powered, passive_powered=passive_powered,
-                             dsp_powered=dsp_powered, extra=extra,
-                             log_period_s=log_period_s,
-                             level_passive_foot=(dim == "3d" and mode == "semi-active") if level_passive_foot is None
-                             else level_passive_foot)
+    bd = build_biped_diagram(
+        config,
+        dim=dim,
+        springs=springs,
+        mode=mode,
+        make_reference=make_reference,
+        num_steps=steps,
+        spring_set=spring_set,
+        meshcat=meshcat,
+        timing=timing,
+        swing_powered=swing_powered,
+        passive_powered=passive_powered,
+        dsp_powered=dsp_powered,
+        extra=extra,
+        log_period_s=log_period_s,
+        level_passive_foot=(dim == "3d" and mode == "semi-active")
+        if level_passive_foot is None
+        else level_passive_foot,
+    )
     handles = bd.handles
     plant = handles.plant
     q0 = gait3d.q[0] if gait3d is not None else initial_positions(handles, gait)
@@ -160,8 +179,9 @@ def simulate_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-activ
         X = plant.EvalBodyPoseInWorld(pc, pelvis)
         z = X.translation()[2]
         roll = float(np.degrees(np.arcsin(np.clip(X.rotation().matrix()[2, 0], -1.0, 1.0))))  # lateral axis's rise
-        other = bd.extras["contacts"].get_output_port(0).Eval(
-            bd.extras["contacts"].GetMyContextFromRoot(root_context))[12]
+        other = (
+            bd.extras["contacts"].get_output_port(0).Eval(bd.extras["contacts"].GetMyContextFromRoot(root_context))[12]
+        )
         t = root_context.get_time()
         phase, leg, k, tau = schedule_at(t, timing, num_steps=steps)
         lost = None
@@ -170,11 +190,18 @@ def simulate_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-activ
             off = contacts.GetOutputPort("time_without_contact").Eval(contacts.GetMyContextFromRoot(root_context))
             lost = [name for i, name in enumerate(LEGS) if off[i] > loss_limit]
         if z < fall_height or abs(roll) > fall_roll or other > 0 or lost:
-            fall.update(t=t, step=int(k), phase=Phase(phase).name,
-                        reason=f"pelvis at {z:.3f} m < {fall_height} m" if z < fall_height
-                        else f"pelvis tilted {roll:.1f} deg sideways (limit {fall_roll:g} deg)" if abs(roll) > fall_roll
-                        else f"{int(other)} contact(s) on a body other than the feet" if other > 0
-                        else f"the {lost[0]} foot off the floor for more than {loss_limit} s in double support")
+            fall.update(
+                t=t,
+                step=int(k),
+                phase=Phase(phase).name,
+                reason=f"pelvis at {z:.3f} m < {fall_height} m"
+                if z < fall_height
+                else f"pelvis tilted {roll:.1f} deg sideways (limit {fall_roll:g} deg)"
+                if abs(roll) > fall_roll
+                else f"{int(other)} contact(s) on a body other than the feet"
+                if other > 0
+                else f"the {lost[0]} foot off the floor for more than {loss_limit} s in double support",
+            )
             return EventStatus.ReachedTermination(bd.diagram, "fell")
         return EventStatus.Succeeded()
 
@@ -185,8 +212,9 @@ def simulate_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-activ
     start = time.perf_counter()
     if added_powered_damping(config) > 0:  # the joints' damping follows their drivers' gains
         context = simulator.get_mutable_context()
-        for t in driver_breakpoints(timing, num_steps=steps, window_s=bd.selector.window_s,
-                                    time_step_s=config.simulation.time_step_s):
+        for t in driver_breakpoints(
+            timing, num_steps=steps, window_s=bd.selector.window_s, time_step_s=config.simulation.time_step_s
+        ):
             if t > 0 and not fall:
                 simulator.AdvanceTo(min(t, duration))
                 bd.apply_driver_damping(context, config)
@@ -199,13 +227,17 @@ def simulate_walking(gait: Gait, config: BipedConfig, *, mode: str = "semi-activ
     context = simulator.get_context()
     log = _collect(bd, context, gait, spring_set)
     sim_time = float(context.get_time())
-    run = {"mode": mode, "dim": dim, "steps": steps, "timing": timing, "fell": bool(fall),
-           "real_time_factor": sim_time / wall, "wall_time_s": wall, "simulated_s": sim_time,
-           "steps_completed": fall["step"] if fall else steps}
+    run = {
+        "mode": mode,
+        "dim": dim,
+        "steps": steps,
+        "timing": timing,
+        "fell": bool(fall),
+        "real_time_factor": sim_time / wall,
+        "wall_time_s": wall,
+        "simulated_s": sim_time,
+        "steps_completed": fall["step"] if fall else steps,
+    }
     if fall:
         run["fall"] = fall
     return log, run, bd
-
-
-
-

@@ -1,0 +1,386 @@
+"""The commands of `biped-drake` (`cli.py` parses, these compose the stages): each reads its
+inputs, checks them before any work, runs the stages and prints; bad input is a `CliError`."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+EXIT_BAD_INPUT = 2  # a malformed config, a wrong file, an out-of-range option, an unreachable posture or sway
+EXIT_INFEASIBLE = 3  # no feasible step, or a gait the evaluator rejects
+EXIT_FELL = 4  # the robot fell
+
+
+class CliError(Exception):
+    def __init__(self, message: str, code: int = EXIT_BAD_INPUT):
+        super().__init__(message)
+        self.code = code
+
+
+def _cmd_energy(args) -> int:
+    from biped_drake.analysis.study import DEFAULT_READINGS, main_study
+
+    if args.steps < 1:
+        raise CliError(f"--steps = {args.steps}: must be >= 1")
+    root = Path(__file__).resolve().parent.parent
+    readings = args.readings or list(DEFAULT_READINGS)
+    for r in readings:  # every config is read and checked before any work
+        _load(r if Path(r).is_absolute() or Path(r).exists() else root / r)
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as e:
+        raise CliError(f"--out {out}: cannot write there ({e.strerror})") from None
+    return main_study(
+        [r if Path(r).exists() else str(root / r) for r in readings], steps=args.steps, out=out, root=Path.cwd()
+    )
+
+
+def _cmd_frontal(args) -> int:
+    from biped_drake.design.frontal import (
+        PASSIVE_POWERED_3D,
+        SWAY_AMPLITUDE_M,
+        FrontalError,
+        SwayUnreachable,
+        build_gait_3d,
+        optimize_sway,
+        posture_rolls_vs_table_ii,
+    )
+    from biped_drake.design.frontal_wrench import evaluate_gait_3d
+    from biped_drake.gait import _plain
+
+    config = _load(args.config)
+    gait = _load_gait(args.gait)
+    sway = args.sway if args.sway is not None else SWAY_AMPLITUDE_M
+    kw = dict(
+        swing_powered=gait.passive_motors(0), passive_powered=PASSIVE_POWERED_3D, frontal_springs=args.frontal_springs
+    )
+    tries = None
+    try:
+        if sway == "optimal":
+            sway, g3, tries = optimize_sway(gait, config, progress=not args.json, **kw)
+        else:
+            g3 = build_gait_3d(gait, config, amplitude_m=sway, **kw)
+    except SwayUnreachable as e:
+        given = args.sway if args.sway is not None else sway
+        raise CliError(f"--sway = {given}{'' if given == 'optimal' else ' m'}: {e}") from None
+    except FrontalError as e:
+        raise CliError(str(e), EXIT_INFEASIBLE) from None
+    evaluation = {m.replace("-", "_"): evaluate_gait_3d(gait, g3, config, m) for m in ("semi-active", "powered")}
+    if tries is not None:
+        g3.info["sway_tries"] = [{"sway_m": a, "J": j, "passes": ok, "failing": why} for a, j, ok, why in tries]
+    g3.info["rolls_vs_table_ii"] = rolls = posture_rolls_vs_table_ii(gait, g3, config)
+    npz, _ = g3.save(Path(args.out) / "gait3d", gait, evaluation)
+    k = g3.springs.stiffness
+    summary = {
+        "gait3d_file": str(npz),
+        "sway_amplitude_m": sway,
+        "frontal_springs": args.frontal_springs,
+        "springs_Nm_per_rad": {j: k[j] for j in ("hip_roll", "ankle_roll", "hip_yaw")},
+        "J": g3.info["J"],
+        "J_without_frontal_springs": g3.info.get("J_without_frontal_springs"),
+        "rolls_vs_table_ii": rolls,
+        "evaluation": evaluation,
+    }
+    if tries is not None:
+        summary["sway_tries"] = g3.info["sway_tries"]
+    if args.json:
+        print(json.dumps(_plain(summary)))
+    else:
+        print(
+            f"3D gait: sway {100 * sway:.1f} cm, frontal springs hip roll/ankle roll/hip yaw = "
+            f"{k['hip_roll']:.3f}/{k['ankle_roll']:.3f}/{k['hip_yaw']:.3f} N*m/rad ({args.frontal_springs}), "
+            f"int u^2 dt semi-active {g3.info['J']['semi-active']:.4f}, powered {g3.info['J']['powered']:.4f} N^2*m^2*s; wrote {npz}"
+        )
+        for posture, row in rolls.items():
+            print(
+                f"  {posture}: "
+                + ", ".join(
+                    f"{sym} {v['ours_deg']:.1f} deg (Table II {v['table_ii_deg']:.1f}, {v['difference_deg']:+.1f})"
+                    for sym, v in row.items()
+                )
+            )
+        for mode, r in evaluation.items():
+            print(
+                f"  {mode.replace('_', '-')}: feasible {r['feasible']}: friction {r['max_friction_ratio']:.3f}, "
+                f"ZMP margin {1e3 * r['min_zmp_margin_m']:.2f} mm, clearance {1e3 * r['min_clearance_m']:.2f} mm, "
+                f"periodicity {r['periodicity_error_rad']:.1e}, passive torque {100 * r['max_passive_torque_ratio']:.1f} % of peak"
+            )
+    failing = [m for m, r in evaluation.items() if not r["feasible"]]
+    for mode in failing:
+        print(
+            f"error: the 3D gait fails the evaluator in {mode.replace('_', '-')} mode: "
+            f"{evaluation[mode]['first_failing_check']}; saved as {npz}, marked infeasible",
+            file=sys.stderr,
+        )
+    return EXIT_INFEASIBLE if failing else 0
+
+
+def _gait3d(args, gait, config):
+    """With --dim 3d: the 3D gait file named by --gait3d (checked against the Gait), else the Gait3D
+    built from the Gait at the default sway; None in the sagittal plane."""
+    if not getattr(args, "gait3d", None):
+        if getattr(args, "dim", "sagittal") != "3d":
+            return None
+        from biped_drake.design.frontal import FrontalError, walking_gait_3d
+
+        try:
+            return walking_gait_3d(gait, config)
+        except FrontalError as e:
+            raise CliError(f"--dim 3d: the Gait's 3D gait cannot be built: {e}") from None
+    if args.dim != "3d":
+        raise CliError("--gait3d needs --dim 3d")
+    from biped_drake.gait import GaitFileError
+    from biped_drake.gait3d import Gait3D
+
+    try:
+        return Gait3D.load(args.gait3d, gait)
+    except GaitFileError as e:
+        raise CliError(str(e)) from None
+
+
+def _load(path):
+    from biped_drake.config import load_config
+
+    return load_config(path)
+
+
+def _meshcat(args):
+    if not (getattr(args, "meshcat", False) or getattr(args, "html", None)):
+        return None
+    from pydrake.geometry import StartMeshcat
+
+    meshcat = StartMeshcat()
+    print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr)
+    return meshcat
+
+
+def _save_html(meshcat, path):
+    if meshcat is not None and path:
+        from biped_drake.io import write_atomic
+
+        write_atomic(path, meshcat.StaticHtml())
+        print(f"wrote {path}", file=sys.stderr)
+
+
+def _cmd_stand(args) -> int:
+    from biped_drake.io import write_json
+    from biped_drake.sim.standing import run_standing
+
+    config = _load(args.config)
+    meshcat = _meshcat(args)
+    result = run_standing(config, dim=args.dim, springs=args.springs, duration_s=args.duration, meshcat=meshcat)
+    m = result.metrics
+    if args.out:
+        from biped_drake.analysis.plots import plot_standing
+
+        paths = [write_json(Path(args.out) / "stand.json", m), plot_standing(result, Path(args.out) / "stand.png")]
+        if not args.json:
+            print("wrote " + ", ".join(str(p) for p in paths))
+    _save_html(meshcat, args.html)
+    if args.json:
+        print(json.dumps(m))
+    else:
+        print(
+            f"stand {m['dim']} springs={m['springs']} {m['duration_s']:.2f} s: fell={m['fell']} "
+            f"pelvis drift {1e3 * m['max_pelvis_drift_m']:.3f} mm, foot slip {1e3 * m['max_foot_slip_m']:.3f} mm, "
+            f"real-time factor {m['real_time_factor']:.2f}"
+        )
+    if m["fell"]:
+        print(
+            f"error: the robot fell while standing (pelvis down to {m['min_pelvis_height_m']:.3f} m)", file=sys.stderr
+        )
+        return EXIT_FELL
+    return 0
+
+
+def _cmd_optimize(args) -> int:
+    if args.starts < 1:
+        raise CliError(f"--starts = {args.starts}: must be >= 1")
+    config = _load(args.config)
+    if args.cost is not None:
+        config.optimization.cost = args.cost
+    from biped_drake.design import optimize
+    from biped_drake.design.engine import Engine, StepOptimizationError, load_warm_start, solution_gait
+    from biped_drake.gait import GaitFileError, _plain
+
+    warm = None
+    if args.warm_start:
+        try:
+            warm = load_warm_start(args.warm_start)
+        except GaitFileError as e:
+            raise CliError(str(e)) from None
+    engine = Engine(config)
+    log = (lambda m: None) if args.json else (lambda m: print(m, file=sys.stderr, flush=True))
+    try:
+        if args.method == "paper":
+            options = {"progress": not args.json, "free_rest_angles": args.rest_angles == "free"}
+        else:
+            options = {
+                "seed": args.seed,
+                "starts": args.starts,
+                "warm_start": warm,
+                "free_rest_angles": args.rest_angles in (None, "free"),
+            }
+        sol = optimize(
+            config, method=args.method, solver=args.solver, spring_mode=args.springs, engine=engine, log=log, **options
+        )
+    except StepOptimizationError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return EXIT_INFEASIBLE
+    gait = solution_gait(sol, engine)
+    report = dict(gait.info["evaluation"])
+    powered = gait.info["evaluation_powered"]
+    if not powered["feasible"]:  # the same motion must also pass with the springs removed, all motors on
+        report["feasible"] = False
+        report["first_failing_check"] = report["first_failing_check"] or f"powered: {powered['first_failing_check']}"
+    gait.info["feasible"] = bool(report["feasible"])
+    stem = Path(args.out) / f"gait_{args.method}_{args.springs}"
+    npz, _ = gait.save(stem)
+    summary = {
+        "method": args.method,
+        "solver": gait.info["solver"],
+        "J": report["J"],
+        "J_phases": report["J_phases"],
+        "J_optimizer": sol.J,
+        "springs": gait.springs.as_summary(),
+        "durations_s": gait.info["durations_s"],
+        "durations_tried": gait.info["durations_tried"],
+        "wall_time_s": gait.info["wall_time_s"],
+        "gait_file": str(npz),
+        "evaluation": report,
+        "cost": gait.info.get("cost"),
+        "step_energy": gait.info.get("step_energy"),
+    }
+    if args.json:
+        print(json.dumps(_plain(summary)))
+    else:
+        e = report
+        d = summary["durations_s"]
+        print(
+            f"{args.method} ({summary['solver']}): J = {summary['J']:.4f} N^2*m^2*s (evaluator; optimizer "
+            f"{sol.J:.4f}), durations SSP/DSP1/DSP2 {d[0]:.2f}/{d[1]:.2f}/{d[2]:.2f} s, "
+            f"{summary['wall_time_s']:.1f} s; wrote {npz}"
+        )
+        print(
+            f"  feasible {e['feasible']}: passive torque {100 * e['max_passive_torque_ratio']:.3f} % of peak, "
+            f"clearance {1e3 * e['min_clearance_m']:.2f} mm, friction {e['max_friction_ratio']:.3f}, "
+            f"ZMP margin {1e3 * e['min_zmp_margin_m']:.2f} mm (lift-off: {1e3 * e['liftoff_min_zmp_margin_m']:.1f} mm "
+            f"for {1e3 * e['liftoff_zmp_outside_s']:.0f} ms), periodicity {e['periodicity_error']:.1e}"
+        )
+        for label, ev in (("semi-active", e), ("powered", gait.info.get("evaluation_powered"))):
+            if ev is not None:
+                cop = ", ".join(f"{where} {1e3 * m:.2f}" for where, m in ev["min_cop_margin_by_foot_m"].items())
+                print(
+                    f"  {label}: each foot's own CoP margin (mm, outside the lift-off window) {cop}; "
+                    f"feasible {ev['feasible']}"
+                )
+        k = gait.springs.stiffness
+        print(f"  K ankle/knee/hip = {k['ankle_pitch']:.3f}/{k['knee']:.3f}/{k['hip_pitch']:.3f} N*m/rad")
+        se = gait.info["step_energy"]
+        semi, pw = se["semi-active"], se["powered"]
+        print(
+            f"  drive model ({semi['drive']}), one designed step: cost {gait.info['cost']}; semi-active J_tau "
+            f"{semi['J_tau']:.4f} N^2*m^2*s, supply {semi['supply_J']:.3f} J (copper i^2 R {semi['copper_J']:.3f} J); "
+            f"powered J_tau {pw['J_tau']:.4f}, supply {pw['supply_J']:.3f} J (copper {pw['copper_J']:.3f} J); "
+            f"ratio {semi['supply_J'] / pw['supply_J']:.3f}"
+        )
+    if not report["feasible"]:
+        print(
+            f"error: the evaluator rejects the gait: first failing check {report['first_failing_check']}; "
+            f"saved as {npz}, marked infeasible",
+            file=sys.stderr,
+        )
+        return EXIT_INFEASIBLE
+    return 0
+
+
+def _load_gait(path):
+    from biped_drake.gait import Gait, GaitFileError
+
+    try:
+        return Gait.load(path)
+    except GaitFileError as e:
+        raise CliError(str(e)) from None
+
+
+def _gait(args):
+    if args.steps < 1:
+        raise CliError(f"--steps = {args.steps}: must be >= 1")
+    return _load_gait(args.gait)
+
+
+def _headline(m) -> str:
+    return (
+        f"{m['mode']}: {m['steps_completed']}/{m['steps']} steps, fell={m['fell']}, distance "
+        f"{100 * m['distance_m']:.1f} cm, electrical {m['electrical_energy_J']:.2f} J, mechanical |P| "
+        f"{m['mechanical_abs_energy_J']:.3f} J, C_et {m['C_et']:.2f}, ZMP inside {100 * m['zmp_inside_fraction']:.1f} % "
+        f"(min margin {1e3 * m['min_zmp_margin_m']:.2f} mm), RTF {m['real_time_factor']:.2f}"
+    )
+
+
+def _cmd_simulate(args) -> int:
+    from biped_drake.analysis.walk import run_walking
+    from biped_drake.gait import _plain
+
+    config = _load(args.config)
+    gait = _gait(args)
+    meshcat = _meshcat(args)
+    metrics, _, _ = run_walking(
+        gait,
+        config,
+        mode=args.mode,
+        dim=args.dim,
+        steps=args.steps,
+        meshcat=meshcat,
+        gait3d=_gait3d(args, gait, config),
+    )
+    _save_html(meshcat, args.html)
+    print(json.dumps(_plain(metrics)) if args.json else _headline(metrics))
+    if metrics["fell"]:
+        f = metrics["fall"]
+        print(
+            f"error: the robot fell in step {f['step']} ({f['phase']}) at t = {f['t']:.3f} s: {f['reason']}",
+            file=sys.stderr,
+        )
+        return EXIT_FELL
+    return 0
+
+
+def _cmd_compare(args) -> int:
+    from biped_drake.analysis.report import compare_modes
+    from biped_drake.gait import _plain
+
+    config = _load(args.config)
+    gait = _gait(args)
+    result = compare_modes(
+        gait, config, dim=args.dim, steps=args.steps, out=Path(args.out), gait3d=_gait3d(args, gait, config)
+    )
+    if args.json:
+        print(json.dumps(_plain(result["summary"])))
+    else:
+        for mode in ("semi_active", "powered"):
+            print(_headline(result["summary"][mode]))
+        for mode, r in result["summary"].get("gait3d_evaluation", {}).items():
+            print(
+                f"3D gait ({mode.replace('_', '-')}) at design level: feasible {r['feasible']}"
+                f"{'' if r['feasible'] else ' (' + r['first_failing_check'] + ')'}: friction {r['max_friction_ratio']:.3f}, "
+                f"ZMP margin {1e3 * r['min_zmp_margin_m']:.2f} mm, clearance {1e3 * r['min_clearance_m']:.2f} mm, "
+                f"periodicity {r['periodicity_error_rad']:.1e}"
+            )
+        print(
+            f"electrical energy ratio semi-active / powered = {result['summary']['electrical_ratio']:.3f}; "
+            f"report: {result['report']}"
+        )
+    fell = [m for m in ("semi_active", "powered") if result["summary"][m]["fell"]]
+    for mode in fell:
+        f = result["summary"][mode]["fall"]
+        print(
+            f"error: {mode} walking fell in step {f['step']} ({f['phase']}) at t = {f['t']:.3f} s: {f['reason']}",
+            file=sys.stderr,
+        )
+    return EXIT_FELL if fell else 0
