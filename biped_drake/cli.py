@@ -20,6 +20,7 @@ from biped_drake.commands import (
     _cmd_optimize,
     _cmd_simulate,
     _cmd_stand,
+    _cmd_sweep,
 )
 from biped_drake.design import METHODS
 
@@ -189,6 +190,20 @@ def build_parser() -> argparse.ArgumentParser:
     en.add_argument("--steps", type=int, default=10, help="steps per walk (default 10)")
     en.add_argument("--out", default="results/energy", help="output folder (default results/energy)")
     en.set_defaults(run=_cmd_energy)
+
+    sw = sub.add_parser(
+        "sweep",
+        help="a design-space study on Dask: config fields on a grid, each point optimize -> compare",
+        description="Run a sweep spec (biped_drake/analysis/sweep.py; studies/*.yaml) on a Dask LocalCluster or "
+        "an existing scheduler. Every point is validated before any work; finished points are skipped on a "
+        "rerun; a failing point is a row with its error. Writes DIR/sweep.parquet, sweep.csv, sweep.png and "
+        "DIR/points/<hash>/.",
+    )
+    sw.add_argument("spec", help="sweep spec YAML (base, axes, combine, stages, steps)")
+    sw.add_argument("--out", required=True, help="output folder (resumable: a rerun skips finished points)")
+    sw.add_argument("--scheduler", default=None, help="address of a running dask scheduler (default: a LocalCluster)")
+    sw.add_argument("--workers", type=int, default=None, help="LocalCluster worker processes (default: one per core)")
+    sw.set_defaults(run=_cmd_sweep)
     return parser
 
 

@@ -4,6 +4,7 @@ inputs, checks them before any work, runs the stages and prints; bad input is a 
 from __future__ import annotations
 
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -27,7 +28,15 @@ def _cmd_energy(args) -> int:
     readings = args.readings or list(DEFAULT_READINGS)
     for r in readings:  # every config is read and checked before any work
         _load(r if Path(r).is_absolute() or Path(r).exists() else root / r)
-    out = Path(args.out)
+    out = _writable_folder(args.out)
+    return main_study(
+        [r if Path(r).exists() else str(root / r) for r in readings], steps=args.steps, out=out, root=Path.cwd()
+    )
+
+
+def _writable_folder(path) -> Path:
+    """`path` as a folder that exists and takes files, checked before any work (CliError if not)."""
+    out = Path(path)
     try:
         out.mkdir(parents=True, exist_ok=True)
         probe = out / ".write-test"
@@ -35,9 +44,35 @@ def _cmd_energy(args) -> int:
         probe.unlink()
     except OSError as e:
         raise CliError(f"--out {out}: cannot write there ({e.strerror})") from None
-    return main_study(
-        [r if Path(r).exists() else str(root / r) for r in readings], steps=args.steps, out=out, root=Path.cwd()
-    )
+    return out
+
+
+def _cmd_sweep(args) -> int:
+    from biped_drake.analysis.sweep import SweepError, load_spec, points, run_sweep
+
+    if args.workers is not None and args.workers < 1:
+        raise CliError(f"--workers = {args.workers}: must be >= 1")
+    try:
+        spec = load_spec(args.spec)
+        n = len(points(spec))  # every point's config resolved and checked before any work
+    except SweepError as e:
+        raise CliError(str(e)) from None
+    out = _writable_folder(args.out)
+    log = lambda m: print(m, file=sys.stderr, flush=True)  # noqa: E731
+    log(f"{n} points; workers: {args.scheduler or f'a local cluster of {args.workers or os.cpu_count()}'}")
+    result = run_sweep(spec, out, scheduler=args.scheduler, workers=args.workers, log=log)
+    table = result["table"]
+    shown = [
+        c
+        for c in ("point", *spec_fields(spec), "J", "ratio", "C_et_semi", "feasible", "fell", "error")
+        if c in table.columns
+    ]
+    print(table[shown].to_string(index=False))
+    return 0
+
+
+def spec_fields(spec) -> list[str]:
+    return [field for fields in spec.axes.values() for field in fields]
 
 
 def _cmd_frontal(args) -> int:

@@ -174,6 +174,7 @@ class SpringParams:
         default_factory=lambda: [0.0, 3.0]
     )  # N*m/rad, paper's K bounds (section IV); assumption: values not given
     stiffness_grid_points: int = 4  # points per pitch joint on the K grid (section IV); assumption
+    fixed_stiffness: bool = False  # true: the optimizer holds the pitch springs' K at stiffness_Nm_per_rad (a study knob, studies/spring_scale.yaml); false: K is a decision variable within the bounds (section IV)
     composite: CompositeParams = dc.field(default_factory=CompositeParams)
 
 
@@ -394,7 +395,14 @@ def _check_schema(raw: typing.Any, schema: type, prefix: str, source: str) -> No
 
 def _check_type(value: typing.Any, hint: typing.Any, field: str, source: str) -> None:
     def bad(expected: str) -> typing.NoReturn:
-        raise ConfigError(f"{source}: {field} = {value!r}: expected {expected}")
+        hint_text = ""
+        if isinstance(value, str):
+            try:
+                float(value)
+                hint_text = " (YAML reads a number like 5.0e5 as text: write 5.0e+5)"
+            except ValueError:
+                pass
+        raise ConfigError(f"{source}: {field} = {value!r}: expected {expected}{hint_text}")
 
     origin = typing.get_origin(hint)
     if dc.is_dataclass(hint):

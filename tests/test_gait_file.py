@@ -72,3 +72,20 @@ def test_hermite_reproduces_a_cubic():
         t = t0 + s * h
         assert hermite(p(t0), dp(t0), p(t0 + h), dp(t0 + h), h, s) == pytest.approx(p(t), abs=1e-12)
         assert hermite_derivative(p(t0), dp(t0), p(t0 + h), dp(t0 + h), h, s) == pytest.approx(dp(t), abs=1e-12)
+
+
+def test_written_files_take_the_umask(tmp_path):
+    """write_atomic gives 0666 less the umask (a lab's web server can read a report), not mkstemp's 0600."""
+    import os
+    import stat
+
+    from biped_drake.io import write_atomic
+
+    old = os.umask(0o027)
+    try:
+        mode = stat.S_IMODE(write_atomic(tmp_path / "a.txt", "x").stat().st_mode)
+    finally:
+        os.umask(old)
+    assert mode == 0o640, oct(mode)
+    mode = stat.S_IMODE(write_atomic(tmp_path / "b.bin", b"x").stat().st_mode)
+    assert mode == 0o666 & ~old, oct(mode)

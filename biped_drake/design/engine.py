@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from biped_drake.config import BipedConfig
+from biped_drake.config import PITCH_JOINTS, BipedConfig
 from biped_drake.design.nlp import BatchedProblem, Outputs
 from biped_drake.design.planar import PlanarBiped
 from biped_drake.design.shooting import StepShooting
@@ -130,6 +130,8 @@ def bounds(st: StepShooting):
     hi[L.t4_state] = np.r_[np.full(3, 2.0), np.full(3, 5.0)]
     k_lo, k_hi = st.config.springs.stiffness_bounds_Nm_per_rad
     lo[L.k], hi[L.k] = k_lo, k_hi
+    if st.config.springs.fixed_stiffness:  # K held at the config's (springs.fixed_stiffness)
+        lo[L.k] = hi[L.k] = [st.config.springs.stiffness_Nm_per_rad.as_dict()[j] for j in PITCH_JOINTS]
     if L.rest is not None:
         lo[L.rest], hi[L.rest] = -math.pi / 2, math.pi / 2
     if L.k_prime is not None:  # appended springs: the same stiffness range as the linear ones

@@ -90,6 +90,8 @@ def optimize_paper(
     k_lo, k_hi = s.stiffness_bounds_Nm_per_rad
     values = np.linspace(k_lo, k_hi, s.stiffness_grid_points)
     grid = list(itertools.product(values, repeat=3))
+    if s.fixed_stiffness:  # one grid point: the config's K (springs.fixed_stiffness)
+        grid = [tuple(s.stiffness_Nm_per_rad.as_dict()[j] for j in PITCH_JOINTS)]
     start_time = time.perf_counter()
     tried = []
     i_ssp, i_dsp = 0, 0

@@ -1,0 +1,463 @@
+"""Design-space sweeps on Dask (`biped-drake sweep SPEC.yaml --out DIR`): any config field on a
+grid, each point optimize -> compare, resumable, with maps of energy and feasibility.
+
+SPEC (YAML):
+  base: ../configs/paper.yaml      # the config every point starts from, relative to the spec
+  combine: grid                    # grid: every combination of the axes | zip: the axes side by side
+  axes:                            # name -> {dotted config field: [values]}; an axis's fields are zipped
+    ssp_s: {timing.t3_s: [0.5, 0.75], timing.t4_s: [1.0, 1.25], timing.t5_s: [1.5, 1.75]}
+  stages: [optimize, compare]      # or [compare] with `gait: FILE` (the Gait every point walks)
+  steps: 10                        # steps per walk
+Every point's config is resolved and validated before any work: a bad field or value is a
+`SweepError` naming it. A point is keyed by the hash of its resolved config, stages and steps;
+its artifacts live in DIR/points/<key>/ (row.json last, atomically), so a rerun skips finished
+points and a killed sweep loses only the points that had not finished. A failing point is a row
+with its error. The table is DIR/sweep.parquet and DIR/sweep.csv, one row per point, in the
+spec's order.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import hashlib
+import io
+import itertools
+import json
+import math
+import os
+import tempfile
+import time
+import traceback
+from pathlib import Path
+
+import yaml
+
+from biped_drake.config import ConfigError, config_from_yaml, dump_config, load_config
+from biped_drake.io import write_atomic, write_json
+
+STAGES = ("optimize", "compare")
+COMBINE = ("grid", "zip")
+SINGLE_THREAD_ENV = {
+    "OMP_NUM_THREADS": "1",
+    "OPENBLAS_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+    "NUMBA_NUM_THREADS": "1",
+}  # one core per worker: the sweep's parallelism is its points
+
+
+class SweepError(ValueError):
+    """The spec is malformed, or one of its points asks for a config that cannot be; the message
+    names the spec field or the config field."""
+
+
+@dc.dataclass(frozen=True)
+class Point:
+    index: int
+    axes: dict  # axis name -> index into its values
+    overrides: dict  # dotted config field -> value
+    config_yaml: str  # the resolved config, canonical YAML
+    key: str  # hash of config, stages and steps: DIR/points/<key>/
+
+
+@dc.dataclass
+class SweepSpec:
+    path: Path
+    base: Path
+    axes: dict  # name -> {field: [values]}
+    combine: str = "grid"
+    stages: tuple = STAGES
+    steps: int = 10
+    gait: Path | None = None
+
+    def axis_values(self, name: str) -> list:
+        """The tick labels of axis `name`: its first field's values."""
+        return next(iter(self.axes[name].values()))
+
+
+def load_spec(path) -> SweepSpec:
+    """Read and check a sweep spec (module docstring); SweepError names the bad field."""
+    path = Path(path)
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise SweepError(f"{path}: spec file not found") from None
+    except (yaml.YAMLError, UnicodeDecodeError) as e:
+        raise SweepError(f"{path}: not YAML ({str(e).splitlines()[0]})") from None
+    if not isinstance(raw, dict):
+        raise SweepError(f"{path}: a sweep spec is a mapping (base, axes, stages, steps)")
+    known = {"base", "axes", "combine", "stages", "steps", "gait"}
+    for key in raw:
+        if key not in known:
+            raise SweepError(f"{path}: {key}: unknown field (known: {', '.join(sorted(known))})")
+    if "base" not in raw or "axes" not in raw:
+        raise SweepError(f"{path}: needs base (a config) and axes")
+    base = (path.parent / str(raw["base"])).resolve()
+    if not base.is_file():
+        raise SweepError(f"{path}: base: {raw['base']} not found")
+    axes = raw["axes"]
+    if not isinstance(axes, dict) or not axes:
+        raise SweepError(f"{path}: axes: a mapping of axis name -> {{config field: [values]}}")
+    for name, fields in axes.items():
+        if not isinstance(fields, dict) or not fields:
+            raise SweepError(f"{path}: axes.{name}: a mapping of dotted config field -> list of values")
+        lengths = set()
+        for field, values in fields.items():
+            if not isinstance(values, list) or not values:
+                raise SweepError(f"{path}: axes.{name}.{field}: a non-empty list of values")
+            lengths.add(len(values))
+        if len(lengths) > 1:
+            raise SweepError(
+                f"{path}: axes.{name}: its fields are zipped, so their lists need one length (got {sorted(lengths)})"
+            )
+    combine = raw.get("combine", "grid")
+    if combine not in COMBINE:
+        raise SweepError(f"{path}: combine = {combine!r}: must be one of {', '.join(COMBINE)}")
+    if combine == "zip" and len({len(next(iter(f.values()))) for f in axes.values()}) > 1:
+        raise SweepError(f"{path}: combine: zip needs axes of one length")
+    gait = (path.parent / str(raw["gait"])).resolve() if raw.get("gait") else None
+    stages = tuple(raw.get("stages", ["compare"] if gait else list(STAGES)))
+    if not stages or any(s not in STAGES for s in stages) or list(stages) != [s for s in STAGES if s in stages]:
+        raise SweepError(f"{path}: stages = {list(stages)}: an ordered subset of {', '.join(STAGES)}")
+    if "optimize" not in stages and gait is None:
+        raise SweepError(f"{path}: stages without optimize need gait: FILE (the Gait each point walks)")
+    if "optimize" in stages and gait is not None:
+        raise SweepError(f"{path}: gait: is for stages [compare]; optimize makes each point's own")
+    if gait is not None and not gait.is_file():
+        raise SweepError(f"{path}: gait: {raw['gait']} not found")
+    steps = raw.get("steps", 10)
+    if not isinstance(steps, int) or isinstance(steps, bool) or steps < 1:
+        raise SweepError(f"{path}: steps = {steps!r}: an integer >= 1")
+    return SweepSpec(path=path, base=base, axes=axes, combine=combine, stages=stages, steps=steps, gait=gait)
+
+
+def _set_field(tree: dict, field: str, value, source: str) -> None:
+    node = tree
+    parts = field.split(".")
+    for i, part in enumerate(parts[:-1]):
+        if not isinstance(node, dict) or part not in node:
+            raise SweepError(f"{source}: axes: {field}: no config field {'.'.join(parts[: i + 1])}")
+        node = node[part]
+    if not isinstance(node, dict) or parts[-1] not in node:
+        raise SweepError(f"{source}: axes: {field}: no such config field")
+    node[parts[-1]] = value
+
+
+def points(spec: SweepSpec) -> list[Point]:
+    """Every point of the spec, its config resolved and validated (SweepError on the first bad one)."""
+    base = load_config(spec.base)
+    base_tree = yaml.safe_load(dump_config(base))
+    names = list(spec.axes)
+    sizes = [len(next(iter(spec.axes[n].values()))) for n in names]
+    combos = (
+        itertools.product(*[range(s) for s in sizes])
+        if spec.combine == "grid"
+        else [tuple([i] * len(names)) for i in range(sizes[0])]
+    )
+    out = []
+    gait_hash = hashlib.sha256(spec.gait.read_bytes()).hexdigest() if spec.gait else ""
+    for index, combo in enumerate(combos):
+        tree = yaml.safe_load(yaml.safe_dump(base_tree))
+        overrides = {}
+        for name, i in zip(names, combo):
+            for field, values in spec.axes[name].items():
+                _set_field(tree, field, values[i], str(spec.path))
+                overrides[field] = values[i]
+        text = yaml.safe_dump(tree, sort_keys=False)
+        try:
+            config = config_from_yaml(text, source=f"{spec.path} point {index} ({_label(overrides)})")
+        except ConfigError as e:
+            raise SweepError(str(e)) from None
+        canonical = dump_config(config)
+        key = hashlib.sha256(json.dumps([canonical, list(spec.stages), spec.steps, gait_hash]).encode()).hexdigest()[
+            :16
+        ]
+        out.append(Point(index, dict(zip(names, combo)), overrides, canonical, key))
+    return out
+
+
+def _label(overrides: dict) -> str:
+    return ", ".join(f"{k}={v}" for k, v in overrides.items())
+
+
+def run_point(config_yaml: str, stages: tuple, steps: int, gait_bytes: bytes | None = None) -> dict:
+    """One point: optimize (from the default guess) and/or compare (sagittal, both modes). Returns
+    (row, files): the row's numbers, and the artifacts as {name: bytes}. Never raises: a failure
+    is a row with `error`."""
+    for name, value in SINGLE_THREAD_ENV.items():
+        os.environ.setdefault(name, value)
+    start = time.perf_counter()
+    row, files = {}, {}
+    try:
+        from biped_drake.analysis.walk import run_walking
+        from biped_drake.gait import Gait
+
+        config = config_from_yaml(config_yaml, source="sweep point")
+        with tempfile.TemporaryDirectory() as tmp:
+            if "optimize" in stages:
+                from biped_drake.design import optimize
+                from biped_drake.design.engine import Engine, StepOptimizationError, solution_gait
+
+                engine = Engine(config)
+                try:
+                    sol = optimize(config, method="simultaneous", engine=engine, log=lambda m: None)
+                except StepOptimizationError as e:
+                    return {
+                        "error": f"optimize: {str(e).splitlines()[0]}",
+                        "wall_time_s": time.perf_counter() - start,
+                    }, {}
+                gait = solution_gait(sol, engine)
+                ev, evp = gait.info["evaluation"], gait.info["evaluation_powered"]
+                row.update(
+                    {
+                        "J": float(ev["J"]),
+                        "feasible": bool(ev["feasible"] and evp["feasible"]),
+                        "first_failing_check": ev["first_failing_check"] or evp["first_failing_check"] or "",
+                    }
+                )
+                npz, yml = gait.save(Path(tmp) / "gait")
+                files = {p.name: p.read_bytes() for p in (npz, yml)}
+            else:
+                path = Path(tmp) / "gait.npz"
+                path.write_bytes(gait_bytes)
+                gait = Gait.load(path)
+                row.update(
+                    {
+                        "J": float(gait.info.get("J", math.nan)),
+                        "feasible": bool(gait.info.get("feasible", True)),
+                        "first_failing_check": "",
+                    }
+                )
+        d = gait.info.get("durations_s") or [math.nan] * 3
+        row.update({"ssp_s": float(d[0]), "dsp1_s": float(d[1]), "dsp2_s": float(d[2])})
+        row.update(
+            {f"K_{j}_Nm_per_rad": float(gait.springs.stiffness[j]) for j in ("ankle_pitch", "knee", "hip_pitch")}
+        )
+        if "compare" in stages:
+            walks = {mode: run_walking(gait, config, mode=mode, steps=steps)[0] for mode in ("semi-active", "powered")}
+            semi, powered = walks["semi-active"], walks["powered"]
+            row.update(
+                {
+                    "E_semi_J_per_step": semi["electrical_energy_J"] / steps,
+                    "E_powered_J_per_step": powered["electrical_energy_J"] / steps,
+                    "ratio": semi["electrical_energy_J"] / powered["electrical_energy_J"],
+                    "C_et_semi": semi["C_et"],
+                    "C_et_powered": powered["C_et"],
+                    "distance_semi_m": semi["distance_m"],
+                    "distance_powered_m": powered["distance_m"],
+                    "fell": bool(semi["fell"] or powered["fell"]),
+                    "fall": "; ".join(
+                        f"{m}: step {w['fall']['step']} {w['fall']['phase']}: {w['fall']['reason']}"
+                        for m, w in walks.items()
+                        if w["fell"]
+                    ),
+                }
+            )
+            files["walks.json"] = json.dumps({m: _plain_metrics(w) for m, w in walks.items()}, indent=1).encode()
+    except Exception as e:  # a point's failure is its row, never the sweep's
+        row["error"] = f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"
+        files["traceback.txt"] = traceback.format_exc().encode()
+    row["wall_time_s"] = time.perf_counter() - start
+    return row, files
+
+
+def _plain_metrics(m: dict) -> dict:
+    from biped_drake.gait import _plain
+
+    return _plain({k: v for k, v in m.items() if k != "timing"})
+
+
+NUMBERS = (
+    "ssp_s",
+    "dsp1_s",
+    "dsp2_s",
+    "J",
+    "K_ankle_pitch_Nm_per_rad",
+    "K_knee_Nm_per_rad",
+    "K_hip_pitch_Nm_per_rad",
+    "E_semi_J_per_step",
+    "E_powered_J_per_step",
+    "ratio",
+    "C_et_semi",
+    "C_et_powered",
+    "distance_semi_m",
+    "distance_powered_m",
+)
+
+
+def _table(spec: SweepSpec, pts: list[Point], rows: dict):
+    import pandas as pd
+
+    records = []
+    for p in pts:
+        r = rows.get(p.key, {})
+        record = {"point": p.index, "key": p.key}
+        record |= {f"axis_{name}": i for name, i in p.axes.items()}
+        record |= {f: (json.dumps(v) if isinstance(v, (list, dict)) else v) for f, v in p.overrides.items()}
+        record |= {n: float(r.get(n, math.nan)) for n in NUMBERS}
+        record |= {
+            "feasible": bool(r.get("feasible", False)),
+            "fell": bool(r.get("fell", False)),
+            "first_failing_check": r.get("first_failing_check", ""),
+            "fall": r.get("fall", ""),
+            "wall_time_s": float(r.get("wall_time_s", math.nan)),
+            "error": r.get("error", ""),
+        }
+        records.append(record)
+    return pd.DataFrame.from_records(records)
+
+
+def run_sweep(
+    spec: SweepSpec,
+    out,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    progress: bool = True,
+    client=None,
+    log=print,
+) -> dict:
+    """Run every unfinished point of `spec` on Dask and write the table and the maps into `out`.
+    `client`: an existing distributed.Client; else one on `scheduler` (an address), else a
+    LocalCluster of `workers` processes (default: one per core), one thread each. Returns
+    {"table": DataFrame, "computed": n, "skipped": n, "failed": n, "figures": [...]}."""
+    from tqdm import tqdm
+
+    out = Path(out)
+    pts = points(spec)  # validates every point before any work
+    (out / "points").mkdir(parents=True, exist_ok=True)
+    rows, todo = {}, []
+    for p in pts:
+        done = out / "points" / p.key / "row.json"
+        if done.is_file():
+            try:
+                rows[p.key] = json.loads(done.read_text())
+                continue
+            except (json.JSONDecodeError, UnicodeDecodeError):
+                pass  # a corrupt row is recomputed
+        todo.append(p)
+    skipped = len(pts) - len(todo)
+    log(f"sweep {spec.path.name}: {len(pts)} points, {skipped} already done, {len(todo)} to compute")
+    gait_bytes = spec.gait.read_bytes() if spec.gait else None
+    if todo:
+        own = client is None
+        cluster = None
+        if own:
+            from distributed import Client, LocalCluster
+
+            if scheduler:
+                client = Client(scheduler)
+            else:
+                n = workers or os.cpu_count() or 1
+                cluster = LocalCluster(
+                    n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", env=SINGLE_THREAD_ENV
+                )
+                client = Client(cluster)
+        try:
+            from distributed import as_completed
+
+            futures = {
+                client.submit(
+                    run_point, p.config_yaml, spec.stages, spec.steps, gait_bytes, key=f"point-{p.key}", pure=False
+                ): p
+                for p in todo
+            }
+            bar = tqdm(total=len(todo), desc="points", unit="point", disable=not progress)
+            for future in as_completed(futures):
+                p = futures[future]
+                try:
+                    row, files = future.result()
+                except Exception as e:  # the worker itself died
+                    row, files = {"error": f"worker: {type(e).__name__}: {e}"}, {}
+                folder = out / "points" / p.key
+                for name, data in files.items():
+                    write_atomic(folder / name, data)
+                write_atomic(folder / "config.yaml", p.config_yaml)
+                row = row | {"overrides": p.overrides}
+                write_json(folder / "row.json", row)  # last: its presence marks the point done
+                rows[p.key] = row
+                bar.update(1)
+                if row.get("error"):
+                    bar.write(f"point {p.index} ({_label(p.overrides)}): {row['error']}")
+            bar.close()
+        finally:
+            if own:
+                client.close()
+                if cluster is not None:
+                    cluster.close()
+    table = _table(spec, pts, rows)
+    buf = io.BytesIO()
+    table.to_parquet(buf, index=False)
+    write_atomic(out / "sweep.parquet", buf.getvalue())
+    write_atomic(out / "sweep.csv", table.to_csv(index=False))
+    figures = sweep_figures(spec, table, out)
+    failed = int((table["error"] != "").sum())
+    log(
+        f"computed {len(todo)}, skipped {skipped} (already done), failed {failed}; "
+        f"table {out / 'sweep.parquet'} and sweep.csv, figures {', '.join(f.name for f in figures)}"
+    )
+    return {"table": table, "computed": len(todo), "skipped": skipped, "failed": failed, "figures": figures}
+
+
+MAPPED = (
+    ("ratio", "electrical ratio semi-active / powered"),
+    ("C_et_semi", "C_et semi-active"),
+    ("J", "J (N^2*m^2*s)"),
+    ("feasible", "feasible (evaluator, both modes)"),
+)
+
+
+def _tick(x) -> str:
+    return f"{x:.3g}" if isinstance(x, float) else str(x)
+
+
+def sweep_figures(spec: SweepSpec, table, out: Path) -> list[Path]:
+    """A heatmap per quantity over two axes (the first two), lines over one; written atomically."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    names = list(spec.axes)
+    fig, axs = plt.subplots(1, len(MAPPED), figsize=(4.2 * len(MAPPED), 3.6), squeeze=False)
+    for ax, (column, title) in zip(axs[0], MAPPED):
+        values = table[column].astype(float)
+        if len(names) >= 2 and spec.combine == "grid":
+            a, b = names[0], names[1]
+            xa, xb = spec.axis_values(a), spec.axis_values(b)
+            grid = np.full((len(xb), len(xa)), np.nan)
+            for (_, r), v in zip(table.iterrows(), values):
+                grid[int(r[f"axis_{b}"]), int(r[f"axis_{a}"])] = v
+            im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
+            ax.set_xticks(range(len(xa)), [_tick(x) for x in xa])
+            ax.set_yticks(range(len(xb)), [_tick(x) for x in xb])
+            ax.set_xlabel(f"{a}: {next(iter(spec.axes[a]))}")
+            ax.set_ylabel(f"{b}: {next(iter(spec.axes[b]))}")
+            fell = {(int(r[f"axis_{b}"]), int(r[f"axis_{a}"])) for _, r in table.iterrows() if r["fell"]}
+            for (j, i), v in np.ndenumerate(grid):
+                if not np.isnan(v):
+                    text = f"{v:.3g}" + ("\nfell" if (j, i) in fell else "")
+                    ax.text(i, j, text, ha="center", va="center", color="w", fontsize=8)
+            fig.colorbar(im, ax=ax)
+        else:
+            a = names[0]
+            xs = spec.axis_values(a)
+            ax.plot(range(len(xs)), values, "o-")
+            fell = table["fell"].to_numpy(bool)
+            if fell.any():
+                ax.plot(np.arange(len(xs))[fell], values[fell], "rx", ms=10, mew=2, label="a walk fell")
+                ax.legend(fontsize=8)
+            ax.set_xticks(range(len(xs)), [_tick(x) for x in xs])
+            ax.set_xlabel(f"{a}: {next(iter(spec.axes[a]))}")
+            ax.set_ylabel(title)
+        if column == "feasible" and not (len(names) >= 2 and spec.combine == "grid"):
+            ax.set_ylim(-0.1, 1.1)
+        ax.set_title(title, fontsize=10)
+    fig.suptitle(f"sweep {spec.path.stem}: {len(table)} points (blank: no step, or a failed point)")
+    fig.tight_layout()
+    path = out / "sweep.png"
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    plt.close(fig)
+    write_atomic(path, buf.getvalue())
+    return [path]

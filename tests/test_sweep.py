@@ -1,0 +1,117 @@
+"""The sweep engine (analysis/sweep.py) on an in-process Dask LocalCluster: two points, short walks;
+the same numbers from one worker and from two; a rerun computes nothing; bad specs end with one
+line and exit 2, naming the field, before any work."""
+
+import subprocess
+import sys
+
+import pytest
+
+from biped_drake.analysis.sweep import NUMBERS, SweepError, load_spec, points, run_sweep
+
+
+@pytest.fixture(scope="module")
+def gait_file(warm_gait, tmp_path_factory):
+    npz, _ = warm_gait.save(tmp_path_factory.mktemp("gait") / "gait")
+    return npz
+
+
+@pytest.fixture
+def spec_path(tmp_path, gait_file):
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    path = tmp_path / "spec.yaml"
+    path.write_text(
+        f"base: {root / 'configs' / 'paper.yaml'}\ngait: {gait_file}\n"
+        "axes:\n  drive: {motor.drive: [pwm, linear]}\nsteps: 1\n"
+    )
+    return path
+
+
+def _run(spec_path, out, workers):
+    from distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=False, dashboard_address=":0") as cluster:
+        with Client(cluster) as client:
+            return run_sweep(load_spec(spec_path), out, client=client, progress=False, log=lambda m: None)
+
+
+def test_two_points_on_one_and_two_workers(spec_path, tmp_path):
+    one = _run(spec_path, tmp_path / "one", 1)
+    two = _run(spec_path, tmp_path / "two", 2)
+    assert one["computed"] == two["computed"] == 2 and one["failed"] == 0, one["table"]["error"].tolist()
+    a, b = one["table"], two["table"]
+    for column in NUMBERS:
+        assert a[column].equals(b[column]), f"{column}: 1 worker {a[column].tolist()} vs 2 workers {b[column].tolist()}"
+    assert a["ratio"].notna().all() and (a["ratio"] > 0).all(), a["ratio"].tolist()
+    assert (
+        a.loc[a["motor.drive"] == "linear", "E_semi_J_per_step"].item()
+        > a.loc[a["motor.drive"] == "pwm", "E_semi_J_per_step"].item()
+    ), "the linear amplifier should cost more than PWM"
+    for name in ("sweep.parquet", "sweep.csv", "sweep.png"):
+        assert (tmp_path / "one" / name).stat().st_size > 100, name
+    again = _run(spec_path, tmp_path / "one", 2)
+    assert again["computed"] == 0 and again["skipped"] == 2, "a rerun recomputed finished points"
+    assert again["table"][list(NUMBERS)].equals(a[list(NUMBERS)])
+
+
+@pytest.mark.parametrize(
+    "axes, names",
+    [
+        ("  bad: {robot.no_such_field: [1, 2]}\n", "robot.no_such_field"),
+        ("  bad: {motor.drive: [pwm, bogus]}\n", "motor.drive"),
+        ("  bad: {robot.joint_damping_Nms_per_rad: [-1.0]}\n", "robot.joint_damping_Nms_per_rad"),
+        ("  bad: {timing.t3_s: [0.5, 0.7], timing.t4_s: [1.0]}\n", "axes.bad"),
+    ],
+)
+def test_bad_spec_names_the_field(spec_path, axes, names):
+    text = spec_path.read_text().split("axes:")[0] + "axes:\n" + axes + "steps: 1\n"
+    spec_path.write_text(text)
+    with pytest.raises(SweepError, match=names.replace(".", r"\.")):
+        points(load_spec(spec_path))
+
+
+def test_cli_bad_spec_exits_2_before_any_work(spec_path, tmp_path):
+    spec_path.write_text(spec_path.read_text().replace("motor.drive", "motor.drives"))
+    out = tmp_path / "out"
+    r = subprocess.run(
+        [sys.executable, "-m", "biped_drake", "sweep", str(spec_path), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "motor.drives" in lines[0] and "Traceback" not in r.stderr, r.stderr
+    assert not out.exists(), "a refused sweep wrote its folder"
+
+
+@pytest.mark.parametrize("name, count", [("damping_timing", 9), ("spring_scale", 7)])
+def test_committed_studies_resolve(name, count):
+    """Every point of the committed studies is a valid config (checked before any work)."""
+    from pathlib import Path
+
+    spec = load_spec(Path(__file__).resolve().parent.parent / "studies" / f"{name}.yaml")
+    pts = points(spec)
+    assert len(pts) == count and len({p.key for p in pts}) == count, [p.overrides for p in pts]
+
+
+def test_fixed_stiffness_holds_k_in_the_optimizer(config):
+    """springs.fixed_stiffness: the optimizer's K bounds collapse onto the config's K."""
+    import dataclasses as dc
+
+    import numpy as np
+
+    from biped_drake.config import PITCH_JOINTS
+    from biped_drake.design.engine import Engine, bounds
+
+    springs = dc.replace(config.springs, fixed_stiffness=True)
+    c = dc.replace(config, springs=springs)
+    eng = Engine(c)
+    st = eng.shooting(eng.springs("linear"), (0.5, 0.5, 0.5), free_rest_angles=True)
+    lo, hi = bounds(st)
+    k = [springs.stiffness_Nm_per_rad.as_dict()[j] for j in PITCH_JOINTS]
+    assert np.array_equal(lo[st.layout.k], k) and np.array_equal(hi[st.layout.k], k), (lo[st.layout.k], k)
+    lo_free, hi_free = bounds(Engine(config).shooting(eng.springs("linear"), (0.5, 0.5, 0.5), free_rest_angles=True))
+    assert np.all(hi_free[st.layout.k] > lo_free[st.layout.k]), "K should be free by default"
