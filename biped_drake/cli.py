@@ -39,11 +39,18 @@ def _sway(text: str):
     return "optimal" if text == "optimal" else _positive_float(text)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with bad arguments in one line (`error: biped-drake CMD: ...`, exit 2), no usage dump."""
+
+    def error(self, message: str):
+        self.exit(EXIT_BAD_INPUT, f"error: {self.prog}: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="biped-drake", description="Design, optimize, simulate and evaluate the semi-active biped on Drake."
     )
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True, parser_class=_Parser)
 
     stand = sub.add_parser(
         "stand",

@@ -90,6 +90,7 @@ def _cmd_frontal(args) -> int:
 
     config = _load(args.config)
     gait = _load_gait(args.gait)
+    _writable_folder(args.out)
     sway = args.sway if args.sway is not None else SWAY_AMPLITUDE_M
     kw = dict(
         swing_powered=gait.passive_motors(0), passive_powered=PASSIVE_POWERED_3D, frontal_springs=args.frontal_springs
@@ -207,6 +208,8 @@ def _cmd_stand(args) -> int:
     from biped_drake.sim.standing import run_standing
 
     config = _load(args.config)
+    if args.out:
+        _writable_folder(args.out)
     meshcat = _meshcat(args)
     result = run_standing(config, dim=args.dim, springs=args.springs, duration_s=args.duration, meshcat=meshcat)
     m = result.metrics
@@ -237,6 +240,7 @@ def _cmd_optimize(args) -> int:
     if args.starts < 1:
         raise CliError(f"--starts = {args.starts}: must be >= 1")
     config = _load(args.config)
+    _writable_folder(args.out)
     if args.cost is not None:
         config.optimization.cost = args.cost
     from biped_drake.design import optimize
@@ -392,6 +396,7 @@ def _cmd_compare(args) -> int:
 
     config = _load(args.config)
     gait = _gait(args)
+    _writable_folder(args.out)
     result = compare_modes(
         gait, config, dim=args.dim, steps=args.steps, out=Path(args.out), gait3d=_gait3d(args, gait, config)
     )
