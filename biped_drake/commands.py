@@ -35,15 +35,16 @@ def _cmd_energy(args) -> int:
 
 
 def _writable_folder(path) -> Path:
-    """`path` as a folder that exists and takes files, checked before any work (CliError if not)."""
+    """`path` as a folder that can be made and written, checked before any work without making it
+    (a failed run leaves nothing behind); CliError if not."""
     out = Path(path)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".write-test"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as e:
-        raise CliError(f"--out {out}: cannot write there ({e.strerror})") from None
+    existing = out
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        raise CliError(f"--out {out}: cannot write there ({existing} is a file, not a folder)")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise CliError(f"--out {out}: cannot write there ({existing} is not writable)")
     return out
 
 
@@ -240,7 +241,6 @@ def _cmd_optimize(args) -> int:
     if args.starts < 1:
         raise CliError(f"--starts = {args.starts}: must be >= 1")
     config = _load(args.config)
-    _writable_folder(args.out)
     if args.cost is not None:
         config.optimization.cost = args.cost
     from biped_drake.design import optimize
@@ -253,6 +253,7 @@ def _cmd_optimize(args) -> int:
             warm = load_warm_start(args.warm_start)
         except GaitFileError as e:
             raise CliError(str(e)) from None
+    _writable_folder(args.out)
     engine = Engine(config)
     log = (lambda m: None) if args.json else (lambda m: print(m, file=sys.stderr, flush=True))
     try:
