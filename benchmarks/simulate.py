@@ -4,7 +4,9 @@ Walking: `--walk-steps` sagittal steps of the committed warm-start gait (semi-ac
 diagram: plant, springs, schedule, gait reference, PD/FF, selector, foot contacts, loggers, all
 Python LeafSystems) beside the same plant with fixed zero actuation and no Python systems for
 the same simulated time; then --walk-3d-steps semi-active steps in 3D beside the bare 3D plant. Standing: 3 s in posture 1 for each dim. Medians of --repeats runs, measured in one process.
-Usage: python benchmarks/simulate.py [--repeats 3] [--duration 3] [--walk-steps 10] [--walk-3d-steps 10]
+--profile: where a sagittal walk's time goes (cProfile's own time, by module; the plant's C++ step
+is the self time of AdvanceTo).
+Usage: python benchmarks/simulate.py [--repeats 3] [--duration 3] [--walk-steps 10] [--walk-3d-steps 10] [--profile]
 """
 
 import argparse
@@ -52,14 +54,48 @@ def walking_gait(config):
     return solution_gait(sol, engine, evaluate=False)
 
 
+def profile_walk(gait, config, steps: int) -> None:
+    """Print the share of one walk's wall time per module (own time, cProfile)."""
+    import collections
+    import cProfile
+    import pstats
+
+    from biped_drake.analysis.walk import run_walking
+
+    profiler = cProfile.Profile()
+    profiler.enable()
+    run_walking(gait, config, mode="semi-active", steps=steps)
+    profiler.disable()
+    stats = pstats.Stats(profiler).stats
+    by_module = collections.Counter()
+    for (filename, _, name), (_, _, own, _, _) in stats.items():
+        if "biped_drake" in filename:
+            key = "biped_drake." + filename.split("biped_drake/", 1)[1].removesuffix(".py").replace("/", ".")
+        elif filename == "~":
+            key = "plant and Drake C++ (AdvanceTo)" if "AdvanceTo" in name else "pydrake bindings (Eval, ports, ...)"
+        elif "numpy" in filename:
+            key = "numpy"
+        else:
+            key = "other Python"
+        by_module[key] += own
+    total = sum(by_module.values())
+    print(f"profile of {steps} sagittal semi-active steps: {total:.1f} s (cProfile's own time by module)")
+    for key, own in by_module.most_common(12):
+        print(f"  {100 * own / total:5.1f} %  {own:6.2f} s  {key}")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--duration", type=float, default=3.0)
     parser.add_argument("--walk-steps", type=int, default=10)
     parser.add_argument("--walk-3d-steps", type=int, default=10)
+    parser.add_argument("--profile", action="store_true", help="profile one sagittal walk and stop")
     args = parser.parse_args()
     config = load_config()
+    if args.profile:
+        profile_walk(walking_gait(config), config, max(args.walk_steps, 1))
+        return
     if args.walk_steps > 0:
         from biped_drake.analysis.walk import run_walking
 

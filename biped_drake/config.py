@@ -262,6 +262,7 @@ class SimulationParams:
         30.0  # deg, pelvis tilted sideways (its lateral axis off the horizontal) beyond this is a fall (3D); assumption
     )
     dsp_contact_loss_s: float = 0.05  # s, a foot off the floor this long in double support is a fall; assumption
+    fall_check_period_s: float = 0.005  # s, the fall detector and the feet's contact clock look this often (5 plant steps); assumption: a fall develops over tens of ms, and checking every step cost a tenth of the walk's time
 
 
 @dc.dataclass
@@ -552,6 +553,7 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
     if not 0 < sim.fall_pelvis_roll_deg < 90:
         fail("simulation.fall_pelvis_roll_deg", sim.fall_pelvis_roll_deg, "must be in (0, 90) deg")
     positive("simulation.dsp_contact_loss_s", sim.dsp_contact_loss_s)
+    positive("simulation.fall_check_period_s", sim.fall_check_period_s)
 
     o = config.optimization
     if o.polynomial_order < 1:

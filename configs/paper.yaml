@@ -18,6 +18,8 @@ robot:
   small_link_mass_kg: 0.002     # kg, assumption: each intermediate (yaw, roll, ankle) link
   foot_mass_kg: 0.01            # kg, assumption: the paper neglects the foot's weight
   joint_damping_Nms_per_rad: 0.0165  # N*m*s/rad, mechanical (gears, bearings), motor on or off: section V's identified 0.488 less the servo's back-EMF 0.4715 (motor: below; DESIGN)
+  gear_coulomb_friction_Nm: 0.0  # N*m, the gear's dry friction: no published figure (configs/readings/servo_gear_friction.yaml assumes one)
+  gear_friction_slip_rad_per_s: 0.001  # rad/s, below this the dry friction is viscous (implicit in the plant); assumption
 
 foot:
   length_m: 0.07                # m, along y; assumption (not in the paper)
@@ -70,6 +72,7 @@ springs:
     ankle_roll: 0.0
   stiffness_bounds_Nm_per_rad: [0.0, 3.0]  # N*m/rad, K bounds of section IV; assumption (not given)
   stiffness_grid_points: 4      # points per pitch joint on the K grid, section IV; assumption
+  fixed_stiffness: false        # true: the optimizer holds the pitch K at stiffness_Nm_per_rad (studies/spring_scale.yaml)
   composite:                    # eq. (18)-(19), pitch joints only
     activation_margin_deg: 5.0  # deg, activation angle this far from posture 3 on the loaded side; assumption (2 deg gives a k' so stiff that posture 1 needs more than the motor stall torque)
     activation_angles_deg: {}   # deg, explicit per pitch joint (overrides the margin rule)
@@ -111,6 +114,7 @@ simulation:
   fall_pelvis_height_m: 0.12    # m, pelvis lower than this is a fall; assumption
   fall_pelvis_roll_deg: 30.0    # deg, pelvis tilted sideways beyond this is a fall (3D); assumption
   dsp_contact_loss_s: 0.05     # s, a foot off the floor this long in double support is a fall; assumption (brief lifts at hand-over are 5-10 ms)
+  fall_check_period_s: 0.005    # s, the fall detector looks every 5 plant steps; assumption (a fall takes tens of ms)
 
 optimization:
   polynomial_order: 7           # eq. (16), section V

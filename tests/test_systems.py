@@ -150,3 +150,24 @@ def test_constant_reference_outputs():
     context = ref.CreateDefaultContext()
     np.testing.assert_array_equal(ref.GetOutputPort("desired_state").Eval(context), [0.1, 0.2, 0, 0])
     np.testing.assert_array_equal(ref.GetOutputPort("feedforward_torque").Eval(context), [1.0, 2.0])
+
+
+@pytest.mark.parametrize("mode", ["semi-active", "powered"])
+def test_tabulated_reference_is_the_sampled_one(config, warm_gait, mode):
+    """GaitReference's table at the plant's steps (both legs' steps) equals its direct sample, over
+    three steps, on and between the steps, to 1e-12."""
+    from biped_drake.model.plant import make_biped_plant
+    from biped_drake.sim.reference import GaitReference
+
+    h = make_biped_plant(config, dim="sagittal", springs="none")
+    ref = GaitReference(warm_gait, h.joint_names, num_steps=3, mode=mode, time_step_s=config.simulation.time_step_s)
+    assert ref._table is not None and len(ref._table) == 2
+    context = ref.CreateDefaultContext()
+    dt = config.simulation.time_step_s
+    for t in [i * dt for i in range(0, round(3 * warm_gait.step_duration / dt) + 3, 13)] + [0.7503, 2.2501]:
+        context.SetTime(t)
+        got = np.r_[
+            ref.GetOutputPort("desired_state").Eval(context), ref.GetOutputPort("feedforward_torque").Eval(context)
+        ]
+        err = np.max(np.abs(got - ref._sample_at(t)))
+        assert err < 1e-12, f"t = {t:.4f} s: tabulated reference off by {err:.2e}"

@@ -194,18 +194,27 @@ class MotorDrive(LeafSystem):
         self.DeclareVectorInputPort("torque_command", n)
         self.DeclareVectorInputPort("enable", n)
         self.DeclareVectorInputPort("plant_state", num_positions + num_velocities)
-        self._cache = self.DeclareCacheEntry(
-            "drive",
-            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros((len(QUANTITIES) + 1, n))), calc=self._calc_all),
+        # two cache entries: the plant's actuation, needed every plant step, and the electrical
+        # quantities, needed only where they are read (the logger's period, or a port)
+        self._actuation = self.DeclareCacheEntry(
+            "actuation",
+            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros((2, n))), calc=self._calc_actuation),
             {self.all_input_ports_ticket()},
         )
-        self.DeclareVectorOutputPort("actuation", n, self._output(len(QUANTITIES)), {self._cache.ticket()})
+        self._cache = self.DeclareCacheEntry(
+            "quantities",
+            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros((len(QUANTITIES), n))), calc=self._calc_all),
+            {self.all_input_ports_ticket()},
+        )
+        self.DeclareVectorOutputPort(
+            "actuation", n, lambda c, o: o.SetFromVector(self._actuation.Eval(c)[0]), {self._actuation.ticket()}
+        )
         for name in ("joint_torque", "current", "voltage", "supply_power"):
             self.DeclareVectorOutputPort(name, n, self._output(QUANTITIES.index(name)), {self._cache.ticket()})
         self.DeclareVectorOutputPort(
             "log",
             len(QUANTITIES) * n,
-            lambda c, o: o.SetFromVector(self._cache.Eval(c)[:-1].ravel()),
+            lambda c, o: o.SetFromVector(self._cache.Eval(c).ravel()),
             {self._cache.ticket()},
         )
 
@@ -215,14 +224,20 @@ class MotorDrive(LeafSystem):
 
         return calc
 
-    def _calc_all(self, context, value) -> None:
-        m = self._motor
+    def _calc_actuation(self, context, value) -> None:
+        """[u cut to the supply; where it was cut (0/1)]."""
         u = self.GetInputPort("torque_command").Eval(context)
         g = self.GetInputPort("enable").Eval(context)
         w = self.GetInputPort("plant_state").Eval(context)[self._vi]
-        u, cut = supply_limited_torque(u, w, g, m)
+        u, cut = supply_limited_torque(u, w, g, self._motor)
+        value.set_value(np.stack([u, cut.astype(float)]))
+
+    def _calc_all(self, context, value) -> None:
+        m = self._motor
+        u, cut = self._actuation.Eval(context)
+        g = self.GetInputPort("enable").Eval(context)
+        w = self.GetInputPort("plant_state").Eval(context)[self._vi]
         tau = u - driver_damping_gain(m, g) * m.back_emf_damping_Nms_per_rad * w
         q = drive_quantities(tau, w, g, m)
-        q["saturated"] = cut.astype(float)
-        out = np.stack([q[name] for name in QUANTITIES] + [u])
-        value.set_value(out)
+        q["saturated"] = cut
+        value.set_value(np.stack([q[name] for name in QUANTITIES]))

@@ -36,6 +36,7 @@ class GaitReference(LeafSystem):
         gait3d=None,
         added_damping: float = 0.0,
         feedforward: np.ndarray | None = None,
+        time_step_s: float | None = None,
     ):
         super().__init__()
         self.gait = gait
@@ -52,6 +53,18 @@ class GaitReference(LeafSystem):
         ff = gait.powered_torque(added_damping) if mode == "powered" else gait.tau
         self._ff = ff if feedforward is None else np.asarray(feedforward, float)
         n = len(joint_names)
+        # the plant samples its inputs at multiples of time_step_s, and every step repeats the first
+        # or the second (legs exchanged): both are tabulated once at those instants, by the same
+        # `sample`, and other times are sampled directly
+        self._h, self._table = None, None
+        if time_step_s:
+            per_step = round(self.T / time_step_s)
+            if per_step > 0 and abs(per_step * time_step_s - self.T) < 1e-9:
+                self._h = float(time_step_s)
+                self._table = [
+                    np.array([self._sample_at(k * self.T + j * self._h) for j in range(per_step)])
+                    for k in range(min(2, self.num_steps))
+                ]
         # one sample per context time, shared by both outputs (they are evaluated every step)
         self._sample_cache = self.DeclareCacheEntry(
             "gait_sample",
@@ -107,11 +120,21 @@ class GaitReference(LeafSystem):
         out[m] = x[self._cols[m]]
         return out
 
-    def _calc_sample(self, context, value):
+    def _sample_at(self, t: float) -> np.ndarray:
+        """[q_d; v_d; tau_ff] in actuator order at time t."""
         if self.gait3d is not None:
-            value.set_value(np.concatenate(self.sample_3d(context.get_time())))
-        else:
-            value.set_value(np.concatenate([self._expand(x) for x in self.sample(context.get_time())]))
+            return np.concatenate(self.sample_3d(t))
+        return np.concatenate([self._expand(x) for x in self.sample(t)])
+
+    def _calc_sample(self, context, value):
+        t = context.get_time()
+        if self._table is not None and 0.0 < t < self.num_steps * self.T:
+            i = round(t / self._h)
+            if abs(i * self._h - t) < 1e-9:  # a plant step: the tabulated sample
+                per_step = len(self._table[0])
+                value.set_value(self._table[(i // per_step) % 2][i % per_step])
+                return
+        value.set_value(self._sample_at(t))
 
     def _calc_state(self, context, output: BasicVector):
         n = len(self._cols)

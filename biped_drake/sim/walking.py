@@ -133,10 +133,13 @@ def simulate_walking(
             gait3d=gait3d,
             added_damping=added_powered_damping(config),
             feedforward=ff_table,
+            time_step_s=config.simulation.time_step_s,
         )
 
     def extra(builder, handles, schedule):
-        contacts = builder.AddNamedSystem("foot_contacts", FootContacts(handles.plant, handles.model))
+        contacts = builder.AddNamedSystem(
+            "foot_contacts", FootContacts(handles.plant, handles.model, period_s=config.simulation.fall_check_period_s)
+        )
         builder.Connect(handles.plant.get_contact_results_output_port(), contacts.get_input_port(0))
         reference = builder.GetSubsystemByName("reference")
         return {
@@ -174,7 +177,11 @@ def simulate_walking(
     loss_limit = config.simulation.dsp_contact_loss_s
     fall = {}
 
+    check_every = max(1, round(config.simulation.fall_check_period_s / config.simulation.time_step_s))
+
     def monitor(root_context):
+        if round(root_context.get_time() / config.simulation.time_step_s) % check_every:
+            return EventStatus.Succeeded()  # looks every fall_check_period_s
         pc = plant.GetMyContextFromRoot(root_context)
         X = plant.EvalBodyPoseInWorld(pc, pelvis)
         z = X.translation()[2]
