@@ -153,21 +153,48 @@ def test_constant_reference_outputs():
 
 
 @pytest.mark.parametrize("mode", ["semi-active", "powered"])
-def test_tabulated_reference_is_the_sampled_one(config, warm_gait, mode):
-    """GaitReference's table at the plant's steps (both legs' steps) equals its direct sample, over
-    three steps, on and between the steps, to 1e-12."""
+def test_reference_trajectory_is_the_sampled_one(config, warm_gait, mode):
+    """GaitReference (a TrajectorySource built once) equals GaitSampler at every plant step of three
+    steps and of the rest after them, to 1e-12."""
     from biped_drake.model.plant import make_biped_plant
     from biped_drake.sim.reference import GaitReference
 
     h = make_biped_plant(config, dim="sagittal", springs="none")
-    ref = GaitReference(warm_gait, h.joint_names, num_steps=3, mode=mode, time_step_s=config.simulation.time_step_s)
-    assert ref._table is not None and len(ref._table) == 2
-    context = ref.CreateDefaultContext()
     dt = config.simulation.time_step_s
-    for t in [i * dt for i in range(0, round(3 * warm_gait.step_duration / dt) + 3, 13)] + [0.7503, 2.2501]:
+    ref = GaitReference(warm_gait, h.joint_names, num_steps=3, mode=mode, time_step_s=dt)
+    context = ref.CreateDefaultContext()
+    for i in range(0, round(3 * warm_gait.step_duration / dt) + 400, 7):
+        t = i * dt
         context.SetTime(t)
         got = np.r_[
             ref.GetOutputPort("desired_state").Eval(context), ref.GetOutputPort("feedforward_torque").Eval(context)
         ]
-        err = np.max(np.abs(got - ref._sample_at(t)))
-        assert err < 1e-12, f"t = {t:.4f} s: tabulated reference off by {err:.2e}"
+        err = np.max(np.abs(got - ref.sampler.at(t)))
+        assert err < 1e-12, f"t = {t:.4f} s: the reference trajectory is off the Gait's sample by {err:.2e}"
+
+
+def test_tabulated_gains_are_the_scheduled_ones(config):
+    """The selector's gains tabulated at the plant's steps equal the ones it reads from the
+    GaitSchedule's ports, at every step of two walking steps and between steps."""
+    from pydrake.systems.framework import DiagramBuilder
+
+    legs = np.array([0, 0, 0, 1, 1, 1])
+    swing = np.array([False, False, True, False, False, True])
+    dt = config.simulation.time_step_s
+    kw = dict(mode="semi-active", swing_powered=swing)
+    tabulated = SemiActiveSelector(legs, config, schedule={"num_steps": 2, "first_leg": 0, "time_step_s": dt}, **kw)
+    builder = DiagramBuilder()
+    schedule = builder.AddSystem(GaitSchedule(config.timing, num_steps=2))
+    plain = builder.AddSystem(SemiActiveSelector(legs, config, **kw))
+    for name in ("fsm", "active_leg", "time_in_step"):
+        builder.Connect(schedule.GetOutputPort(name), plain.GetInputPort(name))
+    diagram = builder.Build()
+    root = diagram.CreateDefaultContext()
+    context = tabulated.CreateDefaultContext()
+    for t in [i * dt for i in range(0, round(2 * config.timing.step_duration_s / dt))]:
+        root.SetTime(t)
+        context.SetTime(t)
+        want = plain.joint_gains(plain.GetMyContextFromRoot(root))
+        if abs(round(t / dt) * dt - t) < 1e-9:
+            got = tabulated.joint_gains(context)
+            assert np.array_equal(got, want), f"t = {t:.4f} s: tabulated {got} vs scheduled {want}"

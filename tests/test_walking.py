@@ -59,12 +59,11 @@ def test_optimized_step_is_feasible(optimized, config):
 
 
 def test_gait_reference_mirrors_odd_steps(optimized):
-    from biped_drake.sim.reference import GaitReference
+    from biped_drake.gait import JOINT_ORDER
+    from biped_drake.sim.reference import GaitSampler
 
     gait = Gait.load(optimized[1])
-    from biped_drake.gait import JOINT_ORDER
-
-    ref = GaitReference(gait, list(JOINT_ORDER), num_steps=3, mode="semi-active")
+    ref = GaitSampler(gait, list(JOINT_ORDER), num_steps=3, mode="semi-active")
     T = gait.step_duration
     for tau in (0.1, 0.7 * T):
         q0, v0, f0 = ref.sample(tau)

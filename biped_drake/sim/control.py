@@ -6,10 +6,11 @@ All torques are joint torques in N*m, in the plant's actuator order (`BipedHandl
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import Adder, MatrixGain
 
 from biped_drake.config import BipedConfig, GaitTiming
-from biped_drake.sim.schedule import BOTH, Phase
+from biped_drake.sim.schedule import BOTH, Phase, schedule_at
 
 
 def smoothstep5(s: np.ndarray | float):
@@ -68,6 +69,7 @@ class SemiActiveSelector(LeafSystem):
         swing_powered: np.ndarray | None = None,
         passive_powered: np.ndarray | None = None,
         dsp_powered: np.ndarray | None = None,
+        schedule: dict | None = None,
     ):
         super().__init__()
         # joints that stay powered on the leg in the air during SSP (the swing ankle, which sets
@@ -97,6 +99,20 @@ class SemiActiveSelector(LeafSystem):
         self.DeclareVectorOutputPort("actuation", n, self._calc)
         self.DeclareVectorOutputPort("leg_gains", 2, self._calc_gains)
         self.DeclareVectorOutputPort("joint_gains", n, lambda c, o: o.SetFromVector(self.joint_gains(c)))
+        # `schedule` {num_steps, first_leg (0, 1), time_step_s}: the gains are a function of time
+        # alone, so they are tabulated once at the plant's steps (`schedule_at`, the GaitSchedule's
+        # own rule); other times read the schedule's ports
+        self._h, self._table = None, None
+        if schedule is not None and mode == "semi-active":
+            self._h = float(schedule["time_step_s"])
+            count = round(schedule["num_steps"] * self._timing.step_duration_s / self._h)
+            table = []
+            for i in range(count):
+                fsm, leg, _, tau = schedule_at(
+                    i * self._h, self._timing, num_steps=schedule["num_steps"], first_leg=schedule["first_leg"]
+                )
+                table.append(self._joint_gains_at(fsm, leg, tau))
+            self._table = np.array(table)
 
     def gains(self, context) -> np.ndarray:
         if self.mode == "powered":
@@ -108,16 +124,25 @@ class SemiActiveSelector(LeafSystem):
 
     def joint_gains(self, context) -> np.ndarray:
         """Gain per actuator (0 off .. 1 on)."""
-        g = self.gains(context)[self._legs]
-        if self.mode == "semi-active" and self._swing_powered.any():
-            fsm = int(round(self.GetInputPort("fsm").Eval(context)[0]))
-            if fsm == Phase.SSP:
-                g = np.where(self._swing_powered, 1.0, g)
-        if self.mode == "semi-active" and self._dsp_powered.any():
-            fsm = int(round(self.GetInputPort("fsm").Eval(context)[0]))
-            if fsm in (Phase.DSP1, Phase.DSP2):
-                g = np.where(self._dsp_powered, 1.0, g)
-        if self.mode == "semi-active" and self._passive_powered.any():
+        if self.mode == "powered":
+            return np.ones(len(self._legs))
+        t = context.get_time()
+        if self._table is not None and 0.0 <= t:
+            i = round(t / self._h)
+            if i < len(self._table) and abs(i * self._h - t) < 1e-9:  # a plant step: tabulated
+                return self._table[i]
+        fsm = int(round(self.GetInputPort("fsm").Eval(context)[0]))
+        leg = int(round(self.GetInputPort("active_leg").Eval(context)[0]))
+        tau = float(self.GetInputPort("time_in_step").Eval(context)[0])
+        return self._joint_gains_at(fsm, leg, tau)
+
+    def _joint_gains_at(self, fsm: int, leg: int, tau: float) -> np.ndarray:
+        g = handover_gains(tau, leg, fsm, timing=self._timing, window_s=self.window_s)[self._legs]
+        if self._swing_powered.any() and fsm == Phase.SSP:
+            g = np.where(self._swing_powered, 1.0, g)
+        if self._dsp_powered.any() and fsm in (Phase.DSP1, Phase.DSP2):
+            g = np.where(self._dsp_powered, 1.0, g)
+        if self._passive_powered.any():
             g = np.where(self._passive_powered, 1.0, g)
         return g
 
@@ -129,8 +154,10 @@ class SemiActiveSelector(LeafSystem):
         output.SetFromVector(self.gains(context))
 
 
-class PdFeedforwardController(LeafSystem):
-    """tau = tau_ff + Kp (q_d - q) + Kd (v_d - v), per actuated joint (section VI).
+class PdFeedforwardController(Diagram):
+    """tau = tau_ff + Kp (q_d - q) + Kd (v_d - v), per actuated joint (section VI), from Drake's
+    C++ built-ins: the error x_d - P x (`MatrixGain` -P of the plant state, `Adder`), the gains
+    [Kp Kd] (`MatrixGain`), plus the feedforward (`Adder`).
 
     Inputs  `plant_state` [q; v], `desired_state` [q_d; v_d] (2 n_u, rad and rad/s),
             `feedforward_torque` (n_u, N*m).
@@ -148,15 +175,24 @@ class PdFeedforwardController(LeafSystem):
         num_velocities: int,
     ):
         super().__init__()
-        self._kp = np.asarray(kp, dtype=float)
-        self._kd = np.asarray(kd, dtype=float)
-        self._qi = np.asarray(q_index, dtype=int)
-        self._vi = np.asarray(v_index, dtype=int) + num_positions
-        n = len(self._kp)
-        self.DeclareVectorInputPort("plant_state", num_positions + num_velocities)
-        self.DeclareVectorInputPort("desired_state", 2 * n)
-        self.DeclareVectorInputPort("feedforward_torque", n)
-        self.DeclareVectorOutputPort("torque", n, self._calc)
+        kp, kd = np.asarray(kp, dtype=float), np.asarray(kd, dtype=float)
+        n = len(kp)
+        select = np.zeros((2 * n, num_positions + num_velocities))  # [q_i; v_i] of the plant state
+        select[np.arange(n), np.asarray(q_index, dtype=int)] = 1.0
+        select[n + np.arange(n), num_positions + np.asarray(v_index, dtype=int)] = 1.0
+        builder = DiagramBuilder()
+        measured = builder.AddNamedSystem("minus_measured", MatrixGain(-select))
+        error = builder.AddNamedSystem("state_error", Adder(2, 2 * n))
+        gains = builder.AddNamedSystem("pd_gains", MatrixGain(np.hstack([np.diag(kp), np.diag(kd)])))
+        total = builder.AddNamedSystem("plus_feedforward", Adder(2, n))
+        builder.Connect(measured.get_output_port(), error.get_input_port(1))
+        builder.Connect(error.get_output_port(), gains.get_input_port())
+        builder.Connect(gains.get_output_port(), total.get_input_port(1))
+        builder.ExportInput(measured.get_input_port(), "plant_state")
+        builder.ExportInput(error.get_input_port(0), "desired_state")
+        builder.ExportInput(total.get_input_port(0), "feedforward_torque")
+        builder.ExportOutput(total.get_output_port(), "torque")
+        builder.BuildInto(self)
 
     @classmethod
     def for_biped(cls, handles, config: BipedConfig) -> "PdFeedforwardController":
@@ -172,13 +208,6 @@ class PdFeedforwardController(LeafSystem):
             num_positions=plant.num_positions(),
             num_velocities=plant.num_velocities(),
         )
-
-    def _calc(self, context, output: BasicVector) -> None:
-        x = self.GetInputPort("plant_state").Eval(context)
-        xd = self.GetInputPort("desired_state").Eval(context)
-        ff = self.GetInputPort("feedforward_torque").Eval(context)
-        n = len(self._kp)
-        output.SetFromVector(ff + self._kp * (xd[:n] - x[self._qi]) + self._kd * (xd[n:] - x[self._vi]))
 
 
 class ConstantReference(LeafSystem):

@@ -18,7 +18,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Multiplexer
 
-from biped_drake.config import BipedConfig, joint_damping
+from biped_drake.config import LEGS, BipedConfig, joint_damping
 from biped_drake.model.motor import MotorDrive
 from biped_drake.model.plant import AddBipedMultibody, BipedHandles
 from biped_drake.sim.control import PdFeedforwardController, SemiActiveSelector
@@ -113,6 +113,11 @@ def build_biped_diagram(
             swing_powered=mask(swing_powered),
             passive_powered=mask(passive_powered),
             dsp_powered=mask(dsp_powered),
+            schedule={
+                "num_steps": num_steps,
+                "first_leg": LEGS.index(config.controller.first_active_leg),
+                "time_step_s": config.simulation.time_step_s,
+            },
         ),
     )
     builder.Connect(plant.get_state_output_port(), controller.GetInputPort("plant_state"))

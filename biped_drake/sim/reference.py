@@ -4,21 +4,23 @@ foot's levelling in 3D."""
 from __future__ import annotations
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import Demultiplexer, TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
 
 from biped_drake.config import LEGS
 from biped_drake.gait import JOINT_ORDER, Gait
 from biped_drake.sim.schedule import Phase
 
 
-class GaitReference(LeafSystem):
-    """Desired joint angles, rates and feedforward torques along `num_steps` steps of a Gait.
+class GaitSampler:
+    """Desired joint angles, rates and feedforward torques along `num_steps` steps of a Gait, at
+    any time (the rule GaitReference plays; not a System: no state, no ports).
 
     Step k plays the Gait (left leg active) for even k and the Gait with its legs exchanged for
-    odd k; before t = 0 and after the last step it holds the first / last posture.
-    Outputs `desired_state` [q_d; v_d] (2 n_u, rad, rad/s) and `feedforward_torque` (n_u, N*m)
-    in the plant's actuator order; joints the Gait does not move (roll, yaw) get zeros.
+    odd k; before t = 0 and after the last step it holds the first / last posture, at rest.
+    Samples are [q_d; v_d] (2 n_u, rad, rad/s) and tau_ff (n_u, N*m) in the plant's actuator
+    order; joints the Gait does not move (roll, yaw) get zeros.
     mode "powered": the feedforward adds the torques the removed springs gave, -K (theta - rest),
     and, at the joints the Gait leaves unpowered, the back-EMF damping their drivers now add
     (`added_damping` theta_dot, N*m*s/rad: b_e for an open-circuit driver, zero for a compensated
@@ -36,9 +38,7 @@ class GaitReference(LeafSystem):
         gait3d=None,
         added_damping: float = 0.0,
         feedforward: np.ndarray | None = None,
-        time_step_s: float | None = None,
     ):
-        super().__init__()
         self.gait = gait
         self.gait3d = gait3d
         if gait3d is not None:
@@ -49,30 +49,10 @@ class GaitReference(LeafSystem):
         self.num_steps = int(num_steps)
         self.mode = mode
         self.T = gait.step_duration
+        self.num_joints = len(joint_names)
         self._cols = np.array([JOINT_ORDER.index(n) if n in JOINT_ORDER else -1 for n in joint_names])
         ff = gait.powered_torque(added_damping) if mode == "powered" else gait.tau
         self._ff = ff if feedforward is None else np.asarray(feedforward, float)
-        n = len(joint_names)
-        # the plant samples its inputs at multiples of time_step_s, and every step repeats the first
-        # or the second (legs exchanged): both are tabulated once at those instants, by the same
-        # `sample`, and other times are sampled directly
-        self._h, self._table = None, None
-        if time_step_s:
-            per_step = round(self.T / time_step_s)
-            if per_step > 0 and abs(per_step * time_step_s - self.T) < 1e-9:
-                self._h = float(time_step_s)
-                self._table = [
-                    np.array([self._sample_at(k * self.T + j * self._h) for j in range(per_step)])
-                    for k in range(min(2, self.num_steps))
-                ]
-        # one sample per context time, shared by both outputs (they are evaluated every step)
-        self._sample_cache = self.DeclareCacheEntry(
-            "gait_sample",
-            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(3 * n)), calc=self._calc_sample),
-            {self.time_ticket()},
-        )
-        self.DeclareVectorOutputPort("desired_state", 2 * n, self._calc_state, {self._sample_cache.ticket()})
-        self.DeclareVectorOutputPort("feedforward_torque", n, self._calc_ff, {self._sample_cache.ticket()})
 
     def _step_time(self, t: float):
         if t <= 0.0:
@@ -120,29 +100,46 @@ class GaitReference(LeafSystem):
         out[m] = x[self._cols[m]]
         return out
 
-    def _sample_at(self, t: float) -> np.ndarray:
+    def at(self, t: float) -> np.ndarray:
         """[q_d; v_d; tau_ff] in actuator order at time t."""
         if self.gait3d is not None:
             return np.concatenate(self.sample_3d(t))
         return np.concatenate([self._expand(x) for x in self.sample(t)])
 
-    def _calc_sample(self, context, value):
-        t = context.get_time()
-        if self._table is not None and 0.0 < t < self.num_steps * self.T:
-            i = round(t / self._h)
-            if abs(i * self._h - t) < 1e-9:  # a plant step: the tabulated sample
-                per_step = len(self._table[0])
-                value.set_value(self._table[(i // per_step) % 2][i % per_step])
-                return
-        value.set_value(self._sample_at(t))
+    def trajectory(self, time_step_s: float) -> PiecewisePolynomial:
+        """The whole walk as a first-order hold through `at` at every plant step (the plant samples
+        its inputs there, so it sees `at` itself), then the last posture at rest. The first two
+        steps are sampled; the others repeat them (even steps the first, odd the second)."""
+        per_step = round(self.T / time_step_s)
+        if per_step < 1 or abs(per_step * time_step_s - self.T) > 1e-9:
+            raise ValueError(f"the step ({self.T} s) is not a whole number of plant steps ({time_step_s} s)")
+        steps = [
+            np.array([self.at(k * self.T + j * time_step_s) for j in range(per_step)])
+            for k in range(min(2, self.num_steps))
+        ]
+        values = np.vstack([steps[k % 2] for k in range(self.num_steps)] + [self.at(self.num_steps * self.T)[None]])
+        times = np.arange(len(values)) * time_step_s
+        return PiecewisePolynomial.FirstOrderHold(times, values.T)
 
-    def _calc_state(self, context, output: BasicVector):
-        n = len(self._cols)
-        output.SetFromVector(self._sample_cache.Eval(context)[: 2 * n])
 
-    def _calc_ff(self, context, output: BasicVector):
-        n = len(self._cols)
-        output.SetFromVector(self._sample_cache.Eval(context)[2 * n :])
+class GaitReference(Diagram):
+    """`GaitSampler`'s walk as Drake built-ins: a `TrajectorySource` of its first-order hold at
+    the plant's steps (built once), split by a `Demultiplexer`.
+
+    Outputs `desired_state` [q_d; v_d] (2 n_u, rad, rad/s) and `feedforward_torque` (n_u, N*m).
+    """
+
+    def __init__(self, gait: Gait, joint_names, *, time_step_s: float, **options):
+        super().__init__()
+        self.sampler = GaitSampler(gait, joint_names, **options)
+        n = self.sampler.num_joints
+        builder = DiagramBuilder()
+        source = builder.AddNamedSystem("gait_trajectory", TrajectorySource(self.sampler.trajectory(time_step_s)))
+        split = builder.AddNamedSystem("split", Demultiplexer([2 * n, n]))
+        builder.Connect(source.get_output_port(), split.get_input_port())
+        builder.ExportOutput(split.get_output_port(0), "desired_state")
+        builder.ExportOutput(split.get_output_port(1), "feedforward_torque")
+        builder.BuildInto(self)
 
 
 class SwingFootLeveler(LeafSystem):
