@@ -177,20 +177,23 @@ class DriveLog:
 class MotorDrive(LeafSystem):
     """One DC gearmotor drive per actuator, vectorized (module docstring has the model).
 
-    Inputs  `torque_command` (n_u, N*m: the selector's enabled command u),
-            `enable` (n_u, driver gain 0 off .. 1 on), `plant_state` [q; v].
+    Inputs  `torque_command` (n_u, N*m: the controller's command), `enable` (n_u, driver gain
+            0 off .. 1 on: the selector's), `plant_state` [q; v]. The enabled command is
+            u = gain x command, cut at the motor's torque limit (`effort_limits`, N*m) and at the
+            supply voltage.
     Outputs `actuation` (n_u, N*m, to the plant; the back-EMF damping is the plant's joint damping),
             `joint_torque` (n_u, N*m delivered), `current` (A), `voltage` (V), `supply_power` (W),
             `log` (len(QUANTITIES) n_u: every quantity, for one logger).
     """
 
-    def __init__(self, motor, *, v_index, num_positions: int, num_velocities: int):
+    def __init__(self, motor, *, v_index, num_positions: int, num_velocities: int, effort_limits=None):
         super().__init__()
         if motor.drive not in DRIVES:
             raise ValueError(f"motor.drive = {motor.drive!r}: must be one of {', '.join(DRIVES)}")
         self._motor = motor
         self._vi = np.asarray(v_index, int) + num_positions
         n = self._n = len(self._vi)
+        self._limit = np.full(n, np.inf) if effort_limits is None else np.asarray(effort_limits, dtype=float)
         self.DeclareVectorInputPort("torque_command", n)
         self.DeclareVectorInputPort("enable", n)
         self.DeclareVectorInputPort("plant_state", num_positions + num_velocities)
@@ -226,8 +229,8 @@ class MotorDrive(LeafSystem):
 
     def _calc_actuation(self, context, value) -> None:
         """[u cut to the supply; where it was cut (0/1)]."""
-        u = self.GetInputPort("torque_command").Eval(context)
         g = self.GetInputPort("enable").Eval(context)
+        u = np.clip(g * self.GetInputPort("torque_command").Eval(context), -self._limit, self._limit)
         w = self.GetInputPort("plant_state").Eval(context)[self._vi]
         u, cut = supply_limited_torque(u, w, g, self._motor)
         value.set_value(np.stack([u, cut.astype(float)]))

@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Adder, MatrixGain
+from pydrake.trajectories import PiecewisePolynomial
 
 from biped_drake.config import BipedConfig, GaitTiming
 from biped_drake.sim.schedule import BOTH, Phase, schedule_at
@@ -103,6 +104,7 @@ class SemiActiveSelector(LeafSystem):
         # alone, so they are tabulated once at the plant's steps (`schedule_at`, the GaitSchedule's
         # own rule); other times read the schedule's ports
         self._h, self._table = None, None
+        self._schedule = schedule
         if schedule is not None and mode == "semi-active":
             self._h = float(schedule["time_step_s"])
             count = round(schedule["num_steps"] * self._timing.step_duration_s / self._h)
@@ -135,6 +137,24 @@ class SemiActiveSelector(LeafSystem):
         leg = int(round(self.GetInputPort("active_leg").Eval(context)[0]))
         tau = float(self.GetInputPort("time_in_step").Eval(context)[0])
         return self._joint_gains_at(fsm, leg, tau)
+
+    def gains_at(self, t: float) -> np.ndarray:
+        """Gain per actuator at time t (s) by the schedule's rule (`schedule_at`), at any time."""
+        if self.mode == "powered":
+            return np.ones(len(self._legs))
+        s = self._schedule
+        fsm, leg, _, tau = schedule_at(t, self._timing, num_steps=s["num_steps"], first_leg=s["first_leg"])
+        return self._joint_gains_at(fsm, leg, tau)
+
+    def gains_trajectory(self) -> PiecewisePolynomial:
+        """The tabulated gains held from half a plant step before each step to half a step after
+        it (so the plant's step times, however rounded, read the table itself), then both legs on
+        (STAND) after the walk; a TrajectorySource plays it in C++. Needs `schedule`."""
+        if self._table is None:
+            raise ValueError("gains_trajectory needs the selector's schedule (semi-active mode)")
+        values = np.vstack([self._table, self._joint_gains_at(Phase.STAND, BOTH, 0.0)[None]])
+        breaks = (np.arange(len(values) + 1) - 0.5) * self._h
+        return PiecewisePolynomial.ZeroOrderHold(breaks, np.hstack([values.T, values[-1:].T]))
 
     def _joint_gains_at(self, fsm: int, leg: int, tau: float) -> np.ndarray:
         g = handover_gains(tau, leg, fsm, timing=self._timing, window_s=self.window_s)[self._legs]

@@ -1,11 +1,12 @@
 """The simulation diagram: plant + springs + schedule + reference + PD/FF + selector + drives + loggers.
 
-  GaitSchedule ──fsm, active_leg, time_in_step──────────────┐
-  reference ──desired_state, feedforward──► PdFeedforward ──► SemiActiveSelector ──actuation, joint_gains──►
-      MotorDrive ──actuation──► plant
+  reference (TrajectorySource) ──desired_state, feedforward──► PdFeedforward (MatrixGain, Adder) ──torque──►
+  selector's gains (TrajectorySource of its schedule) ──enable──► MotorDrive ──actuation──► plant
   plant ──state──► PdFeedforward, MotorDrive, CompositeSpring (composite mode) ──► plant
+  GaitSchedule ──fsm, active_leg, time_in_step──► SemiActiveSelector (the rule; its ports for
+  other times), SwingFootLeveler (3D)
 Loggers record the plant state, the drive's actuation and its electrical quantities (`log`), and
-the selector's joint gains; with gear friction (`model.plant.add_gear_friction`) the plant's actuation is
+the drivers' gains; with gear friction (`model.plant.add_gear_friction`) the plant's actuation is
 [drive; zeros] and its net actuation, the friction included, is logged too.
 """
 
@@ -16,7 +17,7 @@ import dataclasses as dc
 import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Multiplexer
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Multiplexer, TrajectorySource
 
 from biped_drake.config import LEGS, BipedConfig, joint_damping
 from biped_drake.model.motor import MotorDrive
@@ -39,6 +40,7 @@ class BipedDiagram:
     drive: object = None
     drive_logger: object = None
     friction_logger: object = None  # the plant's net actuation, [motors; gear friction], when it has gear friction
+    gains_port: object = None  # the drivers' gains (0 off .. 1 on) the drive and the loggers read
     meshcat_visualizer: object | None = None
     extras: dict = dc.field(default_factory=dict)
 
@@ -48,10 +50,10 @@ class BipedDiagram:
     def apply_driver_damping(self, root_context, config: BipedConfig) -> None:
         """Each joint's damping from its driver's state, as the plant's joint damping parameter:
         mechanical always, plus the motor's back-EMF damping b_e times its driver gain (the
-        selector's `joint_gains` now). SAP integrates joint damping implicitly; the same torque
+        selector's gains now, by its rule). SAP integrates joint damping implicitly; the same torque
         fed back through the actuation input would be explicit, and unstable on the light swing
         foot (b_e dt / I_foot >> 2). Call it wherever the gains change (`driver_breakpoints`)."""
-        gains = self.selector.GetOutputPort("joint_gains").Eval(self.selector.GetMyContextFromRoot(root_context))
+        gains = self.selector.gains_at(root_context.get_time())
         context = self.plant_context(root_context)
         damping = joint_damping(config, gains)
         for name, b in zip(self.handles.joint_names, damping):
@@ -143,10 +145,20 @@ def build_biped_diagram(
             v_index=handles.actuated_velocity_indices(),
             num_positions=plant.num_positions(),
             num_velocities=plant.num_velocities(),
+            effort_limits=handles.effort_limits(),
         ),
     )
-    builder.Connect(selector.GetOutputPort("actuation"), drive.GetInputPort("torque_command"))
-    builder.Connect(selector.GetOutputPort("joint_gains"), drive.GetInputPort("enable"))
+    # the gains are known in advance: the selector's schedule plays from a TrajectorySource (all
+    # on, a ConstantVectorSource, when powered); the drive applies them to the controller's command
+    if mode == "powered":
+        gains = builder.AddNamedSystem("joint_gains", ConstantVectorSource(np.ones(handles.num_actuators)))
+    elif num_steps > 0:
+        gains = builder.AddNamedSystem("joint_gains", TrajectorySource(selector.gains_trajectory()))
+    else:
+        gains = selector
+    gains_port = gains.GetOutputPort("joint_gains") if gains is selector else gains.get_output_port()
+    builder.Connect(controller.GetOutputPort("torque"), drive.GetInputPort("torque_command"))
+    builder.Connect(gains_port, drive.GetInputPort("enable"))
     builder.Connect(plant.get_state_output_port(), drive.GetInputPort("plant_state"))
     friction_logger = None
     if handles.gear_friction:  # the plant's own friction actuators: zero input, zero desired rate
@@ -166,7 +178,7 @@ def build_biped_diagram(
     state_logger = LogVectorOutput(plant.get_state_output_port(), builder, log_period_s)
     actuation_logger = LogVectorOutput(drive.GetOutputPort("actuation"), builder, log_period_s)
     drive_logger = LogVectorOutput(drive.GetOutputPort("log"), builder, log_period_s)
-    gains_logger = LogVectorOutput(selector.GetOutputPort("joint_gains"), builder, log_period_s)
+    gains_logger = LogVectorOutput(gains_port, builder, log_period_s)
     extras = extra(builder, handles, schedule) if extra is not None else {}
     visualizer = None
     if meshcat is not None:
@@ -186,9 +198,10 @@ def build_biped_diagram(
         gains_logger,
         drive,
         drive_logger,
-        friction_logger,
-        visualizer,
-        extras,
+        friction_logger=friction_logger,
+        gains_port=gains_port,
+        meshcat_visualizer=visualizer,
+        extras=extras,
     )
 
 
