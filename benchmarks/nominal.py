@@ -1,0 +1,49 @@
+"""Nominal endurance: the demo's step (the committed warm start) walked --steps steps (default 100)
+in the sagittal plane and in 3D, semi-active and powered; prints each walk's steps completed, the
+fall if any, distance, lateral drift and heading change (3D), and its real-time factor.
+
+  python benchmarks/nominal.py [--steps 100]
+"""
+
+import argparse
+
+from simulate import walking_gait
+
+from biped_drake.analysis.walk import run_walking
+from biped_drake.config import load_config
+from biped_drake.design.frontal import walking_gait_3d
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=100)
+    args = parser.parse_args()
+    config = load_config()
+    gait = walking_gait(config)
+    gait3d = walking_gait_3d(gait, config)
+    for dim in ("sagittal", "3d"):
+        for mode in ("semi-active", "powered"):
+            m, _, _ = run_walking(
+                gait,
+                config,
+                mode=mode,
+                dim=dim,
+                steps=args.steps,
+                gait3d=gait3d if dim == "3d" else None,
+                log_period_s=0.02,
+            )
+            line = (
+                f"{dim:<8} {mode:<11} {m['steps_completed']:>3}/{args.steps} steps, "
+                f"{100 * m['distance_m']:.1f} cm, {m['electrical_energy_J']:.1f} J, C_et {m['C_et']:.2f}, "
+                f"RTF {m['real_time_factor']:.2f}"
+            )
+            if dim == "3d":
+                line += f", drift {100 * m['lateral_drift_m']:.1f} cm, heading {m['heading_change_deg']:+.1f} deg"
+            if m["fell"]:
+                f = m["fall"]
+                line += f"; FELL in step {f['step']} ({f['phase']}): {f['reason']}"
+            print(line, flush=True)
+
+
+if __name__ == "__main__":
+    main()
