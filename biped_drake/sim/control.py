@@ -108,13 +108,7 @@ class SemiActiveSelector(LeafSystem):
         if schedule is not None and mode == "semi-active":
             self._h = float(schedule["time_step_s"])
             count = round(schedule["num_steps"] * self._timing.step_duration_s / self._h)
-            table = []
-            for i in range(count):
-                fsm, leg, _, tau = schedule_at(
-                    i * self._h, self._timing, num_steps=schedule["num_steps"], first_leg=schedule["first_leg"]
-                )
-                table.append(self._joint_gains_at(fsm, leg, tau))
-            self._table = np.array(table)
+            self._table = np.array([self.gains_at(i * self._h) for i in range(count)])
 
     def gains(self, context) -> np.ndarray:
         if self.mode == "powered":
