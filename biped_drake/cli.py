@@ -18,6 +18,7 @@ from biped_drake.commands import (
     _cmd_energy,
     _cmd_frontal,
     _cmd_optimize,
+    _cmd_robustness,
     _cmd_simulate,
     _cmd_stand,
     _cmd_sweep,
@@ -211,6 +212,26 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--scheduler", default=None, help="address of a running dask scheduler (default: a LocalCluster)")
     sw.add_argument("--workers", type=int, default=None, help="LocalCluster worker processes (default: one per core)")
     sw.set_defaults(run=_cmd_sweep)
+
+    rb = sub.add_parser(
+        "robustness",
+        help="walking under model error: a Monte Carlo over the robot the gait was not designed on",
+        description="Walk a Gait on robots whose masses, COMs, springs, damping, gear friction, foot friction, floor "
+        "stiffness and joint start are drawn within +-PERTURB of the design (biped_drake/analysis/robustness.py), in "
+        "a process pool; report each mode's survival and each sample's steps before a fall and its reason.",
+    )
+    rb.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
+    rb.add_argument("--gait", required=True, help="Gait file (.npz or .yaml) from `biped-drake optimize`")
+    rb.add_argument("--dim", choices=("sagittal", "3d"), default="sagittal", help="model dimension (default sagittal)")
+    rb.add_argument("--gait3d", default=None, help="3D gait file from `biped-drake frontal` (with --dim 3d)")
+    rb.add_argument("--mode", choices=("semi-active", "powered", "both"), default="both", help="modes (default both)")
+    rb.add_argument("--samples", type=int, default=20, help="number of samples (default 20)")
+    rb.add_argument("--perturb", type=_positive_float, default=0.1, help="model error fraction (default 0.1: +-10 %%)")
+    rb.add_argument("--seed", type=int, default=0, help="seed (default 0)")
+    rb.add_argument("--steps", type=int, default=20, help="steps per walk (default 20)")
+    rb.add_argument("--workers", type=int, default=None, help="processes (default: one per core)")
+    rb.add_argument("--out", required=True, help="folder for robustness.json, .csv and .png")
+    rb.set_defaults(run=_cmd_robustness)
     return parser
 
 

@@ -72,6 +72,38 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
+def _cmd_robustness(args) -> int:
+    from biped_drake.analysis.robustness import run_robustness, summary_lines, write_robustness
+
+    if args.samples < 1:
+        raise CliError(f"--samples = {args.samples}: must be >= 1")
+    if args.workers is not None and args.workers < 1:
+        raise CliError(f"--workers = {args.workers}: must be >= 1")
+    if args.perturb >= 1:
+        raise CliError(f"--perturb = {args.perturb}: must be below 1 (a fraction of each design value)")
+    config = _load(args.config)
+    gait = _gait(args)
+    gait3d = _gait3d(args, gait, config)
+    out = _writable_folder(args.out)
+    modes = ("semi-active", "powered") if args.mode == "both" else (args.mode,)
+    result = run_robustness(
+        gait,
+        config,
+        samples=args.samples,
+        fraction=args.perturb,
+        seed=args.seed,
+        dim=args.dim,
+        modes=modes,
+        steps=args.steps,
+        gait3d=gait3d,
+        workers=args.workers,
+    )
+    paths = write_robustness(result, out)
+    print("\n".join(summary_lines(result)))
+    print("wrote " + ", ".join(str(p) for p in paths))
+    return 0
+
+
 def spec_fields(spec) -> list[str]:
     return [field for fields in spec.axes.values() for field in fields]
 

@@ -104,6 +104,13 @@ def _cases(files):
         ["optimize", "--method", "collocation", "--out", out],
         ["compare", "--gait", good, "--dim", "4d", "--out", out],
     ]
+    cases += [
+        ["robustness", "--gait", str(d / "garbage.npz"), "--out", out],
+        ["robustness", "--gait", good, "--samples", "0", "--out", out],
+        ["robustness", "--gait", good, "--perturb", "1.5", "--out", out],
+        ["robustness", "--gait", good, "--perturb", "-0.1", "--out", out],
+        ["robustness", "--config", str(d / "wrong_type.yaml"), "--gait", good, "--out", out],
+    ]
     unwritable = str(files["unwritable"])
     cases += [
         ["compare", "--gait", good, "--out", unwritable],
@@ -111,6 +118,7 @@ def _cases(files):
         ["optimize", "--out", unwritable],
         ["stand", "--out", unwritable],
         ["energy", "--out", unwritable],
+        ["robustness", "--gait", good, "--out", unwritable],
     ]
     return cases, out
 

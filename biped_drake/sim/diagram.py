@@ -205,9 +205,10 @@ def build_biped_diagram(
     )
 
 
-def make_simulator(bd: BipedDiagram, q0, v0=None, config: BipedConfig | None = None) -> Simulator:
+def make_simulator(bd: BipedDiagram, q0, v0=None, config: BipedConfig | None = None, prepare_plant=None) -> Simulator:
     """A simulator at positions q0 (and velocities v0); with `config`, the joints' damping
-    set from the drivers' state at t = 0 (`apply_driver_damping`)."""
+    set from the drivers' state at t = 0 (`apply_driver_damping`); `prepare_plant(plant_context)`
+    runs before the simulator initializes (a model error's parameters)."""
     simulator = Simulator(bd.diagram)
     context = simulator.get_mutable_context()
     plant_context = bd.plant_context(context)
@@ -216,5 +217,7 @@ def make_simulator(bd: BipedDiagram, q0, v0=None, config: BipedConfig | None = N
         bd.handles.plant.SetVelocities(plant_context, v0)
     if config is not None:
         bd.apply_driver_damping(context, config)
+    if prepare_plant is not None:
+        prepare_plant(plant_context)
     simulator.Initialize()
     return simulator

@@ -92,6 +92,7 @@ def simulate_walking(
     level_passive_foot: bool | None = None,
     gait3d=None,
     feedforward: str = "gait",
+    deviation=None,
 ):
     """Simulate `steps` steps of `gait`; returns (WalkingLog, run, diagram), `run` a dict: mode, dim,
     steps, timing, fell (and `fall`: t, step, phase, reason), steps_completed, real_time_factor,
@@ -101,7 +102,9 @@ def simulate_walking(
     free-floating 12-DOF plant, the passive leg's roll and yaw motors on (`passive_powered`);
     `gait3d` (required for 3D): the Gait3D of `gait`, which holds both modes' torques.
     feedforward "open_chain" (powered, sagittal): `open_chain_feedforward`, in place of the Gait's
-    closed-chain torques less the springs'."""
+    closed-chain torques less the springs'.
+    `deviation` (a `sim.deviation.RobotDeviation`): the simulated robot differs from the designed
+    one (model error); the controller keeps `config` and the Gait."""
     if mode not in MODES:
         raise ValueError(f"mode = {mode!r}: must be one of {', '.join(MODES)}")
     if steps < 1:
@@ -123,6 +126,10 @@ def simulate_walking(
         passive_powered = tuple(passive_powered) if passive_powered is not None else PASSIVE_POWERED_3D
         if mode == "semi-active":
             spring_set = gait3d.springs  # with the frontal springs designed on the 3D motion
+
+    physics = deviation.config if deviation is not None else config  # the robot the plant is
+    if deviation is not None:
+        spring_set = deviation.springs(spring_set)
 
     def make_reference(handles):
         return GaitReference(
@@ -149,7 +156,7 @@ def simulate_walking(
         }
 
     bd = build_biped_diagram(
-        config,
+        physics,
         dim=dim,
         springs=springs,
         mode=mode,
@@ -170,7 +177,11 @@ def simulate_walking(
     handles = bd.handles
     plant = handles.plant
     q0 = gait3d.q[0] if gait3d is not None else initial_positions(handles, gait)
-    simulator = make_simulator(bd, q0, config=config)
+    if deviation is not None and deviation.joint_error_rad is not None:
+        q0 = q0.copy()
+        q0[handles.actuated_position_indices()] += deviation.joint_error_rad
+    prepare = (lambda c: deviation.apply(plant, handles.model, c)) if deviation is not None else None
+    simulator = make_simulator(bd, q0, config=physics, prepare_plant=prepare)
     pelvis = plant.GetBodyByName("pelvis", handles.model)
     fall_height = config.simulation.fall_pelvis_height_m
     fall_roll = config.simulation.fall_pelvis_roll_deg
@@ -217,14 +228,14 @@ def simulate_walking(
         bd.meshcat_visualizer.StartRecording()
     duration = steps * timing.step_duration_s + rest_s
     start = time.perf_counter()
-    if added_powered_damping(config) > 0:  # the joints' damping follows their drivers' gains
+    if added_powered_damping(physics) > 0:  # the joints' damping follows their drivers' gains
         context = simulator.get_mutable_context()
         for t in driver_breakpoints(
             timing, num_steps=steps, window_s=bd.selector.window_s, time_step_s=config.simulation.time_step_s
         ):
             if t > 0 and not fall:
                 simulator.AdvanceTo(min(t, duration))
-                bd.apply_driver_damping(context, config)
+                bd.apply_driver_damping(context, physics)
     if not fall:
         simulator.AdvanceTo(duration)
     wall = time.perf_counter() - start

@@ -1,0 +1,51 @@
+"""Model error reaches the plant and only the plant: a deviation of ones is the nominal walk to the
+bit, a heavier pelvis is in the plant's context, scaled springs in its spring torques; the
+Monte Carlo is reproducible by seed."""
+
+import dataclasses as dc
+
+import numpy as np
+
+from biped_drake.analysis.walk import run_walking
+from biped_drake.sim.deviation import BODIES, RobotDeviation, sample_deviation
+
+
+def test_a_deviation_of_ones_is_the_nominal_walk(config, warm_gait):
+    nominal, log0, _ = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0)
+    same = RobotDeviation(
+        config=config, mass_scale={b: 1.0 for b in BODIES}, spring_scale={"knee": 1.0}, joint_error_rad=np.zeros(6)
+    )
+    m, log1, _ = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0, deviation=same)
+    assert np.array_equal(log0.q, log1.q), "a deviation of ones changed the walk"
+    assert m["electrical_energy_J"] == nominal["electrical_energy_J"]
+
+
+def test_the_plant_gets_the_deviation(config, warm_gait):
+    heavy = RobotDeviation(
+        config=config, mass_scale={"pelvis": 2.0}, spring_scale={"knee": 0.5}, joint_error_rad=np.full(6, 0.01)
+    )
+    m, log, bd = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0, deviation=heavy)
+    plant = bd.handles.plant
+    context = plant.CreateDefaultContext()
+    heavy.apply(plant, bd.handles.model, context)
+    pelvis = plant.GetBodyByName("pelvis", bd.handles.model)
+    assert pelvis.get_mass(context) == 2.0 * pelvis.default_mass(), "the pelvis mass did not reach the plant"
+    knee = [i for i, n in enumerate(log.joint_names) if n.endswith("_knee")]
+    k, rest = warm_gait.springs.stiffness["knee"], warm_gait.springs.rest_rad["knee"]
+    expected = 0.5 * k * (log.joint_q[:, knee] - rest)  # the log's sign: K (theta - rest), eq. (2)
+    assert np.allclose(log.spring_torque[:, knee], expected, atol=1e-12), "the knee springs are not half as stiff"
+    _, nominal, _ = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0)
+    start = log.joint_q[0] - nominal.joint_q[0]
+    assert np.allclose(start, 0.01, atol=1e-12), f"the joints' start error: {start}"
+
+
+def test_samples_are_reproducible_and_within_the_fraction(config):
+    a = sample_deviation(config, 0.1, np.random.default_rng([0, 3]), num_joints=6)
+    b = sample_deviation(config, 0.1, np.random.default_rng([0, 3]), num_joints=6)
+    assert a.mass_scale == b.mass_scale and np.array_equal(a.joint_error_rad, b.joint_error_rad)
+    assert all(0.9 <= s <= 1.1 for s in a.mass_scale.values()), a.mass_scale
+    ratio = a.config.robot.joint_damping_Nms_per_rad / config.robot.joint_damping_Nms_per_rad
+    assert 0.9 <= ratio <= 1.1 and ratio != 1.0
+    assert dc.replace(a.config, robot=config.robot, motor=config.motor, foot=config.foot) == config, (
+        "a sample changed more than the robot, motor and foot"
+    )
