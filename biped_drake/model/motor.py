@@ -81,6 +81,12 @@ def supply_limited_torque(u, w, gain, motor):
     return np.where(over, tau_lim + d * b_e * w, u), over
 
 
+def enabled_command(gain, command, limit):
+    """The command a driver passes (N*m): gain (0 off .. 1 on) x command, cut at the motor's
+    torque limit (N*m). The selector's rule and the drive's, one function."""
+    return np.minimum(np.maximum(gain * command, -limit), limit)
+
+
 def amps_per_newton_metre(tau, w, motor):
     """Current per joint torque through the gear (A/(N*m)): 1 / (eta k N) where the motor drives
     (tau w >= 0), eta / (k N) where the joint back-drives it."""
@@ -237,7 +243,7 @@ class MotorDrive(LeafSystem):
         """[u cut to the supply; where it was cut (0/1)]. Runs every plant step: the voltage check
         of `supply_limited_torque` done inline, which is called only where the supply is reached."""
         g = self.GetInputPort("enable").Eval(context)
-        u = np.minimum(np.maximum(g * self.GetInputPort("torque_command").Eval(context), -self._limit), self._limit)
+        u = enabled_command(g, self.GetInputPort("torque_command").Eval(context), self._limit)
         w = self.GetInputPort("plant_state").Eval(context)[self._vi]
         d = g if self._motor.off_state != "short" else 1.0
         tau = u - d * self._b_e * w

@@ -11,6 +11,7 @@ from pydrake.systems.primitives import Adder, MatrixGain
 from pydrake.trajectories import PiecewisePolynomial
 
 from biped_drake.config import BipedConfig, GaitTiming
+from biped_drake.model.motor import enabled_command
 from biped_drake.sim.schedule import BOTH, Phase, schedule_at
 
 
@@ -162,7 +163,7 @@ class SemiActiveSelector(LeafSystem):
 
     def _calc(self, context, output: BasicVector) -> None:
         u = self.GetInputPort("torque_command").Eval(context)
-        output.SetFromVector(np.clip(self.joint_gains(context) * u, -self._limit, self._limit))
+        output.SetFromVector(enabled_command(self.joint_gains(context), u, self._limit))
 
     def _calc_gains(self, context, output: BasicVector) -> None:
         output.SetFromVector(self.gains(context))
