@@ -200,12 +200,6 @@ class MotorDrive(LeafSystem):
         self._vi = np.asarray(v_index, int) + num_positions
         n = self._n = len(self._vi)
         self._limit = np.full(n, np.inf) if effort_limits is None else np.asarray(effort_limits, dtype=float)
-        kN = motor.torque_constant_Nm_per_A * motor.gear_ratio
-        eta = motor.gearbox_efficiency
-        # the hot path's constants (`supply_limited_torque` and `_current_voltage`, unrolled)
-        self._amps = (1.0 / (kN * eta), eta / kN)  # A/(N*m) driving, back-driven
-        self._kN, self._R, self._b_e = kN, motor.winding_resistance_ohm, motor.back_emf_damping_Nms_per_rad
-        self._v_max = motor.supply_voltage_V * (1 + 1e-12)
         self.DeclareVectorInputPort("torque_command", n)
         self.DeclareVectorInputPort("enable", n)
         self.DeclareVectorInputPort("plant_state", num_positions + num_velocities)
@@ -240,19 +234,12 @@ class MotorDrive(LeafSystem):
         return calc
 
     def _calc_actuation(self, context, value) -> None:
-        """[u cut to the supply; where it was cut (0/1)]. Runs every plant step: the voltage check
-        of `supply_limited_torque` done inline, which is called only where the supply is reached."""
+        """[u cut to the supply; where it was cut (0/1)], every plant step."""
         g = self.GetInputPort("enable").Eval(context)
         u = enabled_command(g, self.GetInputPort("torque_command").Eval(context), self._limit)
         w = self.GetInputPort("plant_state").Eval(context)[self._vi]
-        d = g if self._motor.off_state != "short" else 1.0
-        tau = u - d * self._b_e * w
-        voltage = tau * np.where(tau * w >= 0, *self._amps) * self._R + self._kN * w
-        if np.any((g > 0) & (np.abs(voltage) > self._v_max)):
-            u, cut = supply_limited_torque(u, w, g, self._motor)
-            value.set_value(np.stack([u, cut.astype(float)]))
-        else:
-            value.set_value(np.stack([u, np.zeros_like(u)]))
+        u, cut = supply_limited_torque(u, w, g, self._motor)
+        value.set_value(np.stack([u, cut.astype(float)]))
 
     def _calc_all(self, context, value) -> None:
         m = self._motor

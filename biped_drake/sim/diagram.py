@@ -40,7 +40,6 @@ class BipedDiagram:
     drive: object = None
     drive_logger: object = None
     friction_logger: object = None  # the plant's net actuation, [motors; gear friction], when it has gear friction
-    gains_port: object = None  # the drivers' gains (0 off .. 1 on) the drive and the loggers read
     meshcat_visualizer: object | None = None
     extras: dict = dc.field(default_factory=dict)
 
@@ -199,7 +198,6 @@ def build_biped_diagram(
         drive,
         drive_logger,
         friction_logger=friction_logger,
-        gains_port=gains_port,
         meshcat_visualizer=visualizer,
         extras=extras,
     )
