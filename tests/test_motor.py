@@ -200,3 +200,36 @@ def test_gear_friction_over_a_walking_run(config, warm_gait):
         parts["net joint work"] = float(integrate(t, (motor_tau[:, k] + f[:, k]) * w[:, k]))
         parts["friction loss"] = float(integrate(t, -f[:, k] * w[:, k]))
         assert abs(s - sum(parts.values())) <= 1e-6 * supply, f"{name}: supply {s:.9f} J vs {parts}"
+
+
+@pytest.mark.parametrize("off_state", ["open", "short"])
+def test_compiled_actuation_is_the_numpy_rule(config, off_state):
+    """The plant's actuation (the drive rule compiled into a C++ SymbolicVectorSystem) equals the
+    rule on floats (`drive_actuation`, which the meter and the logs use), over commands, gains and
+    rates that reach the torque limit and the supply cut in both directions."""
+    from biped_drake.model.motor import drive_actuation
+
+    m = dc.replace(config.motor, off_state=off_state)
+    rng = np.random.default_rng(3)
+    n = 6
+    limit = np.full(n, 2.0)  # above the 1.5 N*m stall torque, so the supply cuts too
+    drive = MotorDrive(m, v_index=np.arange(n), num_positions=n, num_velocities=n, effort_limits=limit)
+    context = drive.CreateDefaultContext()
+    w0 = m.supply_voltage_V / (m.torque_constant_Nm_per_A * m.gear_ratio)  # no-load rate
+    cuts = 0
+    for trial in range(200):
+        command = rng.uniform(-3.0, 3.0, n)
+        gain = np.where(rng.random(n) < 0.3, 0.0, rng.uniform(0.0, 1.0, n))
+        w = rng.uniform(-1.5 * w0, 1.5 * w0, n)
+        drive.GetInputPort("torque_command").FixValue(context, command)
+        drive.GetInputPort("enable").FixValue(context, gain)
+        drive.GetInputPort("plant_state").FixValue(context, np.concatenate([np.zeros(n), w]))
+        compiled = drive.GetOutputPort("actuation").Eval(context)
+        expected, cut = drive_actuation(command, gain, w, m, limit)
+        cuts += int(cut.sum())
+        assert np.allclose(compiled, expected, rtol=1e-12, atol=1e-12), (
+            f"trial {trial}: compiled {compiled} against the rule {expected}"
+        )
+        saturated = drive.GetOutputPort("log").Eval(context)[QUANTITIES.index("saturated") * n :][:n]
+        assert np.array_equal(saturated, cut.astype(float)), f"trial {trial}: the meter's cut flags"
+    assert cuts > 10, f"only {cuts} supply cuts: the trials do not exercise the cut"

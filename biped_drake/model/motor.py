@@ -34,8 +34,10 @@ from __future__ import annotations
 import dataclasses as dc
 
 import numpy as np
+from pydrake import symbolic
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, ValueProducer
+from pydrake.systems.primitives import MatrixGain, Multiplexer, SymbolicVectorSystem
 
 from biped_drake.config import driver_damping_gain
 
@@ -54,37 +56,94 @@ QUANTITIES = (
 )
 
 
-def supply_limited_torque(u, w, gain, motor):
-    """The enabled command u (N*m) cut where the joint torque it gives, u - d b_e w (d the damping
-    gain, `config.driver_damping_gain`), would need more than the supply voltage at joint rate w
-    (rad/s); also returns where it was cut (bool)."""
+class _NumpyOps:
+    """Elementwise operations of the drive's rules on float arrays."""
+
+    where = staticmethod(np.where)
+    greater = staticmethod(np.greater)
+    greater_equal = staticmethod(np.greater_equal)
+    logical_and = staticmethod(np.logical_and)
+    minimum = staticmethod(np.minimum)
+    maximum = staticmethod(np.maximum)
+    abs = staticmethod(np.abs)
+
+
+class _SymbolicOps:
+    """The same operations on arrays of pydrake.symbolic Expressions, so one rule can be compiled
+    into a `SymbolicVectorSystem` (C++) and evaluated on floats for the logs."""
+
+    @staticmethod
+    def _map(f, *args):
+        args = np.broadcast_arrays(*(np.asarray(a, dtype=object) for a in args))
+        return np.array([f(*xs) for xs in zip(*(a.ravel() for a in args))], dtype=object).reshape(args[0].shape)
+
+    @classmethod
+    def where(cls, c, a, b):
+        return cls._map(lambda ci, ai, bi: symbolic.if_then_else(ci, ai, bi), c, a, b)
+
+    @classmethod
+    def greater(cls, a, b):
+        return cls._map(lambda x, y: x > y, a, b)
+
+    @classmethod
+    def greater_equal(cls, a, b):
+        return cls._map(lambda x, y: x >= y, a, b)
+
+    @classmethod
+    def logical_and(cls, a, b):
+        return cls._map(symbolic.logical_and, a, b)
+
+    @classmethod
+    def minimum(cls, a, b):
+        return cls._map(symbolic.min, a, b)
+
+    @classmethod
+    def maximum(cls, a, b):
+        return cls._map(symbolic.max, a, b)
+
+    @classmethod
+    def abs(cls, a):
+        return cls._map(abs, a)
+
+
+def _supply_limited(u, w, gain, motor, xp):
+    """`supply_limited_torque`'s rule in the operations `xp` (_NumpyOps or _SymbolicOps)."""
     kN = motor.torque_constant_Nm_per_A * motor.gear_ratio
     R = motor.winding_resistance_ohm
     eta = motor.gearbox_efficiency
     b_e = motor.back_emf_damping_Nms_per_rad
-    u = np.asarray(u, float)
-    w = np.asarray(w, float)
-    gain = np.asarray(gain, float)
-    d = driver_damping_gain(motor, gain)
+    d = 1.0 if motor.off_state == "short" else gain  # config.driver_damping_gain
     tau = u - d * b_e * w
-    _, voltage = _current_voltage(tau, w, motor)
+    voltage = tau * xp.where(xp.greater_equal(tau * w, 0.0), 1.0 / (kN * eta), eta / kN) * R + kN * w
     limit = motor.supply_voltage_V
-    over = (gain > 0) & (np.abs(voltage) > limit * (1 + 1e-12))
-    if not over.any():
-        return u, over
-    sign = np.sign(voltage)
-    # the torque at |V| = g V_supply: tau = (+-g V_s - k N w) k N eta^(+-1) / R, the eta of the
-    # direction that torque has against w
+    over = xp.logical_and(xp.greater(gain, 0.0), xp.greater(xp.abs(voltage), limit * (1 + 1e-12)))
+    # the torque at |V| = V_supply: tau = (+-V_s - k N w) k N eta^(+-1) / R, the eta of the
+    # direction that torque has against w (the sign matters only where |V| > V_supply > 0)
+    sign = xp.where(xp.greater(voltage, 0.0), 1.0, -1.0)
     tau_drive = (sign * limit - kN * w) * kN * eta / R
     tau_back = (sign * limit - kN * w) * kN / (eta * R)
-    tau_lim = np.where(tau_drive * w >= 0, tau_drive, tau_back)
-    return np.where(over, tau_lim + d * b_e * w, u), over
+    tau_lim = xp.where(xp.greater_equal(tau_drive * w, 0.0), tau_drive, tau_back)
+    return xp.where(over, tau_lim + d * b_e * w, u), over
 
 
-def enabled_command(gain, command, limit):
+def supply_limited_torque(u, w, gain, motor):
+    """The enabled command u (N*m) cut where the joint torque it gives, u - d b_e w (d the damping
+    gain, `config.driver_damping_gain`), would need more than the supply voltage at joint rate w
+    (rad/s); also returns where it was cut (bool)."""
+    u, w, gain = (np.asarray(x, float) for x in (u, w, gain))
+    return _supply_limited(u, w, gain, motor, _NumpyOps)
+
+
+def enabled_command(gain, command, limit, xp=_NumpyOps):
     """The command a driver passes (N*m): gain (0 off .. 1 on) x command, cut at the motor's
     torque limit (N*m). The selector's rule and the drive's, one function."""
-    return np.minimum(np.maximum(gain * command, -limit), limit)
+    return xp.minimum(xp.maximum(gain * command, -limit), limit)
+
+
+def drive_actuation(command, gain, w, motor, limit, xp=_NumpyOps):
+    """What a drive gives the plant (N*m): the enabled command cut at the supply voltage, and where
+    it was cut; command (N*m), gain (0..1), joint rate w (rad/s), torque limit (N*m)."""
+    return _supply_limited(enabled_command(gain, command, limit, xp), w, gain, motor, xp)
 
 
 def amps_per_newton_metre(tau, w, motor):
@@ -165,13 +224,15 @@ def smooth_supply_power(tau, w, motor, *, smoothing_W: float = 1e-3):
 
 @dc.dataclass
 class DriveLog:
-    """The drive's `log` port over a run: each of `QUANTITIES` as (N, n_u)."""
+    """The drives' quantities over a run: each of `QUANTITIES` as (N, n_u)."""
 
     data: dict
 
     @classmethod
-    def from_rows(cls, rows: np.ndarray, n: int) -> "DriveLog":
-        return cls({name: rows[:, k * n : (k + 1) * n] for k, name in enumerate(QUANTITIES)})
+    def from_inputs(cls, command_gain_rate: np.ndarray, drive: "MotorDrive") -> "DriveLog":
+        """From the logged `command_gain_rate` (N, 3 n_u) of `drive`, by the meter's rule."""
+        rows = drive_rows(command_gain_rate, drive.motor, drive.effort_limits)
+        return cls(dict(zip(QUANTITIES, rows)))
 
     def __getattr__(self, name):
         try:
@@ -180,46 +241,76 @@ class DriveLog:
             raise AttributeError(name) from None
 
 
-class MotorDrive(LeafSystem):
+class MotorDrive(Diagram):
     """One DC gearmotor drive per actuator, vectorized (module docstring has the model).
 
     Inputs  `torque_command` (n_u, N*m: the controller's command), `enable` (n_u, driver gain
             0 off .. 1 on: the selector's), `plant_state` [q; v]. The enabled command is
             u = gain x command, cut at the motor's torque limit (`effort_limits`, N*m) and at the
-            supply voltage.
+            supply voltage (`drive_actuation`).
     Outputs `actuation` (n_u, N*m, to the plant; the back-EMF damping is the plant's joint damping),
             `joint_torque` (n_u, N*m delivered), `current` (A), `voltage` (V), `supply_power` (W),
             `log` (len(QUANTITIES) n_u: every quantity, for one logger).
+
+    The plant reads `actuation` every step: `drive_actuation` compiled into a C++
+    `SymbolicVectorSystem`, fed the joint rates by a `MatrixGain`. The electrical quantities come
+    from a Python `DriveMeter`, which the plant never reads, so it runs only where they are read
+    (a logger's period, or a port); it evaluates the same rule on floats.
     """
 
     def __init__(self, motor, *, v_index, num_positions: int, num_velocities: int, effort_limits=None):
         super().__init__()
         if motor.drive not in DRIVES:
             raise ValueError(f"motor.drive = {motor.drive!r}: must be one of {', '.join(DRIVES)}")
-        self._motor = motor
-        self._vi = np.asarray(v_index, int) + num_positions
-        n = self._n = len(self._vi)
-        self._limit = np.full(n, np.inf) if effort_limits is None else np.asarray(effort_limits, dtype=float)
-        self.DeclareVectorInputPort("torque_command", n)
-        self.DeclareVectorInputPort("enable", n)
-        self.DeclareVectorInputPort("plant_state", num_positions + num_velocities)
-        # two cache entries: the plant's actuation, needed every plant step, and the electrical
-        # quantities, needed only where they are read (the logger's period, or a port)
-        self._actuation = self.DeclareCacheEntry(
-            "actuation",
-            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros((2, n))), calc=self._calc_actuation),
-            {self.all_input_ports_ticket()},
+        v_index = np.asarray(v_index, int)
+        n = len(v_index)
+        limit = np.full(n, np.inf) if effort_limits is None else np.asarray(effort_limits, dtype=float)
+        self.motor, self.effort_limits = motor, limit
+        select = np.zeros((n, num_positions + num_velocities))
+        select[np.arange(n), num_positions + v_index] = 1.0
+        command, gain, rate = (
+            np.array([symbolic.Variable(f"{name}_{i}") for i in range(n)]) for name in ("command", "gain", "rate")
         )
+        with np.errstate(invalid="ignore"):  # numpy reads stale FP flags after pydrake's operators
+            u, _ = drive_actuation(command, gain, rate, motor, limit, _SymbolicOps)
+        builder = DiagramBuilder()
+        rates = builder.AddNamedSystem("joint_rates", MatrixGain(select))
+        inputs = builder.AddNamedSystem("command_gain_rate", Multiplexer([n, n, n]))
+        actuation = builder.AddNamedSystem(
+            "actuation", SymbolicVectorSystem(input=np.concatenate([command, gain, rate]), output=u)
+        )
+        meter = builder.AddNamedSystem("meter", DriveMeter(motor, n, limit))
+        builder.Connect(rates.get_output_port(), inputs.get_input_port(2))
+        builder.Connect(inputs.get_output_port(), actuation.get_input_port())
+        builder.Connect(inputs.get_output_port(), meter.get_input_port())
+        builder.ExportInput(inputs.get_input_port(0), "torque_command")
+        builder.ExportInput(inputs.get_input_port(1), "enable")
+        builder.ExportInput(rates.get_input_port(), "plant_state")
+        builder.ExportOutput(actuation.get_output_port(), "actuation")
+        builder.ExportOutput(inputs.get_output_port(), "command_gain_rate")
+        for name in ("joint_torque", "current", "voltage", "supply_power", "log"):
+            builder.ExportOutput(meter.GetOutputPort(name), name)
+        builder.BuildInto(self)
+
+
+class DriveMeter(LeafSystem):
+    """The drives' electrical quantities (`drive_quantities`) from [command; gain; joint rate]
+    (3 n_u): each of `QUANTITIES` as an output, and all of them as `log`."""
+
+    def __init__(self, motor, n: int, limit: np.ndarray):
+        super().__init__()
+        self._motor, self._n, self._limit = motor, n, limit
+        self.DeclareVectorInputPort("command_gain_rate", 3 * n)
         self._cache = self.DeclareCacheEntry(
             "quantities",
-            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros((len(QUANTITIES), n))), calc=self._calc_all),
+            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros((len(QUANTITIES), n))), calc=self._calc),
             {self.all_input_ports_ticket()},
         )
-        self.DeclareVectorOutputPort(
-            "actuation", n, lambda c, o: o.SetFromVector(self._actuation.Eval(c)[0]), {self._actuation.ticket()}
-        )
         for name in ("joint_torque", "current", "voltage", "supply_power"):
-            self.DeclareVectorOutputPort(name, n, self._output(QUANTITIES.index(name)), {self._cache.ticket()})
+            row = QUANTITIES.index(name)
+            self.DeclareVectorOutputPort(
+                name, n, lambda c, o, row=row: o.SetFromVector(self._cache.Eval(c)[row]), {self._cache.ticket()}
+            )
         self.DeclareVectorOutputPort(
             "log",
             len(QUANTITIES) * n,
@@ -227,26 +318,16 @@ class MotorDrive(LeafSystem):
             {self._cache.ticket()},
         )
 
-    def _output(self, row: int):
-        def calc(context, output: BasicVector):
-            output.SetFromVector(self._cache.Eval(context)[row])
+    def _calc(self, context, value) -> None:
+        value.set_value(drive_rows(self.get_input_port().Eval(context), self._motor, self._limit))
 
-        return calc
 
-    def _calc_actuation(self, context, value) -> None:
-        """[u cut to the supply; where it was cut (0/1)], every plant step."""
-        g = self.GetInputPort("enable").Eval(context)
-        u = enabled_command(g, self.GetInputPort("torque_command").Eval(context), self._limit)
-        w = self.GetInputPort("plant_state").Eval(context)[self._vi]
-        u, cut = supply_limited_torque(u, w, g, self._motor)
-        value.set_value(np.stack([u, cut.astype(float)]))
-
-    def _calc_all(self, context, value) -> None:
-        m = self._motor
-        u, cut = self._actuation.Eval(context)
-        g = self.GetInputPort("enable").Eval(context)
-        w = self.GetInputPort("plant_state").Eval(context)[self._vi]
-        tau = u - driver_damping_gain(m, g) * m.back_emf_damping_Nms_per_rad * w
-        q = drive_quantities(tau, w, g, m)
-        q["saturated"] = cut
-        value.set_value(np.stack([q[name] for name in QUANTITIES]))
+def drive_rows(command_gain_rate, motor, limit) -> np.ndarray:
+    """`QUANTITIES` (len(QUANTITIES), ..., n_u) from drive inputs [command; gain; joint rate]
+    (..., 3 n_u: N*m, 0..1, rad/s) of drives with torque limit `limit` (n_u, N*m)."""
+    command, g, w = np.split(np.asarray(command_gain_rate, float), 3, axis=-1)
+    u, cut = drive_actuation(command, g, w, motor, limit)
+    tau = u - driver_damping_gain(motor, g) * motor.back_emf_damping_Nms_per_rad * w
+    q = drive_quantities(tau, w, g, motor)
+    q["saturated"] = cut.astype(float)
+    return np.stack([q[name] for name in QUANTITIES])

@@ -5,9 +5,10 @@
   plant ──state──► PdFeedforward, MotorDrive, CompositeSpring (composite mode) ──► plant
   GaitSchedule ──fsm, active_leg, time_in_step──► SemiActiveSelector (the rule; its ports for
   other times), SwingFootLeveler (3D)
-Loggers record the plant state, the drive's actuation and its electrical quantities (`log`), and
-the drivers' gains; with gear friction (`model.plant.add_gear_friction`) the plant's actuation is
-[drive; zeros] and its net actuation, the friction included, is logged too.
+Loggers record the plant state, the drive's actuation and its inputs (the electrical quantities
+follow from them, `model.motor.DriveLog`), and the drivers' gains; with gear friction
+(`model.plant.add_gear_friction`) the plant's actuation is [drive; zeros] and its net actuation,
+the friction included, is logged too.
 """
 
 from __future__ import annotations
@@ -176,7 +177,7 @@ def build_biped_diagram(
         builder.Connect(drive.GetOutputPort("actuation"), plant.get_actuation_input_port())
     state_logger = LogVectorOutput(plant.get_state_output_port(), builder, log_period_s)
     actuation_logger = LogVectorOutput(drive.GetOutputPort("actuation"), builder, log_period_s)
-    drive_logger = LogVectorOutput(drive.GetOutputPort("log"), builder, log_period_s)
+    drive_logger = LogVectorOutput(drive.GetOutputPort("command_gain_rate"), builder, log_period_s)
     gains_logger = LogVectorOutput(gains_port, builder, log_period_s)
     extras = extra(builder, handles, schedule) if extra is not None else {}
     visualizer = None

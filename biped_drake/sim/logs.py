@@ -36,8 +36,8 @@ class WalkingLog:
 
 
 def _collect(bd, context, gait, spring_set=None) -> WalkingLog:
-    """The run's logs; the motor torques and electrical quantities are the drive's (`MotorDrive`:
-    its `log` port, the joint torque net of the back-EMF damping the plant applies)."""
+    """The run's logs; the motor torques and electrical quantities are the drive's (`MotorDrive`'s
+    rule on its logged inputs, the joint torque net of the back-EMF damping the plant applies)."""
     from biped_drake.model.motor import DriveLog
 
     handles = bd.handles
@@ -54,7 +54,7 @@ def _collect(bd, context, gait, spring_set=None) -> WalkingLog:
     n = min(len(times), len(drive_rows), len(actuation), len(gains), len(feet), len(desired))
     times, X, drive_rows, gains, feet, desired = times[:n], X[:n], drive_rows[:n], gains[:n], feet[:n], desired[:n]
     actuation = actuation[:n]
-    drive = DriveLog.from_rows(drive_rows, len(handles.joint_names))
+    drive = DriveLog.from_inputs(drive_rows, bd.drive)
     n_u = len(handles.joint_names)
     friction = (
         bd.friction_logger.FindLog(context).data().T[:n, n_u:] if bd.friction_logger is not None else np.zeros((n, n_u))
