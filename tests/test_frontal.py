@@ -151,9 +151,8 @@ def test_passive_foot_leveler_corrects_only_the_passive_ankle(config):
     q[pos["right_knee"]] -= 0.005
     leveler.get_input_port(0).FixValue(ctx, desired)
     leveler.get_input_port(1).FixValue(ctx, np.r_[q, np.zeros(plant.num_velocities())])
-    leveler.get_input_port(2).FixValue(ctx, [0.0])  # left active: the right leg is passive
     for fsm, pitch_change in ((Phase.SSP, 0.025), (Phase.DSP1, 0.0)):
-        leveler.get_input_port(3).FixValue(ctx, [float(fsm)])
+        leveler.GetInputPort("schedule").FixValue(ctx, [float(fsm), 0.0])  # left active: the right leg is passive
         out = leveler.get_output_port(0).Eval(ctx)
         expect = desired.copy()
         expect[col["right_ankle_roll"]] -= r + 0.01

@@ -40,6 +40,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, Value
 from pydrake.systems.primitives import MatrixGain, Multiplexer, SymbolicVectorSystem
 
 from biped_drake.config import driver_damping_gain
+from biped_drake.model.elementwise import NUMPY, SYMBOLIC
 
 DRIVES = ("pwm", "pwm_regenerative", "linear")
 # the quantities of `drive_quantities`, in the order of the drive's `log` port
@@ -56,58 +57,8 @@ QUANTITIES = (
 )
 
 
-class _NumpyOps:
-    """Elementwise operations of the drive's rules on float arrays."""
-
-    where = staticmethod(np.where)
-    greater = staticmethod(np.greater)
-    greater_equal = staticmethod(np.greater_equal)
-    logical_and = staticmethod(np.logical_and)
-    minimum = staticmethod(np.minimum)
-    maximum = staticmethod(np.maximum)
-    abs = staticmethod(np.abs)
-
-
-class _SymbolicOps:
-    """The same operations on arrays of pydrake.symbolic Expressions, so one rule can be compiled
-    into a `SymbolicVectorSystem` (C++) and evaluated on floats for the logs."""
-
-    @staticmethod
-    def _map(f, *args):
-        args = np.broadcast_arrays(*(np.asarray(a, dtype=object) for a in args))
-        return np.array([f(*xs) for xs in zip(*(a.ravel() for a in args))], dtype=object).reshape(args[0].shape)
-
-    @classmethod
-    def where(cls, c, a, b):
-        return cls._map(lambda ci, ai, bi: symbolic.if_then_else(ci, ai, bi), c, a, b)
-
-    @classmethod
-    def greater(cls, a, b):
-        return cls._map(lambda x, y: x > y, a, b)
-
-    @classmethod
-    def greater_equal(cls, a, b):
-        return cls._map(lambda x, y: x >= y, a, b)
-
-    @classmethod
-    def logical_and(cls, a, b):
-        return cls._map(symbolic.logical_and, a, b)
-
-    @classmethod
-    def minimum(cls, a, b):
-        return cls._map(symbolic.min, a, b)
-
-    @classmethod
-    def maximum(cls, a, b):
-        return cls._map(symbolic.max, a, b)
-
-    @classmethod
-    def abs(cls, a):
-        return cls._map(abs, a)
-
-
 def _supply_limited(u, w, gain, motor, xp):
-    """`supply_limited_torque`'s rule in the operations `xp` (_NumpyOps or _SymbolicOps)."""
+    """`supply_limited_torque`'s rule in the operations `xp` (NUMPY or SYMBOLIC)."""
     kN = motor.torque_constant_Nm_per_A * motor.gear_ratio
     R = motor.winding_resistance_ohm
     eta = motor.gearbox_efficiency
@@ -131,16 +82,16 @@ def supply_limited_torque(u, w, gain, motor):
     gain, `config.driver_damping_gain`), would need more than the supply voltage at joint rate w
     (rad/s); also returns where it was cut (bool)."""
     u, w, gain = (np.asarray(x, float) for x in (u, w, gain))
-    return _supply_limited(u, w, gain, motor, _NumpyOps)
+    return _supply_limited(u, w, gain, motor, NUMPY)
 
 
-def enabled_command(gain, command, limit, xp=_NumpyOps):
+def enabled_command(gain, command, limit, xp=NUMPY):
     """The command a driver passes (N*m): gain (0 off .. 1 on) x command, cut at the motor's
     torque limit (N*m). The selector's rule and the drive's, one function."""
     return xp.minimum(xp.maximum(gain * command, -limit), limit)
 
 
-def drive_actuation(command, gain, w, motor, limit, xp=_NumpyOps):
+def drive_actuation(command, gain, w, motor, limit, xp=NUMPY):
     """What a drive gives the plant (N*m): the enabled command cut at the supply voltage, and where
     it was cut; command (N*m), gain (0..1), joint rate w (rad/s), torque limit (N*m)."""
     return _supply_limited(enabled_command(gain, command, limit, xp), w, gain, motor, xp)
@@ -272,7 +223,7 @@ class MotorDrive(Diagram):
             np.array([symbolic.Variable(f"{name}_{i}") for i in range(n)]) for name in ("command", "gain", "rate")
         )
         with np.errstate(invalid="ignore"):  # numpy reads stale FP flags after pydrake's operators
-            u, _ = drive_actuation(command, gain, rate, motor, limit, _SymbolicOps)
+            u, _ = drive_actuation(command, gain, rate, motor, limit, SYMBOLIC)
         builder = DiagramBuilder()
         rates = builder.AddNamedSystem("joint_rates", MatrixGain(select))
         inputs = builder.AddNamedSystem("command_gain_rate", Multiplexer([n, n, n]))

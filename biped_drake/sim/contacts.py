@@ -22,7 +22,7 @@ class FootContacts(LeafSystem):
         self._ground = set(floor) | {self._world}
         self.DeclareAbstractInputPort("contact_results", plant.get_contact_results_output_port().Allocate())
         # computed from the contact results only (not this System's state), so the discrete update
-        # and the fall monitor share one evaluation per plant step
+        # and the fall detector share one evaluation per plant step
         self.DeclareVectorOutputPort("feet", 13, self._calc, {self.all_input_ports_ticket()})
         # discrete state: the last time each foot touched the floor, s (updated every period_s)
         self._last = self.DeclareDiscreteState(2)

@@ -12,7 +12,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from biped_drake.config import BipedConfig, GaitTiming
 from biped_drake.model.motor import enabled_command
-from biped_drake.sim.schedule import BOTH, Phase, schedule_at
+from biped_drake.sim.schedule import BOTH, Phase, held_at_steps, schedule_at
 
 
 def smoothstep5(s: np.ndarray | float):
@@ -147,9 +147,7 @@ class SemiActiveSelector(LeafSystem):
         (STAND) after the walk; a TrajectorySource plays it in C++. Needs `schedule`."""
         if self._table is None:
             raise ValueError("gains_trajectory needs the selector's schedule (semi-active mode)")
-        values = np.vstack([self._table, self._joint_gains_at(Phase.STAND, BOTH, 0.0)[None]])
-        breaks = (np.arange(len(values) + 1) - 0.5) * self._h
-        return PiecewisePolynomial.ZeroOrderHold(breaks, np.hstack([values.T, values[-1:].T]))
+        return held_at_steps(np.vstack([self._table, self._joint_gains_at(Phase.STAND, BOTH, 0.0)[None]]), self._h)
 
     def _joint_gains_at(self, fsm: int, leg: int, tau: float) -> np.ndarray:
         g = handover_gains(tau, leg, fsm, timing=self._timing, window_s=self.window_s)[self._legs]

@@ -4,7 +4,7 @@
   selector's gains (TrajectorySource of its schedule) ──enable──► MotorDrive ──actuation──► plant
   plant ──state──► PdFeedforward, MotorDrive, CompositeSpring (composite mode) ──► plant
   GaitSchedule ──fsm, active_leg, time_in_step──► SemiActiveSelector (the rule; its ports for
-  other times), SwingFootLeveler (3D)
+  other times); its table (TrajectorySource) ──[fsm, active_leg]──► SwingFootLeveler (3D)
 Loggers record the plant state, the drive's actuation and its inputs (the electrical quantities
 follow from them, `model.motor.DriveLog`), and the drivers' gains; with gear friction
 (`model.plant.add_gear_friction`) the plant's actuation is [drive; zeros] and its net actuation,
@@ -128,10 +128,13 @@ def build_biped_diagram(
         from biped_drake.sim.reference import SwingFootLeveler
 
         leveler = builder.AddNamedSystem("passive_foot_leveler", SwingFootLeveler(handles))
+        # the schedule is known in advance: tabulated at the plant's steps, played in C++
+        table = builder.AddNamedSystem(
+            "schedule_table", TrajectorySource(schedule.trajectory(config.simulation.time_step_s))
+        )
         builder.Connect(desired, leveler.GetInputPort("desired_state"))
         builder.Connect(plant.get_state_output_port(), leveler.GetInputPort("plant_state"))
-        builder.Connect(schedule.GetOutputPort("active_leg"), leveler.GetInputPort("active_leg"))
-        builder.Connect(schedule.GetOutputPort("fsm"), leveler.GetInputPort("fsm"))
+        builder.Connect(table.get_output_port(), leveler.GetInputPort("schedule"))
         desired = leveler.GetOutputPort("desired_state")
     builder.Connect(desired, controller.GetInputPort("desired_state"))
     builder.Connect(reference.GetOutputPort("feedforward_torque"), controller.GetInputPort("feedforward_torque"))

@@ -4,12 +4,14 @@ foot's levelling in 3D."""
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import Demultiplexer, TrajectorySource
+from pydrake import symbolic
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import Demultiplexer, MatrixGain, Multiplexer, SymbolicVectorSystem, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from biped_drake.config import LEGS
 from biped_drake.gait import JOINT_ORDER, Gait
+from biped_drake.model.elementwise import NUMPY, SYMBOLIC
 from biped_drake.sim.schedule import Phase
 
 
@@ -142,46 +144,67 @@ class GaitReference(Diagram):
         builder.BuildInto(self)
 
 
-class SwingFootLeveler(LeafSystem):
+class SwingFootLeveler(Diagram):
     """3D: the passive leg's desired ankle angles corrected, to first order, for what tilts its sole
     away from the reference's: the pelvis's sideways tilt (the reference has it level; under load
     the stance leg's roll joints give a little) and the passive hip's tracking error, so the
     landing foot does not hit an edge. Passive ankle roll: minus (pelvis roll + hip roll error),
     every phase; in SSP the swing ankle pitch: minus (hip pitch error - knee error) (the unpowered
     swing runs a little off the design in 3D).
-    Input `desired_state` [q_d; v_d] (2 n_u), `plant_state`, `active_leg` (0 left, 1 right),
-    `fsm`; output `desired_state` (2 n_u), other joints unchanged."""
+    Inputs `desired_state` [q_d; v_d] (2 n_u), `plant_state`, `schedule` [fsm, active_leg]
+    (`GaitSchedule.trajectory`); output `desired_state` (2 n_u), other joints unchanged.
+    The rule (`leveled_desired`) compiled into a C++ `SymbolicVectorSystem`, fed the pelvis
+    quaternion and the legs' hip roll, hip pitch and knee angles by a `MatrixGain`."""
+
+    JOINTS = ("hip_roll", "hip_pitch", "knee")
 
     def __init__(self, handles):
         super().__init__()
         plant = handles.plant
         names = list(handles.joint_names)
-        self.n = len(names)
-        self._q = {n: plant.GetJointByName(n, handles.model).position_start() for n in names}
-        self._col = {n: i for i, n in enumerate(names)}
-        self.DeclareVectorInputPort("desired_state", 2 * self.n)
-        self.DeclareVectorInputPort("plant_state", plant.num_positions() + plant.num_velocities())
-        self.DeclareVectorInputPort("active_leg", 1)
-        self.DeclareVectorInputPort("fsm", 1)
-        self.DeclareVectorOutputPort("desired_state", 2 * self.n, self._calc)
+        n = len(names)
+        measured = [f"{leg}_{k}" for leg in LEGS for k in self.JOINTS]
+        rows = [0, 1, 2, 3] + [plant.GetJointByName(m, handles.model).position_start() for m in measured]
+        select = np.zeros((len(rows), plant.num_positions() + plant.num_velocities()))
+        select[np.arange(len(rows)), rows] = 1.0
+        variables = lambda name, k: np.array([symbolic.Variable(f"{name}_{i}") for i in range(k)])  # noqa: E731
+        d, x, fa = variables("desired", 2 * n), variables("measured", len(rows)), variables("schedule", 2)
+        with np.errstate(invalid="ignore"):  # numpy reads stale FP flags after pydrake's operators
+            out = leveled_desired(d, x, fa, names, SYMBOLIC)
+        builder = DiagramBuilder()
+        pick = builder.AddNamedSystem("pelvis_and_hips", MatrixGain(select))
+        inputs = builder.AddNamedSystem("inputs", Multiplexer([2 * n, len(rows), 2]))
+        rule = builder.AddNamedSystem("rule", SymbolicVectorSystem(input=np.concatenate([d, x, fa]), output=out))
+        builder.Connect(pick.get_output_port(), inputs.get_input_port(1))
+        builder.Connect(inputs.get_output_port(), rule.get_input_port())
+        builder.ExportInput(inputs.get_input_port(0), "desired_state")
+        builder.ExportInput(pick.get_input_port(), "plant_state")
+        builder.ExportInput(inputs.get_input_port(2), "schedule")
+        builder.ExportOutput(rule.get_output_port(), "desired_state")
+        builder.BuildInto(self)
 
-    def _calc(self, context, output):
-        d = self.get_input_port(0).Eval(context).copy()
-        x = self.get_input_port(1).Eval(context)
-        active = int(round(self.get_input_port(2).Eval(context)[0]))
-        fsm = int(round(self.get_input_port(3).Eval(context)[0]))
-        if fsm == Phase.STAND:
-            output.SetFromVector(d)
-            return
-        w, qx, qy, qz = x[0:4] / np.linalg.norm(x[0:4])
-        # the pelvis z axis's x component: its sideways tilt about the forward axis
-        roll = float(np.arcsin(np.clip(2 * (qx * qz + w * qy), -1.0, 1.0)))
-        leg = LEGS[1 - active]
-        err = lambda k: x[self._q[f"{leg}_{k}"]] - d[self._col[f"{leg}_{k}"]]  # noqa: E731  measured - desired
-        d[self._col[f"{leg}_ankle_roll"]] -= roll + err("hip_roll")
-        if fsm == Phase.SSP:
-            d[self._col[f"{leg}_ankle_pitch"]] -= err("hip_pitch") - err("knee")
-        output.SetFromVector(d)
+
+def leveled_desired(desired, measured, schedule, joint_names, xp=NUMPY):
+    """`SwingFootLeveler`'s rule: `desired` [q_d; v_d] (2 n_u, rad, rad/s) corrected; `measured` the
+    pelvis quaternion (w, x, y, z) then each leg's (hip roll, hip pitch, knee) angles (rad),
+    left leg first; `schedule` [fsm (Phase), active leg (0 left, 1 right, -1 both)]."""
+    col = {name: i for i, name in enumerate(joint_names)}
+    quat = measured[:4]
+    w, qx, qy, qz = quat / xp.sqrt(quat[0] ** 2 + quat[1] ** 2 + quat[2] ** 2 + quat[3] ** 2)
+    # the pelvis z axis's x component: its sideways tilt about the forward axis
+    roll = xp.arcsin(xp.minimum(xp.maximum(2 * (qx * qz + w * qy), -1.0), 1.0))
+    fsm, active = schedule
+    out = np.array(desired, dtype=object if xp is SYMBOLIC else float)
+    for k, leg in enumerate(LEGS):
+        angle = dict(zip(SwingFootLeveler.JOINTS, measured[4 + 3 * k : 7 + 3 * k]))
+        err = {j: angle[j] - desired[col[f"{leg}_{j}"]] for j in SwingFootLeveler.JOINTS}  # measured - desired
+        # this leg is passive: the other leg active (active = 1 - k), walking (fsm not STAND)
+        passive = xp.logical_and(xp.less(xp.abs(active - (1 - k)), 0.5), xp.less(fsm, Phase.STAND - 0.5))
+        swing = xp.logical_and(passive, xp.less(fsm, Phase.SSP + 0.5))
+        roll_col, pitch_col = col[f"{leg}_ankle_roll"], col[f"{leg}_ankle_pitch"]
+        out[roll_col] = xp.where(passive, desired[roll_col] - (roll + err["hip_roll"]), desired[roll_col])
+        out[pitch_col] = xp.where(swing, desired[pitch_col] - (err["hip_pitch"] - err["knee"]), desired[pitch_col])
+    return out
 
 
 def _swap(x):

@@ -12,7 +12,9 @@ from __future__ import annotations
 import enum
 import math
 
+import numpy as np
 from pydrake.systems.framework import LeafSystem
+from pydrake.trajectories import PiecewisePolynomial
 
 from biped_drake.config import LEGS, GaitTiming
 
@@ -48,6 +50,14 @@ def schedule_at(
     return Phase.DSP2, 1 - leg_k, k, tau
 
 
+def held_at_steps(rows: np.ndarray, time_step_s: float) -> PiecewisePolynomial:
+    """A zero-order hold of rows[j] (one per plant step j) from half a step before j h to half a step
+    after it, so the plant's step times, however rounded, read row j itself; the last row holds on."""
+    rows = np.asarray(rows, float)
+    breaks = (np.arange(len(rows) + 1) - 0.5) * time_step_s
+    return PiecewisePolynomial.ZeroOrderHold(breaks, np.hstack([rows.T, rows[-1:].T]))
+
+
 class GaitSchedule(LeafSystem):
     """time -> `fsm` (Phase), `active_leg` (0 left, 1 right, -1 both), `step_index`,
     `time_in_step` (s). Stateless: every output is a function of the context time."""
@@ -66,6 +76,17 @@ class GaitSchedule(LeafSystem):
     @property
     def num_steps(self) -> int:
         return self._num_steps
+
+    def trajectory(self, time_step_s: float) -> PiecewisePolynomial:
+        """[fsm, active_leg] at every plant step of the walk, then STAND, as `held_at_steps`: the
+        schedule's own rule, tabulated for a `TrajectorySource`."""
+        end = self._t_start + self._num_steps * self._timing.step_duration_s
+        times = np.arange(round(end / time_step_s) + 2) * time_step_s
+        rule = (
+            schedule_at(t, self._timing, num_steps=self._num_steps, first_leg=self._first, t_start=self._t_start)
+            for t in times
+        )
+        return held_at_steps([(float(phase), float(leg)) for phase, leg, _, _ in rule], time_step_s)
 
     def _at(self, context):
         return schedule_at(

@@ -13,20 +13,20 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from pydrake.systems.framework import EventStatus
+from pydrake.systems.analysis import SimulatorStatus
 from pydrake.systems.primitives import LogVectorOutput
 
-from biped_drake.config import LEGS, BipedConfig, GaitTiming, added_powered_damping, joint_damping
+from biped_drake.config import BipedConfig, GaitTiming, added_powered_damping, joint_damping
 from biped_drake.gait import Gait, initial_positions
 from biped_drake.gait3d import PASSIVE_POWERED_3D
 from biped_drake.sim.contacts import FootContacts
 from biped_drake.sim.diagram import build_biped_diagram, driver_breakpoints, make_simulator
+from biped_drake.sim.falls import FallDetector
 from biped_drake.sim.logs import _collect
 from biped_drake.sim.reference import GaitReference
 from biped_drake.sim.schedule import Phase, schedule_at
 
 MODES = ("semi-active", "powered")
-DSP_CONTACT_GRACE_S = 0.1  # s after landing before a foot without contact counts as a fall
 
 
 class WalkingError(RuntimeError):
@@ -149,8 +149,15 @@ def simulate_walking(
         )
         builder.Connect(handles.plant.get_contact_results_output_port(), contacts.get_input_port(0))
         reference = builder.GetSubsystemByName("reference")
+        falls = builder.AddNamedSystem(
+            "fall_detector", FallDetector(handles.plant, handles.model, timing, num_steps=steps, config=config)
+        )
+        builder.Connect(handles.plant.get_body_poses_output_port(), falls.GetInputPort("body_poses"))
+        builder.Connect(contacts.GetOutputPort("feet"), falls.GetInputPort("feet"))
+        builder.Connect(contacts.GetOutputPort("time_without_contact"), falls.GetInputPort("time_without_contact"))
         return {
             "contacts": contacts,
+            "fall_detector": falls,
             "contacts_logger": LogVectorOutput(contacts.get_output_port(0), builder, log_period_s),
             "desired_logger": LogVectorOutput(reference.GetOutputPort("desired_state"), builder, log_period_s),
         }
@@ -182,63 +189,29 @@ def simulate_walking(
         q0[handles.actuated_position_indices()] += deviation.joint_error_rad
     prepare = (lambda c: deviation.apply(plant, handles.model, c)) if deviation is not None else None
     simulator = make_simulator(bd, q0, config=physics, prepare_plant=prepare)
-    pelvis = plant.GetBodyByName("pelvis", handles.model)
-    fall_height = config.simulation.fall_pelvis_height_m
-    fall_roll = config.simulation.fall_pelvis_roll_deg
-    loss_limit = config.simulation.dsp_contact_loss_s
-    fall = {}
-
-    check_every = max(1, round(config.simulation.fall_check_period_s / config.simulation.time_step_s))
-
-    def monitor(root_context):
-        if round(root_context.get_time() / config.simulation.time_step_s) % check_every:
-            return EventStatus.Succeeded()  # looks every fall_check_period_s
-        pc = plant.GetMyContextFromRoot(root_context)
-        X = plant.EvalBodyPoseInWorld(pc, pelvis)
-        z = X.translation()[2]
-        roll = float(np.degrees(np.arcsin(np.clip(X.rotation().matrix()[2, 0], -1.0, 1.0))))  # lateral axis's rise
-        other = (
-            bd.extras["contacts"].get_output_port(0).Eval(bd.extras["contacts"].GetMyContextFromRoot(root_context))[12]
-        )
-        t = root_context.get_time()
-        phase, leg, k, tau = schedule_at(t, timing, num_steps=steps)
-        lost = None
-        if phase in (Phase.DSP1, Phase.DSP2) and tau - (timing.t3_s - timing.t1_s) > DSP_CONTACT_GRACE_S:
-            contacts = bd.extras["contacts"]
-            off = contacts.GetOutputPort("time_without_contact").Eval(contacts.GetMyContextFromRoot(root_context))
-            lost = [name for i, name in enumerate(LEGS) if off[i] > loss_limit]
-        if z < fall_height or abs(roll) > fall_roll or other > 0 or lost:
-            fall.update(
-                t=t,
-                step=int(k),
-                phase=Phase(phase).name,
-                reason=f"pelvis at {z:.3f} m < {fall_height} m"
-                if z < fall_height
-                else f"pelvis tilted {roll:.1f} deg sideways (limit {fall_roll:g} deg)"
-                if abs(roll) > fall_roll
-                else f"{int(other)} contact(s) on a body other than the feet"
-                if other > 0
-                else f"the {lost[0]} foot off the floor for more than {loss_limit} s in double support",
-            )
-            return EventStatus.ReachedTermination(bd.diagram, "fell")
-        return EventStatus.Succeeded()
-
-    simulator.set_monitor(monitor)
     if meshcat is not None:
         bd.meshcat_visualizer.StartRecording()
     duration = steps * timing.step_duration_s + rest_s
     start = time.perf_counter()
+    status = None
     if added_powered_damping(physics) > 0:  # the joints' damping follows their drivers' gains
         context = simulator.get_mutable_context()
         for t in driver_breakpoints(
             timing, num_steps=steps, window_s=bd.selector.window_s, time_step_s=config.simulation.time_step_s
         ):
-            if t > 0 and not fall:
-                simulator.AdvanceTo(min(t, duration))
+            if t > 0:
+                status = simulator.AdvanceTo(min(t, duration))
+                if status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition:
+                    break
                 bd.apply_driver_damping(context, physics)
-    if not fall:
-        simulator.AdvanceTo(duration)
+    if status is None or status.reason() != SimulatorStatus.ReturnReason.kReachedTerminationCondition:
+        status = simulator.AdvanceTo(duration)
     wall = time.perf_counter() - start
+    fall = {}
+    if status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition:
+        t = status.return_time()
+        phase, _, k, _ = schedule_at(t, timing, num_steps=steps)
+        fall = {"t": t, "step": int(k), "phase": Phase(phase).name, "reason": status.message()}
     if meshcat is not None:
         bd.meshcat_visualizer.StopRecording()
         bd.meshcat_visualizer.PublishRecording()

@@ -1,0 +1,61 @@
+"""The fall detector: a System that ends the simulation when the robot falls (section VI's walk
+is over when it does), looking every `simulation.fall_check_period_s`."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import EventStatus, LeafSystem
+
+from biped_drake.config import LEGS, BipedConfig
+from biped_drake.sim.schedule import Phase, schedule_at
+
+DSP_CONTACT_GRACE_S = 0.1  # s after landing before a foot without contact counts as a fall
+
+
+class FallDetector(LeafSystem):
+    """A fall, checked every `simulation.fall_check_period_s` s, is any of: the pelvis below
+    `fall_pelvis_height_m`; its lateral axis tilted more than `fall_pelvis_roll_deg`; a contact on
+    a body other than the feet; a foot off the floor for more than `dsp_contact_loss_s` in double
+    support (after `DSP_CONTACT_GRACE_S` from landing). It ends the simulation with the reason as
+    the termination message (`SimulatorStatus.message()`).
+
+    Inputs `body_poses` (the plant's), `feet` (13, `FootContacts`), `time_without_contact` (2, s)."""
+
+    def __init__(self, plant, model, timing, *, num_steps: int, config: BipedConfig):
+        super().__init__()
+        self._pelvis = int(plant.GetBodyByName("pelvis", model).index())
+        self._timing, self._num_steps = timing, num_steps
+        sim = config.simulation
+        self._height, self._roll, self._loss = (
+            sim.fall_pelvis_height_m,
+            sim.fall_pelvis_roll_deg,
+            sim.dsp_contact_loss_s,
+        )
+        self.DeclareAbstractInputPort("body_poses", plant.get_body_poses_output_port().Allocate())
+        self.DeclareVectorInputPort("feet", 13)
+        self.DeclareVectorInputPort("time_without_contact", 2)
+        self.DeclarePeriodicPublishEvent(sim.fall_check_period_s, 0.0, self._check)
+
+    def _check(self, context):
+        reason = self.fall_reason(context)
+        return EventStatus.ReachedTermination(self, reason) if reason else EventStatus.Succeeded()
+
+    def fall_reason(self, context) -> str | None:
+        """Why the robot has fallen at this context, or None."""
+        X = self.get_input_port(0).Eval(context)[self._pelvis]
+        z = X.translation()[2]
+        if z < self._height:
+            return f"pelvis at {z:.3f} m < {self._height} m"
+        roll = float(np.degrees(np.arcsin(np.clip(X.rotation().matrix()[2, 0], -1.0, 1.0))))  # lateral axis's rise
+        if abs(roll) > self._roll:
+            return f"pelvis tilted {roll:.1f} deg sideways (limit {self._roll:g} deg)"
+        other = self.get_input_port(1).Eval(context)[12]
+        if other > 0:
+            return f"{int(other)} contact(s) on a body other than the feet"
+        phase, _, _, tau = schedule_at(context.get_time(), self._timing, num_steps=self._num_steps)
+        if phase in (Phase.DSP1, Phase.DSP2) and tau - (self._timing.t3_s - self._timing.t1_s) > DSP_CONTACT_GRACE_S:
+            off = self.get_input_port(2).Eval(context)
+            lost = [name for i, name in enumerate(LEGS) if off[i] > self._loss]
+            if lost:
+                return f"the {lost[0]} foot off the floor for more than {self._loss} s in double support"
+        return None
