@@ -217,8 +217,9 @@ def build_parser() -> argparse.ArgumentParser:
         "robustness",
         help="walking under model error: a Monte Carlo over the robot the gait was not designed on",
         description="Walk a Gait on robots whose masses, COMs, springs, damping, gear friction, foot friction, floor "
-        "stiffness and joint start are drawn within +-PERTURB of the design (biped_drake/analysis/robustness.py), in "
-        "a process pool; report each mode's survival and each sample's steps before a fall and its reason.",
+        "stiffness and joint start are drawn within +-PERTURB of the design, with encoder noise and optionally a push "
+        "(biped_drake/analysis/robustness.py), in a process pool; report each mode's survival and each sample's steps "
+        "before a fall and its reason.",
     )
     rb.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
     rb.add_argument("--gait", required=True, help="Gait file (.npz or .yaml) from `biped-drake optimize`")
@@ -230,6 +231,19 @@ def build_parser() -> argparse.ArgumentParser:
     rb.add_argument("--seed", type=int, default=0, help="seed (default 0)")
     rb.add_argument("--steps", type=int, default=20, help="steps per walk (default 20)")
     rb.add_argument("--workers", type=int, default=None, help="processes (default: one per core)")
+    rb.add_argument(
+        "--push", default=None, help="a push in every sample: IMPULSE@PHASE, N*s and ssp|dsp1|dsp2, e.g. 0.2@ssp"
+    )
+    rb.add_argument(
+        "--push-direction",
+        choices=("forward", "backward", "left", "right"),
+        default="forward",
+        help="the push's direction (default forward; left and right need --dim 3d)",
+    )
+    rb.add_argument("--push-step", type=int, default=2, help="the step pushed, from 0 (default 2)")
+    rb.add_argument(
+        "--no-sensor-noise", action="store_true", help="leave out the encoders' noise (0.0015 rad, 0.05 rad/s)"
+    )
     rb.add_argument("--out", required=True, help="folder for robustness.json, .csv and .png")
     rb.set_defaults(run=_cmd_robustness)
     return parser

@@ -81,6 +81,18 @@ def _cmd_robustness(args) -> int:
         raise CliError(f"--workers = {args.workers}: must be >= 1")
     if args.perturb >= 1:
         raise CliError(f"--perturb = {args.perturb}: must be below 1 (a fraction of each design value)")
+    push = None
+    if args.push is not None:
+        from biped_drake.sim.push import Push, PushError
+
+        try:
+            push = Push.parse(args.push, direction=args.push_direction, step=args.push_step)
+        except PushError as e:
+            raise CliError(str(e)) from None
+        if push.direction in ("left", "right") and args.dim != "3d":
+            raise CliError(f"--push-direction {push.direction}: a sideways push needs --dim 3d")
+        if push.step >= args.steps:
+            raise CliError(f"--push-step {push.step}: the walk has steps 0 to {args.steps - 1} (--steps {args.steps})")
     config = _load(args.config)
     gait = _gait(args)
     gait3d = _gait3d(args, gait, config)
@@ -97,6 +109,8 @@ def _cmd_robustness(args) -> int:
         steps=args.steps,
         gait3d=gait3d,
         workers=args.workers,
+        push=push,
+        sensor_noise=not args.no_sensor_noise,
     )
     paths = write_robustness(result, out)
     print("\n".join(summary_lines(result)))

@@ -110,6 +110,10 @@ def _cases(files):
         ["robustness", "--gait", good, "--perturb", "1.5", "--out", out],
         ["robustness", "--gait", good, "--perturb", "-0.1", "--out", out],
         ["robustness", "--config", str(d / "wrong_type.yaml"), "--gait", good, "--out", out],
+        ["robustness", "--gait", good, "--push", "hard@ssp", "--out", out],
+        ["robustness", "--gait", good, "--push", "0.2@walk", "--out", out],
+        ["robustness", "--gait", good, "--push", "0.2@ssp", "--push-direction", "left", "--out", out],
+        ["robustness", "--gait", good, "--push", "0.2@ssp", "--push-step", "30", "--out", out],
     ]
     unwritable = str(files["unwritable"])
     cases += [

@@ -49,3 +49,35 @@ def test_samples_are_reproducible_and_within_the_fraction(config):
     assert dc.replace(a.config, robot=config.robot, motor=config.motor, foot=config.foot) == config, (
         "a sample changed more than the robot, motor and foot"
     )
+
+
+def test_sensor_noise_reaches_the_controller_only(config, warm_gait):
+    """With encoder noise the controller measures the plant's state plus the noise, drawn with its
+    stated deviations on the actuated joints only; the drive (physics) keeps the true rates."""
+    import pytest
+
+    from biped_drake.sim.deviation import RobotDeviation
+    from biped_drake.sim.walking import simulate_walking
+
+    deviation = RobotDeviation(config=config, angle_noise_rad=0.002, rate_noise_rad_per_s=0.05, noise_seed=(7,))
+    log, run, bd = simulate_walking(warm_gait, config, steps=1, deviation=deviation, rest_s=0.0)
+    assert not run["fell"], run.get("fall")
+    h = bd.handles
+    trajectory = deviation.sensor_noise(h, duration_s=1.5, time_step_s=config.simulation.time_step_s)
+    rows = np.array([trajectory.value(t).ravel() for t in np.arange(0.0, 1.5, 1e-3)])
+    qi, vi = h.actuated_position_indices(), h.plant.num_positions() + h.actuated_velocity_indices()
+    assert np.std(rows[:, qi]) == pytest.approx(0.002, rel=0.05), "angle noise deviation"
+    assert np.std(rows[:, vi]) == pytest.approx(0.05, rel=0.05), "rate noise deviation"
+    others = np.setdiff1d(np.arange(rows.shape[1]), np.r_[qi, vi])
+    assert np.all(rows[:, others] == 0.0), "noise on a state the encoders do not measure"
+    context = bd.diagram.CreateDefaultContext()
+    context.SetTime(0.5)
+    x = h.plant.GetPositionsAndVelocities(bd.plant_context(context))
+    measured = bd.diagram.GetSubsystemByName("measured_state")
+    seen = measured.get_output_port().Eval(measured.GetMyContextFromRoot(context))
+    assert np.allclose(seen - x, trajectory.value(0.5).ravel(), atol=1e-15), "controller's state = plant + noise"
+    drive = bd.drive
+    rates = drive.GetOutputPort("command_gain_rate").Eval(drive.GetMyContextFromRoot(context))[-len(vi) :]
+    assert np.array_equal(rates, x[vi]), "the drive's joint rates are the true ones"
+    nominal, _, _ = simulate_walking(warm_gait, config, steps=1, rest_s=0.0)
+    assert not np.array_equal(nominal.q, log.q), "the noise changed nothing"

@@ -1,14 +1,15 @@
 """Walking under model error (`biped-drake robustness`): a Monte Carlo over the robot the gait was
 not designed on. Each sample draws every model quantity within +-FRACTION of its design value
 (`sim.deviation.sample_deviation`: masses, COMs, springs, damping, gear friction, the foot's
-friction, the floor's stiffness, the joints' start), walks it in each mode, and records how many
-steps it made and why it fell. Samples run in parallel in a process pool; sample i of seed s draws
-from numpy's generator seeded [s, i], so a sample is the same in any run and on any worker.
-Not modelled here: sensor noise and pushes."""
+friction, the floor's stiffness, the joints' start; encoder noise), walks it in each mode, with a
+push if one is given (`sim.push.Push`), and records how many steps it made and why it fell.
+Samples run in parallel in a process pool; sample i of seed s draws from numpy's generator seeded
+[s, i], so a sample is the same in any run and on any worker."""
 
 from __future__ import annotations
 
 import concurrent.futures as cf
+import dataclasses as dc
 import io
 import math
 import multiprocessing
@@ -20,18 +21,42 @@ import numpy as np
 from biped_drake.io import write_atomic, write_json
 
 
-def run_sample(gait, config, *, index: int, seed: int, fraction: float, dim: str, modes, steps: int, gait3d=None):
-    """One sample: its deviation, then a walk per mode. Returns a row per mode."""
+def run_sample(
+    gait,
+    config,
+    *,
+    index: int,
+    seed: int,
+    fraction: float,
+    dim: str,
+    modes,
+    steps: int,
+    gait3d=None,
+    push=None,
+    sensor_noise: bool = True,
+):
+    """One sample: its deviation, then a walk per mode (with `push`, a `sim.push.Push`). Returns a
+    row per mode."""
     from biped_drake.analysis.walk import run_walking
     from biped_drake.model.plant import make_biped_plant
     from biped_drake.sim.deviation import sample_deviation
 
     n = len(make_biped_plant(config, dim=dim, springs="none").joint_names)
-    deviation = sample_deviation(config, fraction, np.random.default_rng([seed, index]), num_joints=n)
+    deviation = sample_deviation(
+        config, fraction, np.random.default_rng([seed, index]), num_joints=n, sensor_noise=sensor_noise
+    )
     rows = []
     for mode in modes:
         m, _, _ = run_walking(
-            gait, config, mode=mode, dim=dim, steps=steps, gait3d=gait3d, deviation=deviation, log_period_s=0.02
+            gait,
+            config,
+            mode=mode,
+            dim=dim,
+            steps=steps,
+            gait3d=gait3d,
+            deviation=deviation,
+            push=push,
+            log_period_s=0.02,
         )
         fall = m.get("fall") or {}
         rows.append(
@@ -62,13 +87,24 @@ def run_robustness(
     gait3d=None,
     workers: int | None = None,
     progress: bool = True,
+    push=None,
+    sensor_noise: bool = True,
 ) -> dict:
     """Every sample in a process pool (one process per core by default); returns {"rows": [...],
     "survival": {mode: fraction}, ...}."""
     from tqdm import tqdm
 
     workers = workers or os.cpu_count() or 1
-    kw = dict(seed=seed, fraction=fraction, dim=dim, modes=tuple(modes), steps=steps, gait3d=gait3d)
+    kw = dict(
+        seed=seed,
+        fraction=fraction,
+        dim=dim,
+        modes=tuple(modes),
+        steps=steps,
+        gait3d=gait3d,
+        push=push,
+        sensor_noise=sensor_noise,
+    )
     rows = []
     ctx = multiprocessing.get_context("spawn")
     with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
@@ -85,6 +121,8 @@ def run_robustness(
         "fraction": fraction,
         "seed": seed,
         "steps": steps,
+        "sensor_noise": sensor_noise,
+        "push": None if push is None else dc.asdict(push),
         "survival": survival,
         "rows": rows,
     }
@@ -122,8 +160,15 @@ def write_robustness(result: dict, out: Path) -> list[Path]:
     ax.set_ylabel("steps walked before a fall")
     ax.set_title(
         f"{result['dim']}, model error within ±{100 * result['fraction']:g} %, "
-        f"{result['samples']} samples, seed {result['seed']}",
-        fontsize=10,
+        f"{result['samples']} samples, seed {result['seed']}"
+        + (", encoder noise" if result.get("sensor_noise") else "")
+        + (
+            f", push {result['push']['impulse_Ns']:g} N·s {result['push']['direction']} "
+            f"at step {result['push']['step']} {result['push']['phase'].upper()}"
+            if result.get("push")
+            else ""
+        ),
+        fontsize=9,
     )
     ax.legend(fontsize=8)
     fig.tight_layout()

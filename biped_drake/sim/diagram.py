@@ -18,7 +18,7 @@ import dataclasses as dc
 import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Multiplexer, TrajectorySource
+from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput, Multiplexer, TrajectorySource
 
 from biped_drake.config import LEGS, BipedConfig, joint_damping
 from biped_drake.model.motor import MotorDrive
@@ -90,8 +90,11 @@ def build_biped_diagram(
     dsp_powered=None,
     level_passive_foot=False,
     extra=None,
+    sensor_noise=None,
 ) -> BipedDiagram:
-    """Assemble the diagram. `make_reference(handles)` returns the reference LeafSystem."""
+    """Assemble the diagram. `make_reference(handles)` returns the reference LeafSystem.
+    `sensor_noise(handles)`: a PiecewisePolynomial (nx), or None, added to the plant state that
+    the controller and the leveller measure (the drive's physics keeps the true rates)."""
     builder = DiagramBuilder()
     handles = AddBipedMultibody(builder, config, dim=dim, springs=springs, spring_set=spring_set)
     plant = handles.plant
@@ -122,7 +125,16 @@ def build_biped_diagram(
             },
         ),
     )
-    builder.Connect(plant.get_state_output_port(), controller.GetInputPort("plant_state"))
+    measured = plant.get_state_output_port()
+    noise_trajectory = sensor_noise(handles) if sensor_noise is not None else None
+    if noise_trajectory is not None:
+        nx = plant.num_positions() + plant.num_velocities()
+        noise = builder.AddNamedSystem("sensor_noise", TrajectorySource(noise_trajectory))
+        noisy = builder.AddNamedSystem("measured_state", Adder(2, nx))
+        builder.Connect(measured, noisy.get_input_port(0))
+        builder.Connect(noise.get_output_port(), noisy.get_input_port(1))
+        measured = noisy.get_output_port()
+    builder.Connect(measured, controller.GetInputPort("plant_state"))
     desired = reference.GetOutputPort("desired_state")
     if level_passive_foot:
         from biped_drake.sim.reference import SwingFootLeveler
@@ -133,7 +145,7 @@ def build_biped_diagram(
             "schedule_table", TrajectorySource(schedule.trajectory(config.simulation.time_step_s))
         )
         builder.Connect(desired, leveler.GetInputPort("desired_state"))
-        builder.Connect(plant.get_state_output_port(), leveler.GetInputPort("plant_state"))
+        builder.Connect(measured, leveler.GetInputPort("plant_state"))
         builder.Connect(table.get_output_port(), leveler.GetInputPort("schedule"))
         desired = leveler.GetOutputPort("desired_state")
     builder.Connect(desired, controller.GetInputPort("desired_state"))

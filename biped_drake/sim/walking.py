@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 from pydrake.systems.analysis import SimulatorStatus
-from pydrake.systems.primitives import LogVectorOutput
+from pydrake.systems.primitives import LogVectorOutput, TrajectorySource
 
 from biped_drake.config import BipedConfig, GaitTiming, added_powered_damping, joint_damping
 from biped_drake.gait import Gait, initial_positions
@@ -93,6 +93,7 @@ def simulate_walking(
     gait3d=None,
     feedforward: str = "gait",
     deviation=None,
+    push=None,
 ):
     """Simulate `steps` steps of `gait`; returns (WalkingLog, run, diagram), `run` a dict: mode, dim,
     steps, timing, fell (and `fall`: t, step, phase, reason), steps_completed, real_time_factor,
@@ -104,7 +105,8 @@ def simulate_walking(
     feedforward "open_chain" (powered, sagittal): `open_chain_feedforward`, in place of the Gait's
     closed-chain torques less the springs'.
     `deviation` (a `sim.deviation.RobotDeviation`): the simulated robot differs from the designed
-    one (model error); the controller keeps `config` and the Gait."""
+    one (model error); the controller keeps `config` and the Gait.
+    `push` (a `sim.push.Push`): a shove on the pelvis during the walk."""
     if mode not in MODES:
         raise ValueError(f"mode = {mode!r}: must be one of {', '.join(MODES)}")
     if steps < 1:
@@ -155,6 +157,14 @@ def simulate_walking(
         builder.Connect(handles.plant.get_body_poses_output_port(), falls.GetInputPort("body_poses"))
         builder.Connect(contacts.GetOutputPort("feet"), falls.GetInputPort("feet"))
         builder.Connect(contacts.GetOutputPort("time_without_contact"), falls.GetInputPort("time_without_contact"))
+        if push is not None:
+            shove = builder.AddNamedSystem(
+                "push",
+                TrajectorySource(
+                    push.generalized_force(handles, timing, end_s=steps * timing.step_duration_s + rest_s)
+                ),
+            )
+            builder.Connect(shove.get_output_port(), handles.plant.get_applied_generalized_force_input_port())
         return {
             "contacts": contacts,
             "fall_detector": falls,
@@ -180,6 +190,11 @@ def simulate_walking(
         level_passive_foot=(dim == "3d" and mode == "semi-active")
         if level_passive_foot is None
         else level_passive_foot,
+        sensor_noise=None
+        if deviation is None
+        else lambda handles: deviation.sensor_noise(
+            handles, duration_s=steps * timing.step_duration_s + rest_s, time_step_s=config.simulation.time_step_s
+        ),
     )
     handles = bd.handles
     plant = handles.plant
