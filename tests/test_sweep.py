@@ -87,7 +87,46 @@ def test_cli_bad_spec_exits_2_before_any_work(spec_path, tmp_path):
     assert not out.exists(), "a refused sweep wrote its folder"
 
 
-@pytest.mark.parametrize("name, count", [("damping_timing", 9), ("spring_scale", 7)])
+def test_robustness_stage_is_the_monte_carlo(spec_path, tmp_path, warm_gait, config):
+    """stages [robustness]: a point's survival is the share of its samples that walked, the same
+    samples `analysis.robustness.run_sample` walks."""
+    from biped_drake.analysis.robustness import run_sample
+
+    spec_path.write_text(
+        spec_path.read_text().replace("[pwm, linear]", "[pwm]")
+        + "stages: [robustness]\nrobustness: {samples: 2, steps: 2, modes: [semi-active]}\n"
+    )
+    result = _run(spec_path, tmp_path / "rb", 1)
+    assert result["failed"] == 0, result["table"]["error"].tolist()
+    survival = result["table"]["survival_semi"].item()
+    rows = [
+        r
+        for i in range(2)
+        for r in run_sample(
+            warm_gait, config, index=i, seed=0, fraction=0.1, dim="sagittal", modes=("semi-active",), steps=2
+        )
+    ]
+    expected = sum(r["survived"] for r in rows) / len(rows)
+    assert survival == expected, f"sweep survival {survival} against the Monte Carlo's {expected}"
+    assert (tmp_path / "rb" / "sweep.png").stat().st_size > 100
+
+
+@pytest.mark.parametrize(
+    "options, names",
+    [
+        ("{samples: 0}", "robustness.samples"),
+        ("{perturb: 2}", "robustness.perturb"),
+        ("{modes: [walk]}", "robustness.modes"),
+        ("{fraction: 0.1}", "robustness.fraction"),
+    ],
+)
+def test_bad_robustness_options_name_the_field(spec_path, options, names):
+    spec_path.write_text(spec_path.read_text() + f"stages: [robustness]\nrobustness: {options}\n")
+    with pytest.raises(SweepError, match=names.replace(".", r"\.")):
+        load_spec(spec_path)
+
+
+@pytest.mark.parametrize("name, count", [("damping_timing", 9), ("spring_scale", 7), ("margins", 6)])
 def test_committed_studies_resolve(name, count):
     """Every point of the committed studies is a valid config (checked before any work)."""
     from pathlib import Path

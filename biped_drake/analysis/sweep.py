@@ -6,8 +6,10 @@ SPEC (YAML):
   combine: grid                    # grid: every combination of the axes | zip: the axes side by side
   axes:                            # name -> {dotted config field: [values]}; an axis's fields are zipped
     ssp_s: {timing.t3_s: [0.5, 0.75], timing.t4_s: [1.0, 1.25], timing.t5_s: [1.5, 1.75]}
-  stages: [optimize, compare]      # or [compare] with `gait: FILE` (the Gait every point walks)
+  stages: [optimize, compare]      # or [compare] with `gait: FILE` (the Gait every point walks);
+                                   # robustness too: each point's Monte Carlo (analysis.robustness)
   steps: 10                        # steps per walk
+  robustness: {samples: 10, perturb: 0.1, seed: 0, steps: 20, modes: [semi-active, powered]}
 Every point's config is resolved and validated before any work: a bad field or value is a
 `SweepError` naming it. A point is keyed by the hash of its resolved config, stages and steps;
 its artifacts live in DIR/points/<key>/ (row.json last, atomically), so a rerun skips finished
@@ -35,7 +37,8 @@ import yaml
 from biped_drake.config import ConfigError, config_from_yaml, dump_config, load_config
 from biped_drake.io import write_atomic, write_json
 
-STAGES = ("optimize", "compare")
+STAGES = ("optimize", "compare", "robustness")
+ROBUSTNESS = {"samples": 10, "perturb": 0.1, "seed": 0, "steps": 20, "modes": ["semi-active", "powered"]}
 COMBINE = ("grid", "zip")
 SINGLE_THREAD_ENV = {
     "OMP_NUM_THREADS": "1",
@@ -68,6 +71,7 @@ class SweepSpec:
     stages: tuple = STAGES
     steps: int = 10
     gait: Path | None = None
+    robustness: dict = dc.field(default_factory=lambda: dict(ROBUSTNESS))
 
     def axis_values(self, name: str) -> list:
         """The tick labels of axis `name`: its first field's values."""
@@ -85,7 +89,7 @@ def load_spec(path) -> SweepSpec:
         raise SweepError(f"{path}: not YAML ({str(e).splitlines()[0]})") from None
     if not isinstance(raw, dict):
         raise SweepError(f"{path}: a sweep spec is a mapping (base, axes, stages, steps)")
-    known = {"base", "axes", "combine", "stages", "steps", "gait"}
+    known = {"base", "axes", "combine", "stages", "steps", "gait", "robustness"}
     for key in raw:
         if key not in known:
             raise SweepError(f"{path}: {key}: unknown field (known: {', '.join(sorted(known))})")
@@ -121,13 +125,38 @@ def load_spec(path) -> SweepSpec:
     if "optimize" not in stages and gait is None:
         raise SweepError(f"{path}: stages without optimize need gait: FILE (the Gait each point walks)")
     if "optimize" in stages and gait is not None:
-        raise SweepError(f"{path}: gait: is for stages [compare]; optimize makes each point's own")
+        raise SweepError(f"{path}: gait: is for stages without optimize; optimize makes each point's own")
     if gait is not None and not gait.is_file():
         raise SweepError(f"{path}: gait: {raw['gait']} not found")
     steps = raw.get("steps", 10)
     if not isinstance(steps, int) or isinstance(steps, bool) or steps < 1:
         raise SweepError(f"{path}: steps = {steps!r}: an integer >= 1")
-    return SweepSpec(path=path, base=base, axes=axes, combine=combine, stages=stages, steps=steps, gait=gait)
+    robustness = _robustness_options(path, raw.get("robustness", {}))
+    return SweepSpec(
+        path=path, base=base, axes=axes, combine=combine, stages=stages, steps=steps, gait=gait, robustness=robustness
+    )
+
+
+def _robustness_options(path, raw) -> dict:
+    if not isinstance(raw, dict):
+        raise SweepError(f"{path}: robustness: a mapping ({', '.join(ROBUSTNESS)})")
+    for key in raw:
+        if key not in ROBUSTNESS:
+            raise SweepError(f"{path}: robustness.{key}: unknown field (known: {', '.join(ROBUSTNESS)})")
+    options = dict(ROBUSTNESS) | raw
+    for key in ("samples", "steps"):
+        v = options[key]
+        if not isinstance(v, int) or isinstance(v, bool) or v < 1:
+            raise SweepError(f"{path}: robustness.{key} = {v!r}: an integer >= 1")
+    if not isinstance(options["seed"], int) or isinstance(options["seed"], bool):
+        raise SweepError(f"{path}: robustness.seed = {options['seed']!r}: an integer")
+    v = options["perturb"]
+    if not isinstance(v, (int, float)) or isinstance(v, bool) or not 0 < v < 1:
+        raise SweepError(f"{path}: robustness.perturb = {v!r}: a fraction in (0, 1)")
+    modes = options["modes"]
+    if not isinstance(modes, list) or not modes or any(m not in ("semi-active", "powered") for m in modes):
+        raise SweepError(f"{path}: robustness.modes = {modes!r}: a list of semi-active, powered")
+    return options
 
 
 def _set_field(tree: dict, field: str, value, source: str) -> None:
@@ -168,9 +197,10 @@ def points(spec: SweepSpec) -> list[Point]:
         except ConfigError as e:
             raise SweepError(str(e)) from None
         canonical = dump_config(config)
-        key = hashlib.sha256(json.dumps([canonical, list(spec.stages), spec.steps, gait_hash]).encode()).hexdigest()[
-            :16
-        ]
+        identity = [canonical, list(spec.stages), spec.steps, gait_hash]
+        if "robustness" in spec.stages:  # keys of sweeps without it stay what they were
+            identity.append(spec.robustness)
+        key = hashlib.sha256(json.dumps(identity).encode()).hexdigest()[:16]
         out.append(Point(index, dict(zip(names, combo)), overrides, canonical, key))
     return out
 
@@ -179,10 +209,13 @@ def _label(overrides: dict) -> str:
     return ", ".join(f"{k}={v}" for k, v in overrides.items())
 
 
-def run_point(config_yaml: str, stages: tuple, steps: int, gait_bytes: bytes | None = None) -> dict:
-    """One point: optimize (from the default guess) and/or compare (sagittal, both modes). Returns
-    (row, files): the row's numbers, and the artifacts as {name: bytes}. Never raises: a failure
-    is a row with `error`."""
+def run_point(
+    config_yaml: str, stages: tuple, steps: int, gait_bytes: bytes | None = None, robustness: dict | None = None
+) -> dict:
+    """One point: optimize (from the default guess), compare (sagittal, both modes) and/or
+    robustness (the Monte Carlo of `robustness` options, its samples in turn: the sweep's
+    parallelism is its points). Returns (row, files): the row's numbers, and the artifacts as
+    {name: bytes}. Never raises: a failure is a row with `error`."""
     for name, value in SINGLE_THREAD_ENV.items():
         os.environ.setdefault(name, value)
     start = time.perf_counter()
@@ -253,6 +286,29 @@ def run_point(config_yaml: str, stages: tuple, steps: int, gait_bytes: bytes | N
                 }
             )
             files["walks.json"] = json.dumps({m: _plain_metrics(w) for m, w in walks.items()}, indent=1).encode()
+        if "robustness" in stages:
+            from biped_drake.analysis.robustness import run_sample
+
+            o = dict(ROBUSTNESS) | (robustness or {})
+            samples = [
+                r
+                for i in range(o["samples"])
+                for r in run_sample(
+                    gait,
+                    config,
+                    index=i,
+                    seed=o["seed"],
+                    fraction=o["perturb"],
+                    dim="sagittal",
+                    modes=tuple(o["modes"]),
+                    steps=o["steps"],
+                )
+            ]
+            for mode, column in (("semi-active", "survival_semi"), ("powered", "survival_powered")):
+                mine = [r["survived"] for r in samples if r["mode"] == mode]
+                if mine:
+                    row[column] = sum(mine) / len(mine)
+            files["robustness.json"] = json.dumps({"options": o, "rows": samples}, indent=1).encode()
     except Exception as e:  # a point's failure is its row, never the sweep's
         row["error"] = f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"
         files["traceback.txt"] = traceback.format_exc().encode()
@@ -281,6 +337,8 @@ NUMBERS = (
     "C_et_powered",
     "distance_semi_m",
     "distance_powered_m",
+    "survival_semi",
+    "survival_powered",
 )
 
 
@@ -357,7 +415,14 @@ def run_sweep(
 
             futures = {
                 client.submit(
-                    run_point, p.config_yaml, spec.stages, spec.steps, gait_bytes, key=f"point-{p.key}", pure=False
+                    run_point,
+                    p.config_yaml,
+                    spec.stages,
+                    spec.steps,
+                    gait_bytes,
+                    spec.robustness,
+                    key=f"point-{p.key}",
+                    pure=False,
                 ): p
                 for p in todo
             }
@@ -419,8 +484,13 @@ def sweep_figures(spec: SweepSpec, table, out: Path) -> list[Path]:
     import numpy as np
 
     names = list(spec.axes)
-    fig, axs = plt.subplots(1, len(MAPPED), figsize=(4.2 * len(MAPPED), 3.6), squeeze=False)
-    for ax, (column, title) in zip(axs[0], MAPPED):
+    mapped = [(c, t) for c, t in MAPPED if "compare" in spec.stages or c in ("J", "feasible")]
+    if "robustness" in spec.stages:
+        mapped += [
+            (f"survival_{m.split('-')[0]}", f"{m} survival (share of samples)") for m in spec.robustness["modes"]
+        ]
+    fig, axs = plt.subplots(1, len(mapped), figsize=(4.2 * len(mapped), 3.6), squeeze=False)
+    for ax, (column, title) in zip(axs[0], mapped):
         values = table[column].astype(float)
         if len(names) >= 2 and spec.combine == "grid":
             a, b = names[0], names[1]
@@ -450,7 +520,7 @@ def sweep_figures(spec: SweepSpec, table, out: Path) -> list[Path]:
             ax.set_xticks(range(len(xs)), [_tick(x) for x in xs])
             ax.set_xlabel(f"{a}: {next(iter(spec.axes[a]))}")
             ax.set_ylabel(title)
-        if column == "feasible" and not (len(names) >= 2 and spec.combine == "grid"):
+        if (column == "feasible" or column.startswith("survival")) and not (len(names) >= 2 and spec.combine == "grid"):
             ax.set_ylim(-0.1, 1.1)
         ax.set_title(title, fontsize=10)
     fig.suptitle(f"sweep {spec.path.stem}: {len(table)} points (blank: no step, or a failed point)")
