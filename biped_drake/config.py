@@ -250,6 +250,7 @@ class ControllerParams:
     )
     handover_fraction_of_cycle: float = 0.015  # 1, section VI: gains cross within 1.5 % of a cycle (one step)
     first_active_leg: str = "left"  # left | right: the leg powered in the first SSP (Fig. 2)
+    stance_ankle_speed_gain_Nms_per_m: float = 0.0  # N*m per m/s, beyond the paper (sim.balance): in SSP the stance ankle adds k (v - v_ref), v the pelvis's forward speed; 0: the paper's PD + feedforward alone
 
 
 @dc.dataclass
@@ -546,6 +547,8 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         )
     if ctrl.first_active_leg not in LEGS:
         fail("controller.first_active_leg", ctrl.first_active_leg, "must be left or right")
+    if not np.isfinite(ctrl.stance_ankle_speed_gain_Nms_per_m) or ctrl.stance_ankle_speed_gain_Nms_per_m < 0:
+        fail("controller.stance_ankle_speed_gain_Nms_per_m", ctrl.stance_ankle_speed_gain_Nms_per_m, "must be >= 0")
 
     sim = config.simulation
     positive("simulation.time_step_s", sim.time_step_s)

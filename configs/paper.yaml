@@ -108,6 +108,7 @@ controller:                     # PD + feedforward, section VI
     ankle_roll: 0.1
   handover_fraction_of_cycle: 0.015  # 1, section VI: 1.5 % of a cycle (one step, 1.5 s)
   first_active_leg: left        # left | right, Fig. 2
+  stance_ankle_speed_gain_Nms_per_m: 0.0  # N*m per m/s; 0: the paper's controller (configs/extensions/stance_ankle_balance.yaml adds it)
 
 simulation:
   time_step_s: 0.001            # s, discrete SAP plant; assumption

@@ -91,10 +91,13 @@ def build_biped_diagram(
     level_passive_foot=False,
     extra=None,
     sensor_noise=None,
+    balance=None,
 ) -> BipedDiagram:
     """Assemble the diagram. `make_reference(handles)` returns the reference LeafSystem.
     `sensor_noise(handles)`: a PiecewisePolynomial (nx), or None, added to the plant state that
-    the controller and the leveller measure (the drive's physics keeps the true rates)."""
+    the controller and the leveller measure (the drive's physics keeps the true rates).
+    `balance(builder, handles, measured_state_port)`: an output port of torques (n_u, N*m) added
+    to the controller's command (the active leg's balance feedback)."""
     builder = DiagramBuilder()
     handles = AddBipedMultibody(builder, config, dim=dim, springs=springs, spring_set=spring_set)
     plant = handles.plant
@@ -150,7 +153,13 @@ def build_biped_diagram(
         desired = leveler.GetOutputPort("desired_state")
     builder.Connect(desired, controller.GetInputPort("desired_state"))
     builder.Connect(reference.GetOutputPort("feedforward_torque"), controller.GetInputPort("feedforward_torque"))
-    builder.Connect(controller.GetOutputPort("torque"), selector.GetInputPort("torque_command"))
+    command = controller.GetOutputPort("torque")
+    if balance is not None:
+        plus_balance = builder.AddNamedSystem("plus_balance", Adder(2, handles.num_actuators))
+        builder.Connect(command, plus_balance.get_input_port(0))
+        builder.Connect(balance(builder, handles, measured), plus_balance.get_input_port(1))
+        command = plus_balance.get_output_port()
+    builder.Connect(command, selector.GetInputPort("torque_command"))
     for name in ("fsm", "active_leg", "time_in_step"):
         builder.Connect(schedule.GetOutputPort(name), selector.GetInputPort(name))
     drive = builder.AddNamedSystem(
@@ -172,7 +181,7 @@ def build_biped_diagram(
     else:
         gains = selector
     gains_port = gains.GetOutputPort("joint_gains") if gains is selector else gains.get_output_port()
-    builder.Connect(controller.GetOutputPort("torque"), drive.GetInputPort("torque_command"))
+    builder.Connect(command, drive.GetInputPort("torque_command"))
     builder.Connect(gains_port, drive.GetInputPort("enable"))
     builder.Connect(plant.get_state_output_port(), drive.GetInputPort("plant_state"))
     friction_logger = None

@@ -77,6 +77,33 @@ def open_chain_feedforward(gait: Gait, config: BipedConfig, dyn=None) -> np.ndar
     return out
 
 
+def stance_balance(gait: Gait, config: BipedConfig, timing: GaitTiming, steps: int):
+    """The diagram's `balance` hook for `controller.stance_ankle_speed_gain_Nms_per_m` > 0 (the
+    controller's, so the design's config), else None."""
+    gain = config.controller.stance_ankle_speed_gain_Nms_per_m
+    if gain <= 0:
+        return None
+
+    def add(builder, handles, measured):
+        from biped_drake.sim.balance import StanceAnkleBalance
+
+        system = builder.AddNamedSystem(
+            "stance_ankle_balance",
+            StanceAnkleBalance(
+                handles,
+                gait,
+                timing,
+                num_steps=steps,
+                gain_Nms_per_m=gain,
+                time_step_s=config.simulation.time_step_s,
+            ),
+        )
+        builder.Connect(measured, system.GetInputPort("plant_state"))
+        return system.GetOutputPort("torque")
+
+    return add
+
+
 def simulate_walking(
     gait: Gait,
     config: BipedConfig,
@@ -190,6 +217,7 @@ def simulate_walking(
         level_passive_foot=(dim == "3d" and mode == "semi-active")
         if level_passive_foot is None
         else level_passive_foot,
+        balance=stance_balance(gait, config, timing, steps),
         sensor_noise=None
         if deviation is None
         else lambda handles: deviation.sensor_noise(
