@@ -250,7 +250,10 @@ class ControllerParams:
     )
     handover_fraction_of_cycle: float = 0.015  # 1, section VI: gains cross within 1.5 % of a cycle (one step)
     first_active_leg: str = "left"  # left | right: the leg powered in the first SSP (Fig. 2)
-    stance_ankle_speed_gain_Nms_per_m: float = 0.0  # N*m per m/s, beyond the paper (sim.balance): in SSP the stance ankle adds k (v - v_ref), v the pelvis's forward speed; 0: the paper's PD + feedforward alone
+    step_advance_gain_Nm_per_m: float = 0.0  # N*m per m, beyond the paper (sim.balance): each step the stance ankle's torque bias moves by K (L - the last step's pelvis advance); 0: the paper's PD + feedforward alone
+    stance_ankle_bias_limit_Nm: float = (
+        0.3  # N*m, that bias stays within +-this; assumption (a fifth of the 1.5 N*m stall torque)
+    )
 
 
 @dc.dataclass
@@ -547,8 +550,10 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         )
     if ctrl.first_active_leg not in LEGS:
         fail("controller.first_active_leg", ctrl.first_active_leg, "must be left or right")
-    if not np.isfinite(ctrl.stance_ankle_speed_gain_Nms_per_m) or ctrl.stance_ankle_speed_gain_Nms_per_m < 0:
-        fail("controller.stance_ankle_speed_gain_Nms_per_m", ctrl.stance_ankle_speed_gain_Nms_per_m, "must be >= 0")
+    for name in ("step_advance_gain_Nm_per_m", "stance_ankle_bias_limit_Nm"):
+        value = getattr(ctrl, name)
+        if not np.isfinite(value) or value < 0:
+            fail(f"controller.{name}", value, "must be >= 0")
 
     sim = config.simulation
     positive("simulation.time_step_s", sim.time_step_s)

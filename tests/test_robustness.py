@@ -84,33 +84,33 @@ def test_sensor_noise_reaches_the_controller_only(config, warm_gait):
 
 
 def test_stance_ankle_balance_is_its_rule(config, warm_gait):
-    """StanceAnkleBalance: in SSP, k (v - v_ref) at the stance (active) leg's ankle pitch, v the
-    pelvis's forward speed in the state and v_ref the Gait's at that time in the step; zero at
-    every other joint, and everywhere in double support."""
+    """The step-to-step correction on a robot that never advances (a fixed measured state): at each
+    step's start the bias grows by K L (L the Gait's advance per step) up to its limit, and in SSP it
+    is the stance (active) leg's ankle pitch torque; zero at every other joint and in double support."""
+    from pydrake.systems.analysis import Simulator
+
     from biped_drake.model.plant import make_biped_plant
-    from biped_drake.sim.balance import StanceAnkleBalance, forward_speed_row
+    from biped_drake.sim.balance import StanceAnkleBalance, forward_position_index
     from biped_drake.sim.walking import gait_timing
 
     h = make_biped_plant(config, dim="sagittal", springs="none")
+    assert forward_position_index(h) == 0, "sagittal: the planar joint's first coordinate"
+    h3 = make_biped_plant(config, dim="3d", springs="none")
+    assert forward_position_index(h3) == 5, "3D: the floating base's y"
     timing = gait_timing(warm_gait, config.timing.step_length_m)
-    k, dt = 2.0, config.simulation.time_step_s
-    system = StanceAnkleBalance(h, warm_gait, timing, num_steps=2, gain_Nms_per_m=k, time_step_s=dt)
-    context = system.CreateDefaultContext()
-    row = forward_speed_row(h)
-    assert row.sum() == 1.0 and row[h.plant.num_positions()] == 1.0, "sagittal: the planar joint's first rate"
-    x = np.zeros(row.size)
-    x[h.plant.num_positions()] = 0.123
-    system.GetInputPort("plant_state").FixValue(context, x)
+    K, limit, dt = 2.0, 0.2, config.simulation.time_step_s
+    system = StanceAnkleBalance(h, warm_gait, timing, num_steps=4, gain_Nm_per_m=K, limit_Nm=limit, time_step_s=dt)
+    simulator = Simulator(system)
+    context = simulator.get_mutable_context()
+    system.GetInputPort("plant_state").FixValue(context, np.zeros(h.plant.num_positions() + h.plant.num_velocities()))
+    L = float(warm_gait.q[-1, 0] - warm_gait.q[0, 0])
     names = list(h.joint_names)
     T, ssp = timing.step_duration_s, timing.t3_s - timing.t1_s
-    t_gait = warm_gait.time - warm_gait.time[0]
-    for t, leg in ((0.2, "left"), (T + 0.3, "right")):
-        context.SetTime(t)
+    for k, leg in enumerate(("left", "right", "left", "right")):
+        simulator.AdvanceTo(k * T + 0.5 * ssp)
         out = system.GetOutputPort("torque").Eval(context)
-        tau = t - (t >= T) * T
-        v_ref = np.interp(round(tau / dt) * dt, t_gait, warm_gait.v[:, 0])
         expected = np.zeros(len(names))
-        expected[names.index(f"{leg}_ankle_pitch")] = k * (0.123 - v_ref)
-        assert np.allclose(out, expected, atol=1e-12), f"t = {t} s ({leg} stance): {out} against {expected}"
-    context.SetTime(ssp + 0.1)  # DSP1
-    assert not np.any(system.GetOutputPort("torque").Eval(context)), "a balance torque in double support"
+        expected[names.index(f"{leg}_ankle_pitch")] = min(k * K * L, limit)
+        assert np.allclose(out, expected, atol=1e-12), f"step {k} SSP ({leg} stance): {out} against {expected}"
+        simulator.AdvanceTo(k * T + ssp + 0.1)  # DSP1
+        assert not np.any(system.GetOutputPort("torque").Eval(context)), f"step {k}: a balance torque in DSP1"

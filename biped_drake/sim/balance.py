@@ -1,78 +1,117 @@
-"""Balance from the active leg, beyond the paper: in single support the stance leg (the powered one)
-adds to its ankle pitch torque k (v - v_ref), v the pelvis's measured forward speed and v_ref the
-Gait's at that instant (m/s), k = `controller.stance_ankle_speed_gain_Nms_per_m`. A robot that
-lags its gait (v < v_ref) gets an ankle torque that tips it forward, one that runs ahead is held
-back; the passive leg stays unpowered. The paper's controller is k = 0 (no such term)."""
+"""Balance from the active leg, beyond the paper: a step-to-step correction of the stance ankle.
+
+At the start of every step the pelvis's advance over the last step, d_k (m, measured), is set
+against the Gait's, L; the stance ankle's torque bias b (N*m) moves by K (L - d_k), within
++-`controller.stance_ankle_bias_limit_Nm`, and the stance leg (the powered one) adds b to its
+ankle pitch torque through the next single support. A robot that falls behind its gait gets an
+ankle push that tips it forward; one that runs ahead is held back. The passive leg stays
+unpowered. K = `controller.step_advance_gain_Nm_per_m`; K = 0 is the paper's controller.
+Measured (docs/results.md): a pure speed feedback in single support (k (v_ref - v)) bought
+nothing under model error; this step-to-step integral does.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 from pydrake import symbolic
-from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import MatrixGain, Multiplexer, SymbolicVectorSystem, TrajectorySource
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem, TrajectorySource
 
 from biped_drake.config import LEGS
 from biped_drake.sim.schedule import Phase, held_at_steps, schedule_at
 
 
-def forward_speed_row(handles) -> np.ndarray:
-    """The row (nx) that maps the plant state to the pelvis origin's forward speed (world +y, m/s);
-    constant, because the pelvis is the root body."""
+def forward_position_index(handles) -> int:
+    """Index in the plant's positions of the pelvis origin's forward coordinate (world +y): the
+    planar joint's first coordinate (sagittal), the floating base's y (3D)."""
     plant = handles.plant
-    context = plant.CreateDefaultContext()
-    J = plant.CalcJacobianTranslationalVelocity(
-        context,
-        JacobianWrtVariable.kV,
-        plant.GetBodyByName("pelvis", handles.model).body_frame(),
-        np.zeros(3),
-        plant.world_frame(),
-        plant.world_frame(),
-    )
-    return np.concatenate([np.zeros(plant.num_positions()), J[1]])
+    pelvis = plant.GetBodyByName("pelvis", handles.model)
+    if pelvis.is_floating_base_body():
+        return pelvis.floating_positions_start() + 5  # [quaternion (4); x, y, z]
+    return plant.GetJointByName("pelvis_sagittal", handles.model).position_start()
 
 
-def balance_table(gait, timing, *, num_steps: int, time_step_s: float) -> np.ndarray:
-    """Rows [v_ref (m/s), left stance gate, right stance gate] at every plant step of the walk, then
-    zeros: the gate is 1 for the active leg in SSP (it is the stance leg), else 0."""
+def stance_gates(timing, *, num_steps: int, time_step_s: float) -> np.ndarray:
+    """Rows [left, right] at every plant step of the walk, then zeros: 1 for the active leg in SSP
+    (it is the stance leg), else 0."""
     count = round(num_steps * timing.step_duration_s / time_step_s) + 2
-    t_gait = gait.time - gait.time[0]
-    rows = np.zeros((count, 3))
+    rows = np.zeros((count, 2))
     for j in range(count):
-        phase, leg, _, tau = schedule_at(j * time_step_s, timing, num_steps=num_steps)
+        phase, leg, _, _ = schedule_at(j * time_step_s, timing, num_steps=num_steps)
         if phase == Phase.SSP:
-            rows[j, 0] = np.interp(tau, t_gait, gait.v[:, 0])
-            rows[j, 1 + leg] = 1.0
+            rows[j, leg] = 1.0
     return rows
 
 
-class StanceAnkleBalance(Diagram):
-    """Input `plant_state` (measured); output `torque` (n_u, N*m): k gate_leg(t) (v - v_ref(t)) at
-    each leg's ankle pitch, zero elsewhere. Built from C++ systems: a `MatrixGain` for v, a
-    `TrajectorySource` of `balance_table`, a `SymbolicVectorSystem` for the product."""
+class StepAdvanceRegulator(LeafSystem):
+    """Discrete state [b (N*m), pelvis forward position at the last step's start (m)], updated once
+    per step, at each step's start (module docstring); output `bias` b. The output depends on the
+    state alone, so between updates the plant reads it from the cache, without calling Python."""
 
-    def __init__(self, handles, gait, timing, *, num_steps: int, gain_Nms_per_m: float, time_step_s: float):
+    def __init__(
+        self, *, position_index: int, nx: int, advance_m: float, gain: float, limit: float, timing, num_steps: int
+    ):
         super().__init__()
+        self._i, self._advance, self._gain, self._limit = position_index, advance_m, gain, limit
+        self._T, self._num_steps = timing.step_duration_s, num_steps
+        self.DeclareVectorInputPort("plant_state", nx)
+        self._state = self.DeclareDiscreteState([0.0, np.nan])
+        self.DeclarePeriodicDiscreteUpdateEvent(self._T, 0.0, self._update)
+        self.DeclareVectorOutputPort(
+            "bias",
+            1,
+            lambda c, o: o.SetAtIndex(0, c.get_discrete_state(self._state).get_value()[0]),
+            {self.xd_ticket()},
+        )
+
+    def _update(self, context, state) -> None:
+        b, last = context.get_discrete_state(self._state).get_value()
+        x = self.get_input_port().Eval(context)[self._i]
+        k = round(context.get_time() / self._T)
+        if np.isfinite(last) and k <= self._num_steps:
+            b = float(np.clip(b + self._gain * (self._advance - (x - last)), -self._limit, self._limit))
+        state.get_mutable_vector(self._state).SetFromVector([b, x])
+
+
+class StanceAnkleBalance(Diagram):
+    """Input `plant_state` (measured); output `torque` (n_u, N*m): b gate_leg(t) at each leg's
+    ankle pitch, zero elsewhere (b from `StepAdvanceRegulator`, the gates a `TrajectorySource` of
+    `stance_gates`, their product a `SymbolicVectorSystem`)."""
+
+    def __init__(
+        self, handles, gait, timing, *, num_steps: int, gain_Nm_per_m: float, limit_Nm: float, time_step_s: float
+    ):
+        super().__init__()
+        plant = handles.plant
         names = list(handles.joint_names)
-        v, v_ref, gate_left, gate_right = (symbolic.Variable(n) for n in ("v", "v_ref", "gate_left", "gate_right"))
+        bias, gate_left, gate_right = (symbolic.Variable(n) for n in ("bias", "gate_left", "gate_right"))
         gates = dict(zip(LEGS, (gate_left, gate_right)))
         out = [
-            gain_Nms_per_m * gates[name.split("_", 1)[0]] * (v - v_ref)
-            if name.endswith("_ankle_pitch")
-            else symbolic.Expression(0.0)
+            gates[name.split("_", 1)[0]] * bias if name.endswith("_ankle_pitch") else symbolic.Expression(0.0)
             for name in names
         ]
-        table = balance_table(gait, timing, num_steps=num_steps, time_step_s=time_step_s)
         builder = DiagramBuilder()
-        speed = builder.AddNamedSystem("forward_speed", MatrixGain(forward_speed_row(handles)[None, :]))
-        schedule = builder.AddNamedSystem("reference_and_gates", TrajectorySource(held_at_steps(table, time_step_s)))
-        inputs = builder.AddNamedSystem("inputs", Multiplexer([1, 3]))
-        rule = builder.AddNamedSystem(
-            "rule", SymbolicVectorSystem(input=[v, v_ref, gate_left, gate_right], output=np.array(out))
+        regulator = builder.AddNamedSystem(
+            "step_advance_regulator",
+            StepAdvanceRegulator(
+                position_index=forward_position_index(handles),
+                nx=plant.num_positions() + plant.num_velocities(),
+                advance_m=float(gait.q[-1, 0] - gait.q[0, 0]),
+                gain=gain_Nm_per_m,
+                limit=limit_Nm,
+                timing=timing,
+                num_steps=num_steps,
+            ),
         )
-        builder.Connect(speed.get_output_port(), inputs.get_input_port(0))
+        table = held_at_steps(stance_gates(timing, num_steps=num_steps, time_step_s=time_step_s), time_step_s)
+        schedule = builder.AddNamedSystem("stance_gates", TrajectorySource(table))
+        inputs = builder.AddNamedSystem("inputs", Multiplexer([1, 2]))
+        rule = builder.AddNamedSystem(
+            "rule", SymbolicVectorSystem(input=[bias, gate_left, gate_right], output=np.array(out))
+        )
+        builder.Connect(regulator.get_output_port(), inputs.get_input_port(0))
         builder.Connect(schedule.get_output_port(), inputs.get_input_port(1))
         builder.Connect(inputs.get_output_port(), rule.get_input_port())
-        builder.ExportInput(speed.get_input_port(), "plant_state")
+        builder.ExportInput(regulator.get_input_port(), "plant_state")
         builder.ExportOutput(rule.get_output_port(), "torque")
         builder.BuildInto(self)

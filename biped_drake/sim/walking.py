@@ -78,9 +78,9 @@ def open_chain_feedforward(gait: Gait, config: BipedConfig, dyn=None) -> np.ndar
 
 
 def stance_balance(gait: Gait, config: BipedConfig, timing: GaitTiming, steps: int):
-    """The diagram's `balance` hook for `controller.stance_ankle_speed_gain_Nms_per_m` > 0 (the
-    controller's, so the design's config), else None."""
-    gain = config.controller.stance_ankle_speed_gain_Nms_per_m
+    """The diagram's `balance` hook (`sim.balance`) for `controller.step_advance_gain_Nm_per_m` > 0
+    (the controller's, so the design's config), else None."""
+    gain = config.controller.step_advance_gain_Nm_per_m
     if gain <= 0:
         return None
 
@@ -94,7 +94,8 @@ def stance_balance(gait: Gait, config: BipedConfig, timing: GaitTiming, steps: i
                 gait,
                 timing,
                 num_steps=steps,
-                gain_Nms_per_m=gain,
+                gain_Nm_per_m=gain,
+                limit_Nm=config.controller.stance_ankle_bias_limit_Nm,
                 time_step_s=config.simulation.time_step_s,
             ),
         )
