@@ -7,6 +7,7 @@ The largest survived impulse is bracketed (doubling from --start until a fall), 
 --bisections times; the figure printed is the largest impulse that walked, with the smallest
 that fell beside it. Searches run in parallel, one process per core.
 Usage: python benchmarks/pushes.py [--phase ssp] [--push-step 2] [--steps 6] [--bisections 6] [--dims sagittal 3d]
+       [--config configs/extensions/stance_ankle_balance.yaml]
 """
 
 import argparse
@@ -18,23 +19,23 @@ import time
 
 
 @functools.cache
-def _gaits(dim):
+def _gaits(dim, config_path):
     import simulate
 
     from biped_drake.config import load_config
     from biped_drake.design.frontal import walking_gait_3d
 
-    config = load_config()
+    config = load_config(config_path)
     gait = simulate.walking_gait(config)
     return config, gait, (walking_gait_3d(gait, config) if dim == "3d" else None)
 
 
-def walks(impulse, *, dim, mode, direction, phase, push_step, steps):
+def walks(impulse, *, dim, mode, direction, phase, push_step, steps, config_path):
     """Whether the robot walks `steps` steps with the push (no fall); also the fall's reason."""
     from biped_drake.sim.push import Push
     from biped_drake.sim.walking import simulate_walking
 
-    config, gait, gait3d = _gaits(dim)
+    config, gait, gait3d = _gaits(dim, config_path)
     push = Push(impulse, direction=direction, phase=phase, step=push_step)
     _, run, _ = simulate_walking(
         gait, config, mode=mode, dim=dim, gait3d=gait3d, steps=steps, push=push, log_period_s=0.05
@@ -78,8 +79,13 @@ def main():
     parser.add_argument("--bisections", type=int, default=6)
     parser.add_argument("--dims", nargs="+", default=["sagittal", "3d"], choices=("sagittal", "3d"))
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    parser.add_argument(
+        "--config",
+        default=None,
+        help="the controller's config (default configs/paper.yaml); the gait is the committed warm start",
+    )
     args = parser.parse_args()
-    options = dict(phase=args.phase, push_step=args.push_step, steps=args.steps)
+    options = dict(phase=args.phase, push_step=args.push_step, steps=args.steps, config_path=args.config)
     jobs = []
     for dim in args.dims:
         directions = ("forward", "backward") if dim == "sagittal" else ("forward", "backward", "left", "right")
@@ -92,7 +98,8 @@ def main():
         results = list(pool.map(largest_survived, jobs))
     print(
         f"largest push survived: 0.1 s on the pelvis at mid-{args.phase.upper()} of step {args.push_step}, "
-        f"{args.steps} steps walked, {args.bisections} bisections ({time.perf_counter() - t0:.0f} s)"
+        f"{args.steps} steps walked, {args.bisections} bisections, config {args.config or 'configs/paper.yaml'} "
+        f"({time.perf_counter() - t0:.0f} s)"
     )
     print(f"{'dim':<9} {'mode':<12} {'direction':<9} {'survived N*s':>13} {'fell N*s':>9}  first fall's reason")
     for dim, mode, direction, lo, hi, reason in results:
