@@ -98,32 +98,30 @@ def main():
         return
     if args.walk_steps > 0:
         from biped_drake.analysis.walk import run_walking
+        from biped_drake.design.frontal import walking_gait_3d
 
         gait = walking_gait(config)
-        sim_s = args.walk_steps * gait.step_duration + 0.5
-        full = statistics.median(
-            run_walking(gait, config, mode="semi-active", steps=args.walk_steps)[0]["real_time_factor"]
-            for _ in range(args.repeats)
-        )
-        bare = statistics.median(bare_plant_rtf(config, "sagittal", sim_s) for _ in range(args.repeats))
-        print(f"walking {args.walk_steps} sagittal steps ({sim_s:.1f} s simulated), median of {args.repeats} runs:")
-        print(f"  full diagram RTF {full:.2f}, bare plant RTF {bare:.2f}, ratio {full / bare:.2f}")
-        if args.walk_3d_steps > 0:
-            sim3 = args.walk_3d_steps * gait.step_duration + 0.5
-            from biped_drake.design.frontal import walking_gait_3d
-
-            g3 = walking_gait_3d(gait, config)
-            full3 = statistics.median(
-                run_walking(gait, config, mode="semi-active", dim="3d", gait3d=g3, steps=args.walk_3d_steps)[0][
-                    "real_time_factor"
-                ]
-                for _ in range(args.repeats)
-            )
-            bare3 = statistics.median(bare_plant_rtf(config, "3d", sim3) for _ in range(args.repeats))
+        g3 = walking_gait_3d(gait, config) if args.walk_3d_steps > 0 else None
+        for dim, steps in (("sagittal", args.walk_steps), ("3d", args.walk_3d_steps)):
+            if steps <= 0:
+                continue
+            sim_s = steps * gait.step_duration + 0.5
+            full, bare = [], []
+            for _ in range(args.repeats):  # interleaved, so a change in the machine's load hits both
+                m = run_walking(
+                    gait, config, mode="semi-active", dim=dim, gait3d=g3 if dim == "3d" else None, steps=steps
+                )
+                full.append(m[0]["real_time_factor"])
+                bare.append(bare_plant_rtf(config, dim, sim_s))
+            ratios = [f / b for f, b in zip(full, bare)]
             print(
-                f"walking {args.walk_3d_steps} 3D steps, semi-active ({sim3:.1f} s simulated), median of {args.repeats} runs:"
+                f"walking {steps} {dim} semi-active steps ({sim_s:.1f} s simulated), {args.repeats} interleaved runs:"
             )
-            print(f"  full diagram RTF {full3:.2f}, bare plant RTF {bare3:.2f}, ratio {full3 / bare3:.2f}")
+            print(
+                f"  full diagram RTF {statistics.median(full):.2f}, bare plant RTF {statistics.median(bare):.2f}, "
+                f"ratio of medians {statistics.median(full) / statistics.median(bare):.2f}, "
+                f"median of the run ratios {statistics.median(ratios):.2f} (each {', '.join(f'{r:.2f}' for r in ratios)})"
+            )
     print(
         f"standing {args.duration:.1f} s, time step {config.simulation.time_step_s * 1e3:.1f} ms, "
         f"median of {args.repeats} runs"

@@ -21,8 +21,8 @@ class FootContacts(LeafSystem):
         floor = [b for b in plant.GetBodyIndices(plant.world_body().model_instance())]
         self._ground = set(floor) | {self._world}
         self.DeclareAbstractInputPort("contact_results", plant.get_contact_results_output_port().Allocate())
-        # computed from the contact results only (not this System's state), so the discrete update
-        # and the fall detector share one evaluation per plant step
+        # computed from the contact results only (not this System's state), so the logger and the
+        # fall detector, which publish at the same instants, share one evaluation
         self.DeclareVectorOutputPort("feet", 13, self._calc, {self.all_input_ports_ticket()})
         # discrete state: the last time each foot touched the floor, s (updated every period_s)
         self._last = self.DeclareDiscreteState(2)
@@ -30,10 +30,14 @@ class FootContacts(LeafSystem):
         self.DeclareVectorOutputPort("time_without_contact", 2, self._calc_without)
 
     def _update(self, context, state):
-        feet = self.get_output_port(0).Eval(context)
         last = context.get_discrete_state(self._last).get_value().copy()
+        results: ContactResults = self.get_input_port(0).Eval(context)
+        touching = set()
+        for i in range(results.num_point_pair_contacts()):  # the bodies only: cheaper than the feet's row
+            info = results.point_pair_contact_info(i)
+            touching.add(self._feet.get(info.bodyB_index(), self._feet.get(info.bodyA_index())))
         for k in range(2):
-            if feet[6 * k + 5] > 0:
+            if k in touching:
                 last[k] = context.get_time()
         state.get_mutable_vector(self._last).SetFromVector(last)
 
@@ -42,23 +46,28 @@ class FootContacts(LeafSystem):
 
     def _calc(self, context, output: BasicVector):
         results: ContactResults = self.get_input_port(0).Eval(context)
-        out = np.zeros(13)
-        moment = np.zeros((2, 2))
-        for i in range(results.num_point_pair_contacts()):
+        n = results.num_point_pair_contacts()
+        force, point = np.zeros((n, 3)), np.zeros((n, 3))  # on B, world frame
+        foot, sign = np.full(n, 2), np.ones(n)  # foot 0 left, 1 right, 2 another body
+        for i in range(n):
             info = results.point_pair_contact_info(i)
-            a, b = info.bodyA_index(), info.bodyB_index()
-            f = info.contact_force()  # on B, world frame
-            p = info.contact_point()
-            for body, sign in ((b, 1.0), (a, -1.0)):
-                if body in self._feet:
-                    k = self._feet[body]
-                    out[6 * k : 6 * k + 3] += sign * f
-                    moment[k] += sign * f[2] * p[:2]
-                    out[6 * k + 5] += 1
-                    break
-            else:
-                out[12] += 1
+            k = self._feet.get(info.bodyB_index())
+            if k is None:
+                k = self._feet.get(info.bodyA_index())
+                sign[i] = -1.0
+            if k is not None:
+                foot[i] = k
+                force[i] = info.contact_force()
+                point[i] = info.contact_point()
+        out = np.zeros(13)
+        on_foot = sign[:, None] * force
         for k in range(2):
+            mine = foot == k
+            out[6 * k : 6 * k + 3] = on_foot[mine].sum(axis=0)
+            out[6 * k + 5] = mine.sum()
             fz = out[6 * k + 2]
-            out[6 * k + 3 : 6 * k + 5] = moment[k] / fz if fz > 1e-9 else np.nan
+            out[6 * k + 3 : 6 * k + 5] = (
+                (on_foot[mine, 2:3] * point[mine, :2]).sum(axis=0) / fz if fz > 1e-9 else np.nan
+            )
+        out[12] = (foot == 2).sum()
         output.SetFromVector(out)
