@@ -99,3 +99,16 @@ def test_back_emf_damping_is_k_t_n_squared_over_r(config):
     m = config.motor
     assert m.back_emf_damping_Nms_per_rad == pytest.approx(0.4716, abs=1e-4)
     assert config.robot.joint_damping_Nms_per_rad + m.back_emf_damping_Nms_per_rad == pytest.approx(0.488, abs=1e-3)
+
+
+def test_every_committed_config_loads():
+    """Every config under configs/ (the paper's, the readings, the extensions) passes the loader's
+    checks, and each reading or extension changes something from the paper's."""
+    from biped_drake.config import dump_config
+
+    root = Path(__file__).resolve().parent.parent / "configs"
+    paper = dump_config(load_config(root / "paper.yaml"))
+    paths = sorted(root.glob("readings/*.yaml")) + sorted(root.glob("extensions/*.yaml"))
+    assert len(paths) >= 8, [p.name for p in paths]
+    for path in paths:
+        assert dump_config(load_config(path)) != paper, f"{path.name} is the paper's config"
