@@ -192,7 +192,9 @@ class DriveLog:
             raise AttributeError(name) from None
 
 
-class MotorDrive(Diagram):
+def MotorDrive(  # a System factory, named like the System it returns
+    motor, *, v_index, num_positions: int, num_velocities: int, effort_limits=None
+) -> Diagram:
     """One DC gearmotor drive per actuator, vectorized (module docstring has the model).
 
     Inputs  `torque_command` (n_u, N*m: the controller's command), `enable` (n_u, driver gain
@@ -206,42 +208,42 @@ class MotorDrive(Diagram):
     The plant reads `actuation` every step: `drive_actuation` compiled into a C++
     `SymbolicVectorSystem`, fed the joint rates by a `MatrixGain`. The electrical quantities come
     from a Python `DriveMeter`, which the plant never reads, so it runs only where they are read
-    (a logger's period, or a port); it evaluates the same rule on floats.
+    (a logger's period, or a port); it evaluates the same rule on floats. A plain Diagram
+    (`builder.Build()`, with `.motor` and `.effort_limits`): a Python subclass built with
+    `BuildInto` is never freed.
     """
-
-    def __init__(self, motor, *, v_index, num_positions: int, num_velocities: int, effort_limits=None):
-        super().__init__()
-        if motor.drive not in DRIVES:
-            raise ValueError(f"motor.drive = {motor.drive!r}: must be one of {', '.join(DRIVES)}")
-        v_index = np.asarray(v_index, int)
-        n = len(v_index)
-        limit = np.full(n, np.inf) if effort_limits is None else np.asarray(effort_limits, dtype=float)
-        self.motor, self.effort_limits = motor, limit
-        select = np.zeros((n, num_positions + num_velocities))
-        select[np.arange(n), num_positions + v_index] = 1.0
-        command, gain, rate = (
-            np.array([symbolic.Variable(f"{name}_{i}") for i in range(n)]) for name in ("command", "gain", "rate")
-        )
-        with np.errstate(invalid="ignore"):  # numpy reads stale FP flags after pydrake's operators
-            u, _ = drive_actuation(command, gain, rate, motor, limit, SYMBOLIC)
-        builder = DiagramBuilder()
-        rates = builder.AddNamedSystem("joint_rates", MatrixGain(select))
-        inputs = builder.AddNamedSystem("command_gain_rate", Multiplexer([n, n, n]))
-        actuation = builder.AddNamedSystem(
-            "actuation", SymbolicVectorSystem(input=np.concatenate([command, gain, rate]), output=u)
-        )
-        meter = builder.AddNamedSystem("meter", DriveMeter(motor, n, limit))
-        builder.Connect(rates.get_output_port(), inputs.get_input_port(2))
-        builder.Connect(inputs.get_output_port(), actuation.get_input_port())
-        builder.Connect(inputs.get_output_port(), meter.get_input_port())
-        builder.ExportInput(inputs.get_input_port(0), "torque_command")
-        builder.ExportInput(inputs.get_input_port(1), "enable")
-        builder.ExportInput(rates.get_input_port(), "plant_state")
-        builder.ExportOutput(actuation.get_output_port(), "actuation")
-        builder.ExportOutput(inputs.get_output_port(), "command_gain_rate")
-        for name in ("joint_torque", "current", "voltage", "supply_power", "log"):
-            builder.ExportOutput(meter.GetOutputPort(name), name)
-        builder.BuildInto(self)
+    if motor.drive not in DRIVES:
+        raise ValueError(f"motor.drive = {motor.drive!r}: must be one of {', '.join(DRIVES)}")
+    v_index = np.asarray(v_index, int)
+    n = len(v_index)
+    limit = np.full(n, np.inf) if effort_limits is None else np.asarray(effort_limits, dtype=float)
+    select = np.zeros((n, num_positions + num_velocities))
+    select[np.arange(n), num_positions + v_index] = 1.0
+    command, gain, rate = (
+        np.array([symbolic.Variable(f"{name}_{i}") for i in range(n)]) for name in ("command", "gain", "rate")
+    )
+    with np.errstate(invalid="ignore"):  # numpy reads stale FP flags after pydrake's operators
+        u, _ = drive_actuation(command, gain, rate, motor, limit, SYMBOLIC)
+    builder = DiagramBuilder()
+    rates = builder.AddNamedSystem("joint_rates", MatrixGain(select))
+    inputs = builder.AddNamedSystem("command_gain_rate", Multiplexer([n, n, n]))
+    actuation = builder.AddNamedSystem(
+        "actuation", SymbolicVectorSystem(input=np.concatenate([command, gain, rate]), output=u)
+    )
+    meter = builder.AddNamedSystem("meter", DriveMeter(motor, n, limit))
+    builder.Connect(rates.get_output_port(), inputs.get_input_port(2))
+    builder.Connect(inputs.get_output_port(), actuation.get_input_port())
+    builder.Connect(inputs.get_output_port(), meter.get_input_port())
+    builder.ExportInput(inputs.get_input_port(0), "torque_command")
+    builder.ExportInput(inputs.get_input_port(1), "enable")
+    builder.ExportInput(rates.get_input_port(), "plant_state")
+    builder.ExportOutput(actuation.get_output_port(), "actuation")
+    builder.ExportOutput(inputs.get_output_port(), "command_gain_rate")
+    for name in ("joint_torque", "current", "voltage", "supply_power", "log"):
+        builder.ExportOutput(meter.GetOutputPort(name), name)
+    diagram = builder.Build()
+    diagram.motor, diagram.effort_limits = motor, limit
+    return diagram
 
 
 class DriveMeter(LeafSystem):

@@ -73,45 +73,43 @@ class StepAdvanceRegulator(LeafSystem):
         state.get_mutable_vector(self._state).SetFromVector([b, x])
 
 
-class StanceAnkleBalance(Diagram):
+def StanceAnkleBalance(  # a System factory, named like the System it returns
+    handles, gait, timing, *, num_steps: int, gain_Nm_per_m: float, limit_Nm: float, time_step_s: float
+) -> Diagram:
     """Input `plant_state` (measured); output `torque` (n_u, N*m): b gate_leg(t) at each leg's
     ankle pitch, zero elsewhere (b from `StepAdvanceRegulator`, the gates a `TrajectorySource` of
     `stance_gates`, their product a `SymbolicVectorSystem`)."""
-
-    def __init__(
-        self, handles, gait, timing, *, num_steps: int, gain_Nm_per_m: float, limit_Nm: float, time_step_s: float
-    ):
-        super().__init__()
-        plant = handles.plant
-        names = list(handles.joint_names)
-        bias, gate_left, gate_right = (symbolic.Variable(n) for n in ("bias", "gate_left", "gate_right"))
-        gates = dict(zip(LEGS, (gate_left, gate_right)))
-        out = [
-            gates[name.split("_", 1)[0]] * bias if name.endswith("_ankle_pitch") else symbolic.Expression(0.0)
-            for name in names
-        ]
-        builder = DiagramBuilder()
-        regulator = builder.AddNamedSystem(
-            "step_advance_regulator",
-            StepAdvanceRegulator(
-                position_index=forward_position_index(handles),
-                nx=plant.num_positions() + plant.num_velocities(),
-                advance_m=float(gait.q[-1, 0] - gait.q[0, 0]),
-                gain=gain_Nm_per_m,
-                limit=limit_Nm,
-                timing=timing,
-                num_steps=num_steps,
-            ),
-        )
-        table = held_at_steps(stance_gates(timing, num_steps=num_steps, time_step_s=time_step_s), time_step_s)
-        schedule = builder.AddNamedSystem("stance_gates", TrajectorySource(table))
-        inputs = builder.AddNamedSystem("inputs", Multiplexer([1, 2]))
-        rule = builder.AddNamedSystem(
-            "rule", SymbolicVectorSystem(input=[bias, gate_left, gate_right], output=np.array(out))
-        )
-        builder.Connect(regulator.get_output_port(), inputs.get_input_port(0))
-        builder.Connect(schedule.get_output_port(), inputs.get_input_port(1))
-        builder.Connect(inputs.get_output_port(), rule.get_input_port())
-        builder.ExportInput(regulator.get_input_port(), "plant_state")
-        builder.ExportOutput(rule.get_output_port(), "torque")
-        builder.BuildInto(self)
+    plant = handles.plant
+    names = list(handles.joint_names)
+    bias, gate_left, gate_right = (symbolic.Variable(n) for n in ("bias", "gate_left", "gate_right"))
+    gates = dict(zip(LEGS, (gate_left, gate_right)))
+    out = [
+        gates[name.split("_", 1)[0]] * bias if name.endswith("_ankle_pitch") else symbolic.Expression(0.0)
+        for name in names
+    ]
+    builder = DiagramBuilder()
+    regulator = builder.AddNamedSystem(
+        "step_advance_regulator",
+        StepAdvanceRegulator(
+            position_index=forward_position_index(handles),
+            nx=plant.num_positions() + plant.num_velocities(),
+            advance_m=float(gait.q[-1, 0] - gait.q[0, 0]),
+            gain=gain_Nm_per_m,
+            limit=limit_Nm,
+            timing=timing,
+            num_steps=num_steps,
+        ),
+    )
+    table = held_at_steps(stance_gates(timing, num_steps=num_steps, time_step_s=time_step_s), time_step_s)
+    schedule = builder.AddNamedSystem("stance_gates", TrajectorySource(table))
+    inputs = builder.AddNamedSystem("inputs", Multiplexer([1, 2]))
+    rule = builder.AddNamedSystem(
+        "rule", SymbolicVectorSystem(input=[bias, gate_left, gate_right], output=np.array(out))
+    )
+    builder.Connect(regulator.get_output_port(), inputs.get_input_port(0))
+    builder.Connect(schedule.get_output_port(), inputs.get_input_port(1))
+    builder.Connect(inputs.get_output_port(), rule.get_input_port())
+    builder.ExportInput(regulator.get_input_port(), "plant_state")
+    builder.ExportOutput(rule.get_output_port(), "torque")
+    diagram = builder.Build()
+    return diagram

@@ -167,7 +167,15 @@ class SemiActiveSelector(LeafSystem):
         output.SetFromVector(self.gains(context))
 
 
-class PdFeedforwardController(Diagram):
+def PdFeedforwardController(  # a System factory, named like the System it returns
+    *,
+    kp: np.ndarray,
+    kd: np.ndarray,
+    q_index: np.ndarray,
+    v_index: np.ndarray,
+    num_positions: int,
+    num_velocities: int,
+) -> Diagram:
     """tau = tau_ff + Kp (q_d - q) + Kd (v_d - v), per actuated joint (section VI), from Drake's
     C++ built-ins: the error x_d - P x (`MatrixGain` -P of the plant state, `Adder`), the gains
     [Kp Kd] (`MatrixGain`), plus the feedforward (`Adder`).
@@ -175,52 +183,42 @@ class PdFeedforwardController(Diagram):
     Inputs  `plant_state` [q; v], `desired_state` [q_d; v_d] (2 n_u, rad and rad/s),
             `feedforward_torque` (n_u, N*m).
     Output  `torque` (n_u, N*m).
+    A plain Diagram (`builder.Build()`): a Python subclass built with `BuildInto` is never freed.
     """
+    kp, kd = np.asarray(kp, dtype=float), np.asarray(kd, dtype=float)
+    n = len(kp)
+    select = np.zeros((2 * n, num_positions + num_velocities))  # [q_i; v_i] of the plant state
+    select[np.arange(n), np.asarray(q_index, dtype=int)] = 1.0
+    select[n + np.arange(n), num_positions + np.asarray(v_index, dtype=int)] = 1.0
+    builder = DiagramBuilder()
+    measured = builder.AddNamedSystem("minus_measured", MatrixGain(-select))
+    error = builder.AddNamedSystem("state_error", Adder(2, 2 * n))
+    gains = builder.AddNamedSystem("pd_gains", MatrixGain(np.hstack([np.diag(kp), np.diag(kd)])))
+    total = builder.AddNamedSystem("plus_feedforward", Adder(2, n))
+    builder.Connect(measured.get_output_port(), error.get_input_port(1))
+    builder.Connect(error.get_output_port(), gains.get_input_port())
+    builder.Connect(gains.get_output_port(), total.get_input_port(1))
+    builder.ExportInput(measured.get_input_port(), "plant_state")
+    builder.ExportInput(error.get_input_port(0), "desired_state")
+    builder.ExportInput(total.get_input_port(0), "feedforward_torque")
+    builder.ExportOutput(total.get_output_port(), "torque")
+    return builder.Build()
 
-    def __init__(
-        self,
-        *,
-        kp: np.ndarray,
-        kd: np.ndarray,
-        q_index: np.ndarray,
-        v_index: np.ndarray,
-        num_positions: int,
-        num_velocities: int,
-    ):
-        super().__init__()
-        kp, kd = np.asarray(kp, dtype=float), np.asarray(kd, dtype=float)
-        n = len(kp)
-        select = np.zeros((2 * n, num_positions + num_velocities))  # [q_i; v_i] of the plant state
-        select[np.arange(n), np.asarray(q_index, dtype=int)] = 1.0
-        select[n + np.arange(n), num_positions + np.asarray(v_index, dtype=int)] = 1.0
-        builder = DiagramBuilder()
-        measured = builder.AddNamedSystem("minus_measured", MatrixGain(-select))
-        error = builder.AddNamedSystem("state_error", Adder(2, 2 * n))
-        gains = builder.AddNamedSystem("pd_gains", MatrixGain(np.hstack([np.diag(kp), np.diag(kd)])))
-        total = builder.AddNamedSystem("plus_feedforward", Adder(2, n))
-        builder.Connect(measured.get_output_port(), error.get_input_port(1))
-        builder.Connect(error.get_output_port(), gains.get_input_port())
-        builder.Connect(gains.get_output_port(), total.get_input_port(1))
-        builder.ExportInput(measured.get_input_port(), "plant_state")
-        builder.ExportInput(error.get_input_port(0), "desired_state")
-        builder.ExportInput(total.get_input_port(0), "feedforward_torque")
-        builder.ExportOutput(total.get_output_port(), "torque")
-        builder.BuildInto(self)
 
-    @classmethod
-    def for_biped(cls, handles, config: BipedConfig) -> "PdFeedforwardController":
-        kinds = [n.split("_", 1)[1] for n in handles.joint_names]
-        kp = config.controller.kp_Nm_per_rad.as_dict()
-        kd = config.controller.kd_Nms_per_rad.as_dict()
-        plant = handles.plant
-        return cls(
-            kp=[kp[k] for k in kinds],
-            kd=[kd[k] for k in kinds],
-            q_index=handles.actuated_position_indices(),
-            v_index=handles.actuated_velocity_indices(),
-            num_positions=plant.num_positions(),
-            num_velocities=plant.num_velocities(),
-        )
+def pd_feedforward_for_biped(handles, config: BipedConfig) -> Diagram:
+    """`PdFeedforwardController` with the config's gains on the plant's actuated joints."""
+    kinds = [n.split("_", 1)[1] for n in handles.joint_names]
+    kp = config.controller.kp_Nm_per_rad.as_dict()
+    kd = config.controller.kd_Nms_per_rad.as_dict()
+    plant = handles.plant
+    return PdFeedforwardController(
+        kp=[kp[k] for k in kinds],
+        kd=[kd[k] for k in kinds],
+        q_index=handles.actuated_position_indices(),
+        v_index=handles.actuated_velocity_indices(),
+        num_positions=plant.num_positions(),
+        num_velocities=plant.num_velocities(),
+    )
 
 
 class ConstantReference(LeafSystem):

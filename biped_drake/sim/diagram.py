@@ -23,7 +23,7 @@ from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOut
 from biped_drake.config import LEGS, BipedConfig, joint_damping
 from biped_drake.model.motor import MotorDrive
 from biped_drake.model.plant import AddBipedMultibody, BipedHandles
-from biped_drake.sim.control import PdFeedforwardController, SemiActiveSelector
+from biped_drake.sim.control import SemiActiveSelector, pd_feedforward_for_biped
 from biped_drake.sim.schedule import GaitSchedule
 
 
@@ -33,7 +33,7 @@ class BipedDiagram:
     handles: BipedHandles
     schedule: GaitSchedule
     selector: SemiActiveSelector
-    controller: PdFeedforwardController
+    controller: Diagram  # sim.control.PdFeedforwardController
     reference: object
     state_logger: object
     actuation_logger: object
@@ -106,7 +106,7 @@ def build_biped_diagram(
         "schedule", GaitSchedule(timing, num_steps=num_steps, first_leg=config.controller.first_active_leg)
     )
     reference = builder.AddNamedSystem("reference", make_reference(handles))
-    controller = builder.AddNamedSystem("pd_feedforward", PdFeedforwardController.for_biped(handles, config))
+    controller = builder.AddNamedSystem("pd_feedforward", pd_feedforward_for_biped(handles, config))
 
     def mask(kinds):  # joint kinds -> one bool per actuator
         return None if kinds is None else [n.split("_", 1)[1] in kinds for n in handles.joint_names]

@@ -124,27 +124,31 @@ class GaitSampler:
         return PiecewisePolynomial.FirstOrderHold(times, values.T)
 
 
-class GaitReference(Diagram):
+def GaitReference(gait: Gait, joint_names, *, time_step_s: float, **options) -> Diagram:  # a System factory
     """`GaitSampler`'s walk as Drake built-ins: a `TrajectorySource` of its first-order hold at
-    the plant's steps (built once), split by a `Demultiplexer`.
+    the plant's steps (built once), split by a `Demultiplexer`; `.sampler` is the GaitSampler.
 
     Outputs `desired_state` [q_d; v_d] (2 n_u, rad, rad/s) and `feedforward_torque` (n_u, N*m).
+    A plain Diagram (`builder.Build()`): a Python subclass built with `BuildInto` is never freed,
+    nor the trajectory it holds.
     """
+    sampler = GaitSampler(gait, joint_names, **options)
+    n = sampler.num_joints
+    builder = DiagramBuilder()
+    source = builder.AddNamedSystem("gait_trajectory", TrajectorySource(sampler.trajectory(time_step_s)))
+    split = builder.AddNamedSystem("split", Demultiplexer([2 * n, n]))
+    builder.Connect(source.get_output_port(), split.get_input_port())
+    builder.ExportOutput(split.get_output_port(0), "desired_state")
+    builder.ExportOutput(split.get_output_port(1), "feedforward_torque")
+    diagram = builder.Build()
+    diagram.sampler = sampler
+    return diagram
 
-    def __init__(self, gait: Gait, joint_names, *, time_step_s: float, **options):
-        super().__init__()
-        self.sampler = GaitSampler(gait, joint_names, **options)
-        n = self.sampler.num_joints
-        builder = DiagramBuilder()
-        source = builder.AddNamedSystem("gait_trajectory", TrajectorySource(self.sampler.trajectory(time_step_s)))
-        split = builder.AddNamedSystem("split", Demultiplexer([2 * n, n]))
-        builder.Connect(source.get_output_port(), split.get_input_port())
-        builder.ExportOutput(split.get_output_port(0), "desired_state")
-        builder.ExportOutput(split.get_output_port(1), "feedforward_torque")
-        builder.BuildInto(self)
+
+LEVELED_JOINTS = ("hip_roll", "hip_pitch", "knee")  # each leg's measured joints the leveller reads
 
 
-class SwingFootLeveler(Diagram):
+def SwingFootLeveler(handles) -> Diagram:  # a System factory, named like the System it returns
     """3D: the passive leg's desired ankle angles corrected, to first order, for what tilts its sole
     away from the reference's: the pelvis's sideways tilt (the reference has it level; under load
     the stance leg's roll joints give a little) and the passive hip's tracking error, so the
@@ -154,34 +158,29 @@ class SwingFootLeveler(Diagram):
     Inputs `desired_state` [q_d; v_d] (2 n_u), `plant_state`, `schedule` [fsm, active_leg]
     (`GaitSchedule.trajectory`); output `desired_state` (2 n_u), other joints unchanged.
     The rule (`leveled_desired`) compiled into a C++ `SymbolicVectorSystem`, fed the pelvis
-    quaternion and the legs' hip roll, hip pitch and knee angles by a `MatrixGain`."""
-
-    JOINTS = ("hip_roll", "hip_pitch", "knee")
-
-    def __init__(self, handles):
-        super().__init__()
-        plant = handles.plant
-        names = list(handles.joint_names)
-        n = len(names)
-        measured = [f"{leg}_{k}" for leg in LEGS for k in self.JOINTS]
-        rows = [0, 1, 2, 3] + [plant.GetJointByName(m, handles.model).position_start() for m in measured]
-        select = np.zeros((len(rows), plant.num_positions() + plant.num_velocities()))
-        select[np.arange(len(rows)), rows] = 1.0
-        variables = lambda name, k: np.array([symbolic.Variable(f"{name}_{i}") for i in range(k)])  # noqa: E731
-        d, x, fa = variables("desired", 2 * n), variables("measured", len(rows)), variables("schedule", 2)
-        with np.errstate(invalid="ignore"):  # numpy reads stale FP flags after pydrake's operators
-            out = leveled_desired(d, x, fa, names, SYMBOLIC)
-        builder = DiagramBuilder()
-        pick = builder.AddNamedSystem("pelvis_and_hips", MatrixGain(select))
-        inputs = builder.AddNamedSystem("inputs", Multiplexer([2 * n, len(rows), 2]))
-        rule = builder.AddNamedSystem("rule", SymbolicVectorSystem(input=np.concatenate([d, x, fa]), output=out))
-        builder.Connect(pick.get_output_port(), inputs.get_input_port(1))
-        builder.Connect(inputs.get_output_port(), rule.get_input_port())
-        builder.ExportInput(inputs.get_input_port(0), "desired_state")
-        builder.ExportInput(pick.get_input_port(), "plant_state")
-        builder.ExportInput(inputs.get_input_port(2), "schedule")
-        builder.ExportOutput(rule.get_output_port(), "desired_state")
-        builder.BuildInto(self)
+    quaternion and the legs' hip roll, hip pitch and knee angles by a `MatrixGain`; a plain Diagram."""
+    plant = handles.plant
+    names = list(handles.joint_names)
+    n = len(names)
+    measured = [f"{leg}_{k}" for leg in LEGS for k in LEVELED_JOINTS]
+    rows = [0, 1, 2, 3] + [plant.GetJointByName(m, handles.model).position_start() for m in measured]
+    select = np.zeros((len(rows), plant.num_positions() + plant.num_velocities()))
+    select[np.arange(len(rows)), rows] = 1.0
+    variables = lambda name, k: np.array([symbolic.Variable(f"{name}_{i}") for i in range(k)])  # noqa: E731
+    d, x, fa = variables("desired", 2 * n), variables("measured", len(rows)), variables("schedule", 2)
+    with np.errstate(invalid="ignore"):  # numpy reads stale FP flags after pydrake's operators
+        out = leveled_desired(d, x, fa, names, SYMBOLIC)
+    builder = DiagramBuilder()
+    pick = builder.AddNamedSystem("pelvis_and_hips", MatrixGain(select))
+    inputs = builder.AddNamedSystem("inputs", Multiplexer([2 * n, len(rows), 2]))
+    rule = builder.AddNamedSystem("rule", SymbolicVectorSystem(input=np.concatenate([d, x, fa]), output=out))
+    builder.Connect(pick.get_output_port(), inputs.get_input_port(1))
+    builder.Connect(inputs.get_output_port(), rule.get_input_port())
+    builder.ExportInput(inputs.get_input_port(0), "desired_state")
+    builder.ExportInput(pick.get_input_port(), "plant_state")
+    builder.ExportInput(inputs.get_input_port(2), "schedule")
+    builder.ExportOutput(rule.get_output_port(), "desired_state")
+    return builder.Build()
 
 
 def leveled_desired(desired, measured, schedule, joint_names, xp=NUMPY):
@@ -196,8 +195,8 @@ def leveled_desired(desired, measured, schedule, joint_names, xp=NUMPY):
     fsm, active = schedule
     out = np.array(desired, dtype=object if xp is SYMBOLIC else float)
     for k, leg in enumerate(LEGS):
-        angle = dict(zip(SwingFootLeveler.JOINTS, measured[4 + 3 * k : 7 + 3 * k]))
-        err = {j: angle[j] - desired[col[f"{leg}_{j}"]] for j in SwingFootLeveler.JOINTS}  # measured - desired
+        angle = dict(zip(LEVELED_JOINTS, measured[4 + 3 * k : 7 + 3 * k]))
+        err = {j: angle[j] - desired[col[f"{leg}_{j}"]] for j in LEVELED_JOINTS}  # measured - desired
         # this leg is passive: the other leg active (active = 1 - k), walking (fsm not STAND)
         passive = xp.logical_and(xp.less(xp.abs(active - (1 - k)), 0.5), xp.less(fsm, Phase.STAND - 0.5))
         swing = xp.logical_and(passive, xp.less(fsm, Phase.SSP + 0.5))
