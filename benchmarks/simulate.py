@@ -1,9 +1,11 @@
 """Real-time factor of the simulation diagram beside the bare plant (the engine's own limit).
 
 Walking: `--walk-steps` sagittal steps of the committed warm-start gait (semi-active, the full
-diagram: plant, springs, schedule, gait reference, PD/FF, selector, foot contacts, loggers, all
-Python LeafSystems) beside the same plant with fixed zero actuation and no Python systems for
-the same simulated time; then --walk-3d-steps semi-active steps in 3D beside the bare 3D plant. Standing: 3 s in posture 1 for each dim. Medians of --repeats runs, measured in one process.
+diagram: plant, springs, gait reference, PD/FF, gains, motor drive, leveller in 3D, foot contacts,
+fall detector, loggers; docs/model.md says which are C++) beside the same plant with fixed zero
+actuation and no other system, for the same simulated time, the two interleaved --repeats times;
+then --walk-3d-steps semi-active steps in 3D beside the bare 3D plant. Standing: 3 s in posture 1
+for each dim. Medians of --repeats runs, measured in one process.
 --profile: where a sagittal walk's time goes (cProfile's own time, by module; the plant's C++ step
 is the self time of AdvanceTo).
 Usage: python benchmarks/simulate.py [--repeats 3] [--duration 3] [--walk-steps 10] [--walk-3d-steps 10] [--profile]
