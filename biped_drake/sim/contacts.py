@@ -17,9 +17,6 @@ class FootContacts(LeafSystem):
     def __init__(self, plant, model, period_s: float = 1e-3):
         super().__init__()
         self._feet = {plant.GetBodyByName(f"{leg}_foot", model).index(): i for i, leg in enumerate(LEGS)}
-        self._world = plant.world_body().index()
-        floor = [b for b in plant.GetBodyIndices(plant.world_body().model_instance())]
-        self._ground = set(floor) | {self._world}
         self.DeclareAbstractInputPort("contact_results", plant.get_contact_results_output_port().Allocate())
         # computed from the contact results only (not this System's state), so the logger and the
         # fall detector, which publish at the same instants, share one evaluation
@@ -32,10 +29,7 @@ class FootContacts(LeafSystem):
     def _update(self, context, state):
         last = context.get_discrete_state(self._last).get_value().copy()
         results: ContactResults = self.get_input_port(0).Eval(context)
-        touching = set()
-        for i in range(results.num_point_pair_contacts()):  # the bodies only: cheaper than the feet's row
-            info = results.point_pair_contact_info(i)
-            touching.add(self._feet.get(info.bodyB_index(), self._feet.get(info.bodyA_index())))
+        touching = {self._foot(results.point_pair_contact_info(i))[0] for i in range(results.num_point_pair_contacts())}
         for k in range(2):
             if k in touching:
                 last[k] = context.get_time()
@@ -44,6 +38,12 @@ class FootContacts(LeafSystem):
     def _calc_without(self, context, output: BasicVector):
         output.SetFromVector(context.get_time() - context.get_discrete_state(self._last).get_value())
 
+    def _foot(self, info) -> tuple:
+        """(foot index 0 left / 1 right, or None for another body; the sign of the force on it, the
+        contact force being on body B)."""
+        k = self._feet.get(info.bodyB_index())
+        return (k, 1.0) if k is not None else (self._feet.get(info.bodyA_index()), -1.0)
+
     def _calc(self, context, output: BasicVector):
         results: ContactResults = self.get_input_port(0).Eval(context)
         n = results.num_point_pair_contacts()
@@ -51,10 +51,7 @@ class FootContacts(LeafSystem):
         foot, sign = np.full(n, 2), np.ones(n)  # foot 0 left, 1 right, 2 another body
         for i in range(n):
             info = results.point_pair_contact_info(i)
-            k = self._feet.get(info.bodyB_index())
-            if k is None:
-                k = self._feet.get(info.bodyA_index())
-                sign[i] = -1.0
+            k, sign[i] = self._foot(info)
             if k is not None:
                 foot[i] = k
                 force[i] = info.contact_force()

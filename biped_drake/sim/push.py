@@ -73,9 +73,8 @@ class Push:
         pelvis origin's translational Jacobian, constant because the pelvis is the root body (a
         planar or floating joint's velocities are its origin's velocity in the world)."""
         plant = handles.plant
-        dim = "3d" if plant.num_positions() > plant.num_velocities() else "sagittal"
         fx, fy = DIRECTIONS[self.direction]
-        if dim == "sagittal" and fx:
+        if handles.dim != "3d" and fx:
             raise PushError("a sideways push needs the 3D model (--dim 3d)")
         t0 = self.start_s(timing)
         if t0 + self.duration_s > end_s:

@@ -11,7 +11,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from biped_drake.config import LEGS
 from biped_drake.gait import JOINT_ORDER, Gait
-from biped_drake.model.elementwise import NUMPY, SYMBOLIC
+from biped_drake.model.elementwise import SYMBOLIC
 from biped_drake.sim.schedule import Phase
 
 
@@ -169,7 +169,7 @@ def SwingFootLeveler(handles) -> Diagram:  # a System factory, named like the Sy
     variables = lambda name, k: np.array([symbolic.Variable(f"{name}_{i}") for i in range(k)])  # noqa: E731
     d, x, fa = variables("desired", 2 * n), variables("measured", len(rows)), variables("schedule", 2)
     with np.errstate(invalid="ignore"):  # numpy reads stale FP flags after pydrake's operators
-        out = leveled_desired(d, x, fa, names, SYMBOLIC)
+        out = leveled_desired(d, x, fa, names)
     builder = DiagramBuilder()
     pick = builder.AddNamedSystem("pelvis_and_hips", MatrixGain(select))
     inputs = builder.AddNamedSystem("inputs", Multiplexer([2 * n, len(rows), 2]))
@@ -183,17 +183,19 @@ def SwingFootLeveler(handles) -> Diagram:  # a System factory, named like the Sy
     return builder.Build()
 
 
-def leveled_desired(desired, measured, schedule, joint_names, xp=NUMPY):
-    """`SwingFootLeveler`'s rule: `desired` [q_d; v_d] (2 n_u, rad, rad/s) corrected; `measured` the
-    pelvis quaternion (w, x, y, z) then each leg's (hip roll, hip pitch, knee) angles (rad),
-    left leg first; `schedule` [fsm (Phase), active leg (0 left, 1 right, -1 both)]."""
+def leveled_desired(desired, measured, schedule, joint_names):
+    """`SwingFootLeveler`'s rule, on symbolic Variables: `desired` [q_d; v_d] (2 n_u, rad, rad/s)
+    corrected; `measured` the pelvis quaternion (w, x, y, z) then each leg's (hip roll, hip pitch,
+    knee) angles (rad), left leg first; `schedule` [fsm (Phase), active leg (0 left, 1 right, -1
+    both)]. Returns the corrected desired state as Expressions."""
+    xp = SYMBOLIC
     col = {name: i for i, name in enumerate(joint_names)}
     quat = measured[:4]
     w, qx, qy, qz = quat / xp.sqrt(quat[0] ** 2 + quat[1] ** 2 + quat[2] ** 2 + quat[3] ** 2)
     # the pelvis z axis's x component: its sideways tilt about the forward axis
     roll = xp.arcsin(xp.minimum(xp.maximum(2 * (qx * qz + w * qy), -1.0), 1.0))
     fsm, active = schedule
-    out = np.array(desired, dtype=object if xp is SYMBOLIC else float)
+    out = np.array(desired, dtype=object)
     for k, leg in enumerate(LEGS):
         angle = dict(zip(LEVELED_JOINTS, measured[4 + 3 * k : 7 + 3 * k]))
         err = {j: angle[j] - desired[col[f"{leg}_{j}"]] for j in LEVELED_JOINTS}  # measured - desired
