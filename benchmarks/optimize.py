@@ -6,7 +6,11 @@ wall time and the spread of J (same seed -> same J); with --warm-start also one 
 committed warm start; with --paper the paper's method once (its K grid from the config, or
 --paper-grid points per joint) and the ratios paper / simultaneous of wall time and J.
 Every result is checked by the independent evaluator. Measured in one process, one after another.
-Usage: python benchmarks/optimize.py [--repeats 3] [--warm-start] [--paper [--paper-grid 2]] [--solver snopt|ipopt]
+Each run's wall time is split into the model's value-and-gradient calls and the rest (the solver,
+with Drake's C++ around it). --gradients exact: forward-mode AD (design.exact); its first run
+includes tracing and compiling the program, or loading it from JAX's persistent cache.
+Usage: python benchmarks/optimize.py [--repeats 3] [--gradients forward_difference|exact] [--warm-start]
+       [--paper [--paper-grid 2]] [--solver snopt|ipopt]
 """
 
 import argparse
@@ -16,6 +20,7 @@ import time
 from pathlib import Path
 
 from biped_drake.config import load_config
+from biped_drake.design import nlp
 from biped_drake.design.engine import Engine, StepOptimizationError, load_warm_start, solution_gait
 from biped_drake.design.paper_procedure import optimize_paper
 from biped_drake.design.simultaneous import optimize_simultaneous
@@ -23,16 +28,34 @@ from biped_drake.design.simultaneous import optimize_simultaneous
 WARM = Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml"
 
 
+MODEL_TIME = [0.0]  # s inside BatchedProblem's value-and-gradient calls, this process
+_eval = nlp.BatchedProblem._eval
+
+
+def _timed_eval(self, x):
+    start = time.perf_counter()
+    try:
+        return _eval(self, x)
+    finally:
+        MODEL_TIME[0] += time.perf_counter() - start
+
+
+nlp.BatchedProblem._eval = _timed_eval
+
+
 def run(optimize, engine, **kw):
     start = time.perf_counter()
+    model_before = MODEL_TIME[0]
     try:
         sol = optimize(engine.config, engine=engine, log=lambda m: None, **kw)
     except StepOptimizationError as e:
         return {"wall": time.perf_counter() - start, "J": None, "message": str(e)}
     wall = time.perf_counter() - start
+    model = MODEL_TIME[0] - model_before
     ev = solution_gait(sol, engine).info["evaluation"]
     return {
         "wall": wall,
+        "model": model,
         "J": sol.J,
         "feasible": ev["feasible"],
         "durations": sol.shooting.durations,
@@ -44,7 +67,8 @@ def describe(r):
     if r["J"] is None:
         return f"wall {r['wall']:.1f} s, no step: {r['message']}"
     return (
-        f"wall {r['wall']:.1f} s, J = {r['J']:.10g}, evaluator feasible: {r['feasible']}, durations "
+        f"wall {r['wall']:.1f} s (model {r['model']:.1f} s, solver and the rest {r['wall'] - r['model']:.1f} s), "
+        f"J = {r['J']:.10g}, evaluator feasible: {r['feasible']}, durations "
         f"{tuple(round(d, 3) for d in r['durations'])} s, evaluations {r['evaluations']}"
     )
 
@@ -56,10 +80,16 @@ def main():
     parser.add_argument("--paper", action="store_true")
     parser.add_argument("--paper-grid", type=int, default=None, help="K grid points per joint (default: config)")
     parser.add_argument("--solver", default="snopt", choices=("snopt", "ipopt"))
+    parser.add_argument("--gradients", default=None, choices=("forward_difference", "exact"), help="default: config")
     args = parser.parse_args()
     config = load_config()
+    if args.gradients:
+        config = dc.replace(config, optimization=dc.replace(config.optimization, gradients=args.gradients))
     engine = Engine(config)
-    print(f"simultaneous ({args.solver}) from the default initial guess, {args.repeats} runs, same seed:")
+    print(
+        f"simultaneous ({args.solver}, {config.optimization.gradients} gradients) from the default initial guess, "
+        f"{args.repeats} runs, same seed:"
+    )
     runs = []
     for i in range(args.repeats):
         r = run(optimize_simultaneous, engine, solver=args.solver)

@@ -113,6 +113,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="objective: the paper's integral of |tau_a|^2, or the step's supply energy through the "
         "motor drive model (default: optimization.cost)",
     )
+    opt.add_argument(
+        "--gradients",
+        choices=("forward_difference", "exact"),
+        default=None,
+        help="derivatives for the solver: forward differences of the batched model, or exact ones by "
+        "forward-mode AD (JAX; compiles once per step grid, slower per gradient; default: "
+        "optimization.gradients)",
+    )
     opt.add_argument("--out", default="results", help="folder for the gait files (default results)")
     opt.add_argument("--json", action="store_true", help="print the result as one JSON object")
     opt.set_defaults(run=_cmd_optimize)

@@ -289,6 +289,8 @@ def _cmd_optimize(args) -> int:
     config = _load(args.config)
     if args.cost is not None:
         config.optimization.cost = args.cost
+    if args.gradients is not None:
+        config.optimization.gradients = args.gradients
     from biped_drake.design import optimize
     from biped_drake.design.engine import Engine, StepOptimizationError, load_warm_start, solution_gait
     from biped_drake.gait import GaitFileError, _plain

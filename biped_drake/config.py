@@ -282,6 +282,7 @@ class OptimizationParams:
         0.005  # m, swing sole at least this x sin(pi s) above the floor in SSP (eq. 13 made strict); assumption
     )
     solver: str = "snopt"  # snopt | ipopt
+    gradients: str = "forward_difference"  # forward_difference (step 1e-6, one batched call) | exact: forward-mode AD of the same model by JAX (design.exact)
     dsp_lengthen_factors: list[float] = dc.field(
         default_factory=lambda: [1.0, 2.0]
     )  # DSP1, DSP2 durations tried, x (t4 - t3), (t5 - t4) (section IV); assumption
@@ -590,5 +591,7 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("optimization.dsp_samples", o.dsp_samples, "must be >= 5")
     if o.liftoff_zmp_window_s < 0:
         fail("optimization.liftoff_zmp_window_s", o.liftoff_zmp_window_s, "must be >= 0")
+    if o.gradients not in ("forward_difference", "exact"):
+        fail("optimization.gradients", o.gradients, "must be forward_difference or exact")
     if o.solver not in ("snopt", "ipopt"):
         fail("optimization.solver", o.solver, "must be snopt or ipopt")

@@ -21,6 +21,7 @@ import numpy as np
 
 from biped_drake.config import BipedConfig, added_powered_damping
 from biped_drake.gait import JOINT_ORDER, Gait
+from biped_drake.model.arrays import trapezoid
 from biped_drake.model.motor import amps_per_newton_metre, drive_quantities, supply_per_amp
 
 CAUSES = ("gravity", "inertia", "damping", "springs")
@@ -31,7 +32,7 @@ WHEN = {
 
 
 def _trapezoid(y, t):
-    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t))) if len(t) > 1 else 0.0
+    return float(trapezoid(y, t))
 
 
 def torque_causes(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", dyn=None) -> dict:

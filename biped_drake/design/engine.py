@@ -56,6 +56,7 @@ class Engine:
         self.planar = PlanarBiped(self.dyn.handles)
         self.postures = solve_postures(config)
         self.effort = self.dyn.handles.effort_limits()
+        self.exact_steps = {}  # design.exact programs of this config's shootings (StepShooting.exact_step)
 
     def springs(self, mode: str, stiffness=None) -> SpringSet:
         s = resolve_spring_set(self.config, self.postures, mode="linear")
@@ -76,6 +77,7 @@ class Engine:
             free_rest_angles=free_rest_angles,
             free_k_prime=free_k_prime,
             free_activation=free_activation,
+            exact_steps=self.exact_steps,
         )
 
 
@@ -114,8 +116,19 @@ def solve_subset(
         G = st.constraints_from_phases(phases, enforce_zmp=enforce_zmp)[1]
         return Outputs(J, G[:, keep])
 
+    jacobian = None
+    if st.config.optimization.gradients == "exact":
+        exact = st.exact_step()
+        in_cost = np.array([name in cost_phases for name in PHASES])
+
+        def jacobian(xs):
+            X = x.copy()
+            X[free] = xs
+            J, g, dJ, dg = exact(X, st.zmp_margin)
+            return J[in_cost].sum(), dJ[in_cost][:, free].sum(axis=0), g[keep], dg[keep][:, free]
+
     x_lo, x_hi = bounds(st)
-    prob = BatchedProblem(evaluate, len(free), lo[keep], hi[keep], x_lo=x_lo[free], x_hi=x_hi[free])
+    prob = BatchedProblem(evaluate, len(free), lo[keep], hi[keep], x_lo=x_lo[free], x_hi=x_hi[free], jacobian=jacobian)
     result = prob.solve(x[free], solver)
     x_new = x.copy()
     x_new[free] = result.GetSolution(prob.x)

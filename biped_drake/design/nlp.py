@@ -1,8 +1,9 @@
-"""A MathematicalProgram over a batched vector function, gradients by forward differences.
+"""A MathematicalProgram over a batched vector function, its gradients exact or by forward differences.
 
 The step model evaluates many states at once for the price of one (numpy overhead dominates),
-so the Jacobian of every cost and constraint comes from one batched call at x and at x plus
-each coordinate step. Cost and constraints share that call through a one-entry cache.
+so forward differences take the Jacobian of every cost and constraint from one batched call at x
+and at x plus each coordinate step; given `jacobian`, the program takes exact derivatives from it
+instead (`design.exact`). Cost and constraints share that call through a one-entry cache.
 """
 
 from __future__ import annotations
@@ -48,8 +49,12 @@ class BatchedProblem:
         x_hi=None,
         step: float = 1e-6,
         scale=None,
+        jacobian: Callable[[np.ndarray], tuple] | None = None,
     ):
+        """`jacobian(x) -> (cost, dcost/dx (n,), g (m,), dg/dx (m, n))`: exact derivatives, in
+        place of forward differences of `evaluate`."""
         self.evaluate = evaluate
+        self.jacobian = jacobian
         self.n = n
         self.lb, self.ub = np.asarray(lb, float), np.asarray(ub, float)
         self.step = step
@@ -66,7 +71,11 @@ class BatchedProblem:
 
     def _eval(self, x):
         key = x.tobytes()
-        if key != self._key:
+        if key != self._key and self.jacobian is not None:
+            self._value = self.jacobian(x)
+            self.evaluations += 1
+            self._key = key
+        elif key != self._key:
             X = np.vstack([x, x + np.diag(self.step * self.scale)])
             out = self.evaluate(X)
             self.evaluations += 1

@@ -17,6 +17,8 @@ import dataclasses as dc
 import numpy as np
 from pydrake.multibody.tree import RevoluteJoint, WeldJoint
 
+from biped_drake.model.arrays import add_at, einsum, set_at, xp_of
+
 GRAVITY = np.array([0.0, -9.81])
 
 
@@ -34,13 +36,14 @@ class Group:
 
 def _perp(d):
     """d rotated by +90 deg about x: (y, z) -> (-z, y)."""
-    return np.stack([-d[..., 1], d[..., 0]], axis=-1)
+    return xp_of(d).stack([-d[..., 1], d[..., 0]], axis=-1)
 
 
 def rotate(alpha, p):
     """Rotate the fixed 2-vector p by angles alpha (...,) about +x."""
-    c, s = np.cos(alpha), np.sin(alpha)
-    return np.stack([c * p[0] - s * p[1], s * p[0] + c * p[1]], axis=-1)
+    xp = xp_of(alpha)
+    c, s = xp.cos(alpha), xp.sin(alpha)
+    return xp.stack([c * p[0] - s * p[1], s * p[0] + c * p[1]], axis=-1)
 
 
 class PlanarBiped:
@@ -126,7 +129,8 @@ class PlanarBiped:
     # --- kinematics -------------------------------------------------------------------------
     def frames(self, q):
         """(alpha (..., G), origins (..., G, 2), coms (..., G, 2)) for q (..., 9)."""
-        q = np.asarray(q, dtype=float)
+        xp = xp_of(q)
+        q = xp.asarray(q, dtype=float)
         alpha = q @ self.A.T
         origins = [None] * self.G
         coms = [None] * self.G
@@ -136,41 +140,42 @@ class PlanarBiped:
             else:
                 origins[g] = origins[grp.parent] + rotate(alpha[..., grp.parent], grp.offset)
             coms[g] = origins[g] + rotate(alpha[..., g], grp.com)
-        return alpha, np.stack(origins, axis=-2), np.stack(coms, axis=-2)
+        return alpha, xp.stack(origins, axis=-2), xp.stack(coms, axis=-2)
 
     def point_jacobian(self, g: int, point, origins):
         """(..., 2, 9) Jacobian of a point fixed in group g (world position `point` (..., 2))."""
         shape = point.shape[:-1]
-        J = np.zeros(shape + (2, self.nq))
-        J[..., 0, 0] = 1.0
-        J[..., 1, 1] = 1.0
+        J = xp_of(point).zeros(shape + (2, self.nq))
+        J = set_at(J, (..., 0, 0), 1.0)
+        J = set_at(J, (..., 1, 1), 1.0)
         for k in self.path[g]:
             grp = self.groups[k]
             col = grp.sign * _perp(point - origins[..., k, :])
-            J[..., :, grp.q_index] += col
+            J = add_at(J, (..., slice(None), grp.q_index), col)
         return J
 
     def point_bias(self, g: int, point, alpha, origins, v):
         """(..., 2) acceleration of the point at zero joint accelerations (centripetal part)."""
         omega = v @ self.A.T
-        bias = np.zeros(point.shape)
+        bias = 0.0
         path = self.path[g]
         for i, k in enumerate(path):
             end = point if i == len(path) - 1 else origins[..., path[i + 1], :]
-            bias -= (omega[..., k] ** 2)[..., None] * (end - origins[..., k, :])
+            bias = bias - (omega[..., k] ** 2)[..., None] * (end - origins[..., k, :])
         return bias
 
     # --- dynamics ---------------------------------------------------------------------------
     def inverse_dynamics(self, q, v, a):
         """M a + C v - tau_g, shape (..., 9)."""
+        xp = xp_of(q, v, a)
         alpha, origins, coms = self.frames(q)
-        a = np.asarray(a, dtype=float)
-        out = np.zeros(np.broadcast_shapes(np.shape(q), np.shape(a)))
+        a = xp.asarray(a, dtype=float)
+        out = 0.0
         for g, grp in enumerate(self.groups):
             J = self.point_jacobian(g, coms[..., g, :], origins)
-            acc = np.einsum("...ij,...j->...i", J, a) + self.point_bias(g, coms[..., g, :], alpha, origins, v)
-            out += grp.mass * np.einsum("...ji,...j->...i", J, acc - GRAVITY)
-            out += grp.inertia * (a @ self.A[g])[..., None] * self.A[g]
+            acc = einsum("...ij,...j->...i", J, a) + self.point_bias(g, coms[..., g, :], alpha, origins, v)
+            out = out + grp.mass * einsum("...ji,...j->...i", J, acc - GRAVITY)
+            out = out + grp.inertia * (a @ self.A[g])[..., None] * self.A[g]
         return out
 
     def mass_matrix(self, q):
@@ -205,29 +210,32 @@ class PlanarBiped:
     def mass_matrix_rows_and_bias(self, q, v, rows, subtree=None):
         """Rows `rows` of M(q) (..., r, 9) and of h(q, v) (..., r), summing only the bodies those
         joints move (the others have zero Jacobian columns there): equal to the full result's rows."""
-        q = np.asarray(q, dtype=float)
+        xp = xp_of(q, v)
+        q = xp.asarray(q, dtype=float)
         moved, needed = subtree if subtree is not None else self.subtree_rows(rows)
         alpha = q @ self.A.T
-        origins = np.zeros(q.shape[:-1] + (self.G, 2))
+        origins = xp.zeros(q.shape[:-1] + (self.G, 2))
         for g in needed:
             grp = self.groups[g]
-            origins[..., g, :] = (
+            origins = set_at(
+                origins,
+                (..., g, slice(None)),
                 q[..., 0:2]
                 if grp.parent < 0
-                else origins[..., grp.parent, :] + rotate(alpha[..., grp.parent], grp.offset)
+                else origins[..., grp.parent, :] + rotate(alpha[..., grp.parent], grp.offset),
             )
         rows = np.asarray(rows)
-        Mr = np.zeros(q.shape[:-1] + (len(rows), self.nq))
-        hr = np.zeros(q.shape[:-1] + (len(rows),))
+        Mr = 0.0
+        hr = 0.0
         for g in moved:
             grp = self.groups[g]
             com = origins[..., g, :] + rotate(alpha[..., g], grp.com)
             J = self.point_jacobian(g, com, origins)
             Jr = J[..., :, rows]
-            Mr += grp.mass * np.einsum("...ki,...kj->...ij", Jr, J)
-            Mr += grp.inertia * np.outer(self.A[g, rows], self.A[g])
+            Mr = Mr + grp.mass * einsum("...ki,...kj->...ij", Jr, J)
+            Mr = Mr + grp.inertia * np.outer(self.A[g, rows], self.A[g])
             bias = self.point_bias(g, com, alpha, origins, v)
-            hr += grp.mass * np.einsum("...ki,...k->...i", Jr, bias - GRAVITY)
+            hr = hr + grp.mass * einsum("...ki,...k->...i", Jr, bias - GRAVITY)
         return Mr, hr
 
     def com(self, q):

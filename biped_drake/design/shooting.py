@@ -30,6 +30,7 @@ from biped_drake.design.stepmodel import (
     ssp_solution,
     wrench_rows,
 )
+from biped_drake.model.arrays import einsum, is_jax, set_at, solve, trapezoid, xp_of
 from biped_drake.model.motor import smooth_supply_power
 from biped_drake.model.springs import SpringSet
 
@@ -104,7 +105,10 @@ class StepShooting:
         free_activation: bool = False,
         integration_step: float | None = None,
         dsp_samples: int | None = None,
+        exact_steps: dict | None = None,
     ):
+        """`exact_steps`: compiled exact-derivative programs shared by the shootings of one
+        config (an Engine's), keyed by what else a shooting's program depends on."""
         o = config.optimization
         self.config = config
         self.model = StepModel(
@@ -155,6 +159,26 @@ class StepShooting:
         fine = np.flatnonzero(self.t_ssp < 0.1)
         self.ssp_rows = np.unique(np.r_[fine, np.arange(fine[-1], self.n_ssp + 1, stride), self.n_ssp])
         self.ssp_stride = stride
+        self._exact_steps = {} if exact_steps is None else exact_steps
+        self._exact_key = (
+            repr(springs),
+            self.durations,
+            free_rest_angles,
+            free_k_prime,
+            free_activation,
+            h,
+            self.n_dsp,
+        )
+
+    def exact_step(self):
+        """The compiled exact-derivative program of this step (`design.exact.ExactStep`), built on
+        first use of its setup: tracing takes seconds and compiling a minute, which JAX's
+        persistent cache then keeps across processes. Call it with this shooting's CoP margin."""
+        if self._exact_key not in self._exact_steps:
+            from biped_drake.design.exact import ExactStep
+
+            self._exact_steps[self._exact_key] = ExactStep(self)
+        return self._exact_steps[self._exact_key]
 
     # --- parameters ---------------------------------------------------------------------------
     def initial_parameters(self) -> np.ndarray:
@@ -207,7 +231,9 @@ class StepShooting:
 
     # --- the three phases ---------------------------------------------------------------------
     def phases(self, X) -> list[PhaseArrays]:
-        X = np.atleast_2d(X)
+        """The three phases of each parameter row X (B, n), numpy or JAX (`design.exact`)."""
+        X = X if is_jax(X) else np.atleast_2d(X)
+        xp = xp_of(X)
         B = X.shape[0]
         L = self.layout
         sp = self.spring_params(X)
@@ -230,7 +256,7 @@ class StepShooting:
         x0 = np.tile(np.r_[self.q1[6:8], 0.0, 0.0], (len(first), 1))
         Xs = ssp_rollout(m, th[first], thd[first], thdd[first], x0, self.h, sub)
         q, v, a, F, tau = (arr[inverse] for arr in ssp_solution(m, th[first], thd[first], thdd[first], Xs, sub))
-        out.append(PhaseArrays("SSP", self.times["SSP"], q, v, a, F, np.zeros_like(F), tau, SSP_POWERED.copy()))
+        out.append(PhaseArrays("SSP", self.times["SSP"], q, v, a, F, xp.zeros_like(F), tau, SSP_POWERED.copy()))
         # DSP1: left leg active from posture 3 to the t4 state, right leg passive on its foot at +s
         # each DSP depends on its own coefficients, the t4 state and the springs: unique rows again
         ankle1, ankle2 = L.columns(L.dsp1_ankle), L.columns(L.dsp2_ankle)
@@ -282,33 +308,31 @@ class StepShooting:
         m = self.model
         passive = "right" if active == "left" else "left"
         ca, cp = LEG_COLS[active], LEG_COLS[passive]
+        xp = xp_of(th, thd, thdd)
         shape = th.shape[:-1]
-        q = np.zeros(shape + (9,))
-        q[..., ca] = th
-        q[..., BASE] = m.base_from_stance(th, active_y)
-        q[..., cp], reach = m.leg_to_foot(q[..., BASE], passive_y)
+        q = set_at(xp.zeros(shape + (9,)), (..., ca), th)
+        q = set_at(q, (..., BASE), m.base_from_stance(th, active_y))
+        passive_q, reach = m.leg_to_foot(q[..., BASE], passive_y)
+        q = set_at(q, (..., cp), passive_q)
         frames = m.pb.frames(q)
         JA, _ = m.contact_jacobian(q, active, frames)
         JP, _ = m.contact_jacobian(q, passive, frames)
-        v = np.zeros(q.shape)
-        v[..., ca] = thd
-        v = m.solve_unknown(JA, np.zeros(shape + (3,)), v, BASE)
-        v = m.solve_unknown(JP, np.zeros(shape + (3,)), v, cp)
-        a = np.zeros(q.shape)
-        a[..., ca] = thdd
+        v = set_at(xp.zeros(q.shape), (..., ca), thd)
+        v = m.solve_unknown(JA, xp.zeros(shape + (3,)), v, BASE)
+        v = m.solve_unknown(JP, xp.zeros(shape + (3,)), v, cp)
+        a = set_at(xp.zeros(q.shape), (..., ca), thdd)
         a = m.solve_unknown(JA, m.contact_bias(q, v, active, frames), a, BASE)
         a = m.solve_unknown(JP, m.contact_bias(q, v, passive, frames), a, cp)
         r = wrench_rows(m, q, v, a, sp, self.dsp_powered[active])
         if ankle_torque is not None:
-            r[..., cp[2]] -= ankle_torque
-        FP = np.linalg.solve(np.swapaxes(JP[..., :, cp], -1, -2), r[..., cp][..., None])[..., 0]
-        r = r - np.einsum("...ji,...j->...i", JP, FP)
-        FA = np.linalg.solve(np.swapaxes(JA[..., :, BASE], -1, -2), r[..., BASE][..., None])[..., 0]
-        r = r - np.einsum("...ji,...j->...i", JA, FA)
-        tau = r[..., 3:]
-        tau[..., cp - 3] = 0.0  # zero by construction (solved above); keep exact zeros
+            r = set_at(r, (..., cp[2]), r[..., cp[2]] - ankle_torque)
+        FP = solve(xp.swapaxes(JP[..., :, cp], -1, -2), r[..., cp][..., None])[..., 0]
+        r = r - einsum("...ji,...j->...i", JP, FP)
+        FA = solve(xp.swapaxes(JA[..., :, BASE], -1, -2), r[..., BASE][..., None])[..., 0]
+        r = r - einsum("...ji,...j->...i", JA, FA)
+        tau = set_at(r[..., 3:], (..., cp - 3), 0.0)  # zero by construction (solved above); keep exact zeros
         if ankle_torque is not None:
-            tau[..., cp[2] - 3] = ankle_torque
+            tau = set_at(tau, (..., cp[2] - 3), ankle_torque)
         fl, fr = (FA, FP) if active == "left" else (FP, FA)
         return q, v, a, fl, fr, tau, reach
 
@@ -322,20 +346,21 @@ class StepShooting:
         if self.cost == "electrical":
             w = ph.v[..., 3:][..., ph.powered]
             delivered = ph.tau[..., ph.powered] - self.back_emf_damping * w
-            return np.sum(smooth_supply_power(delivered, w, self.config.motor), axis=-1)
+            return xp_of(w).sum(smooth_supply_power(delivered, w, self.config.motor), axis=-1)
         if self.cost == "powered_torque_squared":  # the same motion, springs removed, every driver on
             unpowered = (~ph.powered).astype(float)
             tau = ph.tau - ph.spring_tau + self.added_powered_damping * ph.v[..., 3:] * unpowered
-            return np.sum(tau**2, axis=-1)
-        return np.sum(ph.tau[..., ph.powered] ** 2, axis=-1)
+            return xp_of(tau).sum(tau**2, axis=-1)
+        return xp_of(ph.tau).sum(ph.tau[..., ph.powered] ** 2, axis=-1)
 
     def outputs(self, X, *, enforce_zmp: bool = True):
         """(J (B,), constraints g (B, m), lower (m,), upper (m,), names) for parameters X (B, n)."""
         return self.constraints_from_phases(self.phases(X), enforce_zmp=enforce_zmp)
 
     def constraints_from_phases(self, phases, *, enforce_zmp: bool = True):
+        xp = xp_of(phases[0].q)
         B = phases[0].q.shape[0]
-        J = np.zeros(B)
+        J = 0.0
         g, lo, names = [], [], []
 
         up = []
@@ -348,23 +373,23 @@ class StepShooting:
             names.extend([name] * values.shape[1])
 
         for ph in phases:
-            J += _trapezoid(self.cost_rate(ph), ph.time)
+            J += trapezoid(self.cost_rate(ph), ph.time)
             k = self.ssp_rows if ph.name == "SSP" else slice(None)
-            add(f"{ph.name}: torque limit", self.effort - np.abs(ph.tau[:, k][..., ph.powered]), 0.0)
+            add(f"{ph.name}: torque limit", self.effort - xp.abs(ph.tau[:, k][..., ph.powered]), 0.0)
             for leg, f in (("left", ph.f_left), ("right", ph.f_right)):
                 if ph.name == "SSP" and leg == "right":
                     continue
                 f = f[:, k]
                 t = ph.time[k]
                 add(f"{ph.name}: {leg} normal force", f[..., 2] - self.min_fz, 0.0)
-                add(f"{ph.name}: {leg} friction", 0.95 * self.mu * f[..., 2] - np.abs(f[..., 1]), 0.0)
+                add(f"{ph.name}: {leg} friction", 0.95 * self.mu * f[..., 2] - xp.abs(f[..., 1]), 0.0)
                 if ph.name == "SSP" or self.zmp_rule == "per_foot":
                     # CoP inside the sole, as a wrench inequality: |m_x - h f_y| <= (L/2) f_z (N*m)
-                    margin = (self.model.foot_half - self.zmp_margin) * f[..., 2] - np.abs(
+                    margin = (self.model.foot_half - self.zmp_margin) * f[..., 2] - xp.abs(
                         f[..., 0] - self.model.ankle_z * f[..., 1]
                     )
                     if ph.name == "SSP":
-                        margin = np.where(t[None, :] < self.window, 1.0, margin)
+                        margin = xp.where(t[None, :] < self.window, 1.0, margin)
                     add(f"{ph.name}: {leg} centre of pressure", margin, 0.0 if enforce_zmp else -np.inf)
             if ph.name != "SSP" and self.zmp_rule == "support_polygon":
                 # ZMP of both feet inside [rear heel, front toe] (the paper's criterion), N*m
@@ -374,12 +399,12 @@ class StepShooting:
                     fz = fz + f[..., 2]
                 lo_y = -self.model.foot_half + self.zmp_margin
                 hi_y = self.spacing + self.model.foot_half - self.zmp_margin
-                margin = np.minimum(moment - lo_y * fz, hi_y * fz - moment)
+                margin = xp.minimum(moment - lo_y * fz, hi_y * fz - moment)
                 add(f"{ph.name}: ZMP in the support polygon", margin, 0.0 if enforce_zmp else -np.inf)
             if ph.reach is not None:
                 add(f"{ph.name}: passive leg reach", 0.995 - ph.reach, 0.0)
         ssp = phases[0]
-        end = np.concatenate([ssp.q[:, -1, 6:8] - self.q3[6:8], ssp.v[:, -1, 6:8]], axis=-1)
+        end = xp.concatenate([ssp.q[:, -1, 6:8] - self.q3[6:8], ssp.v[:, -1, 6:8]], axis=-1)
         add("SSP: swing leg at posture 3 (angle, rate)", end, 0.0, 0.0)
         # a motor on through the hand-over keeps its torque continuous at t4 (N*m)
         on = phases[1].powered & phases[2].powered
@@ -389,7 +414,7 @@ class StepShooting:
         s = ssp.time / ssp.time[-1]
         clear = (sole - self.clearance * np.sin(np.pi * s) ** 2)[:, 1:-1]
         add("SSP: swing foot clearance", clear[:, :: max(1, self.ssp_stride // 2)], 0.0)
-        G = np.concatenate(g, axis=1)
+        G = xp.concatenate(g, axis=1)
         lower = np.concatenate(lo)
         upper = np.concatenate(up)
         return J, G, lower, upper, names
@@ -397,7 +422,10 @@ class StepShooting:
 
 def _unique_rows(X, cols):
     """(first, inverse): rows of X that differ in `cols`, and each row's index among them
-    (a phase that depends only on `cols` is computed once per distinct row)."""
+    (a phase that depends only on `cols` is computed once per distinct row; every row of a
+    JAX array, whose values are not known while it is traced)."""
+    if is_jax(X):
+        return np.arange(X.shape[0]), np.arange(X.shape[0])
     _, first, inverse = np.unique(X[:, cols], axis=0, return_index=True, return_inverse=True)
     return first, inverse.ravel()
 
@@ -415,8 +443,3 @@ def ssp_grid(duration: float, h_max: float, h0: float = 5e-4, growth: float = 1.
     n = max(1, int(math.ceil(rest / h_max - 1e-9)))
     steps.extend([rest / n] * n)
     return np.concatenate([[0.0], np.cumsum(steps)])
-
-
-def _trapezoid(e, t):
-    dt = np.diff(t)
-    return np.sum(0.5 * (e[..., 1:] + e[..., :-1]) * dt, axis=-1)

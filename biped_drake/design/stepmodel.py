@@ -22,6 +22,7 @@ import numpy as np
 from biped_drake.config import PITCH_JOINTS
 from biped_drake.design import swing_kernel
 from biped_drake.design.planar import PlanarBiped, rotate
+from biped_drake.model.arrays import einsum, is_jax, set_at, solve, xp_of
 
 KIND = {0: "hip_pitch", 1: "knee", 2: "ankle_pitch"}  # joint column within a leg
 KIND_INDEX = np.array([PITCH_JOINTS.index(KIND[i % 3]) for i in range(6)])  # -> index in PITCH_JOINTS
@@ -50,8 +51,9 @@ def poly_basis(s):
 
 def poly_eval(basis, p0, v0, p1, v1, c, T):
     """theta, theta_dot, theta_ddot (B, n, J) from boundary values (B, J) and c (B, J, 4)."""
-    coef = np.concatenate([p0[..., None], (v0 * T)[..., None], p1[..., None], (v1 * T)[..., None], c], axis=-1)
-    out = np.einsum("dnk,bjk->dbnj", basis, coef)
+    xp = xp_of(p0, v0, p1, v1, c)
+    coef = xp.concatenate([p0[..., None], (v0 * T)[..., None], p1[..., None], (v1 * T)[..., None], c], axis=-1)
+    out = xp.einsum("dnk,bjk->dbnj", basis, coef)
     return out[0], out[1] / T, out[2] / T**2
 
 
@@ -75,7 +77,7 @@ class SpringParams:
 
         tau = per_joint(self.k) * (theta - per_joint(self.rest))
         side = per_joint(self.side)
-        engaged = np.maximum(0.0, side * (theta - per_joint(self.activation)))
+        engaged = xp_of(theta, self.k).maximum(0.0, side * (theta - per_joint(self.activation)))
         return tau + per_joint(self.k_prime) * side * engaged
 
     def rows(self, index) -> "SpringParams":
@@ -141,28 +143,30 @@ class StepModel:
         ankle_rel = rotate(at, self.knee_offset) + rotate(ash, self.ankle_offset)
         y = foot_y - ankle_rel[..., 0]
         z = self.ankle_z - ankle_rel[..., 1]
-        return np.stack([y, z, phi], axis=-1)
+        return xp_of(leg_angles).stack([y, z, phi], axis=-1)
 
     def leg_to_foot(self, base, foot_y):
         """Hip, knee, ankle angles of a leg whose flat foot's ankle is at (foot_y, ankle height)
         (knee bent forward); also the reach ratio |hip-ankle| / (l1 + l2)."""
-        d = np.stack([foot_y - base[..., 0], self.ankle_z - base[..., 1]], axis=-1)
-        D = np.linalg.norm(d, axis=-1)
+        xp = xp_of(base)
+        d = xp.stack([foot_y - base[..., 0], self.ankle_z - base[..., 1]], axis=-1)
+        D = xp.linalg.norm(d, axis=-1)
         reach = D / (self.l1 + self.l2)
-        Dc = np.minimum(D, 0.999999 * (self.l1 + self.l2))
-        beta = np.arctan2(d[..., 0], -d[..., 1])
-        g1 = np.arccos(np.clip((self.l1**2 + Dc**2 - self.l2**2) / (2 * self.l1 * Dc), -1, 1))
-        g2 = np.arccos(np.clip((self.l2**2 + Dc**2 - self.l1**2) / (2 * self.l2 * Dc), -1, 1))
+        Dc = xp.minimum(D, 0.999999 * (self.l1 + self.l2))
+        beta = xp.arctan2(d[..., 0], -d[..., 1])
+        g1 = xp.arccos(xp.clip((self.l1**2 + Dc**2 - self.l2**2) / (2 * self.l1 * Dc), -1, 1))
+        g2 = xp.arccos(xp.clip((self.l2**2 + Dc**2 - self.l1**2) / (2 * self.l2 * Dc), -1, 1))
         at, ash = beta + g1, beta - g2
-        return np.stack([at - base[..., 2], at - ash, -ash], axis=-1), reach
+        return xp.stack([at - base[..., 2], at - ash, -ash], axis=-1), reach
 
     def contact_jacobian(self, q, leg, frames=None):
         """(..., 3, 9) rows (foot pitch rate, ankle y, z velocity) and (..., 3) bias term."""
         alpha, origins, _ = frames if frames is not None else self.pb.frames(q)
         g = self.foot[leg]
         p = origins[..., g, :]
-        J = np.concatenate(
-            [np.broadcast_to(self.pb.A[g], q.shape)[..., None, :], self.pb.point_jacobian(g, p, origins)], axis=-2
+        xp = xp_of(q)
+        J = xp.concatenate(
+            [xp.broadcast_to(self.pb.A[g], q.shape)[..., None, :], self.pb.point_jacobian(g, p, origins)], axis=-2
         )
         return J, p
 
@@ -171,15 +175,14 @@ class StepModel:
         g = self.foot[leg]
         p = origins[..., g, :]
         b = self.pb.point_bias(g, p, alpha, origins, v)
-        return np.concatenate([np.zeros(b.shape[:-1] + (1,)), b], axis=-1)
+        xp = xp_of(b)
+        return xp.concatenate([xp.zeros(b.shape[:-1] + (1,)), b], axis=-1)
 
     def solve_unknown(self, J, rhs_bias, x, cols):
         """x with x[cols] set so that J x + rhs_bias = 0 (J square in cols), batched."""
-        x = x.copy()
-        x[..., cols] = 0.0
-        r = np.einsum("...ij,...j->...i", J, x) + rhs_bias
-        x[..., cols] = -np.linalg.solve(J[..., cols], r[..., None])[..., 0]
-        return x
+        x = set_at(x.copy(), (..., cols), 0.0)
+        r = einsum("...ij,...j->...i", J, x) + rhs_bias
+        return set_at(x, (..., cols), -solve(J[..., cols], r[..., None])[..., 0])
 
     # dynamics --------------------------------------------------------------------------------
     def joint_torque(self, q, v, springs: SpringParams, powered):
@@ -192,21 +195,22 @@ class StepModel:
 def ssp_state(model: StepModel, th_a, thd_a, x, stance_y=0.0):
     """Full (q, v, frames) in SSP from the left (stance) leg's angles/rates and the swing state
     x = (right hip, right knee, their rates), the right foot kept level."""
+    xp = xp_of(th_a, thd_a, x)
     shape = x.shape[:-1]
-    q = np.zeros(shape + (9,))
-    q[..., 3:6] = th_a
-    q[..., 6:8] = x[..., 0:2]
+    q = xp.zeros(shape + (9,))
+    q = set_at(q, (..., slice(3, 6)), th_a)
+    q = set_at(q, (..., slice(6, 8)), x[..., 0:2])
     base = model.base_from_stance(th_a, stance_y)
-    q[..., 0:3] = base
-    q[..., 8] = -(base[..., 2] + q[..., 6] - q[..., 7])
+    q = set_at(q, (..., slice(0, 3)), base)
+    q = set_at(q, (..., 8), -(base[..., 2] + q[..., 6] - q[..., 7]))
     frames = model.pb.frames(q)
-    v = np.zeros(shape + (9,))
-    v[..., 3:6] = thd_a
-    v[..., 6:8] = x[..., 2:4]
+    v = xp.zeros(shape + (9,))
+    v = set_at(v, (..., slice(3, 6)), thd_a)
+    v = set_at(v, (..., slice(6, 8)), x[..., 2:4])
     phid = -(thd_a[..., 0] - thd_a[..., 1] + thd_a[..., 2])
-    v[..., 8] = -(phid + v[..., 6] - v[..., 7])
+    v = set_at(v, (..., 8), -(phid + v[..., 6] - v[..., 7]))
     J, _ = model.contact_jacobian(q, "left", frames)
-    v = model.solve_unknown(J, np.zeros(shape + (3,)), v, BASE)
+    v = model.solve_unknown(J, xp.zeros(shape + (3,)), v, BASE)
     return q, v, frames, J
 
 
@@ -216,15 +220,14 @@ BASE = np.array([0, 1, 2])
 def stance_motion(model: StepModel, th_a, thd_a, thdd_a):
     """Pelvis and stance-leg q, v, a (..., 6) in SSP: fixed by the stance leg alone (the stance
     foot is flat and still), whatever the swing leg does."""
-    q, v, frames, J = ssp_state(model, th_a, thd_a, np.zeros(th_a.shape[:-1] + (4,)))
+    q, v, frames, J = ssp_state(model, th_a, thd_a, xp_of(th_a).zeros(th_a.shape[:-1] + (4,)))
     return q[..., :6], v[..., :6], _stance_acceleration(model, q, v, frames, J, thdd_a)
 
 
 def _stance_acceleration(model: StepModel, q, v, frames, J, thdd_a):
     """Pelvis and stance-leg accelerations (..., 6): the stance foot's contact rows, which do not
     involve the swing leg."""
-    a = np.zeros(q.shape)
-    a[..., 3:6] = thdd_a
+    a = set_at(xp_of(q, thdd_a).zeros(q.shape), (..., slice(3, 6)), thdd_a)
     return model.solve_unknown(J, model.contact_bias(q, v, "left", frames), a, BASE)[..., :6]
 
 
@@ -240,21 +243,16 @@ SWING_DIRECTIONS[7, 1], SWING_DIRECTIONS[8, 1] = 1.0, 1.0
 def swing_derivative(model: StepModel, qs, vs, as_, x, springs: SpringParams, subtree=None):
     """d/dt of the swing state x = (hip, knee, rates) (..., 4): eq. (2)'s swing hip and knee rows
     with zero motor torque, given the pelvis/stance motion qs, vs, as_ (..., 6)."""
-    shape = x.shape[:-1]
-    q = np.zeros(shape + (9,))
-    v = np.zeros(shape + (9,))
-    a = np.zeros(shape + (9,))
-    q[..., :6], v[..., :6], a[..., :6] = qs, vs, as_
-    q[..., 6:8], v[..., 6:8] = x[..., 0:2], x[..., 2:4]
-    q[..., 8] = -(qs[..., 2] + x[..., 0] - x[..., 1])
-    v[..., 8] = -(vs[..., 2] + x[..., 2] - x[..., 3])
-    a[..., 8] = -as_[..., 2]
+    xp = xp_of(qs, vs, as_, x)
+    q = xp.concatenate([qs, x[..., 0:2], -(qs[..., 2] + x[..., 0] - x[..., 1])[..., None]], axis=-1)
+    v = xp.concatenate([vs, x[..., 2:4], -(vs[..., 2] + x[..., 2] - x[..., 3])[..., None]], axis=-1)
+    a = xp.concatenate([as_, xp.zeros(as_.shape[:-1] + (2,)), -as_[..., 2:3]], axis=-1)
     Mr, hr = model.pb.mass_matrix_rows_and_bias(q, v, SWING_ROWS, subtree)
     tau_j = model.joint_torque(q, v, springs, SSP_POWERED)[..., 3:5]
     lhs = Mr @ SWING_DIRECTIONS
-    rhs = -(np.einsum("...ij,...j->...i", Mr, a) + hr + tau_j)
-    w = np.linalg.solve(lhs, rhs[..., None])[..., 0]
-    return np.concatenate([x[..., 2:4], w], axis=-1)
+    rhs = -(einsum("...ij,...j->...i", Mr, a) + hr + tau_j)
+    w = solve(lhs, rhs[..., None])[..., 0]
+    return xp.concatenate([x[..., 2:4], w], axis=-1)
 
 
 def ssp_rollout(model: StepModel, th_a, thd_a, thdd_a, x0, h, springs: SpringParams):
@@ -268,17 +266,53 @@ def ssp_rollout(model: StepModel, th_a, thd_a, thdd_a, x0, h, springs: SpringPar
     if model.swing_tables is None:
         model.swing_tables = swing_kernel.SwingTables(model.pb, SWING_ROWS)
     qs, vs, as_ = stance_motion(model, th_a, thd_a, thdd_a)
+    if is_jax(qs):
+        return _traced_rollout(model, qs, vs, as_, x0, h, springs)
     spring = swing_kernel.spring_rows(springs, KIND_INDEX[3], KIND_INDEX[4])
     assert not SSP_POWERED[3:5].any(), "the kernel damps the swing hip and knee as unpowered joints"
     return swing_kernel.rollout(model.swing_tables, qs, vs, as_, x0, h, spring, model.b_off)
+
+
+def _traced_rollout(model, qs, vs, as_, x0, h, springs):
+    """X (B, N+1, 4), as `swing_kernel.rollout`: x_{k+1} = x_k + dx, (I - h/2 A) dx = h/2 (f_k + f_{k+1}(x_k)),
+    A = df/dx at (t_{k+1}, x_k). Its first two rows are (0 0 1 0), (0 0 0 1) (f = (rates, w)), so
+    dx[:2] = h/2 (rhs[:2] + dx[2:]) leaves a 2x2 system in dx[2:]."""
+    import jax
+    import jax.numpy as jnp
+
+    B = qs.shape[0]
+    eye = jnp.eye(4)
+    time_major = [jnp.swapaxes(a, 0, 1) for a in (qs, vs, as_)]  # (N+1, B, 6)
+    now = [a[:-1] for a in time_major]
+    nxt = [a[1:] for a in time_major]
+
+    def step(x, inputs):
+        hk, (qs0, vs0, as0), (qs1, vs1, as1) = inputs
+
+        def f_next(y):
+            return swing_derivative(model, qs1, vs1, as1, y, springs)
+
+        c = 0.5 * hk
+        rhs = c * (swing_derivative(model, qs0, vs0, as0, x, springs) + f_next(x))
+        A = jnp.stack([jax.jvp(f_next, (x,), (jnp.broadcast_to(eye[i], (B, 4)),))[1][..., 2:] for i in range(4)], -1)
+        # rows 2, 3 of (I - c A) dx = rhs with dx[:2] = rhs[:2] + c dx[2:]
+        lhs = jnp.eye(2) - c * (A[..., 2:] + c * A[..., :2])
+        right = rhs[..., 2:] + c * jnp.einsum("...ij,...j->...i", A[..., :2], rhs[..., :2])
+        d_rates = solve(lhs, right[..., None])[..., 0]
+        x_new = x + jnp.concatenate([rhs[..., :2] + c * d_rates, d_rates], axis=-1)
+        return x_new, x_new
+
+    x0 = jnp.asarray(x0, dtype=float)
+    _, xs = jax.lax.scan(step, x0, (jnp.asarray(h, dtype=float), now, nxt))
+    return jnp.concatenate([x0[:, None], jnp.swapaxes(xs, 0, 1)], axis=1)
 
 
 def wrench_rows(model: StepModel, q, v, a, springs: SpringParams, powered):
     """Generalized force eq. (2) needs before motors and ground: ID + springs + damping
     (`powered` (6,) bool: the joints whose drivers are on)."""
     r = model.pb.inverse_dynamics(q, v, a)
-    r[..., 3:] += model.joint_torque(q, v, springs, powered)
-    return r
+    xp = xp_of(r)
+    return xp.concatenate([r[..., :3], r[..., 3:] + model.joint_torque(q, v, springs, powered)], axis=-1)
 
 
 def ssp_solution(model: StepModel, th_a, thd_a, thdd_a, X, springs: SpringParams):
@@ -286,14 +320,13 @@ def ssp_solution(model: StepModel, th_a, thd_a, thdd_a, X, springs: SpringParams
 
     The base rows give the stance wrench (eq. 9); the joint rows what the motors supply; the
     swing hip and knee rows are zero by construction (checked by the evaluator)."""
+    xp = xp_of(th_a, X)
     q, v, frames, J = ssp_state(model, th_a, thd_a, X)
     as_ = _stance_acceleration(model, q, v, frames, J, thdd_a)
     w = swing_derivative(model, q[..., :6], v[..., :6], as_, X, springs)[..., 2:4]
-    a = np.zeros(q.shape)
-    a[..., :6] = as_
-    a[..., 8] = -as_[..., 2]
-    a += np.einsum("ij,...j->...i", SWING_DIRECTIONS, w)
+    a = xp.concatenate([as_, xp.zeros(as_.shape[:-1] + (2,)), -as_[..., 2:3]], axis=-1)
+    a = a + xp.einsum("ij,...j->...i", SWING_DIRECTIONS, w)
     r = wrench_rows(model, q, v, a, springs, SSP_POWERED)
-    F = np.linalg.solve(np.swapaxes(J[..., :, BASE], -1, -2), r[..., BASE][..., None])[..., 0]
-    tau = r[..., 3:] - np.einsum("...ji,...j->...i", J[..., :, 3:], F)
+    F = solve(xp.swapaxes(J[..., :, BASE], -1, -2), r[..., BASE][..., None])[..., 0]
+    tau = r[..., 3:] - einsum("...ji,...j->...i", J[..., :, 3:], F)
     return q, v, a, F, tau

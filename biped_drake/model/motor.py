@@ -40,6 +40,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, Value
 from pydrake.systems.primitives import MatrixGain, Multiplexer, SymbolicVectorSystem
 
 from biped_drake.config import driver_damping_gain
+from biped_drake.model.arrays import xp_of
 from biped_drake.model.elementwise import NUMPY, SYMBOLIC
 
 DRIVES = ("pwm", "pwm_regenerative", "linear")
@@ -160,17 +161,18 @@ def smooth_supply_power(tau, w, motor, *, smoothing_W: float = 1e-3):
     """Supply power (W) of `drive_quantities` made smooth for a gradient-based optimizer: the gear's
     direction blended by tanh(tau w / smoothing_W), and max(V i, 0) of the pwm drive and |i| of
     the linear one by a softplus / hypot of that scale. Equal to it within about smoothing_W."""
+    xp = xp_of(tau, w)
     kN = motor.torque_constant_Nm_per_A * motor.gear_ratio
     eta = motor.gearbox_efficiency
-    s = 0.5 * (1.0 + np.tanh(tau * w / smoothing_W))
+    s = 0.5 * (1.0 + xp.tanh(tau * w / smoothing_W))
     current = tau * (s / (kN * eta) + (1.0 - s) * eta / kN)
     p = (current * motor.winding_resistance_ohm + kN * w) * current
     if motor.drive == "pwm_regenerative":
         return p
     if motor.drive == "pwm":
-        return smoothing_W * np.logaddexp(0.0, p / smoothing_W)
+        return smoothing_W * xp.logaddexp(0.0, p / smoothing_W)
     i_scale = smoothing_W / motor.supply_voltage_V
-    return motor.supply_voltage_V * np.sqrt(current**2 + i_scale**2)
+    return motor.supply_voltage_V * xp.sqrt(current**2 + i_scale**2)
 
 
 @dc.dataclass

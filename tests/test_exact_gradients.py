@@ -1,0 +1,68 @@
+"""Exact gradients (design.exact): the traced model's values are the batched numpy model's, and its
+forward-mode Jacobian matches central differences of the numpy model, row by named row."""
+
+import numpy as np
+import pytest
+
+from biped_drake.design.engine import PHASES, Engine, load_warm_start
+
+WARM = "configs/warm_starts/paper_linear.yaml"
+
+
+@pytest.fixture(scope="module")
+def step(config):
+    from pathlib import Path
+
+    eng = Engine(config)
+    ws = load_warm_start(Path(__file__).resolve().parent.parent / WARM)
+    st = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
+    rng = np.random.default_rng(5)
+    x = np.asarray(ws["parameters"], float)
+    return st, x + 0.01 * rng.standard_normal(x.size)  # off the optimum: no constraint sits on its bound
+
+
+def test_exact_values_equal_the_batched_model(step):
+    """J per phase and every constraint from the JAX trace (its swing rollout a lax.scan, the
+    numpy path's a numba kernel) against the numpy model, within 1e-11 of each row's scale
+    (measured: 1e-13)."""
+    st, x = step
+    J, G, _, _, names = st.outputs(x[None])
+    J_phases, g, _, _ = st.exact_step()(x)
+    assert abs(J_phases.sum() - J[0]) <= 1e-11 * J[0], f"J: exact {J_phases.sum()} against numpy {J[0]}"
+    err = np.abs(g - G[0]) / (1.0 + np.abs(G[0]))
+    i = int(np.argmax(err))
+    assert err[i] < 1e-11, f"constraint '{names[i]}' (row {i}): exact {g[i]} against numpy {G[0, i]}"
+
+
+def test_exact_jacobian_matches_central_differences(step):
+    """dJ/dx and dg/dx against central differences (step 1e-5) of the numpy model, within 1e-7
+    of each row's scale: measured 9e-9 at step 1e-5 and 9e-7 at 1e-4, the h^2 of their truncation
+    error; a wrong chain rule is off by O(1)."""
+    st, x = step
+    n = x.size
+    h = 1e-5
+    X = np.vstack([x + h * np.eye(n), x - h * np.eye(n)])
+    J, G, _, _, names = st.outputs(X)
+    dJ_cd = (J[:n] - J[n:]) / (2 * h)
+    dG_cd = ((G[:n] - G[n:]) / (2 * h)).T
+    _, _, dJ, dG = st.exact_step()(x)
+    scale = 1.0 + np.max(np.abs(dJ_cd))
+    err_J = np.abs(dJ.sum(axis=0) - dJ_cd) / scale
+    j = int(np.argmax(err_J))
+    assert err_J[j] < 1e-7, f"dJ/dx[{j}]: exact {dJ.sum(axis=0)[j]} against central {dJ_cd[j]}"
+    err = np.abs(dG - dG_cd) / (1.0 + np.max(np.abs(dG_cd), axis=1, keepdims=True))
+    i, k = np.unravel_index(int(np.argmax(err)), err.shape)
+    assert err[i, k] < 1e-7, (
+        f"d '{names[i]}' (row {i}) / dx[{k}]: exact {dG[i, k]} against central {dG_cd[i, k]} ({err[i, k]:.1e})"
+    )
+
+
+def test_cost_per_phase_is_named(step):
+    """The exact program's J comes per phase, in the order the optimizer's cost_phases names."""
+    st, x = step
+    J_phases, _, _, _ = st.exact_step()(x)
+    phases = st.phases(x[None])
+    for name, value, ph in zip(PHASES, J_phases, phases):
+        e = st.cost_rate(ph)[0]
+        ref = float(np.sum(0.5 * (e[1:] + e[:-1]) * np.diff(ph.time)))
+        assert ph.name == name and abs(value - ref) <= 1e-9 * (1 + ref), f"{name}: exact {value} against {ref}"
