@@ -30,7 +30,7 @@ from biped_drake.design.stepmodel import (
     ssp_solution,
     wrench_rows,
 )
-from biped_drake.model.arrays import einsum, is_jax, set_at, solve, trapezoid, xp_of
+from biped_drake.model.arrays import einsum, in_chunks, is_jax, set_at, solve, trapezoid, xp_of
 from biped_drake.model.motor import smooth_supply_power
 from biped_drake.model.springs import SpringSet
 
@@ -255,7 +255,10 @@ class StepShooting:
         sub = sp.rows(first)
         x0 = np.tile(np.r_[self.q1[6:8], 0.0, 0.0], (len(first), 1))
         Xs = ssp_rollout(m, th[first], thd[first], thdd[first], x0, self.h, sub)
-        q, v, a, F, tau = (arr[inverse] for arr in ssp_solution(m, th[first], thd[first], thdd[first], Xs, sub))
+        solution = in_chunks(
+            lambda th, thd, thdd, Xs: ssp_solution(m, th, thd, thdd, Xs, sub), (th[first], thd[first], thdd[first], Xs)
+        )
+        q, v, a, F, tau = (arr[inverse] for arr in solution)
         out.append(PhaseArrays("SSP", self.times["SSP"], q, v, a, F, xp.zeros_like(F), tau, SSP_POWERED.copy()))
         # DSP1: left leg active from posture 3 to the t4 state, right leg passive on its foot at +s
         # each DSP depends on its own coefficients, the t4 state and the springs: unique rows again
@@ -304,7 +307,15 @@ class StepShooting:
 
     def _dsp(self, th, thd, thdd, active, active_y, passive_y, sp, ankle_torque=None):
         """Gamma_DSP and eqs. (7), (9): both feet flat and still, the passive joints torque-free
-        but for `ankle_torque` (B, n) at the passive ankle pitch when its motor is on."""
+        but for `ankle_torque` (B, n) at the passive ankle pitch when its motor is on. Every grid
+        point on its own (in chunks of points when traced: `model.arrays.in_chunks`)."""
+
+        def points(th, thd, thdd, ankle_torque):
+            return self._dsp_points(th, thd, thdd, active, active_y, passive_y, sp, ankle_torque)
+
+        return in_chunks(points, (th, thd, thdd, ankle_torque))
+
+    def _dsp_points(self, th, thd, thdd, active, active_y, passive_y, sp, ankle_torque=None):
         m = self.model
         passive = "right" if active == "left" else "left"
         ca, cp = LEG_COLS[active], LEG_COLS[passive]

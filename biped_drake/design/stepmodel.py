@@ -273,38 +273,91 @@ def ssp_rollout(model: StepModel, th_a, thd_a, thdd_a, x0, h, springs: SpringPar
     return swing_kernel.rollout(model.swing_tables, qs, vs, as_, x0, h, spring, model.b_off)
 
 
-def _traced_rollout(model, qs, vs, as_, x0, h, springs):
-    """X (B, N+1, 4), as `swing_kernel.rollout`: x_{k+1} = x_k + dx, (I - h/2 A) dx = h/2 (f_k + f_{k+1}(x_k)),
-    A = df/dx at (t_{k+1}, x_k). Its first two rows are (0 0 1 0), (0 0 0 1) (f = (rates, w)), so
-    dx[:2] = h/2 (rhs[:2] + dx[2:]) leaves a 2x2 system in dx[2:]."""
+def _trapezoid_step(model, x, u0, u1, hk, springs):
+    """One step of the rollout's scheme, x (..., 4) -> x_{k+1}, with u = (qs, vs, as_) (..., 18) at
+    t_k and t_{k+1} and hk (...,): x_{k+1} = x_k + dx, (I - h/2 A) dx = h/2 (f_k + f_{k+1}(x_k)),
+    A = df/dx at (t_{k+1}, x_k). A's first two rows are (0 0 1 0), (0 0 0 1) (f = (rates, w)), so
+    dx[:2] = rhs[:2] + h/2 dx[2:] leaves a 2x2 system in dx[2:]."""
     import jax
     import jax.numpy as jnp
 
-    B = qs.shape[0]
+    def f(y, u):
+        return swing_derivative(model, u[..., 0:6], u[..., 6:12], u[..., 12:18], y, springs)
+
+    c = 0.5 * hk[..., None]
+    rhs = c * (f(x, u0) + f(x, u1))
     eye = jnp.eye(4)
-    time_major = [jnp.swapaxes(a, 0, 1) for a in (qs, vs, as_)]  # (N+1, B, 6)
-    now = [a[:-1] for a in time_major]
-    nxt = [a[1:] for a in time_major]
+    A = jnp.stack(
+        [jax.jvp(lambda y: f(y, u1), (x,), (jnp.broadcast_to(eye[i], x.shape),))[1][..., 2:] for i in range(4)], -1
+    )
+    cc = c[..., None]
+    lhs = jnp.eye(2) - cc * (A[..., 2:] + cc * A[..., :2])
+    right = rhs[..., 2:] + c * einsum("...ij,...j->...i", A[..., :2], rhs[..., :2])
+    d_rates = solve(lhs, right[..., None])[..., 0]
+    return x + jnp.concatenate([rhs[..., :2] + c * d_rates, d_rates], axis=-1)
 
-    def step(x, inputs):
-        hk, (qs0, vs0, as0), (qs1, vs1, as1) = inputs
 
-        def f_next(y):
-            return swing_derivative(model, qs1, vs1, as1, y, springs)
+def _traced_rollout(model, qs, vs, as_, x0, h, springs):
+    """X (B, N+1, 4), as `swing_kernel.rollout`, for JAX: the primal a `lax.scan` of
+    `_trapezoid_step`; its forward-mode derivative by a custom rule, dX_{k+1} = Phi_x dX_k + c_k,
+    with Phi_x (4 x 4) and c_k (the step's response to its inputs' tangents) computed for every
+    step at once from the primal X, and only that small linear recursion sequential (tangents
+    carried through the scan itself cost a step's whole Jacobian per step: measured 40 ms)."""
+    import jax
+    import jax.numpy as jnp
 
-        c = 0.5 * hk
-        rhs = c * (swing_derivative(model, qs0, vs0, as0, x, springs) + f_next(x))
-        A = jnp.stack([jax.jvp(f_next, (x,), (jnp.broadcast_to(eye[i], (B, 4)),))[1][..., 2:] for i in range(4)], -1)
-        # rows 2, 3 of (I - c A) dx = rhs with dx[:2] = rhs[:2] + c dx[2:]
-        lhs = jnp.eye(2) - c * (A[..., 2:] + c * A[..., :2])
-        right = rhs[..., 2:] + c * jnp.einsum("...ij,...j->...i", A[..., :2], rhs[..., :2])
-        d_rates = solve(lhs, right[..., None])[..., 0]
-        x_new = x + jnp.concatenate([rhs[..., :2] + c * d_rates, d_rates], axis=-1)
-        return x_new, x_new
-
+    side = springs.side
     x0 = jnp.asarray(x0, dtype=float)
-    _, xs = jax.lax.scan(step, x0, (jnp.asarray(h, dtype=float), now, nxt))
-    return jnp.concatenate([x0[:, None], jnp.swapaxes(xs, 0, 1)], axis=1)
+    h = jnp.asarray(h, dtype=float)
+
+    def params(k, rest, k_prime, activation):
+        return SpringParams(k, rest, k_prime, activation, side)
+
+    def step_all(x, U, k, rest, k_prime, activation):
+        """Every step at once: x (B, N, 4) the states at t_k, U (B, N+1, 18)."""
+        sp = params(k, rest, k_prime, activation)  # (B, 3) each: SpringParams broadcasts over steps
+        return _trapezoid_step(model, x, U[:, :-1], U[:, 1:], h, sp)
+
+    @jax.custom_jvp
+    def rollout(U, k, rest, k_prime, activation):
+        sp = params(k, rest, k_prime, activation)
+
+        def step(x, inputs):
+            hk, u0, u1 = inputs
+            x_new = _trapezoid_step(model, x, u0, u1, jnp.broadcast_to(hk, x.shape[:-1]), sp)
+            return x_new, x_new
+
+        Ut = jnp.swapaxes(U, 0, 1)
+        _, xs = jax.lax.scan(step, x0, (h, Ut[:-1], Ut[1:]))
+        return jnp.concatenate([x0[:, None], jnp.swapaxes(xs, 0, 1)], axis=1)
+
+    @rollout.defjvp
+    def rollout_jvp(primals, tangents):
+        X = rollout(*primals)
+        U, *spring = primals
+        dU, *d_spring = tangents
+        xk = X[:, :-1]
+        # the step's response to its inputs' tangents, every step at once (dX_k held at zero)
+        _, c = jax.jvp(lambda U_, *s: step_all(xk, U_, *s), (U, *spring), (dU, *d_spring))
+        eye = jnp.eye(4)
+        Phi_x = jnp.stack(
+            [
+                jax.jvp(lambda y: step_all(y, U, *spring), (xk,), (jnp.broadcast_to(eye[i], xk.shape),))[1]
+                for i in range(4)
+            ],
+            -1,
+        )  # (B, N, 4, 4)
+
+        def recur(dx, inputs):
+            P, ck = inputs
+            dx_new = einsum("...ij,...j->...i", P, dx) + ck
+            return dx_new, dx_new
+
+        _, dxs = jax.lax.scan(recur, jnp.zeros_like(x0), (jnp.swapaxes(Phi_x, 0, 1), jnp.swapaxes(c, 0, 1)))
+        return X, jnp.concatenate([jnp.zeros_like(x0)[:, None], jnp.swapaxes(dxs, 0, 1)], axis=1)
+
+    as_float = [jnp.asarray(a, dtype=float) for a in (springs.k, springs.rest, springs.k_prime, springs.activation)]
+    return rollout(jnp.concatenate([qs, vs, as_], axis=-1), *as_float)
 
 
 def wrench_rows(model: StepModel, q, v, a, springs: SpringParams, powered):

@@ -123,3 +123,33 @@ def trapezoid(e, t):
     """The trapezoid rule's integral of e (..., n) over the instants t (n,), along the last axis."""
     dt = np.diff(t)
     return xp_of(e).sum(0.5 * (e[..., 1:] + e[..., :-1]) * dt, axis=-1)
+
+
+def in_chunks(fn, args, *, size: int = 11):
+    """fn(*args) for arrays batched along axis 1 (the grid), each arg (B, n, ...) or None.
+
+    numpy: one call. JAX: `lax.map` over chunks of `size` grid points (the last chunk padded by
+    repeating the last point), so that forward mode's tangents of a chunk stay in cache:
+    measured 96 -> 61 ms for an exact gradient of the step, where every intermediate of the
+    whole grid times 48 tangents went through memory."""
+    if not any(is_jax(a) for a in args if a is not None):
+        return fn(*args)
+    import jax
+    import jax.numpy as jnp
+
+    n = next(a for a in args if a is not None).shape[1]
+    chunks = -(-n // size)
+    pad = chunks * size - n
+
+    def split(a):
+        if a is None:
+            return None
+        a = jnp.concatenate([a, jnp.repeat(a[:, -1:], pad, axis=1)], axis=1) if pad else a
+        return jnp.moveaxis(a.reshape((a.shape[0], chunks, size) + a.shape[2:]), 1, 0)
+
+    def join(a):
+        a = jnp.moveaxis(a, 0, 1)
+        return a.reshape((a.shape[0], chunks * size) + a.shape[3:])[:, :n]
+
+    out = jax.lax.map(lambda chunk: fn(*chunk), tuple(split(a) for a in args))
+    return jax.tree_util.tree_map(join, out)
