@@ -9,7 +9,8 @@ Every result is checked by the independent evaluator. Measured in one process, o
 Each run's wall time is split into the model's value-and-gradient calls and the rest (the solver,
 with Drake's C++ around it). --gradients exact: forward-mode AD (design.exact); its first run
 includes tracing and compiling the program, or loading it from JAX's persistent cache.
-Usage: python benchmarks/optimize.py [--repeats 3] [--gradients forward_difference|exact] [--warm-start]
+Usage: python benchmarks/optimize.py [--repeats 3] [--gradients forward_difference|exact] [--row-screening none|slack]
+       [--warm-start]
        [--paper [--paper-grid 2]] [--solver snopt|ipopt]
 """
 
@@ -81,13 +82,20 @@ def main():
     parser.add_argument("--paper-grid", type=int, default=None, help="K grid points per joint (default: config)")
     parser.add_argument("--solver", default="snopt", choices=("snopt", "ipopt"))
     parser.add_argument("--gradients", default=None, choices=("forward_difference", "exact"), help="default: config")
+    parser.add_argument("--row-screening", default=None, choices=("none", "slack"), help="default: config")
     args = parser.parse_args()
     config = load_config()
-    if args.gradients:
-        config = dc.replace(config, optimization=dc.replace(config.optimization, gradients=args.gradients))
+    o = config.optimization
+    config = dc.replace(
+        config,
+        optimization=dc.replace(
+            o, gradients=args.gradients or o.gradients, row_screening=args.row_screening or o.row_screening
+        ),
+    )
     engine = Engine(config)
     print(
-        f"simultaneous ({args.solver}, {config.optimization.gradients} gradients) from the default initial guess, "
+        f"simultaneous ({args.solver}, {config.optimization.gradients} gradients, row screening "
+        f"{config.optimization.row_screening}) from the default initial guess, "
         f"{args.repeats} runs, same seed:"
     )
     runs = []

@@ -97,12 +97,81 @@ def solve_subset(
     st: StepShooting, x, free, phase_prefixes, *, solver="snopt", enforce_zmp=True, drop=(), cost_phases=None
 ):
     """Optimize x[free] with the constraints whose name starts with one of `phase_prefixes`
-    (and does not contain any of `drop`); cost J of `cost_phases` (default: those phases)."""
+    (and does not contain any of `drop`); cost J of `cost_phases` (default: those phases).
+
+    With `optimization.row_screening: slack` the solver sees only the rows that can bind (see
+    `screened_rows`); every row is checked at its answer, the violated ones (and their
+    neighbours) join, and it solves again from there, up to SCREENING_ROUNDS times, then on
+    every row. Returns (x, the last solver result, Work: the evaluations of all rounds)."""
     x = np.array(x, float)
-    _, _, lo, hi, names = st.outputs(x[None], enforce_zmp=enforce_zmp)
+    _, G0, lo, hi, names = st.outputs(x[None], enforce_zmp=enforce_zmp)
     keep = np.array([n.split(":")[0] in phase_prefixes and not any(d in n for d in drop) for n in names])
     cost_phases = cost_phases or phase_prefixes
     free = np.asarray(free)
+    work = Work()
+    rows = keep & screened_rows(G0[0], lo, hi, names) if st.config.optimization.row_screening == "slack" else keep
+    for round_ in range(SCREENING_ROUNDS + 1):
+        x_new, result, prob = _solve_rows(st, x, free, rows, lo, hi, cost_phases, solver, enforce_zmp)
+        work.evaluations += prob.evaluations
+        work.rounds += 1
+        if rows.sum() == keep.sum():
+            break
+        G = st.outputs(x_new[None], enforce_zmp=enforce_zmp)[1][0]
+        violated = keep & ~rows & ((G < lo - SCREENING_TOLERANCE) | (G > hi + SCREENING_TOLERANCE))
+        if not violated.any() and result.is_success():
+            break
+        rows = keep if round_ + 1 == SCREENING_ROUNDS else rows | _neighbours(violated, names) & keep
+        x = x_new if violated.any() else x  # a failed solve with nothing violated restarts on every row
+        if not violated.any():
+            rows = keep
+    return x_new, result, work
+
+
+@dc.dataclass
+class Work:
+    """What a solve cost: value-and-gradient evaluations over its screening rounds."""
+
+    evaluations: int = 0
+    rounds: int = 0
+
+
+SCREENING_ROUNDS = 4  # re-solves with the violated rows added, before one on every row
+SCREENING_TOLERANCE = 1e-7  # a dropped row this far past its bound joins the problem (its unit)
+SCREENING_NEIGHBOURS = 4  # grid instants either side of a kept row, kept too (the binding set moves)
+# slack (g - lower bound) below which an inequality row is kept, by constraint kind, in its unit;
+# measured on the default start: with these, 740 of 2818 rows and one re-solve
+SCREENING_SLACK = {
+    "torque limit": 0.9,  # N*m
+    "normal force": 3.0,  # N
+    "friction": 3.0,  # N
+    "centre of pressure": 0.15,  # N*m
+    "ZMP in the support polygon": 0.15,  # N*m
+    "passive leg reach": 0.03,  # of the leg's length
+    "swing foot clearance": 0.01,  # m
+}
+
+
+def screened_rows(g, lo, hi, names) -> np.ndarray:
+    """The rows that can bind near g: every equality, and every inequality within its kind's
+    SCREENING_SLACK of its bound, with SCREENING_NEIGHBOURS instants either side."""
+    limit = np.array([next((v for k, v in SCREENING_SLACK.items() if n.endswith(k)), np.inf) for n in names])
+    slack = np.minimum(g - lo, hi - g)
+    near = (lo == hi) | (slack < limit)
+    return _neighbours(near, names)
+
+
+def _neighbours(mask, names) -> np.ndarray:
+    """mask widened by SCREENING_NEIGHBOURS rows either side within rows of the same name."""
+    out = mask.copy()
+    same = np.array(names, dtype=object)
+    for shift in range(1, SCREENING_NEIGHBOURS + 1):
+        out[:-shift] |= mask[shift:] & (same[:-shift] == same[shift:])
+        out[shift:] |= mask[:-shift] & (same[shift:] == same[:-shift])
+    return out
+
+
+def _solve_rows(st, x, free, rows, lo, hi, cost_phases, solver, enforce_zmp):
+    """One solve of x[free] on the constraint rows `rows` (bool mask over st.outputs' rows)."""
 
     def evaluate(Xs):
         X = np.tile(x, (Xs.shape[0], 1))
@@ -114,7 +183,7 @@ def solve_subset(
                 e = st.cost_rate(ph)
                 J += np.sum(0.5 * (e[:, 1:] + e[:, :-1]) * np.diff(ph.time), axis=-1)
         G = st.constraints_from_phases(phases, enforce_zmp=enforce_zmp)[1]
-        return Outputs(J, G[:, keep])
+        return Outputs(J, G[:, rows])
 
     jacobian = None
     if st.config.optimization.gradients == "exact":
@@ -125,10 +194,10 @@ def solve_subset(
             X = x.copy()
             X[free] = xs
             J, g, dJ, dg = exact(X, st.zmp_margin)
-            return J[in_cost].sum(), dJ[in_cost][:, free].sum(axis=0), g[keep], dg[keep][:, free]
+            return J[in_cost].sum(), dJ[in_cost][:, free].sum(axis=0), g[rows], dg[rows][:, free]
 
     x_lo, x_hi = bounds(st)
-    prob = BatchedProblem(evaluate, len(free), lo[keep], hi[keep], x_lo=x_lo[free], x_hi=x_hi[free], jacobian=jacobian)
+    prob = BatchedProblem(evaluate, len(free), lo[rows], hi[rows], x_lo=x_lo[free], x_hi=x_hi[free], jacobian=jacobian)
     result = prob.solve(x[free], solver)
     x_new = x.copy()
     x_new[free] = result.GetSolution(prob.x)
