@@ -120,9 +120,10 @@ def solve_subset(
         violated = keep & ~rows & ((G < lo - SCREENING_TOLERANCE) | (G > hi + SCREENING_TOLERANCE))
         if not violated.any() and result.is_success():
             break
-        rows = keep if round_ + 1 == SCREENING_ROUNDS else rows | _neighbours(violated, names) & keep
-        x = x_new if violated.any() else x  # a failed solve with nothing violated restarts on every row
-        if not violated.any():
+        if violated.any():  # from its answer, the violated rows and their neighbours added
+            x = x_new
+            rows = keep if round_ + 1 == SCREENING_ROUNDS else rows | (_neighbours(violated, names) & keep)
+        else:  # a failed solve with every dropped row met: again from the same start, on every row
             rows = keep
     return x_new, result, work
 

@@ -4,8 +4,10 @@
 same source runs on numpy arrays (the batched model) and on JAX tracers. Here it is traced
 once per StepShooting, differentiated in forward mode (`jax.jacfwd`, 48 tangents at once)
 and compiled by XLA: J per phase, every constraint and their exact Jacobians in one call.
-The swing leg's rollout is the numba kernel's scheme as a `lax.scan` (`stepmodel.ssp_rollout`);
-a test holds the traced model's values to the numpy model's.
+The swing leg's rollout is the numba kernel's scheme as a `lax.scan` with its own derivative
+rule (`stepmodel._traced_rollout`), and the grid runs in chunks (`model.arrays.in_chunks`).
+Tests hold the values to the numpy model's and the Jacobian to central differences.
+Importing this module sets JAX to float64 on the CPU for the process.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ jax.config.update("jax_enable_x64", True)  # the step model is float64 throughou
 jax.config.update("jax_platforms", "cpu")
 CACHE = Path(os.environ.get("BIPED_DRAKE_JAX_CACHE", Path.home() / ".cache" / "biped_drake" / "jax"))
 # compiled programs persist across processes: the first optimize of a config and grid compiles
-# (seconds), later ones load it
+# (about a minute), later ones load it
 jax.config.update("jax_compilation_cache_dir", str(CACHE))
 jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.5)
 
