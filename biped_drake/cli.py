@@ -121,6 +121,13 @@ def build_parser() -> argparse.ArgumentParser:
         "forward-mode AD (JAX; compiles once per step grid, slower per gradient; default: "
         "optimization.gradients)",
     )
+    opt.add_argument(
+        "--row-screening",
+        choices=("none", "slack"),
+        default=None,
+        help="constraint rows the solver sees: every one, or only those near their bounds, the rest "
+        "checked at each answer (default: optimization.row_screening)",
+    )
     opt.add_argument("--out", default="results", help="folder for the gait files (default results)")
     opt.add_argument("--json", action="store_true", help="print the result as one JSON object")
     opt.set_defaults(run=_cmd_optimize)

@@ -291,6 +291,8 @@ def _cmd_optimize(args) -> int:
         config.optimization.cost = args.cost
     if args.gradients is not None:
         config.optimization.gradients = args.gradients
+    if args.row_screening is not None:
+        config.optimization.row_screening = args.row_screening
     from biped_drake.design import optimize
     from biped_drake.design.engine import Engine, StepOptimizationError, load_warm_start, solution_gait
     from biped_drake.gait import GaitFileError, _plain
