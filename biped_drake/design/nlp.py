@@ -8,12 +8,14 @@ instead (`design.exact`). Cost and constraints share that call through a one-ent
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses as dc
 from typing import Callable
 
 import numpy as np
 from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
 from pydrake.solvers import IpoptSolver, MathematicalProgram, SnoptSolver, SolverOptions
+from threadpoolctl import threadpool_limits
 
 SOLVER_OPTIONS = {
     # optimality to 1e-4: forward-difference gradients (step 1e-6) are not exact to better than ~1e-5;
@@ -110,7 +112,11 @@ class BatchedProblem:
         opts = SolverOptions()
         for k, v in SOLVER_OPTIONS[solver].items():
             opts.SetOption(s.solver_id(), k, v)
-        result = s.Solve(self.prog, np.asarray(x0, float), opts)
+        # exact gradients: XLA's threads run the model between the solver's calls, and OpenBLAS's,
+        # left spinning after numpy's small products here, took their cores (measured: 60 ms a
+        # gradient inside a SNOPT run against 39 ms with one BLAS thread, the same numbers)
+        with threadpool_limits(1, user_api="blas") if self.jacobian is not None else contextlib.nullcontext():
+            result = s.Solve(self.prog, np.asarray(x0, float), opts)
         return result
 
     def violation(self, x) -> float:
