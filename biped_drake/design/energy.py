@@ -31,10 +31,6 @@ WHEN = {
 }
 
 
-def _trapezoid(y, t):
-    return float(trapezoid(y, t))
-
-
 def torque_causes(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", dyn=None) -> dict:
     """Per knot, each cause's share (N, 6) of the joint torque the motors deliver (N*m, JOINT_ORDER),
     their sum `total` and the drivers `on`. mode "powered": springs removed, every driver on."""
@@ -85,7 +81,7 @@ def step_energy(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
     phases = [np.flatnonzero(gait.phase == p) for p in range(3)]
 
     def integral(x):  # per phase on its grid (the boundary knots belong to both)
-        return sum(_trapezoid(x[idx], gait.time[idx]) for idx in phases)
+        return sum(float(trapezoid(x[idx], gait.time[idx])) for idx in phases)
 
     shares = {c: {"supply_J": [], "copper_J": []} for c in CAUSES}
     for c in CAUSES:
@@ -102,7 +98,7 @@ def step_energy(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
         "mechanical_abs_J": integral(np.abs(d["joint_power"]).sum(axis=1)),
         "per_joint_supply_J": [integral(d["supply_power"][:, j]) for j in range(6)],
         "per_phase_joint_supply_J": [
-            [_trapezoid(d["supply_power"][idx, j], gait.time[idx]) for j in range(6)] for idx in phases
+            [float(trapezoid(d["supply_power"][idx, j], gait.time[idx])) for j in range(6)] for idx in phases
         ],
         "causes": shares,
         "joints": list(JOINT_ORDER),

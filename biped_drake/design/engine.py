@@ -20,6 +20,7 @@ from biped_drake.config import PITCH_JOINTS, BipedConfig
 from biped_drake.design.nlp import BatchedProblem, Outputs
 from biped_drake.design.planar import PlanarBiped
 from biped_drake.design.shooting import StepShooting
+from biped_drake.model.arrays import trapezoid
 from biped_drake.model.dynamics import SagittalDynamics
 from biped_drake.model.postures import solve_postures
 from biped_drake.model.spring_sizing import resolve_spring_set, with_appended_springs
@@ -89,7 +90,7 @@ def measure(st: StepShooting, x, *, enforce_zmp=True) -> StepSolution:
     J_phases = {}
     for ph in phases:
         e = np.sum(ph.tau[0][..., ph.powered] ** 2, axis=-1)
-        J_phases[ph.name] = float(np.sum(0.5 * (e[1:] + e[:-1]) * np.diff(ph.time)))
+        J_phases[ph.name] = float(trapezoid(e, ph.time))
     return StepSolution(st, np.array(x, float), float(J[0]), J_phases, float(max(bad[i], 0.0)), names[i])
 
 
@@ -182,7 +183,7 @@ def _solve_rows(st, x, free, rows, lo, hi, cost_phases, solver, enforce_zmp):
         for ph in phases:
             if ph.name in cost_phases:
                 e = st.cost_rate(ph)
-                J += np.sum(0.5 * (e[:, 1:] + e[:, :-1]) * np.diff(ph.time), axis=-1)
+                J += trapezoid(e, ph.time)
         G = st.constraints_from_phases(phases, enforce_zmp=enforce_zmp)[1]
         return Outputs(J, G[:, rows])
 

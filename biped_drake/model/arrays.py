@@ -108,12 +108,10 @@ def einsum(spec: str, a, b):
         return np.einsum(spec, a, b)
     if spec == "...ij,...j->...i":  # A x
         return (a * b[..., None, :]).sum(-1)
-    if spec == "...ji,...j->...i":  # A^T x
+    if spec in ("...ji,...j->...i", "...ki,...k->...i"):  # A^T x
         return (a * b[..., :, None]).sum(-2)
     if spec == "...ki,...kj->...ij":  # A^T B
         return (a[..., :, :, None] * b[..., :, None, :]).sum(-3)
-    if spec == "...ki,...k->...i":  # A^T x, x with its own leading axes
-        return (a * b[..., :, None]).sum(-2)
     import jax.numpy as jnp
 
     return jnp.einsum(spec, a, b)
