@@ -66,3 +66,40 @@ def test_cost_per_phase_is_named(step):
         e = st.cost_rate(ph)[0]
         ref = float(np.sum(0.5 * (e[1:] + e[:-1]) * np.diff(ph.time)))
         assert ph.name == name and abs(value - ref) <= 1e-9 * (1 + ref), f"{name}: exact {value} against {ref}"
+
+
+def test_each_phase_depends_only_on_its_columns(step):
+    """The exact program carries each phase's tangents along `phase_columns` only, and the batched
+    model computes a phase once per distinct row of them: a column outside a phase's set must leave
+    that phase's arrays unchanged. Each perturbed point is its own batch of one (no row sharing);
+    DSP2 starts from DSP1's end, which the t4 state fixes (the bumps vanish at s = 1)."""
+    from biped_drake.design.exact import FIELDS
+
+    st, x = step
+    base = st.phases(x[None])
+    columns = st.phase_columns()
+    for k in range(x.size):
+        xk = x.copy()
+        xk[k] += 0.05
+        for ph, ref in zip(st.phases(xk[None]), base):
+            if k in columns[ph.name]:
+                continue
+            for f in FIELDS:
+                a, b = getattr(ph, f), getattr(ref, f)
+                if a is None:
+                    continue
+                err = float(np.max(np.abs(a - b)))
+                assert err <= 1e-12, f"{ph.name}.{f} moved by {err:.1e} with column {k}, outside its phase_columns"
+
+
+def test_a_phase_does_depend_on_its_columns(step):
+    """The converse, so that the test above can fail: every column of a phase's set moves it."""
+    st, x = step
+    base = st.phases(x[None])
+    columns = st.phase_columns()
+    for i, ref in enumerate(base):
+        for k in columns[ref.name]:
+            xk = x.copy()
+            xk[k] += 0.05
+            ph = st.phases(xk[None])[i]
+            assert np.max(np.abs(ph.tau - ref.tau)) > 1e-9, f"{ref.name}: column {k} leaves its torques unchanged"

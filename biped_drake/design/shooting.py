@@ -230,28 +230,43 @@ class StepShooting:
         }
 
     # --- the three phases ---------------------------------------------------------------------
+    def phase_columns(self) -> dict[str, np.ndarray]:
+        """The parameter columns each phase depends on, by phase: its own coefficients and the
+        springs, and in double support the t4 state (DSP2's start is DSP1's end, which the
+        t4 state fixes exactly: the bumps and their slopes vanish at s = 1) and the passive
+        ankle's torque when powered. The batched model computes a phase once per distinct row
+        of its columns; the exact derivatives carry only these columns' tangents through it."""
+        L = self.layout
+        springs = L.spring_columns()
+        return {
+            "SSP": np.r_[L.columns(L.ssp), springs],
+            "DSP1": np.r_[L.columns(L.dsp1), L.columns(L.t4_state), springs, L.columns(L.dsp1_ankle)],
+            "DSP2": np.r_[L.columns(L.dsp2), L.columns(L.t4_state), springs, L.columns(L.dsp2_ankle)],
+        }
+
     def phases(self, X) -> list[PhaseArrays]:
         """The three phases of each parameter row X (B, n), numpy or JAX (`design.exact`)."""
         X = X if is_jax(X) else np.atleast_2d(X)
+        sp = self.spring_params(X)
+        dsp1 = self.dsp1_phase(X, sp)
+        return [self.ssp_phase(X, sp), dsp1, self.dsp2_phase(X, sp, dsp1.q[:, -1], dsp1.v[:, -1])]
+
+    def ssp_phase(self, X, sp) -> PhaseArrays:
+        """SSP: left leg from posture 1 to 3, right leg swings (Gamma_SSP)."""
         xp = xp_of(X)
         B = X.shape[0]
-        L = self.layout
-        sp = self.spring_params(X)
         m = self.model
         zero = np.zeros((B, 3))
-        out = []
-        # SSP: left leg from posture 1 to 3, right leg swings
         th, thd, thdd = poly_eval(
             self.basis_ssp,
             np.tile(self.q1[3:6], (B, 1)),
             zero,
             np.tile(self.q3[3:6], (B, 1)),
             zero,
-            X[:, L.ssp].reshape(B, 3, 4),
+            X[:, self.layout.ssp].reshape(B, 3, 4),
             self.durations[0],
         )
-        # the SSP depends on its own coefficients and the springs only: integrate unique rows
-        first, inverse = _unique_rows(X, np.r_[L.columns(L.ssp), L.spring_columns()])
+        first, inverse = _unique_rows(X, self.phase_columns()["SSP"])
         sub = sp.rows(first)
         x0 = np.tile(np.r_[self.q1[6:8], 0.0, 0.0], (len(first), 1))
         Xs = ssp_rollout(m, th[first], thd[first], thdd[first], x0, self.h, sub)
@@ -259,16 +274,20 @@ class StepShooting:
             lambda th, thd, thdd, Xs: ssp_solution(m, th, thd, thdd, Xs, sub), (th[first], thd[first], thdd[first], Xs)
         )
         q, v, a, F, tau = (arr[inverse] for arr in solution)
-        out.append(PhaseArrays("SSP", self.times["SSP"], q, v, a, F, xp.zeros_like(F), tau, SSP_POWERED.copy()))
-        # DSP1: left leg active from posture 3 to the t4 state, right leg passive on its foot at +s
-        # each DSP depends on its own coefficients, the t4 state and the springs: unique rows again
-        ankle1, ankle2 = L.columns(L.dsp1_ankle), L.columns(L.dsp2_ankle)
-        first, inverse = _unique_rows(X, np.r_[L.columns(L.dsp1), L.columns(L.t4_state), L.spring_columns(), ankle1])
+        ph = PhaseArrays("SSP", self.times["SSP"], q, v, a, F, xp.zeros_like(F), tau, SSP_POWERED.copy())
+        ph.spring_tau = sp.torque(ph.q[..., 3:])
+        return ph
+
+    def dsp1_phase(self, X, sp) -> PhaseArrays:
+        """DSP1: left leg active from posture 3 to the t4 state, right leg passive on its foot at +s."""
+        L = self.layout
+        first, inverse = _unique_rows(X, self.phase_columns()["DSP1"])
         s4, n = X[first][:, L.t4_state], len(first)
+        zero = np.zeros((n, 3))
         th, thd, thdd = poly_eval(
             self.basis_dsp,
             np.tile(self.q3[3:6], (n, 1)),
-            zero[:n],
+            zero,
             s4[:, :3],
             s4[:, 3:],
             X[first][:, L.dsp1].reshape(n, 3, 4),
@@ -276,30 +295,45 @@ class StepShooting:
         )
         d1 = [
             None if a is None else a[inverse]
-            for a in self._dsp(th, thd, thdd, "left", 0.0, self.spacing, sp.rows(first), self._ankle(X[first], ankle1))
+            for a in self._dsp(
+                th, thd, thdd, "left", 0.0, self.spacing, sp.rows(first), self._ankle(X[first], L.columns(L.dsp1_ankle))
+            )
         ]
-        out.append(PhaseArrays("DSP1", self.times["DSP1"], *d1[:6], self.dsp_powered["left"], d1[6]))
-        # DSP2: right leg active from its t4 state (continuity) to posture 5, left leg passive
-        first, inverse = _unique_rows(X, np.r_[L.columns(L.dsp2), L.columns(L.t4_state), L.spring_columns(), ankle2])
+        ph = PhaseArrays("DSP1", self.times["DSP1"], *d1[:6], self.dsp_powered["left"], d1[6])
+        ph.spring_tau = sp.torque(ph.q[..., 3:])
+        return ph
+
+    def dsp2_phase(self, X, sp, q4, v4) -> PhaseArrays:
+        """DSP2: right leg active from its t4 state (q4, v4 (B, 9): DSP1's end) to posture 5, left
+        leg passive."""
+        L = self.layout
+        first, inverse = _unique_rows(X, self.phase_columns()["DSP2"])
         n = len(first)
-        q4, v4 = d1[0][first, -1], d1[1][first, -1]
         th, thd, thdd = poly_eval(
             self.basis_dsp,
-            q4[:, 6:9],
-            v4[:, 6:9],
+            q4[first][:, 6:9],
+            v4[first][:, 6:9],
             np.tile(self.q5[6:9], (n, 1)),
-            zero[:n],
+            np.zeros((n, 3)),
             X[first][:, L.dsp2].reshape(n, 3, 4),
             self.durations[2],
         )
         d2 = [
             None if a is None else a[inverse]
-            for a in self._dsp(th, thd, thdd, "right", self.spacing, 0.0, sp.rows(first), self._ankle(X[first], ankle2))
+            for a in self._dsp(
+                th,
+                thd,
+                thdd,
+                "right",
+                self.spacing,
+                0.0,
+                sp.rows(first),
+                self._ankle(X[first], L.columns(L.dsp2_ankle)),
+            )
         ]
-        out.append(PhaseArrays("DSP2", self.times["DSP2"], *d2[:6], self.dsp_powered["right"], d2[6]))
-        for ph in out:
-            ph.spring_tau = sp.torque(ph.q[..., 3:])
-        return out
+        ph = PhaseArrays("DSP2", self.times["DSP2"], *d2[:6], self.dsp_powered["right"], d2[6])
+        ph.spring_tau = sp.torque(ph.q[..., 3:])
+        return ph
 
     def _ankle(self, X, cols):
         """The passive ankle's motor torque on the DSP grid (B, n_dsp), N*m; None when unpowered."""

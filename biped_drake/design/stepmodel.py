@@ -278,7 +278,6 @@ def _trapezoid_step(model, x, u0, u1, hk, springs):
     t_k and t_{k+1} and hk (...,): x_{k+1} = x_k + dx, (I - h/2 A) dx = h/2 (f_k + f_{k+1}(x_k)),
     A = df/dx at (t_{k+1}, x_k). A's first two rows are (0 0 1 0), (0 0 0 1) (f = (rates, w)), so
     dx[:2] = rhs[:2] + h/2 dx[2:] leaves a 2x2 system in dx[2:]."""
-    import jax
     import jax.numpy as jnp
 
     def f(y, u):
@@ -286,15 +285,22 @@ def _trapezoid_step(model, x, u0, u1, hk, springs):
 
     c = 0.5 * hk[..., None]
     rhs = c * (f(x, u0) + f(x, u1))
-    eye = jnp.eye(4)
-    A = jnp.stack(
-        [jax.jvp(lambda y: f(y, u1), (x,), (jnp.broadcast_to(eye[i], x.shape),))[1][..., 2:] for i in range(4)], -1
-    )
+    A = _state_jacobian(lambda y: f(y, u1), x)[..., 2:, :]
     cc = c[..., None]
     lhs = jnp.eye(2) - cc * (A[..., 2:] + cc * A[..., :2])
     right = rhs[..., 2:] + c * einsum("...ij,...j->...i", A[..., :2], rhs[..., :2])
     d_rates = solve(lhs, right[..., None])[..., 0]
     return x + jnp.concatenate([rhs[..., :2] + c * d_rates, d_rates], axis=-1)
+
+
+def _state_jacobian(fn, x):
+    """d fn / d x (..., m, 4) for a state x (..., 4), pointwise over the leading axes: the four
+    tangents in one batched forward pass (traced once, not four times)."""
+    import jax
+    import jax.numpy as jnp
+
+    basis = jnp.broadcast_to(jnp.eye(4).reshape((4,) + (1,) * (x.ndim - 1) + (4,)), (4, *x.shape))
+    return jax.vmap(lambda t: jax.jvp(fn, (x,), (t,))[1], out_axes=-1)(basis)
 
 
 def _traced_rollout(model, qs, vs, as_, x0, h, springs):
@@ -339,14 +345,7 @@ def _traced_rollout(model, qs, vs, as_, x0, h, springs):
         xk = X[:, :-1]
         # the step's response to its inputs' tangents, every step at once (dX_k held at zero)
         _, c = jax.jvp(lambda U_, *s: step_all(xk, U_, *s), (U, *spring), (dU, *d_spring))
-        eye = jnp.eye(4)
-        Phi_x = jnp.stack(
-            [
-                jax.jvp(lambda y: step_all(y, U, *spring), (xk,), (jnp.broadcast_to(eye[i], xk.shape),))[1]
-                for i in range(4)
-            ],
-            -1,
-        )  # (B, N, 4, 4)
+        Phi_x = _state_jacobian(lambda y: step_all(y, U, *spring), xk)  # (B, N, 4, 4)
 
         def recur(dx, inputs):
             P, ck = inputs
