@@ -1,13 +1,13 @@
 """Exact gradients of the step problem: the shooting model's own numpy code traced by JAX.
 
-`StepShooting.phases` and `constraints_from_phases` are written over `model.arrays`, so the
-same source runs on numpy arrays (the batched model) and on JAX tracers. Here it is traced
-once per StepShooting, differentiated in forward mode (`jax.jacfwd`, 48 tangents at once)
-and compiled by XLA: J per phase, every constraint and their exact Jacobians in one call.
-The swing leg's rollout is the numba kernel's scheme as a `lax.scan` with its own derivative
-rule (`stepmodel._traced_rollout`), and the grid runs in chunks (`model.arrays.in_chunks`).
+`StepShooting.ssp_phase`, `dsp1_phase`, `dsp2_phase` and `constraints_from_phases` are written
+over `model.arrays`, so the same source runs on numpy arrays (the batched model) and on JAX
+tracers. Here they are traced once per StepShooting, differentiated in forward mode and compiled
+by XLA: J per phase, every constraint and their exact Jacobians (`ExactStep`). The swing leg's
+rollout is the numba kernel's scheme as a `lax.scan` with its own derivative rule
+(`stepmodel._traced_rollout`), and the grid runs in chunks (`model.arrays.in_chunks`).
 Tests hold the values to the numpy model's and the Jacobian to central differences.
-Importing this module sets JAX to float64 on the CPU for the process.
+Importing this module sets JAX to float64 on the CPU, with two CPU devices, for the process.
 """
 
 from __future__ import annotations
@@ -105,7 +105,8 @@ class ExactStep:
         p1, t1 = self._phase_pass(x, "DSP1", self.shooting.dsp1_phase)
         q, v, dq, dv = p1[FIELDS.index("q")], p1[FIELDS.index("v")], t1[FIELDS.index("q")], t1[FIELDS.index("v")]
         cols1 = self.columns["DSP1"]
-        # DSP2 starts at DSP1's end: its tangents along DSP2's columns (zero along DSP1's own)
+        # DSP2 starts at DSP1's end: its tangents over every column (nonzero along the t4 state
+        # and the springs), of which the DSP2 pass takes its own columns'
         end_tangents = [
             jnp.zeros((x.shape[0],) + d.shape[1:2] + d.shape[3:]).at[cols1].set(d[:, :, -1]) for d in (dq, dv)
         ]
@@ -131,7 +132,7 @@ class ExactStep:
         primal, tangents = tuple(p for p, _ in passes), tuple(t for _, t in passes)
         return jax.vmap(lambda t: jax.jvp(outputs, (primal,), (t,)), out_axes=(None, 1))(tangents)
 
-    def _compiled(self, x, zmp_margin):
+    def _evaluate(self, x, zmp_margin):
         """(values (3 + m,), Jacobian (3 + m, n)) as JAX arrays; the two passes run at once."""
         first, second = self._devices
         x1 = jax.device_put(x, first)
@@ -142,6 +143,6 @@ class ExactStep:
     def __call__(self, x, zmp_margin: float | None = None):
         """(J per phase, g, dJ/dx, dg/dx) at x (n,), the CoP margin the shooting's unless given (m)."""
         margin = self.shooting.zmp_margin if zmp_margin is None else zmp_margin
-        value, jac = self._compiled(jnp.asarray(x, dtype=float), jnp.asarray(margin, dtype=float))
+        value, jac = self._evaluate(jnp.asarray(x, dtype=float), jnp.asarray(margin, dtype=float))
         value, jac = np.asarray(value), np.asarray(jac)
         return value[:3], value[3:], jac[:3], jac[3:]
