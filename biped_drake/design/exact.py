@@ -1,6 +1,6 @@
 """Exact gradients of the step problem: the shooting model's own numpy code traced by JAX.
 
-`StepShooting.ssp_phase`, `dsp1_phase`, `dsp2_phase` and `constraints_from_phases` are written
+`StepShooting.ssp_phase`, `dsp_phase` and `constraints_from_phases` are written
 over `model.arrays`, so the same source runs on numpy arrays (the batched model) and on JAX
 tracers. Here they are traced once per StepShooting, differentiated in forward mode and compiled
 by XLA: J per phase, every constraint and their exact Jacobians (`ExactStep`). The swing leg's
@@ -102,7 +102,8 @@ class ExactStep:
         return self._pack(*self._phase_pass(x, "SSP", self.shooting.ssp_phase))
 
     def _dsp_passes(self, x):
-        p1, t1 = self._phase_pass(x, "DSP1", self.shooting.dsp1_phase)
+        st = self.shooting
+        p1, t1 = self._phase_pass(x, "DSP1", lambda X, sp: st.dsp_phase("DSP1", X, sp))
         q, v, dq, dv = p1[FIELDS.index("q")], p1[FIELDS.index("v")], t1[FIELDS.index("q")], t1[FIELDS.index("v")]
         cols1 = self.columns["DSP1"]
         # DSP2 starts at DSP1's end: its tangents over every column (nonzero along the t4 state
@@ -110,7 +111,9 @@ class ExactStep:
         end_tangents = [
             jnp.zeros((x.shape[0],) + d.shape[1:2] + d.shape[3:]).at[cols1].set(d[:, :, -1]) for d in (dq, dv)
         ]
-        p2, t2 = self._phase_pass(x, "DSP2", self.shooting.dsp2_phase, (q[:, -1], v[:, -1]), end_tangents)
+        p2, t2 = self._phase_pass(
+            x, "DSP2", lambda X, sp, q4, v4: st.dsp_phase("DSP2", X, sp, (q4, v4)), (q[:, -1], v[:, -1]), end_tangents
+        )
         return jnp.concatenate([self._pack(p1, t1), self._pack(p2, t2)])
 
     def _outputs_pass(self, x, ssp, dsp, zmp_margin):

@@ -248,8 +248,8 @@ class StepShooting:
         """The three phases of each parameter row X (B, n), numpy or JAX (`design.exact`)."""
         X = X if is_jax(X) else np.atleast_2d(X)
         sp = self.spring_params(X)
-        dsp1 = self.dsp1_phase(X, sp)
-        return [self.ssp_phase(X, sp), dsp1, self.dsp2_phase(X, sp, dsp1.q[:, -1], dsp1.v[:, -1])]
+        dsp1 = self.dsp_phase("DSP1", X, sp)
+        return [self.ssp_phase(X, sp), dsp1, self.dsp_phase("DSP2", X, sp, (dsp1.q[:, -1], dsp1.v[:, -1]))]
 
     def ssp_phase(self, X, sp) -> PhaseArrays:
         """SSP: left leg from posture 1 to 3, right leg swings (Gamma_SSP)."""
@@ -278,60 +278,40 @@ class StepShooting:
         ph.spring_tau = sp.torque(ph.q[..., 3:])
         return ph
 
-    def dsp1_phase(self, X, sp) -> PhaseArrays:
-        """DSP1: left leg active from posture 3 to the t4 state, right leg passive on its foot at +s."""
+    def dsp_phase(self, name, X, sp, start=None) -> PhaseArrays:
+        """DSP1: the left leg active from posture 3 to the t4 state, the right leg passive on its
+        foot at +s. DSP2: the right leg active from `start` = (q4, v4) (B, 9), DSP1's end, to
+        posture 5, the left leg passive."""
         L = self.layout
-        first, inverse = _unique_rows(X, self.phase_columns()["DSP1"])
-        s4, n = X[first][:, L.t4_state], len(first)
-        zero = np.zeros((n, 3))
-        th, thd, thdd = poly_eval(
-            self.basis_dsp,
-            np.tile(self.q3[3:6], (n, 1)),
-            zero,
-            s4[:, :3],
-            s4[:, 3:],
-            X[first][:, L.dsp1].reshape(n, 3, 4),
-            self.durations[1],
-        )
-        d1 = [
-            None if a is None else a[inverse]
-            for a in self._dsp(
-                th, thd, thdd, "left", 0.0, self.spacing, sp.rows(first), self._ankle(X[first], L.columns(L.dsp1_ankle))
-            )
-        ]
-        ph = PhaseArrays("DSP1", self.times["DSP1"], *d1[:6], self.dsp_powered["left"], d1[6])
-        ph.spring_tau = sp.torque(ph.q[..., 3:])
-        return ph
-
-    def dsp2_phase(self, X, sp, q4, v4) -> PhaseArrays:
-        """DSP2: right leg active from its t4 state (q4, v4 (B, 9): DSP1's end) to posture 5, left
-        leg passive."""
-        L = self.layout
-        first, inverse = _unique_rows(X, self.phase_columns()["DSP2"])
+        first, inverse = _unique_rows(X, self.phase_columns()[name])
         n = len(first)
-        th, thd, thdd = poly_eval(
-            self.basis_dsp,
-            q4[first][:, 6:9],
-            v4[first][:, 6:9],
-            np.tile(self.q5[6:9], (n, 1)),
-            np.zeros((n, 3)),
-            X[first][:, L.dsp2].reshape(n, 3, 4),
-            self.durations[2],
-        )
-        d2 = [
-            None if a is None else a[inverse]
-            for a in self._dsp(
-                th,
-                thd,
-                thdd,
-                "right",
-                self.spacing,
-                0.0,
-                sp.rows(first),
-                self._ankle(X[first], L.columns(L.dsp2_ankle)),
+        zero = np.zeros((n, 3))
+        if name == "DSP1":
+            s4 = X[first][:, L.t4_state]
+            ends = (np.tile(self.q3[3:6], (n, 1)), zero, s4[:, :3], s4[:, 3:])
+            block, active, feet_y, ankle, duration = (
+                L.dsp1,
+                "left",
+                (0.0, self.spacing),
+                L.dsp1_ankle,
+                self.durations[1],
             )
+        else:
+            q4, v4 = start
+            ends = (q4[first][:, 6:9], v4[first][:, 6:9], np.tile(self.q5[6:9], (n, 1)), zero)
+            block, active, feet_y, ankle, duration = (
+                L.dsp2,
+                "right",
+                (self.spacing, 0.0),
+                L.dsp2_ankle,
+                self.durations[2],
+            )
+        th, thd, thdd = poly_eval(self.basis_dsp, *ends, X[first][:, block].reshape(n, 3, 4), duration)
+        arrays = [
+            None if a is None else a[inverse]
+            for a in self._dsp(th, thd, thdd, active, *feet_y, sp.rows(first), self._ankle(X[first], L.columns(ankle)))
         ]
-        ph = PhaseArrays("DSP2", self.times["DSP2"], *d2[:6], self.dsp_powered["right"], d2[6])
+        ph = PhaseArrays(name, self.times[name], *arrays[:6], self.dsp_powered[active], arrays[6])
         ph.spring_tau = sp.torque(ph.q[..., 3:])
         return ph
 
