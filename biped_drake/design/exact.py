@@ -22,9 +22,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from biped_drake.design.shooting import PhaseArrays
 from biped_drake.model.arrays import trapezoid
 
-FIELDS = ("q", "v", "a", "f_left", "f_right", "tau", "reach", "spring_tau")  # PhaseArrays' arrays
+# PhaseArrays' arrays, which the passes compute; the rest (name, grid, motors on) is static
+FIELDS = tuple(f.name for f in dc.fields(PhaseArrays) if f.name not in ("name", "time", "powered"))
 
 jax.config.update("jax_enable_x64", True)  # the step model is float64 throughout
 jax.config.update("jax_platforms", "cpu")
@@ -80,10 +82,11 @@ class ExactStep:
     def _pack(primal, tangent):
         return jnp.concatenate([a.ravel() for a in (*primal, *tangent) if a is not None])
 
-    def _unpack(self, name, flat, n):
-        """A pass's packed vector -> (arrays, tangents (n, ...) over every column)."""
+    def _unpack(self, name, flat, n, at=0):
+        """A phase's part of a packed vector, from `at` -> ((arrays, tangents (n, ...) over every
+        column), where its part ends)."""
         cols, shapes = self.columns[name], self._shapes[name]
-        out, at = [], 0
+        out = []
         for lead in ((), (len(cols),)):
             arrays = []
             for shape in shapes:
@@ -91,12 +94,9 @@ class ExactStep:
                 arrays.append(None if shape is None else flat[at : at + size].reshape(lead + shape))
                 at += size
             out.append(arrays)
-        if at != flat.shape[0]:
-            raise ValueError(f"{name}: the traced phase's arrays are not the numpy model's shapes")
         primal, tangent = out
-        return tuple(primal), tuple(
-            None if t is None else jnp.zeros((n,) + t.shape[1:]).at[cols].set(t) for t in tangent
-        )
+        full = tuple(None if t is None else jnp.zeros((n,) + t.shape[1:]).at[cols].set(t) for t in tangent)
+        return (tuple(primal), full), at
 
     def _ssp_pass(self, x):
         return self._pack(*self._phase_pass(x, "SSP", self.shooting.ssp_phase))
@@ -120,12 +120,12 @@ class ExactStep:
         st = copy.copy(self.shooting)
         st.zmp_margin = zmp_margin
         n = x.shape[0]
-        size1 = sum(math.prod(s) * (1 + len(self.columns["DSP1"])) for s in self._shapes["DSP1"] if s is not None)
-        passes = (
-            self._unpack("SSP", ssp, n),
-            self._unpack("DSP1", dsp[:size1], n),
-            self._unpack("DSP2", dsp[size1:], n),
-        )
+        ssp_arrays, ssp_end = self._unpack("SSP", ssp, n)
+        dsp1_arrays, dsp1_end = self._unpack("DSP1", dsp, n)
+        dsp2_arrays, dsp2_end = self._unpack("DSP2", dsp, n, dsp1_end)
+        if (ssp_end, dsp2_end) != (ssp.shape[0], dsp.shape[0]):
+            raise ValueError("the traced phases' arrays are not the numpy model's shapes")
+        passes = (ssp_arrays, dsp1_arrays, dsp2_arrays)
 
         def outputs(arrays):
             phases = [dc.replace(self._empty[name], **dict(zip(FIELDS, a))) for name, a in zip(self.columns, arrays)]
