@@ -22,11 +22,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from biped_drake.design.shooting import PhaseArrays
 from biped_drake.model.arrays import trapezoid
 
-# PhaseArrays' arrays, which the passes compute; the rest (name, grid, motors on) is static
-FIELDS = tuple(f.name for f in dc.fields(PhaseArrays) if f.name not in ("name", "time", "powered"))
+# PhaseArrays' arrays, which the passes compute; the rest (name, grid, motors on) is static.
+# Spelled out: importing design.shooting here would close an import cycle (it builds ExactStep)
+FIELDS = ("q", "v", "a", "f_left", "f_right", "tau", "reach", "spring_tau")
 
 jax.config.update("jax_enable_x64", True)  # the step model is float64 throughout
 jax.config.update("jax_platforms", "cpu")
