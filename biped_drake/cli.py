@@ -128,6 +128,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="constraint rows the solver sees: every one, or only those near their bounds, the rest "
         "checked at each answer (default: optimization.row_screening)",
     )
+    opt.add_argument(
+        "--variable-scaling",
+        choices=("none", "cost_curvature"),
+        default=None,
+        help="the solver's variables as they are, or scaled by the cost's Gauss-Newton curvature at "
+        "each solve's start (default: optimization.variable_scaling)",
+    )
     opt.add_argument("--out", default="results", help="folder for the gait files (default results)")
     opt.add_argument("--json", action="store_true", help="print the result as one JSON object")
     opt.set_defaults(run=_cmd_optimize)

@@ -293,6 +293,8 @@ def _cmd_optimize(args) -> int:
         config.optimization.gradients = args.gradients
     if args.row_screening is not None:
         config.optimization.row_screening = args.row_screening
+    if args.variable_scaling is not None:
+        config.optimization.variable_scaling = args.variable_scaling
     from biped_drake.design import optimize
     from biped_drake.design.engine import Engine, StepOptimizationError, load_warm_start, solution_gait
     from biped_drake.gait import GaitFileError, _plain

@@ -283,6 +283,7 @@ class OptimizationParams:
     )
     solver: str = "snopt"  # snopt | ipopt
     gradients: str = "forward_difference"  # forward_difference (step 1e-6, one batched call) | exact: forward-mode AD of the same model by JAX (design.exact)
+    variable_scaling: str = "none"  # none | cost_curvature: the solver's variables scaled by the cost's Gauss-Newton curvature at each solve's start (design.engine.variable_scale)
     row_screening: str = "none"  # none: the solver sees every constraint row | slack: only those near their bounds, the others checked at each answer (design.engine.solve_subset)
     dsp_lengthen_factors: list[float] = dc.field(
         default_factory=lambda: [1.0, 2.0]
@@ -594,6 +595,8 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("optimization.liftoff_zmp_window_s", o.liftoff_zmp_window_s, "must be >= 0")
     if o.row_screening not in ("none", "slack"):
         fail("optimization.row_screening", o.row_screening, "must be none or slack")
+    if o.variable_scaling not in ("none", "cost_curvature"):
+        fail("optimization.variable_scaling", o.variable_scaling, "must be none or cost_curvature")
     if o.gradients not in ("forward_difference", "exact"):
         fail("optimization.gradients", o.gradients, "must be forward_difference or exact")
     if o.solver not in ("snopt", "ipopt"):

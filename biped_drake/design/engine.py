@@ -111,8 +111,9 @@ def solve_subset(
     free = np.asarray(free)
     work = Work()
     rows = keep & screened_rows(G0[0], lo, hi, names) if st.config.optimization.row_screening == "slack" else keep
+    scale = variable_scale(st, x, free) if st.config.optimization.variable_scaling == "cost_curvature" else None
     for round_ in range(SCREENING_ROUNDS + 1):
-        x_new, result, prob = _solve_rows(st, x, free, rows, lo, hi, cost_phases, solver, enforce_zmp)
+        x_new, result, prob = _solve_rows(st, x, free, rows, lo, hi, cost_phases, solver, enforce_zmp, scale)
         work.evaluations += prob.evaluations
         work.rounds += 1
         if rows.sum() == keep.sum():
@@ -172,8 +173,24 @@ def _neighbours(mask, names) -> np.ndarray:
     return out
 
 
-def _solve_rows(st, x, free, rows, lo, hi, cost_phases, solver, enforce_zmp):
-    """One solve of x[free] on the constraint rows `rows` (bool mask over st.outputs' rows)."""
+CURVATURE_FLOOR = 0.05  # x the median: a variable the cost barely sees is scaled as if it had this curvature
+
+
+def variable_scale(st: StepShooting, x, free) -> np.ndarray:
+    """The solver's scale of x[free] (x = scale * y): the cost's Gauss-Newton curvature at x
+    (`StepShooting.cost_curvature`, raised to CURVATURE_FLOOR x its median) the same along every
+    y, their geometric mean, so that SNOPT's first Hessian guess, the identity, fits it."""
+    curvature = st.cost_curvature(x)[free]
+    floor = CURVATURE_FLOOR * np.median(curvature)
+    if not floor > 0:  # the cost does not see most variables: leave them unscaled
+        return np.ones(len(free))
+    scale = 1.0 / np.sqrt(np.maximum(curvature, floor))
+    return scale / np.exp(np.mean(np.log(scale)))
+
+
+def _solve_rows(st, x, free, rows, lo, hi, cost_phases, solver, enforce_zmp, scale=None):
+    """One solve of x[free] on the constraint rows `rows` (bool mask over st.outputs' rows),
+    the solver's variables scaled by `scale` (see `variable_scale`)."""
 
     def evaluate(Xs):
         X = np.tile(x, (Xs.shape[0], 1))
@@ -199,10 +216,19 @@ def _solve_rows(st, x, free, rows, lo, hi, cost_phases, solver, enforce_zmp):
             return J[in_cost].sum(), dJ[in_cost][:, free].sum(axis=0), g[rows], dg[rows][:, free]
 
     x_lo, x_hi = bounds(st)
-    prob = BatchedProblem(evaluate, len(free), lo[rows], hi[rows], x_lo=x_lo[free], x_hi=x_hi[free], jacobian=jacobian)
+    prob = BatchedProblem(
+        evaluate,
+        len(free),
+        lo[rows],
+        hi[rows],
+        x_lo=x_lo[free],
+        x_hi=x_hi[free],
+        jacobian=jacobian,
+        variable_scale=scale,
+    )
     result = prob.solve(x[free], solver)
     x_new = x.copy()
-    x_new[free] = result.GetSolution(prob.x)
+    x_new[free] = prob.solution(result)
     return x_new, result, prob
 
 

@@ -4,6 +4,8 @@ The step model evaluates many states at once for the price of one (numpy overhea
 so forward differences take the Jacobian of every cost and constraint from one batched call at x
 and at x plus each coordinate step; given `jacobian`, the program takes exact derivatives from it
 instead (`design.exact`). Cost and constraints share that call through a one-entry cache.
+The solver's variables may be scaled, x = variable_scale * y, so that its first Hessian guess
+(the identity) is near the cost's curvature (`StepShooting.cost_curvature`).
 """
 
 from __future__ import annotations
@@ -52,60 +54,68 @@ class BatchedProblem:
         step: float = 1e-6,
         scale=None,
         jacobian: Callable[[np.ndarray], tuple] | None = None,
+        variable_scale=None,
     ):
         """`jacobian(x) -> (cost, dcost/dx (n,), g (m,), dg/dx (m, n))`: exact derivatives, in
-        place of forward differences of `evaluate`."""
+        place of forward differences of `evaluate`. `variable_scale` (n,): the solver works on
+        y = x / variable_scale (bounds, start and answer converted; `solution` gives x)."""
         self.evaluate = evaluate
         self.jacobian = jacobian
         self.n = n
         self.lb, self.ub = np.asarray(lb, float), np.asarray(ub, float)
         self.step = step
         self.scale = np.ones(n) if scale is None else np.asarray(scale, float)
+        self.variable_scale = np.ones(n) if variable_scale is None else np.asarray(variable_scale, float)
+        if self.variable_scale.shape != (n,) or not np.all(self.variable_scale > 0):
+            raise ValueError(f"variable_scale must be {n} positive numbers")
         self._key = None
         self._value = None
         self.evaluations = 0
         self.prog = MathematicalProgram()
         self.x = self.prog.NewContinuousVariables(n, "x")
         if x_lo is not None:
-            self.prog.AddBoundingBoxConstraint(x_lo, x_hi, self.x)
+            self.prog.AddBoundingBoxConstraint(
+                np.asarray(x_lo, float) / self.variable_scale, np.asarray(x_hi, float) / self.variable_scale, self.x
+            )
         self.prog.AddCost(self._cost, self.x)
         self.prog.AddConstraint(self._constraints, self.lb, self.ub, self.x)
 
-    def _eval(self, x):
-        key = x.tobytes()
-        if key != self._key and self.jacobian is not None:
-            self._value = self.jacobian(x)
-            self.evaluations += 1
-            self._key = key
-        elif key != self._key:
-            X = np.vstack([x, x + np.diag(self.step * self.scale)])
-            out = self.evaluate(X)
-            self.evaluations += 1
-            d = self.step * self.scale
-            self._value = (
-                out.cost[0],
-                (out.cost[1:] - out.cost[0]) / d,
-                out.constraints[0],
-                ((out.constraints[1:] - out.constraints[0]) / d[:, None]).T,
-            )
+    def _eval(self, y):
+        """(cost, its gradient in y, g, dg/dy) at the solver's y, from one model call at x."""
+        key = y.tobytes()
+        if key != self._key:
+            c, dc_, g, dg = self._eval_x(y * self.variable_scale)
+            self._value = c, dc_ * self.variable_scale, g, dg * self.variable_scale
             self._key = key
         return self._value
 
-    def _cost(self, x):
-        if x.dtype != object:
-            return float(self.evaluate(x[None]).cost[0])
-        xv = ExtractValue(x).ravel()
-        c, dc_, _, _ = self._eval(xv)
-        return InitializeAutoDiff(np.array([c]), (dc_ @ ExtractGradient(x))[None, :])[0, 0]
+    def _eval_x(self, x):
+        self.evaluations += 1
+        if self.jacobian is not None:
+            return self.jacobian(x)
+        d = self.step * self.scale
+        out = self.evaluate(np.vstack([x, x + np.diag(d)]))
+        return (
+            out.cost[0],
+            (out.cost[1:] - out.cost[0]) / d,
+            out.constraints[0],
+            ((out.constraints[1:] - out.constraints[0]) / d[:, None]).T,
+        )
 
-    def _constraints(self, x):
-        if x.dtype != object:
-            return self.evaluate(x[None]).constraints[0]
-        xv = ExtractValue(x).ravel()
-        _, _, g, dg = self._eval(xv)
-        return InitializeAutoDiff(g, dg @ ExtractGradient(x)).ravel()
+    def _cost(self, y):
+        if y.dtype != object:
+            return float(self.evaluate((y * self.variable_scale)[None]).cost[0])
+        c, dc_, _, _ = self._eval(ExtractValue(y).ravel())
+        return InitializeAutoDiff(np.array([c]), (dc_ @ ExtractGradient(y))[None, :])[0, 0]
+
+    def _constraints(self, y):
+        if y.dtype != object:
+            return self.evaluate((y * self.variable_scale)[None]).constraints[0]
+        _, _, g, dg = self._eval(ExtractValue(y).ravel())
+        return InitializeAutoDiff(g, dg @ ExtractGradient(y)).ravel()
 
     def solve(self, x0, solver: str = "snopt"):
+        """The solver's result from x0 (unscaled); `solution(result)` reads its answer."""
         s = SnoptSolver() if solver == "snopt" else IpoptSolver()
         if not s.available():
             raise RuntimeError(f"solver {solver} is not available in this drake build")
@@ -116,8 +126,12 @@ class BatchedProblem:
         # left spinning after numpy's small products here, took their cores (measured: 60 ms a
         # gradient inside a SNOPT run against 39 ms with one BLAS thread, the same numbers)
         with threadpool_limits(1, user_api="blas") if self.jacobian is not None else contextlib.nullcontext():
-            result = s.Solve(self.prog, np.asarray(x0, float), opts)
+            result = s.Solve(self.prog, np.asarray(x0, float) / self.variable_scale, opts)
         return result
+
+    def solution(self, result) -> np.ndarray:
+        """The solver's answer in x (unscaled)."""
+        return result.GetSolution(self.x) * self.variable_scale
 
     def violation(self, x) -> float:
         g = self.evaluate(np.asarray(x, float)[None]).constraints[0]

@@ -378,6 +378,19 @@ class StepShooting:
             return xp_of(tau).sum(tau**2, axis=-1)
         return xp_of(ph.tau).sum(ph.tau[..., ph.powered] ** 2, axis=-1)
 
+    def cost_curvature(self, x, step: float = 1e-6) -> np.ndarray:
+        """The Gauss-Newton diagonal of eq. (15)'s cost at x (n,): 2 * the integral over every
+        phase of |d tau_a / d x_i|^2 (the drivers that are on), by forward differences in one
+        batched call; in N^2 m^2 s per unit of x_i squared. The optimizer's variable scale
+        (`optimization.variable_scaling`), whatever the cost: a preconditioner, not a model."""
+        x = np.asarray(x, float)
+        phases = self.phases(np.vstack([x, x + step * np.eye(len(x))]))
+        curvature = np.zeros(len(x))
+        for ph in phases:
+            d_tau = (ph.tau[1:, :, ph.powered] - ph.tau[:1, :, ph.powered]) / step
+            curvature += 2.0 * trapezoid(np.sum(d_tau**2, axis=-1), ph.time)
+        return curvature
+
     def outputs(self, X, *, enforce_zmp: bool = True):
         """(J (B,), constraints g (B, m), lower (m,), upper (m,), names) for parameters X (B, n)."""
         return self.constraints_from_phases(self.phases(X), enforce_zmp=enforce_zmp)
