@@ -103,3 +103,54 @@ def test_a_phase_does_depend_on_its_columns(step):
             xk[k] += 0.05
             ph = st.phases(xk[None])[i]
             assert np.max(np.abs(ph.tau - ref.tau)) > 1e-9, f"{ref.name}: column {k} leaves its torques unchanged"
+
+
+def test_a_second_program_of_the_step_is_loaded_not_traced(step, monkeypatch):
+    """The traced and lowered programs are stored (`jax.export`): a second ExactStep of the same
+    step loads them without tracing (the passes must not be called) and gives the same numbers."""
+    from biped_drake.design.exact import ExactStep
+
+    st, x = step
+    first = st.exact_step()
+
+    def no_trace(*_):
+        raise AssertionError("a pass was traced again though its program was stored")
+
+    for name in ("_ssp_pass", "_dsp_passes", "_outputs_pass"):
+        monkeypatch.setattr(ExactStep, name, no_trace)
+    second = ExactStep(st, store=first.store)
+    assert second.loaded, "the stored programs were not loaded"
+    for a, b, what in zip(first(x), second(x), ("J", "g", "dJ/dx", "dg/dx")):
+        assert np.array_equal(a, b), f"{what} differs between the traced and the loaded program"
+
+
+def test_program_key_follows_the_model_not_the_solver(config):
+    """program_key changes with the step's durations and a model number (joint damping), not with
+    how the optimizer drives it (gradients, screening, scaling)."""
+    import dataclasses as dc
+
+    from biped_drake.design.exact import program_key
+
+    def key(cfg, durations=(0.5, 0.5, 0.5)):
+        eng = Engine(cfg)
+        return program_key(eng.shooting(eng.springs("linear"), durations, free_rest_angles=True))
+
+    base = key(config)
+    o = config.optimization
+    solver_only = dc.replace(
+        config,
+        optimization=dc.replace(o, gradients="exact", row_screening="slack", variable_scaling="cost_curvature"),
+    )
+    assert key(solver_only) == base, "a solver setting changed the program's key"
+    assert key(config, (1.0, 0.5, 0.5)) != base, "the SSP's duration did not change the program's key"
+    damped = dc.replace(config, robot=dc.replace(config.robot, joint_damping_Nms_per_rad=0.1))
+    assert key(damped) != base, "the joint damping did not change the program's key"
+
+
+def test_a_corrupt_program_file_is_not_loaded(tmp_path):
+    from biped_drake.design.exact import load_programs
+
+    assert load_programs(tmp_path / "missing.npz") is None
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"PK\x03\x04 not a zip")
+    assert load_programs(bad) is None

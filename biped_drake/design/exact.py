@@ -7,6 +7,9 @@ by XLA: J per phase, every constraint and their exact Jacobians (`ExactStep`). T
 rollout is the numba kernel's scheme as a `lax.scan` with its own derivative rule
 (`stepmodel._traced_rollout`), and the grid runs in chunks (`model.arrays.in_chunks`).
 Tests hold the values to the numpy model's and the Jacobian to central differences.
+Tracing takes about 20 s a process, so the traced and lowered programs are kept too
+(`jax.export`, in CACHE/exported, one file per source, JAX and step setup): a later process
+loads them and XLA's compiled code from JAX's own cache in about 3 s.
 Importing this module sets JAX to float64 on the CPU, with two CPU devices, for the process.
 """
 
@@ -14,14 +17,21 @@ from __future__ import annotations
 
 import copy
 import dataclasses as dc
+import hashlib
+import io
 import math
 import os
 from pathlib import Path
 
 import jax
 import jax.numpy as jnp
+import jaxlib
 import numpy as np
+from jax import export
 
+import biped_drake
+from biped_drake.config import ControllerParams, OptimizationParams, SimulationParams, dump_config
+from biped_drake.io import write_atomic
 from biped_drake.model.arrays import trapezoid
 
 # PhaseArrays' arrays, which the passes compute; the rest (name, grid, motors on) is static.
@@ -43,14 +53,15 @@ class ExactStep:
     """x (n,) -> J per phase (3,), constraints g (m,), dJ/dx (3, n), dg/dx (m, n), exact, compiled.
 
     Forward mode in two stages. Each phase carries the tangents of only the columns it
-    depends on (`StepShooting.phase_columns`: 18 for the SSP, 24 for each DSP, of 48), and
-    DSP2 takes DSP1's end with its tangents; the SSP runs on one CPU device while both DSPs
+    depends on (`StepShooting.phase_columns`: 18 for the SSP, 24 for each DSP, of 48), the
+    springs' from the spring parameters on, and DSP2 takes DSP1's end with its tangents; the SSP runs on one CPU device while both DSPs
     run on the other. The cost and the constraints, cheap pointwise functions of the phases,
     then carry all n tangents. Each pass hands its arrays over packed in one vector (one
     transfer between the devices, not one per array). The CoP margin is an argument of the
     last stage (the ZMP homotopy moves it), not a constant of the program."""
 
-    def __init__(self, shooting):
+    def __init__(self, shooting, store=None):
+        """`store`: the folder of exported programs (default CACHE/exported)."""
         self.shooting = shooting
         self.columns = shooting.phase_columns()
         # each phase's static part (name, grid, motors on) and its arrays' shapes, from the
@@ -62,21 +73,61 @@ class ExactStep:
         }
         cpus = jax.devices("cpu")
         self._devices = (cpus[0], cpus[-1])  # the SSP and the last stage; the DSPs
-        self._ssp = jax.jit(self._ssp_pass)
-        self._dsp = jax.jit(self._dsp_passes)
-        self._outputs = jax.jit(self._outputs_pass)
+        self.store = Path(store) if store is not None else CACHE / "exported"
+        self.loaded = False  # the programs came from the store (no tracing in this process)
+        self._ssp, self._dsp, self._outputs = (jax.jit(e.call) for e in self._exported())
+
+    def _exported(self):
+        """The three passes traced and lowered (`jax.export`): from the store when this package's
+        source, JAX and the step's setup made them (`program_key`), else traced now and stored."""
+        path = self.store / f"{program_key(self.shooting)}.npz"
+        programs = load_programs(path)
+        if programs is not None:
+            self.loaded = True
+            return programs
+        x = jax.ShapeDtypeStruct((self.shooting.layout.size,), jnp.float64)
+        ssp = export.export(jax.jit(self._ssp_pass))(x)
+        dsp = export.export(jax.jit(self._dsp_passes))(x)
+        packed = [jax.ShapeDtypeStruct(e.out_avals[0].shape, jnp.float64) for e in (ssp, dsp)]
+        outputs = export.export(jax.jit(self._outputs_pass))(x, *packed, jax.ShapeDtypeStruct((), jnp.float64))
+        programs = (ssp, dsp, outputs)
+        buffer = io.BytesIO()
+        np.savez(buffer, **{name: np.frombuffer(e.serialize(), np.uint8) for name, e in zip(PROGRAMS, programs)})
+        try:
+            write_atomic(path, buffer.getvalue())
+        except OSError:  # a read-only cache: trace again next time
+            pass
+        return programs
 
     def _phase_pass(self, x, name, build, extra=(), extra_tangents=()):
-        """(arrays, their tangents along this phase's columns (k, ...)) of one phase."""
-        st, cols = self.shooting, self.columns[name]
+        """(arrays, their tangents along this phase's columns (k, ...)) of one phase.
 
-        def arrays(xb, *extra):
-            X = x.at[cols].set(xb)[None]
-            ph = build(X, st.spring_params(X), *extra)
+        The springs' columns enter a phase only through its spring parameters (`build(X, sp)`),
+        so their tangents start there, past the polynomials and the kinematics they do not move:
+        in double support they skip most of the work. The start `extra` (DSP1's end) carries
+        none of them: double support is kinematic, and the springs do not move DSP1's end."""
+        st, cols = self.shooting, self.columns[name]
+        is_spring = np.isin(cols, st.layout.spring_columns())
+        motion, springs = cols[~is_spring], cols[is_spring]
+
+        def split_arrays(xm, xs, *extra):
+            ph = build(x.at[motion].set(xm)[None], st.spring_params(x.at[springs].set(xs)[None]), *extra)
             return tuple(getattr(ph, f) for f in FIELDS)
 
-        tangents = (jnp.eye(len(cols)), *(t[cols] for t in extra_tangents))
-        return jax.vmap(lambda *t: jax.jvp(arrays, (x[cols], *extra), t), out_axes=(None, 0))(*tangents)
+        xm, xs = x[motion], x[springs]
+        motion_tangents = (jnp.eye(len(motion)), *(t[motion] for t in extra_tangents))
+        primal, along_motion = jax.vmap(
+            lambda *t: jax.jvp(lambda a, *e: split_arrays(a, xs, *e), (xm, *extra), t), out_axes=(None, 0)
+        )(*motion_tangents)
+        if len(springs) == 0:
+            return primal, along_motion
+        _, along_springs = jax.vmap(
+            lambda t: jax.jvp(lambda b: split_arrays(xm, b, *extra), (xs,), (t,)), out_axes=(None, 0)
+        )(jnp.eye(len(springs)))
+        order = np.argsort(np.r_[np.flatnonzero(~is_spring), np.flatnonzero(is_spring)])  # back to cols' order
+        return primal, tuple(
+            None if a is None else jnp.concatenate([a, b])[order] for a, b in zip(along_motion, along_springs)
+        )
 
     @staticmethod
     def _pack(primal, tangent):
@@ -107,12 +158,16 @@ class ExactStep:
         q, v, dq, dv = p1[FIELDS.index("q")], p1[FIELDS.index("v")], t1[FIELDS.index("q")], t1[FIELDS.index("v")]
         cols1 = self.columns["DSP1"]
         # DSP2 starts at DSP1's end: its tangents over every column (nonzero along the t4 state
-        # and the springs), of which the DSP2 pass takes its own columns'
+        # only: DSP1 is kinematic), of which the DSP2 pass takes its own motion columns'
         end_tangents = [
             jnp.zeros((x.shape[0],) + d.shape[1:2] + d.shape[3:]).at[cols1].set(d[:, :, -1]) for d in (dq, dv)
         ]
         p2, t2 = self._phase_pass(
-            x, "DSP2", lambda X, sp, q4, v4: st.dsp_phase("DSP2", X, sp, (q4, v4)), (q[:, -1], v[:, -1]), end_tangents
+            x,
+            "DSP2",
+            lambda X, sp, q4, v4: st.dsp_phase("DSP2", X, sp, (q4, v4)),
+            (q[:, -1], v[:, -1]),
+            end_tangents,
         )
         return jnp.concatenate([self._pack(p1, t1), self._pack(p2, t2)])
 
@@ -149,3 +204,47 @@ class ExactStep:
         value, jac = self._evaluate(jnp.asarray(x, dtype=float), jnp.asarray(margin, dtype=float))
         value, jac = np.asarray(value), np.asarray(jac)
         return value[:3], value[3:], jac[:3], jac[3:]
+
+
+PROGRAMS = ("ssp", "dsp", "outputs")
+
+
+# how the optimizer drives the step, not what the step is: left out of program_key
+SOLVER_FIELDS = (
+    "solver",
+    "gradients",
+    "row_screening",
+    "variable_scaling",
+    "ssp_lengthen_factors",
+    "dsp_lengthen_factors",
+)
+
+
+def program_key(shooting) -> str:
+    """What the traced programs depend on: JAX's version, the package's source, the config (but
+    its controller, simulation and SOLVER_FIELDS) and the step's setup (springs, durations, free
+    blocks, grids)."""
+    h = hashlib.sha256(f"{jax.__version__} {jaxlib.__version__}".encode())
+    package = Path(biped_drake.__file__).parent
+    for source in sorted(package.rglob("*.py")):
+        h.update(source.relative_to(package).as_posix().encode() + source.read_bytes())
+    c = shooting.config
+    defaults = OptimizationParams()
+    model = dc.replace(
+        c,
+        controller=ControllerParams(),
+        simulation=SimulationParams(),
+        optimization=dc.replace(c.optimization, **{f: getattr(defaults, f) for f in SOLVER_FIELDS}),
+    )
+    h.update(dump_config(model).encode() + repr(shooting._exact_key).encode())
+    return h.hexdigest()[:24]
+
+
+def load_programs(path: Path):
+    """The exported programs stored at path, or None when there are none or they do not load
+    (a partial or foreign file is traced again and replaced)."""
+    try:
+        with np.load(path, allow_pickle=False) as f:
+            return tuple(export.deserialize(bytearray(f[name].tobytes())) for name in PROGRAMS)
+    except Exception:  # noqa: BLE001 - missing, truncated or from another version: not an error
+        return None
