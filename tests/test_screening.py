@@ -34,8 +34,10 @@ def test_screened_rows_keep_equalities_near_rows_and_their_neighbours():
 
 def test_screened_solve_meets_every_row(config):
     """From the warm start with noise: the solver sees a fraction of the rows, and the answer it
-    returns meets all of them (the violated dropped rows were added and solved again)."""
-    cfg = dc.replace(config, optimization=dc.replace(config.optimization, row_screening="slack"))
+    returns meets all of them (the violated dropped rows were added and solved again). In the
+    setting the README gives for speed: exact gradients, the variables scaled."""
+    fast = dc.replace(config.optimization, row_screening="slack", gradients="exact", variable_scaling="cost_curvature")
+    cfg = dc.replace(config, optimization=fast)
     eng = Engine(cfg)
     ws = load_warm_start(WARM)
     st = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
