@@ -45,26 +45,31 @@ class FootContacts(LeafSystem):
         return (k, 1.0) if k is not None else (self._feet.get(info.bodyA_index()), -1.0)
 
     def _calc(self, context, output: BasicVector):
+        # one pass in plain floats: this runs every fall check, and numpy's per-call cost on
+        # arrays of three dominated it
         results: ContactResults = self.get_input_port(0).Eval(context)
-        n = results.num_point_pair_contacts()
-        force, point = np.zeros((n, 3)), np.zeros((n, 3))  # on B, world frame
-        foot, sign = np.full(n, 2), np.ones(n)  # foot 0 left, 1 right, 2 another body
-        for i in range(n):
+        force = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]  # on each foot, world frame, N
+        moment = [[0.0, 0.0], [0.0, 0.0]]  # sum of f_z x (x, y) over its points, N*m
+        points, other = [0, 0], 0
+        for i in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(i)
-            k, sign[i] = self._foot(info)
-            if k is not None:
-                foot[i] = k
-                force[i] = info.contact_force()
-                point[i] = info.contact_point()
-        out = np.zeros(13)
-        on_foot = sign[:, None] * force
+            k, sign = self._foot(info)
+            if k is None:
+                other += 1
+                continue
+            fx, fy, fz = (sign * c for c in info.contact_force())
+            px, py, _ = info.contact_point()
+            f = force[k]
+            f[0] += fx
+            f[1] += fy
+            f[2] += fz
+            moment[k][0] += fz * px
+            moment[k][1] += fz * py
+            points[k] += 1
+        out = np.empty(13)
         for k in range(2):
-            mine = foot == k
-            out[6 * k : 6 * k + 3] = on_foot[mine].sum(axis=0)
-            out[6 * k + 5] = mine.sum()
-            fz = out[6 * k + 2]
-            out[6 * k + 3 : 6 * k + 5] = (
-                (on_foot[mine, 2:3] * point[mine, :2]).sum(axis=0) / fz if fz > 1e-9 else np.nan
-            )
-        out[12] = (foot == 2).sum()
+            fz = force[k][2]
+            cop = (moment[k][0] / fz, moment[k][1] / fz) if fz > 1e-9 else (np.nan, np.nan)
+            out[6 * k : 6 * k + 6] = (*force[k], *cop, points[k])
+        out[12] = other
         output.SetFromVector(out)

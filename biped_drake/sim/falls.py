@@ -3,7 +3,8 @@ is over when it does), looking every `simulation.fall_check_period_s`."""
 
 from __future__ import annotations
 
-import numpy as np
+import math
+
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from biped_drake.config import LEGS, BipedConfig
@@ -46,7 +47,8 @@ class FallDetector(LeafSystem):
         z = X.translation()[2]
         if z < self._height:
             return f"pelvis at {z:.3f} m < {self._height} m"
-        roll = float(np.degrees(np.arcsin(np.clip(X.rotation().matrix()[2, 0], -1.0, 1.0))))  # lateral axis's rise
+        rise = X.rotation().matrix()[2, 0]  # the lateral axis's rise; math, not numpy, on one float
+        roll = math.degrees(math.asin(min(1.0, max(-1.0, rise))))
         if abs(roll) > self._roll:
             return f"pelvis tilted {roll:.1f} deg sideways (limit {self._roll:g} deg)"
         other = self.get_input_port(1).Eval(context)[12]
