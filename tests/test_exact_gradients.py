@@ -108,6 +108,7 @@ def test_a_phase_does_depend_on_its_columns(step):
 def test_a_second_program_of_the_step_is_loaded_not_traced(step, monkeypatch):
     """The traced and lowered programs are stored (`jax.export`): a second ExactStep of the same
     step loads them without tracing (the passes must not be called) and gives the same numbers."""
+    from biped_drake.design import exact
     from biped_drake.design.exact import ExactStep
 
     st, x = step
@@ -118,10 +119,31 @@ def test_a_second_program_of_the_step_is_loaded_not_traced(step, monkeypatch):
 
     for name in ("_ssp_pass", "_dsp_passes", "_outputs_pass"):
         monkeypatch.setattr(ExactStep, name, no_trace)
+    monkeypatch.setattr(exact, "_JITTED", {})  # as a new process: from the file, not this one's memo
     second = ExactStep(st, store=first.store)
     assert second.loaded, "the stored programs were not loaded"
     for a, b, what in zip(first(x), second(x), ("J", "g", "dJ/dx", "dg/dx")):
         assert np.array_equal(a, b), f"{what} differs between the traced and the loaded program"
+
+
+def test_a_later_program_in_the_process_is_neither_loaded_nor_traced(step, monkeypatch):
+    """A second ExactStep of the same setup in one process takes the first one's jitted passes:
+    no file is read and nothing is traced, and the numbers are the same."""
+    from biped_drake.design import exact
+    from biped_drake.design.exact import ExactStep
+
+    st, x = step
+    first = st.exact_step()
+
+    def refuse(*_):
+        raise AssertionError("the programs were read or traced again in the same process")
+
+    monkeypatch.setattr(exact, "load_programs", refuse)
+    monkeypatch.setattr(ExactStep, "_exported", refuse)
+    second = ExactStep(st, store=first.store)
+    assert second.loaded and second._outputs is first._outputs, "the process's jitted passes were not reused"
+    for a, b, what in zip(first(x), second(x), ("J", "g", "dJ/dx", "dg/dx")):
+        assert np.array_equal(a, b), f"{what} differs between the two ExactSteps"
 
 
 def test_program_key_follows_the_model_not_the_solver(config):

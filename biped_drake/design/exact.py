@@ -49,6 +49,12 @@ jax.config.update("jax_compilation_cache_dir", str(CACHE))
 jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.5)
 
 
+# stored program file -> its three passes, jitted: the process's own compile cache, as jax.jit's,
+# so a later optimize of the same setup in this process neither loads nor lowers them again
+# (about 6 s a solve otherwise)
+_JITTED: dict[str, tuple] = {}
+
+
 class ExactStep:
     """x (n,) -> J per phase (3,), constraints g (m,), dJ/dx (3, n), dg/dx (m, n), exact, compiled.
 
@@ -74,13 +80,18 @@ class ExactStep:
         cpus = jax.devices("cpu")
         self._devices = (cpus[0], cpus[-1])  # the SSP and the last stage; the DSPs
         self.store = Path(store) if store is not None else CACHE / "exported"
-        self.loaded = False  # the programs came from the store (no tracing in this process)
-        self._ssp, self._dsp, self._outputs = (jax.jit(e.call) for e in self._exported())
+        self.loaded = False  # the programs came from the store or this process (no tracing)
+        path = self.store / f"{program_key(shooting)}.npz"
+        if str(path) in _JITTED:
+            self.loaded = True
+        else:
+            _JITTED[str(path)] = tuple(jax.jit(e.call) for e in self._exported(path))
+        self._ssp, self._dsp, self._outputs = _JITTED[str(path)]
 
-    def _exported(self):
-        """The three passes traced and lowered (`jax.export`): from the store when this package's
-        source, JAX and the step's setup made them (`program_key`), else traced now and stored."""
-        path = self.store / f"{program_key(self.shooting)}.npz"
+    def _exported(self, path: Path):
+        """The three passes traced and lowered (`jax.export`): from the store at `path` when this
+        package's source, JAX and the step's setup made them (`program_key`), else traced now and
+        stored."""
         programs = load_programs(path)
         if programs is not None:
             self.loaded = True
