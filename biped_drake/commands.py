@@ -287,14 +287,9 @@ def _cmd_optimize(args) -> int:
     if args.starts < 1:
         raise CliError(f"--starts = {args.starts}: must be >= 1")
     config = _load(args.config)
-    if args.cost is not None:
-        config.optimization.cost = args.cost
-    if args.gradients is not None:
-        config.optimization.gradients = args.gradients
-    if args.row_screening is not None:
-        config.optimization.row_screening = args.row_screening
-    if args.variable_scaling is not None:
-        config.optimization.variable_scaling = args.variable_scaling
+    for field in ("cost", "gradients", "row_screening", "variable_scaling"):  # flags named as the fields
+        if getattr(args, field) is not None:
+            setattr(config.optimization, field, getattr(args, field))
     from biped_drake.design import optimize
     from biped_drake.design.engine import Engine, StepOptimizationError, load_warm_start, solution_gait
     from biped_drake.gait import GaitFileError, _plain
