@@ -282,9 +282,9 @@ class OptimizationParams:
         0.005  # m, swing sole at least this x sin(pi s) above the floor in SSP (eq. 13 made strict); assumption
     )
     solver: str = "snopt"  # snopt | ipopt
-    gradients: str = "forward_difference"  # forward_difference (step 1e-6, one batched call) | exact: forward-mode AD of the same model by JAX (design.exact)
-    variable_scaling: str = "none"  # none | cost_curvature: the solver's variables scaled by the cost's Gauss-Newton curvature at each solve's start (design.engine.variable_scale)
-    row_screening: str = "none"  # none: the solver sees every constraint row | slack: only those near their bounds, the others checked at each answer (design.engine.solve_subset)
+    gradients: str = "exact"  # exact: forward-mode AD of the step model by JAX (design.exact) | forward_difference (step 1e-6, one batched call)
+    variable_scaling: str = "cost_curvature"  # cost_curvature | none; cost_curvature: the solver's variables scaled by the cost's Gauss-Newton curvature at each solve's start (design.engine.variable_scale)
+    row_screening: str = "slack"  # slack: the solver sees only the rows near their bounds, the others checked at each answer (design.engine.solve_subset) | none: every constraint row
     dsp_lengthen_factors: list[float] = dc.field(
         default_factory=lambda: [1.0, 2.0]
     )  # DSP1, DSP2 durations tried, x (t4 - t3), (t5 - t4) (section IV); assumption

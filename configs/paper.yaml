@@ -127,8 +127,9 @@ optimization:
   zmp_margin_m: 0.001           # m, ZMP / CoP kept 1 mm inside in the optimizer; assumption
   swing_clearance_m: 0.005      # m, swing sole >= this x sin(pi s) in SSP (eq. 13 made strict); assumption
   solver: snopt                 # snopt | ipopt (both in the drake wheel)
-  gradients: forward_difference # forward_difference: step 1e-6 in one batched call | exact: forward-mode AD of the same model (JAX, compiled once per step grid)
-  row_screening: none           # none: every constraint row in the solver | slack: only rows near their bounds, the rest checked at each answer and added when violated
+  gradients: exact              # exact: forward-mode AD of the step model (JAX, compiled once per step setup) | forward_difference: step 1e-6 in one batched call
+  row_screening: slack          # slack: only rows near their bounds in the solver, the rest checked at each answer and added when violated | none: every row
+  variable_scaling: cost_curvature  # cost_curvature: the solver's variables scaled by the cost's Gauss-Newton curvature at each solve's start | none
   integration_step_s: 0.01      # s, largest Gamma_SSP step (0.5 ms after lift-off, growing); assumption
   dsp_samples: 121              # instants per DSP phase (J, constraints); assumption (at 61 the rear foot's CoP dipped 2.6 mm below its margin between knots as it unloaded before t5, README)
   zmp_rule: per_foot            # per_foot: each loaded foot's CoP in its own sole (a flat foot can make no other wrench), which keeps the ZMP of both (section III) in the polygon too | support_polygon: section III's ZMP alone
