@@ -27,8 +27,9 @@ demo: $(STAMP)
 		--steps 10 --out results/compare3d
 	@echo "reports: results/compare/report.md (sagittal), results/compare3d/report.md (3D); report.html, metrics.json, PNG figures"
 
+# on every core (pytest-xdist); each test file on one worker, so a module's fixtures are built once
 test: $(STAMP) lint
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto --dist loadfile
 
 # ruff: lint and format, checked (`make format` applies the format)
 lint: $(STAMP)

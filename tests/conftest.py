@@ -21,14 +21,17 @@ def postures(config):
 
 @pytest.fixture(scope="session")
 def warm_gait(config):
-    """The default step from the committed warm start's parameters, as a Gait (no solve)."""
+    """The default step from the committed warm start's parameters, as `optimize` writes its Gait
+    but for the evaluator's report (no solve: the warm start is the default optimizer's answer)."""
     from pathlib import Path
 
     import numpy as np
 
-    from biped_drake.design.engine import Engine, gait_from_shooting, load_warm_start
+    from biped_drake.design.engine import Engine, load_warm_start, measure, solution_gait
 
     ws = load_warm_start(Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml")
     eng = Engine(config)
     st = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
-    return gait_from_shooting(st, np.asarray(ws["parameters"], float), {"mass_kg": float(eng.planar.mass)})
+    sol = measure(st, np.asarray(ws["parameters"], float))
+    sol.info = {"method": "warm start"}
+    return solution_gait(sol, eng, evaluate=False)

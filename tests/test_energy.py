@@ -64,6 +64,8 @@ def test_open_chain_feedforward_is_the_closed_chain_one_in_single_support(config
 
 
 def test_optimizer_electrical_cost_lowers_the_supply_energy(tmp_path):
+    """Both costs from the warm start, with forward differences: the electrical cost is a program of
+    its own, which the default exact gradients would compile (a minute) for this one check."""
     runs = {}
     for cost in ("torque_squared", "electrical"):
         r = subprocess.run(
@@ -76,6 +78,8 @@ def test_optimizer_electrical_cost_lowers_the_supply_energy(tmp_path):
                 str(WARM),
                 "--cost",
                 cost,
+                "--gradients",
+                "forward_difference",
                 "--out",
                 str(tmp_path / cost),
                 "--json",

@@ -1,38 +1,32 @@
 """The 3D gait (frontal.build_gait_3d): sway kinematics on the 3D plant, and a powered 3D step."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from biped_drake.config import LEGS
-from biped_drake.design.engine import Engine, load_warm_start, solution_gait
-from biped_drake.design.frontal import SWAY_AMPLITUDE_M, build_gait_3d, sway
-from biped_drake.design.simultaneous import optimize_simultaneous
+from biped_drake.design.frontal import sway
 from biped_drake.gait import JOINT_ORDER
 from biped_drake.model.plant import make_biped_plant
 
-WARM = Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml"
-
 
 @pytest.fixture(scope="module")
-def gait(config):
-    eng = Engine(config)
-    sol = optimize_simultaneous(config, warm_start=load_warm_start(WARM), engine=eng, log=lambda m: None)
-    return solution_gait(sol, eng, evaluate=False)
+def gait(warm_gait):
+    """The default step (the committed warm start: `optimize`'s answer from the default guess)."""
+    return warm_gait
 
 
 @pytest.fixture(scope="module")
 def gait3d(gait, config):
-    return build_gait_3d(gait, config, amplitude_m=SWAY_AMPLITUDE_M)
-
-
-@pytest.fixture(scope="module")
-def walked_gait3d(gait, config):
-    """The Gait3D that `compare --dim 3d` builds when given none (the passive leg's roll, yaw on)."""
+    """The Gait3D that `frontal` and `compare --dim 3d` build by default: the default sway, the
+    Gait's swing motors, the passive leg's roll and yaw motors on (`PASSIVE_POWERED_3D`)."""
     from biped_drake.design.frontal import walking_gait_3d
 
     return walking_gait_3d(gait, config)
+
+
+@pytest.fixture(scope="module")
+def walked_gait3d(gait3d):
+    return gait3d
 
 
 def test_sway_profile_is_smooth_and_periodic(gait):

@@ -24,12 +24,13 @@ def test_out_of_range_option_is_bad_input(tmp_path):
 
 def test_infeasible_timing_exits_3_and_writes_nothing(tmp_path):
     """A 0.6 s step (SSP and DSPs 0.2 s each, no lengthening allowed), on a coarse grid: the swing
-    leg cannot clear the floor on its springs that fast, so no semi-active step."""
+    leg cannot clear the floor on its springs that fast, so no semi-active step. Forward
+    differences: exact ones would compile this step's own programs (a minute) to find nothing."""
     config = tmp_path / "short.yaml"
     config.write_text(
         "timing:\n  t3_s: 0.2\n  t4_s: 0.4\n  t5_s: 0.6\n"
         "optimization:\n  ssp_lengthen_factors: [1.0]\n  dsp_lengthen_factors: [1.0]\n"
-        "  integration_step_s: 0.02\n  dsp_samples: 11\n"
+        "  integration_step_s: 0.02\n  dsp_samples: 11\n  gradients: forward_difference\n"
     )
     r = _run("--config", str(config), "--out", str(tmp_path / "out"))
     assert r.returncode == 3, r.stderr[-2000:]

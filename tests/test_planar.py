@@ -82,7 +82,8 @@ def test_compiled_swing_derivative_equals_numpy(engine, config):
 
 def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, engine):
     """Stance leg on a polynomial, swing hip and knee free under springs and damping: our
-    linearly implicit trapezoid on PlanarBiped vs scipy's Radau (rtol 1e-10) on the plant's eq. (2)."""
+    linearly implicit trapezoid on PlanarBiped vs scipy's Radau on the plant's eq. (2), at rtol 1e-8:
+    its answer is within 1e-10 of rtol 1e-10's, six orders inside the tolerance checked here."""
     springs = engine.springs("linear", {"ankle_pitch": 0.3, "knee": 1.5, "hip_pitch": 0.6})
     st = engine.shooting(springs, (0.6, 0.5, 0.5))
     q1, q3 = st.q1, st.q3
@@ -129,7 +130,7 @@ def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, engine):
         w = np.linalg.solve(cols, -r0)
         return np.r_[x[2:4], w]
 
-    ref = solve_ivp(rhs, (0.0, T), x0[0], method="Radau", rtol=1e-10, atol=1e-12).y[:, -1]
+    ref = solve_ivp(rhs, (0.0, T), x0[0], method="Radau", rtol=1e-8, atol=1e-10).y[:, -1]
     assert np.max(np.abs(ours[:2] - ref[:2])) < 1e-4, f"swing hip/knee at t3 differ: ours {ours}, plant {ref}"
     assert np.max(np.abs(ours[2:] - ref[2:])) < 1e-3, f"swing rates at t3 differ: ours {ours}, plant {ref}"
 
