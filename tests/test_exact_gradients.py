@@ -146,16 +146,17 @@ def test_a_later_program_in_the_process_is_neither_loaded_nor_traced(step, monke
         assert np.array_equal(a, b), f"{what} differs between the two ExactSteps"
 
 
-def test_program_key_follows_the_model_not_the_solver(config):
-    """program_key changes with the step's durations and a model number (joint damping), not with
-    how the optimizer drives it (gradients, screening, scaling)."""
+def test_program_key_follows_the_structure_not_the_numbers(config):
+    """program_key changes with the step's structure (its durations, the spring mode), not with a
+    model number (joint damping: an input of the programs) nor with how the optimizer drives it
+    (gradients, screening, scaling)."""
     import dataclasses as dc
 
     from biped_drake.design.exact import program_key
 
-    def key(cfg, durations=(0.5, 0.5, 0.5)):
+    def key(cfg, durations=(0.5, 0.5, 0.5), mode="linear"):
         eng = Engine(cfg)
-        return program_key(eng.shooting(eng.springs("linear"), durations, free_rest_angles=True))
+        return program_key(eng.shooting(eng.springs(mode), durations, free_rest_angles=True))
 
     base = key(config)
     o = config.optimization
@@ -165,8 +166,53 @@ def test_program_key_follows_the_model_not_the_solver(config):
     )
     assert key(solver_only) == base, "a solver setting changed the program's key"
     assert key(config, (1.0, 0.5, 0.5)) != base, "the SSP's duration did not change the program's key"
+    assert key(config, mode="composite") != base, "the spring mode did not change the program's key"
     damped = dc.replace(config, robot=dc.replace(config.robot, joint_damping_Nms_per_rad=0.1))
-    assert key(damped) != base, "the joint damping did not change the program's key"
+    assert key(damped) == base, "the joint damping (a number, an input of the programs) changed the key"
+
+
+def test_models_of_one_structure_share_one_program(config, step):
+    """Eight models of the step's structure (joint damping x two spring stiffnesses x the
+    groups' masses and inertias scaled through `with_numbers`) trace at most once in all and
+    share one jitted program, each with its own numbers: J and every constraint equal the numpy
+    model's with the same numbers within 1e-11 of each row's scale. The damped and the heavier
+    models' constraints differ from the base's, so numbers the programs ignored would fail."""
+    import dataclasses as dc
+
+    from biped_drake.config import PITCH_JOINTS
+    from biped_drake.design import exact
+
+    base_st, x = step
+    traces = exact.traces
+    programs, base_g = set(), None
+    for damping in (config.robot.joint_damping_Nms_per_rad, 0.1):
+        cfg = dc.replace(config, robot=dc.replace(config.robot, joint_damping_Nms_per_rad=damping))
+        eng = Engine(cfg)
+        for k in (None, 2.0):
+            springs = eng.springs("linear", None if k is None else dict.fromkeys(PITCH_JOINTS, k))
+            st0 = eng.shooting(springs, base_st.durations, free_rest_angles=True)
+            xk = x.copy()
+            xk[st0.layout.k] = st0.initial_parameters()[st0.layout.k]
+            n = st0.numbers()
+            for scale in (1.0, 1.1):
+                st = st0.with_numbers(
+                    {"planar.mass": scale * n["planar.mass"], "planar.inertia": scale * n["planar.inertia"]}
+                )
+                J, G, _, _, names = st.outputs(xk[None])
+                program = st.exact_step()
+                J_phases, g, _, _ = program(xk)
+                programs.add(id(program._outputs))
+                what = f"damping {damping}, K {k}, masses x {scale}"
+                assert abs(J_phases.sum() - J[0]) <= 1e-11 * J[0], f"{what}: J exact {J_phases.sum()} against {J[0]}"
+                err = np.abs(g - G[0]) / (1.0 + np.abs(G[0]))
+                i = int(np.argmax(err))
+                assert err[i] < 1e-11, f"{what}: '{names[i]}' (row {i}) exact {g[i]} against numpy {G[0, i]}"
+                if base_g is None:
+                    base_g = g
+                elif k is None and (damping != config.robot.joint_damping_Nms_per_rad or scale != 1.0):
+                    assert np.max(np.abs(g - base_g)) > 1e-6, f"{what}: the constraints equal the base model's"
+    assert exact.traces - traces <= 1, f"{exact.traces - traces} traces for eight models of one structure"
+    assert len(programs) == 1, f"{len(programs)} jitted programs for eight models of one structure"
 
 
 def test_a_corrupt_program_file_is_not_loaded(tmp_path):
@@ -176,3 +222,66 @@ def test_a_corrupt_program_file_is_not_loaded(tmp_path):
     bad = tmp_path / "bad.npz"
     bad.write_bytes(b"PK\x03\x04 not a zip")
     assert load_programs(bad) is None
+
+
+def test_an_altered_partial_or_foreign_program_file_is_not_loaded(step, tmp_path):
+    """A stored file loads only whole, unaltered (its digest) and under its own key."""
+    from biped_drake.design.exact import load_programs, program_key
+
+    st, _ = step
+    path = st.exact_step().store / f"{program_key(st)}.npz"
+    assert load_programs(path, path.stem) is not None, "the stored programs do not load"
+    assert load_programs(path, "another step's key") is None, "a file of another key was loaded"
+    with np.load(path) as f:
+        arrays = dict(f)
+    arrays["outputs"] = arrays["outputs"].copy()
+    arrays["outputs"][arrays["outputs"].size // 2] ^= 1
+    np.savez(tmp_path / "altered.npz", **arrays)
+    assert load_programs(tmp_path / "altered.npz") is None, "a file with one bit changed was loaded"
+    (tmp_path / "partial.npz").write_bytes(path.read_bytes()[: path.stat().st_size // 2])
+    assert load_programs(tmp_path / "partial.npz") is None, "half a file was loaded"
+
+
+def test_a_second_process_waits_for_the_first_ones_trace(step, tmp_path, monkeypatch):
+    """While another holds the store's lock (tracing), ExactStep finds no program, waits for the
+    lock, then loads what the other stored instead of tracing it again."""
+    import shutil
+    import threading
+    import time
+
+    from biped_drake.design import exact
+    from biped_drake.design.exact import ExactStep, _locked, program_key
+
+    st, x = step
+    first = st.exact_step()
+    name = f"{program_key(st)}.npz"
+    tried, calls, load = threading.Event(), [], exact.load_programs
+
+    def counted(*args):
+        calls.append(args)
+        tried.set()
+        return load(*args)
+
+    def no_trace(*_):
+        raise AssertionError("traced though another process was storing the programs")
+
+    monkeypatch.setattr(exact, "load_programs", counted)
+    monkeypatch.setattr(ExactStep, "_traced", no_trace)
+    monkeypatch.setattr(exact, "_JITTED", {})
+    holding = threading.Event()
+
+    def other():
+        with _locked((tmp_path / name).with_suffix(".lock")):
+            holding.set()
+            tried.wait(60)
+            time.sleep(0.2)
+            shutil.copy(first.store / name, tmp_path / name)
+
+    thread = threading.Thread(target=other)
+    thread.start()
+    holding.wait(60)
+    second = ExactStep(st, store=tmp_path)
+    thread.join()
+    assert second.loaded and len(calls) == 2, f"loaded {second.loaded} after {len(calls)} reads"
+    for a, b, what in zip(first(x), second(x), ("J", "g", "dJ/dx", "dg/dx")):
+        assert np.array_equal(a, b), f"{what} differs between the traced and the waited-for program"

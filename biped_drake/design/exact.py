@@ -3,24 +3,30 @@
 `StepShooting.ssp_phase`, `dsp_phase` and `constraints_from_phases` are written
 over `model.arrays`, so the same source runs on numpy arrays (the batched model) and on JAX
 tracers. Here they are traced once per StepShooting, differentiated in forward mode and compiled
-by XLA: J per phase, every constraint and their exact Jacobians (`ExactStep`). The swing leg's
+by XLA: J per phase, every constraint and their exact Jacobians (`ExactStep`). The model's
+numbers (`StepShooting.numbers`: masses, lengths, damping, postures, motor figures, ...) are an
+input of the programs, not constants in them, so one program serves every model of a step
+structure (`program_key`). The swing leg's
 rollout is the numba kernel's scheme as a `lax.scan` with its own derivative rule
 (`stepmodel._traced_rollout`), and the grid runs in chunks (`model.arrays.in_chunks`).
 Tests hold the values to the numpy model's and the Jacobian to central differences.
 Tracing takes about 20 s a process, so the traced and lowered programs are kept too
-(`jax.export`, in CACHE/exported, one file per source, JAX and step setup): a later process
-loads them and XLA's compiled code from JAX's own cache in about 3 s.
+(`jax.export`, in CACHE/exported, one file per traced source, JAX and step structure): a later
+process loads them and XLA's compiled code from JAX's own cache in about 3 s.
 Importing this module sets JAX to float64 on the CPU, with two CPU devices, for the process.
 """
 
 from __future__ import annotations
 
-import copy
+import contextlib
 import dataclasses as dc
+import fcntl
+import functools
 import hashlib
 import io
 import math
 import os
+import sys
 from pathlib import Path
 
 import jax
@@ -29,8 +35,7 @@ import jaxlib
 import numpy as np
 from jax import export
 
-import biped_drake
-from biped_drake.config import ControllerParams, OptimizationParams, SimulationParams, dump_config
+from biped_drake.config import PITCH_JOINTS
 from biped_drake.io import write_atomic
 from biped_drake.model.arrays import trapezoid
 
@@ -53,6 +58,7 @@ jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.5)
 # so a later optimize of the same setup in this process neither loads nor lowers them again
 # (about 6 s a solve otherwise)
 _JITTED: dict[str, tuple] = {}
+traces = 0  # step setups traced by this process (each traces its three passes once)
 
 
 class ExactStep:
@@ -63,8 +69,9 @@ class ExactStep:
     springs' from the spring parameters on, and DSP2 takes DSP1's end with its tangents; the SSP runs on one CPU device while both DSPs
     run on the other. The cost and the constraints, cheap pointwise functions of the phases,
     then carry all n tangents. Each pass hands its arrays over packed in one vector (one
-    transfer between the devices, not one per array). The CoP margin is an argument of the
-    last stage (the ZMP homotopy moves it), not a constant of the program."""
+    transfer between the devices, not one per array). The model's numbers (`StepShooting.numbers`,
+    packed in one vector) are an argument of every stage and the CoP margin one of the last (the
+    ZMP homotopy moves it), not constants of the programs."""
 
     def __init__(self, shooting, store=None):
         """`store`: the folder of exported programs (default CACHE/exported)."""
@@ -77,6 +84,10 @@ class ExactStep:
         self._shapes = {
             ph.name: [None if getattr(ph, f) is None else getattr(ph, f).shape for f in FIELDS] for ph in phases
         }
+        numbers = shooting.numbers()
+        self._numbers_spec = tuple((k, numbers[k].shape) for k in sorted(numbers))
+        # this shooting's numbers, in the order the passes unpack them (`_at`)
+        self.numbers = np.concatenate([numbers[k].ravel() for k, _ in self._numbers_spec])
         cpus = jax.devices("cpu")
         self._devices = (cpus[0], cpus[-1])  # the SSP and the last stage; the DSPs
         self.store = Path(store) if store is not None else CACHE / "exported"
@@ -89,35 +100,56 @@ class ExactStep:
         self._ssp, self._dsp, self._outputs = _JITTED[str(path)]
 
     def _exported(self, path: Path):
-        """The three passes traced and lowered (`jax.export`): from the store at `path` when this
-        package's source, JAX and the step's setup made them (`program_key`), else traced now and
-        stored."""
-        programs = load_programs(path)
-        if programs is not None:
-            self.loaded = True
-            return programs
+        """The three passes traced and lowered (`jax.export`): from the store at `path` when the
+        traced source, JAX and the step's structure made them (`program_key`), else traced now and
+        stored. Under the store's lock, so a second process waits for the first's trace."""
+        programs = load_programs(path, path.stem)
+        if programs is None:
+            with _locked(path.with_suffix(".lock")):
+                programs = load_programs(path, path.stem)  # stored while this process waited
+                if programs is None:
+                    return self._traced(path)
+        self.loaded = True
+        return programs
+
+    def _traced(self, path: Path):
+        global traces
+        traces += 1
+        print(
+            "biped_drake: compiling the exact-gradient programs for this step setup (once per machine, about a minute)",
+            file=sys.stderr,
+            flush=True,
+        )
         x = jax.ShapeDtypeStruct((self.shooting.layout.size,), jnp.float64)
-        ssp = export.export(jax.jit(self._ssp_pass))(x)
-        dsp = export.export(jax.jit(self._dsp_passes))(x)
+        p = jax.ShapeDtypeStruct(self.numbers.shape, jnp.float64)
+        ssp = export.export(jax.jit(self._ssp_pass))(x, p)
+        dsp = export.export(jax.jit(self._dsp_passes))(x, p)
         packed = [jax.ShapeDtypeStruct(e.out_avals[0].shape, jnp.float64) for e in (ssp, dsp)]
-        outputs = export.export(jax.jit(self._outputs_pass))(x, *packed, jax.ShapeDtypeStruct((), jnp.float64))
+        outputs = export.export(jax.jit(self._outputs_pass))(x, p, *packed, jax.ShapeDtypeStruct((), jnp.float64))
         programs = (ssp, dsp, outputs)
-        buffer = io.BytesIO()
-        np.savez(buffer, **{name: np.frombuffer(e.serialize(), np.uint8) for name, e in zip(PROGRAMS, programs)})
         try:
-            write_atomic(path, buffer.getvalue())
+            write_atomic(path, stored_programs(programs, path.stem))
         except OSError:  # a read-only cache: trace again next time
             pass
         return programs
 
-    def _phase_pass(self, x, name, build, extra=(), extra_tangents=()):
+    def _at(self, numbers):
+        """The shooting with the numbers of the packed vector `numbers` (traced)."""
+        out, at = {}, 0
+        for name, shape in self._numbers_spec:
+            size = math.prod(shape)
+            out[name] = numbers[at : at + size].reshape(shape)
+            at += size
+        return self.shooting.with_numbers(out)
+
+    def _phase_pass(self, st, x, name, build, extra=(), extra_tangents=()):
         """(arrays, their tangents along this phase's columns (k, ...)) of one phase.
 
         The springs' columns enter a phase only through its spring parameters (`build(X, sp)`),
         so their tangents start there, past the polynomials and the kinematics they do not move:
         in double support they skip most of the work. The start `extra` (DSP1's end) carries
         none of them: double support is kinematic, and the springs do not move DSP1's end."""
-        st, cols = self.shooting, self.columns[name]
+        cols = self.columns[name]
         is_spring = np.isin(cols, st.layout.spring_columns())
         motion, springs = cols[~is_spring], cols[is_spring]
 
@@ -160,12 +192,13 @@ class ExactStep:
         full = tuple(None if t is None else jnp.zeros((n,) + t.shape[1:]).at[cols].set(t) for t in tangent)
         return (tuple(primal), full), at
 
-    def _ssp_pass(self, x):
-        return self._pack(*self._phase_pass(x, "SSP", self.shooting.ssp_phase))
+    def _ssp_pass(self, x, numbers):
+        st = self._at(numbers)
+        return self._pack(*self._phase_pass(st, x, "SSP", st.ssp_phase))
 
-    def _dsp_passes(self, x):
-        st = self.shooting
-        p1, t1 = self._phase_pass(x, "DSP1", lambda X, sp: st.dsp_phase("DSP1", X, sp))
+    def _dsp_passes(self, x, numbers):
+        st = self._at(numbers)
+        p1, t1 = self._phase_pass(st, x, "DSP1", lambda X, sp: st.dsp_phase("DSP1", X, sp))
         q, v, dq, dv = p1[FIELDS.index("q")], p1[FIELDS.index("v")], t1[FIELDS.index("q")], t1[FIELDS.index("v")]
         cols1 = self.columns["DSP1"]
         # DSP2 starts at DSP1's end: its tangents over every column (nonzero along the t4 state
@@ -174,6 +207,7 @@ class ExactStep:
             jnp.zeros((x.shape[0],) + d.shape[1:2] + d.shape[3:]).at[cols1].set(d[:, :, -1]) for d in (dq, dv)
         ]
         p2, t2 = self._phase_pass(
+            st,
             x,
             "DSP2",
             lambda X, sp, q4, v4: st.dsp_phase("DSP2", X, sp, (q4, v4)),
@@ -182,8 +216,8 @@ class ExactStep:
         )
         return jnp.concatenate([self._pack(p1, t1), self._pack(p2, t2)])
 
-    def _outputs_pass(self, x, ssp, dsp, zmp_margin):
-        st = copy.copy(self.shooting)
+    def _outputs_pass(self, x, numbers, ssp, dsp, zmp_margin):
+        st = self._at(numbers)
         st.zmp_margin = zmp_margin
         n = x.shape[0]
         ssp_arrays, ssp_end = self._unpack("SSP", ssp, n)
@@ -204,10 +238,11 @@ class ExactStep:
     def _evaluate(self, x, zmp_margin):
         """(values (3 + m,), Jacobian (3 + m, n)) as JAX arrays; the two passes run at once."""
         first, second = self._devices
+        n1, n2 = (jax.device_put(self.numbers, d) for d in self._devices)
         x1 = jax.device_put(x, first)
-        ssp = self._ssp(x1)
-        dsp = jax.device_put(self._dsp(jax.device_put(x, second)), first)
-        return self._outputs(x1, ssp, dsp, jax.device_put(zmp_margin, first))
+        ssp = self._ssp(x1, n1)
+        dsp = jax.device_put(self._dsp(jax.device_put(x, second), n2), first)
+        return self._outputs(x1, n1, ssp, dsp, jax.device_put(zmp_margin, first))
 
     def __call__(self, x, zmp_margin: float | None = None):
         """(J per phase, g, dJ/dx, dg/dx) at x (n,), the CoP margin the shooting's unless given (m)."""
@@ -220,42 +255,97 @@ class ExactStep:
 PROGRAMS = ("ssp", "dsp", "outputs")
 
 
-# how the optimizer drives the step, not what the step is: left out of program_key
-SOLVER_FIELDS = (
-    "solver",
-    "gradients",
-    "row_screening",
-    "variable_scaling",
-    "ssp_lengthen_factors",
-    "dsp_lengthen_factors",
+# the modules whose code the passes trace (the shooting's phases, constraints and cost, the step and
+# planar models, the array helpers, the motor's supply power), relative to the package
+TRACED = (
+    "design/exact.py",
+    "design/shooting.py",
+    "design/steplayout.py",
+    "design/stepmodel.py",
+    "design/planar.py",
+    "model/arrays.py",
+    "model/motor.py",
 )
 
 
-def program_key(shooting) -> str:
-    """What the traced programs depend on: JAX's version, the package's source, the config (but
-    its controller, simulation and SOLVER_FIELDS) and the step's setup (springs, durations, free
-    blocks, grids)."""
-    h = hashlib.sha256(f"{jax.__version__} {jaxlib.__version__}".encode())
-    package = Path(biped_drake.__file__).parent
-    for source in sorted(package.rglob("*.py")):
-        h.update(source.relative_to(package).as_posix().encode() + source.read_bytes())
-    c = shooting.config
-    defaults = OptimizationParams()
-    model = dc.replace(
-        c,
-        controller=ControllerParams(),
-        simulation=SimulationParams(),
-        optimization=dc.replace(c.optimization, **{f: getattr(defaults, f) for f in SOLVER_FIELDS}),
+@functools.cache
+def _traced_source() -> bytes:
+    package = Path(__file__).resolve().parent.parent
+    h = hashlib.sha256()
+    for rel in TRACED:
+        h.update(rel.encode() + (package / rel).read_bytes())
+    return h.digest()
+
+
+def structure(shooting) -> tuple:
+    """What a step's programs are made of besides its numbers, as plain values: the springs' mode
+    and sides, the durations, grids and free blocks (`StepShooting._exact_key`), the cost, the CoP
+    rule and lift-off window, the drive type, the motors on, the planar model's topology and the
+    numbers' names and shapes."""
+    st = shooting
+    return (
+        st._exact_key,
+        st.cost,
+        st.zmp_rule,
+        st.window,
+        st.motor.drive,
+        {k: v.tolist() for k, v in st.dsp_powered.items()},
+        st.ssp_rows.tolist(),
+        st.ssp_stride,
+        PITCH_JOINTS,
+        st.model.pb.topology(),
+        st.model.foot,
+        [(k, v.shape) for k, v in sorted(st.numbers().items())],
     )
-    h.update(dump_config(model).encode() + repr(shooting._exact_key).encode())
+
+
+def program_key(shooting) -> str:
+    """What the traced programs are made of: JAX's version, the TRACED modules' source and the
+    step's structure; not its numbers, which the programs take as an input."""
+    h = hashlib.sha256(f"{jax.__version__} {jaxlib.__version__} {np.__version__}".encode())
+    h.update(_traced_source() + repr(structure(shooting)).encode())
     return h.hexdigest()[:24]
 
 
-def load_programs(path: Path):
-    """The exported programs stored at path, or None when there are none or they do not load
-    (a partial or foreign file is traced again and replaced)."""
+def stored_programs(programs, key: str) -> bytes:
+    """The file of exported programs: each serialized, with the key they were made for and the
+    SHA-256 of their bytes (`load_programs` checks both)."""
+    blobs = [e.serialize() for e in programs]
+    digest = hashlib.sha256(b"".join(blobs)).hexdigest()
+    buffer = io.BytesIO()
+    arrays = {name: np.frombuffer(b, np.uint8) for name, b in zip(PROGRAMS, blobs)}
+    np.savez(buffer, key=np.array(key), digest=np.array(digest), **arrays)
+    return buffer.getvalue()
+
+
+def load_programs(path: Path, key: str | None = None):
+    """The exported programs stored at path, or None when there are none or they do not load: a
+    partial, foreign (another `key`) or altered file (its digest) is traced again and replaced."""
     try:
         with np.load(path, allow_pickle=False) as f:
-            return tuple(export.deserialize(bytearray(f[name].tobytes())) for name in PROGRAMS)
+            blobs = [f[name].tobytes() for name in PROGRAMS]
+            if str(f["digest"]) != hashlib.sha256(b"".join(blobs)).hexdigest():
+                return None
+            if key is not None and str(f["key"]) != key:
+                return None
+        return tuple(export.deserialize(bytearray(b)) for b in blobs)
     except Exception:  # noqa: BLE001 - missing, truncated or from another version: not an error
         return None
+
+
+@contextlib.contextmanager
+def _locked(path: Path):
+    """An advisory lock on the file `path` (fcntl.flock) while inside: the processes sharing a
+    store trace one at a time. No lock where the store is not writable."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        f = open(path, "a+b")  # noqa: SIM115 - held open for the lock's lifetime
+    except OSError:
+        yield
+        return
+    with f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)

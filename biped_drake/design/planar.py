@@ -12,12 +12,13 @@ knee, ankle] (m, rad); y forward, z up, pitch about +x.
 
 from __future__ import annotations
 
+import copy
 import dataclasses as dc
 
 import numpy as np
 from pydrake.multibody.tree import RevoluteJoint, WeldJoint
 
-from biped_drake.model.arrays import add_at, einsum, set_at, xp_of
+from biped_drake.model.arrays import add_at, as_number, einsum, set_at, xp_of
 
 GRAVITY = np.array([0.0, -9.81])
 
@@ -125,6 +126,45 @@ class PlanarBiped:
         self.mass = sum(grp.mass for grp in groups)
         self.masses = np.array([grp.mass for grp in groups])
         self.inertias = np.array([grp.inertia for grp in groups])
+
+    # --- numbers and structure -------------------------------------------------------------
+    def numbers(self) -> dict:
+        """The groups' mass (G,) kg, com (G, 2) m, pitch inertia (G,) kg*m^2, joint offset (G, 2) m
+        and the total mass (kg): what the step's programs take as inputs."""
+        g = self.groups
+        return {
+            "mass": np.array([grp.mass for grp in g], float),
+            "com": np.array([grp.com for grp in g], float),
+            "inertia": np.array([grp.inertia for grp in g], float),
+            "offset": np.array([grp.offset for grp in g], float),
+            "total_mass": np.asarray(self.mass, float),
+        }
+
+    def with_numbers(self, numbers: dict) -> "PlanarBiped":
+        """A shallow copy whose groups carry `numbers` (any of `numbers()`'s entries, numpy or
+        JAX); the topology is shared."""
+        out = copy.copy(self)
+        fields = {"mass": "mass", "com": "com", "inertia": "inertia", "offset": "offset"}
+        out.groups = [
+            dc.replace(grp, **{f: as_number(numbers[k][g]) for k, f in fields.items() if k in numbers})
+            for g, grp in enumerate(self.groups)
+        ]
+        if "total_mass" in numbers:
+            out.mass = as_number(numbers["total_mass"])
+        xp = xp_of(*numbers.values())
+        out.masses = xp.stack([grp.mass for grp in out.groups]) if "mass" in numbers else self.masses
+        out.inertias = xp.stack([grp.inertia for grp in out.groups]) if "inertia" in numbers else self.inertias
+        return out
+
+    def topology(self) -> tuple:
+        """The tree as plain values (names, parents, joint indices, signs, A, paths): what the
+        step's programs are built on."""
+        g = self.groups
+        return (
+            tuple((grp.name, grp.parent, grp.q_index, grp.sign) for grp in g),
+            self.A.tolist(),
+            tuple(tuple(p) for p in self.path),
+        )
 
     # --- kinematics -------------------------------------------------------------------------
     def frames(self, q):

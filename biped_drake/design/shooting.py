@@ -11,13 +11,16 @@ cost J (eq. 15, trapezoid on each phase's grid) and every constraint of section 
 
 from __future__ import annotations
 
+import copy
 import dataclasses as dc
+import hashlib
 import math
 
 import numpy as np
 
 from biped_drake.config import PITCH_JOINTS, BipedConfig, added_powered_damping, joint_damping
 from biped_drake.design.planar import PlanarBiped
+from biped_drake.design.steplayout import Layout, PhaseArrays
 from biped_drake.design.stepmodel import (
     BASE,
     LEG_COLS,
@@ -30,62 +33,16 @@ from biped_drake.design.stepmodel import (
     ssp_solution,
     wrench_rows,
 )
-from biped_drake.model.arrays import einsum, in_chunks, is_jax, set_at, solve, trapezoid, xp_of
+from biped_drake.model.arrays import as_number, einsum, in_chunks, is_jax, set_at, solve, trapezoid, xp_of
 from biped_drake.model.motor import smooth_supply_power
 from biped_drake.model.springs import SpringSet
 
-
-class Layout:
-    """Where each block lives in a parameter vector."""
-
-    ssp = slice(0, 12)
-    dsp1 = slice(12, 24)
-    t4_state = slice(24, 30)  # left hip, knee, ankle at t4 and their rates
-    dsp2 = slice(30, 42)
-    k = slice(42, 45)
-
-    def __init__(
-        self, free_rest: bool, free_k_prime: bool = False, free_activation: bool = False, dsp_ankle: bool = False
-    ):
-        self.rest = slice(45, 48) if free_rest else None
-        end = 48 if free_rest else 45
-        self.k_prime = slice(end, end + 3) if free_k_prime else None  # appended springs' k' (composite)
-        end += 3 if free_k_prime else 0
-        self.activation = slice(end, end + 3) if free_activation else None  # their activation angles
-        end += 3 if free_activation else 0
-        # the passive ankle's motor torque in DSP1 and DSP2 (N*m), ANKLE_TORQUE_TERMS each
-        self.dsp1_ankle = slice(end, end + ANKLE_TORQUE_TERMS) if dsp_ankle else None
-        self.dsp2_ankle = slice(end + ANKLE_TORQUE_TERMS, end + 2 * ANKLE_TORQUE_TERMS) if dsp_ankle else None
-        self.size = end + 2 * ANKLE_TORQUE_TERMS if dsp_ankle else end
-
-    def columns(self, block: slice | None) -> np.ndarray:
-        """The parameter indices of `block` (none when the block is absent)."""
-        return np.arange(self.size)[block] if block is not None else np.zeros(0, int)
-
-    def spring_columns(self) -> np.ndarray:
-        """Columns of the spring numbers (K, and rest angles, k' and activation angles when free)."""
-        return np.concatenate([self.columns(b) for b in (self.k, self.rest, self.k_prime, self.activation)])
-
-
-ANKLE_TORQUE_TERMS = 6
-ANKLE_TORQUE_BASIS = [0, 2, 4, 5, 6, 7]  # poly_basis columns: the end values and the four bumps
-
-
-@dc.dataclass
-class PhaseArrays:
-    """One phase on its grid, batched: time (n,), q, v, a (B, n, 9), wrenches (B, n, 3), tau (B, n, 6)."""
-
-    name: str
-    time: np.ndarray
-    q: np.ndarray
-    v: np.ndarray
-    a: np.ndarray
-    f_left: np.ndarray
-    f_right: np.ndarray
-    tau: np.ndarray
-    powered: np.ndarray  # (6,) bool
-    reach: np.ndarray | None = None  # DSP: passive leg stretch / full length
-    spring_tau: np.ndarray | None = None  # (B, n, 6) N*m, the springs' torque K (theta - rest)
+# the shooting's own numbers and the motor figures of the electrical cost (`StepShooting.numbers`)
+NUMBERS = ("q1", "q3", "q5", "spacing", "weight", "mu", "effort", "clearance", "back_emf_damping")
+NUMBERS += ("added_powered_damping", "min_fz")
+MOTOR_NUMBERS = ("torque_constant_Nm_per_A", "gear_ratio", "gearbox_efficiency", "winding_resistance_ohm")
+MOTOR_NUMBERS += ("supply_voltage_V",)
+ANKLE_TORQUE_BASIS = [0, 2, 4, 5, 6, 7]  # poly_basis columns: the end values and the four bumps (steplayout)
 
 
 class StepShooting:
@@ -149,6 +106,8 @@ class StepShooting:
         self.window = o.liftoff_zmp_window_s
         self.zmp_rule = o.zmp_rule
         self.cost = o.cost
+        self.motor = config.motor  # the drive model of the electrical cost
+        self.spring_base = SpringParams.from_spring_set(springs, 1)  # (1, 3) each: what x does not set
         self.back_emf_damping = config.motor.back_emf_damping_Nms_per_rad
         self.added_powered_damping = added_powered_damping(config)
         self.min_fz = o.min_normal_force_fraction * self.weight
@@ -160,8 +119,10 @@ class StepShooting:
         self.ssp_rows = np.unique(np.r_[fine, np.arange(fine[-1], self.n_ssp + 1, stride), self.n_ssp])
         self.ssp_stride = stride
         self._exact_steps = {} if exact_steps is None else exact_steps
-        self._exact_key = (
-            repr(springs),
+        self._exact_key = (  # the step's structure, not its numbers (design.exact.program_key)
+            springs.mode,
+            self.spring_base.side.tolist(),
+            sorted(springs.appended) if springs.mode == "composite" else [],
             self.durations,
             free_rest_angles,
             free_k_prime,
@@ -174,11 +135,48 @@ class StepShooting:
         """The compiled exact-derivative program of this step (`design.exact.ExactStep`), built on
         first use of its setup: tracing takes seconds and compiling a minute, which JAX's
         persistent cache then keeps across processes. Call it with this shooting's CoP margin."""
-        if self._exact_key not in self._exact_steps:
+        numbers = hashlib.sha256(b"".join(k.encode() + v.tobytes() for k, v in sorted(self.numbers().items())))
+        key = (repr(self._exact_key), numbers.hexdigest())
+        if key not in self._exact_steps:
             from biped_drake.design.exact import ExactStep
 
-            self._exact_steps[self._exact_key] = ExactStep(self)
-        return self._exact_steps[self._exact_key]
+            self._exact_steps[key] = ExactStep(self)
+        return self._exact_steps[key]
+
+    # --- numbers -----------------------------------------------------------------------------
+    def numbers(self) -> dict[str, np.ndarray]:
+        """Every number the step's programs read, by name (float arrays, SI units as their
+        attributes'): the planar model's ("planar."), the step model's ("model."), the motor's
+        ("motor."), the spring set's where x does not set them ("springs."), and this
+        shooting's own. The rest of the step is structure (`design.exact.program_key`)."""
+        out = {f"planar.{k}": v for k, v in self.model.pb.numbers().items()}
+        out |= {f"model.{k}": v for k, v in self.model.numbers().items()}
+        out |= {f"motor.{k}": np.array(getattr(self.motor, k), float) for k in MOTOR_NUMBERS}
+        L = self.layout
+        for name, block in (("rest", L.rest), ("k_prime", L.k_prime), ("activation", L.activation)):
+            if block is None:
+                out[f"springs.{name}"] = np.array(getattr(self.spring_base, name)[0], float)
+        return out | {k: np.array(getattr(self, k), float) for k in NUMBERS}
+
+    def with_numbers(self, numbers: dict) -> "StepShooting":
+        """A shallow copy whose model, planar model, motor, spring set and own numbers carry
+        `numbers` (any of `numbers()`'s entries, numpy or JAX values); the structure is shared."""
+        unknown = sorted(set(numbers) - set(self.numbers()))
+        if unknown:
+            raise KeyError(f"not numbers of this step: {unknown}")
+        parts = {}
+        for name, value in numbers.items():
+            part, _, key = name.rpartition(".")
+            parts.setdefault(part, {})[key] = value
+        st = copy.copy(self)
+        st.model = self.model.with_numbers(parts.get("model", {}), self.model.pb.with_numbers(parts.get("planar", {})))
+        st.motor = dc.replace(self.motor, **{k: as_number(v) for k, v in parts.get("motor", {}).items()})
+        st.spring_base = dc.replace(
+            self.spring_base, **{k: as_number(v)[None] for k, v in parts.get("springs", {}).items()}
+        )
+        for k, v in parts.get("", {}).items():
+            setattr(st, k, as_number(v))
+        return st
 
     # --- parameters ---------------------------------------------------------------------------
     def initial_parameters(self) -> np.ndarray:
@@ -197,7 +195,10 @@ class StepShooting:
 
     def spring_params(self, X) -> SpringParams:
         B = X.shape[0]
-        sp = SpringParams.from_spring_set(self.springs, B)
+        base = self.spring_base
+        xp = xp_of(X, base.rest, base.k_prime, base.activation)
+        tiled = [xp.tile(getattr(base, f), (B, 1)) for f in ("k", "rest", "k_prime", "activation")]
+        sp = SpringParams(*tiled, np.tile(base.side, (B, 1)))  # the sides are structure: numpy
         sp.k = X[:, self.layout.k].copy()
         if self.layout.rest is not None:
             sp.rest = X[:, self.layout.rest].copy()
@@ -257,18 +258,19 @@ class StepShooting:
         B = X.shape[0]
         m = self.model
         zero = np.zeros((B, 3))
+        xq = xp_of(X, self.q1, self.q3)
         th, thd, thdd = poly_eval(
             self.basis_ssp,
-            np.tile(self.q1[3:6], (B, 1)),
+            xq.tile(self.q1[3:6], (B, 1)),
             zero,
-            np.tile(self.q3[3:6], (B, 1)),
+            xq.tile(self.q3[3:6], (B, 1)),
             zero,
             X[:, self.layout.ssp].reshape(B, 3, 4),
             self.durations[0],
         )
         first, inverse = _unique_rows(X, self.phase_columns()["SSP"])
         sub = sp.rows(first)
-        x0 = np.tile(np.r_[self.q1[6:8], 0.0, 0.0], (len(first), 1))
+        x0 = xq.tile(xq.concatenate([self.q1[6:8], np.zeros(2)]), (len(first), 1))
         Xs = ssp_rollout(m, th[first], thd[first], thdd[first], x0, self.h, sub)
         solution = in_chunks(
             lambda th, thd, thdd, Xs: ssp_solution(m, th, thd, thdd, Xs, sub), (th[first], thd[first], thdd[first], Xs)
@@ -286,9 +288,10 @@ class StepShooting:
         first, inverse = _unique_rows(X, self.phase_columns()[name])
         n = len(first)
         zero = np.zeros((n, 3))
+        xp = xp_of(X, self.q3, self.q5)
         if name == "DSP1":
             s4 = X[first][:, L.t4_state]
-            ends = (np.tile(self.q3[3:6], (n, 1)), zero, s4[:, :3], s4[:, 3:])
+            ends = (xp.tile(self.q3[3:6], (n, 1)), zero, s4[:, :3], s4[:, 3:])
             block, active, feet_y, ankle, duration = (
                 L.dsp1,
                 "left",
@@ -298,7 +301,7 @@ class StepShooting:
             )
         else:
             q4, v4 = start
-            ends = (q4[first][:, 6:9], v4[first][:, 6:9], np.tile(self.q5[6:9], (n, 1)), zero)
+            ends = (q4[first][:, 6:9], v4[first][:, 6:9], xp.tile(self.q5[6:9], (n, 1)), zero)
             block, active, feet_y, ankle, duration = (
                 L.dsp2,
                 "right",
@@ -371,7 +374,7 @@ class StepShooting:
         if self.cost == "electrical":
             w = ph.v[..., 3:][..., ph.powered]
             delivered = ph.tau[..., ph.powered] - self.back_emf_damping * w
-            return xp_of(w).sum(smooth_supply_power(delivered, w, self.config.motor), axis=-1)
+            return xp_of(w).sum(smooth_supply_power(delivered, w, self.motor), axis=-1)
         if self.cost == "powered_torque_squared":  # the same motion, springs removed, every driver on
             unpowered = (~ph.powered).astype(float)
             tau = ph.tau - ph.spring_tau + self.added_powered_damping * ph.v[..., 3:] * unpowered

@@ -15,6 +15,7 @@ Joint columns of q are [left hip, knee, ankle, right hip, knee, ankle] = q[3:9].
 
 from __future__ import annotations
 
+import copy
 import dataclasses as dc
 
 import numpy as np
@@ -22,7 +23,7 @@ import numpy as np
 from biped_drake.config import PITCH_JOINTS
 from biped_drake.design import swing_kernel
 from biped_drake.design.planar import PlanarBiped, rotate
-from biped_drake.model.arrays import einsum, is_jax, set_at, solve, xp_of
+from biped_drake.model.arrays import as_number, einsum, is_jax, set_at, solve, xp_of
 
 KIND = {0: "hip_pitch", 1: "knee", 2: "ankle_pitch"}  # joint column within a leg
 KIND_INDEX = np.array([PITCH_JOINTS.index(KIND[i % 3]) for i in range(6)])  # -> index in PITCH_JOINTS
@@ -134,6 +135,25 @@ class StepModel:
         self.foot = {leg: planar.by_name[FOOT_GROUP[leg]] for leg in ("left", "right")}
         self.swing_tables = None  # built on first use by ssp_rollout
 
+    # numbers ---------------------------------------------------------------------------------
+    NUMBERS = ("b_on", "b_off", "ankle_z", "spacing", "foot_half", "knee_offset", "ankle_offset", "l1", "l2")
+
+    def numbers(self) -> dict:
+        """The step model's own numbers (NUMBERS: N*m*s/rad and m), by attribute name."""
+        return {k: np.array(getattr(self, k), float) for k in self.NUMBERS}
+
+    def with_numbers(self, numbers: dict, planar: PlanarBiped | None = None) -> "StepModel":
+        """A shallow copy carrying `numbers` (any of NUMBERS, numpy or JAX) over `planar`
+        (default this one's); its swing tables are built again on use."""
+        out = copy.copy(self)
+        out.pb = self.pb if planar is None else planar
+        for k, v in numbers.items():
+            if k not in self.NUMBERS:
+                raise KeyError(f"StepModel has no number {k!r}")
+            setattr(out, k, as_number(v))
+        out.swing_tables = None
+        return out
+
     # kinematics ------------------------------------------------------------------------------
     def base_from_stance(self, leg_angles, foot_y):
         """Pelvis (y, z, pitch) with `leg`'s foot flat, ankle at (foot_y, ankle height)."""
@@ -188,7 +208,9 @@ class StepModel:
     def joint_torque(self, q, v, springs: SpringParams, powered):
         """Springs and damping at the six joints (paper's sign, as eq. 2's K(theta - rest) + d);
         `powered` (6,) bool: whose driver is on (and so whose back-EMF damps it)."""
-        return springs.torque(q[..., 3:]) + np.where(powered, self.b_on, self.b_off) * v[..., 3:]
+        return (
+            springs.torque(q[..., 3:]) + xp_of(self.b_on, self.b_off).where(powered, self.b_on, self.b_off) * v[..., 3:]
+        )
 
 
 # --- single support: Gamma_SSP --------------------------------------------------------------
@@ -263,11 +285,11 @@ def ssp_rollout(model: StepModel, th_a, thd_a, thdd_a, x0, h, springs: SpringPar
     constants down to 0.5 ms), so the scheme is the linearly implicit trapezoidal rule (second
     order, A-stable) with a complex-step Jacobian, on `swing_derivative`'s equations,
     compiled (swing_kernel: a sequential loop of small dense steps)."""
-    if model.swing_tables is None:
-        model.swing_tables = swing_kernel.SwingTables(model.pb, SWING_ROWS)
     qs, vs, as_ = stance_motion(model, th_a, thd_a, thdd_a)
     if is_jax(qs):
         return _traced_rollout(model, qs, vs, as_, x0, h, springs)
+    if model.swing_tables is None:
+        model.swing_tables = swing_kernel.SwingTables(model.pb, SWING_ROWS)
     spring = swing_kernel.spring_rows(springs, KIND_INDEX[3], KIND_INDEX[4])
     assert not SSP_POWERED[3:5].any(), "the kernel damps the swing hip and knee as unpowered joints"
     return swing_kernel.rollout(model.swing_tables, qs, vs, as_, x0, h, spring, model.b_off)

@@ -20,6 +20,15 @@ def xp_of(*arrays):
     return np
 
 
+def as_number(a):
+    """A model number as the code reads it: a JAX value as given, else a float (0-d) or a float
+    array (a copy), so the numpy path (and numba) sees plain floats."""
+    if is_jax(a):
+        return a
+    a = np.array(a, dtype=float)
+    return float(a) if a.ndim == 0 else a
+
+
 def set_at(a, index, value):
     """a with a[index] = value (numpy: in place, and returned). `index`: Ellipsis, then
     static ints, slices or integer arrays on the last axes."""

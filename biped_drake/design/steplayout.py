@@ -1,0 +1,59 @@
+"""The step problem's parameter vector (where each block lives) and its phases' arrays."""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+
+
+class Layout:
+    """Where each block lives in a parameter vector."""
+
+    ssp = slice(0, 12)
+    dsp1 = slice(12, 24)
+    t4_state = slice(24, 30)  # left hip, knee, ankle at t4 and their rates
+    dsp2 = slice(30, 42)
+    k = slice(42, 45)
+
+    def __init__(
+        self, free_rest: bool, free_k_prime: bool = False, free_activation: bool = False, dsp_ankle: bool = False
+    ):
+        self.rest = slice(45, 48) if free_rest else None
+        end = 48 if free_rest else 45
+        self.k_prime = slice(end, end + 3) if free_k_prime else None  # appended springs' k' (composite)
+        end += 3 if free_k_prime else 0
+        self.activation = slice(end, end + 3) if free_activation else None  # their activation angles
+        end += 3 if free_activation else 0
+        # the passive ankle's motor torque in DSP1 and DSP2 (N*m), ANKLE_TORQUE_TERMS each
+        self.dsp1_ankle = slice(end, end + ANKLE_TORQUE_TERMS) if dsp_ankle else None
+        self.dsp2_ankle = slice(end + ANKLE_TORQUE_TERMS, end + 2 * ANKLE_TORQUE_TERMS) if dsp_ankle else None
+        self.size = end + 2 * ANKLE_TORQUE_TERMS if dsp_ankle else end
+
+    def columns(self, block: slice | None) -> np.ndarray:
+        """The parameter indices of `block` (none when the block is absent)."""
+        return np.arange(self.size)[block] if block is not None else np.zeros(0, int)
+
+    def spring_columns(self) -> np.ndarray:
+        """Columns of the spring numbers (K, and rest angles, k' and activation angles when free)."""
+        return np.concatenate([self.columns(b) for b in (self.k, self.rest, self.k_prime, self.activation)])
+
+
+ANKLE_TORQUE_TERMS = 6
+
+
+@dc.dataclass
+class PhaseArrays:
+    """One phase on its grid, batched: time (n,), q, v, a (B, n, 9), wrenches (B, n, 3), tau (B, n, 6)."""
+
+    name: str
+    time: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    f_left: np.ndarray
+    f_right: np.ndarray
+    tau: np.ndarray
+    powered: np.ndarray  # (6,) bool
+    reach: np.ndarray | None = None  # DSP: passive leg stretch / full length
+    spring_tau: np.ndarray | None = None  # (B, n, 6) N*m, the springs' torque K (theta - rest)
