@@ -280,7 +280,7 @@ def _traced_source() -> bytes:
 def structure(shooting) -> tuple:
     """What a step's programs are made of besides its numbers, as plain values: the springs' mode
     and sides, the durations, grids and free blocks (`StepShooting._exact_key`), the cost, the CoP
-    rule and lift-off window, the drive type, the motors on, the planar model's topology and the
+    rule and lift-off window, the drive type (with the electrical cost), the motors on, the planar model's topology and the
     numbers' names and shapes."""
     st = shooting
     return (
@@ -288,7 +288,7 @@ def structure(shooting) -> tuple:
         st.cost,
         st.zmp_rule,
         st.window,
-        st.motor.drive,
+        st.motor.drive if st.cost == "electrical" else None,  # only the electrical cost reads the drive
         {k: v.tolist() for k, v in st.dsp_powered.items()},
         st.ssp_rows.tolist(),
         st.ssp_stride,
