@@ -173,3 +173,30 @@ def test_foot_contacts_time_without_contact(config, postures):
             assert np.all(off >= 0.019), f"feet {lift} m up: time without contact {off}"
         else:
             assert np.all(off <= 0.0011), f"feet on the floor: time without contact {off}"
+
+
+@pytest.mark.parametrize("dim", ["sagittal", "3d"])
+def test_fall_detector_reads_the_pelvis_pose_from_the_state(config, postures, dim):
+    """FallDetector's pelvis height and sideways tilt from the state equal the plant's pose of the
+    pelvis to rounding, far inside the margins at which it reads the pose itself."""
+    from biped_drake.config import GaitTiming
+    from biped_drake.model.plant import make_biped_plant
+    from biped_drake.model.postures import posture_to_q
+    from biped_drake.sim.falls import _NEAR_DEG, _NEAR_M, FallDetector
+
+    h = make_biped_plant(config, dim=dim, springs="none")
+    plant = h.plant
+    detector = FallDetector(plant, h.model, GaitTiming(), num_steps=1, config=config)
+    context = plant.CreateDefaultContext()
+    pelvis = plant.GetBodyByName("pelvis", h.model)
+    rng = np.random.default_rng(0)
+    q0 = posture_to_q(h, postures.by_index[1])
+    for _ in range(20):
+        q = q0 + rng.normal(0.0, 0.3, q0.size)
+        plant.SetPositions(context, q)
+        X = plant.EvalBodyPoseInWorld(context, pelvis)
+        x = np.concatenate([plant.GetPositions(context), np.zeros(plant.num_velocities())])
+        z, roll = detector.pelvis_from_state(x)
+        rise = X.rotation().matrix()[2, 0]
+        assert abs(z - X.translation()[2]) < 1e-3 * _NEAR_M
+        assert abs(roll - np.degrees(np.arcsin(np.clip(rise, -1, 1)))) < 1e-3 * _NEAR_DEG

@@ -16,7 +16,7 @@ class FootContacts(LeafSystem):
 
     def __init__(self, plant, model, period_s: float = 1e-3):
         super().__init__()
-        self._feet = {plant.GetBodyByName(f"{leg}_foot", model).index(): i for i, leg in enumerate(LEGS)}
+        self._feet = {int(plant.GetBodyByName(f"{leg}_foot", model).index()): i for i, leg in enumerate(LEGS)}
         self.DeclareAbstractInputPort("contact_results", plant.get_contact_results_output_port().Allocate())
         # computed from the contact results only (not this System's state), so the logger and the
         # fall detector, which publish at the same instants, share one evaluation
@@ -28,37 +28,50 @@ class FootContacts(LeafSystem):
 
     def _update(self, context, state):
         last = context.get_discrete_state(self._last).get_value().copy()
-        results: ContactResults = self.get_input_port(0).Eval(context)
-        touching = {self._foot(results.point_pair_contact_info(i))[0] for i in range(results.num_point_pair_contacts())}
+        touching = self._touching(self.get_input_port(0).Eval(context))
         for k in range(2):
-            if k in touching:
+            if touching[k]:
                 last[k] = context.get_time()
         state.get_mutable_vector(self._last).SetFromVector(last)
 
     def _calc_without(self, context, output: BasicVector):
         output.SetFromVector(context.get_time() - context.get_discrete_state(self._last).get_value())
 
-    def _foot(self, info) -> tuple:
-        """(foot index 0 left / 1 right, or None for another body; the sign of the force on it, the
-        contact force being on body B)."""
-        k = self._feet.get(info.bodyB_index())
-        return (k, 1.0) if k is not None else (self._feet.get(info.bodyA_index()), -1.0)
+    def _touching(self, results: ContactResults) -> list:
+        """Whether each foot has a contact, left then right."""
+        touching = [False, False]
+        feet = self._feet
+        for i in range(results.num_point_pair_contacts()):
+            info = results.point_pair_contact_info(i)
+            k = feet.get(int(info.bodyB_index()))
+            if k is None:
+                k = feet.get(int(info.bodyA_index()))
+            if k is not None:
+                touching[k] = True
+                if touching[1 - k]:
+                    break
+        return touching
 
     def _calc(self, context, output: BasicVector):
-        # one pass in plain floats: this runs every fall check, and numpy's per-call cost on
-        # arrays of three dominated it
+        # one pass in plain floats (the contact's vectors as lists, the bodies as ints): this runs
+        # every fall check, and numpy scalars and the pybind index types cost more than the sums
         results: ContactResults = self.get_input_port(0).Eval(context)
+        feet = self._feet
         force = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]  # on each foot, world frame, N
         moment = [[0.0, 0.0], [0.0, 0.0]]  # sum of f_z x (x, y) over its points, N*m
         points, other = [0, 0], 0
         for i in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(i)
-            k, sign = self._foot(info)
+            # the contact force is on body B: a foot as body A takes minus it
+            k, sign = feet.get(int(info.bodyB_index())), 1.0
             if k is None:
-                other += 1
-                continue
-            fx, fy, fz = (sign * c for c in info.contact_force())
-            px, py, _ = info.contact_point()
+                k, sign = feet.get(int(info.bodyA_index())), -1.0
+                if k is None:
+                    other += 1
+                    continue
+            fx, fy, fz = info.contact_force().tolist()
+            px, py, _ = info.contact_point().tolist()
+            fx, fy, fz = sign * fx, sign * fy, sign * fz
             f = force[k]
             f[0] += fx
             f[1] += fy

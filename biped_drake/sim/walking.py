@@ -182,6 +182,7 @@ def simulate_walking(
         falls = builder.AddNamedSystem(
             "fall_detector", FallDetector(handles.plant, handles.model, timing, num_steps=steps, config=config)
         )
+        builder.Connect(handles.plant.get_state_output_port(), falls.GetInputPort("plant_state"))
         builder.Connect(handles.plant.get_body_poses_output_port(), falls.GetInputPort("body_poses"))
         builder.Connect(contacts.GetOutputPort("feet"), falls.GetInputPort("feet"))
         builder.Connect(contacts.GetOutputPort("time_without_contact"), falls.GetInputPort("time_without_contact"))
