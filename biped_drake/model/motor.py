@@ -195,7 +195,7 @@ class DriveLog:
 
 
 def MotorDrive(  # a System factory, named like the System it returns
-    motor, *, v_index, num_positions: int, num_velocities: int, effort_limits=None
+    motor, *, v_index, num_positions: int, num_velocities: int, effort_limits=None, meter: bool = True
 ) -> Diagram:
     """One DC gearmotor drive per actuator, vectorized (module docstring has the model).
 
@@ -210,7 +210,10 @@ def MotorDrive(  # a System factory, named like the System it returns
     The plant reads `actuation` every step: `drive_actuation` compiled into a C++
     `SymbolicVectorSystem`, fed the joint rates by a `MatrixGain`. The electrical quantities come
     from a Python `DriveMeter`, which the plant never reads, so it runs only where they are read
-    (a logger's period, or a port); it evaluates the same rule on floats. A plain Diagram
+    (a logger's period, or a port); it evaluates the same rule on floats. `meter=False` leaves it
+    out, and those five outputs with it: a Python System costs every plant step (the simulator asks
+    it for its witness functions), and a walk takes the quantities from its logged inputs
+    (`DriveLog.from_inputs`). A plain Diagram
     (`builder.Build()`, with `.motor` and `.effort_limits`): a Python subclass built with
     `BuildInto` is never freed.
     """
@@ -232,17 +235,18 @@ def MotorDrive(  # a System factory, named like the System it returns
     actuation = builder.AddNamedSystem(
         "actuation", SymbolicVectorSystem(input=np.concatenate([command, gain, rate]), output=u)
     )
-    meter = builder.AddNamedSystem("meter", DriveMeter(motor, n, limit))
     builder.Connect(rates.get_output_port(), inputs.get_input_port(2))
     builder.Connect(inputs.get_output_port(), actuation.get_input_port())
-    builder.Connect(inputs.get_output_port(), meter.get_input_port())
     builder.ExportInput(inputs.get_input_port(0), "torque_command")
     builder.ExportInput(inputs.get_input_port(1), "enable")
     builder.ExportInput(rates.get_input_port(), "plant_state")
     builder.ExportOutput(actuation.get_output_port(), "actuation")
     builder.ExportOutput(inputs.get_output_port(), "command_gain_rate")
-    for name in ("joint_torque", "current", "voltage", "supply_power", "log"):
-        builder.ExportOutput(meter.GetOutputPort(name), name)
+    if meter:
+        drive_meter = builder.AddNamedSystem("meter", DriveMeter(motor, n, limit))
+        builder.Connect(inputs.get_output_port(), drive_meter.get_input_port())
+        for name in ("joint_torque", "current", "voltage", "supply_power", "log"):
+            builder.ExportOutput(drive_meter.GetOutputPort(name), name)
     diagram = builder.Build()
     diagram.motor, diagram.effort_limits = motor, limit
     return diagram

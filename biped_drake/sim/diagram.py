@@ -102,16 +102,20 @@ def build_biped_diagram(
     handles = AddBipedMultibody(builder, config, dim=dim, springs=springs, spring_set=spring_set)
     plant = handles.plant
     timing = timing or config.timing
-    schedule = builder.AddNamedSystem(
-        "schedule", GaitSchedule(timing, num_steps=num_steps, first_leg=config.controller.first_active_leg)
-    )
+    # the drivers' gains are known in advance, so the selector's rule plays from a TrajectorySource
+    # (all on, a ConstantVectorSource, when powered); only a semi-active diagram without steps
+    # reads them from the selector's port, and only it has the schedule and the selector as Systems
+    # (a Python System costs every plant step: the simulator asks each for its witness functions)
+    selector_in_diagram = mode != "powered" and num_steps <= 0
+    add = builder.AddNamedSystem if selector_in_diagram else (lambda name, system: system)
+    schedule = add("schedule", GaitSchedule(timing, num_steps=num_steps, first_leg=config.controller.first_active_leg))
     reference = builder.AddNamedSystem("reference", make_reference(handles))
     controller = builder.AddNamedSystem("pd_feedforward", pd_feedforward_for_biped(handles, config))
 
     def mask(kinds):  # joint kinds -> one bool per actuator
         return None if kinds is None else [n.split("_", 1)[1] in kinds for n in handles.joint_names]
 
-    selector = builder.AddNamedSystem(
+    selector = add(
         "selector",
         SemiActiveSelector(
             handles.actuator_legs,
@@ -159,9 +163,10 @@ def build_biped_diagram(
         builder.Connect(command, plus_balance.get_input_port(0))
         builder.Connect(balance(builder, handles, measured), plus_balance.get_input_port(1))
         command = plus_balance.get_output_port()
-    builder.Connect(command, selector.GetInputPort("torque_command"))
-    for name in ("fsm", "active_leg", "time_in_step"):
-        builder.Connect(schedule.GetOutputPort(name), selector.GetInputPort(name))
+    if selector_in_diagram:
+        builder.Connect(command, selector.GetInputPort("torque_command"))
+        for name in ("fsm", "active_leg", "time_in_step"):
+            builder.Connect(schedule.GetOutputPort(name), selector.GetInputPort(name))
     drive = builder.AddNamedSystem(
         "motor_drive",
         MotorDrive(
@@ -170,10 +175,10 @@ def build_biped_diagram(
             num_positions=plant.num_positions(),
             num_velocities=plant.num_velocities(),
             effort_limits=handles.effort_limits(),
+            meter=False,  # the logs hold its inputs, from which `DriveLog` has every quantity
         ),
     )
-    # the gains are known in advance: the selector's schedule plays from a TrajectorySource (all
-    # on, a ConstantVectorSource, when powered); the drive applies them to the controller's command
+    # the drive applies the gains to the controller's command
     if mode == "powered":
         gains = builder.AddNamedSystem("joint_gains", ConstantVectorSource(np.ones(handles.num_actuators)))
     elif num_steps > 0:
