@@ -200,3 +200,22 @@ def test_fall_detector_reads_the_pelvis_pose_from_the_state(config, postures, di
         rise = X.rotation().matrix()[2, 0]
         assert abs(z - X.translation()[2]) < 1e-3 * _NEAR_M
         assert abs(roll - np.degrees(np.arcsin(np.clip(rise, -1, 1)))) < 1e-3 * _NEAR_DEG
+
+
+def test_the_walks_python_systems_skip_the_witness_lookup(config, warm_gait):
+    """Every Python System of a walk's diagram is a `PyLeafSystem` (pybind11 knows it has no witness
+    functions: the simulator's query at every step stays in C++), and the diagram has none."""
+    from pydrake.systems.framework import Diagram
+
+    from biped_drake.model.leaf import PyLeafSystem
+    from biped_drake.sim.walking import simulate_walking
+
+    _, _, bd = simulate_walking(warm_gait, config, steps=1, rest_s=0.0, log_period_s=0.05)
+
+    def leaves(diagram):
+        for system in diagram.GetSystems():
+            yield from leaves(system) if isinstance(system, Diagram) else [system]
+
+    python = [s for s in leaves(bd.diagram) if type(s).__module__.startswith("biped_drake")]
+    assert python and all(isinstance(s, PyLeafSystem) for s in python), [type(s) for s in python]
+    assert bd.diagram.GetWitnessFunctions(bd.diagram.CreateDefaultContext()) == []

@@ -36,12 +36,13 @@ import dataclasses as dc
 import numpy as np
 from pydrake import symbolic
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, ValueProducer
+from pydrake.systems.framework import Diagram, DiagramBuilder, ValueProducer
 from pydrake.systems.primitives import MatrixGain, Multiplexer, SymbolicVectorSystem
 
 from biped_drake.config import driver_damping_gain
 from biped_drake.model.arrays import xp_of
 from biped_drake.model.elementwise import NUMPY, SYMBOLIC
+from biped_drake.model.leaf import PyLeafSystem
 
 DRIVES = ("pwm", "pwm_regenerative", "linear")
 # the quantities of `drive_quantities`, in the order of the drive's `log` port
@@ -252,7 +253,7 @@ def MotorDrive(  # a System factory, named like the System it returns
     return diagram
 
 
-class DriveMeter(LeafSystem):
+class DriveMeter(PyLeafSystem):
     """The drives' electrical quantities (`drive_quantities`) from [command; gain; joint rate]
     (3 n_u): each of `QUANTITIES` as an output, and all of them as `log`."""
 

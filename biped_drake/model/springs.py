@@ -16,7 +16,9 @@ import dataclasses as dc
 import math
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
+
+from biped_drake.model.leaf import PyLeafSystem
 
 
 class SpringSizingError(ValueError):
@@ -97,7 +99,7 @@ def spring_generalized_force(handles, q: np.ndarray, springs: SpringSet, *, join
     return out
 
 
-class CompositeSpring(LeafSystem):
+class CompositeSpring(PyLeafSystem):
     """Eq. (18) spring torques as a generalized force for the plant.
 
     Input  `plant_state` [q; v] of the plant.

@@ -14,10 +14,11 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake import symbolic
-from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem, TrajectorySource
 
 from biped_drake.config import LEGS
+from biped_drake.model.leaf import PyLeafSystem
 from biped_drake.sim.schedule import Phase, held_at_steps, schedule_at
 
 
@@ -43,7 +44,7 @@ def stance_gates(timing, *, num_steps: int, time_step_s: float) -> np.ndarray:
     return rows
 
 
-class StepAdvanceRegulator(LeafSystem):
+class StepAdvanceRegulator(PyLeafSystem):
     """Discrete state [b (N*m), pelvis forward position at the last step's start (m)], updated once
     per step, at each step's start (module docstring); output `bias` b. The output depends on the
     state alone, so between updates the plant reads it from the cache, without calling Python."""

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.multibody.plant import ContactResults
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
 
 from biped_drake.config import LEGS
+from biped_drake.model.leaf import PyLeafSystem
 
 
-class FootContacts(LeafSystem):
+class FootContacts(PyLeafSystem):
     """Contact results -> per foot [f_x, f_y, f_z (N, on the foot, world), CoP x, y (m), points]
     for left then right, and a last entry: the number of contacts on any other body; and
     `time_without_contact` (2, s) since each foot last touched the floor."""
@@ -27,12 +28,13 @@ class FootContacts(LeafSystem):
         self.DeclareVectorOutputPort("time_without_contact", 2, self._calc_without)
 
     def _update(self, context, state):
-        last = context.get_discrete_state(self._last).get_value().copy()
+        # the update starts from the current values: only a touching foot's entry changes
         touching = self._touching(self.get_input_port(0).Eval(context))
-        for k in range(2):
-            if touching[k]:
-                last[k] = context.get_time()
-        state.get_mutable_vector(self._last).SetFromVector(last)
+        if touching[0] or touching[1]:
+            last = state.get_mutable_vector(self._last)
+            for k in range(2):
+                if touching[k]:
+                    last.SetAtIndex(k, context.get_time())
 
     def _calc_without(self, context, output: BasicVector):
         output.SetFromVector(context.get_time() - context.get_discrete_state(self._last).get_value())

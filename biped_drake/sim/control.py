@@ -6,11 +6,12 @@ All torques are joint torques in N*m, in the plant's actuator order (`BipedHandl
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder
 from pydrake.systems.primitives import Adder, MatrixGain
 from pydrake.trajectories import PiecewisePolynomial
 
 from biped_drake.config import BipedConfig, GaitTiming
+from biped_drake.model.leaf import PyLeafSystem
 from biped_drake.model.motor import enabled_command
 from biped_drake.sim.schedule import BOTH, Phase, held_at_steps, schedule_at
 
@@ -45,7 +46,7 @@ def handover_gains(
     return gains
 
 
-class SemiActiveSelector(LeafSystem):
+class SemiActiveSelector(PyLeafSystem):
     """Actuation = leg gain x commanded torque, joint by joint (section VI).
 
     Inputs  `torque_command` (n_u, N*m), `fsm`, `active_leg`, `time_in_step` (from GaitSchedule).
@@ -221,7 +222,7 @@ def pd_feedforward_for_biped(handles, config: BipedConfig) -> Diagram:
     )
 
 
-class ConstantReference(LeafSystem):
+class ConstantReference(PyLeafSystem):
     """Outputs a fixed `desired_state` [q_d; v_d] (2 n_u) and `feedforward_torque` (n_u, N*m)."""
 
     def __init__(self, q_desired: np.ndarray, tau_feedforward: np.ndarray, v_desired: np.ndarray | None = None):

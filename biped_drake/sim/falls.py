@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import math
 
-from pydrake.systems.framework import EventStatus, LeafSystem
+from pydrake.systems.framework import EventStatus
 
 from biped_drake.config import LEGS, BipedConfig
+from biped_drake.model.leaf import PyLeafSystem
 from biped_drake.sim.schedule import Phase, schedule_at
 
 DSP_CONTACT_GRACE_S = 0.1  # s after landing before a foot without contact counts as a fall
@@ -17,7 +18,7 @@ DSP_CONTACT_GRACE_S = 0.1  # s after landing before a foot without contact count
 _NEAR_M, _NEAR_DEG = 1e-9, 1e-6
 
 
-class FallDetector(LeafSystem):
+class FallDetector(PyLeafSystem):
     """A fall, checked every `simulation.fall_check_period_s` s, is any of: the pelvis below
     `fall_pelvis_height_m`; its lateral axis tilted more than `fall_pelvis_roll_deg`; a contact on
     a body other than the feet; a foot off the floor for more than `dsp_contact_loss_s` in double

@@ -13,10 +13,10 @@ import enum
 import math
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
 from pydrake.trajectories import PiecewisePolynomial
 
 from biped_drake.config import LEGS, GaitTiming
+from biped_drake.model.leaf import PyLeafSystem
 
 
 class Phase(enum.IntEnum):
@@ -58,7 +58,7 @@ def held_at_steps(rows: np.ndarray, time_step_s: float) -> PiecewisePolynomial:
     return PiecewisePolynomial.ZeroOrderHold(breaks, np.hstack([rows.T, rows[-1:].T]))
 
 
-class GaitSchedule(LeafSystem):
+class GaitSchedule(PyLeafSystem):
     """time -> `fsm` (Phase), `active_leg` (0 left, 1 right, -1 both), `step_index`,
     `time_in_step` (s). Stateless: every output is a function of the context time."""
 
