@@ -3,8 +3,9 @@
   reference (TrajectorySource) ──desired_state, feedforward──► PdFeedforward (MatrixGain, Adder) ──torque──►
   selector's gains (TrajectorySource of its schedule) ──enable──► MotorDrive ──actuation──► plant
   plant ──state──► PdFeedforward, MotorDrive, CompositeSpring (composite mode) ──► plant
-  GaitSchedule ──fsm, active_leg, time_in_step──► SemiActiveSelector (the rule; its ports for
-  other times); its table (TrajectorySource) ──[fsm, active_leg]──► SwingFootLeveler (3D)
+  GaitSchedule ──fsm, active_leg, time_in_step──► SemiActiveSelector (the rule; Systems of the
+  diagram only where its port is the gains, semi-active without steps); the schedule's table
+  (TrajectorySource) ──[fsm, active_leg]──► SwingFootLeveler (3D)
 Loggers record the plant state, the drive's actuation and its inputs (the electrical quantities
 follow from them, `model.motor.DriveLog`), and the drivers' gains; with gear friction
 (`model.plant.add_gear_friction`) the plant's actuation is [drive; zeros] and its net actuation,
