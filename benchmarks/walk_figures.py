@@ -2,8 +2,9 @@
 simulation diagram's systems changes no walk figure.
 
 Walks of the committed warm-start gait (`benchmarks/simulate.py`'s `walking_gait`): --steps
-sagittal and 3D semi-active steps, and three that fall (a hard push forward in SSP, a hard push
-sideways in 3D, a fall height above the pelvis). Each walk's metrics dict (without its wall-clock
+sagittal and 3D semi-active steps, and four that fall (a hard push forward in SSP, a hard push
+sideways in 3D, a fall height above the pelvis, a foot off the floor in double support for more
+than 2 ms in 3D and 8 ms sagittal). Each walk's metrics dict (without its wall-clock
 figures) and every array of its WalkingLog are stored; --compare prints the largest relative
 difference per walk, |a - b| / max(|a|, |b|, 1e-12) elementwise, and exits 1 above --tolerance or
 when a string, a flag or an array's shape differs.
@@ -30,6 +31,8 @@ def walks(steps: int):
         ("sagittal pushed", {"dim": "sagittal", "steps": 4, "push": Push(2.0, step=1)}, None),
         ("3d pushed left", {"dim": "3d", "steps": 4, "push": Push(1.5, direction="left", step=1)}, None),
         ("sagittal too low", {"dim": "sagittal", "steps": 2}, {"fall_pelvis_height_m": 0.3}),
+        ("3d foot lifts", {"dim": "3d", "steps": 3}, {"dsp_contact_loss_s": 0.002}),
+        ("sagittal foot lifts 8 ms", {"dim": "sagittal", "steps": 3}, {"dsp_contact_loss_s": 0.008}),
     ]
 
 

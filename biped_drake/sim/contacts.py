@@ -13,7 +13,8 @@ from biped_drake.model.leaf import PyLeafSystem
 class FootContacts(PyLeafSystem):
     """Contact results -> per foot [f_x, f_y, f_z (N, on the foot, world), CoP x, y (m), points]
     for left then right, and a last entry: the number of contacts on any other body; and
-    `time_without_contact` (2, s) since each foot last touched the floor."""
+    `time_without_contact` (2, s) since each foot last touched the floor, and `last_contact` (2, s)
+    the time it did (the state itself, an output Drake computes in C++)."""
 
     def __init__(self, plant, model, period_s: float = 1e-3):
         super().__init__()
@@ -26,6 +27,7 @@ class FootContacts(PyLeafSystem):
         self._last = self.DeclareDiscreteState(2)
         self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._update)
         self.DeclareVectorOutputPort("time_without_contact", 2, self._calc_without)
+        self.DeclareStateOutputPort("last_contact", self._last)
 
     def _update(self, context, state):
         # the update starts from the current values: only a touching foot's entry changes

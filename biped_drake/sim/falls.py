@@ -26,7 +26,7 @@ class FallDetector(PyLeafSystem):
     the termination message (`SimulatorStatus.message()`).
 
     Inputs `plant_state`, `body_poses` (the plant's), `feet` (13, `FootContacts`),
-    `time_without_contact` (2, s). The pelvis's height and tilt come from the state (the root
+    `last_contact` (2, s, `FootContacts`': the time each foot last touched the floor). The pelvis's height and tilt come from the state (the root
     joint's coordinates: a planar joint's, or a free body's quaternion and position); only near a
     limit does the check read `body_poses`, whose conversion to Python costs several times more."""
 
@@ -34,10 +34,11 @@ class FallDetector(PyLeafSystem):
         super().__init__()
         pelvis = plant.GetBodyByName("pelvis", model)
         self._pelvis = int(pelvis.index())
+        self._quaternion, self._z = None, None  # the pelvis's coordinates in the state, if it has them
         if pelvis.is_floating_base_body():  # q: quaternion (w, x, y, z), then position
             self._quaternion, self._z = pelvis.floating_positions_start(), pelvis.floating_positions_start() + 6
-        else:  # the planar joint's (y, z, pitch about x) coordinates, level sideways
-            self._quaternion, self._z = None, plant.GetJointByName("pelvis_sagittal", model).position_start() + 1
+        elif plant.HasJointNamed("pelvis_sagittal", model):  # the planar joint's (y, z, pitch about x)
+            self._z = plant.GetJointByName("pelvis_sagittal", model).position_start() + 1
         self._timing, self._num_steps = timing, num_steps
         sim = config.simulation
         self._height, self._roll, self._loss = (
@@ -48,7 +49,7 @@ class FallDetector(PyLeafSystem):
         self.DeclareVectorInputPort("plant_state", plant.num_positions() + plant.num_velocities())
         self.DeclareAbstractInputPort("body_poses", plant.get_body_poses_output_port().Allocate())
         self.DeclareVectorInputPort("feet", 13)
-        self.DeclareVectorInputPort("time_without_contact", 2)
+        self.DeclareVectorInputPort("last_contact", 2)
         self.DeclarePeriodicPublishEvent(sim.fall_check_period_s, 0.0, self._check)
 
     def _check(self, context):
@@ -72,17 +73,20 @@ class FallDetector(PyLeafSystem):
             return f"{int(other)} contact(s) on a body other than the feet"
         phase, _, _, tau = schedule_at(context.get_time(), self._timing, num_steps=self._num_steps)
         if phase in (Phase.DSP1, Phase.DSP2) and tau - (self._timing.t3_s - self._timing.t1_s) > DSP_CONTACT_GRACE_S:
-            off = self.get_input_port(3).Eval(context)
-            lost = [name for i, name in enumerate(LEGS) if off[i] > self._loss]
+            t, last = context.get_time(), self.get_input_port(3).Eval(context).tolist()
+            lost = [name for i, name in enumerate(LEGS) if t - last[i] > self._loss]
             if lost:
                 return f"the {lost[0]} foot off the floor for more than {self._loss} s in double support"
         return None
 
     def pelvis_from_state(self, x) -> tuple[float, float]:
         """The pelvis's height (m) and sideways tilt (deg, as in `fall_reason`) from plant state x,
-        equal to its pose's to rounding."""
+        equal to its pose's to rounding; a welded pelvis has no coordinates, and a height of -inf
+        sends the check to its pose."""
+        if self._z is None:
+            return -math.inf, 0.0
         z = float(x[self._z])
-        if self._quaternion is None:
+        if self._quaternion is None:  # planar: level sideways
             return z, 0.0
         w, qx, qy, qz = x[self._quaternion : self._quaternion + 4].tolist()
         rise = 2.0 * (qx * qz - w * qy) / (w * w + qx * qx + qy * qy + qz * qz)  # R[2, 0]

@@ -185,7 +185,7 @@ def simulate_walking(
         builder.Connect(handles.plant.get_state_output_port(), falls.GetInputPort("plant_state"))
         builder.Connect(handles.plant.get_body_poses_output_port(), falls.GetInputPort("body_poses"))
         builder.Connect(contacts.GetOutputPort("feet"), falls.GetInputPort("feet"))
-        builder.Connect(contacts.GetOutputPort("time_without_contact"), falls.GetInputPort("time_without_contact"))
+        builder.Connect(contacts.GetOutputPort("last_contact"), falls.GetInputPort("last_contact"))
         if push is not None:
             shove = builder.AddNamedSystem(
                 "push",
