@@ -121,7 +121,14 @@ def test_energy_cli_refuses_bad_input_before_work(tmp_path):
 
 
 def test_energy_study_end_to_end(tmp_path):
-    """One reading, one step per walk: the table, the figure and the numbers agree with each other."""
+    """One reading, one step per walk: the table, the figure and the numbers agree with each other.
+    The reading with forward differences: baseline b' (its own cost) is a program of its own, which
+    exact gradients would compile (a minute) for this one check."""
+    reading = tmp_path / "servo_regenerative.yaml"
+    reading.write_text(
+        f"base: {ROOT / 'configs' / 'readings' / 'servo_regenerative.yaml'}\n"
+        "optimization:\n  gradients: forward_difference\n"
+    )
     r = subprocess.run(
         [
             sys.executable,
@@ -129,7 +136,7 @@ def test_energy_study_end_to_end(tmp_path):
             "biped_drake",
             "energy",
             "--readings",
-            "configs/readings/servo_regenerative.yaml",
+            str(reading),
             "--steps",
             "1",
             "--out",
