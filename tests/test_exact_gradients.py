@@ -139,7 +139,7 @@ def test_a_later_program_in_the_process_is_neither_loaded_nor_traced(step, monke
         raise AssertionError("the programs were read or traced again in the same process")
 
     monkeypatch.setattr(exact, "load_programs", refuse)
-    monkeypatch.setattr(ExactStep, "_exported", refuse)
+    monkeypatch.setattr(ExactStep, "_jitted", refuse)
     second = ExactStep(st, store=first.store)
     assert second.loaded and second._outputs is first._outputs, "the process's jitted passes were not reused"
     for a, b, what in zip(first(x), second(x), ("J", "g", "dJ/dx", "dg/dx")):

@@ -96,21 +96,25 @@ class ExactStep:
         if str(path) in _JITTED:
             self.loaded = True
         else:
-            _JITTED[str(path)] = tuple(jax.jit(e.call) for e in self._exported(path))
+            _JITTED[str(path)] = self._jitted(path)
         self._ssp, self._dsp, self._outputs = _JITTED[str(path)]
 
-    def _exported(self, path: Path):
-        """The three passes traced and lowered (`jax.export`): from the store at `path` when the
-        traced source, JAX and the step's structure made them (`program_key`), else traced now and
-        stored. Under the store's lock, so a second process waits for the first's trace."""
+    def _jitted(self, path: Path):
+        """The three passes, jitted, of the programs traced and lowered (`jax.export`): from the
+        store at `path` when the traced source, JAX and the step's structure made them
+        (`program_key`), else traced now, stored and compiled once (one evaluation), all under the
+        store's lock: a second process waits, then loads the programs and XLA's code from JAX's
+        persistent cache instead of compiling them too."""
         programs = load_programs(path, path.stem)
         if programs is None:
             with _locked(path.with_suffix(".lock")):
                 programs = load_programs(path, path.stem)  # stored while this process waited
                 if programs is None:
-                    return self._traced(path)
+                    self._ssp, self._dsp, self._outputs = jitted = tuple(jax.jit(e.call) for e in self._traced(path))
+                    self(self.shooting.initial_parameters())
+                    return jitted
         self.loaded = True
-        return programs
+        return tuple(jax.jit(e.call) for e in programs)
 
     def _traced(self, path: Path):
         global traces
