@@ -219,3 +219,14 @@ def test_the_walks_python_systems_skip_the_witness_lookup(config, warm_gait):
     python = [s for s in leaves(bd.diagram) if type(s).__module__.startswith("biped_drake")]
     assert python and all(isinstance(s, PyLeafSystem) for s in python), [type(s) for s in python]
     assert bd.diagram.GetWitnessFunctions(bd.diagram.CreateDefaultContext()) == []
+
+
+def test_report_html_keeps_a_pipe_inside_a_cell():
+    """A table cell with an escaped pipe ("\\|", as the |mechanical power| row has) stays one cell
+    in report.html: every row has as many cells as the header."""
+    from biped_drake.analysis.report import markdown_to_html
+
+    text = "| | semi-active | powered |\n|---|---|---|\n| integral of \\|mechanical power\\| (J) | 4.8 | 3.8 |\n"
+    rows = markdown_to_html(text).split("<table>")[1].split("</table>")[0].strip().splitlines()
+    assert [r.count("<td>") for r in rows] == [3, 3], rows
+    assert "<td>integral of |mechanical power| (J)</td>" in rows[1], rows[1]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import html
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -293,7 +294,7 @@ def report_markdown(summary, figures, config) -> str:
         ("gear_friction_loss_J", "gear dry-friction loss (J)", "{:.2f}"),
         ("supply_saturated_fraction", "samples at the supply voltage (fraction)", "{:.4f}"),
         ("mechanical_positive_work_J", "positive mechanical work (J)", "{:.3f}"),
-        ("mechanical_abs_energy_J", "integral of |mechanical power| (J)", "{:.3f}"),
+        ("mechanical_abs_energy_J", r"integral of \|mechanical power\| (J)", "{:.3f}"),  # \| : a pipe in a cell
         ("C_et", "C_et (electrical / (m g d))", "{:.2f}"),
         ("zmp_inside_fraction", "ZMP inside support polygon (fraction)", "{:.4f}"),
         ("min_zmp_margin_m", "min ZMP margin (m)", "{:.4f}"),
@@ -363,7 +364,8 @@ def markdown_to_html(text: str) -> str:
         elif line.startswith("|"):
             out.append("<table>")
             while i < len(lines) and lines[i].startswith("|"):
-                cells = [c.strip() for c in lines[i].strip("|").split("|")]
+                # cells split at the unescaped pipes; "\|" is a pipe inside a cell (GitHub's rule)
+                cells = [c.strip().replace("\\|", "|") for c in re.split(r"(?<!\\)\|", lines[i].strip().strip("|"))]
                 if not all(set(c) <= set("-") for c in cells):
                     out.append(
                         "<tr>" + "".join(f"<td>{html.escape(c).replace('**', '')}</td>" for c in cells) + "</tr>"
