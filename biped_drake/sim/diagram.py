@@ -6,10 +6,11 @@
   GaitSchedule ──fsm, active_leg, time_in_step──► SemiActiveSelector (the rule; Systems of the
   diagram only where its port is the gains, semi-active without steps); the schedule's table
   (TrajectorySource) ──[fsm, active_leg]──► SwingFootLeveler (3D)
-Loggers record the plant state, the drive's actuation and its inputs (the electrical quantities
-follow from them, `model.motor.DriveLog`), and the drivers' gains; with gear friction
+One logger (a `Multiplexer` of the logged signals into one `VectorLogSink`, `SharedLogger`)
+records the plant state, the drive's actuation and its inputs (the electrical quantities follow
+from them, `model.motor.DriveLog`), and the drivers' gains; with gear friction
 (`model.plant.add_gear_friction`) the plant's actuation is [drive; zeros] and its net actuation,
-the friction included, is logged too.
+the friction included, is logged too; `extra` adds its own signals to it.
 """
 
 from __future__ import annotations
@@ -26,6 +27,52 @@ from biped_drake.model.motor import MotorDrive
 from biped_drake.model.plant import AddBipedMultibody, BipedHandles
 from biped_drake.sim.control import SemiActiveSelector, pd_feedforward_for_biped
 from biped_drake.sim.schedule import GaitSchedule
+
+
+class SharedLogger:
+    """Signals logged at one period by one logger: `add(port)` returns the signal's view, whose
+    `FindLog(context)` has `sample_times()` and `data()` (its rows) like a `LogVectorOutput`'s log;
+    `build()` (once, after the last `add`) muxes the ports into one `VectorLogSink`. One logger
+    of a Multiplexer is one publish event per period where a logger per signal is one each."""
+
+    def __init__(self, builder: DiagramBuilder, period_s: float):
+        self._builder, self._period_s = builder, period_s
+        self._ports, self.logger = [], None
+
+    def add(self, port) -> "LoggedRows":
+        start = sum(p.size() for p in self._ports)
+        self._ports.append(port)
+        return LoggedRows(self, slice(start, start + port.size()))
+
+    def build(self) -> None:
+        mux = self._builder.AddNamedSystem("logged_signals", Multiplexer([p.size() for p in self._ports]))
+        for i, port in enumerate(self._ports):
+            self._builder.Connect(port, mux.get_input_port(i))
+        self.logger = LogVectorOutput(mux.get_output_port(), self._builder, self._period_s)
+
+
+class LoggedRows:
+    """One signal of a `SharedLogger`: `FindLog(context)` is its log (sample times, its rows)."""
+
+    def __init__(self, shared: SharedLogger, rows: slice):
+        self._shared, self._rows = shared, rows
+
+    def FindLog(self, context) -> "_Rows":
+        return _Rows(self._shared.logger.FindLog(context), self._rows)
+
+
+class _Rows:
+    def __init__(self, log, rows: slice):
+        self._log, self._rows = log, rows
+
+    def sample_times(self) -> np.ndarray:
+        return self._log.sample_times()
+
+    def data(self) -> np.ndarray:
+        return self._log.data()[self._rows]
+
+    def num_samples(self) -> int:
+        return self._log.num_samples()
 
 
 @dc.dataclass
@@ -98,8 +145,11 @@ def build_biped_diagram(
     `sensor_noise(handles)`: a PiecewisePolynomial (nx), or None, added to the plant state that
     the controller and the leveller measure (the drive's physics keeps the true rates).
     `balance(builder, handles, measured_state_port)`: an output port of torques (n_u, N*m) added
-    to the controller's command (the active leg's balance feedback)."""
+    to the controller's command (the active leg's balance feedback).
+    `extra(builder, handles, schedule, log)`: a dict of extras; `log(port)` logs a port with the
+    diagram's signals (`SharedLogger.add`)."""
     builder = DiagramBuilder()
+    log = SharedLogger(builder, log_period_s)
     handles = AddBipedMultibody(builder, config, dim=dim, springs=springs, spring_set=spring_set)
     plant = handles.plant
     timing = timing or config.timing
@@ -202,14 +252,15 @@ def build_biped_diagram(
             builder.AddSystem(ConstantVectorSource(desired_zero)).get_output_port(),
             plant.get_desired_state_input_port(handles.model),
         )
-        friction_logger = LogVectorOutput(plant.get_net_actuation_output_port(), builder, log_period_s)
+        friction_logger = log.add(plant.get_net_actuation_output_port())
     else:
         builder.Connect(drive.GetOutputPort("actuation"), plant.get_actuation_input_port())
-    state_logger = LogVectorOutput(plant.get_state_output_port(), builder, log_period_s)
-    actuation_logger = LogVectorOutput(drive.GetOutputPort("actuation"), builder, log_period_s)
-    drive_logger = LogVectorOutput(drive.GetOutputPort("command_gain_rate"), builder, log_period_s)
-    gains_logger = LogVectorOutput(gains_port, builder, log_period_s)
-    extras = extra(builder, handles, schedule) if extra is not None else {}
+    state_logger = log.add(plant.get_state_output_port())
+    actuation_logger = log.add(drive.GetOutputPort("actuation"))
+    drive_logger = log.add(drive.GetOutputPort("command_gain_rate"))
+    gains_logger = log.add(gains_port)
+    extras = extra(builder, handles, schedule, log.add) if extra is not None else {}
+    log.build()
     visualizer = None
     if meshcat is not None:
         from pydrake.geometry import MeshcatVisualizer

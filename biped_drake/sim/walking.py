@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 from pydrake.systems.analysis import SimulatorStatus
-from pydrake.systems.primitives import LogVectorOutput, TrajectorySource
+from pydrake.systems.primitives import TrajectorySource
 
 from biped_drake.config import BipedConfig, GaitTiming, added_powered_damping, joint_damping
 from biped_drake.gait import Gait, initial_positions
@@ -173,7 +173,7 @@ def simulate_walking(
             time_step_s=config.simulation.time_step_s,
         )
 
-    def extra(builder, handles, schedule):
+    def extra(builder, handles, schedule, log):
         contacts = builder.AddNamedSystem(
             "foot_contacts", FootContacts(handles.plant, handles.model, period_s=config.simulation.fall_check_period_s)
         )
@@ -197,8 +197,8 @@ def simulate_walking(
         return {
             "contacts": contacts,
             "fall_detector": falls,
-            "contacts_logger": LogVectorOutput(contacts.get_output_port(0), builder, log_period_s),
-            "desired_logger": LogVectorOutput(reference.GetOutputPort("desired_state"), builder, log_period_s),
+            "contacts_logger": log(contacts.get_output_port(0)),
+            "desired_logger": log(reference.GetOutputPort("desired_state")),
         }
 
     bd = build_biped_diagram(
