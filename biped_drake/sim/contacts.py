@@ -19,7 +19,10 @@ class FootContacts(PyLeafSystem):
     def __init__(self, plant, model, period_s: float = 1e-3):
         super().__init__()
         self._feet = {int(plant.GetBodyByName(f"{leg}_foot", model).index()): i for i, leg in enumerate(LEGS)}
-        self.DeclareAbstractInputPort("contact_results", plant.get_contact_results_output_port().Allocate())
+        # the port kept: it is read every period, and each lookup is a pybind call
+        self._results = self.DeclareAbstractInputPort(
+            "contact_results", plant.get_contact_results_output_port().Allocate()
+        )
         # computed from the contact results only (not this System's state), so the logger and the
         # fall detector, which publish at the same instants, share one evaluation
         self.DeclareVectorOutputPort("feet", 13, self._calc, {self.all_input_ports_ticket()})
@@ -31,7 +34,7 @@ class FootContacts(PyLeafSystem):
 
     def _update(self, context, state):
         # the update starts from the current values: only a touching foot's entry changes
-        touching = self._touching(self.get_input_port(0).Eval(context))
+        touching = self._touching(self._results.Eval(context))
         if touching[0] or touching[1]:
             last = state.get_mutable_vector(self._last)
             for k in range(2):
@@ -59,7 +62,7 @@ class FootContacts(PyLeafSystem):
     def _calc(self, context, output: BasicVector):
         # one pass in plain floats (the contact's vectors as lists, the bodies as ints): this runs
         # every fall check, and numpy scalars and the pybind index types cost more than the sums
-        results: ContactResults = self.get_input_port(0).Eval(context)
+        results: ContactResults = self._results.Eval(context)
         feet = self._feet
         force = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]  # on each foot, world frame, N
         moment = [[0.0, 0.0], [0.0, 0.0]]  # sum of f_z x (x, y) over its points, N*m

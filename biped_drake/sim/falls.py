@@ -46,10 +46,11 @@ class FallDetector(PyLeafSystem):
             sim.fall_pelvis_roll_deg,
             sim.dsp_contact_loss_s,
         )
-        self.DeclareVectorInputPort("plant_state", plant.num_positions() + plant.num_velocities())
-        self.DeclareAbstractInputPort("body_poses", plant.get_body_poses_output_port().Allocate())
-        self.DeclareVectorInputPort("feet", 13)
-        self.DeclareVectorInputPort("last_contact", 2)
+        # the ports kept: the check runs every period, and each lookup is a pybind call
+        self._state = self.DeclareVectorInputPort("plant_state", plant.num_positions() + plant.num_velocities())
+        self._poses = self.DeclareAbstractInputPort("body_poses", plant.get_body_poses_output_port().Allocate())
+        self._feet = self.DeclareVectorInputPort("feet", 13)
+        self._last_contact = self.DeclareVectorInputPort("last_contact", 2)
         self.DeclarePeriodicPublishEvent(sim.fall_check_period_s, 0.0, self._check)
 
     def _check(self, context):
@@ -58,9 +59,9 @@ class FallDetector(PyLeafSystem):
 
     def fall_reason(self, context) -> str | None:
         """Why the robot has fallen at this context, or None."""
-        z, roll = self.pelvis_from_state(self.get_input_port(0).Eval(context))
+        z, roll = self.pelvis_from_state(self._state.Eval(context))
         if z < self._height + _NEAR_M or abs(roll) > self._roll - _NEAR_DEG:  # the pose decides
-            X = self.get_input_port(1).Eval(context)[self._pelvis]
+            X = self._poses.Eval(context)[self._pelvis]
             z = X.translation()[2]
             if z < self._height:
                 return f"pelvis at {z:.3f} m < {self._height} m"
@@ -68,12 +69,13 @@ class FallDetector(PyLeafSystem):
             roll = math.degrees(math.asin(min(1.0, max(-1.0, rise))))
             if abs(roll) > self._roll:
                 return f"pelvis tilted {roll:.1f} deg sideways (limit {self._roll:g} deg)"
-        other = self.get_input_port(2).Eval(context)[12]
+        other = self._feet.Eval(context)[12]
         if other > 0:
             return f"{int(other)} contact(s) on a body other than the feet"
-        phase, _, _, tau = schedule_at(context.get_time(), self._timing, num_steps=self._num_steps)
+        t = context.get_time()
+        phase, _, _, tau = schedule_at(t, self._timing, num_steps=self._num_steps)
         if phase in (Phase.DSP1, Phase.DSP2) and tau - (self._timing.t3_s - self._timing.t1_s) > DSP_CONTACT_GRACE_S:
-            t, last = context.get_time(), self.get_input_port(3).Eval(context).tolist()
+            last = self._last_contact.Eval(context).tolist()
             lost = [name for i, name in enumerate(LEGS) if t - last[i] > self._loss]
             if lost:
                 return f"the {lost[0]} foot off the floor for more than {self._loss} s in double support"
