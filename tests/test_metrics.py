@@ -25,3 +25,31 @@ def test_support_polygon_follows_the_sole_yaw():
     assert abs(polygon_margin((0.0, 0.0), poly) - 0.025) < 1e-12, "centre: 2.5 cm to the nearer edges"
     assert abs(polygon_margin((0.03, 0.0), poly) - 0.005) < 1e-12, "3 cm sideways: 5 mm inside the turned sole"
     assert polygon_margin((0.0, 0.03), poly) < 0, "3 cm forward: outside the turned sole"
+
+
+def test_motors_on_per_phase_leaves_out_only_the_hand_over():
+    """Two steps of a hand-made gain log (12 drivers, 1 ms): the left leg's six on until t4, the
+    right's after it, both on within the hand-over window around t4, and the other leg's ankle
+    pitch on in SSP: 7 in SSP, 6 in each DSP; counting the window too gives 12 in DSP1 and DSP2."""
+    import numpy as np
+
+    from biped_drake.analysis.metrics import motors_on_per_phase
+    from biped_drake.config import GaitTiming
+
+    timing = GaitTiming()
+    T, t3, t4, window = timing.step_duration_s, timing.t3_s, timing.t4_s, 0.0225
+    t = np.arange(0.0, 2 * T, 0.001)
+    tau = np.mod(t, T)
+    first = (t // T) % 2 == 0  # the left leg active first
+    gains = np.zeros((len(t), 12))
+    early = tau < t4 + window / 2
+    late = tau > t4 - window / 2
+    gains[:, :6] = np.where(first, early, late)[:, None]
+    gains[:, 6:] = np.where(first, late, early)[:, None]
+    ssp = tau < t3
+    gains[ssp & first, 10] = 1.0  # the swing leg's ankle pitch
+    gains[ssp & ~first, 4] = 1.0
+    got = motors_on_per_phase(t, gains, timing, steps=2, handover_s=window)
+    assert got == {"SSP": 7, "DSP1": 6, "DSP2": 6}, got
+    with_window = motors_on_per_phase(t, gains, timing, steps=2, handover_s=0.0)
+    assert with_window == {"SSP": 7, "DSP1": 12, "DSP2": 12}, with_window

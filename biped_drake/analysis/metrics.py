@@ -57,6 +57,20 @@ def foot_slip(foot_xy, in_contact):
     return worst
 
 
+def motors_on_per_phase(t, gains, timing, *, steps: int, handover_s: float) -> dict[str, int]:
+    """The most motors on (driver gain > 0) at any logged instant of each phase (SSP, DSP1, DSP2)
+    of the walk's `steps` steps, leaving out the hand-over window of `handover_s` (s) centred on t4,
+    where both legs' drivers are on by design (section VI); 0 for a phase never logged."""
+    T = timing.step_duration_s
+    tau = np.mod(np.asarray(t, float) - timing.t1_s, T)
+    walking = np.asarray(t, float) < steps * T
+    t3, t4 = timing.t3_s - timing.t1_s, timing.t4_s - timing.t1_s
+    outside = np.abs(tau - t4) > 0.5 * handover_s + 1e-9
+    on = (np.asarray(gains) > 0).sum(axis=1)
+    phases = {"SSP": tau < t3, "DSP1": (tau >= t3) & (tau < t4), "DSP2": tau >= t4}
+    return {name: int(np.max(on[walking & outside & mask], initial=0)) for name, mask in phases.items()}
+
+
 def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
     """Everything section VI measures, from a WalkingLog."""
     t = log.times
@@ -141,6 +155,13 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
         "peak_motor_torque_Nm": float(np.max(np.abs(log.tau))),
         "peak_motor_current_A": float(np.max(np.abs(d.current))),
         "peak_motor_voltage_V": float(np.max(np.abs(d.voltage))),
+        "motors_on_per_phase": motors_on_per_phase(
+            t,
+            log.gains,
+            timing,
+            steps=steps,
+            handover_s=config.controller.handover_fraction_of_cycle * timing.step_duration_s,
+        ),
         "motor": config.motor.name,
         "drive": config.motor.drive,
         "mass_kg": m,
