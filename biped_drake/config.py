@@ -1,7 +1,7 @@
 """Typed configuration of the semi-active biped (the paper's numbers plus our assumptions).
 
 Every field states its unit and its source: a table or equation of the paper
-(`shared/paper/semi_active_biped.md`), or "assumption" with the reason. Configs are YAML files
+(cited in docs/paper.md), or "assumption" with the reason. Configs are YAML files
 loaded with `pydrake.common.yaml.yaml_load_typed`; `load_config` adds the checks that name the
 offending field (unknown key, wrong type, out-of-range value) and raises `ConfigError`.
 """
@@ -49,7 +49,7 @@ class RobotParams:
     )
     small_link_mass_kg: float = 0.002  # kg, assumption: each of the 3 intermediate links per leg
     foot_mass_kg: float = 0.01  # kg, assumption: the paper neglects the foot's weight
-    joint_damping_Nms_per_rad: float = 0.0165  # N*m*s/rad, mechanical (gears, bearings), motor on or off: section V's identified 0.488 less the servo's back-EMF damping 0.4715 (MotorParams; DESIGN)
+    joint_damping_Nms_per_rad: float = 0.0165  # N*m*s/rad, mechanical (gears, bearings), motor on or off: section V's identified 0.488 less the servo's back-EMF damping 0.4715 (MotorParams; docs/paper.md)
     gear_coulomb_friction_Nm: float = 0.0  # N*m at the joint, the gear's dry friction, motor on or off; 0: no published figure (configs/readings/servo_gear_friction.yaml sets one); simulation only, the design's eq. (2) has the viscous part
     gear_friction_slip_rad_per_s: float = 1.0e-3  # rad/s, below this rate the dry friction acts as the viscous mu / w_s (the plant integrates it implicitly); assumption: far below the gait's joint rates
 
@@ -77,12 +77,12 @@ class GaitTiming:
     t3_s: float = 0.5  # s, posture 3: swing foot lands, DSP starts (section V)
     t4_s: float = 1.0  # s, posture 4: control passes to the front leg (section V)
     t5_s: float = 1.5  # s, posture 5 = posture 1 with legs exchanged (section V)
-    step_length_m: float = 0.08  # m, l_step: the swing foot's travel per step (section V, DESIGN)
+    step_length_m: float = 0.08  # m, l_step: the swing foot's travel per step (section V, docs/paper.md)
 
     @property
     def ankle_separation_m(self) -> float:
         """Distance between the ankles in double support, m: l_step / 2 (the swing foot goes from
-        l_step / 2 behind the stance ankle to l_step / 2 in front of it, DESIGN)."""
+        l_step / 2 behind the stance ankle to l_step / 2 in front of it, docs/paper.md)."""
         return 0.5 * self.step_length_m
 
     @property
@@ -99,7 +99,7 @@ class GaitTiming:
 
 @dc.dataclass
 class TableIIPosture:
-    """Active-leg angles of Table II, in degrees as printed ("X/180 rad" read as X deg, DESIGN).
+    """Active-leg angles of Table II, in degrees as printed ("X/180 rad" read as X deg, docs/paper.md).
 
     The paper's signs; `biped_drake.postures` maps them onto the URDF joints
     (ankle_pitch = theta_1p, knee = theta_2p, hip_pitch = -theta_3p).
@@ -183,7 +183,7 @@ class MotorParams:
     """DC gearmotor per joint (section VI: 'DC motors with gear reduction'; the paper names none).
 
     Default: the ROBOTIS Dynamixel AX-12A servo, whose back-EMF damping (k_t N)^2 / R = 0.47
-    N*m*s/rad is section V's identified 0.488 (DESIGN). Its published figures at 12 V: stall
+    N*m*s/rad is section V's identified 0.488 (docs/paper.md). Its published figures at 12 V: stall
     1.5 N*m at 1.5 A, no-load 59 rpm, 254:1 gear. Derived: R = 12 V / 1.5 A; k_e N = 12 V / 59 rpm
     at the output, k_t = that / 254 at the motor; efficiency = 1.5 N*m / (k_t N * 1.5 A).
     configs/readings/mechanical_damping.yaml has the earlier motor, a Pololu 4845 gearmotor on a

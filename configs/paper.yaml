@@ -1,5 +1,5 @@
 # The paper's biped ("Optimal Design and Implementation of an Energy-Efficient, Semi-Active
-# Biped"), as read in shared/DESIGN.md. Units: SI (m, kg, s, N*m), angles in degrees where the
+# Biped"), as read in docs/paper.md. Units: SI (m, kg, s, N*m), angles in degrees where the
 # field name says _deg. Each value: its unit and source (Table/section/eq. of the paper, or
 # "assumption" with why). Schema and checks: biped_drake/config.py.
 robot:
@@ -17,7 +17,7 @@ robot:
     com_m: [0.045, -0.01, 0.025]  # m, Table I r_c,3 from the left hip
   small_link_mass_kg: 0.002     # kg, assumption: each intermediate (yaw, roll, ankle) link
   foot_mass_kg: 0.01            # kg, assumption: the paper neglects the foot's weight
-  joint_damping_Nms_per_rad: 0.0165  # N*m*s/rad, mechanical (gears, bearings), motor on or off: section V's identified 0.488 less the servo's back-EMF 0.4715 (motor: below; DESIGN)
+  joint_damping_Nms_per_rad: 0.0165  # N*m*s/rad, mechanical (gears, bearings), motor on or off: section V's identified 0.488 less the servo's back-EMF 0.4715 (motor: below; docs/paper.md)
   gear_coulomb_friction_Nm: 0.0  # N*m, the gear's dry friction: no published figure (configs/readings/servo_gear_friction.yaml assumes one)
   gear_friction_slip_rad_per_s: 0.001  # rad/s, below this the dry friction is viscous (implicit in the plant); assumption
 
@@ -35,7 +35,7 @@ timing:
   t3_s: 0.5                     # s, posture 3, section V
   t4_s: 1.0                     # s, posture 4 (control hand-over), section V
   t5_s: 1.5                     # s, posture 5, section V
-  step_length_m: 0.08           # m, l_step, section V: the swing foot's travel per step (4 cm behind the stance ankle to 4 cm in front); the ankles are l_step/2 apart in DSP and the pelvis advances l_step/2 per step (DESIGN)
+  step_length_m: 0.08           # m, l_step, section V: the swing foot's travel per step (4 cm behind the stance ankle to 4 cm in front); the ankles are l_step/2 apart in DSP and the pelvis advances l_step/2 per step (docs/paper.md)
 
 postures:
   posture1:                     # Table II posture 1, degrees (printed "X/180", unit rad)
@@ -89,7 +89,7 @@ motor:                          # ROBOTIS Dynamixel AX-12A servo (the paper name
   count_no_load_current: false  # add the no-load current to a powered motor's current in the energy metrics
   off_state: open               # a disabled driver is an open circuit (the AX-12A's torque-off) | short (short-brake: the back-EMF damping stays)
   drive: pwm                    # pwm: the AX-12A's own H-bridge, which returns nothing to the supply | pwm_regenerative | linear (supply pays 12 V x |i|); biped_drake/motor.py
-  back_emf_compensated: false   # the servo's driver sets a voltage: its back-EMF damps the joint by (k_t N)^2 / R = 1.942^2 / 8 = 0.4715 N*m*s/rad while on, nothing when off (DESIGN: that is section V's identified 0.488)
+  back_emf_compensated: false   # the servo's driver sets a voltage: its back-EMF damps the joint by (k_t N)^2 / R = 1.942^2 / 8 = 0.4715 N*m*s/rad while on, nothing when off (docs/paper.md: that is section V's identified 0.488)
 
 controller:                     # PD + feedforward, section VI
   kp_Nm_per_rad:                # N*m/rad; assumption (tuned in simulation)

@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!--
   semi_active_biped.urdf: the 12-DOF biped of "Optimal Design and Implementation of an
-  Energy-Efficient, Semi-Active Biped" (paper in shared/paper), Table I.
+  Energy-Efficient, Semi-Active Biped", Table I (cited in docs/paper.md).
 
   Frames: x lateral (to the robot's right), y forward, z up (the paper's Fig. 3).
   Zero configuration: legs straight and vertical, feet flat, pelvis level.
@@ -18,7 +18,7 @@
   biped_drake.model.AddBipedMultibody from the config: this file carries only what is fixed.
   Joint damping: the damping="0.488" below (section V's identified value) is replaced by
   AddBipedMultibody with the config's mechanical damping, and the motors' back-EMF damping is
-  added while their drivers are on (configs/paper.yaml, DESIGN).
+  added while their drivers are on (configs/paper.yaml, docs/paper.md).
   Effort limit 1.47 N*m and velocity limit 23 rad/s: the stall torque (15 kg*cm) and no-load
   speed (220 rpm) of a Pololu 4845 gearmotor (47:1 HP 12V), the earlier default motor; the
   default AX-12A stalls at 1.5 N*m. Assumption: the paper does not name its motors.

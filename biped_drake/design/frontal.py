@@ -4,7 +4,7 @@ The sagittal Gait fixes the pitch joints, the pelvis's forward position, height 
 the pelvis also moves sideways by delta(t): over the stance foot in SSP (delta = -A for the left
 foot, the left hip at x = -w/2), across to the other foot during DSP1 + DSP2 along a QP path that
 keeps the sideways ZMP between the feet, so each step hands over to the mirrored one. The pelvis
-stays level and square (DESIGN). Every sample's 12 joint angles and pelvis height come from
+stays level and square (docs/paper.md). Every sample's 12 joint angles and pelvis height come from
 inverse kinematics on the 3D plant with each foot at its sagittal pose moved onto its track
 (x = -+w/2): a foot on the floor neither twists nor slides, and roll (and a little yaw) follow
 from the sway. Rates and accelerations are the sagittal gait's plus the derivatives of what the

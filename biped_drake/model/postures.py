@@ -8,7 +8,7 @@ At 1 and 3 the COM is over the active foot (inside its sole, `postures.com_margi
 the edges) and joint speeds are zero. Among such postures we take the one closest (least
 squares, rad) to Table II's active-leg angles, mapped onto the URDF convention as
   ankle_pitch = theta_1p,  knee = theta_2p,  hip_pitch = -theta_3p
-(Table II "X/180 rad" read as X degrees, DESIGN). With that mapping Table II's posture 1 has
+(Table II "X/180 rad" read as X degrees, docs/paper.md). With that mapping Table II's posture 1 has
 a nearly level pelvis (-4.9 deg), which is how we chose it.
 """
 

@@ -1,5 +1,5 @@
 # Reading: l_step = 8 cm is the distance between the ankles in double support (the project's
-# reading before DESIGN was corrected). In this project's terms that is a swing-foot travel of
+# earlier reading, superseded: docs/paper.md). In this project's terms that is a swing-foot travel of
 # 16 cm: the pelvis advances 8 cm per step, twice the paper's speed l_step / (2 (t5 - t1)), and
 # Table II's posture 3 is out of the 0.2 m leg's reach (README: "Readings").
 base: ../paper.yaml

@@ -1,5 +1,5 @@
 # Reading: the default servo on a torque (current) drive that cancels its back-EMF: no electrical
-# damping on either leg, only the gear's 0.0165 N*m*s/rad (DESIGN). The passive leg swings as
+# damping on either leg, only the gear's 0.0165 N*m*s/rad (docs/paper.md). The passive leg swings as
 # freely as in the servo reading, but the active leg is not damped either: section V's identified
 # 0.488 is then not explained, so this is a bound, not the prototype.
 base: ../paper.yaml
