@@ -124,7 +124,6 @@ def spec_fields(spec) -> list[str]:
 
 def _cmd_frontal(args) -> int:
     from biped_drake.design.frontal import (
-        PASSIVE_POWERED_3D,
         SWAY_AMPLITUDE_M,
         FrontalError,
         SwayUnreachable,
@@ -140,7 +139,9 @@ def _cmd_frontal(args) -> int:
     _writable_folder(args.out)
     sway = args.sway if args.sway is not None else SWAY_AMPLITUDE_M
     kw = dict(
-        swing_powered=gait.passive_motors(0), passive_powered=PASSIVE_POWERED_3D, frontal_springs=args.frontal_springs
+        swing_powered=gait.passive_motors(0),
+        passive_powered=tuple(config.controller.passive_powered_3d),
+        frontal_springs=args.frontal_springs,
     )
     tries = None
     try:

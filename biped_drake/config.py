@@ -250,6 +250,9 @@ class ControllerParams:
     )
     handover_fraction_of_cycle: float = 0.015  # 1, section VI: gains cross within 1.5 % of a cycle (one step)
     first_active_leg: str = "left"  # left | right: the leg powered in the first SSP (Fig. 2)
+    passive_powered_3d: list[str] = dc.field(
+        default_factory=list
+    )  # 3D: joint kinds (hip_yaw, hip_roll, ankle_roll) whose motors stay on at the passive leg; empty: the paper's robot, the passive leg on its springs
     step_advance_gain_Nm_per_m: float = 0.0  # N*m per m, beyond the paper (sim.balance): each step the stance ankle's torque bias moves by K (L - the last step's pelvis advance); 0: the paper's PD + feedforward alone
     stance_ankle_bias_limit_Nm: float = (
         0.3  # N*m, that bias stays within +-this; assumption (a fifth of the 1.5 N*m stall torque)
@@ -553,6 +556,11 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         )
     if ctrl.first_active_leg not in LEGS:
         fail("controller.first_active_leg", ctrl.first_active_leg, "must be left or right")
+    frontal_kinds = ("hip_yaw", "hip_roll", "ankle_roll")
+    if any(k not in frontal_kinds for k in ctrl.passive_powered_3d) or len(set(ctrl.passive_powered_3d)) < len(
+        ctrl.passive_powered_3d
+    ):
+        fail("controller.passive_powered_3d", ctrl.passive_powered_3d, f"must list distinct kinds of {frontal_kinds}")
     for name in ("step_advance_gain_Nm_per_m", "stance_ankle_bias_limit_Nm"):
         value = getattr(ctrl, name)
         if not np.isfinite(value) or value < 0:

@@ -11,7 +11,6 @@ from biped_drake.gait import Gait
 from biped_drake.model.springs import SpringSet
 
 ROLL_YAW = ("hip_yaw", "hip_roll", "ankle_roll")  # the joints the sagittal Gait holds at zero
-PASSIVE_POWERED_3D = ROLL_YAW  # the passive leg's motors kept on in 3D (docs/results.md: why)
 SCHEMA_3D = "biped_drake.gait3d/2"  # /2: the motors on per sample (`powered`)
 MODES_3D = ("semi-active", "powered")
 
@@ -35,6 +34,13 @@ class Gait3D:
     joint_names: tuple
     springs: SpringSet  # the semi-active robot's springs: the Gait's pitch springs and the frontal ones
     info: dict = dc.field(default_factory=dict)  # frontal spring design: J with and without them (N^2*m^2*s)
+
+    def passive_powered(self) -> tuple[str, ...]:
+        """The roll and yaw joint kinds whose motors the semi-active gait keeps on at the passive
+        leg (the right one in SSP): none on the paper's robot."""
+        names = list(self.joint_names)
+        on = self.powered["semi-active"][0]  # t1: SSP, the right leg passive
+        return tuple(k for k in ROLL_YAW if on[names.index(f"right_{k}")])
 
     # --- files -------------------------------------------------------------------------------
     def save(self, stem, gait: Gait, evaluation: dict | None = None):

@@ -32,6 +32,8 @@ def test_paper_yaml_is_the_default(config):
         ("optimization: {polynomial_order: 7.5}", "optimization.polynomial_order"),
         ("controller: {handover_fraction_of_cycle: 0.9}", "controller.handover_fraction_of_cycle"),
         ("simulation: {fall_pelvis_roll_deg: 95.0}", "simulation.fall_pelvis_roll_deg"),
+        ("controller: {passive_powered_3d: [knee]}", "controller.passive_powered_3d"),
+        ("controller: {passive_powered_3d: [hip_roll, hip_roll]}", "controller.passive_powered_3d"),
     ],
 )
 def test_bad_value_names_the_field(text, field):
@@ -102,13 +104,13 @@ def test_back_emf_damping_is_k_t_n_squared_over_r(config):
 
 
 def test_every_committed_config_loads():
-    """Every config under configs/ (the paper's, the readings, the extensions) passes the loader's
-    checks, and each reading or extension changes something from the paper's."""
+    """Every config under configs/ (the paper's, the readings, the extensions, the controllers)
+    passes the loader's checks, and each of them but the paper's changes something from it."""
     from biped_drake.config import dump_config
 
     root = Path(__file__).resolve().parent.parent / "configs"
     paper = dump_config(load_config(root / "paper.yaml"))
-    paths = sorted(root.glob("readings/*.yaml")) + sorted(root.glob("extensions/*.yaml"))
+    paths = [p for folder in ("readings", "extensions", "controllers") for p in sorted(root.glob(f"{folder}/*.yaml"))]
     assert len(paths) >= 8, [p.name for p in paths]
     for path in paths:
         assert dump_config(load_config(path)) != paper, f"{path.name} is the paper's config"

@@ -18,7 +18,7 @@ def gait(warm_gait):
 @pytest.fixture(scope="module")
 def gait3d(gait, config):
     """The Gait3D that `frontal` and `compare --dim 3d` build by default: the default sway, the
-    Gait's swing motors, the passive leg's roll and yaw motors on (`PASSIVE_POWERED_3D`)."""
+    Gait's swing motors, the passive leg's roll and yaw motors off (`controller.passive_powered_3d`)."""
     from biped_drake.design.frontal import walking_gait_3d
 
     return walking_gait_3d(gait, config)
@@ -279,9 +279,9 @@ def test_evaluate_gait_3d_checks(gait, gait3d, config):
 
 
 def test_frontal_spring_design_recovers_a_known_spring_and_lowers_the_effort(gait, gait3d, config):
-    """design_frontal_springs on a hand-made torque that a spring of 0.7 N*m/rad would cancel
-    exactly gives 0.7 for that joint kind (and the lower bound where the spring would push the
-    wrong way); on the 3D gait the designed springs lower the semi-active int u^2 dt."""
+    """design_frontal_springs on hand-made torques, all motors on: a torque that a spring of 0.7
+    N*m/rad would cancel exactly gives 0.7 for that joint kind (and the lower bound where the
+    spring would push the wrong way); the rest angles are kept."""
     from biped_drake.design.frontal import ROLL_YAW, design_frontal_springs
 
     names = list(gait3d.joint_names)
@@ -290,17 +290,61 @@ def test_frontal_spring_design_recovers_a_known_spring_and_lowers_the_effort(gai
     tau = np.zeros_like(q)
     for i, n in enumerate(names):
         kind = n.split("_", 1)[1]
+        rest = bare.rest_rad[kind] * (-1 if n.startswith("right_") else 1)
         if kind == "hip_roll":
-            tau[:, i] = -0.7 * (q[:, i] - bare.rest_rad[kind])
+            tau[:, i] = -0.7 * (q[:, i] - rest)
         elif kind == "ankle_roll":
-            tau[:, i] = +0.7 * (q[:, i] - bare.rest_rad[kind])  # a negative spring would cancel it
+            tau[:, i] = +0.7 * (q[:, i] - rest)  # a negative spring would cancel it
     designed = design_frontal_springs(bare, names, q, tau, np.ones_like(q, bool), gait.time, (0.0, 3.0))
     assert abs(designed.stiffness["hip_roll"] - 0.7) < 1e-12, designed.stiffness
     assert designed.stiffness["ankle_roll"] == 0.0, designed.stiffness
+    assert designed.rest_rad == bare.rest_rad, "all motors on: the rest angles are kept"
     for kind in set(designed.stiffness) - set(ROLL_YAW):
         assert designed.stiffness[kind] == bare.stiffness[kind], f"{kind}: a pitch spring changed"
-    info = gait3d.info
-    assert info["J"]["semi-active"] < info["J_without_frontal_springs"], info
+
+
+def test_frontal_spring_rest_angles_carry_a_passive_swing_leg(gait, gait3d, config):
+    """With the passive leg's frontal motors off: on hand-made needs k (q - rest_true) at the swing
+    leg (the right one in SSP), design_frontal_springs finds rest_true mirrored to the left leg,
+    stiffness kept; on the default 3D gait, the designed springs carry the swing leg, so the
+    torque its roll and yaw joints still need is a small part of the peak (reported, not zero:
+    the IK's swing is not its own passive motion, docs/results.md)."""
+    from biped_drake.design.frontal import ROLL_YAW, design_frontal_springs
+    from biped_drake.design.frontal_wrench import evaluate_gait_3d
+
+    names = list(gait3d.joint_names)
+    q = gait3d.joints
+    springs = gait3d.springs
+    in_air = np.array([[p == 0 and n.startswith("right_") for n in names] for p in gait.phase])
+    truth = {"hip_yaw": 0.05, "hip_roll": 0.3, "ankle_roll": -0.2}
+    needed = np.zeros_like(q)
+    for i, n in enumerate(names):
+        kind = n.split("_", 1)[1]
+        if kind in ROLL_YAW and n.startswith("right_"):
+            needed[:, i] = springs.stiffness[kind] * (q[:, i] + truth[kind])  # the right leg's rest is -rest
+    powered = ~in_air
+    designed = design_frontal_springs(
+        springs, names, q, np.zeros_like(q), powered, gait.time, (0.0, 3.0), needed_without=needed, in_air=in_air
+    )
+    for kind in ROLL_YAW:
+        assert abs(designed.rest_rad[kind] - truth[kind]) < 1e-12, f"{kind}: rest {designed.rest_rad[kind]:.6f} rad"
+        assert designed.stiffness[kind] == springs.stiffness[kind], f"{kind}: stiffness changed"
+    r = evaluate_gait_3d(gait, gait3d, config, "semi-active")
+    assert gait3d.passive_powered() == (), "the default 3D gait keeps no passive-leg frontal motor on"
+    assert r["max_passive_torque_ratio"] < 0.03, f"passive torque {100 * r['max_passive_torque_ratio']:.2f} % of peak"
+
+
+def test_3d_gait_keeps_six_motors_on(gait, gait3d):
+    """The default semi-active 3D gait powers the active leg, and at the passive leg only the swing
+    ankle pitch in SSP (the Gait's `passive_motors`): 7 motors in SSP, 6 in DSP."""
+    names = list(gait3d.joint_names)
+    on = gait3d.powered["semi-active"]
+    for p, most in ((0, 7), (1, 6), (2, 6)):
+        rows = on[gait.phase == p]
+        assert rows.sum(axis=1).max() == most, f"phase {p}: {rows.sum(axis=1).max()} motors on, expected {most}"
+        passive = "right" if p < 2 else "left"
+        for kind in ("hip_yaw", "hip_roll", "ankle_roll", "hip_pitch", "knee"):
+            assert not rows[:, names.index(f"{passive}_{kind}")].any(), f"phase {p}: {passive}_{kind} motor on"
 
 
 def test_gait3d_file_round_trip_and_bad_files(gait, gait3d, tmp_path):
@@ -371,8 +415,9 @@ def test_optimize_sway_takes_the_least_effort_amplitude_that_passes(gait, config
     """optimize_sway on a coarse grid (2 to 3 cm): the amplitude it returns passes the 3D
     evaluator with the ZMP margin, no passing amplitude it tried has a lower effort, and it
     sits within the tolerance of one that fails (the effort grows with the sway here)."""
-    from biped_drake.design.frontal import PASSIVE_POWERED_3D, optimize_sway
+    from biped_drake.design.frontal import optimize_sway
     from biped_drake.design.frontal_wrench import evaluate_gait_3d
+    from biped_drake.gait3d import ROLL_YAW
 
     a, g3, table = optimize_sway(
         gait,
@@ -381,7 +426,7 @@ def test_optimize_sway_takes_the_least_effort_amplitude_that_passes(gait, config
         step_m=0.005,
         tolerance_m=0.002,
         progress=False,
-        passive_powered=PASSIVE_POWERED_3D,
+        passive_powered=ROLL_YAW,  # the reading with the passive leg's frontal motors on
     )
     for mode in ("semi-active", "powered"):
         r = evaluate_gait_3d(gait, g3, config, mode)

@@ -22,10 +22,10 @@ from pydrake.multibody.tree import JacobianWrtVariable
 
 from biped_drake.config import LEGS, BipedConfig
 from biped_drake.design.frontal_wrench import FrontalError, _torques, evaluate_gait_3d
-from biped_drake.gait import JOINT_ORDER, Gait
-from biped_drake.gait3d import MODES_3D, PASSIVE_POWERED_3D, ROLL_YAW, Gait3D
+from biped_drake.gait import ACTIVE_LEG, JOINT_ORDER, Gait
+from biped_drake.gait3d import MODES_3D, ROLL_YAW, Gait3D
 from biped_drake.model.plant import make_biped_plant
-from biped_drake.model.springs import SpringSet
+from biped_drake.model.springs import SpringSet, rest_angle
 
 SWAY_AMPLITUDE_M = 0.04  # m, pelvis sideways over the stance foot (hip roll about 12 deg; Table II:
 # 22.5 deg); an assumption: at 5 cm the 0.5 s DSP2 cannot stop the sway in time, and the sideways
@@ -290,29 +290,40 @@ def build_gait_3d(
     springs, info = gait.springs, {"frontal_springs": frontal_springs}
     if frontal_springs == "designed":
         bare = dc.replace(gait.springs, stiffness=gait.springs.stiffness | {k: 0.0 for k in ROLL_YAW})
-        tau0, _, _, on0 = _torques(handles, config, gait, Q, V, A, mode="semi-active", springs=bare, **kw)
+        tau0, needed0, _, on0 = _torques(handles, config, gait, Q, V, A, mode="semi-active", springs=bare, **kw)
+        in_air = np.array([[p == 0 and not n.startswith(ACTIVE_LEG[0]) for n in names] for p in gait.phase])
         springs = design_frontal_springs(
-            bare, names, Q[:, jq], tau0, on0, gait.time, config.springs.stiffness_bounds_Nm_per_rad
+            gait.springs,
+            names,
+            Q[:, jq],
+            tau0,
+            on0,
+            gait.time,
+            config.springs.stiffness_bounds_Nm_per_rad,
+            needed_without=needed0,
+            in_air=in_air,
         )
         info["J_without_frontal_springs"] = _effort(tau0, gait.time)
     taus, residuals, wrenches, on = {}, {}, {}, {}
     for mode in MODES_3D:
-        taus[mode], residuals[mode], wrenches[mode], on[mode] = _torques(
+        taus[mode], needed, wrenches[mode], on[mode] = _torques(
             handles, config, gait, Q, V, A, mode=mode, springs=springs, **kw
         )
+        residuals[mode] = np.max(np.abs(needed), axis=1)
     info["J"] = {mode: _effort(taus[mode], gait.time) for mode in taus}
     return Gait3D(Q, V, A, Q[:, jq], V[:, jv], taus, residuals, wrenches, on, float(amplitude_m), names, springs, info)
 
 
 def walking_gait_3d(gait: Gait, config: BipedConfig) -> Gait3D:
     """The Gait3D that `compare --dim 3d` walks when given none: the default sway, the Gait's swing
-    motors, and the passive leg's roll and yaw motors on (`PASSIVE_POWERED_3D`)."""
+    motors, and the passive leg's roll and yaw motors the config keeps on
+    (`controller.passive_powered_3d`; none by default)."""
     return build_gait_3d(
         gait,
         config,
         amplitude_m=SWAY_AMPLITUDE_M,
         swing_powered=gait.passive_motors(0),
-        passive_powered=PASSIVE_POWERED_3D,
+        passive_powered=tuple(config.controller.passive_powered_3d),
     )
 
 
@@ -399,19 +410,49 @@ def _effort(tau, time) -> float:
     return float(np.trapezoid(np.sum(tau**2, axis=1), time))
 
 
-def design_frontal_springs(springs: SpringSet, names, joints, tau_without, powered, time, bounds) -> SpringSet:
-    """`springs` with linear springs on the roll and yaw joints (both legs equal, rest angles
-    kept) that minimize the motors' int u^2 dt there. With a spring k the motor gives
-    u = u0 + k (q - rest), u0 the torque without it, so per joint kind
-        k = -int u0 (q - rest) dt / int (q - rest)^2 dt
-    over the samples where that motor is on, within the stiffness bounds (N*m/rad).
-    names (12,), joints (N, 12) rad, tau_without (N, 12) N*m, powered (N, 12) bool, time (N,) s."""
-    stiffness = dict(springs.stiffness)
+def design_frontal_springs(
+    springs: SpringSet,
+    names,
+    joints,
+    tau_without,
+    powered,
+    time,
+    bounds,
+    *,
+    needed_without=None,
+    in_air=None,
+) -> SpringSet:
+    """`springs` with the roll and yaw springs (both legs equal, rest angles mirrored) designed on
+    the 3D motion, per joint kind:
+    - where a joint of that kind is unpowered with its leg in the air (the passive swing leg), the
+      spring carries it: at the given stiffness k, the rest angle that makes k (q - rest) the
+      torque the swing needs there, in the least-squares sense over those samples;
+    - otherwise the motor carries the joint, and the spring lightens it: with the rest angle
+      kept, the motor gives u = u0 + k (q - rest), u0 the torque without the spring, so
+          k = -int u0 (q - rest) dt / int (q - rest)^2 dt
+      over the samples where that motor is on, within the stiffness bounds (N*m/rad).
+    names (12,), joints (N, 12) rad, tau_without (N, 12) N*m with no roll or yaw spring, powered
+    (N, 12) bool, time (N,) s; needed_without (N, 12) N*m the torque the motion needs at each
+    unpowered joint with no roll or yaw spring, in_air (N, 12) bool."""
+    stiffness, rest = dict(springs.stiffness), dict(springs.rest_rad)
     lo, hi = bounds
+    dt = np.gradient(time)
     for kind in ROLL_YAW:
         cols = [i for i, n in enumerate(names) if n.split("_", 1)[1] == kind]
-        d = (joints[:, cols] - springs.rest_rad.get(kind, 0.0)) * powered[:, cols]
+        carried = (
+            (~powered[:, cols]) & in_air[:, cols] if in_air is not None else np.zeros((len(time), len(cols)), bool)
+        )
+        if carried.any() and stiffness[kind] > 0:
+            mirror = np.array([-1.0 if names[i].startswith("right_") else 1.0 for i in cols])
+            # k (q - rest_joint) = needed, rest_joint = mirror * rest
+            target = mirror * (joints[:, cols] - needed_without[:, cols] / stiffness[kind])
+            w = dt[:, None] * carried
+            rest[kind] = float(np.sum(w * target) / np.sum(w))
+            continue
+        bare = dc.replace(springs, rest_rad=rest)
+        rest_j = np.array([rest_angle(names[i], bare) for i in cols])
+        d = (joints[:, cols] - rest_j) * powered[:, cols]
         num = -np.trapezoid(np.sum(tau_without[:, cols] * d, axis=1), time)
         den = np.trapezoid(np.sum(d * d, axis=1), time)
         stiffness[kind] = float(np.clip(num / den, lo, hi)) if den > 0 else float(lo)
-    return dc.replace(springs, stiffness=stiffness)
+    return dc.replace(springs, stiffness=stiffness, rest_rad=rest)

@@ -132,7 +132,8 @@ def _torques(
     little sideways load, inside its friction cone and with its CoP in its sole. In single
     support the motion fixes everything; in double support the split between the feet is free.
     springs: the semi-active robot's (default the Gait's); the powered robot has none.
-    Returns (torques (N, 12), residual (N,), foot wrenches (N, 2, 6), powered motors (N, 12) bool)."""
+    Returns (torques (N, 12), the torque the motion needs at each unpowered joint beyond its spring
+    (N, 12; N*m, zero at a powered one), foot wrenches (N, 2, 6), powered motors (N, 12) bool)."""
     plant = handles.plant
     context = plant.CreateDefaultContext()
     names = handles.joint_names
@@ -146,7 +147,7 @@ def _torques(
     leg_of = np.array([0 if n.startswith("left") else 1 for n in names])
     kind = [n.split("_", 1)[1] for n in names]
     out = np.zeros((len(Q), len(names)))
-    res = np.zeros(len(Q))
+    needed = np.zeros((len(Q), len(names)))
     wrench = np.zeros((len(Q), 2, 6))
     powered = np.zeros((len(Q), len(names)), bool)
     forces = MultibodyForces(plant)
@@ -197,10 +198,10 @@ def _torques(
         powered[i] = on
         x_motors = x.copy()
         x_motors[n_u : n_u + n_r] = 0.0
-        res[i] = float(np.max(np.abs(M @ x_motors - b)))  # the passive torques the motion needs
+        needed[i] = (M @ x_motors - b)[jv]  # the passive torques the motion needs (the base's rows hold exactly)
         for j, leg in enumerate(support):
             wrench[i, LEGS.index(leg)] = x[n_u + n_r + 6 * j : n_u + n_r + 6 * (j + 1)]
-    return out, res, wrench, powered
+    return out, needed, wrench, powered
 
 
 def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "semi-active") -> dict:
@@ -209,8 +210,9 @@ def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "s
     normal force of a foot on the floor, the ZMP (from both feet's wrenches) margin to the soles'
     2D polygon outside the lift-off window (`optimization.liftoff_zmp_window_s`; reported inside
     it), the swing sole's lowest corner inside the SSP (its first and last 2 % excluded: lift-off
-    and landing), and periodicity (the step's end, legs exchanged and mirrored, against its start:
-    joint angles, rad); reported too: each foot's CoP margin in its sole, and the largest torque
+    and landing), periodicity (the step's end, legs exchanged and mirrored, against its start:
+    joint angles, rad), and by the `per_foot` ZMP rule each loaded foot's CoP in its sole; reported
+    too: the largest torque
     the motion needs at an unpowered joint against the peak motor torque. `feasible` with the
     first failing check named."""
     from biped_drake.model.support import polygon_margin, support_polygon
@@ -278,6 +280,7 @@ def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "s
         ("friction", friction <= f.mu_static),
         ("normal force", min_fz >= 0.0),
         ("ZMP", report["min_zmp_margin_m"] >= 0.0),
+        ("CoP", report["min_cop_margin_m"] >= 0.0 or config.optimization.zmp_rule != "per_foot"),
         ("clearance", clearance > 0.0),
         ("periodicity", periodicity <= 1e-6),
     ]

@@ -24,6 +24,7 @@ from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces_
 
 from biped_drake.config import LEGS, BipedConfig
 from biped_drake.model.plant import make_biped_plant
+from biped_drake.model.springs import MIRRORED_KINDS
 
 SAGITTAL_JOINTS = tuple(f"{leg}_{j}" for leg in LEGS for j in ("hip_pitch", "knee", "ankle_pitch"))
 
@@ -82,11 +83,13 @@ class SagittalDynamics:
 
     # --- springs and damping (eq. 2 and 18) -------------------------------------------------
     def spring_torque(self, q, k: dict, rest: dict, appended: dict | None = None):
-        """tau_k per actuated joint (paper's sign), actuator order; k, rest by joint type."""
+        """tau_k per actuated joint (paper's sign), actuator order; k, rest by joint type (the roll and
+        yaw rest angles the left leg's, mirrored on the right: `springs.rest_angle`)."""
         out = []
         for name, kind in zip(self.joint_names, self.kinds):
             qi = q[self.q_index[name]]
-            tau = k[kind] * (qi - rest[kind])
+            mirror = -1.0 if name.startswith("right_") and kind in MIRRORED_KINDS else 1.0
+            tau = k[kind] * (qi - mirror * rest[kind])
             if appended and kind in appended:
                 a = appended[kind]
                 d = a.side * (qi - a.activation_rad)

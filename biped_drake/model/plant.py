@@ -41,6 +41,7 @@ from pydrake.multibody.tree import (
 from pydrake.systems.framework import DiagramBuilder
 
 from biped_drake.config import LEG_JOINTS, LEGS, PITCH_JOINTS, BipedConfig
+from biped_drake.model.springs import rest_angle
 
 PACKAGE_NAME = "biped_drake"
 URDF_URL = "package://biped_drake/semi_active_biped.urdf"
@@ -286,7 +287,9 @@ def add_biped_to_plant(
                 continue  # eq. (18) springs come from the CompositeSpring system
             k = spring_set.stiffness[j]
             if k > 0:
-                plant.AddForceElement(RevoluteSpring(plant.GetJointByName(name, model), spring_set.rest_rad[j], k))
+                plant.AddForceElement(
+                    RevoluteSpring(plant.GetJointByName(name, model), rest_angle(name, spring_set), k)
+                )
     legs = np.array([0 if n.startswith("left_") else 1 for n in actuated])
     return BipedHandles(
         plant=plant,

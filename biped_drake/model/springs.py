@@ -7,7 +7,10 @@ tau_k (the paper's sign) unless its name says `generalized_force`.
 The appended spring of eq. (18) engages on one side of its activation angle:
   side = +1:  tau_k = k (q - rest) + k' (q - q_act)   if q > q_act     (eq. 18 as printed)
   side = -1:  tau_k = k (q - rest) + k' (q - q_act)   if q < q_act     (same law, joint axis reversed)
-Both legs carry the same springs: a spring is a part of the joint, whichever leg is active.
+Both legs carry the same springs: a spring is a part of the joint, whichever leg is active. The
+roll and yaw joints' axes point the same way on both legs, so a rest angle that turns the left leg
+outward turns the right leg inward: their rest angles are given for the left leg and mirrored
+(negated) on the right (`rest_angle`), as the mirrored step needs.
 """
 
 from __future__ import annotations
@@ -65,12 +68,31 @@ class SpringSet:
         return out
 
 
+MIRRORED_KINDS = ("hip_yaw", "hip_roll", "ankle_roll")  # rest angle negated on the right leg
+
+
+def joint_kind(joint: str) -> str:
+    """'left_hip_roll' -> 'hip_roll'; a kind is returned as it is."""
+    leg, _, kind = joint.partition("_")
+    return kind if leg in ("left", "right") else joint
+
+
+def rest_angle(joint: str, springs: SpringSet) -> float:
+    """The rest angle (rad) of a joint (`left_hip_roll`) or of a kind (the left leg's): the kind's
+    rest angle, negated on the right leg for the roll and yaw joints (the mirror)."""
+    kind = joint_kind(joint)
+    rest = springs.rest_rad[kind]
+    return -rest if joint.startswith("right_") and kind in MIRRORED_KINDS else rest
+
+
 def spring_torque(joint: str, q: np.ndarray | float, springs: SpringSet):
-    """tau_k of eq. (2)/(18) for a joint type at angle(s) q (rad), N*m. Works on arrays."""
+    """tau_k of eq. (2)/(18) for a joint (`left_knee`) or a joint type (`knee`: the left leg's
+    rest angle) at angle(s) q (rad), N*m. Works on arrays."""
     if springs.mode == "none":
         return 0.0 * q
-    tau = springs.stiffness[joint] * (q - springs.rest_rad[joint])
-    a = springs.appended.get(joint)
+    kind = joint_kind(joint)
+    tau = springs.stiffness[kind] * (q - rest_angle(joint, springs))
+    a = springs.appended.get(kind)
     if springs.mode == "composite" and a is not None:
         engaged = np.maximum(0.0, a.side * (q - a.activation_rad))
         tau = tau + a.k_prime_Nm_per_rad * a.side * engaged
@@ -81,8 +103,9 @@ def spring_potential(joint: str, q: np.ndarray | float, springs: SpringSet):
     """Elastic energy stored at angle(s) q, J: the integral of tau_k (for energy checks)."""
     if springs.mode == "none":
         return 0.0 * q
-    v = 0.5 * springs.stiffness[joint] * (q - springs.rest_rad[joint]) ** 2
-    a = springs.appended.get(joint)
+    kind = joint_kind(joint)
+    v = 0.5 * springs.stiffness[kind] * (q - rest_angle(joint, springs)) ** 2
+    a = springs.appended.get(kind)
     if springs.mode == "composite" and a is not None:
         v = v + 0.5 * a.k_prime_Nm_per_rad * np.maximum(0.0, a.side * (q - a.activation_rad)) ** 2
     return v
@@ -94,8 +117,7 @@ def spring_generalized_force(handles, q: np.ndarray, springs: SpringSet, *, join
     out = np.zeros(plant.num_velocities())
     for name in joints if joints is not None else handles.joint_names:
         joint = plant.GetJointByName(name, handles.model)
-        kind = name.split("_", 1)[1]
-        out[joint.velocity_start()] = -spring_torque(kind, q[joint.position_start()], springs)
+        out[joint.velocity_start()] = -spring_torque(name, q[joint.position_start()], springs)
     return out
 
 
@@ -115,7 +137,7 @@ class CompositeSpring(PyLeafSystem):
         self._v_index = np.array([plant.GetJointByName(n, model).velocity_start() for n in joints], dtype=int)
         kinds = [n.split("_", 1)[1] for n in joints]
         self._k = np.array([springs.stiffness[j] for j in kinds])
-        self._rest = np.array([springs.rest_rad[j] for j in kinds])
+        self._rest = np.array([rest_angle(n, springs) for n in joints])
         app = [springs.appended.get(j) for j in kinds] if springs.mode == "composite" else [None] * len(kinds)
         self._kp = np.array([a.k_prime_Nm_per_rad if a else 0.0 for a in app])
         self._act = np.array([a.activation_rad if a else 0.0 for a in app])

@@ -71,8 +71,8 @@ def _collect(bd, context, gait, spring_set=None) -> WalkingLog:
     else:
         ks = np.stack(
             [
-                spring_torque(k, X[:, qi[i]], springs) if k in springs.stiffness else np.zeros(n)
-                for i, k in enumerate(kinds)
+                spring_torque(name, X[:, qi[i]], springs) if k in springs.stiffness else np.zeros(n)
+                for i, (name, k) in enumerate(zip(handles.joint_names, kinds))
             ],
             axis=1,
         )

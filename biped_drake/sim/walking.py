@@ -18,7 +18,6 @@ from pydrake.systems.primitives import TrajectorySource
 
 from biped_drake.config import BipedConfig, GaitTiming, added_powered_damping, joint_damping
 from biped_drake.gait import Gait, initial_positions
-from biped_drake.gait3d import PASSIVE_POWERED_3D
 from biped_drake.sim.contacts import FootContacts
 from biped_drake.sim.diagram import build_biped_diagram, driver_breakpoints, make_simulator
 from biped_drake.sim.falls import FallDetector
@@ -153,7 +152,7 @@ def simulate_walking(
     if dim == "3d":
         if gait3d is None:
             raise ValueError("dim = '3d' walks a Gait3D of the gait: pass gait3d (design.frontal.build_gait_3d)")
-        passive_powered = tuple(passive_powered) if passive_powered is not None else PASSIVE_POWERED_3D
+        passive_powered = tuple(passive_powered) if passive_powered is not None else gait3d.passive_powered()
         if mode == "semi-active":
             spring_set = gait3d.springs  # with the frontal springs designed on the 3D motion
 
