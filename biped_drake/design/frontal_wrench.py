@@ -48,7 +48,7 @@ SAGITTAL_WRENCH_WEIGHT = 10.0  # a foot's sagittal wrench moved 0.1 N (N*m) off 
 LATERAL_MOMENT_WEIGHT = 20.0  # a foot's m_y, m_z: 0.1 N*m on 5 N moves its CoP 2 cm
 
 
-PASSIVE_TORQUE_WEIGHT = 100.0  # 0.01 N*m at an unpowered joint costs as much as 1 N*m at a motor
+PASSIVE_TORQUE_WEIGHT = 1000.0  # 0.001 N*m at an unpowered joint costs as much as 1 N*m at a motor
 
 
 SLACK_COST = 1.0e3  # per N of friction or CoP shortfall (exact penalty: used only where nothing else works)
