@@ -106,9 +106,12 @@ def lateral_com_path(
     # smoothing |x''|^2 + sum over kept instants of (x_i - band middle)^2
     prog.AddQuadraticCost(2 * (smoothing * dd.T @ dd + pick.T @ pick), -2 * pick.T @ mid, x)
     prog.AddLinearConstraint(rows, lo[kept], hi[kept], x)
-    # at rest at full sway at both ends: the pelvis at -A on the first two nodes, +A on the last two
-    for i, v in ((0, -reach[0]), (1, -reach[1]), (n - 2, reach[n - 2]), (n - 1, reach[n - 1])):
-        prog.AddLinearEqualityConstraint(x[i] == v)
+    # at rest at full sway at both ends, as single support holds it (no speed, no acceleration):
+    # the first three nodes at -reach, the last three at +reach
+    for i in (0, 1, 2):
+        prog.AddLinearEqualityConstraint(x[i] == -reach[i])
+    for i in (n - 3, n - 2, n - 1):
+        prog.AddLinearEqualityConstraint(x[i] == reach[i])
     prog.AddBoundingBoxConstraint(-reach, reach, x)  # no further out than in single support
     result = ClarabelSolver().Solve(prog)
     if not result.is_success():

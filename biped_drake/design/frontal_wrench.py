@@ -245,7 +245,7 @@ def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "s
                 offset = np.array([-(my + h * fx) / f_z, (mx - h * fy) / f_z])
                 cops.append(p[:2] + offset)
                 loads.append(f_z)
-                cop_margins.append(min(f.width_m / 2 - abs(offset[0]), f.length_m / 2 - abs(offset[1])))
+                cop_margins.append((min(f.width_m / 2 - abs(offset[0]), f.length_m / 2 - abs(offset[1])), i))
         if cops:
             zmp = np.average(np.array(cops), axis=0, weights=loads)
             yaw = [np.arctan2(X[leg].rotation().matrix()[1, 0], X[leg].rotation().matrix()[0, 0]) for leg in LEGS]
@@ -253,7 +253,7 @@ def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "s
                 [X[leg].translation()[:2] for leg in LEGS], on[i], f.length_m / 2, f.width_m / 2, yaw
             )
             in_window = gait.phase[i] == 0 and gait.time[i] < t1 + window
-            (liftoff_margins if in_window else margins).append(polygon_margin(zmp, poly))
+            (liftoff_margins if in_window else margins).append((polygon_margin(zmp, poly), i))
         if gait.phase[i] == 0 and t1 + 0.02 * span < gait.time[i] < t3 - 0.02 * span:
             corners = plant.CalcPointsPositions(context, frames["right"], sole, plant.world_frame())
             clearance = min(clearance, float(np.min(corners[2])))
@@ -266,10 +266,12 @@ def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "s
         "max_friction_ratio": friction,
         "mu_s": f.mu_static,
         "min_normal_force_N": min_fz,
-        "min_zmp_margin_m": float(np.min(margins)),
+        "min_zmp_margin_m": min(margins)[0],
+        "min_zmp_margin_t_s": float(gait.time[min(margins)[1]]),
         "liftoff_window_s": window,
-        "liftoff_min_zmp_margin_m": float(np.min(liftoff_margins)) if liftoff_margins else math.nan,
-        "min_cop_margin_m": float(np.min(cop_margins)),
+        "liftoff_min_zmp_margin_m": min(liftoff_margins)[0] if liftoff_margins else math.nan,
+        "min_cop_margin_m": min(cop_margins)[0],
+        "min_cop_margin_t_s": float(gait.time[min(cop_margins)[1]]),
         "min_clearance_m": clearance,
         "periodicity_error_rad": periodicity,
         "max_passive_torque_Nm": float(np.max(g3.residual[mode])),
