@@ -7,7 +7,7 @@ The largest survived impulse is bracketed (doubling from --start until a fall), 
 --bisections times; the figure printed is the largest impulse that walked, with the smallest
 that fell beside it. Searches run in parallel, one process per core.
 Usage: python benchmarks/pushes.py [--phase ssp] [--push-step 2] [--steps 6] [--bisections 6] [--dims sagittal 3d]
-       [--config configs/extensions/stance_ankle_balance.yaml]
+       [--config configs/controllers/paper_pd_feedforward.yaml]
 """
 
 import argparse

@@ -253,7 +253,7 @@ class ControllerParams:
     passive_powered_3d: list[str] = dc.field(
         default_factory=list
     )  # 3D: joint kinds (hip_yaw, hip_roll, ankle_roll) whose motors stay on at the passive leg; empty: the paper's robot, the passive leg on its springs
-    step_advance_gain_Nm_per_m: float = 0.0  # N*m per m, beyond the paper (sim.balance): each step the stance ankle's torque bias moves by K (L - the last step's pelvis advance); 0: the paper's PD + feedforward alone
+    step_advance_gain_Nm_per_m: float = 15.0  # N*m per m, beyond the paper (sim.balance): each step the stance ankle's torque bias moves by K (L - the last step's pelvis advance); 0: the paper's PD + feedforward alone (configs/controllers/paper_pd_feedforward.yaml)
     stance_ankle_bias_limit_Nm: float = (
         0.3  # N*m, that bias stays within +-this; assumption (a fifth of the 1.5 N*m stall torque)
     )

@@ -109,7 +109,7 @@ controller:                     # PD + feedforward, section VI
   handover_fraction_of_cycle: 0.015  # 1, section VI: 1.5 % of a cycle (one step, 1.5 s)
   first_active_leg: left        # left | right, Fig. 2
   passive_powered_3d: []        # 3D: the passive leg's motors kept on (hip_yaw, hip_roll, ankle_roll); none: its roll and yaw ride their springs, whose rest angles carry the swing leg (design.frontal)
-  step_advance_gain_Nm_per_m: 0.0  # N*m per m; 0: the paper's controller (configs/extensions/stance_ankle_balance.yaml adds the step-to-step correction)
+  step_advance_gain_Nm_per_m: 15.0  # N*m per m, beyond the paper: the step-to-step balance (sim.balance); assumption (tuned: a 1 cm shortfall moves the stance ankle's bias 0.15 N*m); 0: the paper's PD + feedforward alone (configs/controllers/paper_pd_feedforward.yaml)
   stance_ankle_bias_limit_Nm: 0.3  # N*m; assumption (a fifth of the stall torque)
 
 simulation:

@@ -104,13 +104,13 @@ def test_back_emf_damping_is_k_t_n_squared_over_r(config):
 
 
 def test_every_committed_config_loads():
-    """Every config under configs/ (the paper's, the readings, the extensions, the controllers)
+    """Every config under configs/ (the paper's, the readings, the controllers)
     passes the loader's checks, and each of them but the paper's changes something from it."""
     from biped_drake.config import dump_config
 
     root = Path(__file__).resolve().parent.parent / "configs"
     paper = dump_config(load_config(root / "paper.yaml"))
-    paths = [p for folder in ("readings", "extensions", "controllers") for p in sorted(root.glob(f"{folder}/*.yaml"))]
+    paths = [p for folder in ("readings", "controllers") for p in sorted(root.glob(f"{folder}/*.yaml"))]
     assert len(paths) >= 8, [p.name for p in paths]
     for path in paths:
         assert dump_config(load_config(path)) != paper, f"{path.name} is the paper's config"
