@@ -74,11 +74,7 @@ def main():
     )
     with cf.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
         for stiffness, rest, r, m, J in pool.map(job, grid):
-            mark = (
-                " (default)"
-                if all(abs(getattr(default, k) - v) < 1e-12 for k, v in stiffness.items())
-                else ""
-            )
+            mark = " (default)" if all(abs(getattr(default, k) - v) < 1e-12 for k, v in stiffness.items()) else ""
             walk = (
                 f"fell in step {m['fall']['step']} ({m['fall']['phase']}: {m['fall']['reason']})"
                 if m["fell"]

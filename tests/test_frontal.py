@@ -240,7 +240,9 @@ def test_evaluate_gait_3d_checks(gait, gait3d, config):
     """The 3D evaluator on hand-altered copies of a feasible gait, one check broken at a time:
     a sideways push beyond friction on one foot in DSP1, a roll moment that moves the stance
     CoP 20 cm sideways in SSP (ZMP), a pelvis 2 cm lower in single support (the swing sole
-    under the floor), the step's last sample a degree off (periodicity)."""
+    under the floor), the step's last sample a degree off (periodicity), the two feet's CoPs moved
+    5 cm apart in DSP1 with their ZMP kept (CoP), an unpowered joint needing 3 % of the peak
+    torque (passive torque)."""
     import copy
 
     from biped_drake.design.frontal_wrench import evaluate_gait_3d
@@ -276,6 +278,18 @@ def test_evaluate_gait_3d_checks(gait, gait3d, config):
     odd.joints[-1, 1] += np.radians(1.0)
     r = evaluate_gait_3d(gait, odd, config)
     assert r["first_failing_check"] == "periodicity", r["first_failing_check"]
+    # one foot's CoP 5 cm sideways, the other's back the other way: the ZMP of both stays put
+    tipped = copy.deepcopy(gait3d)
+    W = tipped.wrench["semi-active"]
+    W[i, 0, 1] += 0.05 * W[i, 0, 5]
+    W[i, 1, 1] -= 0.05 * W[i, 0, 5]
+    r = evaluate_gait_3d(gait, tipped, config)
+    assert r["first_failing_check"] == "CoP", f"CoP margin {r['min_cop_margin_m']:.4f} m: {r['first_failing_check']}"
+    assert abs(r["min_cop_margin_t_s"] - gait.time[i]) < 1e-12, r["min_cop_margin_t_s"]
+    pushed = copy.deepcopy(gait3d)
+    pushed.residual["semi-active"][j] = 0.03 * np.max(np.abs(pushed.tau["semi-active"]))
+    r = evaluate_gait_3d(gait, pushed, config)
+    assert r["first_failing_check"] == "passive torque", r["first_failing_check"]
 
 
 def test_frontal_spring_design_recovers_a_known_spring_and_lowers_the_effort(gait, gait3d, config):

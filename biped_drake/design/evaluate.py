@@ -23,6 +23,7 @@ from biped_drake.gait import PHASE_NAMES, Gait
 from biped_drake.model.dynamics import SagittalDynamics
 
 CONTACTS = {0: ("left",), 1: ("left", "right"), 2: ("left", "right")}
+PASSIVE_TORQUE_LIMIT = 0.02  # of the peak motor torque: what an unpowered joint may still need (a semi-active gait)
 
 
 def prescribed_joints(gait: Gait, phase: int) -> np.ndarray:
@@ -224,7 +225,7 @@ def evaluate_gait(
         "J_phases": J_phases,
     }
     checks = [
-        ("passive_torque", report["max_passive_torque_ratio"] <= 0.02),
+        ("passive_torque", report["max_passive_torque_ratio"] <= PASSIVE_TORQUE_LIMIT),
         ("clearance", report["min_clearance_m"] > 1e-6),  # above the floor by more than 1 um
         ("friction", report["max_friction_ratio"] <= mu),
         ("normal_force", report["min_normal_force_N"] >= -1e-6),

@@ -10,6 +10,7 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
 
 from biped_drake.config import LEGS, BipedConfig, joint_damping
+from biped_drake.design.evaluate import PASSIVE_TORQUE_LIMIT
 from biped_drake.gait import ACTIVE_LEG, Gait
 from biped_drake.gait3d import ROLL_YAW, Gait3D
 from biped_drake.model.plant import make_biped_plant
@@ -211,10 +212,10 @@ def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "s
     2D polygon outside the lift-off window (`optimization.liftoff_zmp_window_s`; reported inside
     it), the swing sole's lowest corner inside the SSP (its first and last 2 % excluded: lift-off
     and landing), periodicity (the step's end, legs exchanged and mirrored, against its start:
-    joint angles, rad), and by the `per_foot` ZMP rule each loaded foot's CoP in its sole; reported
-    too: the largest torque
-    the motion needs at an unpowered joint against the peak motor torque. `feasible` with the
-    first failing check named."""
+    joint angles, rad), and by the `per_foot` ZMP rule each loaded foot's CoP in its sole, and the largest
+    torque the motion needs at an unpowered joint against the peak motor torque (at most
+    `PASSIVE_TORQUE_LIMIT`, as the sagittal evaluator's). `feasible` with the first failing check
+    named."""
     from biped_drake.model.support import polygon_margin, support_polygon
 
     handles = make_biped_plant(config, dim="3d", springs="none")
@@ -285,6 +286,7 @@ def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "s
         ("CoP", report["min_cop_margin_m"] >= 0.0 or config.optimization.zmp_rule != "per_foot"),
         ("clearance", clearance > 0.0),
         ("periodicity", periodicity <= 1e-6),
+        ("passive torque", report["max_passive_torque_ratio"] <= PASSIVE_TORQUE_LIMIT),
     ]
     failing = [name for name, ok in checks if not ok]
     report["feasible"] = not failing
