@@ -4,6 +4,7 @@ inputs, checks them before any work, runs the stages and prints; bad input is a 
 from __future__ import annotations
 
 import json
+import math
 import os
 import sys
 from pathlib import Path
@@ -159,12 +160,14 @@ def _cmd_frontal(args) -> int:
         g3.info["sway_tries"] = [{"sway_m": a, "J": j, "passes": ok, "failing": why} for a, j, ok, why in tries]
     g3.info["rolls_vs_table_ii"] = rolls = posture_rolls_vs_table_ii(gait, g3, config)
     npz, _ = g3.save(Path(args.out) / "gait3d", gait, evaluation)
-    k = g3.springs.stiffness
+    k, rest = g3.springs.stiffness, g3.springs.rest_rad
     summary = {
         "gait3d_file": str(npz),
         "sway_amplitude_m": sway,
         "frontal_springs": args.frontal_springs,
         "springs_Nm_per_rad": {j: k[j] for j in ("hip_roll", "ankle_roll", "hip_yaw")},
+        "spring_rest_angles_deg": {j: math.degrees(rest[j]) for j in ("hip_roll", "ankle_roll", "hip_yaw")},
+        "passive_powered": list(g3.passive_powered()),
         "J": g3.info["J"],
         "J_without_frontal_springs": g3.info.get("J_without_frontal_springs"),
         "rolls_vs_table_ii": rolls,
@@ -177,7 +180,10 @@ def _cmd_frontal(args) -> int:
     else:
         print(
             f"3D gait: sway {100 * sway:.1f} cm, frontal springs hip roll/ankle roll/hip yaw = "
-            f"{k['hip_roll']:.3f}/{k['ankle_roll']:.3f}/{k['hip_yaw']:.3f} N*m/rad ({args.frontal_springs}), "
+            f"{k['hip_roll']:.3f}/{k['ankle_roll']:.3f}/{k['hip_yaw']:.3f} N*m/rad, rest "
+            f"{math.degrees(rest['hip_roll']):.1f}/{math.degrees(rest['ankle_roll']):.1f}/{math.degrees(rest['hip_yaw']):.1f} deg "
+            f"(left leg; {args.frontal_springs}), passive leg's frontal motors on: "
+            f"{', '.join(g3.passive_powered()) or 'none'}, "
             f"int u^2 dt semi-active {g3.info['J']['semi-active']:.4f}, powered {g3.info['J']['powered']:.4f} N^2*m^2*s; wrote {npz}"
         )
         for posture, row in rolls.items():
