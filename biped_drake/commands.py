@@ -123,6 +123,25 @@ def spec_fields(spec) -> list[str]:
     return [field for fields in spec.axes.values() for field in fields]
 
 
+def _infeasible_summary(args, error) -> dict:
+    """`optimize --json` when no step is found: the reason, and the least-violating step's binding
+    constraint, violation, J, springs and durations where the search kept one."""
+    out = {"method": args.method, "springs_mode": args.springs, "feasible": False, "error": str(error)}
+    best = error.best
+    if best is not None:
+        info = best.info or {}
+        out["closest"] = {
+            "binding_constraint": best.worst,
+            "violation": best.violation,
+            "J_optimizer": best.J,
+            "springs": best.shooting.spring_set(best.x).as_summary(),
+            "durations_s": list(best.shooting.durations),
+            "durations_tried": info.get("durations_tried"),
+            "wall_time_s": info.get("wall_time_s"),
+        }
+    return out
+
+
 def _cmd_frontal(args) -> int:
     from biped_drake.design.frontal import (
         SWAY_AMPLITUDE_M,
@@ -325,6 +344,8 @@ def _cmd_optimize(args) -> int:
         )
     except StepOptimizationError as e:
         print(f"error: {e}", file=sys.stderr)
+        if args.json:  # the closest step the search found, for a script to read
+            print(json.dumps(_plain(_infeasible_summary(args, e))))
         return EXIT_INFEASIBLE
     gait = solution_gait(sol, engine)
     report = dict(gait.info["evaluation"])
