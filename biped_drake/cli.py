@@ -193,9 +193,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     fr.add_argument(
         "--frontal-springs",
-        choices=("designed", "config"),
-        default="designed",
-        help="roll and yaw springs: designed on the 3D motion (default) or the config's",
+        choices=("optimized", "designed", "config"),
+        default="optimized",
+        help="roll and yaw springs: their stiffness from springs.frontal_stiffness_grid_Nm_per_rad and rest "
+        "angles designed on the 3D motion (optimized, the default), the rest angles alone at the config's "
+        "stiffness (designed), or the config's",
     )
     fr.add_argument("--out", default="results", help="folder for gait3d.npz / gait3d.yaml (default results)")
     fr.add_argument("--json", action="store_true", help="print the summary as one JSON object")

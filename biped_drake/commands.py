@@ -166,9 +166,9 @@ def _cmd_frontal(args) -> int:
     tries = None
     try:
         if sway == "optimal":
-            sway, g3, tries = optimize_sway(gait, config, progress=not args.json, **kw)
+            sway, g3, tries = optimize_sway(gait, config, progress=True, **kw)
         else:
-            g3 = build_gait_3d(gait, config, amplitude_m=sway, **kw)
+            g3 = build_gait_3d(gait, config, amplitude_m=sway, progress=True, **kw)
     except SwayUnreachable as e:
         given = args.sway if args.sway is not None else sway
         raise CliError(f"--sway = {given}{'' if given == 'optimal' else ' m'}: {e}") from None

@@ -161,9 +161,9 @@ class SpringParams:
     """Torsional springs in parallel with every joint motor (section II, eq. 2)."""
 
     mode: str = "linear"  # none | linear | composite (eq. 18)
-    stiffness_Nm_per_rad: JointValues = dc.field(  # N*m/rad; assumption until optimised (issue: optimal gaits)
+    stiffness_Nm_per_rad: JointValues = dc.field(  # N*m/rad; the pitch joints' the optimizer's start, the roll and yaw joints' `frontal`'s start (its least-J grid point on the default step)
         default_factory=lambda: JointValues(
-            hip_yaw=0.5, hip_roll=0.5, hip_pitch=0.5, knee=0.5, ankle_pitch=0.5, ankle_roll=0.5
+            hip_yaw=0.5, hip_roll=1.0, hip_pitch=0.5, knee=0.5, ankle_pitch=0.5, ankle_roll=0.2
         )
     )
     rest_angle_rule: str = "average_postures_1_3"  # average_postures_1_3 (section V) | explicit
@@ -174,6 +174,9 @@ class SpringParams:
         default_factory=lambda: [0.0, 3.0]
     )  # N*m/rad, paper's K bounds (section IV); assumption: values not given
     stiffness_grid_points: int = 4  # points per pitch joint on the K grid (section IV); assumption
+    frontal_stiffness_grid_Nm_per_rad: list[float] = dc.field(
+        default_factory=lambda: [0.2, 0.5, 1.0, 2.0]
+    )  # N*m/rad, the values `frontal` tries for each roll and yaw spring the passive leg rides (design.frontal.optimize_frontal_springs); assumption
     fixed_stiffness: bool = False  # true: the optimizer holds the pitch springs' K at stiffness_Nm_per_rad (a study knob, studies/spring_scale.yaml); false: K is a decision variable within the bounds (section IV)
     composite: CompositeParams = dc.field(default_factory=CompositeParams)
 
@@ -512,6 +515,15 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("springs.stiffness_bounds_Nm_per_rad", lo_hi, "must be [low, high] with 0 <= low < high")
     if s.stiffness_grid_points < 1:
         fail("springs.stiffness_grid_points", s.stiffness_grid_points, "must be >= 1")
+    lo_k, hi_k = s.stiffness_bounds_Nm_per_rad[0], s.stiffness_bounds_Nm_per_rad[-1]
+    if not s.frontal_stiffness_grid_Nm_per_rad or any(
+        not (lo_k <= k <= hi_k) or k <= 0 for k in s.frontal_stiffness_grid_Nm_per_rad
+    ):
+        fail(
+            "springs.frontal_stiffness_grid_Nm_per_rad",
+            s.frontal_stiffness_grid_Nm_per_rad,
+            "must be a non-empty list of stiffnesses > 0 within springs.stiffness_bounds_Nm_per_rad",
+        )
     c = s.composite
     if c.activation_margin_deg <= 0:
         fail("springs.composite.activation_margin_deg", c.activation_margin_deg, "must be > 0")

@@ -55,13 +55,13 @@ postures:
 
 springs:
   mode: linear                  # none | linear | composite (eq. 18)
-  stiffness_Nm_per_rad:         # N*m/rad, both legs equal; assumption until optimized
-    hip_yaw: 0.5
-    hip_roll: 0.5
+  stiffness_Nm_per_rad:         # N*m/rad, both legs equal; the pitch joints' the optimizer's start, the roll and yaw joints' `frontal`'s start
+    hip_yaw: 0.5                # the least-J grid point `frontal` finds on the default step (docs/results.md)
+    hip_roll: 1.0               # likewise
     hip_pitch: 0.5
     knee: 0.5
     ankle_pitch: 0.5
-    ankle_roll: 0.5
+    ankle_roll: 0.2             # likewise
   rest_angle_rule: average_postures_1_3  # section V: pitch rest = mean of postures 1 and 3 | explicit
   rest_angles_deg:              # deg; all joints with 'explicit', roll and yaw joints always
     hip_yaw: 0.0
@@ -72,6 +72,7 @@ springs:
     ankle_roll: 0.0
   stiffness_bounds_Nm_per_rad: [0.0, 3.0]  # N*m/rad, K bounds of section IV; assumption (not given)
   stiffness_grid_points: 4      # points per pitch joint on the K grid, section IV; assumption
+  frontal_stiffness_grid_Nm_per_rad: [0.2, 0.5, 1.0, 2.0]  # N*m/rad, what `frontal` tries for each roll and yaw spring the passive leg rides; assumption
   fixed_stiffness: false        # true: the optimizer holds the pitch K at stiffness_Nm_per_rad (studies/spring_scale.yaml)
   composite:                    # eq. (18)-(19), pitch joints only
     activation_margin_deg: 5.0  # deg, activation angle this far from posture 3 on the loaded side; assumption (2 deg gives a k' so stiff that posture 1 needs more than the motor stall torque)

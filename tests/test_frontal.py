@@ -449,3 +449,40 @@ def test_optimize_sway_takes_the_least_effort_amplitude_that_passes(gait, config
     assert passing[a] == min(passing.values()), table
     failing = [row[0] for row in table if not row[2]]
     assert failing and min(abs(a - f) for f in failing) <= 0.002 + 1e-9, table
+
+
+def test_optimize_frontal_springs_takes_the_least_effort_grid_point_that_passes():
+    """On a made-up effort (least at hip roll 2, ankle roll 0.2, yaw 1) with the ankle roll's
+    stiffest points failing: the roll springs are searched together, then the yaw; the answer
+    is the grid's best passing point, and every point tried is in the table. When nothing
+    passes, the start's stiffness stands."""
+    import dataclasses as dc
+
+    from biped_drake.design.frontal import optimize_frontal_springs
+    from biped_drake.model.springs import SpringSet
+
+    start = SpringSet(
+        "linear",
+        {"hip_yaw": 0.5, "hip_roll": 0.5, "ankle_roll": 0.5},
+        {"hip_yaw": 0.0, "hip_roll": 0.0, "ankle_roll": 0.0},
+    )
+    grid = [0.2, 0.5, 1.0, 2.0]
+
+    def design(springs):  # a designed rest angle that depends on the stiffness, as the real one
+        return dc.replace(springs, rest_rad={k: 0.1 * v for k, v in springs.stiffness.items()})
+
+    def effort(s):
+        k = s.stiffness
+        return (k["hip_roll"] - 2.0) ** 2 + (k["ankle_roll"] - 0.2) ** 2 + 0.01 * (k["hip_yaw"] - 1.0) ** 2
+
+    def attempt(s):
+        ok = s.stiffness["ankle_roll"] <= 0.5
+        return effort(s), ok, None if ok else "CoP"
+
+    best, table = optimize_frontal_springs(start, ("hip_yaw", "hip_roll", "ankle_roll"), grid, design, attempt)
+    assert best.stiffness == {"hip_yaw": 1.0, "hip_roll": 2.0, "ankle_roll": 0.2}, best.stiffness
+    assert best.rest_rad["hip_roll"] == 0.2, "the rest angles are the design's at the chosen stiffness"
+    assert len(table) == 16 + 3, len(table)  # the roll pairs (the start one of them), the other yaw values
+    assert min(row["J"] for row in table if row["feasible"]) == effort(best)
+    never, _ = optimize_frontal_springs(start, ("hip_roll",), grid, design, lambda s: (effort(s), False, "CoP"))
+    assert never.stiffness == start.stiffness, "nothing passes: the start stands"

@@ -241,15 +241,17 @@ def build_gait_3d(
     passive_powered=(),
     lateral: str = "load-share",
     frontal_springs: str = "designed",
+    progress: bool = False,
 ) -> Gait3D:
     """The 3D motion of `gait` with sway amplitude A (pelvis, m), and the motor torques of each mode.
 
     lateral "load-share": in DSP the sideways path follows `lateral_com_path` (the ZMP between
     the feet in the proportion of the sagittal gait's loads); "quintic": `sway` alone.
     frontal_springs "designed": the roll and yaw springs of the semi-active robot by
-    `design_frontal_springs` on this motion; "config": as the Gait carries them (the config's)."""
-    if frontal_springs not in ("designed", "config"):
-        raise ValueError(f"frontal_springs = {frontal_springs!r}: must be 'designed' or 'config'")
+    `design_frontal_springs` on this motion at the config's stiffness; "optimized": also their
+    stiffness, by `optimize_frontal_springs`; "config": as the Gait carries them (the config's)."""
+    if frontal_springs not in FRONTAL_SPRING_CHOICES:
+        raise ValueError(f"frontal_springs = {frontal_springs!r}: must be one of {FRONTAL_SPRING_CHOICES}")
     handles = make_biped_plant(config, dim="3d", springs="none")
     plant = handles.plant
     ik = _RollIK(handles)
@@ -291,22 +293,43 @@ def build_gait_3d(
     A = _sagittal_to_3d(handles, gait.a) + _differentiate(extra_rate, gait.time, gait.phase)
     kw = dict(swing_powered=swing_powered, passive_powered=passive_powered)
     springs, info = gait.springs, {"frontal_springs": frontal_springs}
-    if frontal_springs == "designed":
+    if frontal_springs in ("designed", "optimized"):
         bare = dc.replace(gait.springs, stiffness=gait.springs.stiffness | {k: 0.0 for k in ROLL_YAW})
         tau0, needed0, _, on0 = _torques(handles, config, gait, Q, V, A, mode="semi-active", springs=bare, **kw)
         in_air = np.array([[p == 0 and not n.startswith(ACTIVE_LEG[0]) for n in names] for p in gait.phase])
-        springs = design_frontal_springs(
-            gait.springs,
-            names,
-            Q[:, jq],
-            tau0,
-            on0,
-            gait.time,
-            config.springs.stiffness_bounds_Nm_per_rad,
-            needed_without=needed0,
-            in_air=in_air,
-        )
+
+        def design(base):
+            return design_frontal_springs(
+                base,
+                names,
+                Q[:, jq],
+                tau0,
+                on0,
+                gait.time,
+                config.springs.stiffness_bounds_Nm_per_rad,
+                needed_without=needed0,
+                in_air=in_air,
+            )
+
+        springs = design(gait.springs)
         info["J_without_frontal_springs"] = _effort(tau0, gait.time)
+        if frontal_springs == "optimized":
+
+            def attempt(candidate):
+                tau, needed, wrench, on = _torques(
+                    handles, config, gait, Q, V, A, mode="semi-active", springs=candidate, **kw
+                )
+                probe = Gait3D(
+                    Q, V, A, Q[:, jq], V[:, jv], {"semi-active": tau}, {"semi-active": np.max(np.abs(needed), axis=1)},
+                    {"semi-active": wrench}, {"semi-active": on}, float(amplitude_m), names, candidate,
+                )  # fmt: skip
+                report = evaluate_gait_3d(gait, probe, config, "semi-active")
+                return _effort(tau, gait.time), report["feasible"], report["first_failing_check"]
+
+            carried = tuple(k for k in ROLL_YAW if k not in passive_powered)
+            springs, info["frontal_spring_search"] = optimize_frontal_springs(
+                springs, carried, config.springs.frontal_stiffness_grid_Nm_per_rad, design, attempt, progress=progress
+            )
     taus, residuals, wrenches, on = {}, {}, {}, {}
     for mode in MODES_3D:
         taus[mode], needed, wrenches[mode], on[mode] = _torques(
@@ -315,6 +338,51 @@ def build_gait_3d(
         residuals[mode] = np.max(np.abs(needed), axis=1)
     info["J"] = {mode: _effort(taus[mode], gait.time) for mode in taus}
     return Gait3D(Q, V, A, Q[:, jq], V[:, jv], taus, residuals, wrenches, on, float(amplitude_m), names, springs, info)
+
+
+FRONTAL_SPRING_CHOICES = ("designed", "optimized", "config")
+
+
+FRONTAL_SPRING_GROUPS = (("hip_roll", "ankle_roll"), ("hip_yaw",))  # searched jointly within a group: the two
+# roll springs share the frontal moment of a leg on the floor, the yaw spring barely moves J
+
+
+def optimize_frontal_springs(springs: SpringSet, kinds, grid, design, attempt, *, progress=False):
+    """The roll and yaw stiffnesses of least semi-active int u^2 dt whose 3D gait passes the 3D
+    evaluator: every combination of `grid` (N*m/rad) for the roll springs, then the yaw spring
+    along `grid` (`FRONTAL_SPRING_GROUPS`), for the joint kinds in `kinds`, from `springs` (whose
+    stiffness stands if nothing passes). `design(springs)` gives the springs with their rest
+    angles designed at that stiffness, `attempt(springs)` (J, passes, first failing check).
+    Returns (springs, the table of tries [{stiffness, J, feasible, failing}])."""
+    import itertools
+
+    from tqdm import tqdm
+
+    tried = {}
+
+    def run(candidate):
+        key = tuple(round(candidate.stiffness[k], 9) for k in ROLL_YAW)
+        if key not in tried:
+            tried[key] = (candidate, *attempt(candidate))
+        return tried[key]
+
+    groups = [tuple(k for k in group if k in kinds) for group in FRONTAL_SPRING_GROUPS]
+    groups = [g for g in groups if g]
+    best = run(springs)
+    bar = tqdm(total=sum(len(grid) ** len(g) for g in groups), desc="frontal springs", unit="try", disable=not progress)
+    for group in groups:
+        for values in itertools.product(grid, repeat=len(group)):
+            bar.update()
+            stiffness = best[0].stiffness | {k: float(v) for k, v in zip(group, values)}
+            candidate, J, ok, _ = run(design(dc.replace(best[0], stiffness=stiffness)))
+            if ok and (not best[2] or J < best[1]):
+                best = (candidate, J, ok, None)
+    bar.close()
+    table = [
+        {"stiffness_Nm_per_rad": dict(zip(ROLL_YAW, key)), "J": J, "feasible": ok, "failing": why}
+        for key, (_, J, ok, why) in sorted(tried.items())
+    ]
+    return best[0], table
 
 
 def walking_gait_3d(gait: Gait, config: BipedConfig) -> Gait3D:
