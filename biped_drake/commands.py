@@ -284,7 +284,10 @@ def _cmd_stand(args) -> int:
     if args.out:
         _writable_folder(args.out)
     meshcat = _meshcat(args)
-    result = run_standing(config, dim=args.dim, springs=args.springs, duration_s=args.duration, meshcat=meshcat)
+    from biped_drake.progress import simulated_time_bar
+
+    with simulated_time_bar([args.duration], f"stand {args.dim}"):
+        result = run_standing(config, dim=args.dim, springs=args.springs, duration_s=args.duration, meshcat=meshcat)
     m = result.metrics
     if args.out:
         from biped_drake.analysis.plots import plot_standing
@@ -439,21 +442,19 @@ def _headline(m) -> str:
 
 
 def _cmd_simulate(args) -> int:
-    from biped_drake.analysis.walk import run_walking
+    from biped_drake.analysis.walk import run_walking, walk_duration_s
     from biped_drake.gait import _plain
+    from biped_drake.progress import simulated_time_bar
 
     config = _load(args.config)
     gait = _gait(args)
+    gait3d = _gait3d(args, gait, config)
     meshcat = _meshcat(args)
-    metrics, _, _ = run_walking(
-        gait,
-        config,
-        mode=args.mode,
-        dim=args.dim,
-        steps=args.steps,
-        meshcat=meshcat,
-        gait3d=_gait3d(args, gait, config),
-    )
+
+    with simulated_time_bar([walk_duration_s(gait, config, args.steps)], f"simulate {args.mode} {args.dim}"):
+        metrics, _, _ = run_walking(
+            gait, config, mode=args.mode, dim=args.dim, steps=args.steps, meshcat=meshcat, gait3d=gait3d
+        )
     _save_html(meshcat, args.html)
     print(json.dumps(_plain(metrics)) if args.json else _headline(metrics))
     if metrics["fell"]:

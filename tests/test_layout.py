@@ -1,6 +1,7 @@
 """The package's layout follows the data flow: config -> model -> Gait -> design -> simulation ->
 analysis -> cli. Each stage imports only the stages before it (simulation takes a Gait, it never
-designs one), and no modules import each other in a circle."""
+designs one), and no modules import each other in a circle. io (files) and progress (the bars on
+stderr) are one stage, before all the others."""
 
 import ast
 from pathlib import Path
@@ -36,7 +37,9 @@ def _stage(module: str) -> str:
     if len(parts) == 1:
         return "package"
     head = parts[1]
-    return {"gait3d": "gait", "__main__": "cli", "commands": "cli", "config_doc": "config"}.get(head, head)
+    return {"gait3d": "gait", "__main__": "cli", "commands": "cli", "config_doc": "config", "progress": "io"}.get(
+        head, head
+    )
 
 
 def _imports(path: Path, module: str) -> set[str]:

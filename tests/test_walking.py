@@ -125,6 +125,7 @@ def test_compare_writes_report(optimized, tmp_path):
     ):
         assert (tmp_path / "cmp" / name).is_file(), name
     assert "Table III" in (tmp_path / "cmp" / "report.md").read_text()
+    assert "s simulated" in r.stderr  # the walks' progress on stderr, stdout the JSON alone
 
 
 def test_a_fall_ends_with_exit_4_naming_step_and_phase(optimized, tmp_path):

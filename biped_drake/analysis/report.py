@@ -20,18 +20,28 @@ TABLE_III = [
 ]
 
 
+MODES = ("semi-active", "powered")
+
+
 def compare_modes(gait, config, *, dim="sagittal", steps=10, out: Path, progress=True, gait3d=None) -> dict:
     """Walk both modes, write report.md, report.html, PNG figures and metrics.json into `out`.
-    dim "3d": `gait3d`, the Gait3D of `gait` (it holds both modes' torques; the frontal figure draws it)."""
-    from biped_drake.analysis.walk import run_walking
+    dim "3d": `gait3d`, the Gait3D of `gait` (it holds both modes' torques; the frontal figure draws it).
+    progress: a bar over the walks' simulated seconds on stderr (`biped_drake.progress`)."""
+    from biped_drake.analysis.walk import run_walking, walk_duration_s
+    from biped_drake.progress import simulated_time_bar
 
     out = Path(out)
     if dim == "3d" and gait3d is None:
         raise ValueError("dim = '3d' compares a Gait3D of the gait: pass gait3d (design.frontal.build_gait_3d)")
     runs = {}
-    for mode in ("semi-active", "powered"):
-        metrics, log, _ = run_walking(gait, config, mode=mode, dim=dim, steps=steps, gait3d=gait3d)
-        runs[mode] = (metrics, log)
+    with simulated_time_bar(
+        [walk_duration_s(gait, config, steps)] * len(MODES),
+        f"compare {dim}, {steps} step{'s' if steps != 1 else ''}",
+        disable=not progress,
+    ):
+        for mode in MODES:
+            metrics, log, _ = run_walking(gait, config, mode=mode, dim=dim, steps=steps, gait3d=gait3d)
+            runs[mode] = (metrics, log)
     semi, powered = runs["semi-active"][0], runs["powered"][0]
     summary = {
         "semi_active": semi,

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import inspect
+
 from biped_drake.analysis.metrics import walking_metrics
-from biped_drake.sim.walking import simulate_walking
+from biped_drake.sim.walking import gait_timing, simulate_walking
 
 
 def run_walking(gait, config, **options):
@@ -16,3 +18,10 @@ def run_walking(gait, config, **options):
     )
     metrics.update({k: v for k, v in run.items() if k != "timing"})
     return metrics, log, bd
+
+
+def walk_duration_s(gait, config, steps: int) -> float:
+    """The simulated seconds of a walk of `steps` steps (`simulate_walking` at its default rest
+    after the last step): the span of its progress bar (`progress.simulated_time_bar`)."""
+    rest_s = inspect.signature(simulate_walking).parameters["rest_s"].default
+    return steps * gait_timing(gait, config.timing.step_length_m).step_duration_s + rest_s

@@ -288,8 +288,15 @@ def build_biped_diagram(
 def make_simulator(bd: BipedDiagram, q0, v0=None, config: BipedConfig | None = None, prepare_plant=None) -> Simulator:
     """A simulator at positions q0 (and velocities v0); with `config`, the joints' damping
     set from the drivers' state at t = 0 (`apply_driver_damping`); `prepare_plant(plant_context)`
-    runs before the simulator initializes (a model error's parameters)."""
+    runs before the simulator initializes (a model error's parameters). While a
+    `progress.simulated_time_bar` is open, the simulator moves it."""
+    from biped_drake.progress import open_bar
+
     simulator = Simulator(bd.diagram)
+    bar = open_bar()
+    monitor = bar.monitor() if bar is not None else None
+    if monitor is not None:
+        simulator.set_monitor(monitor)
     context = simulator.get_mutable_context()
     plant_context = bd.plant_context(context)
     bd.handles.plant.SetPositions(plant_context, q0)
