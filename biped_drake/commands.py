@@ -166,7 +166,7 @@ def _cmd_frontal(args) -> int:
     tries = None
     try:
         if sway == "optimal":
-            sway, g3, tries = optimize_sway(gait, config, progress=True, **kw)
+            sway, g3, tries = optimize_sway(gait, config, progress=True, **kw)  # the bar is on stderr
         else:
             g3 = build_gait_3d(gait, config, amplitude_m=sway, progress=True, **kw)
     except SwayUnreachable as e:
@@ -334,7 +334,7 @@ def _cmd_optimize(args) -> int:
     log = (lambda m: None) if args.json else (lambda m: print(m, file=sys.stderr, flush=True))
     try:
         if args.method == "paper":
-            options = {"progress": not args.json, "free_rest_angles": args.rest_angles == "free"}
+            options = {"progress": True, "free_rest_angles": args.rest_angles == "free"}  # the bar is on stderr
         else:
             options = {
                 "seed": args.seed,

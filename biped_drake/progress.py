@@ -1,5 +1,6 @@
 """Progress of long runs on stderr (tqdm bars, with the time left); stdout is left to the command's
 result (its JSON under --json). A utility of every stage, as `io` is: it imports no other stage.
+`between_bars(log)`: a log that prints its lines clear of the bars.
 
 Simulations: a bar over simulated seconds, moved by the simulators that
 `sim.diagram.make_simulator` builds while the bar is open.
@@ -88,3 +89,15 @@ def simulated_time_bar(durations_s, desc: str, *, disable: bool = False):
 def open_bar() -> SimulatedTimeBar | None:
     """The bar open in this thread, if any (`sim.diagram.make_simulator` asks)."""
     return _OPEN.get()
+
+
+def between_bars(log):
+    """`log` (a callable taking one line) wrapped to print clear of the open tqdm bars on stderr:
+    each bar cleared, the line printed, the bars drawn again."""
+    from tqdm import tqdm
+
+    def say(message):
+        with tqdm.external_write_mode(file=sys.stderr):
+            log(message)
+
+    return say

@@ -148,6 +148,7 @@ def test_energy_study_end_to_end(tmp_path):
         timeout=900,
     )
     assert r.returncode == 0, r.stderr[-2000:]
+    assert "energy study: 100%" in r.stderr and "6/6" in r.stderr, r.stderr[-2000:]  # its bar, on stderr
     study = json.loads((tmp_path / "energy.json").read_text())
     rows = {row["baseline"]: row for row in study["rows"]}
     assert set(rows) == {"a", "b'", "c"}, rows

@@ -60,18 +60,30 @@ def _supply_per_step(log, motor, steps: int) -> tuple[float, float]:
     )
 
 
-def run_study(readings, *, steps: int = 10, root: Path, log=print) -> dict:
-    """Rows of the study table and the design-level energies per reading (see module docstring)."""
+STAGES = 6  # per gait (readings that share one count once): its step, b's step, four walks
+
+
+def run_study(readings, *, steps: int = 10, root: Path, log=print, progress: bool = True) -> dict:
+    """Rows of the study table and the design-level energies per reading (see module docstring).
+    progress: a bar on stderr over the study's stages, STAGES per distinct gait (the readings
+    that differ only in the drive share theirs), with the time left; `log`'s lines print clear
+    of it."""
+    from tqdm import tqdm
+
     from biped_drake.analysis.walk import run_walking
     from biped_drake.design.energy import passive_leg_share, step_energy
     from biped_drake.design.engine import Engine, StepOptimizationError, solution_gait
     from biped_drake.design.simultaneous import optimize_simultaneous
+    from biped_drake.progress import between_bars
     from biped_drake.sim.walking import WalkingError
 
     cache, rows, designs, shares = {}, [], {}, {}
     total = len(readings)
-    for n, path in enumerate(readings, 1):
-        config = load_config(root / path if not Path(path).is_absolute() else path)
+    configs = [load_config(root / path if not Path(path).is_absolute() else path) for path in readings]
+    gaits = len({_dynamics_key(c) for c in configs})
+    bar = tqdm(total=STAGES * gaits, desc="energy study", unit="stage", file=sys.stderr, disable=not progress)
+    log = between_bars(log) if progress else log
+    for n, (path, config) in enumerate(zip(readings, configs), 1):
         name = Path(path).stem
         key = _dynamics_key(config)
         log(
@@ -81,6 +93,7 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print) -> dict:
         if key not in cache:
             start = time.perf_counter()
             entry = {}
+            stages_before = bar.n
             try:
                 engine = Engine(config)
                 sol = optimize_simultaneous(config, engine=engine, log=lambda m: None)
@@ -92,6 +105,7 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print) -> dict:
                     f"    optimize: J = {sol.J:.4f} N^2*m^2*s, durations {'/'.join(f'{d:.2f}' for d in sol.shooting.durations)} s, "
                     f"evaluator feasible {ok} [{time.perf_counter() - start:.0f} s]"
                 )
+                bar.update(1)
                 powered_config = dc.replace(
                     config, optimization=dc.replace(config.optimization, cost="powered_torque_squared")
                 )
@@ -106,6 +120,7 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print) -> dict:
                 except StepOptimizationError as e:
                     entry["gait_b"] = None
                     log(f"    b': no step ({str(e).splitlines()[0]})")
+                bar.update(1)
                 walks = {}
                 for label, mode, ff in (
                     ("semi", "semi-active", "gait"),
@@ -114,6 +129,7 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print) -> dict:
                     ("c", "powered", "open_chain"),
                 ):
                     if label == "b'" and entry["gait_b"] is None:
+                        bar.update(1)
                         continue
                     try:
                         g = entry["gait_b"] if label == "b'" else gait
@@ -125,10 +141,12 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print) -> dict:
                         f"    walk {label}: fell {m['fell']}, {100 * m.get('distance_m', math.nan):.1f} cm, "
                         f"{m.get('electrical_energy_J', math.nan):.2f} J"
                     )
+                    bar.update(1)
                 entry["walks"] = walks
             except StepOptimizationError as e:
                 entry = {"error": str(e).splitlines()[0]}
                 log(f"    no step: {entry['error']}")
+            bar.update(stages_before + STAGES - bar.n)  # the stages a failed step skipped
             cache[key] = entry
         entry = cache[key]
         if "error" in entry:
@@ -174,6 +192,7 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print) -> dict:
                     }
                 )
             rows.append(row)
+    bar.close()
     return {"rows": rows, "designs": designs, "passive_share": shares, "steps": steps}
 
 

@@ -80,9 +80,13 @@ def optimize_paper(
     V's rule, phases in sequence with ZMP relaxed, then the ZMP check and lengthening of the
     failing phase (re-solved at the best K), then composite springs by eq. (19).
     free_rest_angles: the same procedure with the rest angles solved in the SSP stage (with the
-    swing they shape) instead of the rule (on configs/paper.yaml it finds no step either, README)."""
+    swing they shape) instead of the rule (on configs/paper.yaml it finds no step either, README).
+    progress: a bar over each K grid on stderr; `log`'s lines print clear of it."""
     from tqdm import tqdm
 
+    from biped_drake.progress import between_bars
+
+    log = between_bars(log) if progress else log
     solver = solver or config.optimization.solver
     eng = engine or Engine(config)
     o, t, s = config.optimization, config.timing, config.springs

@@ -3,6 +3,7 @@ enforced, warm-started from a sequential solve; the phases lengthened while no s
 
 from __future__ import annotations
 
+import sys
 import time
 
 import numpy as np
@@ -38,7 +39,14 @@ def optimize_simultaneous(
     `ssp_lengthen_factors`) when no step satisfies the other constraints, and the phase whose
     ZMP fails (SSP or both DSPs, `dsp_lengthen_factors`) when only ZMP fails. `warm_start`: a
     Gait (its stored parameters and durations are the start). Raises StepOptimizationError.
+    With more than one start, a bar over the starts of each duration tried on stderr; `log`'s
+    lines print clear of it.
     """
+    from tqdm import tqdm
+
+    from biped_drake.progress import between_bars
+
+    log = between_bars(log) if starts > 1 else log
     solver = solver or config.optimization.solver
     eng = engine or Engine(config)
     o, t = config.optimization, config.timing
@@ -70,7 +78,10 @@ def optimize_simultaneous(
                 x0[: min(len(x), 45)] = x[: min(len(x), 45)]
             x = x0
         results = []
-        for start in range(starts):
+        bar = tqdm(
+            range(starts), desc=f"starts, SSP {durations[0]:.2f} s", unit="start", file=sys.stderr, disable=starts == 1
+        )
+        for start in bar:
             xs = x.copy()
             if start > 0:
                 xs[:42] += 0.05 * rng.standard_normal(42)
