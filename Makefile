@@ -18,14 +18,15 @@ $(STAMP): pyproject.toml requirements.lock
 # the main job on the default config: the optimal step from the default guess at the paper's
 # timing (SSP/DSP1/DSP2 0.5 s each), then 10 steps semi-active and powered, the report in
 # results/compare/; the 3D gait of that step (results/gait3d.npz) and its 10 steps in 3D, the
-# report in results/compare3d/
+# report in results/compare3d/; each walk's Meshcat replay beside its report (--html)
 demo: $(STAMP)
 	$(BIN)/biped-drake optimize --out results
-	$(BIN)/biped-drake compare --gait results/gait_simultaneous_linear.npz --steps 10 --out results/compare
+	$(BIN)/biped-drake compare --gait results/gait_simultaneous_linear.npz --steps 10 --out results/compare --html
 	$(BIN)/biped-drake frontal --gait results/gait_simultaneous_linear.npz --out results
 	$(BIN)/biped-drake compare --dim 3d --gait results/gait_simultaneous_linear.npz --gait3d results/gait3d.npz \
-		--steps 10 --out results/compare3d
+		--steps 10 --out results/compare3d --html
 	@echo "reports: results/compare/report.md (sagittal), results/compare3d/report.md (3D); report.html, metrics.json, PNG figures"
+	@echo "replays: replay_semi_active.html, replay_powered.html in each (open report.html or either page in a browser)"
 
 # on every core (pytest-xdist); each test file on one worker, so a module's fixtures are built once
 test: $(STAMP) lint

@@ -172,6 +172,12 @@ def build_parser() -> argparse.ArgumentParser:
             p.set_defaults(run=_cmd_simulate)
         else:
             p.add_argument("--out", required=True, help="folder for report.md, report.html, PNGs and metrics.json")
+            p.add_argument(
+                "--html",
+                action="store_true",
+                help="also record each walk in Meshcat (the robot and its foot contact forces) and write the "
+                "standalone pages replay_semi_active.html and replay_powered.html into --out, embedded in report.html",
+            )
             p.set_defaults(run=_cmd_compare)
     fr = sub.add_parser(
         "frontal",

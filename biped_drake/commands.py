@@ -268,11 +268,13 @@ def _meshcat(args):
     return meshcat
 
 
-def _save_html(meshcat, path):
+def _save_html(meshcat, path, path_xyz):
+    """The standalone recording on `meshcat`, the camera aimed along `path_xyz` (the pelvis), to `path`."""
     if meshcat is not None and path:
+        from biped_drake.analysis.replay import recording_html
         from biped_drake.io import write_atomic
 
-        write_atomic(path, meshcat.StaticHtml())
+        write_atomic(path, recording_html(meshcat, path_xyz))
         print(f"wrote {path}", file=sys.stderr)
 
 
@@ -295,7 +297,7 @@ def _cmd_stand(args) -> int:
         paths = [write_json(Path(args.out) / "stand.json", m), plot_standing(result, Path(args.out) / "stand.png")]
         if not args.json:
             print("wrote " + ", ".join(str(p) for p in paths))
-    _save_html(meshcat, args.html)
+    _save_html(meshcat, args.html, result.pelvis_xyz)
     if args.json:
         print(json.dumps(m))
     else:
@@ -452,10 +454,10 @@ def _cmd_simulate(args) -> int:
     meshcat = _meshcat(args)
 
     with simulated_time_bar([walk_duration_s(gait, config, args.steps)], f"simulate {args.mode} {args.dim}"):
-        metrics, _, _ = run_walking(
+        metrics, log, _ = run_walking(
             gait, config, mode=args.mode, dim=args.dim, steps=args.steps, meshcat=meshcat, gait3d=gait3d
         )
-    _save_html(meshcat, args.html)
+    _save_html(meshcat, args.html, log.pelvis)
     print(json.dumps(_plain(metrics)) if args.json else _headline(metrics))
     if metrics["fell"]:
         f = metrics["fall"]
@@ -475,7 +477,13 @@ def _cmd_compare(args) -> int:
     gait = _gait(args)
     _writable_folder(args.out)
     result = compare_modes(
-        gait, config, dim=args.dim, steps=args.steps, out=Path(args.out), gait3d=_gait3d(args, gait, config)
+        gait,
+        config,
+        dim=args.dim,
+        steps=args.steps,
+        out=Path(args.out),
+        gait3d=_gait3d(args, gait, config),
+        replay=args.html,
     )
     if args.json:
         print(json.dumps(_plain(result["summary"])))

@@ -125,7 +125,10 @@ def test_compare_writes_report(optimized, tmp_path):
     ):
         assert (tmp_path / "cmp" / name).is_file(), name
     assert "Table III" in (tmp_path / "cmp" / "report.md").read_text()
-    assert "s simulated" in r.stderr  # the walks' progress on stderr, stdout the JSON alone
+    # without --html: no replay, no visualizer; the walks' progress on stderr, stdout the JSON alone
+    assert "replays" not in s and not list((tmp_path / "cmp").glob("replay_*"))
+    assert "<iframe" not in (tmp_path / "cmp" / "report.html").read_text()
+    assert "s simulated" in r.stderr
 
 
 def test_a_fall_ends_with_exit_4_naming_step_and_phase(optimized, tmp_path):
@@ -231,3 +234,17 @@ def test_report_html_keeps_a_pipe_inside_a_cell():
     rows = markdown_to_html(text).split("<table>")[1].split("</table>")[0].strip().splitlines()
     assert [r.count("<td>") for r in rows] == [3, 3], rows
     assert "<td>integral of |mechanical power| (J)</td>" in rows[1], rows[1]
+
+
+def test_report_html_embeds_a_linked_page():
+    """A line that is one link to an .html page is the link and the page in an <iframe>, by the
+    same relative path (the report folder can be moved); images and other links stay as they were."""
+    from biped_drake.analysis.report import _replay_lines, markdown_to_html
+
+    lines = _replay_lines({"semi_active": "replay_semi_active.html", "powered": "replay_powered.html"})
+    page = markdown_to_html("\n".join(lines + ["![power](power.png)", "", "see [the paper](paper.md)"]))
+    for name, title in (("replay_semi_active.html", "semi-active walk"), ("replay_powered.html", "powered walk")):
+        assert f"<p><a href='{name}'>{title}</a></p>" in page
+        assert f"<iframe src='{name}' title='{title}'" in page
+    assert page.count("<iframe") == 2 and "<img alt='power' src='power.png'>" in page
+    assert _replay_lines(None) == []

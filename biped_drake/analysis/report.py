@@ -23,25 +23,44 @@ TABLE_III = [
 MODES = ("semi-active", "powered")
 
 
-def compare_modes(gait, config, *, dim="sagittal", steps=10, out: Path, progress=True, gait3d=None) -> dict:
+def replay_name(mode: str) -> str:
+    """The file name of a mode's replay in the report folder: replay_semi_active.html, replay_powered.html."""
+    return f"replay_{mode.replace('-', '_')}.html"
+
+
+def compare_modes(
+    gait, config, *, dim="sagittal", steps=10, out: Path, progress=True, gait3d=None, replay=False
+) -> dict:
     """Walk both modes, write report.md, report.html, PNG figures and metrics.json into `out`.
     dim "3d": `gait3d`, the Gait3D of `gait` (it holds both modes' torques; the frontal figure draws it).
-    progress: a bar over the walks' simulated seconds on stderr (`biped_drake.progress`)."""
+    progress: a bar over the walks' simulated seconds on stderr (`biped_drake.progress`).
+    replay: each walk recorded on a Meshcat (the robot and its foot contact forces,
+    `analysis.replay`) and written as a standalone page, `replay_name(mode)`, which report.html
+    embeds; the summary's "replays" names them. Without it the walks' diagrams have no visualizer."""
     from biped_drake.analysis.walk import run_walking, walk_duration_s
     from biped_drake.progress import simulated_time_bar
 
     out = Path(out)
     if dim == "3d" and gait3d is None:
         raise ValueError("dim = '3d' compares a Gait3D of the gait: pass gait3d (design.frontal.build_gait_3d)")
-    runs = {}
+    runs, pages = {}, {}
+    meshcat = None
+    if replay:
+        from biped_drake.analysis import replay as recording
+
+        meshcat = recording.recorder()
     with simulated_time_bar(
         [walk_duration_s(gait, config, steps)] * len(MODES),
         f"compare {dim}, {steps} step{'s' if steps != 1 else ''}",
         disable=not progress,
     ):
         for mode in MODES:
-            metrics, log, _ = run_walking(gait, config, mode=mode, dim=dim, steps=steps, gait3d=gait3d)
+            if meshcat is not None:
+                recording.clear(meshcat)
+            metrics, log, _ = run_walking(gait, config, mode=mode, dim=dim, steps=steps, gait3d=gait3d, meshcat=meshcat)
             runs[mode] = (metrics, log)
+            if meshcat is not None:
+                pages[replay_name(mode)] = recording.recording_html(meshcat, log.pelvis)
     semi, powered = runs["semi-active"][0], runs["powered"][0]
     summary = {
         "semi_active": semi,
@@ -63,8 +82,12 @@ def compare_modes(gait, config, *, dim="sagittal", steps=10, out: Path, progress
         summary["gait3d_evaluation"] = {
             m.replace("-", "_"): evaluate_gait_3d(gait, gait3d, config, m) for m in ("semi-active", "powered")
         }
+    if pages:
+        summary["replays"] = {mode.replace("-", "_"): replay_name(mode) for mode in MODES}
     out.mkdir(parents=True, exist_ok=True)
     figures = write_figures(gait, config, runs, out, gait3d=gait3d)
+    for name, page in pages.items():
+        write_atomic(out / name, page)
     text = report_markdown(summary, figures, config)
     md = write_atomic(out / "report.md", text)
     write_atomic(out / "report.html", markdown_to_html(text))
@@ -290,6 +313,21 @@ def _gait3d_lines(evaluation) -> list[str]:
     return rows + [""]
 
 
+def _replay_lines(replays) -> list[str]:
+    """The replays' section: a link per mode's page (in report.html, the page embedded too)."""
+    if not replays:
+        return []
+    rows = [
+        "## Replays (Meshcat: drag to turn, scroll to zoom; Open Controls, Animation, to play again)",
+        "",
+        "Green arrows: the contact force at each foot corner in contact.",
+        "",
+    ]
+    for mode, page in replays.items():
+        rows += [f"[{mode.replace('_', '-')} walk]({page})", ""]
+    return rows
+
+
 def report_markdown(summary, figures, config) -> str:
     s, p = summary["semi_active"], summary["powered"]
     rows = ["| | semi-active | powered |", "|---|---|---|"]
@@ -351,6 +389,7 @@ def report_markdown(summary, figures, config) -> str:
             "",
             *table3,
             "",
+            *_replay_lines(summary.get("replays")),
             "## Figures",
             "",
             *[f"![{name}]({path})" for name, path in figures.items()],
@@ -359,12 +398,17 @@ def report_markdown(summary, figures, config) -> str:
     )
 
 
+_PAGE_LINK = re.compile(r"^\[([^\]]+)\]\(([^)\s]+\.html)\)$")  # a line that is one link to a page
+
+
 def markdown_to_html(text: str) -> str:
-    """A small Markdown subset (headings, tables, images, paragraphs) as standalone HTML."""
+    """A small Markdown subset (headings, tables, images, paragraphs) as standalone HTML; a line
+    that is one link to an .html page (`[title](page.html)`) is the link and the page embedded
+    below it (an <iframe>), at the same relative address."""
     out = [
         "<!doctype html><html><head><meta charset='utf-8'><title>biped_drake report</title>",
         "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto}table{border-collapse:collapse}"
-        "td,th{border:1px solid #ccc;padding:2px 8px}img{max-width:100%}</style></head><body>",
+        "td,th{border:1px solid #ccc;padding:2px 8px}img{max-width:100%}iframe{border:1px solid #ccc}</style></head><body>",
     ]
     lines = text.splitlines()
     i = 0
@@ -388,6 +432,10 @@ def markdown_to_html(text: str) -> str:
         elif line.startswith("!["):
             alt, src = line[2:].split("](")
             out.append(f"<p><img alt='{html.escape(alt)}' src='{html.escape(src.rstrip(')'))}'></p>")
+        elif _PAGE_LINK.match(line.strip()):
+            title, src = (html.escape(g, quote=True) for g in _PAGE_LINK.match(line.strip()).groups())
+            out.append(f"<p><a href='{src}'>{title}</a></p>")
+            out.append(f"<iframe src='{src}' title='{title}' width='100%' height='480'></iframe>")
         elif line.strip():
             out.append(f"<p>{html.escape(line).replace('**', '')}</p>")
         i += 1

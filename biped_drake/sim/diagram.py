@@ -266,6 +266,7 @@ def build_biped_diagram(
         from pydrake.geometry import MeshcatVisualizer
 
         visualizer = MeshcatVisualizer.AddToBuilder(builder, handles.scene_graph, meshcat)
+        add_contact_forces(builder, handles, meshcat)
     diagram = builder.Build()
     return BipedDiagram(
         diagram,
@@ -283,6 +284,27 @@ def build_biped_diagram(
         meshcat_visualizer=visualizer,
         extras=extras,
     )
+
+
+CONTACT_ARROW_WEIGHT_M = 0.2  # m: the length of an arrow carrying the robot's whole weight
+
+
+def add_contact_forces(builder: DiagramBuilder, handles: BipedHandles, meshcat):
+    """Drake's ContactVisualizer on `meshcat`: one arrow per foot corner sphere in contact, its
+    length the contact force at CONTACT_ARROW_WEIGHT_M per robot weight (m g; none below 0.1 % of
+    it), drawn at its publish period and kept in a recording (`Meshcat.StartRecording`) with the
+    robot's poses. From the contact results alone (its overload without the scene's query port):
+    the plant still lists the URDF's foot collision geometries that `model.plant._register_contact`
+    removed from the scene graph, and the named overload fails on them at initialization."""
+    from pydrake.multibody.meshcat import ContactVisualizer, ContactVisualizerParams
+
+    plant = handles.plant
+    mass = sum(plant.get_body(i).default_mass() for i in plant.GetBodyIndices(handles.model))
+    weight = mass * float(np.linalg.norm(plant.gravity_field().gravity_vector()))
+    params = ContactVisualizerParams()
+    params.newtons_per_meter = weight / CONTACT_ARROW_WEIGHT_M
+    params.force_threshold = 1e-3 * weight
+    return ContactVisualizer.AddToBuilder(builder, plant.get_contact_results_output_port(), meshcat, params)
 
 
 def make_simulator(bd: BipedDiagram, q0, v0=None, config: BipedConfig | None = None, prepare_plant=None) -> Simulator:
