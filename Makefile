@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 export MPLBACKEND := Agg
 
-.PHONY: demo test lint format lock benchmark clean
+.PHONY: demo test lint format lock benchmark clean browser
 
 # the exact versions of requirements.lock, then the package itself (its ranges already met)
 $(STAMP): pyproject.toml requirements.lock
@@ -29,8 +29,20 @@ demo: $(STAMP)
 	@echo "replays: replay_semi_active.html, replay_powered.html in each (open report.html or either page in a browser)"
 
 # on every core (pytest-xdist); each test file on one worker, so a module's fixtures are built once
-test: $(STAMP) lint
+test: $(STAMP) lint browser
 	$(BIN)/python -m pytest -q -n auto --dist loadfile
+
+# the browser of tests/test_browser.py: Debian's chromium and chromium-driver, installed with apt
+# when missing and apt is usable (root); never fails the build (the test then skips, or fails
+# under CI=true, saying why)
+browser:
+	@if [ -x /usr/bin/chromium ] && [ -x /usr/bin/chromedriver ]; then :; \
+	elif command -v apt-get >/dev/null && [ "$$(id -u)" = 0 ]; then \
+		echo "installing chromium and chromium-driver (apt-get) for tests/test_browser.py"; \
+		{ apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+			chromium chromium-driver; } >/dev/null 2>&1 \
+			|| echo "warning: apt-get could not install chromium; tests/test_browser.py will skip"; \
+	else echo "warning: no /usr/bin/chromium and no apt-get as root; tests/test_browser.py will skip"; fi
 
 # ruff: lint and format, checked (`make format` applies the format)
 lint: $(STAMP)
