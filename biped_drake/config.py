@@ -163,7 +163,7 @@ class SpringParams:
     mode: str = "linear"  # none | linear | composite (eq. 18)
     stiffness_Nm_per_rad: JointValues = dc.field(  # N*m/rad; the pitch joints' the optimizer's start, the roll and yaw joints' `frontal`'s start (its least-J grid point on the default step)
         default_factory=lambda: JointValues(
-            hip_yaw=0.5, hip_roll=1.0, hip_pitch=0.5, knee=0.5, ankle_pitch=0.5, ankle_roll=0.2
+            hip_yaw=0.5, hip_roll=0.5, hip_pitch=0.5, knee=0.5, ankle_pitch=0.5, ankle_roll=0.5
         )
     )
     rest_angle_rule: str = "average_postures_1_3"  # average_postures_1_3 (section V) | explicit

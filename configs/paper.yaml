@@ -57,11 +57,11 @@ springs:
   mode: linear                  # none | linear | composite (eq. 18)
   stiffness_Nm_per_rad:         # N*m/rad, both legs equal; the pitch joints' the optimizer's start, the roll and yaw joints' `frontal`'s start
     hip_yaw: 0.5                # the least-J grid point `frontal` finds on the default step (docs/results.md)
-    hip_roll: 1.0               # likewise
+    hip_roll: 0.5               # likewise
     hip_pitch: 0.5
     knee: 0.5
     ankle_pitch: 0.5
-    ankle_roll: 0.2             # likewise
+    ankle_roll: 0.5             # likewise
   rest_angle_rule: average_postures_1_3  # section V: pitch rest = mean of postures 1 and 3 | explicit
   rest_angles_deg:              # deg; all joints with 'explicit', roll and yaw joints always
     hip_yaw: 0.0

@@ -324,7 +324,13 @@ def build_gait_3d(
                     {"semi-active": wrench}, {"semi-active": on}, float(amplitude_m), names, candidate,
                 )  # fmt: skip
                 report = evaluate_gait_3d(gait, probe, config, "semi-active")
-                return _effort(tau, gait.time), report["feasible"], report["first_failing_check"]
+                failing = report["first_failing_check"]
+                short = min(report["min_zmp_margin_m"], report["min_cop_margin_m"]) < margin - MARGIN_TOLERANCE_M
+                if failing is None and short:
+                    failing = f"ZMP or CoP margin < {1e3 * margin:g} mm"
+                return _effort(tau, gait.time), failing is None, failing
+
+            margin = config.optimization.zmp_margin_m
 
             carried = tuple(k for k in ROLL_YAW if k not in passive_powered)
             springs, info["frontal_spring_search"] = optimize_frontal_springs(
@@ -347,9 +353,13 @@ FRONTAL_SPRING_GROUPS = (("hip_roll", "ankle_roll"), ("hip_yaw",))  # searched j
 # roll springs share the frontal moment of a leg on the floor, the yaw spring barely moves J
 
 
+MARGIN_TOLERANCE_M = 1e-6  # m: a margin this close to the optimizer's is met (the wrench QP's tolerance)
+
+
 def optimize_frontal_springs(springs: SpringSet, kinds, grid, design, attempt, *, progress=False):
     """The roll and yaw stiffnesses of least semi-active int u^2 dt whose 3D gait passes the 3D
-    evaluator: every combination of `grid` (N*m/rad) for the roll springs, then the yaw spring
+    evaluator with the optimizer's ZMP margin on the ZMP and on each foot's CoP (the margin the
+    wrench QP keeps where a flat foot can make the wrench): every combination of `grid` (N*m/rad) for the roll springs, then the yaw spring
     along `grid` (`FRONTAL_SPRING_GROUPS`), for the joint kinds in `kinds`, from `springs` (whose
     stiffness stands if nothing passes). `design(springs)` gives the springs with their rest
     angles designed at that stiffness, `attempt(springs)` (J, passes, first failing check).
