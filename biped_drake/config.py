@@ -32,23 +32,51 @@ class LinkParams:
     length_m: float = 0.1  # m, Table I l_i
     mass_kg: float = 0.25  # kg, Table I m_i
     com_m: list[float] = dc.field(default_factory=lambda: [0.0, -0.01, 0.01])  # m, Table I r_c,i
+    inertia_box_m: list[float] = dc.field(
+        default_factory=lambda: [0.03, 0.03, 0.06]
+    )  # m, sides (x, y, z) of a uniform box of the link's mass about its COM, which gives its rotational inertia; assumption: the paper gives no inertias
+
+
+@dc.dataclass
+class JointRanges:
+    """[lower, upper] of each joint type, deg, both legs: the URDF's joint limits."""
+
+    hip_yaw: list[float] = dc.field(default_factory=lambda: [-45.0, 45.0])  # deg; assumption
+    hip_roll: list[float] = dc.field(default_factory=lambda: [-45.0, 45.0])  # deg; assumption
+    hip_pitch: list[float] = dc.field(default_factory=lambda: [-90.0, 90.0])  # deg; assumption
+    knee: list[float] = dc.field(
+        default_factory=lambda: [-5.0, 120.0]
+    )  # deg, positive = flexion; assumption: a knee does not hyperextend far
+    ankle_pitch: list[float] = dc.field(default_factory=lambda: [-60.0, 60.0])  # deg; assumption
+    ankle_roll: list[float] = dc.field(default_factory=lambda: [-45.0, 45.0])  # deg; assumption
+
+    def as_dict(self) -> dict[str, list[float]]:
+        return {name: [float(v) for v in getattr(self, name)] for name in LEG_JOINTS}
 
 
 @dc.dataclass
 class RobotParams:
-    """Table I of the paper (kinematic and mass data) and section V joint damping."""
+    """Table I of the paper (kinematic and mass data), the rest of the URDF, and joint damping."""
 
     shank: LinkParams = dc.field(  # Table I, i = 1
-        default_factory=lambda: LinkParams(0.1, 0.25, [0.0, -0.01, 0.01])
+        default_factory=lambda: LinkParams(0.1, 0.25, [0.0, -0.01, 0.01], [0.03, 0.03, 0.06])
     )
     thigh: LinkParams = dc.field(  # Table I, i = 2
-        default_factory=lambda: LinkParams(0.1, 0.24, [0.0, -0.01, 0.085])
+        default_factory=lambda: LinkParams(0.1, 0.24, [0.0, -0.01, 0.085], [0.03, 0.03, 0.06])
     )
     pelvis: LinkParams = dc.field(  # Table I, i = 3 (length = distance between the hips)
-        default_factory=lambda: LinkParams(0.09, 0.19, [0.045, -0.01, 0.025])
+        default_factory=lambda: LinkParams(0.09, 0.19, [0.045, -0.01, 0.025], [0.09, 0.03, 0.03])
     )
     small_link_mass_kg: float = 0.002  # kg, assumption: each of the 3 intermediate links per leg
+    small_link_size_m: float = (
+        0.01  # m, each intermediate link a uniform cube of this side about its joint (its inertia); assumption
+    )
     foot_mass_kg: float = 0.01  # kg, assumption: the paper neglects the foot's weight
+    joint_limits_deg: JointRanges = dc.field(
+        default_factory=JointRanges
+    )  # deg, the URDF's joint limits; IK keeps the postures within them
+    urdf_damping_Nms_per_rad: float = 0.488  # N*m*s/rad, the URDF's joint damping, for a tool that reads the URDF alone: section V's identified value; the builder sets the plant's from joint_damping_Nms_per_rad and the motor
+    urdf: str = ""  # a hand-edited URDF (a path, relative to the config file that names it, or a package://biped_drake/ URL) instead of the one made from these fields; the builder checks its masses, COMs and lengths against the fields above; "": the URDF made from the config (model.urdf, `biped-drake urdf`)
     joint_damping_Nms_per_rad: float = 0.0165  # N*m*s/rad, mechanical (gears, bearings), motor on or off: section V's identified 0.488 less the servo's back-EMF damping 0.4715 (MotorParams; docs/paper.md)
     gear_coulomb_friction_Nm: float = 0.0  # N*m at the joint, the gear's dry friction, motor on or off; 0: no published figure (configs/readings/servo_gear_friction.yaml sets one); simulation only, the design's eq. (2) has the viscous part
     gear_friction_slip_rad_per_s: float = 1.0e-3  # rad/s, below this rate the dry friction acts as the viscous mu / w_s (the plant integrates it implicitly); assumption: far below the gait's joint rates
@@ -60,8 +88,9 @@ class FootParams:
 
     length_m: float = 0.07  # m, along y; assumption (a small-biped foot)
     width_m: float = 0.07  # m, along x; assumption
-    ankle_height_m: float = 0.015  # m, ankle axes above the sole; assumption (matches the URDF)
+    ankle_height_m: float = 0.015  # m, ankle axes above the sole; assumption
     contact_sphere_radius_m: float = 0.002  # m, one sphere at each sole corner; assumption
+    sole_thickness_m: float = 0.005  # m, the foot's mass a uniform sole plate (width x length x this) under the ankle block, its COM at the plate's centre; assumption
     mu_static: float = 1.05  # 1, section V (identified on the prototype)
     point_contact_stiffness_N_per_m: float = (
         1.0e6  # N/m per corner; assumption: a hard floor, as the design's rigid one (configs/paper.yaml)
@@ -205,6 +234,8 @@ class MotorParams:
     count_no_load_current: bool = False  # add the no-load current to |I| of a powered motor (metrics)
     off_state: str = "open"  # open: a disabled driver is an open circuit (no current, no damping) | short: it shorts the winding (short-brake: the back-EMF damping stays, the supply pays nothing)
     drive: str = "pwm"  # pwm (H-bridge, takes nothing back) | pwm_regenerative (returns braking power) | linear (the supply pays V_supply |i|); biped_drake/motor.py
+    torque_limit_Nm: float = 1.47  # N*m at the joint, the URDF's effort limit: each motor's torque is cut there (sim.control) and the design bounds |tau| by it; the stall torque (15 kg*cm) of the earlier default motor, a Pololu 4845 (configs/readings/mechanical_damping.yaml); the AX-12A stalls at 1.5
+    speed_limit_rad_per_s: float = 23.0  # rad/s at the joint, the URDF's velocity limit (no model enforces it): the Pololu 4845's no-load speed, 220 rpm
     back_emf_compensated: bool = False  # true: the drive cancels the back-EMF (torque control), no electrical damping; false: a voltage drive, whose back-EMF damps the joint by (k_t N)^2 / R while its driver is on (section II's d)
 
     @property
@@ -363,6 +394,7 @@ def _read_raw(text: str, source: str, folder: Path | None, seen: tuple = ()) -> 
         raw = {}
     if not isinstance(raw, dict):
         raise ConfigError(f"{source}: top level must be a mapping of sections")
+    _resolve_urdf_path(raw, folder)
     if "base" not in raw:
         return raw
     base = raw.pop("base")
@@ -374,6 +406,17 @@ def _read_raw(text: str, source: str, folder: Path | None, seen: tuple = ()) -> 
     if path in seen:
         raise ConfigError(f"{source}: base: {path} includes itself")
     return _merge(_read_raw(path.read_text(), str(path), path.parent, seen + (path,)), raw)
+
+
+def _resolve_urdf_path(raw: dict, folder: Path | None) -> None:
+    """robot.urdf as a path relative to the config file that names it, made absolute (a
+    package:// URL stays)."""
+    robot = raw.get("robot")
+    value = robot.get("urdf") if isinstance(robot, dict) else None
+    if folder is None or not isinstance(value, str) or not value or value.startswith("package://"):
+        return
+    if not Path(value).is_absolute():
+        robot["urdf"] = str((folder / value).resolve())
 
 
 def _merge(base: dict, over: dict) -> dict:
@@ -468,8 +511,21 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         positive(f"robot.{name}.mass_kg", link.mass_kg)
         if len(link.com_m) != 3:
             fail(f"robot.{name}.com_m", link.com_m, "must have 3 entries (x, y, z)")
+        if len(link.inertia_box_m) != 3 or min(link.inertia_box_m) <= 0:
+            fail(f"robot.{name}.inertia_box_m", link.inertia_box_m, "must be 3 sides (x, y, z) > 0")
     positive("robot.small_link_mass_kg", r.small_link_mass_kg)
+    positive("robot.small_link_size_m", r.small_link_size_m)
     positive("robot.foot_mass_kg", r.foot_mass_kg)
+    for joint, lo_hi in r.joint_limits_deg.as_dict().items():
+        if len(lo_hi) != 2 or not -180.0 <= lo_hi[0] < lo_hi[1] <= 180.0:
+            fail(f"robot.joint_limits_deg.{joint}", lo_hi, "must be [lower, upper] with -180 <= lower < upper <= 180")
+    if r.urdf_damping_Nms_per_rad < 0:
+        fail("robot.urdf_damping_Nms_per_rad", r.urdf_damping_Nms_per_rad, "damping must be >= 0")
+    if r.urdf.startswith("package://"):
+        if not r.urdf.startswith("package://biped_drake/"):
+            fail("robot.urdf", r.urdf, "a package URL must be package://biped_drake/FILE")
+    elif r.urdf and not Path(r.urdf).is_file():
+        fail("robot.urdf", r.urdf, "URDF file not found")
     if r.joint_damping_Nms_per_rad < 0:
         fail("robot.joint_damping_Nms_per_rad", r.joint_damping_Nms_per_rad, "damping must be >= 0")
     if r.gear_coulomb_friction_Nm < 0:
@@ -490,6 +546,9 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("foot.mu_static", f.mu_static, "friction coefficient must be > 0")
     if f.contact_sphere_radius_m >= f.ankle_height_m:
         fail("foot.contact_sphere_radius_m", f.contact_sphere_radius_m, "must be < foot.ankle_height_m")
+    positive("foot.sole_thickness_m", f.sole_thickness_m)
+    if f.sole_thickness_m >= f.ankle_height_m:
+        fail("foot.sole_thickness_m", f.sole_thickness_m, "must be < foot.ankle_height_m")
 
     t = config.timing
     if not (t.t1_s < t.t3_s < t.t4_s < t.t5_s):
@@ -539,7 +598,14 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
             fail(f"springs.composite.k_prime_Nm_per_rad.{joint}", value, "stiffness must be >= 0")
 
     m = config.motor
-    for name in ("supply_voltage_V", "winding_resistance_ohm", "torque_constant_Nm_per_A", "gear_ratio"):
+    for name in (
+        "supply_voltage_V",
+        "winding_resistance_ohm",
+        "torque_constant_Nm_per_A",
+        "gear_ratio",
+        "torque_limit_Nm",
+        "speed_limit_rad_per_s",
+    ):
         positive(f"motor.{name}", getattr(m, name))
     if not 0 < m.gearbox_efficiency <= 1:
         fail("motor.gearbox_efficiency", m.gearbox_efficiency, "must be in (0, 1]")

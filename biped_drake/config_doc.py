@@ -42,6 +42,8 @@ def _value(v) -> str:
         return ", ".join(f"{f.name} {_value(getattr(v, f.name))}" for f in dc.fields(v))
     if isinstance(v, float):
         return f"{v:g}"
+    if v == "":
+        return '""'
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_value(x) for x in v) + "]"
     if isinstance(v, dict):

@@ -7,25 +7,39 @@ robot:
     length_m: 0.1               # m, Table I l_1
     mass_kg: 0.25               # kg, Table I m_1
     com_m: [0.0, -0.01, 0.01]   # m, Table I r_c,1 from the ankle
+    inertia_box_m: [0.03, 0.03, 0.06]  # m, its inertia: a uniform box of m_1 about the COM; assumption (no inertias in the paper)
   thigh:                        # Table I, i = 2 (frame at the knee)
     length_m: 0.1               # m, Table I l_2
     mass_kg: 0.24               # kg, Table I m_2
     com_m: [0.0, -0.01, 0.085]  # m, Table I r_c,2 from the knee
+    inertia_box_m: [0.03, 0.03, 0.06]  # m, a uniform box of m_2 about the COM; assumption
   pelvis:                       # Table I, i = 3 (frame at the left hip; length = hip to hip)
     length_m: 0.09              # m, Table I l_3
     mass_kg: 0.19               # kg, Table I m_3
     com_m: [0.045, -0.01, 0.025]  # m, Table I r_c,3 from the left hip
+    inertia_box_m: [0.09, 0.03, 0.03]  # m, a uniform box of m_3 about the COM, hip to hip; assumption
   small_link_mass_kg: 0.002     # kg, assumption: each intermediate (yaw, roll, ankle) link
+  small_link_size_m: 0.01       # m, each intermediate link a uniform cube of this side (its inertia); assumption
   foot_mass_kg: 0.01            # kg, assumption: the paper neglects the foot's weight
+  joint_limits_deg:             # deg, [lower, upper], both legs (the URDF's limits; IK keeps postures within them); assumption
+    hip_yaw: [-45.0, 45.0]
+    hip_roll: [-45.0, 45.0]
+    hip_pitch: [-90.0, 90.0]
+    knee: [-5.0, 120.0]         # positive = flexion: a knee does not hyperextend far
+    ankle_pitch: [-60.0, 60.0]
+    ankle_roll: [-45.0, 45.0]
+  urdf_damping_Nms_per_rad: 0.488  # N*m*s/rad, the URDF's <dynamics damping> for a tool that reads it alone: section V's identified value (the builder sets the plant's from the line below and the motor)
   joint_damping_Nms_per_rad: 0.0165  # N*m*s/rad, mechanical (gears, bearings), motor on or off: section V's identified 0.488 less the servo's back-EMF 0.4715 (motor: below; docs/paper.md)
   gear_coulomb_friction_Nm: 0.0  # N*m, the gear's dry friction: no published figure (configs/readings/servo_gear_friction.yaml assumes one)
   gear_friction_slip_rad_per_s: 0.001  # rad/s, below this the dry friction is viscous (implicit in the plant); assumption
+  urdf: ""                      # "": the URDF made from this config (`biped-drake urdf`) | a hand-edited URDF (path relative to this file, or package://biped_drake/FILE), checked against the numbers above
 
 foot:
   length_m: 0.07                # m, along y; assumption (not in the paper)
   width_m: 0.07                 # m, along x; assumption (a 5 cm sole cannot hold the 3D robot sideways, README)
   ankle_height_m: 0.015         # m, ankle axes above the sole; assumption
   contact_sphere_radius_m: 0.002  # m, a contact sphere at each sole corner; assumption
+  sole_thickness_m: 0.005       # m, the foot's mass a uniform sole plate this thick (its inertia, its COM at the plate's centre); assumption
   mu_static: 1.05               # 1, section V
   point_contact_stiffness_N_per_m: 1000000.0  # N/m per corner; assumption: a hard floor, as the design's rigid one (at 1e5 the loaded stance foot rocked 0.9 deg and the passive swing landed shorter each step: 3D semi-active 2.48 cm/s; at 1e6 2.54, at 3e6 no gain; README)
   dissipation_time_s: 0.01      # s, SAP relaxation time; assumption
@@ -90,6 +104,8 @@ motor:                          # ROBOTIS Dynamixel AX-12A servo (the paper name
   count_no_load_current: false  # add the no-load current to a powered motor's current in the energy metrics
   off_state: open               # a disabled driver is an open circuit (the AX-12A's torque-off) | short (short-brake: the back-EMF damping stays)
   drive: pwm                    # pwm: the AX-12A's own H-bridge, which returns nothing to the supply | pwm_regenerative | linear (supply pays 12 V x |i|); biped_drake/motor.py
+  torque_limit_Nm: 1.47         # N*m at the joint, the URDF's effort limit (motors cut there; the design bounds |tau| by it): the stall torque (15 kg*cm) of the earlier default motor, a Pololu 4845; assumption (the AX-12A stalls at 1.5)
+  speed_limit_rad_per_s: 23.0   # rad/s, the URDF's velocity limit (not enforced): the Pololu 4845's no-load 220 rpm
   back_emf_compensated: false   # the servo's driver sets a voltage: its back-EMF damps the joint by (k_t N)^2 / R = 1.942^2 / 8 = 0.4715 N*m*s/rad while on, nothing when off (docs/paper.md: that is section V's identified 0.488)
 
 controller:                     # PD + feedforward, section VI

@@ -34,6 +34,12 @@ def test_paper_yaml_is_the_default(config):
         ("simulation: {fall_pelvis_roll_deg: 95.0}", "simulation.fall_pelvis_roll_deg"),
         ("controller: {passive_powered_3d: [knee]}", "controller.passive_powered_3d"),
         ("controller: {passive_powered_3d: [hip_roll, hip_roll]}", "controller.passive_powered_3d"),
+        ("robot: {pelvis: {inertia_box_m: [0.09, 0.0, 0.03]}}", "robot.pelvis.inertia_box_m"),
+        ("robot: {joint_limits_deg: {knee: [120.0, -5.0]}}", "robot.joint_limits_deg.knee"),
+        ("robot: {urdf: no_such_file.urdf}", "robot.urdf"),
+        ("robot: {urdf: package://other/robot.urdf}", "robot.urdf"),
+        ("foot: {sole_thickness_m: 0.02}", "foot.sole_thickness_m"),
+        ("motor: {torque_limit_Nm: 0.0}", "motor.torque_limit_Nm"),
     ],
 )
 def test_bad_value_names_the_field(text, field):
@@ -110,7 +116,7 @@ def test_every_committed_config_loads():
 
     root = Path(__file__).resolve().parent.parent / "configs"
     paper = dump_config(load_config(root / "paper.yaml"))
-    paths = [p for folder in ("readings", "controllers") for p in sorted(root.glob(f"{folder}/*.yaml"))]
+    paths = [p for folder in ("readings", "controllers", "robots") for p in sorted(root.glob(f"{folder}/*.yaml"))]
     assert len(paths) >= 8, [p.name for p in paths]
     for path in paths:
         assert dump_config(load_config(path)) != paper, f"{path.name} is the paper's config"
