@@ -1,4 +1,5 @@
-"""The URDF against Table I, parsed by Drake with no warnings."""
+"""The URDF against Table I, parsed by Drake with no warnings; the URDF made from the config
+(`model.urdf.urdf_text`) is the committed one for the default config, and follows any other."""
 
 import logging
 import xml.etree.ElementTree as ET
@@ -9,8 +10,9 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import RevoluteJoint
 
-from biped_drake.config import LEG_JOINTS, LEGS
-from biped_drake.model.plant import URDF_URL, make_parser, urdf_dir
+from biped_drake.config import LEG_JOINTS, LEGS, config_from_yaml
+from biped_drake.model.plant import URDF_URL, ModelError, make_biped_plant, make_parser, urdf_dir
+from biped_drake.model.urdf import urdf_text
 
 SMALL_LINKS_PER_LEG = 3  # hip_yaw_link, hip_roll_link, ankle_link
 
@@ -88,7 +90,7 @@ def test_link_coms_match_table_i_in_the_papers_link_frames(leg):
 
 
 def test_urdf_foot_collisions_are_the_default_config_foot(config):
-    """The builder registers contact from config.foot; the URDF must not say otherwise."""
+    """The builder registers contact from config.foot; the committed URDF says the same."""
     root = ET.parse(urdf_dir() / "semi_active_biped.urdf").getroot()
     f = config.foot
     for leg in LEGS:
@@ -104,3 +106,112 @@ def test_urdf_foot_collisions_are_the_default_config_foot(config):
         np.testing.assert_allclose(got, want, atol=1e-9, err_msg=f"{leg} foot corners")
         radius = {float(c.find("geometry/sphere").get("radius")) for c in spheres}
         assert radius == {f.contact_sphere_radius_m}, leg
+
+
+def test_committed_urdf_is_the_default_configs_byte_for_byte(config):
+    assert urdf_text(config) == (urdf_dir() / "semi_active_biped.urdf").read_text(), (
+        "urdf/semi_active_biped.urdf differs from configs/paper.yaml's: "
+        "`biped-drake urdf --out urdf/semi_active_biped.urdf`"
+    )
+
+
+def _numbers(plant, model) -> dict:
+    """Every body's mass, COM and rotational inertia, every joint's frames, axis, limits and
+    damping, every actuator's joint and effort limit, exactly as the plant holds them."""
+    out = {}
+    for i in plant.GetBodyIndices(model):
+        b = plant.get_body(i)
+        inertia = b.default_spatial_inertia().CalcRotationalInertia().CopyToFullMatrix3()  # about the body origin
+        out[f"body {b.name()}"] = (b.default_mass(), list(b.default_com()), inertia.tolist())
+    for i in plant.GetJointIndices(model):
+        j = plant.get_joint(i)
+        out[f"joint {j.name()}"] = (
+            j.type_name(),
+            j.parent_body().name(),
+            j.child_body().name(),
+            j.frame_on_parent().GetFixedPoseInBodyFrame().GetAsMatrix4().tolist(),
+            j.frame_on_child().GetFixedPoseInBodyFrame().GetAsMatrix4().tolist(),
+            list(j.revolute_axis()) if hasattr(j, "revolute_axis") else None,
+            list(j.position_lower_limits()),
+            list(j.position_upper_limits()),
+            list(j.velocity_lower_limits()),
+            list(j.velocity_upper_limits()),
+            list(j.default_damping_vector()),
+        )
+    for i in plant.GetJointActuatorIndices(model):
+        a = plant.get_joint_actuator(i)
+        out[f"actuator {a.name()}"] = (a.joint().name(), a.effort_limit())
+    return out
+
+
+def test_generated_and_committed_urdf_build_the_same_plant(config):
+    committed = _numbers(*parse_plant())
+    plant = MultibodyPlant(0.0)
+    model = make_parser(plant).AddModelsFromString(urdf_text(config), "urdf")[0]
+    plant.Finalize()
+    generated = _numbers(plant, model)
+    assert list(generated) == list(committed), "names or order differ"
+    assert len(committed) == 13 + 12 + 1 + 12, len(committed)  # bodies, joints, the free pelvis's, actuators
+    differ = [k for k in committed if committed[k] != generated[k]]
+    assert not differ, differ
+
+
+ROBOT = """
+robot:
+  pelvis: {mass_kg: 0.3, com_m: [0.04, -0.02, 0.03], inertia_box_m: [0.1, 0.04, 0.03]}
+  thigh: {length_m: 0.12, com_m: [0.0, -0.01, 0.1]}
+  shank: {length_m: 0.11}
+  joint_limits_deg: {knee: [-2.0, 110.0]}
+foot: {ankle_height_m: 0.02, sole_thickness_m: 0.004}
+motor: {torque_limit_Nm: 1.5}
+"""
+
+
+def test_the_plant_follows_the_configs_robot(config):
+    """Another robot's numbers reach the plant every command builds; the check the hand-edited
+    URDF goes through passes on it."""
+    from biped_drake.model.plant import check_urdf_matches_config
+
+    c = config_from_yaml(ROBOT)
+    h = make_biped_plant(c, dim="3d")
+    plant, model = h.plant, h.model
+    check_urdf_matches_config(plant, model, c)
+    pelvis = plant.GetBodyByName("pelvis", model)
+    assert pelvis.default_mass() == 0.3
+    np.testing.assert_allclose(pelvis.default_com(), [0.04 - 0.045, -0.02, 0.03], atol=1e-12)
+    M = pelvis.default_spatial_inertia()
+    inertia = M.Shift(M.get_com()).CalcRotationalInertia().get_moments()  # about the COM
+    np.testing.assert_allclose(inertia, 0.3 / 12 * np.array([0.04**2 + 0.03**2, 0.1**2 + 0.03**2, 0.1**2 + 0.04**2]))
+    knee = plant.GetJointByName("left_knee", model)
+    assert knee.frame_on_parent().GetFixedPoseInBodyFrame().translation()[2] == pytest.approx(-0.12, abs=1e-12)
+    np.testing.assert_allclose(
+        [knee.position_lower_limits()[0], knee.position_upper_limits()[0]], np.radians([-2, 110]), atol=1e-6
+    )
+    np.testing.assert_allclose(h.effort_limits(), 1.5)
+    foot = plant.GetBodyByName("left_foot", model)
+    np.testing.assert_allclose(foot.default_com(), [0, 0, -0.018], atol=1e-12)
+    total = plant.CalcTotalMass(plant.CreateDefaultContext())
+    assert total == pytest.approx(0.3 + 2 * (0.24 + 0.25 + 3 * 0.002 + 0.01), abs=1e-12)
+
+
+def test_a_hand_edited_urdf_is_checked_against_the_config(tmp_path, config):
+    """robot.urdf names a URDF file: it is the plant's, if it agrees with the config's Table I."""
+    same = config_from_yaml("robot: {urdf: package://biped_drake/semi_active_biped.urdf}")
+    h = make_biped_plant(same, dim="3d")
+    assert _numbers(h.plant, h.model) == _numbers(*_generated_3d(config))
+    heavier = config_from_yaml("robot: {urdf: package://biped_drake/semi_active_biped.urdf, pelvis: {mass_kg: 0.25}}")
+    with pytest.raises(ModelError, match=r"^robot.urdf = .*disagree on the mass of pelvis"):
+        make_biped_plant(heavier)
+    edited = tmp_path / "heavy.urdf"
+    edited.write_text(urdf_text(config).replace('<mass value="0.19"/>', '<mass value="0.25"/>'))
+    (tmp_path / "heavy.yaml").write_text("robot:\n  urdf: heavy.urdf\n  pelvis: {mass_kg: 0.25}\n")
+    from biped_drake.config import load_config
+
+    c = load_config(tmp_path / "heavy.yaml")
+    assert c.robot.urdf == str(edited.resolve()), "a relative robot.urdf is the config file's neighbour"
+    assert make_biped_plant(c).plant.GetBodyByName("pelvis").default_mass() == 0.25
+
+
+def _generated_3d(config):
+    h = make_biped_plant(config, dim="3d")
+    return h.plant, h.model

@@ -1,7 +1,9 @@
 <?xml version="1.0"?>
 <!--
   semi_active_biped.urdf: the 12-DOF biped of "Optimal Design and Implementation of an
-  Energy-Efficient, Semi-Active Biped", Table I (cited in docs/paper.md).
+  Energy-Efficient, Semi-Active Biped", made by `biped-drake urdf` from a config
+  (biped_drake/model/urdf.py). Each number is the config field named beside it; the fields'
+  units and sources: docs/config.md. urdf/semi_active_biped.urdf is configs/paper.yaml's.
 
   Frames: x lateral (to the robot's right), y forward, z up (the paper's Fig. 3).
   Zero configuration: legs straight and vertical, feet flat, pelvis level.
@@ -9,19 +11,17 @@
   from the link's LOWER joint (z along the link, up), so the COM offsets below are
   Table I's r_c re-expressed from the upper joint: z_here = r_cz - l_i.
 
-  Joint sign convention (documented in biped_drake/model.py, used everywhere):
+  Joint sign convention (documented in biped_drake/model/plant.py, used everywhere):
     hip_pitch   axis +x : positive = flexion (thigh swings forward)
     knee        axis -x : positive = flexion (shank swings backward)
     ankle_pitch axis +x : positive = dorsiflexion (shank leans forward over a flat foot)
     hip_roll, ankle_roll axis +y; hip_yaw axis +z.
   Springs, the floating base or sagittal constraint, and contact parameters are added by
-  biped_drake.model.AddBipedMultibody from the config: this file carries only what is fixed.
-  Joint damping: the damping="0.488" below (section V's identified value) is replaced by
-  AddBipedMultibody with the config's mechanical damping, and the motors' back-EMF damping is
-  added while their drivers are on (configs/paper.yaml, docs/paper.md).
-  Effort limit 1.47 N*m and velocity limit 23 rad/s: the stall torque (15 kg*cm) and no-load
-  speed (220 rpm) of a Pololu 4845 gearmotor (47:1 HP 12V), the earlier default motor; the
-  default AX-12A stalls at 1.5 N*m. Assumption: the paper does not name its motors.
+  biped_drake.model.AddBipedMultibody from the config.
+  Joint limits: robot.joint_limits_deg. Effort and velocity limits: motor.torque_limit_Nm,
+  motor.speed_limit_rad_per_s. Joint damping: robot.urdf_damping_Nms_per_rad, which
+  AddBipedMultibody replaces with the config's mechanical damping, adding the motors'
+  back-EMF damping while their drivers are on.
 -->
 <robot name="semi_active_biped">
   <material name="pelvis_blue"><color rgba="0.20 0.35 0.70 1"/></material>
@@ -31,11 +31,11 @@
   <material name="foot_dark"><color rgba="0.15 0.15 0.15 1"/></material>
 
   <link name="pelvis">
-    <!-- frame: midpoint of the two hip joints, which are 0.09 m apart (Table I l_3). -->
+    <!-- frame: midpoint of the two hip joints, robot.pelvis.length_m = 0.09 m apart. -->
     <inertial>
-      <!-- mass: 0.19 kg, Table I m_3 -->
-      <!-- origin (COM): Table I r_c,3 = (0.045, -0.01, 0.025) m from the left hip joint; the left hip is at x = -0.045, so x = 0 here -->
-      <!-- inertia: assumption: uniform box 0.09 x 0.03 x 0.03 m -->
+      <!-- mass: robot.pelvis.mass_kg -->
+      <!-- origin (COM): robot.pelvis.com_m from the left hip joint, at x = -length_m / 2: x = com_m[0] - length_m / 2 -->
+      <!-- inertia: a uniform box robot.pelvis.inertia_box_m -->
       <origin xyz="0 -0.01 0.025" rpy="0 0 0"/>
       <mass value="0.19"/>
       <inertia ixx="2.850000e-05" ixy="0" ixz="0" iyy="1.425000e-04" iyz="0" izz="1.425000e-04"/>
@@ -50,17 +50,17 @@
   <!-- ================= left leg ================= -->
   <link name="left_hip_yaw_link">
     <inertial>
-      <!-- mass: assumption: 2 g near-massless intermediate link (the paper lumps it into the links of Table I); keeps the mass matrix well conditioned -->
-      <!-- origin (COM): assumption: at the joint axis -->
-      <!-- inertia: assumption: 1 cm cube of that mass -->
+      <!-- mass: robot.small_link_mass_kg, a near-massless intermediate link (the paper lumps it into the links of Table I); keeps the mass matrix well conditioned -->
+      <!-- origin (COM): at the joint axis -->
+      <!-- inertia: a uniform cube of side robot.small_link_size_m -->
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.002"/>
       <inertia ixx="3.333333e-08" ixy="0" ixz="0" iyy="3.333333e-08" iyz="0" izz="3.333333e-08"/>
     </inertial>
   </link>
   <joint name="left_hip_yaw" type="revolute">
-    <!-- origin: hip at x = -0.045 m: half of Table I l_3 = 0.09 m -->
-    <!-- limits: assumption: +-45 deg; effort, velocity: see header -->
+    <!-- origin: hip at x = -robot.pelvis.length_m / 2 -->
+    <!-- limits: robot.joint_limits_deg.hip_yaw; effort, velocity, damping: see header -->
     <origin xyz="-0.045 0 0" rpy="0 0 0"/>
     <parent link="pelvis"/>
     <child link="left_hip_yaw_link"/>
@@ -80,17 +80,17 @@
   </transmission>
   <link name="left_hip_roll_link">
     <inertial>
-      <!-- mass: assumption: 2 g near-massless intermediate link (the paper lumps it into the links of Table I); keeps the mass matrix well conditioned -->
-      <!-- origin (COM): assumption: at the joint axis -->
-      <!-- inertia: assumption: 1 cm cube of that mass -->
+      <!-- mass: robot.small_link_mass_kg, a near-massless intermediate link (the paper lumps it into the links of Table I); keeps the mass matrix well conditioned -->
+      <!-- origin (COM): at the joint axis -->
+      <!-- inertia: a uniform cube of side robot.small_link_size_m -->
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.002"/>
       <inertia ixx="3.333333e-08" ixy="0" ixz="0" iyy="3.333333e-08" iyz="0" izz="3.333333e-08"/>
     </inertial>
   </link>
   <joint name="left_hip_roll" type="revolute">
-    <!-- origin: assumption: hip yaw, roll and pitch axes intersect (Fig. 1 schematic) -->
-    <!-- limits: assumption: +-45 deg; effort, velocity: see header -->
+    <!-- origin: hip yaw, roll and pitch axes intersect (Fig. 1 schematic) -->
+    <!-- limits: robot.joint_limits_deg.hip_roll; effort, velocity, damping: see header -->
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="left_hip_yaw_link"/>
     <child link="left_hip_roll_link"/>
@@ -110,9 +110,9 @@
   </transmission>
   <link name="left_thigh">
     <inertial>
-      <!-- mass: 0.24 kg, Table I m_2 -->
-      <!-- origin (COM): Table I r_c,2 = (0, -0.01, 0.085) m from the knee; the knee is 0.1 m below (l_2), so z = 0.085 - 0.1 -->
-      <!-- inertia: assumption: uniform box 0.03 x 0.03 x 0.06 m -->
+      <!-- mass: robot.thigh.mass_kg -->
+      <!-- origin (COM): robot.thigh.com_m from the knee, which is robot.thigh.length_m below: z = com_m[2] - length_m -->
+      <!-- inertia: a uniform box robot.thigh.inertia_box_m -->
       <origin xyz="0 -0.01 -0.015" rpy="0 0 0"/>
       <mass value="0.24"/>
       <inertia ixx="9.000000e-05" ixy="0" ixz="0" iyy="9.000000e-05" iyz="0" izz="3.600000e-05"/>
@@ -129,8 +129,8 @@
     </visual>
   </link>
   <joint name="left_hip_pitch" type="revolute">
-    <!-- origin: assumption: hip axes intersect -->
-    <!-- limits: assumption: +-90 deg; effort, velocity: see header -->
+    <!-- origin: hip axes intersect -->
+    <!-- limits: robot.joint_limits_deg.hip_pitch; effort, velocity, damping: see header -->
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="left_hip_roll_link"/>
     <child link="left_thigh"/>
@@ -150,9 +150,9 @@
   </transmission>
   <link name="left_shank">
     <inertial>
-      <!-- mass: 0.25 kg, Table I m_1 -->
-      <!-- origin (COM): Table I r_c,1 = (0, -0.01, 0.01) m from the ankle; the ankle is 0.1 m below (l_1), so z = 0.01 - 0.1 -->
-      <!-- inertia: assumption: uniform box 0.03 x 0.03 x 0.06 m -->
+      <!-- mass: robot.shank.mass_kg -->
+      <!-- origin (COM): robot.shank.com_m from the ankle, which is robot.shank.length_m below: z = com_m[2] - length_m -->
+      <!-- inertia: a uniform box robot.shank.inertia_box_m -->
       <origin xyz="0 -0.01 -0.09" rpy="0 0 0"/>
       <mass value="0.25"/>
       <inertia ixx="9.375000e-05" ixy="0" ixz="0" iyy="9.375000e-05" iyz="0" izz="3.750000e-05"/>
@@ -169,8 +169,8 @@
     </visual>
   </link>
   <joint name="left_knee" type="revolute">
-    <!-- origin: 0.1 m below the hip: Table I l_2 (thigh length) -->
-    <!-- limits: assumption: -5..120 deg (a knee does not hyperextend far); effort, velocity: see header -->
+    <!-- origin: robot.thigh.length_m below the hip -->
+    <!-- limits: robot.joint_limits_deg.knee; effort, velocity, damping: see header -->
     <origin xyz="0 0 -0.1" rpy="0 0 0"/>
     <parent link="left_thigh"/>
     <child link="left_shank"/>
@@ -190,17 +190,17 @@
   </transmission>
   <link name="left_ankle_link">
     <inertial>
-      <!-- mass: assumption: 2 g near-massless intermediate link (the paper lumps it into the links of Table I); keeps the mass matrix well conditioned -->
-      <!-- origin (COM): assumption: at the joint axis -->
-      <!-- inertia: assumption: 1 cm cube of that mass -->
+      <!-- mass: robot.small_link_mass_kg, a near-massless intermediate link (the paper lumps it into the links of Table I); keeps the mass matrix well conditioned -->
+      <!-- origin (COM): at the joint axis -->
+      <!-- inertia: a uniform cube of side robot.small_link_size_m -->
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.002"/>
       <inertia ixx="3.333333e-08" ixy="0" ixz="0" iyy="3.333333e-08" iyz="0" izz="3.333333e-08"/>
     </inertial>
   </link>
   <joint name="left_ankle_pitch" type="revolute">
-    <!-- origin: 0.1 m below the knee: Table I l_1 (shank length) -->
-    <!-- limits: assumption: +-60 deg; effort, velocity: see header -->
+    <!-- origin: robot.shank.length_m below the knee -->
+    <!-- limits: robot.joint_limits_deg.ankle_pitch; effort, velocity, damping: see header -->
     <origin xyz="0 0 -0.1" rpy="0 0 0"/>
     <parent link="left_shank"/>
     <child link="left_ankle_link"/>
@@ -219,13 +219,12 @@
     </actuator>
   </transmission>
   <link name="left_foot">
-    <!-- frame: the ankle joints' common point; the sole is 0.015 m below it
-         (assumption: ankle height; the paper neglects the foot's size and weight). Foot
-         0.07 m long (y) x 0.07 m wide (x): assumption, the config default foot.size. -->
+    <!-- frame: the ankle joints' common point; the sole is foot.ankle_height_m below it.
+         Sole foot.length_m (y) x foot.width_m (x). -->
     <inertial>
-      <!-- mass: assumption: 10 g (the paper neglects the foot's weight) -->
-      <!-- origin (COM): assumption: sole plate centre -->
-      <!-- inertia: assumption: uniform plate -->
+      <!-- mass: robot.foot_mass_kg -->
+      <!-- origin (COM): the sole plate's centre, foot.sole_thickness_m thick -->
+      <!-- inertia: the uniform sole plate -->
       <origin xyz="0 0 -0.0125" rpy="0 0 0"/>
       <mass value="0.01"/>
       <inertia ixx="4.104167e-06" ixy="0" ixz="0" iyy="4.104167e-06" iyz="0" izz="8.166667e-06"/>
@@ -241,29 +240,29 @@
       <material name="joint_grey"/>
     </visual>
     <collision name="left_foot_corner_0">
-      <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
+      <!-- sole corner sphere of radius foot.contact_sphere_radius_m (4 point contacts per foot) -->
       <origin xyz="-0.035 -0.035 -0.013" rpy="0 0 0"/>
       <geometry><sphere radius="0.002"/></geometry>
     </collision>
     <collision name="left_foot_corner_1">
-      <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
+      <!-- sole corner sphere of radius foot.contact_sphere_radius_m (4 point contacts per foot) -->
       <origin xyz="0.035 -0.035 -0.013" rpy="0 0 0"/>
       <geometry><sphere radius="0.002"/></geometry>
     </collision>
     <collision name="left_foot_corner_2">
-      <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
+      <!-- sole corner sphere of radius foot.contact_sphere_radius_m (4 point contacts per foot) -->
       <origin xyz="-0.035 0.035 -0.013" rpy="0 0 0"/>
       <geometry><sphere radius="0.002"/></geometry>
     </collision>
     <collision name="left_foot_corner_3">
-      <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
+      <!-- sole corner sphere of radius foot.contact_sphere_radius_m (4 point contacts per foot) -->
       <origin xyz="0.035 0.035 -0.013" rpy="0 0 0"/>
       <geometry><sphere radius="0.002"/></geometry>
     </collision>
   </link>
   <joint name="left_ankle_roll" type="revolute">
-    <!-- origin: assumption: ankle pitch and roll axes intersect -->
-    <!-- limits: assumption: +-45 deg; effort, velocity: see header -->
+    <!-- origin: ankle pitch and roll axes intersect -->
+    <!-- limits: robot.joint_limits_deg.ankle_roll; effort, velocity, damping: see header -->
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="left_ankle_link"/>
     <child link="left_foot"/>
@@ -284,17 +283,17 @@
   <!-- ================= right leg ================= -->
   <link name="right_hip_yaw_link">
     <inertial>
-      <!-- mass: assumption: 2 g near-massless intermediate link (the paper lumps it into the links of Table I); keeps the mass matrix well conditioned -->
-      <!-- origin (COM): assumption: at the joint axis -->
-      <!-- inertia: assumption: 1 cm cube of that mass -->
+      <!-- mass: robot.small_link_mass_kg, a near-massless intermediate link (the paper lumps it into the links of Table I); keeps the mass matrix well conditioned -->
+      <!-- origin (COM): at the joint axis -->
+      <!-- inertia: a uniform cube of side robot.small_link_size_m -->
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.002"/>
       <inertia ixx="3.333333e-08" ixy="0" ixz="0" iyy="3.333333e-08" iyz="0" izz="3.333333e-08"/>
     </inertial>
   </link>
   <joint name="right_hip_yaw" type="revolute">
-    <!-- origin: hip at x = +0.045 m: half of Table I l_3 = 0.09 m -->
-    <!-- limits: assumption: +-45 deg; effort, velocity: see header -->
+    <!-- origin: hip at x = +robot.pelvis.length_m / 2 -->
+    <!-- limits: robot.joint_limits_deg.hip_yaw; effort, velocity, damping: see header -->
     <origin xyz="0.045 0 0" rpy="0 0 0"/>
     <parent link="pelvis"/>
     <child link="right_hip_yaw_link"/>
@@ -314,17 +313,17 @@
   </transmission>
   <link name="right_hip_roll_link">
     <inertial>
-      <!-- mass: assumption: 2 g near-massless intermediate link (the paper lumps it into the links of Table I); keeps the mass matrix well conditioned -->
-      <!-- origin (COM): assumption: at the joint axis -->
-      <!-- inertia: assumption: 1 cm cube of that mass -->
+      <!-- mass: robot.small_link_mass_kg, a near-massless intermediate link (the paper lumps it into the links of Table I); keeps the mass matrix well conditioned -->
+      <!-- origin (COM): at the joint axis -->
+      <!-- inertia: a uniform cube of side robot.small_link_size_m -->
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.002"/>
       <inertia ixx="3.333333e-08" ixy="0" ixz="0" iyy="3.333333e-08" iyz="0" izz="3.333333e-08"/>
     </inertial>
   </link>
   <joint name="right_hip_roll" type="revolute">
-    <!-- origin: assumption: hip yaw, roll and pitch axes intersect (Fig. 1 schematic) -->
-    <!-- limits: assumption: +-45 deg; effort, velocity: see header -->
+    <!-- origin: hip yaw, roll and pitch axes intersect (Fig. 1 schematic) -->
+    <!-- limits: robot.joint_limits_deg.hip_roll; effort, velocity, damping: see header -->
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="right_hip_yaw_link"/>
     <child link="right_hip_roll_link"/>
@@ -344,9 +343,9 @@
   </transmission>
   <link name="right_thigh">
     <inertial>
-      <!-- mass: 0.24 kg, Table I m_2 -->
-      <!-- origin (COM): Table I r_c,2 = (0, -0.01, 0.085) m from the knee; the knee is 0.1 m below (l_2), so z = 0.085 - 0.1 -->
-      <!-- inertia: assumption: uniform box 0.03 x 0.03 x 0.06 m -->
+      <!-- mass: robot.thigh.mass_kg -->
+      <!-- origin (COM): robot.thigh.com_m from the knee, which is robot.thigh.length_m below: z = com_m[2] - length_m -->
+      <!-- inertia: a uniform box robot.thigh.inertia_box_m -->
       <origin xyz="0 -0.01 -0.015" rpy="0 0 0"/>
       <mass value="0.24"/>
       <inertia ixx="9.000000e-05" ixy="0" ixz="0" iyy="9.000000e-05" iyz="0" izz="3.600000e-05"/>
@@ -363,8 +362,8 @@
     </visual>
   </link>
   <joint name="right_hip_pitch" type="revolute">
-    <!-- origin: assumption: hip axes intersect -->
-    <!-- limits: assumption: +-90 deg; effort, velocity: see header -->
+    <!-- origin: hip axes intersect -->
+    <!-- limits: robot.joint_limits_deg.hip_pitch; effort, velocity, damping: see header -->
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="right_hip_roll_link"/>
     <child link="right_thigh"/>
@@ -384,9 +383,9 @@
   </transmission>
   <link name="right_shank">
     <inertial>
-      <!-- mass: 0.25 kg, Table I m_1 -->
-      <!-- origin (COM): Table I r_c,1 = (0, -0.01, 0.01) m from the ankle; the ankle is 0.1 m below (l_1), so z = 0.01 - 0.1 -->
-      <!-- inertia: assumption: uniform box 0.03 x 0.03 x 0.06 m -->
+      <!-- mass: robot.shank.mass_kg -->
+      <!-- origin (COM): robot.shank.com_m from the ankle, which is robot.shank.length_m below: z = com_m[2] - length_m -->
+      <!-- inertia: a uniform box robot.shank.inertia_box_m -->
       <origin xyz="0 -0.01 -0.09" rpy="0 0 0"/>
       <mass value="0.25"/>
       <inertia ixx="9.375000e-05" ixy="0" ixz="0" iyy="9.375000e-05" iyz="0" izz="3.750000e-05"/>
@@ -403,8 +402,8 @@
     </visual>
   </link>
   <joint name="right_knee" type="revolute">
-    <!-- origin: 0.1 m below the hip: Table I l_2 (thigh length) -->
-    <!-- limits: assumption: -5..120 deg (a knee does not hyperextend far); effort, velocity: see header -->
+    <!-- origin: robot.thigh.length_m below the hip -->
+    <!-- limits: robot.joint_limits_deg.knee; effort, velocity, damping: see header -->
     <origin xyz="0 0 -0.1" rpy="0 0 0"/>
     <parent link="right_thigh"/>
     <child link="right_shank"/>
@@ -424,17 +423,17 @@
   </transmission>
   <link name="right_ankle_link">
     <inertial>
-      <!-- mass: assumption: 2 g near-massless intermediate link (the paper lumps it into the links of Table I); keeps the mass matrix well conditioned -->
-      <!-- origin (COM): assumption: at the joint axis -->
-      <!-- inertia: assumption: 1 cm cube of that mass -->
+      <!-- mass: robot.small_link_mass_kg, a near-massless intermediate link (the paper lumps it into the links of Table I); keeps the mass matrix well conditioned -->
+      <!-- origin (COM): at the joint axis -->
+      <!-- inertia: a uniform cube of side robot.small_link_size_m -->
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.002"/>
       <inertia ixx="3.333333e-08" ixy="0" ixz="0" iyy="3.333333e-08" iyz="0" izz="3.333333e-08"/>
     </inertial>
   </link>
   <joint name="right_ankle_pitch" type="revolute">
-    <!-- origin: 0.1 m below the knee: Table I l_1 (shank length) -->
-    <!-- limits: assumption: +-60 deg; effort, velocity: see header -->
+    <!-- origin: robot.shank.length_m below the knee -->
+    <!-- limits: robot.joint_limits_deg.ankle_pitch; effort, velocity, damping: see header -->
     <origin xyz="0 0 -0.1" rpy="0 0 0"/>
     <parent link="right_shank"/>
     <child link="right_ankle_link"/>
@@ -453,13 +452,12 @@
     </actuator>
   </transmission>
   <link name="right_foot">
-    <!-- frame: the ankle joints' common point; the sole is 0.015 m below it
-         (assumption: ankle height; the paper neglects the foot's size and weight). Foot
-         0.07 m long (y) x 0.07 m wide (x): assumption, the config default foot.size. -->
+    <!-- frame: the ankle joints' common point; the sole is foot.ankle_height_m below it.
+         Sole foot.length_m (y) x foot.width_m (x). -->
     <inertial>
-      <!-- mass: assumption: 10 g (the paper neglects the foot's weight) -->
-      <!-- origin (COM): assumption: sole plate centre -->
-      <!-- inertia: assumption: uniform plate -->
+      <!-- mass: robot.foot_mass_kg -->
+      <!-- origin (COM): the sole plate's centre, foot.sole_thickness_m thick -->
+      <!-- inertia: the uniform sole plate -->
       <origin xyz="0 0 -0.0125" rpy="0 0 0"/>
       <mass value="0.01"/>
       <inertia ixx="4.104167e-06" ixy="0" ixz="0" iyy="4.104167e-06" iyz="0" izz="8.166667e-06"/>
@@ -475,29 +473,29 @@
       <material name="joint_grey"/>
     </visual>
     <collision name="right_foot_corner_0">
-      <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
+      <!-- sole corner sphere of radius foot.contact_sphere_radius_m (4 point contacts per foot) -->
       <origin xyz="-0.035 -0.035 -0.013" rpy="0 0 0"/>
       <geometry><sphere radius="0.002"/></geometry>
     </collision>
     <collision name="right_foot_corner_1">
-      <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
+      <!-- sole corner sphere of radius foot.contact_sphere_radius_m (4 point contacts per foot) -->
       <origin xyz="0.035 -0.035 -0.013" rpy="0 0 0"/>
       <geometry><sphere radius="0.002"/></geometry>
     </collision>
     <collision name="right_foot_corner_2">
-      <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
+      <!-- sole corner sphere of radius foot.contact_sphere_radius_m (4 point contacts per foot) -->
       <origin xyz="-0.035 0.035 -0.013" rpy="0 0 0"/>
       <geometry><sphere radius="0.002"/></geometry>
     </collision>
     <collision name="right_foot_corner_3">
-      <!-- sole corner sphere, radius 0.002 m: assumption (4 point contacts per foot) -->
+      <!-- sole corner sphere of radius foot.contact_sphere_radius_m (4 point contacts per foot) -->
       <origin xyz="0.035 0.035 -0.013" rpy="0 0 0"/>
       <geometry><sphere radius="0.002"/></geometry>
     </collision>
   </link>
   <joint name="right_ankle_roll" type="revolute">
-    <!-- origin: assumption: ankle pitch and roll axes intersect -->
-    <!-- limits: assumption: +-45 deg; effort, velocity: see header -->
+    <!-- origin: ankle pitch and roll axes intersect -->
+    <!-- limits: robot.joint_limits_deg.ankle_roll; effort, velocity, damping: see header -->
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="right_ankle_link"/>
     <child link="right_foot"/>

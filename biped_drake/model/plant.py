@@ -42,14 +42,15 @@ from pydrake.systems.framework import DiagramBuilder
 
 from biped_drake.config import LEG_JOINTS, LEGS, PITCH_JOINTS, BipedConfig
 from biped_drake.model.springs import rest_angle
+from biped_drake.model.urdf import urdf_text
 
 PACKAGE_NAME = "biped_drake"
 URDF_URL = "package://biped_drake/semi_active_biped.urdf"
 DIMS = ("3d", "sagittal", "fixed")
 SPRING_MODES = ("none", "linear", "composite")
 SAGITTAL_HELD_JOINTS = ("hip_yaw", "hip_roll", "ankle_roll")
-# The URDF's foot collision spheres are made for this foot; the builder re-registers the
-# contact geometry from config.foot, and tests check the URDF agrees with the default.
+# The builder re-registers the feet's contact geometry from config.foot (the URDF's collision
+# spheres are the same for the URDF made from the config; a hand-edited one's are replaced).
 _FOOT_CORNERS = ((-1, -1), (1, -1), (-1, 1), (1, 1))
 
 
@@ -70,6 +71,25 @@ def urdf_dir() -> Path:
     except ModuleNotFoundError:
         pass
     return Path(__file__).resolve().parent.parent / "urdf"
+
+
+def add_robot_model(plant: MultibodyPlant, config: BipedConfig) -> ModelInstanceIndex:
+    """The robot parsed into `plant`: from the URDF the config makes (`model.urdf.urdf_text`), or
+    from the hand-edited file `robot.urdf` names, which must agree with the config's Table I
+    (`check_urdf_matches_config`); ModelError naming robot.urdf if it cannot be read or disagrees."""
+    parser = make_parser(plant)
+    source = config.robot.urdf
+    if not source:
+        return parser.AddModelsFromString(urdf_text(config), "urdf")[0]
+    try:
+        if source.startswith("package://"):
+            model = parser.AddModels(url=source)[0]
+        else:
+            model = parser.AddModels(file_name=source)[0]
+        check_urdf_matches_config(plant, model, config)
+    except (RuntimeError, ModelError) as e:
+        raise ModelError(f"robot.urdf = {source!r}: {str(e).strip().splitlines()[0]}") from None
+    return model
 
 
 def make_parser(plant: MultibodyPlant) -> Parser:
@@ -256,8 +276,7 @@ def add_biped_to_plant(
     """Parse the URDF into an unfinalized `plant` and add base, damping, contact and springs."""
     if dim not in DIMS:
         raise ModelError(f"dim = {dim!r}: must be one of {', '.join(DIMS)}")
-    model = make_parser(plant).AddModels(url=URDF_URL)[0]
-    check_urdf_matches_config(plant, model, config)
+    model = add_robot_model(plant, config)
     for leg in LEGS:
         for j in LEG_JOINTS:
             plant.GetJointByName(joint_name(leg, j), model).set_default_damping(config.robot.joint_damping_Nms_per_rad)
