@@ -22,6 +22,7 @@ from biped_drake.commands import (
     _cmd_simulate,
     _cmd_stand,
     _cmd_sweep,
+    _cmd_urdf,
 )
 from biped_drake.design import METHODS
 
@@ -73,6 +74,18 @@ def build_parser() -> argparse.ArgumentParser:
     stand.add_argument("--meshcat", action="store_true", help="show the run in Meshcat (localhost)")
     stand.add_argument("--html", default=None, help="write a standalone Meshcat recording to this file")
     stand.set_defaults(run=_cmd_stand)
+
+    ur = sub.add_parser(
+        "urdf",
+        help="write the robot's URDF, made from the config",
+        description="Write the URDF the config makes (biped_drake/model/urdf.py: Table I's links, masses and "
+        "COMs, the links' inertia boxes, the joint limits, the motors' effort and velocity limits, the feet), "
+        "which every command's plant is parsed from, after Drake has parsed it into a plant; atomic. From "
+        "configs/paper.yaml it is urdf/semi_active_biped.urdf.",
+    )
+    ur.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
+    ur.add_argument("--out", required=True, help="the URDF file to write")
+    ur.set_defaults(run=_cmd_urdf)
 
     opt = sub.add_parser(
         "optimize",

@@ -314,6 +314,30 @@ def _cmd_stand(args) -> int:
     return 0
 
 
+def _cmd_urdf(args) -> int:
+    import dataclasses as dc
+
+    from biped_drake.io import write_atomic
+    from biped_drake.model.plant import make_biped_plant
+    from biped_drake.model.urdf import urdf_text
+
+    config = _load(args.config)
+    out = Path(args.out)
+    if out.is_dir():
+        raise CliError(f"--out {out}: a folder; expected the URDF file's path")
+    _writable_folder(out.parent if out.exists() else out)
+    made = dc.replace(config, robot=dc.replace(config.robot, urdf=""))  # the numbers', not robot.urdf's file
+    handles = make_biped_plant(made, dim="3d")  # Drake parses it (a ModelError if it cannot)
+    plant = handles.plant
+    mass = plant.CalcTotalMass(plant.CreateDefaultContext())
+    try:
+        write_atomic(out, urdf_text(made))
+    except OSError as e:
+        raise CliError(f"--out {out}: cannot write there ({e.strerror})") from None
+    print(f"wrote {out}: {plant.num_bodies() - 1} links, {plant.num_actuators()} motors, total mass {mass:.4g} kg")
+    return 0
+
+
 def _cmd_optimize(args) -> int:
     if args.starts < 1:
         raise CliError(f"--starts = {args.starts}: must be >= 1")

@@ -82,6 +82,7 @@ def _cases(files):
             ["simulate", "--config", cfg, "--gait", good],
             ["frontal", "--config", cfg, "--gait", good, "--out", out],
             ["stand", "--config", cfg],
+            ["urdf", "--config", cfg, "--out", f"{out}/robot.urdf"],
         ]
     cases += [["energy", "--readings", str(d / "unknown_field.yaml"), "--out", out]]
     cases += [["optimize", "--config", str(d / "missing.yaml"), "--out", out]]
@@ -123,6 +124,8 @@ def _cases(files):
         ["stand", "--out", unwritable],
         ["energy", "--out", unwritable],
         ["robustness", "--gait", good, "--out", unwritable],
+        ["urdf", "--out", unwritable],
+        ["urdf", "--out", str(d)],
     ]
     return cases, out
 
