@@ -75,3 +75,19 @@ def test_unreachable_step_names_the_posture(config):
     c.timing.step_length_m = 0.5
     with pytest.raises(PostureError, match=r"^posture 1 .*unreachable.*step_length_m = 0.5"):
         solve_postures(c)
+
+
+@pytest.mark.parametrize(
+    "text, field",
+    [
+        ("robot: {joint_limits_deg: {ankle_pitch: [-5.0, 5.0]}}", "robot.joint_limits_deg.ankle_pitch"),
+        ("timing: {step_length_m: 0.5}", "foot.length_m"),
+    ],
+)
+def test_a_robot_that_cannot_stand_names_the_field(text, field):
+    """A joint limit the posture needs beyond, or a sole too short to hold the COM over it."""
+    from biped_drake.config import config_from_yaml
+
+    with pytest.raises(PostureError) as info:
+        solve_postures(config_from_yaml(text))
+    assert field in str(info.value) and "\n" not in str(info.value), str(info.value)

@@ -141,8 +141,31 @@ _POSTURES_CACHE: dict = {}  # config hash -> Postures (IK is deterministic)
 
 def _solve_one(handles, config: BipedConfig, *, index: int, passive_foot_y: float, target: dict[str, float]) -> Posture:
     plant = handles.plant
+    result, q = _ik(handles, config, passive_foot_y, target)
+    if not result.is_success():
+        what = f"posture {index} (both feet flat, {abs(passive_foot_y):.3f} m apart, COM over the left foot)"
+        raise PostureError(
+            f"{what}: unreachable ({result.get_solver_id().name()}: {result.get_solution_result().name}); "
+            + _why_unreachable(handles, config, passive_foot_y, target)
+        )
+    qs = result.GetSolution(q)
+    base = plant.GetJointByName("pelvis_sagittal").position_start()
+    joints = {f"{leg}_{j}": 0.0 for leg in LEGS for j in LEG_JOINTS}
+    for name in handles.joint_names:
+        joints[name] = float(qs[plant.GetJointByName(name, handles.model).position_start()])
+    return Posture(float(qs[base]), float(qs[base + 1]), float(qs[base + 2]), joints)
+
+
+HIP_HEIGHT_GUESS = 0.825  # 1, the IK's first hip height above the ankles, x the legs' length (knees bent); a start only
+
+
+def _ik(handles, config: BipedConfig, passive_foot_y: float, target: dict[str, float], *, com="inside", limits=True):
+    """The posture program, solved: both feet flat at their places, knees bent, the COM inside the
+    active sole (com "inside"; "nearest": unbounded, its distance from the active ankle the cost in
+    place of Table II's), within the joint limits unless `limits` is False. (result, q)."""
+    plant = handles.plant
     foot = config.foot
-    ik = InverseKinematics(plant, with_joint_limits=True)
+    ik = InverseKinematics(plant, with_joint_limits=limits)
     q = ik.q()
     prog = ik.get_mutable_prog()
     world = plant.world_frame()
@@ -162,7 +185,8 @@ def _solve_one(handles, config: BipedConfig, *, index: int, passive_foot_y: floa
         prog.AddBoundingBoxConstraint(math.radians(config.postures.min_knee_flexion_deg), inf, q[knee])
     half = foot.length_m / 2 - config.postures.com_margin_m
     com_y = _com_y_function(plant)
-    prog.AddConstraint(com_y, [-half], [half], q)
+    if com == "inside":
+        prog.AddConstraint(com_y, [-half], [half], q)
     guess = np.zeros(plant.num_positions())
     target_idx = []
     for j, value in target.items():
@@ -173,24 +197,50 @@ def _solve_one(handles, config: BipedConfig, *, index: int, passive_foot_y: floa
         i = plant.GetJointByName(f"{passive}_{j}", handles.model).position_start()
         guess[i] = value
     base = plant.GetJointByName("pelvis_sagittal").position_start()
-    guess[base + 1] = 0.18
-    for i, value in target_idx:
-        prog.AddQuadraticErrorCost(np.eye(1), [value], q[[i]])
-    result = Solve(prog, guess)
-    what = f"posture {index} (both feet flat, {abs(passive_foot_y):.3f} m apart, COM over the {active} foot)"
-    if not result.is_success():
-        leg_length = config.robot.thigh.length_m + config.robot.shank.length_m
-        raise PostureError(
-            f"{what}: unreachable ({result.get_solver_id().name()}: {result.get_solution_result().name}); "
-            f"legs of {leg_length:.3f} m with knees bent at least "
-            f"{config.postures.min_knee_flexion_deg} deg cannot span timing.step_length_m = "
-            f"{config.timing.step_length_m} m (ankles {abs(passive_foot_y):.3f} m apart) with the COM over the active foot"
-        )
-    qs = result.GetSolution(q)
-    joints = {f"{leg}_{j}": 0.0 for leg in LEGS for j in LEG_JOINTS}
-    for name in handles.joint_names:
-        joints[name] = float(qs[plant.GetJointByName(name, handles.model).position_start()])
-    return Posture(float(qs[base]), float(qs[base + 1]), float(qs[base + 2]), joints)
+    r = config.robot
+    guess[base + 1] = h + HIP_HEIGHT_GUESS * (r.thigh.length_m + r.shank.length_m)
+    if com == "nearest":
+        prog.AddCost(lambda x: com_y(x)[0] ** 2, q)
+    else:
+        for i, value in target_idx:
+            prog.AddQuadraticErrorCost(np.eye(1), [value], q[[i]])
+    return Solve(prog, guess), q
+
+
+def _why_unreachable(handles, config: BipedConfig, passive_foot_y: float, target) -> str:
+    """Which of the robot's numbers keeps a posture out of reach, named by its config field: the
+    COM the sole cannot hold, a joint limit, or legs that cannot span the step."""
+    plant = handles.plant
+    r, f, p = config.robot, config.foot, config.postures
+    legs = r.thigh.length_m + r.shank.length_m
+    nearest, q = _ik(handles, config, passive_foot_y, target, com="nearest")
+    if nearest.is_success():
+        y = float(_com_y_function(plant)(nearest.GetSolution(q))[0])
+        half = f.length_m / 2 - p.com_margin_m
+        if abs(y) > half:
+            return (
+                f"with the feet {abs(passive_foot_y):.3f} m apart (timing.step_length_m = {config.timing.step_length_m} m) "
+                f"on legs of {legs:.3f} m (robot.thigh.length_m + robot.shank.length_m), the robot's centre of mass "
+                f"(robot.*.mass_kg, com_m) comes no nearer than {1e3 * abs(y):.1f} mm to the left ankle, and the sole "
+                f"holds it within {1e3 * half:.1f} mm (foot.length_m = {f.length_m} m less postures.com_margin_m = "
+                f"{p.com_margin_m} m at each end)"
+            )
+    free, q = _ik(handles, config, passive_foot_y, target, limits=False)
+    if free.is_success():
+        qs = free.GetSolution(q)
+        for name in handles.joint_names:
+            joint = plant.GetJointByName(name, handles.model)
+            angle = math.degrees(qs[joint.position_start()])
+            lo, hi = getattr(r.joint_limits_deg, name.split("_", 1)[1])
+            if not lo - 1e-6 <= angle <= hi + 1e-6:
+                return (
+                    f"robot.joint_limits_deg.{name.split('_', 1)[1]} = [{lo}, {hi}] deg: {name} needs {angle:.1f} deg"
+                )
+    return (
+        f"legs of {legs:.3f} m (robot.thigh.length_m + robot.shank.length_m) with knees bent at least "
+        f"postures.min_knee_flexion_deg = {p.min_knee_flexion_deg} deg cannot span timing.step_length_m = "
+        f"{config.timing.step_length_m} m (ankles {abs(passive_foot_y):.3f} m apart) with the COM over the left foot"
+    )
 
 
 def _com_y_function(plant):
