@@ -95,7 +95,7 @@ def _cmd_robustness(args) -> int:
         if push.step >= args.steps:
             raise CliError(f"--push-step {push.step}: the walk has steps 0 to {args.steps - 1} (--steps {args.steps})")
     config = _load(args.config)
-    gait = _gait(args)
+    gait = _gait(args, config)
     gait3d = _gait3d(args, gait, config)
     out = _writable_folder(args.out)
     modes = ("semi-active", "powered") if args.mode == "both" else (args.mode,)
@@ -155,7 +155,7 @@ def _cmd_frontal(args) -> int:
     from biped_drake.gait import _plain
 
     config = _load(args.config)
-    gait = _load_gait(args.gait)
+    gait = _load_gait(args.gait, config)
     _writable_folder(args.out)
     sway = args.sway if args.sway is not None else SWAY_AMPLITUDE_M
     kw = dict(
@@ -443,19 +443,29 @@ def _cmd_optimize(args) -> int:
     return 0
 
 
-def _load_gait(path):
+def _load_gait(path, config=None):
+    """The Gait file `path`; with `config`, refused unless it was designed on the config's robot
+    (its URDF's hash; a Gait that predates the record is taken as it is)."""
     from biped_drake.gait import Gait, GaitFileError
+    from biped_drake.model.plant import robot_hash
 
     try:
-        return Gait.load(path)
+        gait = Gait.load(path)
     except GaitFileError as e:
         raise CliError(str(e)) from None
+    designed = gait.info.get("robot_hash")
+    if config is not None and designed is not None and designed != robot_hash(config):
+        raise CliError(
+            f"--gait {path}: designed on another robot than the config's (robot, foot or motor limits; URDF "
+            f"{designed} there, {robot_hash(config)} here): pass the --config it was optimized with"
+        )
+    return gait
 
 
-def _gait(args):
+def _gait(args, config=None):
     if args.steps < 1:
         raise CliError(f"--steps = {args.steps}: must be >= 1")
-    return _load_gait(args.gait)
+    return _load_gait(args.gait, config)
 
 
 def _headline(m) -> str:
@@ -473,7 +483,7 @@ def _cmd_simulate(args) -> int:
     from biped_drake.progress import simulated_time_bar
 
     config = _load(args.config)
-    gait = _gait(args)
+    gait = _gait(args, config)
     gait3d = _gait3d(args, gait, config)
     meshcat = _meshcat(args)
 
@@ -498,7 +508,7 @@ def _cmd_compare(args) -> int:
     from biped_drake.gait import _plain
 
     config = _load(args.config)
-    gait = _gait(args)
+    gait = _gait(args, config)
     _writable_folder(args.out)
     result = compare_modes(
         gait,

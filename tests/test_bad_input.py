@@ -1,6 +1,7 @@
 """Every command, given bad input, ends with one line and exit 2: no traceback, and nothing
-written. Bad input: malformed configs, garbage, truncated and foreign .npz files, out-of-range
-options, an unreachable sway, an output folder that cannot be written."""
+written. Bad input: malformed configs, a robot that cannot stand, garbage, truncated and foreign
+.npz files, a Gait of another robot, out-of-range options, an unreachable sway, an output folder
+that cannot be written."""
 
 import subprocess
 from pathlib import Path
@@ -28,6 +29,9 @@ def files(warm_gait, tmp_path_factory):
     np.savez(d / "foreign.npz", x=np.arange(3), y=np.eye(2))
     for name, text in CONFIGS.items():
         (d / f"{name.replace(' ', '_')}.yaml").write_text(f"base: {ROOT / 'configs' / 'paper.yaml'}\n" + text)
+    (d / "stiff_ankles.yaml").write_text(  # no posture 1 within these limits
+        f"base: {ROOT / 'configs' / 'paper.yaml'}\nrobot:\n  joint_limits_deg: {{ankle_pitch: [-5.0, 5.0]}}\n"
+    )
     blocker = d / "a_file"
     blocker.write_text("")
     return {"dir": d, "good": good, "unwritable": blocker / "out"}
@@ -85,6 +89,14 @@ def _cases(files):
             ["urdf", "--config", cfg, "--out", f"{out}/robot.urdf"],
         ]
     cases += [["energy", "--readings", str(d / "unknown_field.yaml"), "--out", out]]
+    stiff, heavy = str(d / "stiff_ankles.yaml"), str(ROOT / "configs" / "robots" / "heavy_pelvis.yaml")
+    cases += [["optimize", "--config", stiff, "--out", out], ["stand", "--config", stiff]]
+    cases += [  # a Gait of the default robot walked or made 3D on another
+        ["compare", "--config", heavy, "--gait", good, "--out", out],
+        ["simulate", "--config", heavy, "--gait", good],
+        ["frontal", "--config", heavy, "--gait", good, "--out", out],
+        ["robustness", "--config", heavy, "--gait", good, "--out", out],
+    ]
     cases += [["optimize", "--config", str(d / "missing.yaml"), "--out", out]]
     for bad in ("garbage.npz", "truncated.npz", "foreign.npz", "missing.npz"):
         g = str(d / bad)

@@ -22,6 +22,7 @@ from biped_drake.design.planar import PlanarBiped
 from biped_drake.design.shooting import StepShooting
 from biped_drake.model.arrays import trapezoid
 from biped_drake.model.dynamics import SagittalDynamics
+from biped_drake.model.plant import robot_hash
 from biped_drake.model.postures import solve_postures
 from biped_drake.model.spring_sizing import resolve_spring_set, with_appended_springs
 from biped_drake.model.springs import SpringSet
@@ -443,6 +444,7 @@ def solution_gait(sol: StepSolution, eng: Engine, *, evaluate: bool = True):
             "durations_s": list(st.durations),
             "parameters": [float(v) for v in sol.x],
             "mass_kg": float(eng.planar.mass),
+            "robot_hash": robot_hash(eng.config),
             "postures_vs_table_ii_deg": eng.postures.table_ii_difference_deg(),
         }
     )

@@ -17,6 +17,7 @@ Dimensions (`dim`):
 from __future__ import annotations
 
 import dataclasses as dc
+import hashlib
 from importlib import resources
 from pathlib import Path
 
@@ -90,6 +91,19 @@ def add_robot_model(plant: MultibodyPlant, config: BipedConfig) -> ModelInstance
     except (RuntimeError, ModelError) as e:
         raise ModelError(f"robot.urdf = {source!r}: {str(e).strip().splitlines()[0]}") from None
     return model
+
+
+def robot_hash(config: BipedConfig) -> str:
+    """Short SHA-256 of the robot's URDF text (the config's, or robot.urdf's file): which robot a
+    Gait was designed on."""
+    source = config.robot.urdf
+    if not source:
+        text = urdf_text(config)
+    elif source.startswith("package://"):
+        text = (urdf_dir() / source.split("/", 3)[3]).read_text()
+    else:
+        text = Path(source).read_text()
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def make_parser(plant: MultibodyPlant) -> Parser:
