@@ -315,25 +315,21 @@ def _cmd_stand(args) -> int:
 
 
 def _cmd_urdf(args) -> int:
-    import dataclasses as dc
-
     from biped_drake.io import write_atomic
-    from biped_drake.model.plant import make_biped_plant
-    from biped_drake.model.urdf import urdf_text
+    from biped_drake.model.plant import parsed_urdf
 
     config = _load(args.config)
     out = Path(args.out)
     if out.is_dir():
         raise CliError(f"--out {out}: a folder; expected the URDF file's path")
     _writable_folder(out.parent if out.exists() else out)
-    made = dc.replace(config, robot=dc.replace(config.robot, urdf=""))  # the numbers', not robot.urdf's file
-    handles = make_biped_plant(made, dim="3d")  # Drake parses it (a ModelError if it cannot)
-    plant = handles.plant
-    mass = plant.CalcTotalMass(plant.CreateDefaultContext())
+    text, handles = parsed_urdf(config)
     try:
-        write_atomic(out, urdf_text(made))
+        write_atomic(out, text)
     except OSError as e:
         raise CliError(f"--out {out}: cannot write there ({e.strerror})") from None
+    plant = handles.plant
+    mass = plant.CalcTotalMass(plant.CreateDefaultContext())
     print(f"wrote {out}: {plant.num_bodies() - 1} links, {plant.num_actuators()} motors, total mass {mass:.4g} kg")
     return 0
 
@@ -444,21 +440,15 @@ def _cmd_optimize(args) -> int:
 
 
 def _load_gait(path, config=None):
-    """The Gait file `path`; with `config`, refused unless it was designed on the config's robot
-    (its URDF's hash; a Gait that predates the record is taken as it is)."""
+    """The Gait file `path`; with `config`, refused unless designed on the config's robot."""
     from biped_drake.gait import Gait, GaitFileError
-    from biped_drake.model.plant import robot_hash
 
     try:
         gait = Gait.load(path)
+        if config is not None:
+            gait.check_robot(config, path)
     except GaitFileError as e:
         raise CliError(str(e)) from None
-    designed = gait.info.get("robot_hash")
-    if config is not None and designed is not None and designed != robot_hash(config):
-        raise CliError(
-            f"--gait {path}: designed on another robot than the config's (robot, foot or motor limits; URDF "
-            f"{designed} there, {robot_hash(config)} here): pass the --config it was optimized with"
-        )
     return gait
 
 

@@ -153,6 +153,18 @@ class Gait:
         yml = write_atomic(stem.with_suffix(".yaml"), yaml.safe_dump(_plain(summary), sort_keys=False))
         return npz, yml
 
+    def check_robot(self, config, source) -> None:
+        """GaitFileError unless this Gait was designed on the config's robot (`robot_hash`, its
+        URDF's; a Gait from before the record passes)."""
+        from biped_drake.model.plant import robot_hash
+
+        designed, here = self.info.get("robot_hash"), robot_hash(config)
+        if designed is not None and designed != here:
+            raise GaitFileError(
+                f"--gait {source}: designed on another robot than the config's (robot, foot or motor limits; URDF "
+                f"{designed} there, {here} here): pass the --config it was optimized with"
+            )
+
     @classmethod
     def load(cls, path: str | Path) -> "Gait":
         path, data = read_npz(path, SCHEMA, "gait")

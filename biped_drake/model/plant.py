@@ -93,6 +93,13 @@ def add_robot_model(plant: MultibodyPlant, config: BipedConfig) -> ModelInstance
     return model
 
 
+def parsed_urdf(config: BipedConfig) -> tuple[str, BipedHandles]:
+    """The URDF the config's numbers make (not robot.urdf's file) and the 3D plant Drake parses
+    from it (a ModelError if it cannot)."""
+    made = dc.replace(config, robot=dc.replace(config.robot, urdf=""))
+    return urdf_text(made), make_biped_plant(made, dim="3d")
+
+
 def robot_hash(config: BipedConfig) -> str:
     """Short SHA-256 of the robot's URDF text (the config's, or robot.urdf's file): which robot a
     Gait was designed on."""
