@@ -6,8 +6,8 @@ Optimizes the default step from the committed warm start at 8 points of a grid o
 BIPED_DRAKE_JAX_CACHE in a temporary folder unless --cache is given). Prints, per point, J, the
 evaluator's verdict, the wall time and how many step setups this process has traced so far
 (`design.exact.traces`): one for the whole grid. Link masses and lengths are numbers of the
-programs too (tests/test_exact_gradients.py varies them), but the config cannot change them while
-the URDF is fixed.
+programs too (tests/test_exact_gradients.py varies them; the config's robot sets them, and the URDF
+is made from it), so a robot of other masses and lengths compiles nothing more either.
 
   python benchmarks/compile_once.py [--cache DIR]
 """
