@@ -126,7 +126,9 @@ def test_bad_robustness_options_name_the_field(spec_path, options, names):
         load_spec(spec_path)
 
 
-@pytest.mark.parametrize("name, count", [("damping_timing", 9), ("spring_scale", 7), ("margins", 6)])
+@pytest.mark.parametrize(
+    "name, count", [("damping_timing", 9), ("spring_scale", 7), ("margins", 6), ("robot_scale", 4)]
+)
 def test_committed_studies_resolve(name, count):
     """Every point of the committed studies is a valid config (checked before any work)."""
     from pathlib import Path
@@ -154,3 +156,16 @@ def test_fixed_stiffness_holds_k_in_the_optimizer(config):
     assert np.array_equal(lo[st.layout.k], k) and np.array_equal(hi[st.layout.k], k), (lo[st.layout.k], k)
     lo_free, hi_free = bounds(Engine(config).shooting(eng.springs("linear"), (0.5, 0.5, 0.5), free_rest_angles=True))
     assert np.all(hi_free[st.layout.k] > lo_free[st.layout.k]), "K should be free by default"
+
+
+def test_robot_scale_corners_are_the_committed_robots():
+    """studies/robot_scale.yaml's grid runs through configs/paper.yaml and configs/robots/."""
+    from pathlib import Path
+
+    from biped_drake.config import dump_config, load_config
+
+    root = Path(__file__).resolve().parent.parent
+    pts = points(load_spec(root / "studies" / "robot_scale.yaml"))
+    robots = [None, "configs/robots/long_thighs.yaml", "configs/robots/heavy_pelvis.yaml"]
+    for p, robot in zip(pts, robots):
+        assert p.config_yaml == dump_config(load_config(root / robot if robot else None)), p.overrides
