@@ -20,10 +20,9 @@ from biped_drake.commands import (
     _cmd_optimize,
     _cmd_robustness,
     _cmd_simulate,
-    _cmd_stand,
     _cmd_sweep,
-    _cmd_urdf,
 )
+from biped_drake.commands_robot import _cmd_stand, _cmd_urdf
 from biped_drake.design import METHODS
 
 

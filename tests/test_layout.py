@@ -37,9 +37,14 @@ def _stage(module: str) -> str:
     if len(parts) == 1:
         return "package"
     head = parts[1]
-    return {"gait3d": "gait", "__main__": "cli", "commands": "cli", "config_doc": "config", "progress": "io"}.get(
-        head, head
-    )
+    return {
+        "gait3d": "gait",
+        "__main__": "cli",
+        "commands": "cli",
+        "commands_robot": "cli",
+        "config_doc": "config",
+        "progress": "io",
+    }.get(head, head)
 
 
 def _imports(path: Path, module: str) -> set[str]:
