@@ -17,6 +17,9 @@ def _cmd_stand(args) -> int:
     config = _load(args.config)
     if args.out:
         _writable_folder(args.out)
+    from biped_drake.model.postures import solve_postures
+
+    solve_postures(config)  # a robot that cannot stand is refused before the run starts (IK cached)
     meshcat = _meshcat(args)
     from biped_drake.progress import simulated_time_bar
 
