@@ -97,11 +97,13 @@ def test_semi_active_3d_walk(gait, walked_gait3d, config, steps):
 def test_lateral_com_path_keeps_the_zmp_between_the_feet(gait, config):
     """The QP's path: at rest at +-reach at t3 and t5, within +-reach, and its sideways ZMP
     (x - z/g x'') inside the load-share band at every DSP instant outside the hand-over window."""
-    from biped_drake.design.frontal import TRACK_M, lateral_com_path
+    from biped_drake.design.frontal import foot_track_m, lateral_com_path
 
     reach, z = 0.027, 0.15
     handover = config.controller.handover_fraction_of_cycle * gait.step_duration
-    times, xc, lo, hi = lateral_com_path(gait, reach, config.foot.width_m / 2, TRACK_M, z, handover_s=handover)
+    times, xc, lo, hi = lateral_com_path(
+        gait, reach, config.foot.width_m / 2, foot_track_m(config), z, handover_s=handover
+    )
     assert abs(xc[0] + reach) < 1e-6 and abs(xc[-1] - reach) < 1e-6, f"ends {xc[0]:.4f}, {xc[-1]:.4f}"
     assert np.max(np.abs(xc)) <= reach + 1e-6, "the path goes further out than in single support"
     idx = np.flatnonzero(gait.phase > 0)
@@ -296,7 +298,7 @@ def test_frontal_spring_design_recovers_a_known_spring_and_lowers_the_effort(gai
     """design_frontal_springs on hand-made torques, all motors on: a torque that a spring of 0.7
     N*m/rad would cancel exactly gives 0.7 for that joint kind (and the lower bound where the
     spring would push the wrong way); the rest angles are kept."""
-    from biped_drake.design.frontal import ROLL_YAW, design_frontal_springs
+    from biped_drake.design.frontal_springs import ROLL_YAW, design_frontal_springs
 
     names = list(gait3d.joint_names)
     q = gait3d.joints
@@ -323,7 +325,7 @@ def test_frontal_spring_rest_angles_carry_a_passive_swing_leg(gait, gait3d, conf
     stiffness kept; on the default 3D gait, the designed springs carry the swing leg, so the
     torque its roll and yaw joints still need is a small part of the peak (reported, not zero:
     the IK's swing is not its own passive motion, docs/results.md)."""
-    from biped_drake.design.frontal import ROLL_YAW, design_frontal_springs
+    from biped_drake.design.frontal_springs import ROLL_YAW, design_frontal_springs
     from biped_drake.design.frontal_wrench import evaluate_gait_3d
 
     names = list(gait3d.joint_names)
@@ -458,7 +460,7 @@ def test_optimize_frontal_springs_takes_the_least_effort_grid_point_that_passes(
     passes, the start's stiffness stands."""
     import dataclasses as dc
 
-    from biped_drake.design.frontal import optimize_frontal_springs
+    from biped_drake.design.frontal_springs import optimize_frontal_springs
     from biped_drake.model.springs import SpringSet
 
     start = SpringSet(

@@ -21,11 +21,16 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from biped_drake.config import LEGS, BipedConfig
+from biped_drake.design.frontal_springs import (
+    FRONTAL_SPRING_CHOICES,
+    MARGIN_TOLERANCE_M,
+    design_frontal_springs,
+    optimize_frontal_springs,
+)
 from biped_drake.design.frontal_wrench import FrontalError, _torques, evaluate_gait_3d
 from biped_drake.gait import ACTIVE_LEG, JOINT_ORDER, Gait
 from biped_drake.gait3d import MODES_3D, ROLL_YAW, Gait3D
 from biped_drake.model.plant import make_biped_plant
-from biped_drake.model.springs import SpringSet, rest_angle
 
 SWAY_AMPLITUDE_M = 0.04  # m, pelvis sideways over the stance foot (hip roll about 12 deg; Table II:
 # 22.5 deg); an assumption: at 5 cm the 0.5 s DSP2 cannot stop the sway in time, and the sideways
@@ -194,7 +199,9 @@ class _RollIK:
         )
 
 
-TRACK_M = 0.045  # m, each foot's track sideways of the midline (under its hip)
+def foot_track_m(config: BipedConfig) -> float:
+    """Each foot's track sideways of the midline, m: under its hip (half the hips' spacing)."""
+    return config.robot.pelvis.length_m / 2
 
 
 def _com(plant, context, q):
@@ -266,7 +273,12 @@ def build_gait_3d(
         com_z = float(np.mean([_com(ik.plant, ik.context, flat)[2] for flat in flats[::10]]))
         handover = config.controller.handover_fraction_of_cycle * gait.step_duration
         times, xc, _, _ = lateral_com_path(
-            gait, amplitude_m * reach[gait.phase > 0], config.foot.width_m / 2, TRACK_M, com_z, handover_s=handover
+            gait,
+            amplitude_m * reach[gait.phase > 0],
+            config.foot.width_m / 2,
+            foot_track_m(config),
+            com_z,
+            handover_s=handover,
         )
         dsp = gait.phase > 0
         delta[dsp] = np.interp(gait.time[dsp], times, xc) / reach[dsp]
@@ -344,55 +356,6 @@ def build_gait_3d(
         residuals[mode] = np.max(np.abs(needed), axis=1)
     info["J"] = {mode: _effort(taus[mode], gait.time) for mode in taus}
     return Gait3D(Q, V, A, Q[:, jq], V[:, jv], taus, residuals, wrenches, on, float(amplitude_m), names, springs, info)
-
-
-FRONTAL_SPRING_CHOICES = ("designed", "optimized", "config")
-
-
-FRONTAL_SPRING_GROUPS = (("hip_roll", "ankle_roll"), ("hip_yaw",))  # searched jointly within a group: the two
-# roll springs share the frontal moment of a leg on the floor, the yaw spring barely moves J
-
-
-MARGIN_TOLERANCE_M = 1e-6  # m: a margin this close to the optimizer's is met (the wrench QP's tolerance)
-
-
-def optimize_frontal_springs(springs: SpringSet, kinds, grid, design, attempt, *, progress=False):
-    """The roll and yaw stiffnesses of least semi-active int u^2 dt whose 3D gait passes the 3D
-    evaluator with the optimizer's ZMP margin on the ZMP and on each foot's CoP (the margin the
-    wrench QP keeps where a flat foot can make the wrench): every combination of `grid` (N*m/rad) for the roll springs, then the yaw spring
-    along `grid` (`FRONTAL_SPRING_GROUPS`), for the joint kinds in `kinds`, from `springs` (whose
-    stiffness stands if nothing passes). `design(springs)` gives the springs with their rest
-    angles designed at that stiffness, `attempt(springs)` (J, passes, first failing check).
-    Returns (springs, the table of tries [{stiffness, J, feasible, failing}])."""
-    import itertools
-
-    from tqdm import tqdm
-
-    tried = {}
-
-    def run(candidate):
-        key = tuple(round(candidate.stiffness[k], 9) for k in ROLL_YAW)
-        if key not in tried:
-            tried[key] = (candidate, *attempt(candidate))
-        return tried[key]
-
-    groups = [tuple(k for k in group if k in kinds) for group in FRONTAL_SPRING_GROUPS]
-    groups = [g for g in groups if g]
-    best = run(springs)
-    bar = tqdm(total=sum(len(grid) ** len(g) for g in groups), desc="frontal springs", unit="try", disable=not progress)
-    for group in groups:
-        for values in itertools.product(grid, repeat=len(group)):
-            bar.update()
-            stiffness = best[0].stiffness | {k: float(v) for k, v in zip(group, values)}
-            candidate, J, ok, _ = run(design(dc.replace(best[0], stiffness=stiffness)))
-            if ok and (not best[2] or J < best[1]):
-                best = (candidate, J, ok, None)
-    bar.close()
-    table = [
-        {"stiffness_Nm_per_rad": dict(zip(ROLL_YAW, key)), "J": J, "feasible": ok, "failing": why}
-        for key, (_, J, ok, why) in sorted(tried.items())
-    ]
-    return best[0], table
 
 
 def walking_gait_3d(gait: Gait, config: BipedConfig) -> Gait3D:
@@ -489,51 +452,3 @@ def posture_rolls_vs_table_ii(gait: Gait, g3: Gait3D, config: BipedConfig) -> di
 def _effort(tau, time) -> float:
     """int |u|^2 dt over the step, N^2*m^2*s (eq. 15 on all 12 motors)."""
     return float(np.trapezoid(np.sum(tau**2, axis=1), time))
-
-
-def design_frontal_springs(
-    springs: SpringSet,
-    names,
-    joints,
-    tau_without,
-    powered,
-    time,
-    bounds,
-    *,
-    needed_without=None,
-    in_air=None,
-) -> SpringSet:
-    """`springs` with the roll and yaw springs (both legs equal, rest angles mirrored) designed on
-    the 3D motion, per joint kind:
-    - where a joint of that kind is unpowered with its leg in the air (the passive swing leg), the
-      spring carries it: at the given stiffness k, the rest angle that makes k (q - rest) the
-      torque the swing needs there, in the least-squares sense over those samples;
-    - otherwise the motor carries the joint, and the spring lightens it: with the rest angle
-      kept, the motor gives u = u0 + k (q - rest), u0 the torque without the spring, so
-          k = -int u0 (q - rest) dt / int (q - rest)^2 dt
-      over the samples where that motor is on, within the stiffness bounds (N*m/rad).
-    names (12,), joints (N, 12) rad, tau_without (N, 12) N*m with no roll or yaw spring, powered
-    (N, 12) bool, time (N,) s; needed_without (N, 12) N*m the torque the motion needs at each
-    unpowered joint with no roll or yaw spring, in_air (N, 12) bool."""
-    stiffness, rest = dict(springs.stiffness), dict(springs.rest_rad)
-    lo, hi = bounds
-    dt = np.gradient(time)
-    for kind in ROLL_YAW:
-        cols = [i for i, n in enumerate(names) if n.split("_", 1)[1] == kind]
-        carried = (
-            (~powered[:, cols]) & in_air[:, cols] if in_air is not None else np.zeros((len(time), len(cols)), bool)
-        )
-        if carried.any() and stiffness[kind] > 0:
-            mirror = np.array([-1.0 if names[i].startswith("right_") else 1.0 for i in cols])
-            # k (q - rest_joint) = needed, rest_joint = mirror * rest
-            target = mirror * (joints[:, cols] - needed_without[:, cols] / stiffness[kind])
-            w = dt[:, None] * carried
-            rest[kind] = float(np.sum(w * target) / np.sum(w))
-            continue
-        bare = dc.replace(springs, rest_rad=rest)
-        rest_j = np.array([rest_angle(names[i], bare) for i in cols])
-        d = (joints[:, cols] - rest_j) * powered[:, cols]
-        num = -np.trapezoid(np.sum(tau_without[:, cols] * d, axis=1), time)
-        den = np.trapezoid(np.sum(d * d, axis=1), time)
-        stiffness[kind] = float(np.clip(num / den, lo, hi)) if den > 0 else float(lo)
-    return dc.replace(springs, stiffness=stiffness, rest_rad=rest)
