@@ -33,8 +33,8 @@ from biped_drake.gait3d import MODES_3D, ROLL_YAW, Gait3D
 from biped_drake.model.plant import make_biped_plant
 
 SWAY_AMPLITUDE_M = 0.04  # m, pelvis sideways over the stance foot (hip roll about 12 deg; Table II:
-# 22.5 deg); an assumption: at 5 cm the 0.5 s DSP2 cannot stop the sway in time, and the sideways
-# ZMP passes the new stance sole's outer edge by 8.8 mm at t5 (README)
+# 22.5 deg); an assumption: the largest sway whose semi-active 3D gait passes the 3D evaluator
+# (docs/results.md, Table II's roll)
 
 
 class SwayUnreachable(FrontalError):
