@@ -326,6 +326,7 @@ def build_gait_3d(
         springs = design(gait.springs)
         info["J_without_frontal_springs"] = _effort(tau0, gait.time)
         if frontal_springs == "optimized":
+            margin = config.optimization.zmp_margin_m
 
             def attempt(candidate):
                 tau, needed, wrench, on = _torques(
@@ -341,8 +342,6 @@ def build_gait_3d(
                 if failing is None and short:
                     failing = f"ZMP or CoP margin < {1e3 * margin:g} mm"
                 return _effort(tau, gait.time), failing is None, failing
-
-            margin = config.optimization.zmp_margin_m
 
             carried = tuple(k for k in ROLL_YAW if k not in passive_powered)
             springs, info["frontal_spring_search"] = optimize_frontal_springs(

@@ -8,7 +8,7 @@ import dataclasses as dc
 import numpy as np
 
 from biped_drake.gait3d import ROLL_YAW
-from biped_drake.model.springs import SpringSet, rest_angle
+from biped_drake.model.springs import SpringSet, rest_angle, rest_sign
 
 FRONTAL_SPRING_GROUPS = (("hip_roll", "ankle_roll"), ("hip_yaw",))  # searched jointly within a group: the two
 # roll springs share the frontal moment of a leg on the floor, the yaw spring barely moves J
@@ -90,7 +90,7 @@ def design_frontal_springs(
             (~powered[:, cols]) & in_air[:, cols] if in_air is not None else np.zeros((len(time), len(cols)), bool)
         )
         if carried.any() and stiffness[kind] > 0:
-            mirror = np.array([-1.0 if names[i].startswith("right_") else 1.0 for i in cols])
+            mirror = np.array([rest_sign(names[i]) for i in cols])
             # k (q - rest_joint) = needed, rest_joint = mirror * rest
             target = mirror * (joints[:, cols] - needed_without[:, cols] / stiffness[kind])
             w = dt[:, None] * carried

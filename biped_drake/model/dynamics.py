@@ -24,7 +24,7 @@ from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces_
 
 from biped_drake.config import LEGS, BipedConfig
 from biped_drake.model.plant import make_biped_plant
-from biped_drake.model.springs import MIRRORED_KINDS
+from biped_drake.model.springs import rest_sign
 
 SAGITTAL_JOINTS = tuple(f"{leg}_{j}" for leg in LEGS for j in ("hip_pitch", "knee", "ankle_pitch"))
 
@@ -88,8 +88,7 @@ class SagittalDynamics:
         out = []
         for name, kind in zip(self.joint_names, self.kinds):
             qi = q[self.q_index[name]]
-            mirror = -1.0 if name.startswith("right_") and kind in MIRRORED_KINDS else 1.0
-            tau = k[kind] * (qi - mirror * rest[kind])
+            tau = k[kind] * (qi - rest_sign(name) * rest[kind])
             if appended and kind in appended:
                 a = appended[kind]
                 d = a.side * (qi - a.activation_rad)

@@ -77,12 +77,16 @@ def joint_kind(joint: str) -> str:
     return kind if leg in ("left", "right") else joint
 
 
+def rest_sign(joint: str) -> float:
+    """-1 for the right leg's roll and yaw joints (their rest angle is the left leg's mirrored),
+    else +1; a kind alone is the left leg's."""
+    return -1.0 if joint.startswith("right_") and joint_kind(joint) in MIRRORED_KINDS else 1.0
+
+
 def rest_angle(joint: str, springs: SpringSet) -> float:
     """The rest angle (rad) of a joint (`left_hip_roll`) or of a kind (the left leg's): the kind's
-    rest angle, negated on the right leg for the roll and yaw joints (the mirror)."""
-    kind = joint_kind(joint)
-    rest = springs.rest_rad[kind]
-    return -rest if joint.startswith("right_") and kind in MIRRORED_KINDS else rest
+    rest angle times `rest_sign`."""
+    return rest_sign(joint) * springs.rest_rad[joint_kind(joint)]
 
 
 def spring_torque(joint: str, q: np.ndarray | float, springs: SpringSet):
