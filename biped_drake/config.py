@@ -291,6 +291,7 @@ class ControllerParams:
     stance_ankle_bias_limit_Nm: float = (
         0.3  # N*m, that bias stays within +-this; assumption (a fifth of the 1.5 N*m stall torque)
     )
+    step_advance_powered: bool = False  # the balance on the powered robot too; off: its tracked swing leg sets its step, and a stance-ankle bias of either sign only shortens it, so the regulator winds up (docs/results.md)
 
 
 @dc.dataclass

@@ -114,3 +114,18 @@ def test_stance_ankle_balance_is_its_rule(config, warm_gait):
         assert np.allclose(out, expected, atol=1e-12), f"step {k} SSP ({leg} stance): {out} against {expected}"
         simulator.AdvanceTo(k * T + ssp + 0.1)  # DSP1
         assert not np.any(system.GetOutputPort("torque").Eval(context)), f"step {k}: a balance torque in DSP1"
+
+
+def test_stance_ankle_balance_is_for_the_semi_active_robot_unless_asked(config, warm_gait):
+    """The powered robot walks without the step-to-step correction by default (its tracked swing
+    leg sets its step; docs/results.md); `controller.step_advance_powered` puts it back."""
+    import dataclasses as dc
+
+    from biped_drake.sim.walking import gait_timing, stance_balance
+
+    timing = gait_timing(warm_gait, config.timing.step_length_m)
+    assert config.controller.step_advance_gain_Nm_per_m > 0, "the default config has the balance"
+    assert stance_balance(warm_gait, config, timing, 4, "semi-active") is not None, "semi-active: no balance"
+    assert stance_balance(warm_gait, config, timing, 4, "powered") is None, "powered: the balance is on"
+    both = dc.replace(config, controller=dc.replace(config.controller, step_advance_powered=True))
+    assert stance_balance(warm_gait, both, timing, 4, "powered") is not None, "step_advance_powered ignored"

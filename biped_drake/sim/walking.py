@@ -76,11 +76,12 @@ def open_chain_feedforward(gait: Gait, config: BipedConfig, dyn=None) -> np.ndar
     return out
 
 
-def stance_balance(gait: Gait, config: BipedConfig, timing: GaitTiming, steps: int):
+def stance_balance(gait: Gait, config: BipedConfig, timing: GaitTiming, steps: int, mode: str):
     """The diagram's `balance` hook (`sim.balance`) for `controller.step_advance_gain_Nm_per_m` > 0
-    (the controller's, so the design's config), else None."""
+    (the controller's, so the design's config), else None; in powered mode only with
+    `controller.step_advance_powered`."""
     gain = config.controller.step_advance_gain_Nm_per_m
-    if gain <= 0:
+    if gain <= 0 or (mode == "powered" and not config.controller.step_advance_powered):
         return None
 
     def add(builder, handles, measured):
@@ -218,7 +219,7 @@ def simulate_walking(
         level_passive_foot=(dim == "3d" and mode == "semi-active")
         if level_passive_foot is None
         else level_passive_foot,
-        balance=stance_balance(gait, config, timing, steps),
+        balance=stance_balance(gait, config, timing, steps, mode),
         sensor_noise=None
         if deviation is None
         else lambda handles: deviation.sensor_noise(
