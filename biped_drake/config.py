@@ -80,6 +80,9 @@ class RobotParams:
     joint_damping_Nms_per_rad: float = 0.0165  # N*m*s/rad, mechanical (gears, bearings), motor on or off: section V's identified 0.488 less the servo's back-EMF damping 0.4715 (MotorParams; docs/paper.md)
     gear_coulomb_friction_Nm: float = 0.0  # N*m at the joint, the gear's dry friction, motor on or off; 0: no published figure (configs/readings/servo_gear_friction.yaml sets one); simulation only, the design's eq. (2) has the viscous part
     gear_friction_slip_rad_per_s: float = 1.0e-3  # rad/s, below this rate the dry friction acts as the viscous mu / w_s (the plant integrates it implicitly); assumption: far below the gait's joint rates
+    sensor_offset_deg: float = 0.0  # deg, each actuated joint's angle sensor (the servo's potentiometer) reads the true angle plus a constant offset of this size, its sign per joint drawn from sensor_offset_seed (sim.control.sensor_offsets_rad); the controller sees it, the physics does not; 0: calibrated sensors (the design's assumption); a hardware-effects study knob (docs/energy.md)
+    sensor_offset_seed: int = 0  # 1, seeds the offsets' signs (numpy default_rng), one per joint of both legs in LEGS x LEG_JOINTS order, so a joint's sign does not depend on the dimension walked
+    gear_backlash_deg: float = 0.0  # deg, the gear's lost motion (the whole band): the PD's position error passes a dead zone of +-half of it, no PD torque inside (sim.control.PdFeedforwardController); 0: no backlash (the AX-12A publishes none); a hardware-effects study knob (docs/energy.md)
 
 
 @dc.dataclass
@@ -232,6 +235,7 @@ class MotorParams:
     gearbox_efficiency: float = 0.515  # 1, from the stall torque (see docstring)
     no_load_current_A: float = 0.0  # A, not published (drawn only while the motor is powered and turning)
     count_no_load_current: bool = False  # add the no-load current to |I| of a powered motor (metrics)
+    standby_current_A: float = 0.0  # A from the supply, an enabled driver's own draw at any torque and rate (its electronics), paid as V_supply x this (model.motor.drive_quantities); 0: not counted (the design's assumption); a hardware-effects study knob (docs/energy.md)
     off_state: str = "open"  # open: a disabled driver is an open circuit (no current, no damping) | short: it shorts the winding (short-brake: the back-EMF damping stays, the supply pays nothing)
     drive: str = "pwm"  # pwm (H-bridge, takes nothing back) | pwm_regenerative (returns braking power) | linear (the supply pays V_supply |i|); biped_drake/motor.py
     torque_limit_Nm: float = 1.47  # N*m at the joint, the URDF's effort limit: each motor's torque is cut there (sim.control) and the design bounds |tau| by it; the stall torque (15 kg*cm) of the earlier default motor, a Pololu 4845 (configs/readings/mechanical_damping.yaml); the AX-12A stalls at 1.5
@@ -532,6 +536,12 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
     if r.gear_coulomb_friction_Nm < 0:
         fail("robot.gear_coulomb_friction_Nm", r.gear_coulomb_friction_Nm, "friction torque must be >= 0")
     positive("robot.gear_friction_slip_rad_per_s", r.gear_friction_slip_rad_per_s)
+    for name in ("sensor_offset_deg", "gear_backlash_deg"):
+        value = getattr(r, name)
+        if not (np.isfinite(value) and 0 <= value < 90):
+            fail(f"robot.{name}", value, "must be >= 0 and < 90 deg")
+    if r.sensor_offset_seed < 0:
+        fail("robot.sensor_offset_seed", r.sensor_offset_seed, "seed must be >= 0")
 
     f = config.foot
     for name in (
@@ -612,6 +622,8 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("motor.gearbox_efficiency", m.gearbox_efficiency, "must be in (0, 1]")
     if m.no_load_current_A < 0:
         fail("motor.no_load_current_A", m.no_load_current_A, "must be >= 0")
+    if not np.isfinite(m.standby_current_A) or m.standby_current_A < 0:
+        fail("motor.standby_current_A", m.standby_current_A, "must be >= 0")
     if m.off_state not in ("open", "short"):
         fail("motor.off_state", m.off_state, "must be open or short")
     if m.drive not in ("pwm", "pwm_regenerative", "linear"):

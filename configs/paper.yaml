@@ -32,6 +32,9 @@ robot:
   joint_damping_Nms_per_rad: 0.0165  # N*m*s/rad, mechanical (gears, bearings), motor on or off: section V's identified 0.488 less the servo's back-EMF 0.4715 (motor: below; docs/paper.md)
   gear_coulomb_friction_Nm: 0.0  # N*m, the gear's dry friction: no published figure (configs/readings/servo_gear_friction.yaml assumes one)
   gear_friction_slip_rad_per_s: 0.001  # rad/s, below this the dry friction is viscous (implicit in the plant); assumption
+  sensor_offset_deg: 0.0        # deg, each joint sensor's constant calibration offset, its sign per joint seeded below; 0: calibrated (the design's assumption; docs/energy.md's hardware effects)
+  sensor_offset_seed: 0         # 1, seeds the offsets' signs
+  gear_backlash_deg: 0.0        # deg, the gear's lost motion, a dead zone of +-half of it on the PD's position error; 0: none (the AX-12A publishes no figure)
   urdf: ""                      # "": the URDF made from this config (`biped-drake urdf`) | a hand-edited URDF (path relative to this file, or package://biped_drake/FILE), checked against the numbers above
 
 foot:
@@ -102,6 +105,7 @@ motor:                          # ROBOTIS Dynamixel AX-12A servo (the paper name
   gearbox_efficiency: 0.515     # 1, 1.5 N*m / (1.942 N*m/A * 1.5 A) at stall
   no_load_current_A: 0.0        # A, not published (and not counted: count_no_load_current false)
   count_no_load_current: false  # add the no-load current to a powered motor's current in the energy metrics
+  standby_current_A: 0.0        # A, an enabled driver's own supply draw (V_supply x this); 0: not counted (docs/energy.md's hardware effects)
   off_state: open               # a disabled driver is an open circuit (the AX-12A's torque-off) | short (short-brake: the back-EMF damping stays)
   drive: pwm                    # pwm: the AX-12A's own H-bridge, which returns nothing to the supply | pwm_regenerative | linear (supply pays 12 V x |i|); biped_drake/motor.py
   torque_limit_Nm: 1.47         # N*m at the joint, the URDF's effort limit (motors cut there; the design bounds |tau| by it): the stall torque (15 kg*cm) of the earlier default motor, a Pololu 4845; assumption (the AX-12A stalls at 1.5)

@@ -25,6 +25,8 @@ Supply power by drive type (`motor.drive`):
   pwm_regenerative  V i (negative when the motor brakes into the supply)
   pwm               max(V i, 0) (an H-bridge whose supply takes nothing back)
   linear            V_supply |i| (a linear amplifier: the supply pays V_supply at the current drawn)
+Standby (`motor.standby_current_A`): an enabled driver's electronics draw V_supply x that current
+from the supply at any torque and rate, none when disabled; it is part of the drive loss.
 Energy balance, per motor and instant: supply = i^2 R (copper) + tau_j w (mechanical, at the joint)
 + (k N w i - tau_j w) (gear loss) + (supply - V i) (drive loss).
 """
@@ -145,6 +147,8 @@ def drive_quantities(tau, w, gain, motor) -> dict:
     joint_power = tau * w
     if motor.off_state == "short":  # the brake's current flows in the winding, not from the supply
         supply = np.where(on, supply, 0.0)
+    if motor.standby_current_A > 0:  # an enabled driver's electronics, at any torque and rate
+        supply = supply + np.where(on, motor.supply_voltage_V * motor.standby_current_A, 0.0)
     return {
         "joint_torque": tau,
         "current": current,

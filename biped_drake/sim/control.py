@@ -5,12 +5,14 @@ All torques are joint torques in N*m, in the plant's actuator order (`BipedHandl
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder
-from pydrake.systems.primitives import Adder, MatrixGain
+from pydrake.systems.primitives import Adder, MatrixGain, Saturation
 from pydrake.trajectories import PiecewisePolynomial
 
-from biped_drake.config import BipedConfig, GaitTiming
+from biped_drake.config import LEG_JOINTS, LEGS, BipedConfig, GaitTiming
 from biped_drake.model.leaf import PyLeafSystem
 from biped_drake.model.motor import enabled_command
 from biped_drake.sim.schedule import BOTH, Phase, held_at_steps, schedule_at
@@ -176,10 +178,19 @@ def PdFeedforwardController(  # a System factory, named like the System it retur
     v_index: np.ndarray,
     num_positions: int,
     num_velocities: int,
+    dead_band_rad: float = 0.0,
 ) -> Diagram:
     """tau = tau_ff + Kp (q_d - q) + Kd (v_d - v), per actuated joint (section VI), from Drake's
     C++ built-ins: the error x_d - P x (`MatrixGain` -P of the plant state, `Adder`), the gains
     [Kp Kd] (`MatrixGain`), plus the feedforward (`Adder`).
+    `dead_band_rad` (rad, >= 0): the gear's backlash, half its band. The position error e then
+    passes a dead zone, e - clip(e, -dead_band_rad, dead_band_rad): no PD position torque while
+    |e| <= dead_band_rad, Kp (|e| - dead_band_rad) beyond it (a `Saturation` of e, times -Kp,
+    added). That is a gear's lost motion seen by a position loop on the motor's side of it, with
+    the motor's inertia neglected: inside the band the joint moves without the motor, so the
+    loop holds the motor at q_d and nothing reaches the joint; in contact the motor sits half a
+    band behind the joint. The rate term and the feedforward pass unchanged. 0: the plain PD
+    (no dead-zone Systems are built).
 
     Inputs  `plant_state` [q; v], `desired_state` [q_d; v_d] (2 n_u, rad and rad/s),
             `feedforward_torque` (n_u, N*m).
@@ -191,14 +202,26 @@ def PdFeedforwardController(  # a System factory, named like the System it retur
     select = np.zeros((2 * n, num_positions + num_velocities))  # [q_i; v_i] of the plant state
     select[np.arange(n), np.asarray(q_index, dtype=int)] = 1.0
     select[n + np.arange(n), num_positions + np.asarray(v_index, dtype=int)] = 1.0
+    if not (np.isfinite(dead_band_rad) and dead_band_rad >= 0):
+        raise ValueError(f"dead_band_rad = {dead_band_rad}: must be >= 0")
     builder = DiagramBuilder()
     measured = builder.AddNamedSystem("minus_measured", MatrixGain(-select))
     error = builder.AddNamedSystem("state_error", Adder(2, 2 * n))
     gains = builder.AddNamedSystem("pd_gains", MatrixGain(np.hstack([np.diag(kp), np.diag(kd)])))
-    total = builder.AddNamedSystem("plus_feedforward", Adder(2, n))
+    total = builder.AddNamedSystem("plus_feedforward", Adder(3 if dead_band_rad > 0 else 2, n))
     builder.Connect(measured.get_output_port(), error.get_input_port(1))
     builder.Connect(error.get_output_port(), gains.get_input_port())
     builder.Connect(gains.get_output_port(), total.get_input_port(1))
+    if dead_band_rad > 0:  # minus Kp clip(e, -band, band): the torque the band takes away
+        position_error = builder.AddNamedSystem("position_error", MatrixGain(np.hstack([np.eye(n), np.zeros((n, n))])))
+        band = builder.AddNamedSystem(
+            "backlash_band", Saturation(np.full(n, -dead_band_rad), np.full(n, dead_band_rad))
+        )
+        minus_kp = builder.AddNamedSystem("minus_kp_in_band", MatrixGain(-np.diag(kp)))
+        builder.Connect(error.get_output_port(), position_error.get_input_port())
+        builder.Connect(position_error.get_output_port(), band.get_input_port())
+        builder.Connect(band.get_output_port(), minus_kp.get_input_port())
+        builder.Connect(minus_kp.get_output_port(), total.get_input_port(2))
     builder.ExportInput(measured.get_input_port(), "plant_state")
     builder.ExportInput(error.get_input_port(0), "desired_state")
     builder.ExportInput(total.get_input_port(0), "feedforward_torque")
@@ -219,7 +242,21 @@ def pd_feedforward_for_biped(handles, config: BipedConfig) -> Diagram:
         v_index=handles.actuated_velocity_indices(),
         num_positions=plant.num_positions(),
         num_velocities=plant.num_velocities(),
+        dead_band_rad=0.5 * np.deg2rad(config.robot.gear_backlash_deg),
     )
+
+
+def sensor_offsets_rad(config: BipedConfig, joint_names) -> np.ndarray:
+    """Each joint sensor's calibration offset (rad), in `joint_names`' order: the measured angle is
+    the true one plus this. Magnitude `robot.sensor_offset_deg`, sign +-1 per joint drawn from
+    numpy's generator seeded `robot.sensor_offset_seed`, one draw per joint of both legs in
+    LEGS x LEG_JOINTS order (so a joint's sign is the same in the sagittal and the 3D plant)."""
+    r = config.robot
+    if r.sensor_offset_deg == 0:
+        return np.zeros(len(joint_names))
+    signs = np.random.default_rng(r.sensor_offset_seed).choice([-1.0, 1.0], size=len(LEGS) * len(LEG_JOINTS))
+    by_name = {f"{leg}_{kind}": s for (leg, kind), s in zip(itertools.product(LEGS, LEG_JOINTS), signs)}
+    return np.deg2rad(r.sensor_offset_deg) * np.array([by_name[name] for name in joint_names])
 
 
 class ConstantReference(PyLeafSystem):

@@ -25,7 +25,7 @@ from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOut
 from biped_drake.config import LEGS, BipedConfig, joint_damping
 from biped_drake.model.motor import MotorDrive
 from biped_drake.model.plant import AddBipedMultibody, BipedHandles
-from biped_drake.sim.control import SemiActiveSelector, pd_feedforward_for_biped
+from biped_drake.sim.control import SemiActiveSelector, pd_feedforward_for_biped, sensor_offsets_rad
 from biped_drake.sim.schedule import GaitSchedule
 
 
@@ -192,6 +192,16 @@ def build_biped_diagram(
         builder.Connect(measured, noisy.get_input_port(0))
         builder.Connect(noise.get_output_port(), noisy.get_input_port(1))
         measured = noisy.get_output_port()
+    offsets = sensor_offsets_rad(config, handles.joint_names)  # robot.sensor_offset_deg
+    if offsets.any():  # the joint sensors' calibration offsets, seen by every consumer of `measured`
+        nx = plant.num_positions() + plant.num_velocities()
+        x_offset = np.zeros(nx)
+        x_offset[handles.actuated_position_indices()] = offsets
+        offset = builder.AddNamedSystem("sensor_offsets", ConstantVectorSource(x_offset))
+        offset_state = builder.AddNamedSystem("offset_state", Adder(2, nx))
+        builder.Connect(measured, offset_state.get_input_port(0))
+        builder.Connect(offset.get_output_port(), offset_state.get_input_port(1))
+        measured = offset_state.get_output_port()
     builder.Connect(measured, controller.GetInputPort("plant_state"))
     desired = reference.GetOutputPort("desired_state")
     if level_passive_foot:
