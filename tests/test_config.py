@@ -40,6 +40,12 @@ def test_paper_yaml_is_the_default(config):
         ("robot: {urdf: package://other/robot.urdf}", "robot.urdf"),
         ("foot: {sole_thickness_m: 0.02}", "foot.sole_thickness_m"),
         ("motor: {torque_limit_Nm: 0.0}", "motor.torque_limit_Nm"),
+        ("robot: {sensor_offset_deg: -1.0}", "robot.sensor_offset_deg"),
+        ("robot: {sensor_offset_deg: .nan}", "robot.sensor_offset_deg"),
+        ("robot: {sensor_offset_seed: -1}", "robot.sensor_offset_seed"),
+        ("robot: {sensor_offset_seed: 0.5}", "robot.sensor_offset_seed"),
+        ("robot: {gear_backlash_deg: 90.0}", "robot.gear_backlash_deg"),
+        ("motor: {standby_current_A: -0.05}", "motor.standby_current_A"),
     ],
 )
 def test_bad_value_names_the_field(text, field):
