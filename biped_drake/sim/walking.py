@@ -78,10 +78,11 @@ def open_chain_feedforward(gait: Gait, config: BipedConfig, dyn=None) -> np.ndar
 
 def stance_balance(gait: Gait, config: BipedConfig, timing: GaitTiming, steps: int, mode: str):
     """The diagram's `balance` hook (`sim.balance`) for `controller.step_advance_gain_Nm_per_m` > 0
-    (the controller's, so the design's config), else None; in powered mode only with
-    `controller.step_advance_powered`."""
+    (the controller's, so the design's config), else None; on a robot whose motors are all on
+    (powered mode, or a Gait that powers every joint) only with `controller.step_advance_powered`."""
     gain = config.controller.step_advance_gain_Nm_per_m
-    if gain <= 0 or (mode == "powered" and not config.controller.step_advance_powered):
+    every_motor_on = mode == "powered" or bool(np.all(gait.powered))
+    if gain <= 0 or (every_motor_on and not config.controller.step_advance_powered):
         return None
 
     def add(builder, handles, measured):

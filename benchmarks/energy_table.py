@@ -1,0 +1,100 @@
+"""The energy table: springs (none, linear, composite) x motors (the passive leg off, every motor on),
+each cell walked 10 sagittal steps and compared by electrical energy per step and C_et (J sums
+different joints in the two modes, so it is not the yardstick).
+
+Cells, on the default config (`make demo` writes the linear step):
+  none x passive leg off     `optimize` with K held at 0 (`springs.fixed_stiffness`): its verdict;
+  none x every motor on      the linear step walked powered (baseline a, the paper's experiment);
+  linear x passive leg off   the linear step, semi-active;
+  linear x every motor on    the same motion with the semi-active step's springs kept, and with
+                             springs fitted for every motor on (`design.parallel_elastic`: the
+                             parallel-elastic powered robot);
+  composite x both           the same two, on `--composite-gait`'s step, if given.
+The designed step's supply energy (`design.energy.step_energy`) is printed beside each walk.
+Usage: python benchmarks/energy_table.py [--gait results/gait_simultaneous_linear.npz]
+       [--composite-gait G.npz] [--steps 10] [--skip-no-spring-search]
+"""
+
+import argparse
+import dataclasses as dc
+import time
+
+from biped_drake.analysis.walk import run_walking
+from biped_drake.config import load_config
+from biped_drake.design.energy import step_energy
+from biped_drake.design.parallel_elastic import parallel_elastic_gait
+from biped_drake.gait import Gait
+
+
+def no_spring_step(config) -> str:
+    """The optimizer's verdict with every pitch spring held at K = 0, one line."""
+    from biped_drake.design.engine import StepOptimizationError
+    from biped_drake.design.simultaneous import optimize_simultaneous
+
+    zero = {k: 0.0 for k in config.springs.stiffness_Nm_per_rad.as_dict()}
+    springs = dc.replace(
+        config.springs,
+        fixed_stiffness=True,
+        stiffness_Nm_per_rad=dc.replace(config.springs.stiffness_Nm_per_rad, **zero),
+    )
+    start = time.perf_counter()
+    try:
+        sol = optimize_simultaneous(dc.replace(config, springs=springs), log=lambda m: None)
+    except StepOptimizationError as e:
+        return f"no step ({time.perf_counter() - start:.0f} s): {str(e).splitlines()[0]}"
+    return f"a step, J = {sol.J:.4f} N^2*m^2*s ({time.perf_counter() - start:.0f} s): walk it with compare"
+
+
+def cell(name, gait, config, mode, steps):
+    design = step_energy(gait, config, mode=mode)
+    m, _, _ = run_walking(gait, config, mode=mode, steps=steps)
+    on = m["motors_on_per_phase"]
+    walk = (
+        f"fell in step {m['fall']['step']} ({m['fall']['phase']})"
+        if m["fell"]
+        else f"{100 * m['distance_m']:5.1f} cm  {m['electrical_energy_J'] / steps:6.3f} J/step  C_et {m['C_et']:5.2f}"
+    )
+    print(
+        f"{name:<44} {on['SSP']}/{on['DSP1']}/{on['DSP2']}  designed {design['supply_J']:6.3f} J/step  walk: {walk}",
+        flush=True,
+    )
+    return m
+
+
+def springs_line(gait) -> str:
+    s = gait.springs
+    return ", ".join(f"{k} {s.stiffness[k]:.3f} N*m/rad at {s.rest_rad[k] * 57.29578:.1f} deg" for k in s.stiffness)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--gait", default="results/gait_simultaneous_linear.npz")
+    parser.add_argument("--composite-gait", default=None)
+    parser.add_argument("--steps", type=int, default=10)
+    parser.add_argument("--skip-no-spring-search", action="store_true")
+    args = parser.parse_args()
+    config = load_config()
+    gait = Gait.load(args.gait)
+    print(f"{'cell':<44} motors on SSP/DSP1/DSP2, designed supply, {args.steps} sagittal steps")
+    if not args.skip_no_spring_search:
+        print(f"{'none x passive leg off':<44} {no_spring_step(config)}", flush=True)
+    cell("none x every motor on (a)", gait, config, "powered", args.steps)
+    families = [("linear", gait)]
+    if args.composite_gait:
+        families.append(("composite", Gait.load(args.composite_gait)))
+    for family, g in families:
+        cell(f"{family} x passive leg off", g, config, "semi-active", args.steps)
+        cell(
+            f"{family} x every motor on, its springs",
+            parallel_elastic_gait(g, config, g.springs),
+            config,
+            "semi-active",
+            args.steps,
+        )
+        pe = parallel_elastic_gait(g, config)
+        cell(f"{family} -> fitted linear x every motor on", pe, config, "semi-active", args.steps)
+        print(f"    fitted springs: {springs_line(pe)}")
+
+
+if __name__ == "__main__":
+    main()
