@@ -174,3 +174,27 @@ def test_composite_springs_conserve_energy_through_activation(config, postures):
     assert np.any(side * (angles - knee_act) > 0) and np.any(side * (angles - knee_act) < 0), (
         "the knee must cross its activation angle during the swing"
     )
+
+
+def test_k_prime_bound_is_the_motor_torque_over_the_stance_travel(config, postures):
+    """k'_max (spring_sizing.k_prime_upper_bounds): an appended spring activated at posture 1's
+    angle and pushed to posture 3's by the stance joint gives exactly the motor's torque limit
+    (eq. 18 through spring_torque, k = 0), and the composite shooting's bounds carry it."""
+    from biped_drake.design.engine import Engine, bounds
+    from biped_drake.model.spring_sizing import k_prime_upper_bounds, with_appended_springs
+
+    limit = config.motor.torque_limit_Nm
+    k_max = k_prime_upper_bounds(config, postures)
+    for j in PITCH_JOINTS:
+        q1, q3 = postures.active_angle(1, j), postures.active_angle(3, j)
+        side = 1 if q3 > q1 else -1
+        s = SpringSet("composite", {j: 0.0}, {j: 0.0}, {j: AppendedSpring(k_max[j], q1, side)})
+        tau = spring_torque(j, q3, s)
+        assert abs(tau) == pytest.approx(limit, rel=1e-12), f"{j}: |tau'| = {abs(tau):.6g} N*m at posture 3, not {limit}"
+    eng = Engine(config)
+    composite = with_appended_springs(config, eng.springs("linear"), eng.postures)
+    st = eng.shooting(composite, (0.5, 0.5, 0.5), free_rest_angles=True, free_k_prime=True, free_activation=True)
+    lo, hi = bounds(st)
+    for i, j in enumerate(PITCH_JOINTS):
+        assert lo[st.layout.k_prime][i] == 0.0, f"{j}: k' lower bound {lo[st.layout.k_prime][i]}"
+        assert hi[st.layout.k_prime][i] == pytest.approx(k_max[j], rel=1e-12), f"{j}: k' upper bound"

@@ -24,7 +24,7 @@ from biped_drake.model.arrays import trapezoid
 from biped_drake.model.dynamics import SagittalDynamics
 from biped_drake.model.plant import robot_hash
 from biped_drake.model.postures import solve_postures
-from biped_drake.model.spring_sizing import resolve_spring_set, with_appended_springs
+from biped_drake.model.spring_sizing import k_prime_upper_bounds, resolve_spring_set, with_appended_springs
 from biped_drake.model.springs import SpringSet
 
 PHASES = ("SSP", "DSP1", "DSP2")
@@ -245,8 +245,9 @@ def bounds(st: StepShooting):
         lo[L.k] = hi[L.k] = [st.config.springs.stiffness_Nm_per_rad.as_dict()[j] for j in PITCH_JOINTS]
     if L.rest is not None:
         lo[L.rest], hi[L.rest] = -math.pi / 2, math.pi / 2
-    if L.k_prime is not None:  # appended springs: the same stiffness range as the linear ones
-        lo[L.k_prime], hi[L.k_prime] = k_lo, k_hi
+    if L.k_prime is not None:  # appended springs: 0 up to the motor's torque over the stance travel
+        lo[L.k_prime] = 0.0
+        hi[L.k_prime] = [k_prime_upper_bounds(st.config, st.postures)[j] for j in PITCH_JOINTS]
     if L.activation is not None:
         lo[L.activation], hi[L.activation] = -math.pi / 2, math.pi / 2
     return lo, hi
@@ -382,8 +383,8 @@ def _closest(factors, f):
 
 def _composite_resolve(eng: Engine, sol: StepSolution, *, solver, log):
     """Section V, simultaneously: appended springs added to the linear optimum and every number
-    re-optimized at once (trajectories, K, rest angles, k' within the stiffness bounds and the
-    activation angles). Starts: k' and activation by eq. (19) with the activation 5 deg from
+    re-optimized at once (trajectories, K, rest angles, k' from 0 to the motor's torque over the
+    stance travel, `spring_sizing.k_prime_upper_bounds`, and the activation angles). Starts: k' and activation by eq. (19) with the activation 5 deg from
     posture 3 (the paper's sizing); k' = 0 (the linear optimum itself, so composite J <= linear
     J by construction); and k' = 0.5 N*m/rad at those activation angles (so the optimizer sees
     the appended springs engaged). The lowest feasible J is kept."""

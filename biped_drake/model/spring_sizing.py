@@ -28,6 +28,28 @@ def resolve_spring_set(config: BipedConfig, postures=None, *, mode: str | None =
     return with_appended_springs(config, springs, postures) if mode == "composite" else springs
 
 
+def k_prime_upper_bounds(config: BipedConfig, postures) -> dict[str, float]:
+    """The largest appended stiffness k' (N*m/rad) per pitch joint the optimizer may choose: the
+    motor's torque limit over the stance leg's travel of that joint from posture 1 to posture 3,
+    k'_max = tau_limit / |theta(posture 1) - theta(posture 3)| (the active leg's angles).
+
+    Why: in single support the stance joint moves from posture 1 to posture 3, and the appended
+    spring may engage anywhere in that travel (its activation angle is free). At k'_max the
+    spring engaged at one end and compressed over the whole travel pushes with the motor's whole
+    torque at the other, so a stiffer one could leave the motor unable to drive the stance joint
+    through the step against it (gravity's help ignored: the rule holds whichever side it loads).
+    The bound is the motor's and the posture's, not the linear springs' K bounds, which section IV
+    sets for a spring that acts over every angle."""
+    tau = config.motor.torque_limit_Nm
+    out = {}
+    for j in PITCH_JOINTS:
+        travel = abs(postures.active_angle(1, j) - postures.active_angle(3, j))
+        if travel < 1e-9:
+            raise SpringSizingError(f"{j}: postures 1 and 3 give the stance joint no travel; no k' bound from it")
+        out[j] = tau / travel
+    return out
+
+
 def with_appended_springs(config: BipedConfig, linear: SpringSet, postures) -> SpringSet:
     """The composite springs of section V: `linear`'s k and rest angles plus k' by eq. (19)."""
     out = SpringSet("composite", dict(linear.stiffness), dict(linear.rest_rad))
