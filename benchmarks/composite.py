@@ -3,7 +3,7 @@
 For each cost (`optimization.cost`: torque_squared, the paper's integral of |tau_a|^2, and
 electrical, the step's supply energy through the drive model) this solves the linear step from
 the default guess (`optimize_simultaneous`), then the composite re-solve from it
-(`engine._composite_resolve`: three starts, k' bounded by `spring_sizing.k_prime_upper_bounds`,
+(`design.composite.composite_resolve`: three starts, k' bounded by `spring_sizing.k_prime_upper_bounds`,
 the CoP margin widened while the evaluator finds a CoP outside between knots), and prints:
   - J_linear and J_composite (the optimizer's cost and J_tau), each start's J, k', activation
     angles and evaluator verdict, and the wall times;
@@ -26,8 +26,9 @@ import time
 import numpy as np
 
 from biped_drake.config import PITCH_JOINTS, load_config
+from biped_drake.design.composite import composite_resolve
 from biped_drake.design.energy import step_energy
-from biped_drake.design.engine import Engine, _composite_resolve, solution_gait
+from biped_drake.design.engine import Engine, solution_gait
 from biped_drake.design.simultaneous import optimize_simultaneous
 from biped_drake.gait import JOINT_ORDER, PHASE_NAMES
 
@@ -99,7 +100,7 @@ def run_cost(cost: str, steps: int):
     linear = optimize_simultaneous(config, engine=eng, log=lambda m: None)
     t_lin = time.perf_counter() - t0
     t0 = time.perf_counter()
-    composite, starts = _composite_resolve(eng, linear, solver=config.optimization.solver, log=print)
+    composite, starts = composite_resolve(eng, linear, solver=config.optimization.solver, log=print)
     t_comp = time.perf_counter() - t0
     composite.info = {"method": "simultaneous", "solver": config.optimization.solver, "spring_mode": "composite"}
     linear.info = {"method": "simultaneous", "solver": config.optimization.solver, "spring_mode": "linear"}

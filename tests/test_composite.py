@@ -1,10 +1,10 @@
-"""The composite re-solve's evaluator loop (engine._solve_composite_start): the optimizer's CoP
+"""The composite re-solve's evaluator loop (design.composite.solve_composite_start): the optimizer's CoP
 margin is widened by what the evaluator finds outside between knots, never the evaluator's check."""
 
 import numpy as np
 import pytest
 
-from biped_drake.design import engine as E
+from biped_drake.design import composite as E
 
 
 class FakeShooting:
@@ -24,9 +24,9 @@ def test_cop_margin_widens_by_the_evaluators_shortfall_and_is_restored(monkeypat
         return x, sol(), 1
 
     monkeypatch.setattr(E, "_solve_all", solve_all)
-    monkeypatch.setattr(E, "_evaluator_cop_shortfall", lambda eng, st_, m: next(shortfalls))
+    monkeypatch.setattr(E, "evaluator_cop_shortfall", lambda eng, st_, m: next(shortfalls))
     monkeypatch.setattr(E, "measure", lambda st_, x: sol())
-    m, evaluations, margin = E._solve_composite_start(
+    m, evaluations, margin = E.solve_composite_start(
         None, st, np.zeros(3), solver="snopt", log=lambda s: None, label="t"
     )
     # first solve at the config's margin, then each round adds the shortfall plus the config's margin
@@ -44,7 +44,7 @@ def test_an_infeasible_solve_stops_the_margin_loop(monkeypatch):
         "_solve_all",
         lambda st_, x, **kw: (x, E.StepSolution(st_, x, 1.0, {}, 0.05, "DSP1: left friction"), 1),
     )
-    monkeypatch.setattr(E, "_evaluator_cop_shortfall", lambda *a: pytest.fail("evaluated an infeasible solve"))
+    monkeypatch.setattr(E, "evaluator_cop_shortfall", lambda *a: pytest.fail("evaluated an infeasible solve"))
     monkeypatch.setattr(E, "measure", lambda st_, x: E.StepSolution(st_, x, 1.0, {}, 0.05, "DSP1: left friction"))
-    m, _, margin = E._solve_composite_start(None, st, np.zeros(3), solver="snopt", log=lambda s: None, label="t")
+    m, _, margin = E.solve_composite_start(None, st, np.zeros(3), solver="snopt", log=lambda s: None, label="t")
     assert margin == 0.001 and m.violation == 0.05

@@ -190,7 +190,9 @@ def test_k_prime_bound_is_the_motor_torque_over_the_stance_travel(config, postur
         side = 1 if q3 > q1 else -1
         s = SpringSet("composite", {j: 0.0}, {j: 0.0}, {j: AppendedSpring(k_max[j], q1, side)})
         tau = spring_torque(j, q3, s)
-        assert abs(tau) == pytest.approx(limit, rel=1e-12), f"{j}: |tau'| = {abs(tau):.6g} N*m at posture 3, not {limit}"
+        assert abs(tau) == pytest.approx(limit, rel=1e-12), (
+            f"{j}: |tau'| = {abs(tau):.6g} N*m at posture 3, not {limit}"
+        )
     eng = Engine(config)
     composite = with_appended_springs(config, eng.springs("linear"), eng.postures)
     st = eng.shooting(composite, (0.5, 0.5, 0.5), free_rest_angles=True, free_k_prime=True, free_activation=True)

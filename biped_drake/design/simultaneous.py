@@ -9,12 +9,12 @@ import time
 import numpy as np
 
 from biped_drake.config import BipedConfig
+from biped_drake.design.composite import composite_resolve
 from biped_drake.design.engine import (
     FEASIBLE,
     Engine,
     StepOptimizationError,
     _closest,
-    _composite_resolve,
     _solve_all,
     _solve_enforced,
     zmp_failing_phases,
@@ -165,7 +165,7 @@ def optimize_simultaneous(
         )
     if spring_mode == "composite":
         info["linear_J"] = best.J
-        best, info["composite_starts"] = _composite_resolve(eng, best, solver=solver, log=log)
+        best, info["composite_starts"] = composite_resolve(eng, best, solver=solver, log=log)
     best.info = info
     best.info["wall_time_s"] = time.perf_counter() - start_time
     return best
