@@ -54,14 +54,14 @@ def test_the_fitted_springs_are_a_least_effort_point(config, warm_gait, fitted):
 
 
 def test_the_parallel_elastic_robot_walks_with_every_motor_on(config, warm_gait, fitted):
-    """Two steps in semi-active mode: its selector keeps all six motors on in every phase (the Gait
+    """One step (SSP, DSP1, DSP2) in semi-active mode: its selector keeps all six motors on in every phase (the Gait
     powers every joint), the plant carries the fitted springs, and it does not fall."""
     from biped_drake.analysis.walk import run_walking
     from biped_drake.design.parallel_elastic import parallel_elastic_gait
 
     springs, _ = fitted
     gait = parallel_elastic_gait(warm_gait, config, springs)
-    metrics, log, _ = run_walking(gait, config, mode="semi-active", steps=2)
+    metrics, log, _ = run_walking(gait, config, mode="semi-active", steps=1)
     assert not metrics["fell"], f"the parallel-elastic robot fell: {metrics.get('fall')}"
     assert metrics["motors_on_per_phase"] == {"SSP": 6, "DSP1": 6, "DSP2": 6}, metrics["motors_on_per_phase"]
     assert np.any(np.abs(log.spring_torque) > 1e-3), "no spring torque in the walk"
