@@ -8,7 +8,14 @@ then --walk-3d-steps semi-active steps in 3D beside the bare 3D plant. Standing:
 for each dim. Medians of --repeats runs, measured in one process.
 --profile: where a sagittal walk's time goes (cProfile's own time, by module; the plant's C++ step
 is the self time of AdvanceTo).
-Usage: python benchmarks/simulate.py [--repeats 3] [--duration 3] [--walk-steps 10] [--walk-3d-steps 10] [--profile]
+--ablate: CPU time per plant step (process time, so another job's load counts less) of the walk's
+diagram as built, with its Python systems' bodies made trivial (FootContacts outputs zeros, the
+fall check passes), and without them; each 0.2 s from the same state 0.05 s into the walk,
+interleaved --repeats times; then each Python callback's cost inside the running simulation; then
+the plant's own step (`CalcForcedUnrestrictedUpdate`) at the walk's states against the bare
+plant's, to show whether the plant works harder when walking.
+Usage: python benchmarks/simulate.py [--repeats 3] [--duration 3] [--walk-steps 10] [--walk-3d-steps 10]
+       [--profile | --ablate]
 """
 
 import argparse
@@ -86,6 +93,175 @@ def profile_walk(gait, config, steps: int) -> None:
         print(f"  {100 * own / total:5.1f} %  {own:6.2f} s  {key}")
 
 
+def _walk_simulator(gait, config, dim, g3, variant: str):
+    """The walk's Simulator 0.05 s in, built with `variant`: "as built", "trivial Python" or "without
+    them" (no FootContacts, no fall detector)."""
+    import numpy as np
+    from pydrake.systems import analysis
+    from pydrake.systems.framework import EventStatus
+
+    import biped_drake.sim.walking as walking
+    from biped_drake.sim.contacts import FootContacts
+    from biped_drake.sim.falls import FallDetector
+
+    class TrivialContacts(FootContacts):
+        def _calc(self, context, output):
+            output.SetFromVector(np.zeros(13))
+
+        def _update(self, context, state):
+            pass
+
+    class TrivialFalls(FallDetector):
+        def _check(self, context):
+            return EventStatus.Succeeded()
+
+    class Stop(Exception):
+        pass
+
+    captured = {}
+    advance, build = analysis.Simulator.AdvanceTo, walking.build_biped_diagram
+
+    def first_advance(simulator, t):
+        advance(simulator, min(t, 0.05))
+        captured["simulator"] = simulator
+        raise Stop
+
+    def build_without(*args, **kwargs):
+        return build(*args, **(kwargs | {"extra": None}))
+
+    saved = walking.FootContacts, walking.FallDetector
+    try:
+        analysis.Simulator.AdvanceTo = first_advance
+        if variant == "trivial Python":
+            walking.FootContacts, walking.FallDetector = TrivialContacts, TrivialFalls
+        if variant == "without them":
+            walking.build_biped_diagram = build_without
+        try:
+            walking.simulate_walking(gait, config, mode="semi-active", dim=dim, gait3d=g3, steps=3)
+        except Stop:
+            pass
+    finally:
+        analysis.Simulator.AdvanceTo, walking.build_biped_diagram = advance, build
+        walking.FootContacts, walking.FallDetector = saved
+    return captured["simulator"]
+
+
+def _plant_for_steps(config, dim, spring_set):
+    """(handles, plant context in a built diagram): the plant alone, its geometry connected."""
+    builder = DiagramBuilder()
+    handles = AddBipedMultibody(builder, config, dim=dim, springs="linear", spring_set=spring_set)
+    diagram = builder.Build()
+    root = diagram.CreateDefaultContext()
+    return handles, handles.plant.GetMyMutableContextFromRoot(root), root
+
+
+def _plant_step_s(plant_for_steps, x, u, damping) -> float:
+    """Least of 3 timings (s) of the plant's own step from state x, actuation u, joint damping."""
+    handles, context, root = plant_for_steps
+    plant = handles.plant
+    plant.get_actuation_input_port().FixValue(context, u)
+    for name, b in zip(handles.joint_names, damping):
+        handles.joint(name).SetDamping(context, float(b))
+    scratch = plant.CreateDefaultContext().get_mutable_state()
+    best = []
+    for _ in range(3):
+        plant.SetPositionsAndVelocities(context, x)  # invalidates the step's cache
+        start = time.perf_counter()
+        plant.CalcForcedUnrestrictedUpdate(context, scratch)
+        best.append(time.perf_counter() - start)
+    return min(best)
+
+
+def ablate(gait, config, repeats: int) -> None:
+    """Print where the walk's time goes beyond the plant (module docstring, --ablate)."""
+    import collections
+
+    import numpy as np
+
+    from biped_drake.analysis.walk import run_walking
+    from biped_drake.config import joint_damping
+    from biped_drake.design.frontal import walking_gait_3d
+    from biped_drake.sim.contacts import FootContacts
+    from biped_drake.sim.falls import FallDetector
+
+    for dim in ("sagittal", "3d"):
+        g3 = walking_gait_3d(gait, config) if dim == "3d" else None
+        variants = ("as built", "trivial Python", "without them")
+        simulators = {v: _walk_simulator(gait, config, dim, g3, v) for v in variants}
+        per_step = {v: [] for v in variants}
+        steps = round(0.2 / config.simulation.time_step_s)
+        for _ in range(repeats):
+            for v, simulator in simulators.items():
+                t0, cpu = simulator.get_context().get_time(), time.process_time()
+                simulator.AdvanceTo(t0 + 0.2)
+                per_step[v].append((time.process_time() - cpu) / steps)
+        print(f"{dim}: CPU per plant step, median of {repeats} interleaved runs of 0.2 s")
+        for v in variants:
+            print(f"  {v:<16} {1e6 * statistics.median(per_step[v]):6.0f} us")
+        calls, spent = collections.Counter(), collections.Counter()
+        originals = [(FootContacts, "_calc"), (FootContacts, "_update"), (FallDetector, "_check")]
+        saved = {(c, n): getattr(c, n) for c, n in originals}
+
+        def timed(cls, name):
+            f = saved[(cls, name)]
+
+            def g(self, *args):
+                cpu = time.process_time()
+                out = f(self, *args)
+                spent[name] += time.process_time() - cpu
+                calls[name] += 1
+                return out
+
+            return g
+
+        try:
+            for cls, name in originals:
+                setattr(cls, name, timed(cls, name))
+            simulator = _walk_simulator(gait, config, dim, g3, "as built")
+            simulator.AdvanceTo(simulator.get_context().get_time() + 0.2)
+        finally:
+            for (cls, name), f in saved.items():
+                setattr(cls, name, f)
+        print("  Python callbacks in the running simulation (CPU per call; _check includes a _calc when it is first):")
+        for name in calls:
+            print(f"    {name:<8} {calls[name]:4d} calls, {1e6 * spent[name] / calls[name]:6.1f} us each")
+        _, log, _ = run_walking(gait, config, mode="semi-active", dim=dim, gait3d=g3, steps=2)
+        walk_plant = _plant_for_steps(config, dim, g3.springs if g3 else gait.springs)
+        X = np.hstack([log.q, log.v])
+        rows = range(0, len(X), 4)
+        walk_cost = [
+            _plant_step_s(walk_plant, X[i], log.plant_actuation[i], joint_damping(config, log.gains[i])) for i in rows
+        ]
+        bare_plant = _plant_for_steps(config, dim, resolve_spring_set(config))
+        zero = np.zeros(bare_plant[0].num_actuators)
+        bare_cost = [
+            _plant_step_s(bare_plant, x, zero, joint_damping(config, zero))
+            for x in _bare_states(config, dim, len(walk_cost))
+        ]
+        print(
+            f"  the plant's own step, median: at the walk's states {1e6 * statistics.median(walk_cost):.0f} us, "
+            f"at the bare plant's {1e6 * statistics.median(bare_cost):.0f} us"
+        )
+
+
+def _bare_states(config, dim, count: int):
+    """`count` states of the bare plant's own motion from posture 1 (zero actuation), 20 ms apart."""
+    import numpy as np
+
+    builder = DiagramBuilder()
+    h = AddBipedMultibody(builder, config, dim=dim, springs="linear", spring_set=resolve_spring_set(config))
+    simulator = Simulator(builder.Build())
+    context = h.plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    h.plant.SetPositions(context, posture_to_q(h, solve_postures(config).by_index[1]))
+    h.plant.get_actuation_input_port().FixValue(context, np.zeros(h.num_actuators))
+    simulator.Initialize()
+    states = []
+    for k in range(count):
+        simulator.AdvanceTo((k + 1) * 0.02)
+        states.append(h.plant.GetPositionsAndVelocities(context).copy())
+    return states
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
@@ -93,10 +269,14 @@ def main():
     parser.add_argument("--walk-steps", type=int, default=10)
     parser.add_argument("--walk-3d-steps", type=int, default=10)
     parser.add_argument("--profile", action="store_true", help="profile one sagittal walk and stop")
+    parser.add_argument("--ablate", action="store_true", help="where the walk's time goes beyond the plant, and stop")
     args = parser.parse_args()
     config = load_config()
     if args.profile:
         profile_walk(walking_gait(config), config, max(args.walk_steps, 1))
+        return
+    if args.ablate:
+        ablate(walking_gait(config), config, max(args.repeats, 1))
         return
     if args.walk_steps > 0:
         from biped_drake.analysis.walk import run_walking
