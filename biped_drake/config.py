@@ -311,6 +311,22 @@ class SimulationParams:
     fall_check_period_s: float = 0.005  # s, the fall detector and the feet's contact clock look this often (5 plant steps); assumption: a fall develops over tens of ms, and checking every step cost a tenth of the walk's time
 
 
+PAPER_SSP_SOLVES = ("cross_iteration", "cross_iteration_then_joint", "joint_then_cross_iteration")
+
+
+@dc.dataclass
+class PaperProcedureParams:
+    """Section IV's sequential procedure (`optimize --method paper`, design.paper_procedure): how
+    its SSP stage reads the fourth modification."""
+
+    ssp_solve: str = "cross_iteration_then_joint"  # cross_iteration: Fig. 4's fourth modification, the hip's coefficients for the posture-3 constraint cross-iterated with the other joints' for the clearance | cross_iteration_then_joint: that, then every SSP coefficient at once from its end when it is left infeasible | joint_then_cross_iteration: every SSP coefficient at once first, the cross-iteration when that fails
+    cross_tolerance_rad: float = 1e-5  # rad, the cross-iteration stops when the 2-norm (over the SSP grid and the active leg's 3 joints) of the change of theta_a_SSP(t) between its two parts is below this (section IV: "say, 1e-5")
+    cross_rounds: int = (
+        20  # most rounds (hip part, then the others) of the cross-iteration; assumption (the paper gives none)
+    )
+    cross_rows: str = "all_but_other"  # all_but_other: each part keeps every SSP constraint but the other part's (the motors' torque limit too, which section III does not have) | nonsliding: each part keeps its own constraint and the non-sliding ones (normal force, friction) only, as section IV writes
+
+
 @dc.dataclass
 class OptimizationParams:
     """Section IV of the paper."""
@@ -342,6 +358,7 @@ class OptimizationParams:
     dsp_passive_ankle: str = "passive"  # passive (the paper) | powered: the passive leg's ankle pitch motor on in double support, to hold its foot's CoP in its sole (README)
     cost: str = "torque_squared"  # torque_squared: J = integral of |tau_a|^2 (eq. 15) | electrical: the step's supply energy through the drive model (motor.smooth_supply_power), J | powered_torque_squared: baseline b' (shooting.StepShooting.cost_rate)
     liftoff_zmp_window_s: float = 0.05  # s, after lift-off the stance CoP is reported, not bounded (README); assumption
+    paper_procedure: PaperProcedureParams = dc.field(default_factory=PaperProcedureParams)
 
 
 @dc.dataclass
@@ -700,3 +717,12 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("optimization.gradients", o.gradients, "must be forward_difference or exact")
     if o.solver not in ("snopt", "ipopt"):
         fail("optimization.solver", o.solver, "must be snopt or ipopt")
+    pp = o.paper_procedure
+    if pp.ssp_solve not in PAPER_SSP_SOLVES:
+        fail("optimization.paper_procedure.ssp_solve", pp.ssp_solve, f"must be one of {', '.join(PAPER_SSP_SOLVES)}")
+    if not pp.cross_tolerance_rad > 0:
+        fail("optimization.paper_procedure.cross_tolerance_rad", pp.cross_tolerance_rad, "must be > 0")
+    if pp.cross_rounds < 1:
+        fail("optimization.paper_procedure.cross_rounds", pp.cross_rounds, "must be >= 1")
+    if pp.cross_rows not in ("nonsliding", "all_but_other"):
+        fail("optimization.paper_procedure.cross_rows", pp.cross_rows, "must be nonsliding or all_but_other")

@@ -158,3 +158,8 @@ optimization:
   dsp_passive_ankle: passive    # passive (the paper: the passive leg's motors all off) | powered: its ankle pitch motor on in DSP, to hold that foot's CoP in its sole where the ankle's spring and damping cannot (counted in J and the energy; README)
   cost: torque_squared          # torque_squared: eq. (15), the integral of |tau_a|^2 | electrical: the step's supply energy through the drive model (--cost)
   liftoff_zmp_window_s: 0.05    # s, stance CoP reported but not bounded this long after lift-off (README); assumption
+  paper_procedure:              # optimize --method paper (section IV, Fig. 4)
+    ssp_solve: cross_iteration_then_joint  # the SSP: the hip / other-joints cross-iteration (the fourth modification), then every SSP coefficient at once when it is left infeasible | cross_iteration | joint_then_cross_iteration
+    cross_tolerance_rad: 1.0e-5 # rad, 2-norm of the change of theta_a_SSP(t) between the two parts; section IV ("say, 1e-5")
+    cross_rounds: 20            # most rounds of the cross-iteration; assumption
+    cross_rows: all_but_other   # each part keeps every SSP constraint but the other's (torque limit too) | nonsliding: its own and the non-sliding ones, as section IV writes

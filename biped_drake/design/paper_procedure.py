@@ -1,8 +1,10 @@
-"""The paper's procedure (section IV, Fig. 4): K on a grid, point by point; for each K the phases
-solved one after another (SSP, then DSP1 from its end state, then DSP2), ZMP relaxed; the SSP falls
-back to the hip / other-joints cross-iteration when the joint solve fails; the lowest J is kept;
-then ZMP is checked and the failing phase lengthened; composite springs: k' by eq. (19) for the
-optimal K and the phases re-solved."""
+"""The paper's procedure (section IV, Fig. 4): K on a grid, point by point (each point on a Dask
+worker when a client is given); for each K the phases solved one after another (SSP, then DSP1
+from its end state, then DSP2), ZMP relaxed; the SSP by the fourth modification, the hip's
+coefficients for the posture-3 constraint cross-iterated with the other joints' for the
+clearance (`optimization.paper_procedure` says how it is read); the lowest J is kept; then ZMP
+is checked and the failing phase lengthened; composite springs: k' by eq. (19) for the optimal
+K and the phases re-solved."""
 
 from __future__ import annotations
 
@@ -25,33 +27,90 @@ from biped_drake.design.engine import (
 from biped_drake.design.shooting import StepShooting
 from biped_drake.model.spring_sizing import with_appended_springs
 
+POSTURE_ROW = "posture 3"  # the SSP's end-posture equality ('SSP: swing leg at posture 3 (angle, rate)')
+CLEARANCE_ROW = "clearance"  # 'SSP: swing foot clearance'
+# rows outside "non-sliding" (normal force, friction) that the `nonsliding` reading drops in both parts
+NOT_NONSLIDING = ("torque limit",)
+
+
+def _theta(st: StepShooting, x) -> np.ndarray:
+    """theta_a_SSP(t): the active (left) leg's hip, knee and ankle on the SSP grid (rad)."""
+    return st.phases(np.asarray(x, float)[None])[0].q[0, :, 3:6]
+
+
+def cross_iterate(st: StepShooting, x, *, solver):
+    """Section IV's fourth modification: A_SSP = [A_bar; a], a the hip's coefficients. Part 1,
+    A_bar given: a for the posture-3 constraint and the non-sliding ones; part 2, a given:
+    A_bar (and the rest angles when free) for the clearance and the non-sliding ones; each
+    minimizing the SSP's J, ZMP relaxed. Cross-iterated until the 2-norm of the change of
+    theta_a_SSP(t) between the two parts is below `cross_tolerance_rad`, at most `cross_rounds`
+    rounds. Returns (x, info): of the two parts' last answers the one that violates the SSP's
+    constraints least; info: rounds, the last change (rad), converged, its SSP violation and
+    constraint."""
+    p = st.config.optimization.paper_procedure
+    L = st.layout
+    ssp = L.columns(L.ssp)
+    hip = ssp[0:4]  # left hip_pitch coefficients (joint order hip, knee, ankle; 4 bumps each)
+    others = np.r_[ssp[4:], L.columns(L.rest)]
+    extra = NOT_NONSLIDING if p.cross_rows == "nonsliding" else ()
+    x_b = np.array(x, float)
+    change, converged, rounds, parts = math.inf, False, 0, [x_b]
+    for rounds in range(1, p.cross_rounds + 1):
+        x_a, _, _ = solve_subset(st, x_b, hip, ("SSP",), solver=solver, enforce_zmp=False, drop=(CLEARANCE_ROW, *extra))
+        x_b, _, _ = solve_subset(
+            st, x_a, others, ("SSP",), solver=solver, enforce_zmp=False, drop=(POSTURE_ROW, *extra)
+        )
+        change = float(np.linalg.norm(_theta(st, x_b) - _theta(st, x_a)))
+        parts = [x_a, x_b]
+        if change < p.cross_tolerance_rad:
+            converged = True
+            break
+    scored = [(_phase_violation(st, xi, "SSP"), xi) for xi in parts]
+    (v, worst), best = min(scored, key=lambda s: s[0][0])
+    info = {"rounds": rounds, "last_change_rad": change, "converged": converged, "violation": v, "worst": worst}
+    return best, info
+
+
+def _joint_ssp(st: StepShooting, x, *, solver):
+    """Every SSP coefficient (and the rest angles when free) in one solve, ZMP relaxed."""
+    L = st.layout
+    free = np.r_[L.columns(L.ssp), L.columns(L.rest)]
+    x1, _, _ = solve_subset(st, x, free, ("SSP",), solver=solver, enforce_zmp=False)
+    return x1, _phase_violation(st, x1, "SSP")
+
 
 def _paper_ssp(st: StepShooting, x, *, solver, log):
-    """SSP alone (ZMP relaxed); if SNOPT fails, the paper's hip / other-joints cross-iteration."""
-    L = st.layout
-    ssp = np.arange(L.size)[L.ssp]
-    first = ssp if L.rest is None else np.r_[ssp, np.arange(L.size)[L.rest]]  # rest angles set with the swing
-    x1, _, _ = solve_subset(st, x, first, ("SSP",), solver=solver, enforce_zmp=False)
-    v, worst = _phase_violation(st, x1, "SSP")
-    if v <= FEASIBLE:
-        return x1, {"cross_iterations": 0}
-    hip = ssp[0:4]  # left hip_pitch coefficients (joint order hip, knee, ankle)
-    rest = ssp[4:]
-    x2 = x.copy()
-    previous = None
-    for it in range(1, 11):
-        # part 1: the hip, with the posture and non-sliding constraints
-        x2, _, _ = solve_subset(st, x2, hip, ("SSP",), solver=solver, enforce_zmp=False, drop=("clearance",))
-        # part 2: the other joints, with the clearance and non-sliding constraints
-        x2, _, _ = solve_subset(st, x2, rest, ("SSP",), solver=solver, enforce_zmp=False, drop=("posture 3",))
-        theta = st.phases(x2[None])[0].q[0, :, 3:6]
-        change = math.inf if previous is None else float(np.linalg.norm(theta - previous))
-        previous = theta
-        if change < 1e-5:
-            break
-    v2, _ = _phase_violation(st, x2, "SSP")
-    log(f"    SSP cross-iteration: {it} rounds, last change {change:.2e}, violation {v2:.2e}")
-    return (x2 if v2 < v else x1), {"cross_iterations": it}
+    """The SSP alone (ZMP relaxed), by `optimization.paper_procedure.ssp_solve`: the
+    cross-iteration (Fig. 4), optionally followed or preceded by the joint solve. Returns
+    (x, info): the path taken, the cross-iteration's record, and the SSP's violation."""
+    how = st.config.optimization.paper_procedure.ssp_solve
+    info = {"ssp_solve": how, "joint_solve": None, "cross_iteration": None}
+    if how == "joint_then_cross_iteration":
+        x1, (v, worst) = _joint_ssp(st, x, solver=solver)
+        info["joint_solve"] = {"violation": v, "worst": worst}
+        if v > FEASIBLE:
+            x2, cross = cross_iterate(st, x, solver=solver)
+            info["cross_iteration"] = cross
+            if cross["violation"] < v:
+                x1, v, worst = x2, cross["violation"], cross["worst"]
+    else:
+        x1, cross = cross_iterate(st, x, solver=solver)
+        info["cross_iteration"] = cross
+        v, worst = cross["violation"], cross["worst"]
+        if how == "cross_iteration_then_joint" and v > FEASIBLE:
+            x2, (v2, worst2) = _joint_ssp(st, x1, solver=solver)
+            info["joint_solve"] = {"violation": v2, "worst": worst2}
+            if v2 < v:
+                x1, v, worst = x2, v2, worst2
+    c = info["cross_iteration"]
+    if c is not None:
+        log(
+            f"    SSP cross-iteration: {c['rounds']} rounds, last change {c['last_change_rad']:.2e} rad "
+            f"({'converged' if c['converged'] else 'not converged'}), SSP violation {c['violation']:.2e}"
+            + (f" ({c['worst']})" if c["violation"] > 0 else "")
+        )
+    info.update({"ssp_violation": v, "ssp_worst": worst})
+    return x1, info
 
 
 def _paper_phases(st: StepShooting, x, *, solver, log):
@@ -66,6 +125,68 @@ def _paper_phases(st: StepShooting, x, *, solver, log):
     return x, info
 
 
+def _solve_point(eng: Engine, k, durations, free_rest_angles: bool, solver: str) -> dict:
+    """One K grid point: the three phases in sequence from the default guess; plain numbers."""
+    start = time.perf_counter()
+    st = eng.shooting(eng.springs("linear", dict(zip(PITCH_JOINTS, k))), durations, free_rest_angles=free_rest_angles)
+    x, info = _paper_phases(st, st.initial_parameters(), solver=solver, log=lambda m: None)
+    return {
+        "K": [float(v) for v in k],
+        "x": [float(v) for v in x],
+        "ssp": info,
+        "wall_time_s": time.perf_counter() - start,
+    }
+
+
+_WORKER_ENGINES: dict[str, Engine] = {}  # a worker process's Engines, by config YAML (built once each)
+
+
+def solve_grid_point(config_yaml: str, k, durations, free_rest_angles: bool, solver: str) -> dict:
+    """`_solve_point` on a Dask worker: the config from its canonical YAML (`config.dump_config`)."""
+    from biped_drake.config import config_from_yaml
+
+    if config_yaml not in _WORKER_ENGINES:
+        _WORKER_ENGINES[config_yaml] = Engine(config_from_yaml(config_yaml, source="paper K grid point"))
+    return _solve_point(_WORKER_ENGINES[config_yaml], k, durations, free_rest_angles, solver)
+
+
+def grid_candidates(eng: Engine, grid, durations, *, free_rest_angles, solver, client=None, bar=None) -> list:
+    """Every K of `grid` solved at `durations`, in grid order: in this process, or on the Dask
+    `client`'s workers (one point a task). Returns [(StepSolution with ZMP relaxed, point record)]."""
+    if client is None:
+        records = []
+        for k in grid:
+            records.append(_solve_point(eng, k, durations, free_rest_angles, solver))
+            _tick(bar, records[-1])
+    else:
+        from distributed import as_completed
+
+        from biped_drake.config import dump_config
+
+        text = dump_config(eng.config)
+        futures = [
+            client.submit(solve_grid_point, text, tuple(k), tuple(durations), free_rest_angles, solver, pure=False)
+            for k in grid
+        ]
+        for future in as_completed(futures):
+            _tick(bar, future.result())
+        records = [f.result() for f in futures]
+    out = []
+    for r in records:
+        st = eng.shooting(
+            eng.springs("linear", dict(zip(PITCH_JOINTS, r["K"]))), durations, free_rest_angles=free_rest_angles
+        )
+        out.append((measure(st, np.asarray(r["x"]), enforce_zmp=False), r))
+    return out
+
+
+def _tick(bar, record):
+    if bar is not None:
+        v = record["ssp"]["ssp_violation"]
+        bar.set_postfix(K="/".join(f"{k:.2g}" for k in record["K"]), ssp_viol=f"{v:.1e}")
+        bar.update(1)
+
+
 def optimize_paper(
     config: BipedConfig,
     *,
@@ -75,13 +196,17 @@ def optimize_paper(
     log=print,
     progress: bool = True,
     free_rest_angles: bool = False,
+    client=None,
 ):
     """Section IV as written: K on the grid point by point (lowest J kept), rest angles by section
     V's rule, phases in sequence with ZMP relaxed, then the ZMP check and lengthening of the
     failing phase (re-solved at the best K), then composite springs by eq. (19).
     free_rest_angles: the same procedure with the rest angles solved in the SSP stage (with the
-    swing they shape) instead of the rule (on configs/paper.yaml it finds no step either, README).
-    progress: a bar over each K grid on stderr; `log`'s lines print clear of it."""
+    swing they shape) instead of the rule. client: a distributed.Client whose workers solve the
+    grid's points (None: one after another in this process); the same points either way.
+    progress: a bar over each K grid on stderr; `log`'s lines print clear of it.
+    Raises StepOptimizationError with the least-violating point (its info: the durations tried,
+    the grid's points, the wall time)."""
     from tqdm import tqdm
 
     from biped_drake.progress import between_bars
@@ -100,43 +225,70 @@ def optimize_paper(
     tried = []
     i_ssp, i_dsp = 0, 0
     best = None
+
+    def info(**more):
+        return {
+            "method": "paper",
+            "solver": solver,
+            "spring_mode": spring_mode,
+            "durations_tried": tried,
+            "free_rest_angles": free_rest_angles,
+            "paper_procedure": dict(vars(o.paper_procedure)),
+            "workers": None if client is None else len(client.scheduler_info().get("workers", {})),
+            "wall_time_s": time.perf_counter() - start_time,
+            "config_hash": config.hash(),
+            "grid_values_Nm_per_rad": [float(v) for v in values],
+        } | more
+
     while best is None:
         durations = (
             base[0] * o.ssp_lengthen_factors[i_ssp],
             base[1] * o.dsp_lengthen_factors[i_dsp],
             base[2] * o.dsp_lengthen_factors[i_dsp],
         )
-        candidates = []
-        bar = tqdm(grid, desc=f"K grid, SSP {durations[0]:.2f} s", disable=not progress, unit="K")
-        for k in bar:
-            springs = eng.springs("linear", dict(zip(PITCH_JOINTS, k)))
-            st = eng.shooting(springs, durations, free_rest_angles=free_rest_angles)
-            x, info = _paper_phases(st, st.initial_parameters(), solver=solver, log=lambda m: None)
-            m = measure(st, x, enforce_zmp=False)
-            candidates.append(m)
-            bar.set_postfix(J=f"{m.J:.3g}", viol=f"{m.violation:.1e}")
+        bar = tqdm(total=len(grid), desc=f"K grid, SSP {durations[0]:.2f} s", disable=not progress, unit="K")
+        pairs = grid_candidates(
+            eng, grid, durations, free_rest_angles=free_rest_angles, solver=solver, client=client, bar=bar
+        )
+        bar.close()
+        candidates = [m for m, _ in pairs]
         feasible = [m for m in candidates if m.violation <= FEASIBLE]
+        ssp_ok = sum(r["ssp"]["ssp_violation"] <= FEASIBLE for _, r in pairs)
         tried.append(
             {
                 "durations_s": list(durations),
                 "grid_points": len(grid),
                 "feasible_points": len(feasible),
+                "ssp_feasible_points": int(ssp_ok),
                 "J": min((m.J for m in feasible), default=None),
+                "points": [
+                    {
+                        "K_Nm_per_rad": r["K"],
+                        "J": m.J,
+                        "violation": m.violation,
+                        "worst": m.worst,
+                        "ssp": r["ssp"],
+                        "wall_time_s": r["wall_time_s"],
+                    }
+                    for m, r in pairs
+                ],
             }
         )
         log(
             f"  durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s: {len(feasible)} of "
-            f"{len(grid)} K points feasible with ZMP relaxed"
+            f"{len(grid)} K points feasible with ZMP relaxed ({ssp_ok} with the SSP's constraints met) "
+            f"[{time.perf_counter() - start_time:.0f} s]"
         )
         if not feasible:
             if i_ssp + 1 < len(o.ssp_lengthen_factors):
                 i_ssp += 1
                 continue
             worst = min(candidates, key=lambda m: m.violation)
-            worst.info = {"method": "paper", "durations_tried": tried, "free_rest_angles": free_rest_angles}
+            worst.info = info()
             raise StepOptimizationError(
                 f"paper method: no K on the grid gives a step on the lengthening schedule; "
-                f"least-violating constraint '{worst.worst}' by {worst.violation:.3g}",
+                f"least-violating constraint '{worst.worst}' by {worst.violation:.3g} at K "
+                f"{_k_text(worst)}",
                 worst,
             )
         chosen = min(feasible, key=lambda m: m.J)
@@ -153,7 +305,7 @@ def optimize_paper(
         elif i_dsp + 1 < len(o.dsp_lengthen_factors):
             i_dsp += 1
         else:
-            chosen.info = {"method": "paper", "durations_tried": tried, "free_rest_angles": free_rest_angles}
+            chosen.info = info()
             raise StepOptimizationError(
                 f"paper method: ZMP still fails in {', '.join(failing)} at the longest durations", chosen
             )
@@ -165,16 +317,12 @@ def optimize_paper(
         st = eng.shooting(composite, best.shooting.durations, free_rest_angles=free_rest_angles)
         x, _ = _paper_phases(st, best.x, solver=solver, log=log)
         best = measure(st, x, enforce_zmp=True)
-    best.info = {
-        "method": "paper",
-        "solver": solver,
-        "spring_mode": spring_mode,
-        "durations_tried": tried,
-        "free_rest_angles": free_rest_angles,
-        "wall_time_s": time.perf_counter() - start_time,
-        "config_hash": config.hash(),
-        "grid_values_Nm_per_rad": [float(v) for v in values],
-    }
+    best.info = info()
     if best.violation > FEASIBLE:
         raise StepOptimizationError(f"paper method: '{best.worst}' violated by {best.violation:.3g}", best)
     return best
+
+
+def _k_text(sol) -> str:
+    k = sol.shooting.spring_set(sol.x).stiffness
+    return ", ".join(f"{j} {k[j]:.3g}" for j in PITCH_JOINTS) + " N*m/rad"
