@@ -147,6 +147,16 @@ def build_parser() -> argparse.ArgumentParser:
         help="the solver's variables as they are, or scaled by the cost's Gauss-Newton curvature at "
         "each solve's start (default: optimization.variable_scaling)",
     )
+    opt.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="paper: the K grid's points on a Dask LocalCluster of this many single-threaded worker "
+        "processes (default: one per core); 1: one after another in this process, no Dask",
+    )
+    opt.add_argument(
+        "--scheduler", default=None, help="paper: a Dask scheduler address whose workers solve the K grid's points"
+    )
     opt.add_argument("--out", default="results", help="folder for the gait files (default results)")
     opt.add_argument("--json", action="store_true", help="print the result as one JSON object")
     opt.set_defaults(run=_cmd_optimize)

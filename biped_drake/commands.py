@@ -4,6 +4,7 @@ prints; bad input is a `CliError`."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -282,6 +283,10 @@ def _save_html(meshcat, path, path_xyz):
 def _cmd_optimize(args) -> int:
     if args.starts < 1:
         raise CliError(f"--starts = {args.starts}: must be >= 1")
+    if args.workers is not None and args.workers < 1:
+        raise CliError(f"--workers = {args.workers}: must be >= 1")
+    if args.method != "paper" and (args.workers is not None or args.scheduler):
+        raise CliError("--workers and --scheduler are for --method paper (its K grid)")
     config = _load(args.config)
     for field in ("cost", "gradients", "row_screening", "variable_scaling"):  # flags named as the fields
         if getattr(args, field) is not None:
@@ -299,9 +304,15 @@ def _cmd_optimize(args) -> int:
     _writable_folder(args.out)
     engine = Engine(config)
     log = (lambda m: None) if args.json else (lambda m: print(m, file=sys.stderr, flush=True))
+    grid_on_dask = args.method == "paper" and (args.scheduler or args.workers != 1)
+    stack = contextlib.ExitStack()  # the Dask cluster of the paper's K grid, closed once the search ends
     try:
         if args.method == "paper":
             options = {"progress": True, "free_rest_angles": args.rest_angles == "free"}  # the bar is on stderr
+            if grid_on_dask:
+                from biped_drake.analysis.sweep import dask_client
+
+                options["client"] = stack.enter_context(dask_client(args.scheduler, args.workers))
         else:
             options = {
                 "seed": args.seed,
@@ -317,6 +328,8 @@ def _cmd_optimize(args) -> int:
         if args.json:  # the closest step the search found, for a script to read
             print(json.dumps(_plain(_infeasible_summary(args, e))))
         return EXIT_INFEASIBLE
+    finally:
+        stack.close()
     gait = solution_gait(sol, engine)
     report = dict(gait.info["evaluation"])
     powered = gait.info["evaluation_powered"]

@@ -20,6 +20,7 @@ spec's order.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses as dc
 import hashlib
 import io
@@ -363,6 +364,26 @@ def _table(spec: SweepSpec, pts: list[Point], rows: dict):
         }
         records.append(record)
     return pd.DataFrame.from_records(records)
+
+
+@contextlib.contextmanager
+def dask_client(scheduler: str | None = None, workers: int | None = None):
+    """A distributed.Client on `scheduler` (an address), else on a LocalCluster of `workers`
+    single-threaded processes (default: one per core), closed on exit."""
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        with Client(scheduler) as client:
+            yield client
+        return
+    n = workers or os.cpu_count() or 1
+    with (
+        LocalCluster(
+            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", env=SINGLE_THREAD_ENV
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        yield client
 
 
 def run_sweep(
