@@ -1,0 +1,97 @@
+"""Section IV's procedure (design.paper_procedure) on a short, coarse step (0.2 s phases, 20 ms
+Gamma_SSP steps, 11 DSP samples, forward differences): the fourth modification's cross-iteration
+stops on its own tolerance and reports the SSP violation it is left with; the K grid on Dask gives
+the serial loop's candidates; `optimize --method paper --json` prints one object when no step
+is found."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from biped_drake.config import PITCH_JOINTS, config_from_yaml
+from biped_drake.design.engine import FEASIBLE, Engine, _phase_violation
+from biped_drake.design.paper_procedure import _theta, cross_iterate, grid_candidates
+
+SHORT = (
+    "timing:\n  t3_s: 0.2\n  t4_s: 0.4\n  t5_s: 0.6\n"
+    "optimization:\n  ssp_lengthen_factors: [1.0]\n  dsp_lengthen_factors: [1.0]\n"
+    "  integration_step_s: 0.02\n  dsp_samples: 11\n  gradients: forward_difference\n"
+)
+DURATIONS = (0.2, 0.2, 0.2)
+
+
+@pytest.fixture(scope="module")
+def engine():
+    return Engine(config_from_yaml(SHORT, source="short step"))
+
+
+def test_cross_iteration_stops_on_its_tolerance_and_reports_its_violation(engine):
+    """One K point: the rounds stop when theta_a_SSP(t) changes less than cross_tolerance_rad
+    between the two parts (or at cross_rounds); the violation it reports is the SSP's own at the
+    returned parameters, named; posture 3 is met when the SSP's constraints are."""
+    p = engine.config.optimization.paper_procedure
+    st = engine.shooting(engine.springs("linear", dict(zip(PITCH_JOINTS, (0.5, 0.5, 0.5)))), DURATIONS)
+    x, info = cross_iterate(st, st.initial_parameters(), solver="snopt")
+    assert 1 <= info["rounds"] <= p.cross_rounds, info
+    if info["converged"]:
+        assert info["last_change_rad"] < p.cross_tolerance_rad, info
+    else:
+        assert info["rounds"] == p.cross_rounds and info["last_change_rad"] >= p.cross_tolerance_rad, info
+    v, worst = _phase_violation(st, x, "SSP")
+    assert (v, worst) == (info["violation"], info["worst"]), (v, worst, info)
+    assert worst.startswith("SSP: ") or v == 0.0, worst
+    names = st.outputs(x[None], enforce_zmp=False)[4]
+    G, lo, hi = st.outputs(x[None], enforce_zmp=False)[1:4]
+    posture = np.array(["posture 3" in n for n in names])
+    posture_miss = float(np.max(np.abs(G[0][posture] - lo[posture])))
+    if v <= FEASIBLE:
+        assert posture_miss <= FEASIBLE, f"SSP feasible but posture 3 missed by {posture_miss:.3g}"
+    else:  # what the split is left with, named in the report
+        assert worst in info["worst"], (worst, info)
+    assert _theta(st, x).shape == (len(st.t_ssp), 3)
+
+
+def test_dask_grid_gives_the_serial_candidates(engine):
+    """Two K points, solved in this process one after another and on a two-worker in-process
+    LocalCluster: the same parameters, J and binding constraint, in grid order."""
+    from distributed import Client, LocalCluster
+
+    grid = [(0.5, 0.5, 0.5), (0.0, 1.0, 0.0)]
+    serial = grid_candidates(engine, grid, DURATIONS, free_rest_angles=False, solver="snopt")
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=":0") as cluster:
+        with Client(cluster) as client:
+            dask = grid_candidates(engine, grid, DURATIONS, free_rest_angles=False, solver="snopt", client=client)
+    assert [r["K"] for _, r in serial] == [r["K"] for _, r in dask] == [list(k) for k in grid]
+    for (a, ra), (b, rb) in zip(serial, dask):
+        assert np.array_equal(a.x, b.x), f"K {ra['K']}: parameters differ by {np.max(np.abs(a.x - b.x)):.3g}"
+        assert (a.J, a.violation, a.worst) == (b.J, b.violation, b.worst), (ra["K"], a.worst, b.worst)
+
+
+def test_failed_search_prints_one_json_object(tmp_path):
+    """No step at 0.2 s phases with one K (springs.fixed_stiffness): exit 3, the error line names
+    the phase and constraint, and stdout is one JSON object with the closest point."""
+    config = tmp_path / "short.yaml"
+    config.write_text(SHORT + "springs:\n  fixed_stiffness: true\n")
+    r = subprocess.run(
+        [sys.executable, "-m", "biped_drake", "optimize", "--method", "paper", "--workers", "1"]
+        + ["--config", str(config), "--out", str(tmp_path / "out"), "--json"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert r.returncode == 3, r.stderr[-2000:]
+    (line,) = r.stdout.strip().splitlines()
+    summary = json.loads(line)
+    c = summary["closest"]
+    assert summary["feasible"] is False and c["binding_constraint"] in summary["error"], summary["error"]
+    assert c["binding_constraint"].split(":")[0] in ("SSP", "DSP1", "DSP2"), c["binding_constraint"]
+    assert c["violation"] > FEASIBLE and np.isfinite(c["J_optimizer"]) and c["wall_time_s"] > 0, c
+    k = c["springs"]["stiffness_Nm_per_rad"]
+    assert [k[j] for j in PITCH_JOINTS] == [0.5, 0.5, 0.5], k  # the config's K, the one grid point
+    (tried,) = c["durations_tried"]
+    (point,) = tried["points"]
+    assert point["worst"] == c["binding_constraint"] and point["ssp"]["ssp_solve"] == "cross_iteration_then_joint"
+    assert not (tmp_path / "out").exists()
