@@ -7,7 +7,12 @@ evaluator's), K, the durations, the evaluator's verdict (both modes) and the wal
 no step is found, the closest point, its binding constraint and violation. When the paper finds
 a step and the simultaneous J is not the lower, the simultaneous solve is run once more from the
 paper's step (--warm-start) and both are printed. The gait files go to --out (not committed).
+--point ANKLE,KNEE,HIP: instead, that one K (N*m/rad) at the config's durations under each reading
+of the SSP stage (`optimization.paper_procedure`: ssp_solve x cross_rows), in this process: the
+SSP's violation and binding constraint, the cross-iteration's rounds and last change, the
+point's J and worst violation with ZMP relaxed, and the time.
 Usage: python benchmarks/paper_procedure.py [--config configs/paper.yaml] [--workers 2] [--out results/paper_procedure]
+       python benchmarks/paper_procedure.py --point 0,1,0 [--config configs/paper.yaml]
 """
 
 import argparse
@@ -66,6 +71,44 @@ def show(label: str, r: dict) -> None:
     )
 
 
+def one_point(config_path: str, k: list[float]) -> None:
+    """One K grid point under each reading of the SSP stage, at the config's durations."""
+    import dataclasses as dc
+
+    import numpy as np
+
+    from biped_drake.config import PITCH_JOINTS, load_config
+    from biped_drake.design.engine import Engine, measure
+    from biped_drake.design.paper_procedure import _solve_point
+
+    config = load_config(config_path)
+    t = config.timing
+    durations = (t.t3_s - t.t1_s, t.t4_s - t.t3_s, t.t5_s - t.t4_s)
+    engine = Engine(config)
+    readings = [
+        ("cross_iteration", "all_but_other"),
+        ("cross_iteration", "nonsliding"),
+        ("cross_iteration_then_joint", "all_but_other"),
+        ("joint_then_cross_iteration", "all_but_other"),
+    ]
+    print(f"K {'/'.join(f'{v:g}' for v in k)} N*m/rad (ankle/knee/hip), durations {durations} s")
+    for ssp_solve, rows in readings:
+        pp = config.optimization.paper_procedure
+        engine.config.optimization.paper_procedure = dc.replace(pp, ssp_solve=ssp_solve, cross_rows=rows)
+        r = _solve_point(engine, k, durations, False, config.optimization.solver)
+        springs = engine.springs("linear", dict(zip(PITCH_JOINTS, k)))
+        m = measure(engine.shooting(springs, durations), np.asarray(r["x"]), enforce_zmp=False)
+        ssp, c, j = r["ssp"], r["ssp"]["cross_iteration"], r["ssp"]["joint_solve"]
+        line = f"  {ssp_solve}, {rows}: SSP violation {ssp['ssp_violation']:.2e} ({ssp['ssp_worst']})"
+        if c is not None:
+            line += f"; cross-iteration {c['rounds']} rounds, last change {c['last_change_rad']:.1e} rad, "
+            line += f"its violation {c['violation']:.2e} ({c['worst']})"
+        if j is not None:
+            line += f"; joint solve's {j['violation']:.2e}"
+        print(line + f"; point J {m.J:.4f}, worst {m.violation:.2e} ({m.worst}); {r['wall_time_s']:.0f} s")
+        engine.config.optimization.paper_procedure = pp
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--config", default="configs/paper.yaml")
@@ -73,7 +116,11 @@ def main() -> int:
         "--workers", type=int, default=None, help="Dask workers of the paper's K grid (default one per core)"
     )
     ap.add_argument("--out", default="results/paper_procedure")
+    ap.add_argument("--point", default=None, help="ANKLE,KNEE,HIP: one K under each reading of the SSP stage")
     args = ap.parse_args()
+    if args.point:
+        one_point(args.config, [float(v) for v in args.point.split(",")])
+        return 0
     out = Path(args.out)
     common = ["--config", args.config, "--out", str(out)]
     workers = [] if args.workers is None else ["--workers", str(args.workers)]
