@@ -48,21 +48,3 @@ def test_infeasible_timing_exits_3_and_writes_nothing(tmp_path):
     closest = summary["closest"]
     assert closest["binding_constraint"] in last and closest["violation"] > 0, closest
     assert np.allclose(closest["durations_s"], [0.2, 0.2, 0.2], atol=1e-12), closest
-
-
-def test_paper_method_shows_its_bar_under_json(tmp_path):
-    """`--method paper --json`: the K grid's bar (with the time left) on stderr, stdout clean JSON.
-    One K (springs.fixed_stiffness) on the infeasible short step: it exits 3 after one point."""
-    config = tmp_path / "short.yaml"
-    config.write_text(
-        "timing:\n  t3_s: 0.2\n  t4_s: 0.4\n  t5_s: 0.6\nsprings:\n  fixed_stiffness: true\n"
-        "optimization:\n  ssp_lengthen_factors: [1.0]\n  dsp_lengthen_factors: [1.0]\n"
-        "  integration_step_s: 0.02\n  dsp_samples: 11\n  gradients: forward_difference\n"
-    )
-    r = _run("--method", "paper", "--config", str(config), "--out", str(tmp_path / "out"), "--json")
-    assert r.returncode == 3, r.stderr[-2000:]
-    assert "K grid, SSP 0.20 s: 100%" in r.stderr and "<00:00" in r.stderr, r.stderr[-2000:]
-    import json
-
-    (line,) = r.stdout.strip().splitlines()  # no bar on stdout: only the one JSON object of the failed search
-    assert json.loads(line)["feasible"] is False, line

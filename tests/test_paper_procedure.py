@@ -72,7 +72,8 @@ def test_dask_grid_gives_the_serial_candidates(engine):
 
 def test_failed_search_prints_one_json_object(tmp_path):
     """No step at 0.2 s phases with one K (springs.fixed_stiffness): exit 3, the error line names
-    the phase and constraint, and stdout is one JSON object with the closest point."""
+    the phase and constraint, stdout is one JSON object with the closest point (no bar on it), and
+    the K grid's bar, with the time left, is on stderr."""
     config = tmp_path / "short.yaml"
     config.write_text(SHORT + "springs:\n  fixed_stiffness: true\n")
     r = subprocess.run(
@@ -83,6 +84,7 @@ def test_failed_search_prints_one_json_object(tmp_path):
         timeout=300,
     )
     assert r.returncode == 3, r.stderr[-2000:]
+    assert "K grid, SSP 0.20 s: 100%" in r.stderr and "<00:00" in r.stderr, r.stderr[-2000:]
     (line,) = r.stdout.strip().splitlines()
     summary = json.loads(line)
     c = summary["closest"]
