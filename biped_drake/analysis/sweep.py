@@ -419,19 +419,9 @@ def run_sweep(
     log(f"sweep {spec.path.name}: {len(pts)} points, {skipped} already done, {len(todo)} to compute")
     gait_bytes = spec.gait.read_bytes() if spec.gait else None
     if todo:
-        own = client is None
-        cluster = None
-        if own:
-            from distributed import Client, LocalCluster
-
-            if scheduler:
-                client = Client(scheduler)
-            else:
-                n = workers or os.cpu_count() or 1
-                cluster = LocalCluster(
-                    n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", env=SINGLE_THREAD_ENV
-                )
-                client = Client(cluster)
+        stack = contextlib.ExitStack()  # the cluster this call starts, if it is given none
+        if client is None:
+            client = stack.enter_context(dask_client(scheduler, workers))
         try:
             from distributed import as_completed
 
@@ -467,10 +457,7 @@ def run_sweep(
                     bar.write(f"point {p.index} ({_label(p.overrides)}): {row['error']}")
             bar.close()
         finally:
-            if own:
-                client.close()
-                if cluster is not None:
-                    cluster.close()
+            stack.close()
     table = _table(spec, pts, rows)
     buf = io.BytesIO()
     table.to_parquet(buf, index=False)

@@ -45,7 +45,7 @@ def solve_composite_start(eng: Engine, st: StepShooting, x, *, solver, log, labe
     margin and the step re-solved from there, up to EVALUATOR_ROUNDS times. The evaluator's
     check is not changed: the optimizer keeps a wider margin at its knots instead.
     Returns (StepSolution, evaluations, the CoP margin used in m)."""
-    x, m, n = _solve_all(st, x, solver=solver, enforce_zmp=True)
+    _, m, n = _solve_all(st, x, solver=solver, enforce_zmp=True)
     base = st.zmp_margin
     margin = base
     try:
@@ -61,12 +61,8 @@ def solve_composite_start(eng: Engine, st: StepShooting, x, *, solver, log, labe
                 f"between knots; CoP margin {1e3 * margin:.2f} mm"
             )
             st.zmp_margin = margin
-            x2, m2, k = _solve_all(st, m.x, solver=solver, enforce_zmp=True)
+            _, m, k = _solve_all(st, m.x, solver=solver, enforce_zmp=True)
             n += k
-            if m2.violation > FEASIBLE:
-                m = m2
-                break
-            m = m2
     finally:
         st.zmp_margin = base
     return measure(st, m.x), n, margin
