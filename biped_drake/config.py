@@ -356,6 +356,7 @@ class OptimizationParams:
     dsp_samples: int = 121  # instants per DSP phase for J and the constraints; assumption
     zmp_rule: str = "per_foot"  # per_foot (each loaded foot's CoP in its own sole, and so the ZMP of both in the polygon) | support_polygon (section III as written: only the ZMP of both feet)
     dsp_passive_ankle: str = "passive"  # passive (the paper) | powered: the passive leg's ankle pitch motor on in double support, to hold its foot's CoP in its sole (README)
+    swing: str = "passive"  # passive: the swing leg rides its springs in SSP, the passive leg is torque-free in DSP (the paper) | powered: every motor on, the swing hip and knee 7th-order polynomials (eq. 16) from posture 1 to 3, the feet's split in DSP the least-norm torques of all six motors (baseline b, the powered robot's own optimal gait: configs/readings/powered_optimum.yaml)
     cost: str = "torque_squared"  # torque_squared: J = integral of |tau_a|^2 (eq. 15) | electrical: the step's supply energy through the drive model (motor.smooth_supply_power), J | powered_torque_squared: baseline b' (shooting.StepShooting.cost_rate)
     liftoff_zmp_window_s: float = 0.05  # s, after lift-off the stance CoP is reported, not bounded (README); assumption
     paper_procedure: PaperProcedureParams = dc.field(default_factory=PaperProcedureParams)
@@ -703,6 +704,14 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("optimization.zmp_rule", o.zmp_rule, "must be support_polygon or per_foot")
     if o.cost not in ("torque_squared", "electrical", "powered_torque_squared"):
         fail("optimization.cost", o.cost, "must be torque_squared, electrical or powered_torque_squared")
+    if o.swing not in ("passive", "powered"):
+        fail("optimization.swing", o.swing, "must be passive or powered")
+    if o.swing == "powered" and o.dsp_passive_ankle == "powered":
+        fail(
+            "optimization.dsp_passive_ankle",
+            o.dsp_passive_ankle,
+            "must be passive with optimization.swing: powered (every motor is on)",
+        )
     if o.dsp_passive_ankle not in ("powered", "passive"):
         fail("optimization.dsp_passive_ankle", o.dsp_passive_ankle, "must be powered or passive")
     if o.dsp_samples < 5:

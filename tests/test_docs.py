@@ -42,7 +42,11 @@ def test_stated_defaults_are_the_codes():
     assert f"(default {SWAY_AMPLITUDE_M:g})" in (DOCS / "cli.md").read_text()
     root = DOCS.parent
     every = {"configs/paper.yaml"} | {str(p.relative_to(root)) for p in (root / "configs" / "readings").glob("*.yaml")}
-    assert set(DEFAULT_READINGS) == every - {"configs/readings/ankles_8cm_apart.yaml"}, DEFAULT_READINGS
+    baselines = {
+        "configs/readings/ankles_8cm_apart.yaml",
+        "configs/readings/powered_optimum.yaml",
+    }  # not semi-active readings
+    assert set(DEFAULT_READINGS) == every - baselines, DEFAULT_READINGS
 
 
 def test_config_md_is_generated_from_config_py():

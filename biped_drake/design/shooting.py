@@ -5,6 +5,8 @@ leg's state at t4, and the spring constants (tied between the legs, PITCH_JOINTS
 optionally, their rest angles; with `optimization.dsp_passive_ankle: powered`, the passive leg's
 ankle pitch torque in each DSP (a quintic: its end values and four bumps). Everything else is computed: the swing leg by Gamma_SSP, the
 passive leg in double support by Gamma_DSP, the wrenches and torques by eqs. (7) and (9).
+With `optimization.swing: powered` (baseline b) every motor is on, the swing hip and knee are eq. (16)'s
+polynomials too and the DSP split is the six motors' least-norm torques (`stepmodel.least_norm_split`).
 `StepShooting.outputs` evaluates a whole batch of parameter vectors at once and returns the
 cost J (eq. 15, trapezoid on each phase's grid) and every constraint of section III.
 """
@@ -27,8 +29,10 @@ from biped_drake.design.stepmodel import (
     SSP_POWERED,
     SpringParams,
     StepModel,
+    least_norm_split,
     poly_basis,
     poly_eval,
+    ssp_powered_solution,
     ssp_rollout,
     ssp_solution,
     wrench_rows,
@@ -82,12 +86,14 @@ class StepShooting:
         if (free_k_prime or free_activation) and springs.mode != "composite":
             raise ValueError("free k' or activation angles need composite springs")
         self.dsp_ankle_powered = o.dsp_passive_ankle == "powered"
-        self.layout = Layout(free_rest_angles, free_k_prime, free_activation, dsp_ankle=self.dsp_ankle_powered)
-        # motors on in double support, by active leg: that leg's, and the passive ankle's if powered
-        a = self.dsp_ankle_powered
+        self.powered_swing = o.swing == "powered"
+        self.free_blocks = (free_rest_angles, free_k_prime, free_activation)
+        self.layout = Layout(*self.free_blocks, dsp_ankle=self.dsp_ankle_powered, powered_swing=self.powered_swing)
+        # motors on in double support, by active leg: that leg's, the passive ankle's if powered, all with a powered swing
+        p, a = self.powered_swing, self.dsp_ankle_powered or self.powered_swing
         self.dsp_powered = {
-            "left": np.array([True, True, True, False, False, a]),
-            "right": np.array([False, False, a, True, True, True]),
+            "left": np.array([True, True, True, p, p, a]),
+            "right": np.array([p, p, a, True, True, True]),
         }
         h = integration_step or o.integration_step_s
         self.t_ssp = ssp_grid(self.durations[0], h)
@@ -129,6 +135,7 @@ class StepShooting:
             free_activation,
             h,
             self.n_dsp,
+            self.powered_swing,
         )
 
     def exact_step(self):
@@ -240,7 +247,7 @@ class StepShooting:
         L = self.layout
         springs = L.spring_columns()
         return {
-            "SSP": np.r_[L.columns(L.ssp), springs],
+            "SSP": np.r_[L.columns(L.ssp), L.columns(L.swing), springs],
             "DSP1": np.r_[L.columns(L.dsp1), L.columns(L.t4_state), springs, L.columns(L.dsp1_ankle)],
             "DSP2": np.r_[L.columns(L.dsp2), L.columns(L.t4_state), springs, L.columns(L.dsp2_ankle)],
         }
@@ -270,13 +277,16 @@ class StepShooting:
         )
         first, inverse = _unique_rows(X, self.phase_columns()["SSP"])
         sub = sp.rows(first)
-        x0 = xq.tile(xq.concatenate([self.q1[6:8], np.zeros(2)]), (len(first), 1))
-        Xs = ssp_rollout(m, th[first], thd[first], thdd[first], x0, self.h, sub)
-        solution = in_chunks(
-            lambda th, thd, thdd, Xs: ssp_solution(m, th, thd, thdd, Xs, sub), (th[first], thd[first], thdd[first], Xs)
-        )
+        if self.powered_swing:  # every motor on; the swing hip and knee's polynomials (eq. 16)
+            swing = (self.basis_ssp, self.q1[6:8], self.q3[6:8], X[first][:, self.layout.swing], self.durations[0])
+            solution = ssp_powered_solution(m, th[first], thd[first], thdd[first], swing, sub)
+        else:
+            x0 = xq.tile(xq.concatenate([self.q1[6:8], np.zeros(2)]), (len(first), 1))
+            Xs = ssp_rollout(m, th[first], thd[first], thdd[first], x0, self.h, sub)
+            grid = (th[first], thd[first], thdd[first], Xs)
+            solution = in_chunks(lambda *arrays: ssp_solution(m, *arrays, sub), grid)
         q, v, a, F, tau = (arr[inverse] for arr in solution)
-        ph = PhaseArrays("SSP", self.times["SSP"], q, v, a, F, xp.zeros_like(F), tau, SSP_POWERED.copy())
+        ph = PhaseArrays("SSP", self.times["SSP"], q, v, a, F, xp.zeros_like(F), tau, SSP_POWERED | self.powered_swing)
         ph.spring_tau = sp.torque(ph.q[..., 3:])
         return ph
 
@@ -352,15 +362,18 @@ class StepShooting:
         a = m.solve_unknown(JA, m.contact_bias(q, v, active, frames), a, BASE)
         a = m.solve_unknown(JP, m.contact_bias(q, v, passive, frames), a, cp)
         r = wrench_rows(m, q, v, a, sp, self.dsp_powered[active])
-        if ankle_torque is not None:
-            r = set_at(r, (..., cp[2]), r[..., cp[2]] - ankle_torque)
-        FP = solve(xp.swapaxes(JP[..., :, cp], -1, -2), r[..., cp][..., None])[..., 0]
-        r = r - einsum("...ji,...j->...i", JP, FP)
-        FA = solve(xp.swapaxes(JA[..., :, BASE], -1, -2), r[..., BASE][..., None])[..., 0]
-        r = r - einsum("...ji,...j->...i", JA, FA)
-        tau = set_at(r[..., 3:], (..., cp - 3), 0.0)  # zero by construction (solved above); keep exact zeros
-        if ankle_torque is not None:
-            tau = set_at(tau, (..., cp[2] - 3), ankle_torque)
+        if self.powered_swing:  # every motor on: the split of least |tau|^2
+            FA, FP, tau = least_norm_split(JA, JP, r, ca, cp)
+        else:
+            if ankle_torque is not None:
+                r = set_at(r, (..., cp[2]), r[..., cp[2]] - ankle_torque)
+            FP = solve(xp.swapaxes(JP[..., :, cp], -1, -2), r[..., cp][..., None])[..., 0]
+            r = r - einsum("...ji,...j->...i", JP, FP)
+            FA = solve(xp.swapaxes(JA[..., :, BASE], -1, -2), r[..., BASE][..., None])[..., 0]
+            r = r - einsum("...ji,...j->...i", JA, FA)
+            tau = set_at(r[..., 3:], (..., cp - 3), 0.0)  # zero by construction (solved above); keep exact zeros
+            if ankle_torque is not None:
+                tau = set_at(tau, (..., cp[2] - 3), ankle_torque)
         fl, fr = (FA, FP) if active == "left" else (FP, FA)
         return q, v, a, fl, fr, tau, reach
 
@@ -445,11 +458,12 @@ class StepShooting:
             if ph.reach is not None:
                 add(f"{ph.name}: passive leg reach", 0.995 - ph.reach, 0.0)
         ssp = phases[0]
-        end = xp.concatenate([ssp.q[:, -1, 6:8] - self.q3[6:8], ssp.v[:, -1, 6:8]], axis=-1)
-        add("SSP: swing leg at posture 3 (angle, rate)", end, 0.0, 0.0)
-        # a motor on through the hand-over keeps its torque continuous at t4 (N*m)
-        on = phases[1].powered & phases[2].powered
-        add("DSP2: torque continuous at t4", phases[2].tau[:, 0, on] - phases[1].tau[:, -1, on], 0.0, 0.0)
+        if not self.powered_swing:  # a powered swing is at posture 3 at rest by construction; its torques free at t4
+            end = xp.concatenate([ssp.q[:, -1, 6:8] - self.q3[6:8], ssp.v[:, -1, 6:8]], axis=-1)
+            add("SSP: swing leg at posture 3 (angle, rate)", end, 0.0, 0.0)
+            # a motor on through the hand-over keeps its torque continuous at t4 (N*m)
+            on = phases[1].powered & phases[2].powered
+            add("DSP2: torque continuous at t4", phases[2].tau[:, 0, on] - phases[1].tau[:, -1, on], 0.0, 0.0)
         _, origins, _ = self.model.pb.frames(ssp.q)
         sole = origins[..., self.model.foot["right"], 1] - self.model.ankle_z
         s = ssp.time / ssp.time[-1]

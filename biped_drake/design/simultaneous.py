@@ -3,6 +3,7 @@ enforced, warm-started from a sequential solve; the phases lengthened while no s
 
 from __future__ import annotations
 
+import copy
 import sys
 import time
 
@@ -19,6 +20,7 @@ from biped_drake.design.engine import (
     _solve_enforced,
     zmp_failing_phases,
 )
+from biped_drake.design.steplayout import Layout
 
 
 def optimize_simultaneous(
@@ -74,7 +76,9 @@ def optimize_simultaneous(
         st = eng.shooting(springs, durations, free_rest_angles=free_rest_angles)
         if x is None or len(x) != st.layout.size:
             x0 = st.initial_parameters()
-            if x is not None:
+            if x is not None and st.layout.swing is not None and len(x) == st.layout.swing.start:
+                x0 = start_from_passive_swing(st, x)  # a semi-active step's motion, its swing fitted
+            elif x is not None:
                 x0[: min(len(x), 45)] = x[: min(len(x), 45)]
             x = x0
         results = []
@@ -169,3 +173,24 @@ def optimize_simultaneous(
     best.info = info
     best.info["wall_time_s"] = time.perf_counter() - start_time
     return best
+
+
+def start_from_passive_swing(st, x_passive) -> np.ndarray:
+    """Parameters of the powered-swing step `st` from a passive-swing step's `x_passive` (the same
+    layout without the swing block): its active leg and t4 state, `st`'s own springs, and the swing
+    hip and knee coefficients fitted by least squares (time-weighted, rad) to the passive swing's
+    angles on the SSP grid."""
+    passive = copy.copy(st)
+    passive.powered_swing = False
+    passive.layout = Layout(*st.free_blocks)
+    X = np.asarray(x_passive, float)[None]
+    theta = passive.ssp_phase(X, passive.spring_params(X)).q[0, :, 6:8]
+    P = st.basis_ssp[0]
+    weight = np.sqrt(np.r_[st.h, 0.0] + np.r_[0.0, st.h])[:, None]
+    hermite = P[:, [0]] * st.q1[6:8] + P[:, [2]] * st.q3[6:8]
+    c, *_ = np.linalg.lstsq(weight * P[:, 4:], weight * (theta - hermite), rcond=None)
+    x = st.initial_parameters()
+    keep = np.setdiff1d(np.arange(passive.layout.size), st.layout.spring_columns())
+    x[keep] = X[0, keep]
+    x[st.layout.swing] = c.T.ravel()
+    return x

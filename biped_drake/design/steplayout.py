@@ -17,7 +17,12 @@ class Layout:
     k = slice(42, 45)
 
     def __init__(
-        self, free_rest: bool, free_k_prime: bool = False, free_activation: bool = False, dsp_ankle: bool = False
+        self,
+        free_rest: bool,
+        free_k_prime: bool = False,
+        free_activation: bool = False,
+        dsp_ankle: bool = False,
+        powered_swing: bool = False,
     ):
         self.rest = slice(45, 48) if free_rest else None
         end = 48 if free_rest else 45
@@ -28,7 +33,10 @@ class Layout:
         # the passive ankle's motor torque in DSP1 and DSP2 (N*m), ANKLE_TORQUE_TERMS each
         self.dsp1_ankle = slice(end, end + ANKLE_TORQUE_TERMS) if dsp_ankle else None
         self.dsp2_ankle = slice(end + ANKLE_TORQUE_TERMS, end + 2 * ANKLE_TORQUE_TERMS) if dsp_ankle else None
-        self.size = end + 2 * ANKLE_TORQUE_TERMS if dsp_ankle else end
+        end += 2 * ANKLE_TORQUE_TERMS if dsp_ankle else 0
+        # the swing hip and knee's SSP polynomial coefficients, 4 each (`optimization.swing: powered`)
+        self.swing = slice(end, end + 8) if powered_swing else None
+        self.size = end + 8 if powered_swing else end
 
     def columns(self, block: slice | None) -> np.ndarray:
         """The parameter indices of `block` (none when the block is absent)."""

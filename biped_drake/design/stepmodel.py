@@ -23,7 +23,7 @@ import numpy as np
 from biped_drake.config import PITCH_JOINTS
 from biped_drake.design import swing_kernel
 from biped_drake.design.planar import PlanarBiped, rotate
-from biped_drake.model.arrays import as_number, einsum, is_jax, set_at, solve, xp_of
+from biped_drake.model.arrays import as_number, einsum, in_chunks, is_jax, set_at, solve, xp_of
 
 KIND = {0: "hip_pitch", 1: "knee", 2: "ankle_pitch"}  # joint column within a leg
 KIND_INDEX = np.array([PITCH_JOINTS.index(KIND[i % 3]) for i in range(6)])  # -> index in PITCH_JOINTS
@@ -394,13 +394,61 @@ def ssp_solution(model: StepModel, th_a, thd_a, thdd_a, X, springs: SpringParams
 
     The base rows give the stance wrench (eq. 9); the joint rows what the motors supply; the
     swing hip and knee rows are zero by construction (checked by the evaluator)."""
-    xp = xp_of(th_a, X)
     q, v, frames, J = ssp_state(model, th_a, thd_a, X)
     as_ = _stance_acceleration(model, q, v, frames, J, thdd_a)
     w = swing_derivative(model, q[..., :6], v[..., :6], as_, X, springs)[..., 2:4]
+    return _ssp_wrench_and_torques(model, q, v, J, as_, w, springs, SSP_POWERED)
+
+
+def ssp_powered_solution(model: StepModel, th_a, thd_a, thdd_a, swing, springs: SpringParams):
+    """As `ssp_solution`, every motor on (`optimization.swing: powered`): the swing hip and knee
+    follow eq. (16)'s polynomials, swing = (basis, posture-1 angles (2,), posture-3 angles (2,),
+    coefficients (B, 8), SSP duration), at rest at both ends; their rows are what their motors
+    supply. Every grid point on its own (`model.arrays.in_chunks`)."""
+    basis, start, end, c, T = swing
+    xp = xp_of(th_a, c, start)
+    B, zero = c.shape[0], np.zeros((c.shape[0], 2))
+    th_s = poly_eval(basis, xp.tile(start, (B, 1)), zero, xp.tile(end, (B, 1)), zero, c.reshape(B, 2, 4), T)
+
+    def points(th_a, thd_a, thdd_a, th, thd, thdd):
+        q, v, frames, J = ssp_state(model, th_a, thd_a, xp.concatenate([th, thd], axis=-1))
+        as_ = _stance_acceleration(model, q, v, frames, J, thdd_a)
+        return _ssp_wrench_and_torques(model, q, v, J, as_, thdd, springs, ALL_POWERED)
+
+    return in_chunks(points, (th_a, thd_a, thdd_a, *th_s))
+
+
+ALL_POWERED = np.ones(6, bool)
+
+
+def _ssp_wrench_and_torques(model, q, v, J, as_, w, springs, powered):
+    """(q, v, a, F, tau) in SSP from the stance motion as_ (..., 6) and the swing hip and knee
+    accelerations w (..., 2) (the swing ankle keeps the foot level)."""
+    xp = xp_of(as_, w)
     a = xp.concatenate([as_, xp.zeros(as_.shape[:-1] + (2,)), -as_[..., 2:3]], axis=-1)
     a = a + xp.einsum("ij,...j->...i", SWING_DIRECTIONS, w)
-    r = wrench_rows(model, q, v, a, springs, SSP_POWERED)
+    r = wrench_rows(model, q, v, a, springs, powered)
     F = solve(xp.swapaxes(J[..., :, BASE], -1, -2), r[..., BASE][..., None])[..., 0]
     tau = r[..., 3:] - einsum("...ji,...j->...i", J[..., :, 3:], F)
     return q, v, a, F, tau
+
+
+def least_norm_split(JA, JP, r, ca, cp):
+    """The feet's wrenches (FA, FP) (..., 3) and the six motors' torques tau (..., 6) of least
+    |tau|^2 in double support with every motor on: r (..., 9) = JA^T FA + JP^T FP + (0, tau), the
+    base rows exactly (three equations for six wrench components). Each foot's wrench reaches
+    only its own leg's joints `ca`, `cp` (columns of q), so with T = J_leg^-1 J_base per foot the
+    base rows read T_A^T tau_A + T_P^T tau_P = T_A^T r_A + T_P^T r_P - r_b =: b, and the least-norm
+    torques are tau_leg = T_leg (T_A^T T_A + T_P^T T_P)^-1 b (3 x 3 solves only)."""
+    xp = xp_of(JA, JP, r)
+    TA = solve(JA[..., :, ca], JA[..., :, BASE])
+    TP = solve(JP[..., :, cp], JP[..., :, BASE])
+    rA, rP = r[..., ca], r[..., cp]
+    b = einsum("...ji,...j->...i", TA, rA) + einsum("...ji,...j->...i", TP, rP) - r[..., BASE]
+    M = einsum("...ki,...kj->...ij", TA, TA) + einsum("...ki,...kj->...ij", TP, TP)
+    mu = solve(M, b[..., None])[..., 0]
+    tA, tP = einsum("...ij,...j->...i", TA, mu), einsum("...ij,...j->...i", TP, mu)
+    FA = solve(xp.swapaxes(JA[..., :, ca], -1, -2), (rA - tA)[..., None])[..., 0]
+    FP = solve(xp.swapaxes(JP[..., :, cp], -1, -2), (rP - tP)[..., None])[..., 0]
+    tau = set_at(set_at(xp.zeros(r.shape[:-1] + (6,)), (..., ca - 3), tA), (..., cp - 3), tP)
+    return FA, FP, tau
