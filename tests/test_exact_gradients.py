@@ -38,9 +38,12 @@ def test_exact_jacobian_matches_central_differences(step):
     """dJ/dx and dg/dx against central differences (step 1e-5) of the numpy model, within 1e-7
     of each row's scale: measured 9e-9 at step 1e-5 and 9e-7 at 1e-4, the h^2 of their truncation
     error; a wrong chain rule is off by O(1)."""
-    st, x = step
+    _check_jacobian(*step, h=1e-5)
+
+
+def _check_jacobian(st, x, h):
+    """dJ/dx and dg/dx of `st` at x: exact against central differences of step h, within 1e-7."""
     n = x.size
-    h = 1e-5
     X = np.vstack([x + h * np.eye(n), x - h * np.eye(n)])
     J, G, _, _, names = st.outputs(X)
     dJ_cd = (J[:n] - J[n:]) / (2 * h)
@@ -55,6 +58,47 @@ def test_exact_jacobian_matches_central_differences(step):
     assert err[i, k] < 1e-7, (
         f"d '{names[i]}' (row {i}) / dx[{k}]: exact {dG[i, k]} against central {dG_cd[i, k]} ({err[i, k]:.1e})"
     )
+
+
+@pytest.fixture(scope="module")
+def powered_step():
+    """The powered-swing step (baseline b, configs/readings/powered_optimum.yaml) off its warm start."""
+    from pathlib import Path
+
+    from biped_drake.config import load_config
+
+    root = Path(__file__).resolve().parent.parent
+    config = load_config(root / "configs" / "readings" / "powered_optimum.yaml")
+    eng = Engine(config)
+    ws = load_warm_start(root / "configs" / "warm_starts" / "powered_optimum.yaml")
+    st = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
+    x = np.asarray(ws["parameters"], float)
+    for seed in range(5, 50):  # off the optimum, and off the kinks of |.| (below)
+        xs = x + 0.01 * np.random.default_rng(seed).standard_normal(x.size)
+        if _nearest_kink(st, xs) > 1e-4:
+            return st, xs
+    raise AssertionError("no perturbation of the powered step clear of |.|'s kinks")
+
+
+def _nearest_kink(st, x) -> float:
+    """The least |value| (N*m, N) of what the constraints take |.| of: the torques, the feet's f_y and
+    their CoP moments. With every motor on, the powered step's small DSP torques cross zero, and a
+    central difference that straddles a kink of |tau| is not its derivative: measured at seed 5, a
+    torque 2.3e-5 N*m from zero, central -2.28 at step 1e-5 against -4.67 exact and at 1e-6."""
+    values = []
+    for ph in st.phases(x[None]):
+        values.append(ph.tau[..., ph.powered].ravel())
+        for f in (ph.f_left,) if ph.name == "SSP" else (ph.f_left, ph.f_right):
+            values += [f[..., 1].ravel(), (f[..., 0] - st.model.ankle_z * f[..., 1]).ravel()]
+    return float(np.min(np.abs(np.concatenate(values))))
+
+
+def test_powered_swing_exact_values_and_jacobian(powered_step):
+    """The two checks above on the powered-swing step: its swing polynomials and its least-norm
+    double-support split traced, within the same tolerances; central differences at step 1e-6,
+    which with every |.| argument 1e-4 or more from zero straddle no kink below a slope of 100."""
+    test_exact_values_equal_the_batched_model(powered_step)
+    _check_jacobian(*powered_step, h=1e-6)
 
 
 def test_cost_per_phase_is_named(step):
