@@ -10,8 +10,9 @@ walk semi-active and powered, sagittal, `steps` steps each. Baselines:
      re-optimized, from the semi-active optimum, for the powered cost (`optimization.cost:
      powered_torque_squared`: the motion with the springs removed, every driver on), then walked
      powered. The springs only shape the motion; the family keeps the passive swing's dynamics, so
-     this bounds the true powered optimum (b) from above; (a)'s gait is a feasible point of (b),
-     so (b)'s least supply energy is at most (a)'s (docs/energy.md).
+     this bounds the true powered optimum (b) from above. (b) itself, the powered robot's own
+     optimal gait, is `optimization.swing: powered` (configs/readings/powered_optimum.yaml),
+     measured by benchmarks/energy_table.py, not by this study (docs/energy.md).
 Readings that differ only in `motor.drive` share their gait and their walks (the drive type
 changes no dynamics); their supply power is the drive's, from the logged joint torques, rates and
 driver gains (`motor.drive_quantities`, the function the drive's port evaluates).
