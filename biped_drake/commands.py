@@ -291,6 +291,8 @@ def _cmd_optimize(args) -> int:
     for field in ("cost", "gradients", "row_screening", "variable_scaling"):  # flags named as the fields
         if getattr(args, field) is not None:
             setattr(config.optimization, field, getattr(args, field))
+    if args.method == "paper" and config.optimization.swing == "powered":
+        raise CliError("--method paper: optimization.swing: powered is solved by --method simultaneous")
     from biped_drake.design import optimize
     from biped_drake.design.engine import Engine, StepOptimizationError, load_warm_start, solution_gait
     from biped_drake.gait import GaitFileError, _plain

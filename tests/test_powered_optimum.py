@@ -93,3 +93,14 @@ def test_swing_field_is_checked():
     config.optimization.swing = "free"
     with pytest.raises(ConfigError, match="optimization.swing"):
         validate_config(config)
+
+
+def test_the_paper_procedure_refuses_a_powered_swing(tmp_path, capsys):
+    """Section IV's procedure grids K and solves the passive swing phase by phase: the CLI names the
+    field and the method that solves a powered swing, and writes nothing."""
+    from biped_drake.cli import main
+
+    rc = main(["optimize", "--config", str(READING), "--method", "paper", "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert rc != 0 and "optimization.swing" in err and "simultaneous" in err, (rc, err)
+    assert not list(tmp_path.iterdir()), list(tmp_path.iterdir())

@@ -19,6 +19,8 @@ def optimize(config, *, method: str = "simultaneous", **options):
 
         return optimize_simultaneous(config, **options)
     if method == "paper":
+        if config.optimization.swing == "powered":
+            raise ValueError("method paper: optimization.swing: powered is solved by the simultaneous method")
         from biped_drake.design.paper_procedure import optimize_paper
 
         return optimize_paper(config, **options)
