@@ -122,13 +122,8 @@ def test_energy_cli_refuses_bad_input_before_work(tmp_path):
 
 def test_energy_study_end_to_end(tmp_path):
     """One reading, one step per walk: the table, the figure and the numbers agree with each other.
-    The reading with forward differences: baseline b' (its own cost) is a program of its own, which
-    exact gradients would compile (a minute) for this one check."""
-    reading = tmp_path / "servo_regenerative.yaml"
-    reading.write_text(
-        f"base: {ROOT / 'configs' / 'readings' / 'servo_regenerative.yaml'}\n"
-        "optimization:\n  gradients: forward_difference\n"
-    )
+    Exact gradients: baseline b''s cost runs on the torque cost's programs (a number of them)."""
+    reading = ROOT / "configs" / "readings" / "servo_regenerative.yaml"
     r = subprocess.run(
         [
             sys.executable,

@@ -329,3 +329,26 @@ def test_a_second_process_waits_for_the_first_ones_trace(step, tmp_path, monkeyp
     assert second.loaded and len(calls) == 2, f"loaded {second.loaded} after {len(calls)} reads"
     for a, b, what in zip(first(x), second(x), ("J", "g", "dJ/dx", "dg/dx")):
         assert np.array_equal(a, b), f"{what} differs between the traced and the waited-for program"
+
+
+def test_baseline_b_prime_cost_is_a_number_of_the_same_program(step, config):
+    """`cost: powered_torque_squared` (baseline b') and the default torque cost are one program
+    (the same `program_key`), told apart by the number `powered_cost_weight`: the exact J of
+    each equals its numpy J within 1e-11, and the two J differ (so the weight reaches the program)."""
+    import dataclasses as dc
+    from pathlib import Path
+
+    from biped_drake.design.exact import program_key
+
+    st, x = step
+    powered_config = dc.replace(config, optimization=dc.replace(config.optimization, cost="powered_torque_squared"))
+    eng = Engine(powered_config)
+    ws = load_warm_start(Path(__file__).resolve().parent.parent / WARM)
+    st_b = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
+    assert program_key(st_b) == program_key(st), "baseline b''s cost compiles a program of its own"
+    for label, s in (("torque_squared", st), ("powered_torque_squared", st_b)):
+        J_phases, _, _, _ = s.exact_step()(x)
+        J = s.outputs(x[None])[0][0]
+        assert abs(J_phases.sum() - J) <= 1e-11 * J, f"{label}: exact J {J_phases.sum()} against numpy {J}"
+    J_own, J_b = st.outputs(x[None])[0][0], st_b.outputs(x[None])[0][0]
+    assert abs(J_b - J_own) > 1e-3 * J_own, f"the two costs agree ({J_own} and {J_b}): the weight is not read"

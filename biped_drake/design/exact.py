@@ -283,13 +283,13 @@ def _traced_source() -> bytes:
 
 def structure(shooting) -> tuple:
     """What a step's programs are made of besides its numbers, as plain values: the springs' mode
-    and sides, the durations, grids and free blocks (`StepShooting._exact_key`), the cost, the CoP
+    and sides, the durations, grids and free blocks (`StepShooting._exact_key`), whether the cost is electrical, the CoP
     rule and lift-off window, the drive type (with the electrical cost), the motors on, the planar model's topology and the
     numbers' names and shapes."""
     st = shooting
     return (
         st._exact_key,
-        st.cost,
+        st.cost == "electrical",  # the torque costs differ by a number (powered_cost_weight)
         st.zmp_rule,
         st.window,
         st.motor.drive if st.cost == "electrical" else None,  # only the electrical cost reads the drive

@@ -43,7 +43,7 @@ from biped_drake.model.springs import SpringSet
 
 # the shooting's own numbers and the motor figures of the electrical cost (`StepShooting.numbers`)
 NUMBERS = ("q1", "q3", "q5", "spacing", "weight", "mu", "effort", "clearance", "back_emf_damping")
-NUMBERS += ("added_powered_damping", "min_fz")
+NUMBERS += ("added_powered_damping", "min_fz", "powered_cost_weight")
 MOTOR_NUMBERS = ("torque_constant_Nm_per_A", "gear_ratio", "gearbox_efficiency", "winding_resistance_ohm")
 MOTOR_NUMBERS += ("supply_voltage_V",)
 ANKLE_TORQUE_BASIS = [0, 2, 4, 5, 6, 7]  # poly_basis columns: the end values and the four bumps (steplayout)
@@ -112,6 +112,8 @@ class StepShooting:
         self.window = o.liftoff_zmp_window_s
         self.zmp_rule = o.zmp_rule
         self.cost = o.cost
+        # baseline b''s cost is a number of the torque cost's programs, not a program of its own
+        self.powered_cost_weight = 1.0 if o.cost == "powered_torque_squared" else 0.0
         self.motor = config.motor  # the drive model of the electrical cost
         self.spring_base = SpringParams.from_spring_set(springs, 1)  # (1, 3) each: what x does not set
         self.back_emf_damping = config.motor.back_emf_damping_Nms_per_rad
@@ -388,11 +390,14 @@ class StepShooting:
             w = ph.v[..., 3:][..., ph.powered]
             delivered = ph.tau[..., ph.powered] - self.back_emf_damping * w
             return xp_of(w).sum(smooth_supply_power(delivered, w, self.motor), axis=-1)
-        if self.cost == "powered_torque_squared":  # the same motion, springs removed, every driver on
-            unpowered = (~ph.powered).astype(float)
-            tau = ph.tau - ph.spring_tau + self.added_powered_damping * ph.v[..., 3:] * unpowered
-            return xp_of(tau).sum(tau**2, axis=-1)
-        return xp_of(ph.tau).sum(ph.tau[..., ph.powered] ** 2, axis=-1)
+        xp = xp_of(ph.tau)
+        own = xp.sum(ph.tau[..., ph.powered] ** 2, axis=-1)
+        # the same motion, springs removed, every driver on; w = powered_cost_weight is 0 or 1,
+        # so the sum is one of the two terms exactly
+        unpowered = (~ph.powered).astype(float)
+        tau = ph.tau - ph.spring_tau + self.added_powered_damping * ph.v[..., 3:] * unpowered
+        w = self.powered_cost_weight
+        return (1.0 - w) * own + w * xp.sum(tau**2, axis=-1)
 
     def cost_curvature(self, x, step: float = 1e-6) -> np.ndarray:
         """The Gauss-Newton diagonal of eq. (15)'s cost at x (n,): 2 * the integral over every
