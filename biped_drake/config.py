@@ -357,6 +357,7 @@ class OptimizationParams:
     zmp_rule: str = "per_foot"  # per_foot (each loaded foot's CoP in its own sole, and so the ZMP of both in the polygon) | support_polygon (section III as written: only the ZMP of both feet)
     dsp_passive_ankle: str = "passive"  # passive (the paper) | powered: the passive leg's ankle pitch motor on in double support, to hold its foot's CoP in its sole (README)
     swing: str = "passive"  # passive: the swing leg rides its springs in SSP, the passive leg is torque-free in DSP (the paper) | powered: every motor on, the swing hip and knee 7th-order polynomials (eq. 16) from posture 1 to 3, the feet's split in DSP the least-norm torques of all six motors (baseline b, the powered robot's own optimal gait: configs/readings/powered_optimum.yaml)
+    swing_ankle: str = "powered"  # powered: the swing ankle pitch motor holds the swing foot level in SSP (Gamma_SSP as the paper lumps the foot) | passive: the swing ankle a third passive joint of the swing, under its spring and damping, landing flat at posture 3 (configs/readings/passive_swing_ankle.yaml)
     cost: str = "torque_squared"  # torque_squared: J = integral of |tau_a|^2 (eq. 15) | electrical: the step's supply energy through the drive model (motor.smooth_supply_power), J | powered_torque_squared: baseline b' (shooting.StepShooting.cost_rate)
     liftoff_zmp_window_s: float = 0.05  # s, after lift-off the stance CoP is reported, not bounded (README); assumption
     paper_procedure: PaperProcedureParams = dc.field(default_factory=PaperProcedureParams)
@@ -711,6 +712,14 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
             "optimization.dsp_passive_ankle",
             o.dsp_passive_ankle,
             "must be passive with optimization.swing: powered (every motor is on)",
+        )
+    if o.swing_ankle not in ("powered", "passive"):
+        fail("optimization.swing_ankle", o.swing_ankle, "must be powered or passive")
+    if o.swing_ankle == "passive" and o.swing == "powered":
+        fail(
+            "optimization.swing_ankle",
+            o.swing_ankle,
+            "must be powered with optimization.swing: powered (every motor is on)",
         )
     if o.dsp_passive_ankle not in ("powered", "passive"):
         fail("optimization.dsp_passive_ankle", o.dsp_passive_ankle, "must be powered or passive")

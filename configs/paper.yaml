@@ -157,6 +157,7 @@ optimization:
   zmp_rule: per_foot            # per_foot: each loaded foot's CoP in its own sole (a flat foot can make no other wrench), which keeps the ZMP of both (section III) in the polygon too | support_polygon: section III's ZMP alone
   dsp_passive_ankle: passive    # passive (the paper: the passive leg's motors all off) | powered: its ankle pitch motor on in DSP, to hold that foot's CoP in its sole where the ankle's spring and damping cannot (counted in J and the energy; README)
   swing: passive                # passive (the paper: the swing leg rides its springs, the passive leg torque-free in DSP) | powered: every motor on, the swing hip and knee eq. (16) polynomials, the DSP split the least-norm torques (baseline b: configs/readings/powered_optimum.yaml)
+  swing_ankle: powered          # powered: the swing ankle motor holds the swing foot level in SSP | passive: the swing ankle a third passive joint of the swing, landing flat at posture 3 (configs/readings/passive_swing_ankle.yaml)
   cost: torque_squared          # torque_squared: eq. (15), the integral of |tau_a|^2 | electrical: the step's supply energy through the drive model (--cost)
   liftoff_zmp_window_s: 0.05    # s, stance CoP reported but not bounded this long after lift-off (README); assumption
   paper_procedure:              # optimize --method paper (section IV, Fig. 4)

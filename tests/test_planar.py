@@ -1,6 +1,8 @@
 """The fast sagittal model equals the plant; Gamma_SSP agrees with the plant integrated by a second
 method; the wrenches of eqs. (7), (9) balance the robot (the plant's eq. 2 residual)."""
 
+import copy
+
 import numpy as np
 import pytest
 from pydrake.multibody.tree import MultibodyForces
@@ -14,9 +16,11 @@ from biped_drake.design.stepmodel import (
     SpringParams,
     poly_basis,
     poly_eval,
+    ssp_powered,
     ssp_rollout,
     ssp_state,
     swing_derivative,
+    swing_joints,
 )
 from biped_drake.model.dynamics import SagittalDynamics
 
@@ -80,12 +84,24 @@ def test_compiled_swing_derivative_equals_numpy(engine, config):
         assert err < 1e-10, f"state {i}: compiled swing derivative differs from numpy by {err:.2e} (relative)"
 
 
-def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, engine):
-    """Stance leg on a polynomial, swing hip and knee free under springs and damping: our
-    linearly implicit trapezoid on PlanarBiped vs scipy's Radau on the plant's eq. (2), at rtol 1e-8:
-    its answer is within 1e-10 of rtol 1e-10's, six orders inside the tolerance checked here."""
+@pytest.mark.parametrize("swing_ankle", ["powered", "passive"])
+def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, engine, swing_ankle):
+    """Stance leg on a polynomial, swing hip and knee free under springs and damping (the swing
+    foot held level), or with `optimization.swing_ankle: passive` the swing hip, knee and ankle
+    free, the foot's inertia in the plant: our linearly implicit trapezoid on PlanarBiped vs
+    scipy's Radau on the plant's eq. (2) (each joint damped as its driver's state says), at rtol
+    1e-8: its answer is within 1e-10 of rtol 1e-10's, six orders inside the tolerance checked here."""
+    from biped_drake.config import joint_damping
+
+    if swing_ankle == "passive":
+        config = copy.deepcopy(config)
+        config.optimization.swing_ankle = "passive"
+        engine = Engine(config)
     springs = engine.springs("linear", {"ankle_pitch": 0.3, "knee": 1.5, "hip_pitch": 0.6})
     st = engine.shooting(springs, (0.6, 0.5, 0.5))
+    n = swing_joints(st.model)
+    assert n == (3 if swing_ankle == "passive" else 2)
+    damping = joint_damping(config, ssp_powered(st.model))
     q1, q3 = st.q1, st.q3
     T = 0.6
     c = np.array([[0.3, -0.2, 0.1, 0.0], [0.2, 0.1, -0.1, 0.05], [-0.1, 0.0, 0.2, 0.1]])[None]
@@ -98,41 +114,50 @@ def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, engine):
     sp = SpringParams.from_spring_set(springs, 1)
     grid = np.linspace(0, T, 601)
     th, thd, thdd = poly_eval(poly_basis(grid / T), q1[None, 3:6], zero, q3[None, 3:6], zero, c, T)
-    x0 = np.r_[q1[6:8], 0.0, 0.0][None]
+    x0 = np.r_[q1[6 : 6 + n], np.zeros(n)][None]
     ours = ssp_rollout(st.model, th, thd, thdd, x0, np.diff(grid), sp)[0, -1]
     dyn: SagittalDynamics = engine.dyn
     k = springs.stiffness
     rest = springs.rest_rad
+    rows = [6, 7, 8][:n]
 
     def rhs(t, x):
         a_th, a_thd, a_thdd = stance(t)
         q, v, frames, J = ssp_state(st.model, a_th, a_thd, x[None])
         q, v = q[0], v[0]
 
-        # plant: solve eq. (2) for the swing hip and knee accelerations with the stance foot still
+        # plant: solve eq. (2) for the swing joints' accelerations with the stance foot still
         def residual(w):
             a = np.zeros(9)
             a[3:6] = a_thdd[0]
-            a[6:8] = w
-            phidd = -(a_thdd[0, 0] - a_thdd[0, 1] + a_thdd[0, 2])
-            a[8] = -(phidd + w[0] - w[1])
+            a[6 : 6 + n] = w
+            if n == 2:  # the swing foot kept level
+                phidd = -(a_thdd[0, 0] - a_thdd[0, 1] + a_thdd[0, 2])
+                a[8] = -(phidd + w[0] - w[1])
             a = st.model.solve_unknown(
                 J[0],
                 st.model.contact_bias(q[None], v[None], "left", st.model.pb.frames(q[None]))[0],
                 a,
                 np.array([0, 1, 2]),
             )
-            r = dyn.residual(q, v, a, np.zeros(6), {}, k, rest)
-            return r[[6, 7]], a
+            r = dyn.residual(q, v, a, np.zeros(6), {}, k, rest, damping=damping)
+            return r[rows], a
 
-        r0, _ = residual(np.zeros(2))
-        cols = np.column_stack([residual(e)[0] - r0 for e in np.eye(2)])
+        r0, _ = residual(np.zeros(n))
+        cols = np.column_stack([residual(e)[0] - r0 for e in np.eye(n)])
         w = np.linalg.solve(cols, -r0)
-        return np.r_[x[2:4], w]
+        return np.r_[x[n:], w]
 
     ref = solve_ivp(rhs, (0.0, T), x0[0], method="Radau", rtol=1e-8, atol=1e-10).y[:, -1]
-    assert np.max(np.abs(ours[:2] - ref[:2])) < 1e-4, f"swing hip/knee at t3 differ: ours {ours}, plant {ref}"
-    assert np.max(np.abs(ours[2:] - ref[2:])) < 1e-3, f"swing rates at t3 differ: ours {ours}, plant {ref}"
+    names = ("hip", "knee", "ankle")[:n]
+    d_angle, d_rate = np.abs(ours[:n] - ref[:n]), np.abs(ours[n:] - ref[n:])
+    i, j = int(np.argmax(d_angle)), int(np.argmax(d_rate))
+    assert d_angle[i] < 1e-4, (
+        f"SSP, swing ankle {swing_ankle}: swing {names[i]} angle at t3 off the plant's by {d_angle[i]:.2e} rad"
+    )
+    assert d_rate[j] < 1e-3, (
+        f"SSP, swing ankle {swing_ankle}: swing {names[j]} rate at t3 off the plant's by {d_rate[j]:.2e} rad/s"
+    )
 
 
 def test_wrenches_balance_the_robot(config, engine):

@@ -7,6 +7,8 @@ ankle pitch torque in each DSP (a quintic: its end values and four bumps). Every
 passive leg in double support by Gamma_DSP, the wrenches and torques by eqs. (7) and (9).
 With `optimization.swing: powered` (baseline b) every motor is on, the swing hip and knee are eq. (16)'s
 polynomials too and the DSP split is the six motors' least-norm torques (`stepmodel.least_norm_split`).
+With `optimization.swing_ankle: passive` the swing ankle is integrated with the swing hip and knee
+(its motor off in SSP) and lands flat at posture 3: no new parameters, three more posture-3 rows.
 `StepShooting.outputs` evaluates a whole batch of parameter vectors at once and returns the
 cost J (eq. 15, trapezoid on each phase's grid) and every constraint of section III.
 """
@@ -26,15 +28,16 @@ from biped_drake.design.steplayout import Layout, PhaseArrays
 from biped_drake.design.stepmodel import (
     BASE,
     LEG_COLS,
-    SSP_POWERED,
     SpringParams,
     StepModel,
     least_norm_split,
     poly_basis,
     poly_eval,
+    ssp_powered,
     ssp_powered_solution,
     ssp_rollout,
     ssp_solution,
+    swing_joints,
     wrench_rows,
 )
 from biped_drake.model.arrays import as_number, einsum, in_chunks, is_jax, set_at, solve, trapezoid, xp_of
@@ -79,6 +82,7 @@ class StepShooting:
             ankle_height=config.foot.ankle_height_m,
             ankle_separation=config.timing.ankle_separation_m,
             foot_length=config.foot.length_m,
+            passive_swing_ankle=o.swing_ankle == "passive",
         )
         self.postures = postures
         self.springs = springs
@@ -138,6 +142,7 @@ class StepShooting:
             h,
             self.n_dsp,
             self.powered_swing,
+            self.model.passive_swing_ankle,
         )
 
     def exact_step(self):
@@ -283,12 +288,15 @@ class StepShooting:
             swing = (self.basis_ssp, self.q1[6:8], self.q3[6:8], X[first][:, self.layout.swing], self.durations[0])
             solution = ssp_powered_solution(m, th[first], thd[first], thdd[first], swing, sub)
         else:
-            x0 = xq.tile(xq.concatenate([self.q1[6:8], np.zeros(2)]), (len(first), 1))
+            n = swing_joints(m)  # the swing hip and knee, and the ankle when passive
+            x0 = xq.tile(xq.concatenate([self.q1[6 : 6 + n], np.zeros(n)]), (len(first), 1))
             Xs = ssp_rollout(m, th[first], thd[first], thdd[first], x0, self.h, sub)
             grid = (th[first], thd[first], thdd[first], Xs)
             solution = in_chunks(lambda *arrays: ssp_solution(m, *arrays, sub), grid)
         q, v, a, F, tau = (arr[inverse] for arr in solution)
-        ph = PhaseArrays("SSP", self.times["SSP"], q, v, a, F, xp.zeros_like(F), tau, SSP_POWERED | self.powered_swing)
+        ph = PhaseArrays(
+            "SSP", self.times["SSP"], q, v, a, F, xp.zeros_like(F), tau, ssp_powered(m) | self.powered_swing
+        )
         ph.spring_tau = sp.torque(ph.q[..., 3:])
         return ph
 
@@ -464,16 +472,25 @@ class StepShooting:
                 add(f"{ph.name}: passive leg reach", 0.995 - ph.reach, 0.0)
         ssp = phases[0]
         if not self.powered_swing:  # a powered swing is at posture 3 at rest by construction; its torques free at t4
-            end = xp.concatenate([ssp.q[:, -1, 6:8] - self.q3[6:8], ssp.v[:, -1, 6:8]], axis=-1)
+            n = 6 + swing_joints(self.model)  # a passive swing ankle lands flat: its angle and rate too
+            end = xp.concatenate([ssp.q[:, -1, 6:n] - self.q3[6:n], ssp.v[:, -1, 6:n]], axis=-1)
             add("SSP: swing leg at posture 3 (angle, rate)", end, 0.0, 0.0)
             # a motor on through the hand-over keeps its torque continuous at t4 (N*m)
             on = phases[1].powered & phases[2].powered
             add("DSP2: torque continuous at t4", phases[2].tau[:, 0, on] - phases[1].tau[:, -1, on], 0.0, 0.0)
-        _, origins, _ = self.model.pb.frames(ssp.q)
-        sole = origins[..., self.model.foot["right"], 1] - self.model.ankle_z
+        alpha, origins, _ = self.model.pb.frames(ssp.q)
+        foot = self.model.foot["right"]
         s = ssp.time / ssp.time[-1]
-        clear = (sole - self.clearance * np.sin(np.pi * s) ** 2)[:, 1:-1]
-        add("SSP: swing foot clearance", clear[:, :: max(1, self.ssp_stride // 2)], 0.0)
+        if self.model.passive_swing_ankle:  # the foot pitches: its heel and toe, each (m)
+            pitch, ankle = alpha[..., foot], origins[..., foot, 1]
+            corners = [
+                ankle + e * self.model.foot_half * xp.sin(pitch) - self.model.ankle_z * xp.cos(pitch) for e in (-1, 1)
+            ]
+        else:  # the foot level: its sole (m)
+            corners = [origins[..., foot, 1] - self.model.ankle_z]
+        for sole in corners:
+            clear = (sole - self.clearance * np.sin(np.pi * s) ** 2)[:, 1:-1]
+            add("SSP: swing foot clearance", clear[:, :: max(1, self.ssp_stride // 2)], 0.0)
         G = xp.concatenate(g, axis=1)
         lower = np.concatenate(lo)
         upper = np.concatenate(up)

@@ -3,9 +3,11 @@
 One step, left leg active until t4, left foot at y = 0, right foot at -s (posture 1) and +s
 after landing (posture 3), s = l_step / 2 the ankle separation (the swing foot travels l_step). Active-leg joints follow 7th-order polynomials (eq. 16);
 everything else follows from them:
-  Gamma_SSP  the swing leg (hip, knee) integrated forward (RK4) under its springs and damping
+  Gamma_SSP  the swing leg (hip, knee) integrated forward under its springs and damping
              alone, with the stance foot flat and fixed; the swing ankle keeps the light foot
-             level (powered: the paper lumps the foot into f_P, section II);
+             level (powered: the paper lumps the foot into f_P, section II), or, with
+             `optimization.swing_ankle: passive`, is integrated with them under its own
+             spring and damping, the foot's inertia in the dynamics (StepModel.passive_swing_ankle);
   Gamma_DSP  the closed chain: the passive leg's angles from the pelvis and the fixed foot;
   f_P, f_A   (eqs. 7, 9) the wrenches that make the passive joints torque-free and balance the
              base, and the active torques that remain.
@@ -117,8 +119,12 @@ class StepModel:
         ankle_height: float,
         ankle_separation: float,
         foot_length: float,
+        passive_swing_ankle: bool = False,
     ):
         self.pb = planar
+        # structure: the swing ankle a third passive joint of the swing (its state in x) or
+        # powered to keep the swing foot level (`optimization.swing_ankle`)
+        self.passive_swing_ankle = bool(passive_swing_ankle)
         self.b_on = damping_on  # N*m*s/rad, a joint whose motor driver is on (config.joint_damping)
         self.b_off = damping_off  # N*m*s/rad, a joint whose driver is off
         self.ankle_z = ankle_height
@@ -214,23 +220,37 @@ class StepModel:
 
 
 # --- single support: Gamma_SSP --------------------------------------------------------------
+def swing_joints(model: StepModel) -> int:
+    """The swing joints Gamma_SSP integrates: 2 (hip, knee) or 3 with a passive swing ankle."""
+    return 3 if model.passive_swing_ankle else 2
+
+
+def ssp_powered(model: StepModel) -> np.ndarray:
+    """(6,) bool, the motors on in SSP: the stance leg's, and the swing ankle's unless passive."""
+    return SSP_POWERED & ~(np.arange(6) == 5) if model.passive_swing_ankle else SSP_POWERED.copy()
+
+
 def ssp_state(model: StepModel, th_a, thd_a, x, stance_y=0.0):
     """Full (q, v, frames) in SSP from the left (stance) leg's angles/rates and the swing state
-    x = (right hip, right knee, their rates), the right foot kept level."""
+    x = (right hip, right knee, their rates), the right foot kept level, or x = (right hip, knee,
+    ankle, their rates) (..., 6) with a passive swing ankle."""
     xp = xp_of(th_a, thd_a, x)
     shape = x.shape[:-1]
+    n = x.shape[-1] // 2
     q = xp.zeros(shape + (9,))
     q = set_at(q, (..., slice(3, 6)), th_a)
-    q = set_at(q, (..., slice(6, 8)), x[..., 0:2])
+    q = set_at(q, (..., slice(6, 6 + n)), x[..., 0:n])
     base = model.base_from_stance(th_a, stance_y)
     q = set_at(q, (..., slice(0, 3)), base)
-    q = set_at(q, (..., 8), -(base[..., 2] + q[..., 6] - q[..., 7]))
+    if n == 2:
+        q = set_at(q, (..., 8), -(base[..., 2] + q[..., 6] - q[..., 7]))
     frames = model.pb.frames(q)
     v = xp.zeros(shape + (9,))
     v = set_at(v, (..., slice(3, 6)), thd_a)
-    v = set_at(v, (..., slice(6, 8)), x[..., 2:4])
-    phid = -(thd_a[..., 0] - thd_a[..., 1] + thd_a[..., 2])
-    v = set_at(v, (..., 8), -(phid + v[..., 6] - v[..., 7]))
+    v = set_at(v, (..., slice(6, 6 + n)), x[..., n:])
+    if n == 2:
+        phid = -(thd_a[..., 0] - thd_a[..., 1] + thd_a[..., 2])
+        v = set_at(v, (..., 8), -(phid + v[..., 6] - v[..., 7]))
     J, _ = model.contact_jacobian(q, "left", frames)
     v = model.solve_unknown(J, xp.zeros(shape + (3,)), v, BASE)
     return q, v, frames, J
@@ -254,6 +274,7 @@ def _stance_acceleration(model: StepModel, q, v, frames, J, thdd_a):
 
 
 SWING_ROWS = np.array([6, 7])
+SWING_ROWS_PASSIVE_ANKLE = np.array([6, 7, 8])  # the swing hip, knee and ankle
 SSP_POWERED = np.array([True, True, True, False, False, True])  # the stance leg and the swing ankle
 # a = a_known + SWING_DIRECTIONS @ (swing hip, knee accelerations): the swing ankle keeps the
 # foot level, ankle = -(pelvis pitch + hip - knee)
@@ -264,8 +285,19 @@ SWING_DIRECTIONS[7, 1], SWING_DIRECTIONS[8, 1] = 1.0, 1.0
 
 def swing_derivative(model: StepModel, qs, vs, as_, x, springs: SpringParams, subtree=None):
     """d/dt of the swing state x = (hip, knee, rates) (..., 4): eq. (2)'s swing hip and knee rows
-    with zero motor torque, given the pelvis/stance motion qs, vs, as_ (..., 6)."""
+    with zero motor torque, given the pelvis/stance motion qs, vs, as_ (..., 6). With x = (hip,
+    knee, ankle, rates) (..., 6) the swing ankle's row too, its motor off (a passive swing ankle)."""
     xp = xp_of(qs, vs, as_, x)
+    if x.shape[-1] == 6:
+        q = xp.concatenate([qs, x[..., 0:3]], axis=-1)
+        v = xp.concatenate([vs, x[..., 3:6]], axis=-1)
+        a = xp.concatenate([as_, xp.zeros(as_.shape[:-1] + (3,))], axis=-1)
+        rows = SWING_ROWS_PASSIVE_ANKLE
+        Mr, hr = model.pb.mass_matrix_rows_and_bias(q, v, rows, subtree)
+        tau_j = model.joint_torque(q, v, springs, ssp_powered(model))[..., 3:6]
+        rhs = -(einsum("...ij,...j->...i", Mr, a) + hr + tau_j)
+        w = solve(Mr[..., :, 6:9], rhs[..., None])[..., 0]
+        return xp.concatenate([x[..., 3:6], w], axis=-1)
     q = xp.concatenate([qs, x[..., 0:2], -(qs[..., 2] + x[..., 0] - x[..., 1])[..., None]], axis=-1)
     v = xp.concatenate([vs, x[..., 2:4], -(vs[..., 2] + x[..., 2] - x[..., 3])[..., None]], axis=-1)
     a = xp.concatenate([as_, xp.zeros(as_.shape[:-1] + (2,)), -as_[..., 2:3]], axis=-1)
@@ -288,45 +320,50 @@ def ssp_rollout(model: StepModel, th_a, thd_a, thdd_a, x0, h, springs: SpringPar
     qs, vs, as_ = stance_motion(model, th_a, thd_a, thdd_a)
     if is_jax(qs):
         return _traced_rollout(model, qs, vs, as_, x0, h, springs)
+    n = swing_joints(model)
     if model.swing_tables is None:
-        model.swing_tables = swing_kernel.SwingTables(model.pb, SWING_ROWS)
-    spring = swing_kernel.spring_rows(springs, KIND_INDEX[3], KIND_INDEX[4])
-    assert not SSP_POWERED[3:5].any(), "the kernel damps the swing hip and knee as unpowered joints"
+        rows = SWING_ROWS_PASSIVE_ANKLE if n == 3 else SWING_ROWS
+        model.swing_tables = swing_kernel.SwingTables(model.pb, rows)
+    spring = swing_kernel.spring_rows(springs, *KIND_INDEX[3 : 3 + n])
+    assert not ssp_powered(model)[3 : 3 + n].any(), "the kernel damps the swing joints as unpowered joints"
+    assert x0.shape[-1] == 2 * n, "the swing state is the swing joints' angles and rates"
     return swing_kernel.rollout(model.swing_tables, qs, vs, as_, x0, h, spring, model.b_off)
 
 
 def _trapezoid_step(model, x, u0, u1, hk, springs):
-    """One step of the rollout's scheme, x (..., 4) -> x_{k+1}, with u = (qs, vs, as_) (..., 18) at
-    t_k and t_{k+1} and hk (...,): x_{k+1} = x_k + dx, (I - h/2 A) dx = h/2 (f_k + f_{k+1}(x_k)),
-    A = df/dx at (t_{k+1}, x_k). A's first two rows are (0 0 1 0), (0 0 0 1) (f = (rates, w)), so
-    dx[:2] = rhs[:2] + h/2 dx[2:] leaves a 2x2 system in dx[2:]."""
+    """One step of the rollout's scheme, x (..., 2n) -> x_{k+1} (n swing joints), with u = (qs, vs,
+    as_) (..., 18) at t_k and t_{k+1} and hk (...,): x_{k+1} = x_k + dx, (I - h/2 A) dx = h/2 (f_k +
+    f_{k+1}(x_k)), A = df/dx at (t_{k+1}, x_k). A's first n rows are (0 I) (f = (rates, w)), so
+    dx[:n] = rhs[:n] + h/2 dx[n:] leaves an n x n system in dx[n:]."""
     import jax.numpy as jnp
 
     def f(y, u):
         return swing_derivative(model, u[..., 0:6], u[..., 6:12], u[..., 12:18], y, springs)
 
+    n = x.shape[-1] // 2
     c = 0.5 * hk[..., None]
     rhs = c * (f(x, u0) + f(x, u1))
-    A = _state_jacobian(lambda y: f(y, u1), x)[..., 2:, :]
+    A = _state_jacobian(lambda y: f(y, u1), x)[..., n:, :]
     cc = c[..., None]
-    lhs = jnp.eye(2) - cc * (A[..., 2:] + cc * A[..., :2])
-    right = rhs[..., 2:] + c * einsum("...ij,...j->...i", A[..., :2], rhs[..., :2])
+    lhs = jnp.eye(n) - cc * (A[..., n:] + cc * A[..., :n])
+    right = rhs[..., n:] + c * einsum("...ij,...j->...i", A[..., :n], rhs[..., :n])
     d_rates = solve(lhs, right[..., None])[..., 0]
-    return x + jnp.concatenate([rhs[..., :2] + c * d_rates, d_rates], axis=-1)
+    return x + jnp.concatenate([rhs[..., :n] + c * d_rates, d_rates], axis=-1)
 
 
 def _state_jacobian(fn, x):
-    """d fn / d x (..., m, 4) for a state x (..., 4), pointwise over the leading axes: the four
-    tangents in one batched forward pass (traced once, not four times)."""
+    """d fn / d x (..., m, d) for a state x (..., d), pointwise over the leading axes: the d
+    tangents in one batched forward pass (traced once, not d times)."""
     import jax
     import jax.numpy as jnp
 
-    basis = jnp.broadcast_to(jnp.eye(4).reshape((4,) + (1,) * (x.ndim - 1) + (4,)), (4, *x.shape))
+    d = x.shape[-1]
+    basis = jnp.broadcast_to(jnp.eye(d).reshape((d,) + (1,) * (x.ndim - 1) + (d,)), (d, *x.shape))
     return jax.vmap(lambda t: jax.jvp(fn, (x,), (t,))[1], out_axes=-1)(basis)
 
 
 def _traced_rollout(model, qs, vs, as_, x0, h, springs):
-    """X (B, N+1, 4), as `swing_kernel.rollout`, for JAX: the primal a `lax.scan` of
+    """X (B, N+1, 2n), as `swing_kernel.rollout`, for JAX: the primal a `lax.scan` of
     `_trapezoid_step`; its forward-mode derivative by a custom rule, dX_{k+1} = Phi_x dX_k + c_k,
     with Phi_x (4 x 4) and c_k (the step's response to its inputs' tangents) computed for every
     step at once from the primal X, and only that small linear recursion sequential (tangents
@@ -396,8 +433,9 @@ def ssp_solution(model: StepModel, th_a, thd_a, thdd_a, X, springs: SpringParams
     swing hip and knee rows are zero by construction (checked by the evaluator)."""
     q, v, frames, J = ssp_state(model, th_a, thd_a, X)
     as_ = _stance_acceleration(model, q, v, frames, J, thdd_a)
-    w = swing_derivative(model, q[..., :6], v[..., :6], as_, X, springs)[..., 2:4]
-    return _ssp_wrench_and_torques(model, q, v, J, as_, w, springs, SSP_POWERED)
+    n = X.shape[-1] // 2
+    w = swing_derivative(model, q[..., :6], v[..., :6], as_, X, springs)[..., n:]
+    return _ssp_wrench_and_torques(model, q, v, J, as_, w, springs, ssp_powered(model))
 
 
 def ssp_powered_solution(model: StepModel, th_a, thd_a, thdd_a, swing, springs: SpringParams):
@@ -423,10 +461,14 @@ ALL_POWERED = np.ones(6, bool)
 
 def _ssp_wrench_and_torques(model, q, v, J, as_, w, springs, powered):
     """(q, v, a, F, tau) in SSP from the stance motion as_ (..., 6) and the swing hip and knee
-    accelerations w (..., 2) (the swing ankle keeps the foot level)."""
+    accelerations w (..., 2) (the swing ankle keeps the foot level), or the swing hip, knee and
+    ankle accelerations w (..., 3) (a passive swing ankle)."""
     xp = xp_of(as_, w)
-    a = xp.concatenate([as_, xp.zeros(as_.shape[:-1] + (2,)), -as_[..., 2:3]], axis=-1)
-    a = a + xp.einsum("ij,...j->...i", SWING_DIRECTIONS, w)
+    if w.shape[-1] == 3:
+        a = xp.concatenate([as_, w], axis=-1)
+    else:
+        a = xp.concatenate([as_, xp.zeros(as_.shape[:-1] + (2,)), -as_[..., 2:3]], axis=-1)
+        a = a + xp.einsum("ij,...j->...i", SWING_DIRECTIONS, w)
     r = wrench_rows(model, q, v, a, springs, powered)
     F = solve(xp.swapaxes(J[..., :, BASE], -1, -2), r[..., BASE][..., None])[..., 0]
     tau = r[..., 3:] - einsum("...ji,...j->...i", J[..., :, 3:], F)

@@ -1,5 +1,9 @@
 """Compiled Gamma_SSP: the swing leg's rows of eq. (2) integrated over the SSP grid.
 
+The swing state is (hip, knee, their rates) with the foot kept level by its ankle motor, or
+(hip, knee, ankle, their rates) with the ankle passive too (`optimization.swing_ankle`): the
+tables' `rows` (2 or 3 of q) say which.
+
 The equations of `stepmodel.swing_derivative` (a test checks the two equal to 1e-10 at random
 states), written as loops for numba: the rollout is a sequential loop of small dense
 operations, where numpy spends its time on call overhead.
@@ -79,8 +83,8 @@ def _derivative(
     rows,
     out,
 ):
-    """out (4,) = d/dt (hip, knee, hip rate, knee rate) of the swing leg; spring (10,) =
-    [k_h, k_k, rest_h, rest_k, k'_h, k'_k, activation_h, activation_k, side_h, side_k]."""
+    """out (2r,) = d/dt (swing angles, their rates) for r = len(rows) swing joints (hip, knee[,
+    ankle]); spring (5r,) = [k, rest, k', activation, side], each the r joints' values."""
     nq = 9
     dt = x.dtype  # complex for the complex-step Jacobian
     q = np.zeros(nq, dtype=dt)
@@ -90,11 +94,16 @@ def _derivative(
         q[j] = qs[j]
         v[j] = vs[j]
         a[j] = as_[j]
+    nr = rows.shape[0]
     q[6], q[7] = x[0], x[1]
-    v[6], v[7] = x[2], x[3]
-    q[8] = -(qs[2] + x[0] - x[1])
-    v[8] = -(vs[2] + x[2] - x[3])
-    a[8] = -as_[2]
+    if nr == 3:  # the ankle passive: its own state, its acceleration unknown
+        q[8] = x[2]
+        v[6], v[7], v[8] = x[3], x[4], x[5]
+    else:  # the foot kept level: ankle = -(pelvis pitch + hip - knee)
+        v[6], v[7] = x[2], x[3]
+        q[8] = -(qs[2] + x[0] - x[1])
+        v[8] = -(vs[2] + x[2] - x[3])
+        a[8] = -as_[2]
     G = parent.shape[0]
     alpha = np.zeros(G, dtype=dt)
     omega = np.zeros(G, dtype=dt)
@@ -117,7 +126,6 @@ def _derivative(
             c, s = np.cos(alpha[p]), np.sin(alpha[p])
             origin[g, 0] = origin[p, 0] + c * offset[g, 0] - s * offset[g, 1]
             origin[g, 1] = origin[p, 1] + s * offset[g, 0] + c * offset[g, 1]
-    nr = rows.shape[0]
     Mr = np.zeros((nr, nq), dtype=dt)
     hr = np.zeros(nr, dtype=dt)
     J = np.zeros((2, nq), dtype=dt)
@@ -149,14 +157,25 @@ def _derivative(
             for j in range(nq):
                 Mr[r, j] += mass[g] * (jr0 * J[0, j] + jr1 * J[1, j]) + ar * A[g, j]
             hr[r] += mass[g] * (jr0 * by + jr1 * (bz - GRAVITY_Z))
-    tau = np.zeros(2, dtype=dt)
-    for r in range(2):
+    tau = np.zeros(nr, dtype=dt)
+    for r in range(nr):
         th = q[6 + r]
-        side = spring[8 + r]
-        engaged = side * (th - spring[6 + r])
+        side = spring[4 * nr + r]
+        engaged = side * (th - spring[3 * nr + r])
         if engaged.real < 0.0:
             engaged = engaged * 0.0
-        tau[r] = spring[r] * (th - spring[2 + r]) + spring[4 + r] * side * engaged + damping * v[6 + r]
+        tau[r] = spring[r] * (th - spring[nr + r]) + spring[2 * nr + r] * side * engaged + damping * v[6 + r]
+    if nr == 3:  # Mr[:, 6:9] w = -(Mr a_known + hr + tau), by Cramer's rule
+        rr = np.zeros(3, dtype=dt)
+        for r in range(3):
+            rr[r] = -hr[r] - tau[r]
+            for j in range(nq):
+                rr[r] -= Mr[r, j] * a[j]
+        det = _det3(Mr, rr, -1)
+        for r in range(3):
+            out[r] = x[3 + r]
+            out[3 + r] = _det3(Mr, rr, r) / det
+        return
     # a = a_known + D w, D[:, 0] = e6 - e8, D[:, 1] = e7 + e8 (the swing foot kept level)
     l00 = Mr[0, 6] - Mr[0, 8]
     l01 = Mr[0, 7] + Mr[0, 8]
@@ -172,6 +191,20 @@ def _derivative(
     out[1] = x[3]
     out[2] = (l11 * r0 - l01 * r1) / det
     out[3] = (l00 * r1 - l10 * r0) / det
+
+
+@numba.njit(cache=True)
+def _det3(Mr, rr, col):
+    """det of Mr[:, 6:9] with its column `col` replaced by rr (none for col < 0)."""
+    m = np.empty((3, 3), dtype=Mr.dtype)
+    for i in range(3):
+        for j in range(3):
+            m[i, j] = rr[i] if j == col else Mr[i, 6 + j]
+    return (
+        m[0, 0] * (m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1])
+        - m[0, 1] * (m[1, 0] * m[2, 2] - m[1, 2] * m[2, 0])
+        + m[0, 2] * (m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0])
+    )
 
 
 @numba.njit(cache=True)
@@ -197,14 +230,14 @@ def _rollout(
     needed,
     rows,
 ):
-    B, n1 = qs.shape[0], qs.shape[1]
-    X = np.zeros((B, n1, 4))
-    f_now = np.zeros(4)
-    f_next = np.zeros(4)
-    f_pert = np.zeros(4, dtype=np.complex128)
-    xp = np.zeros(4, dtype=np.complex128)
-    W = np.zeros((4, 4))
-    rhs = np.zeros(4)
+    B, n1, n = qs.shape[0], qs.shape[1], x0.shape[1]
+    X = np.zeros((B, n1, n))
+    f_now = np.zeros(n)
+    f_next = np.zeros(n)
+    f_pert = np.zeros(n, dtype=np.complex128)
+    xp = np.zeros(n, dtype=np.complex128)
+    W = np.zeros((n, n))
+    rhs = np.zeros(n)
     for b in range(B):
         x = x0[b].copy()
         X[b, 0] = x
@@ -254,8 +287,8 @@ def _rollout(
                 rows,
                 f_next,
             )
-            for i in range(4):
-                for j in range(4):
+            for i in range(n):
+                for j in range(n):
                     xp[j] = x[j]
                 xp[i] += 1j * STEP
                 _derivative(
@@ -280,21 +313,22 @@ def _rollout(
                     rows,
                     f_pert,
                 )
-                for j in range(4):
+                for j in range(n):
                     W[j, i] = -0.5 * hk * f_pert[j].imag / STEP
-            for j in range(4):
+            for j in range(n):
                 W[j, j] += 1.0
                 rhs[j] = 0.5 * hk * (f_now[j] + f_next[j])
             dx = np.linalg.solve(W, rhs)
-            for j in range(4):
+            for j in range(n):
                 x[j] += dx[j]
             X[b, k + 1] = x
     return X
 
 
-def spring_rows(springs, hip: int, knee: int) -> np.ndarray:
-    """(B, 10) spring numbers of the swing hip and knee for the kernel (see `_derivative`)."""
-    cols = [hip, knee]
+def spring_rows(springs, *joints: int) -> np.ndarray:
+    """(B, 5r) spring numbers of the r swing joints (indices in PITCH_JOINTS) for the kernel
+    (see `_derivative`)."""
+    cols = list(joints)
     return np.ascontiguousarray(
         np.concatenate(
             [
@@ -311,8 +345,8 @@ def spring_rows(springs, hip: int, knee: int) -> np.ndarray:
 
 
 def derivative(tables: SwingTables, qs, vs, as_, x, spring, damping: float) -> np.ndarray:
-    """The kernel's swing-state derivative (4,) at one state (for tests)."""
-    out = np.zeros(4)
+    """The kernel's swing-state derivative (2r,) at one state (for tests)."""
+    out = np.zeros(len(x))
     _derivative(
         np.asarray(qs, float),
         np.asarray(vs, float),
@@ -327,7 +361,7 @@ def derivative(tables: SwingTables, qs, vs, as_, x, spring, damping: float) -> n
 
 
 def rollout(tables: SwingTables, qs, vs, as_, x0, h, spring, damping: float) -> np.ndarray:
-    """X (B, N+1, 4): the swing state on the grid (see `stepmodel.ssp_rollout`)."""
+    """X (B, N+1, 2r): the swing state on the grid (see `stepmodel.ssp_rollout`)."""
     c = np.ascontiguousarray
     return _rollout(
         c(qs, dtype=float),
