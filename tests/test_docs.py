@@ -45,7 +45,8 @@ def test_stated_defaults_are_the_codes():
     baselines = {
         "configs/readings/ankles_8cm_apart.yaml",
         "configs/readings/powered_optimum.yaml",
-    }  # not semi-active readings
+        "configs/readings/passive_swing_ankle.yaml",  # a model reading of the swing ankle (docs/results.md)
+    }  # not semi-active readings of the energy study
     assert set(DEFAULT_READINGS) == every - baselines, DEFAULT_READINGS
 
 

@@ -101,6 +101,32 @@ def test_powered_swing_exact_values_and_jacobian(powered_step):
     _check_jacobian(*powered_step, h=1e-6)
 
 
+@pytest.fixture(scope="module")
+def passive_ankle_step():
+    """The passive-swing-ankle step (configs/readings/passive_swing_ankle.yaml: the swing hip, knee
+    and ankle integrated, a 6-state rollout) off the paper's linear warm start (its layout is the
+    same: the passive ankle adds no parameters)."""
+    from pathlib import Path
+
+    from biped_drake.config import load_config
+
+    root = Path(__file__).resolve().parent.parent
+    config = load_config(root / "configs" / "readings" / "passive_swing_ankle.yaml")
+    eng = Engine(config)
+    ws = load_warm_start(root / WARM)
+    st = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
+    assert st.model.passive_swing_ankle
+    x = np.asarray(ws["parameters"], float)
+    return st, x + 0.01 * np.random.default_rng(5).standard_normal(x.size)
+
+
+def test_passive_swing_ankle_exact_values_and_jacobian(passive_ankle_step):
+    """The two checks above on the passive-swing-ankle step: its 3-joint swing rollout traced (a
+    lax.scan of a 6-state trapezoid with its own derivative rule), within the same tolerances."""
+    test_exact_values_equal_the_batched_model(passive_ankle_step)
+    _check_jacobian(*passive_ankle_step, h=1e-5)
+
+
 def test_cost_per_phase_is_named(step):
     """The exact program's J comes per phase, in the order the optimizer's cost_phases names."""
     st, x = step

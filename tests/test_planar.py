@@ -13,6 +13,7 @@ from biped_drake.design.engine import Engine
 from biped_drake.design.stepmodel import (
     KIND_INDEX,
     SWING_ROWS,
+    SWING_ROWS_PASSIVE_ANKLE,
     SpringParams,
     poly_basis,
     poly_eval,
@@ -27,6 +28,14 @@ from biped_drake.model.dynamics import SagittalDynamics
 
 @pytest.fixture(scope="module")
 def engine(config):
+    return Engine(config)
+
+
+@pytest.fixture(scope="module")
+def passive_ankle_engine(config):
+    """The engine of `optimization.swing_ankle: passive` (configs/readings/passive_swing_ankle.yaml)."""
+    config = copy.deepcopy(config)
+    config.optimization.swing_ankle = "passive"
     return Engine(config)
 
 
@@ -65,27 +74,33 @@ def test_mass_matrix_rows_equal_the_full_matrix(engine):
     assert np.max(np.abs(hr - h[:, SWING_ROWS])) < 1e-12, f"h rows differ by {np.abs(hr - h[:, SWING_ROWS]).max()}"
 
 
-def test_compiled_swing_derivative_equals_numpy(engine, config):
+@pytest.mark.parametrize("swing_ankle", ["powered", "passive"])
+def test_compiled_swing_derivative_equals_numpy(engine, passive_ankle_engine, swing_ankle):
     """swing_kernel's compiled derivative (used by the rollout) vs stepmodel.swing_derivative, at
-    random states, with composite springs on both sides of their activation angle."""
+    random states, with composite springs on both sides of their activation angle; the swing hip
+    and knee (the foot level), or with a passive swing ankle the hip, knee and ankle."""
+    engine = passive_ankle_engine if swing_ankle == "passive" else engine
     st = engine.shooting(engine.springs("composite"), (1.0, 0.5, 0.5))
     model = st.model
-    tables = swing_kernel.SwingTables(engine.planar, SWING_ROWS)
+    n = swing_joints(model)
+    tables = swing_kernel.SwingTables(engine.planar, SWING_ROWS_PASSIVE_ANKLE if n == 3 else SWING_ROWS)
     rng = np.random.default_rng(11)
     sp = SpringParams.from_spring_set(st.springs, 1)
     sp.k_prime[:] = [2.0, 3.0, 1.5]  # appended springs engaged on one side of each activation angle
-    spring = swing_kernel.spring_rows(sp, KIND_INDEX[3], KIND_INDEX[4])[0]
+    spring = swing_kernel.spring_rows(sp, *KIND_INDEX[3 : 3 + n])[0]
     for i in range(30):
         qs, vs, as_ = rng.uniform(-0.6, 0.6, 6), rng.uniform(-2, 2, 6), rng.uniform(-10, 10, 6)
-        x = np.r_[rng.uniform(-0.8, 0.8, 2), rng.uniform(-3, 3, 2)]
+        x = np.r_[rng.uniform(-0.8, 0.8, n), rng.uniform(-3, 3, n)]
         ours = swing_kernel.derivative(tables, qs, vs, as_, x, spring, model.b_off)
         ref = swing_derivative(model, qs[None], vs[None], as_[None], x[None], sp)[0]
         err = np.max(np.abs(ours - ref)) / (1 + np.max(np.abs(ref)))
-        assert err < 1e-10, f"state {i}: compiled swing derivative differs from numpy by {err:.2e} (relative)"
+        assert err < 1e-10, (
+            f"state {i}, swing ankle {swing_ankle}: compiled swing derivative differs from numpy by {err:.2e} (relative)"
+        )
 
 
 @pytest.mark.parametrize("swing_ankle", ["powered", "passive"])
-def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, engine, swing_ankle):
+def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, engine, passive_ankle_engine, swing_ankle):
     """Stance leg on a polynomial, swing hip and knee free under springs and damping (the swing
     foot held level), or with `optimization.swing_ankle: passive` the swing hip, knee and ankle
     free, the foot's inertia in the plant: our linearly implicit trapezoid on PlanarBiped vs
@@ -94,9 +109,7 @@ def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, engine, swi
     from biped_drake.config import joint_damping
 
     if swing_ankle == "passive":
-        config = copy.deepcopy(config)
-        config.optimization.swing_ankle = "passive"
-        engine = Engine(config)
+        engine, config = passive_ankle_engine, passive_ankle_engine.config
     springs = engine.springs("linear", {"ankle_pitch": 0.3, "knee": 1.5, "hip_pitch": 0.6})
     st = engine.shooting(springs, (0.6, 0.5, 0.5))
     n = swing_joints(st.model)
@@ -160,18 +173,23 @@ def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, engine, swi
     )
 
 
-def test_wrenches_balance_the_robot(config, engine):
+@pytest.mark.parametrize("swing_ankle", ["powered", "passive"])
+def test_wrenches_balance_the_robot(config, engine, passive_ankle_engine, swing_ankle):
     """In every phase, the plant's eq. (2) residual with our wrenches and torques is zero:
     base rows (total momentum rate) and the unpowered joints (torque-free) to 1e-9, each joint
-    damped as its driver's state says."""
+    damped as its driver's state says; with a passive swing ankle its motor is off in SSP."""
     from biped_drake.config import joint_damping
 
+    if swing_ankle == "passive":
+        engine, config = passive_ankle_engine, passive_ankle_engine.config
     springs = engine.springs("linear", {"ankle_pitch": 0.3, "knee": 1.0, "hip_pitch": 0.5})
     st = engine.shooting(springs, (1.0, 0.5, 0.5))
     x = st.initial_parameters()
     x[:42] += 0.05 * np.random.default_rng(0).standard_normal(42)
     dyn = engine.dyn
     for ph in st.phases(x[None]):
+        if ph.name == "SSP":
+            assert ph.powered[5] == (swing_ankle == "powered"), f"SSP: swing ankle motor on {ph.powered[5]}"
         for i in range(0, len(ph.time), max(1, len(ph.time) // 12)):
             q, v, a = ph.q[0, i], ph.v[0, i], ph.a[0, i]
             u = np.where(ph.powered, ph.tau[0, i], 0.0)
@@ -180,7 +198,10 @@ def test_wrenches_balance_the_robot(config, engine):
                 wrenches["right"] = ph.f_right[0, i]
             damping = joint_damping(config, ph.powered)  # back-EMF damping where the driver is on
             r = dyn.residual(q, v, a, u, wrenches, springs.stiffness, springs.rest_rad, damping=damping)
-            assert np.max(np.abs(r)) < 1e-9, f"{ph.name} t = {ph.time[i]:.3f} s: eq. (2) residual {np.abs(r).max():.2e}"
+            assert np.max(np.abs(r)) < 1e-9, (
+                f"{ph.name} t = {ph.time[i]:.3f} s, swing ankle {swing_ankle}: eq. (2) residual {np.abs(r).max():.2e}"
+                f" at row {int(np.argmax(np.abs(r)))}"
+            )
 
 
 def test_composite_with_zero_k_prime_is_the_linear_step(engine):
