@@ -18,13 +18,12 @@ from __future__ import annotations
 import copy
 import dataclasses as dc
 import hashlib
-import math
 
 import numpy as np
 
 from biped_drake.config import PITCH_JOINTS, BipedConfig, added_powered_damping, joint_damping
 from biped_drake.design.planar import PlanarBiped
-from biped_drake.design.steplayout import Layout, PhaseArrays
+from biped_drake.design.steplayout import Layout, PhaseArrays, distinct_rows, ssp_grid
 from biped_drake.design.stepmodel import (
     BASE,
     LEG_COLS,
@@ -282,7 +281,7 @@ class StepShooting:
             X[:, self.layout.ssp].reshape(B, 3, 4),
             self.durations[0],
         )
-        first, inverse = _unique_rows(X, self.phase_columns()["SSP"])
+        first, inverse = distinct_rows(X, self.phase_columns()["SSP"])
         sub = sp.rows(first)
         if self.powered_swing:  # every motor on; the swing hip and knee's polynomials (eq. 16)
             swing = (self.basis_ssp, self.q1[6:8], self.q3[6:8], X[first][:, self.layout.swing], self.durations[0])
@@ -305,7 +304,7 @@ class StepShooting:
         foot at +s. DSP2: the right leg active from `start` = (q4, v4) (B, 9), DSP1's end, to
         posture 5, the left leg passive."""
         L = self.layout
-        first, inverse = _unique_rows(X, self.phase_columns()[name])
+        first, inverse = distinct_rows(X, self.phase_columns()[name])
         n = len(first)
         zero = np.zeros((n, 3))
         xp = xp_of(X, self.q3, self.q5)
@@ -495,28 +494,3 @@ class StepShooting:
         lower = np.concatenate(lo)
         upper = np.concatenate(up)
         return J, G, lower, upper, names
-
-
-def _unique_rows(X, cols):
-    """(first, inverse): rows of X that differ in `cols`, and each row's index among them
-    (a phase that depends only on `cols` is computed once per distinct row; every row of a
-    JAX array, whose values are not known while it is traced)."""
-    if is_jax(X):
-        return np.arange(X.shape[0]), np.arange(X.shape[0])
-    _, first, inverse = np.unique(X[:, cols], axis=0, return_index=True, return_inverse=True)
-    return first, inverse.ravel()
-
-
-def ssp_grid(duration: float, h_max: float, h0: float = 5e-4, growth: float = 1.15) -> np.ndarray:
-    """SSP instants: steps from h0 growing by `growth` up to h_max, then h_max (s).
-
-    Lift-off starts a fast transient (the swing leg's damping against its inertia, time
-    constants down to 0.5 ms); the fine start resolves it, the rest needs no such steps."""
-    steps, h = [], h0
-    while sum(steps) + h < duration and h < h_max:
-        steps.append(h)
-        h *= growth
-    rest = duration - sum(steps)
-    n = max(1, int(math.ceil(rest / h_max - 1e-9)))
-    steps.extend([rest / n] * n)
-    return np.concatenate([[0.0], np.cumsum(steps)])

@@ -1,10 +1,13 @@
-"""The step problem's parameter vector (where each block lives) and its phases' arrays."""
+"""The step problem's layout: where each block of the parameter vector lives, the phases' arrays, the SSP's time grid."""
 
 from __future__ import annotations
 
 import dataclasses as dc
+import math
 
 import numpy as np
+
+from biped_drake.model.arrays import is_jax
 
 
 class Layout:
@@ -65,3 +68,28 @@ class PhaseArrays:
     powered: np.ndarray  # (6,) bool
     reach: np.ndarray | None = None  # DSP: passive leg stretch / full length
     spring_tau: np.ndarray | None = None  # (B, n, 6) N*m, the springs' torque K (theta - rest)
+
+
+def ssp_grid(duration: float, h_max: float, h0: float = 5e-4, growth: float = 1.15) -> np.ndarray:
+    """SSP instants: steps from h0 growing by `growth` up to h_max, then h_max (s).
+
+    Lift-off starts a fast transient (the swing leg's damping against its inertia, time
+    constants down to 0.5 ms); the fine start resolves it, the rest needs no such steps."""
+    steps, h = [], h0
+    while sum(steps) + h < duration and h < h_max:
+        steps.append(h)
+        h *= growth
+    rest = duration - sum(steps)
+    n = max(1, int(math.ceil(rest / h_max - 1e-9)))
+    steps.extend([rest / n] * n)
+    return np.concatenate([[0.0], np.cumsum(steps)])
+
+
+def distinct_rows(X, cols):
+    """(first, inverse): rows of X that differ in `cols`, and each row's index among them
+    (a phase that depends only on `cols` is computed once per distinct row; every row of a
+    JAX array, whose values are not known while it is traced)."""
+    if is_jax(X):
+        return np.arange(X.shape[0]), np.arange(X.shape[0])
+    _, first, inverse = np.unique(X[:, cols], axis=0, return_index=True, return_inverse=True)
+    return first, inverse.ravel()
