@@ -40,6 +40,25 @@ def optimize(label: str, *args: str) -> dict:
     return out
 
 
+def schedules(tried) -> None:
+    """Each duration schedule tried: its feasible K points and its least-violating point."""
+    for t in tried or []:
+        line = f"  durations {'/'.join(f'{v:.2f}' for v in t['durations_s'])} s: "
+        if "feasible_points" not in t:
+            print(line + f"feasible {t['feasible']}")
+            continue
+        line += f"{t['feasible_points']} of {t['grid_points']} K points feasible (ZMP relaxed), "
+        line += f"{t['ssp_feasible_points']} with the SSP's rows met"
+        points = t.get("points") or []
+        if points:
+            p = min(points, key=lambda q: q["violation"])
+            k = "/".join(f"{v:.3f}" for v in p["K_Nm_per_rad"])
+            line += f"; least violation at K {k} N*m/rad: '{p['worst']}' by {p['violation']:.3g} (J {p['J']:.4f})"
+        if t.get("J") is not None:
+            line += f"; lowest feasible J {t['J']:.4f}"
+        print(line)
+
+
 def show(label: str, r: dict) -> None:
     if "closest" in r:
         c = r["closest"]
@@ -51,13 +70,7 @@ def show(label: str, r: dict) -> None:
             f"{d[2]:.2f} s, J (optimizer) {c['J_optimizer']:.4f}, binding '{c['binding_constraint']}' by "
             f"{c['violation']:.3g}"
         )
-        for t in c.get("durations_tried") or []:
-            line = f"  durations {'/'.join(f'{v:.2f}' for v in t['durations_s'])} s: "
-            if "feasible_points" in t:
-                line += f"{t['feasible_points']} of {t['grid_points']} K points feasible (ZMP relaxed)"
-            else:
-                line += f"feasible {t['feasible']}"
-            print(line)
+        schedules(c.get("durations_tried"))
         return
     k = r["springs"]["stiffness_Nm_per_rad"]
     d = r["durations_s"]
@@ -69,6 +82,7 @@ def show(label: str, r: dict) -> None:
         + ("" if ev["feasible"] else f" (first failing check {ev['first_failing_check']})")
         + f", optimizer {r['wall_time_s']:.0f} s, process {r['process_wall_s']:.0f} s"
     )
+    schedules(r.get("durations_tried"))
 
 
 def one_point(config_path: str, k: list[float]) -> None:
@@ -125,6 +139,8 @@ def main() -> int:
     common = ["--config", args.config, "--out", str(out)]
     workers = [] if args.workers is None else ["--workers", str(args.workers)]
     paper = optimize("paper", "--method", "paper", *common, *workers)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "paper.json").write_text(json.dumps(paper))  # every grid point's record, for a second look
     show("paper (section IV, Fig. 4)", paper)
     simultaneous = optimize("simultaneous", "--method", "simultaneous", "--rest-angles", "rule", *common)
     show("simultaneous --rest-angles rule", simultaneous)
