@@ -10,7 +10,7 @@ paper's step (--warm-start) and both are printed. The gait files go to --out (no
 --point ANKLE,KNEE,HIP: instead, that one K (N*m/rad) at the config's durations under each reading
 of the SSP stage (`optimization.paper_procedure`: ssp_solve x cross_rows), in this process: the
 SSP's violation and binding constraint, the cross-iteration's rounds and last change, the
-point's J and worst violation with ZMP relaxed, and the time.
+point's J and worst violation with ZMP relaxed, its worst row with the ZMP enforced, and the time.
 Usage: python benchmarks/paper_procedure.py [--config configs/paper.yaml] [--workers 2] [--out results/paper_procedure]
        python benchmarks/paper_procedure.py --point 0,1,0 [--config configs/paper.yaml]
 """
@@ -56,6 +56,8 @@ def schedules(tried) -> None:
             line += f"; least violation at K {k} N*m/rad: '{p['worst']}' by {p['violation']:.3g} (J {p['J']:.4f})"
         if t.get("J") is not None:
             line += f"; lowest feasible J {t['J']:.4f}"
+        if t.get("zmp_failing_phases"):
+            line += f"; its ZMP fails in {', '.join(t['zmp_failing_phases'])}: '{t['zmp_worst']}' by {t['zmp_violation']:.3g}"
         print(line)
 
 
@@ -92,7 +94,7 @@ def one_point(config_path: str, k: list[float]) -> None:
     import numpy as np
 
     from biped_drake.config import PITCH_JOINTS, load_config
-    from biped_drake.design.engine import Engine, measure
+    from biped_drake.design.engine import Engine, measure, zmp_failing_phases
     from biped_drake.design.paper_procedure import _solve_point
 
     config = load_config(config_path)
@@ -111,7 +113,9 @@ def one_point(config_path: str, k: list[float]) -> None:
         engine.config.optimization.paper_procedure = dc.replace(pp, ssp_solve=ssp_solve, cross_rows=rows)
         r = _solve_point(engine, k, durations, False, config.optimization.solver)
         springs = engine.springs("linear", dict(zip(PITCH_JOINTS, k)))
-        m = measure(engine.shooting(springs, durations), np.asarray(r["x"]), enforce_zmp=False)
+        st = engine.shooting(springs, durations)
+        m = measure(st, np.asarray(r["x"]), enforce_zmp=False)
+        z = measure(st, np.asarray(r["x"]), enforce_zmp=True)
         ssp, c, j = r["ssp"], r["ssp"]["cross_iteration"], r["ssp"]["joint_solve"]
         line = f"  {ssp_solve}, {rows}: SSP violation {ssp['ssp_violation']:.2e} ({ssp['ssp_worst']})"
         if c is not None:
@@ -119,7 +123,9 @@ def one_point(config_path: str, k: list[float]) -> None:
             line += f"its violation {c['violation']:.2e} ({c['worst']})"
         if j is not None:
             line += f"; joint solve's {j['violation']:.2e}"
-        print(line + f"; point J {m.J:.4f}, worst {m.violation:.2e} ({m.worst}); {r['wall_time_s']:.0f} s")
+        line += f"; point J {m.J:.4f}, worst {m.violation:.2e} ({m.worst})"
+        line += f"; with the ZMP enforced worst {z.violation:.3g} ({z.worst}), failing in {zmp_failing_phases(st, np.asarray(r['x']))}"
+        print(line + f"; {r['wall_time_s']:.0f} s")
         engine.config.optimization.paper_procedure = pp
 
 

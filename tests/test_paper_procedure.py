@@ -2,11 +2,13 @@
 Gamma_SSP steps, 11 DSP samples, forward differences): the fourth modification's cross-iteration
 stops on its own tolerance and reports the SSP violation it is left with; the K grid on Dask gives
 the serial loop's candidates; `optimize --method paper --json` prints one object when no step
-is found."""
+is found, naming the centre-of-pressure row when the ZMP check is what fails (at the paper's
+timing)."""
 
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -97,3 +99,35 @@ def test_failed_search_prints_one_json_object(tmp_path):
     (point,) = tried["points"]
     assert point["worst"] == c["binding_constraint"] and point["ssp"]["ssp_solve"] == "cross_iteration_then_joint"
     assert not (tmp_path / "out").exists()
+
+
+def test_search_whose_zmp_fails_names_its_centre_of_pressure_row(tmp_path):
+    """The paper's timing at one K (0/1/0 N*m/rad) with no lengthening left: the phases solved
+    with the ZMP relaxed meet every other row, the ZMP check fails, and the error, the JSON's
+    closest point and the schedule's record name the same centre-of-pressure row, its phase among
+    the failing ones, its violation the worst of the rows with the ZMP enforced."""
+    config = tmp_path / "zmp.yaml"
+    config.write_text(
+        f"base: {Path(__file__).parents[1] / 'configs' / 'paper.yaml'}\n"
+        "springs:\n  fixed_stiffness: true\n  stiffness_Nm_per_rad: {hip_pitch: 0.0, knee: 1.0, ankle_pitch: 0.0}\n"
+        "optimization:\n  ssp_lengthen_factors: [1.0]\n  dsp_lengthen_factors: [1.0]\n"
+        "  gradients: forward_difference\n"
+    )
+    r = subprocess.run(
+        [sys.executable, "-m", "biped_drake", "optimize", "--method", "paper", "--workers", "1"]
+        + ["--config", str(config), "--out", str(tmp_path / "out"), "--json"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert r.returncode == 3, r.stderr[-2000:]
+    summary = json.loads(r.stdout.strip().splitlines()[-1])
+    c = summary["closest"]
+    (tried,) = c["durations_tried"]
+    (point,) = tried["points"]
+    assert point["violation"] <= FEASIBLE, f"ZMP relaxed, '{point['worst']}' violated by {point['violation']:.3g}"
+    assert "ZMP still fails" in summary["error"] and c["binding_constraint"] in summary["error"], summary["error"]
+    assert "centre of pressure" in c["binding_constraint"] and c["violation"] > FEASIBLE, c
+    assert c["binding_constraint"].split(":")[0] in tried["zmp_failing_phases"], (c, tried["zmp_failing_phases"])
+    assert (tried["zmp_worst"], tried["zmp_violation"]) == (c["binding_constraint"], c["violation"]), tried
+    assert c["J_optimizer"] == pytest.approx(point["J"], rel=1e-12), (c["J_optimizer"], point["J"])

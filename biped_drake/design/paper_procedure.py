@@ -293,6 +293,8 @@ def optimize_paper(
             )
         chosen = min(feasible, key=lambda m: m.J)
         failing = zmp_failing_phases(chosen.shooting, chosen.x)
+        with_zmp = measure(chosen.shooting, chosen.x, enforce_zmp=True)  # its binding ZMP row, when one fails
+        tried[-1] |= {"zmp_failing_phases": failing, "zmp_worst": with_zmp.worst, "zmp_violation": with_zmp.violation}
         log(
             f"  lowest J = {chosen.J:.4g} at K = {chosen.shooting.spring_set(chosen.x).stiffness}; ZMP fails in "
             f"{failing or 'no phase'}"
@@ -305,9 +307,11 @@ def optimize_paper(
         elif i_dsp + 1 < len(o.dsp_lengthen_factors):
             i_dsp += 1
         else:
-            chosen.info = info()
+            with_zmp.info = info()
             raise StepOptimizationError(
-                f"paper method: ZMP still fails in {', '.join(failing)} at the longest durations", chosen
+                f"paper method: ZMP still fails in {', '.join(failing)} at the longest durations; "
+                f"'{with_zmp.worst}' by {with_zmp.violation:.3g} at K {_k_text(with_zmp)}",
+                with_zmp,
             )
         grid = [
             tuple(chosen.shooting.spring_set(chosen.x).stiffness[j] for j in PITCH_JOINTS)
