@@ -13,9 +13,9 @@ nothing under model error; this step-to-step integral does.
 from __future__ import annotations
 
 import numpy as np
-from pydrake import symbolic
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem, TrajectorySource
+from pydrake.systems.primitives import TrajectoryAffineSystem
+from pydrake.trajectories import PiecewisePolynomial
 
 from biped_drake.config import LEGS
 from biped_drake.model.leaf import PyLeafSystem
@@ -78,16 +78,18 @@ def StanceAnkleBalance(  # a System factory, named like the System it returns
     handles, gait, timing, *, num_steps: int, gain_Nm_per_m: float, limit_Nm: float, time_step_s: float
 ) -> Diagram:
     """Input `plant_state` (measured); output `torque` (n_u, N*m): b gate_leg(t) at each leg's
-    ankle pitch, zero elsewhere (b from `StepAdvanceRegulator`, the gates a `TrajectorySource` of
-    `stance_gates`, their product a `SymbolicVectorSystem`)."""
+    ankle pitch, zero elsewhere (b from `StepAdvanceRegulator`; the product a C++
+    `TrajectoryAffineSystem`, y = D(t) b, D the column of gates, `stance_gates` held at the steps)."""
     plant = handles.plant
     names = list(handles.joint_names)
-    bias, gate_left, gate_right = (symbolic.Variable(n) for n in ("bias", "gate_left", "gate_right"))
-    gates = dict(zip(LEGS, (gate_left, gate_right)))
-    out = [
-        gates[name.split("_", 1)[0]] * bias if name.endswith("_ankle_pitch") else symbolic.Expression(0.0)
-        for name in names
-    ]
+    n = len(names)
+    gates = stance_gates(timing, num_steps=num_steps, time_step_s=time_step_s)
+    column = np.zeros((len(gates), n))  # D(t) per plant step: the ankle pitch's gate, else 0
+    for i, name in enumerate(names):
+        if name.endswith("_ankle_pitch"):
+            column[:, i] = gates[:, LEGS.index(name.split("_", 1)[0])]
+    D = held_at_steps(column, time_step_s)
+    D.Reshape(n, 1)
     builder = DiagramBuilder()
     regulator = builder.AddNamedSystem(
         "step_advance_regulator",
@@ -101,15 +103,15 @@ def StanceAnkleBalance(  # a System factory, named like the System it returns
             num_steps=num_steps,
         ),
     )
-    table = held_at_steps(stance_gates(timing, num_steps=num_steps, time_step_s=time_step_s), time_step_s)
-    schedule = builder.AddNamedSystem("stance_gates", TrajectorySource(table))
-    inputs = builder.AddNamedSystem("inputs", Multiplexer([1, 2]))
+
+    def constant(rows, cols):  # a matrix of zeros at all times
+        return PiecewisePolynomial(np.zeros((rows, cols)))
+
     rule = builder.AddNamedSystem(
-        "rule", SymbolicVectorSystem(input=[bias, gate_left, gate_right], output=np.array(out))
+        "rule",
+        TrajectoryAffineSystem(constant(0, 0), constant(0, 1), constant(0, 1), constant(n, 0), D, constant(n, 1)),
     )
-    builder.Connect(regulator.get_output_port(), inputs.get_input_port(0))
-    builder.Connect(schedule.get_output_port(), inputs.get_input_port(1))
-    builder.Connect(inputs.get_output_port(), rule.get_input_port())
+    builder.Connect(regulator.get_output_port(), rule.get_input_port())
     builder.ExportInput(regulator.get_input_port(), "plant_state")
     builder.ExportOutput(rule.get_output_port(), "torque")
     diagram = builder.Build()
