@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-import numpy as np
+import math
+
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import BasicVector
 
@@ -34,62 +35,73 @@ class FootContacts(PyLeafSystem):
 
     def _update(self, context, state):
         # the update starts from the current values: only a touching foot's entry changes
-        touching = self._touching(self._results.Eval(context))
-        if touching[0] or touching[1]:
+        left, right = self._touching(self._results.Eval(context))
+        if left or right:
             last = state.get_mutable_vector(self._last)
-            for k in range(2):
-                if touching[k]:
-                    last.SetAtIndex(k, context.get_time())
+            t = context.get_time()
+            if left:
+                last.SetAtIndex(0, t)
+            if right:
+                last.SetAtIndex(1, t)
 
     def _calc_without(self, context, output: BasicVector):
         output.SetFromVector(context.get_time() - context.get_discrete_state(self._last).get_value())
 
-    def _touching(self, results: ContactResults) -> list:
+    def _touching(self, results: ContactResults) -> tuple[bool, bool]:
         """Whether each foot has a contact, left then right."""
-        touching = [False, False]
-        feet = self._feet
+        feet, info_at = self._feet, results.point_pair_contact_info
+        left = right = False
         for i in range(results.num_point_pair_contacts()):
-            info = results.point_pair_contact_info(i)
+            info = info_at(i)
             k = feet.get(int(info.bodyB_index()))
             if k is None:
                 k = feet.get(int(info.bodyA_index()))
-            if k is not None:
-                touching[k] = True
-                if touching[1 - k]:
-                    break
-        return touching
+                if k is None:
+                    continue
+            if k:
+                right = True
+            else:
+                left = True
+            if left and right:
+                break
+        return left, right
 
     def _calc(self, context, output: BasicVector):
-        # one pass in plain floats (the contact's vectors as lists, the bodies as ints): this runs
-        # every fall check, and numpy scalars and the pybind index types cost more than the sums
+        # one pass in plain floats (the contact's vectors as lists, the bodies as ints, the sums as
+        # locals): this runs every fall check, and every pybind call and numpy scalar costs
         results: ContactResults = self._results.Eval(context)
-        feet = self._feet
-        force = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]  # on each foot, world frame, N
-        moment = [[0.0, 0.0], [0.0, 0.0]]  # sum of f_z x (x, y) over its points, N*m
-        points, other = [0, 0], 0
+        feet, info_at = self._feet, results.point_pair_contact_info
+        # force on each foot (world frame, N), sum of f_z x (x, y) over its points (N*m), points
+        lx = ly = lz = lmx = lmy = rx = ry = rz = rmx = rmy = 0.0
+        left = right = other = 0
         for i in range(results.num_point_pair_contacts()):
-            info = results.point_pair_contact_info(i)
+            info = info_at(i)
             # the contact force is on body B: a foot as body A takes minus it
-            k, sign = feet.get(int(info.bodyB_index())), 1.0
+            k = feet.get(int(info.bodyB_index()))
             if k is None:
-                k, sign = feet.get(int(info.bodyA_index())), -1.0
+                k = feet.get(int(info.bodyA_index()))
                 if k is None:
                     other += 1
                     continue
-            fx, fy, fz = info.contact_force().tolist()
+                fx, fy, fz = info.contact_force().tolist()
+                fx, fy, fz = -fx, -fy, -fz
+            else:
+                fx, fy, fz = info.contact_force().tolist()
             px, py, _ = info.contact_point().tolist()
-            fx, fy, fz = sign * fx, sign * fy, sign * fz
-            f = force[k]
-            f[0] += fx
-            f[1] += fy
-            f[2] += fz
-            moment[k][0] += fz * px
-            moment[k][1] += fz * py
-            points[k] += 1
-        out = np.empty(13)
-        for k in range(2):
-            fz = force[k][2]
-            cop = (moment[k][0] / fz, moment[k][1] / fz) if fz > 1e-9 else (np.nan, np.nan)
-            out[6 * k : 6 * k + 6] = (*force[k], *cop, points[k])
-        out[12] = other
-        output.SetFromVector(out)
+            if k:
+                rx += fx
+                ry += fy
+                rz += fz
+                rmx += fz * px
+                rmy += fz * py
+                right += 1
+            else:
+                lx += fx
+                ly += fy
+                lz += fz
+                lmx += fz * px
+                lmy += fz * py
+                left += 1
+        cop_left = (lmx / lz, lmy / lz) if lz > 1e-9 else (math.nan, math.nan)
+        cop_right = (rmx / rz, rmy / rz) if rz > 1e-9 else (math.nan, math.nan)
+        output.SetFromVector([lx, ly, lz, *cop_left, left, rx, ry, rz, *cop_right, right, other])
