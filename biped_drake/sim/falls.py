@@ -16,6 +16,7 @@ DSP_CONTACT_GRACE_S = 0.1  # s after landing before a foot without contact count
 # check reads the plant's own pose of it: far above the two's rounding difference, so the
 # decision is always the pose's
 _NEAR_M, _NEAR_DEG = 1e-9, 1e-6
+_GOING = EventStatus.Succeeded()  # made once: the check returns it at every period but the last
 
 
 class FallDetector(PyLeafSystem):
@@ -55,7 +56,7 @@ class FallDetector(PyLeafSystem):
 
     def _check(self, context):
         reason = self.fall_reason(context)
-        return EventStatus.ReachedTermination(self, reason) if reason else EventStatus.Succeeded()
+        return EventStatus.ReachedTermination(self, reason) if reason else _GOING
 
     def fall_reason(self, context) -> str | None:
         """Why the robot has fallen at this context, or None."""
