@@ -25,6 +25,17 @@ SHORT = (
 DURATIONS = (0.2, 0.2, 0.2)
 
 
+def optimize_paper_json(config, out):
+    """`biped-drake optimize --method paper --workers 1 --json` on a config file, in a subprocess."""
+    return subprocess.run(
+        [sys.executable, "-m", "biped_drake", "optimize", "--method", "paper", "--workers", "1"]
+        + ["--config", str(config), "--out", str(out), "--json"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+
+
 @pytest.fixture(scope="module")
 def engine():
     return Engine(config_from_yaml(SHORT, source="short step"))
@@ -78,13 +89,7 @@ def test_failed_search_prints_one_json_object(tmp_path):
     the K grid's bar, with the time left, is on stderr."""
     config = tmp_path / "short.yaml"
     config.write_text(SHORT + "springs:\n  fixed_stiffness: true\n")
-    r = subprocess.run(
-        [sys.executable, "-m", "biped_drake", "optimize", "--method", "paper", "--workers", "1"]
-        + ["--config", str(config), "--out", str(tmp_path / "out"), "--json"],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    r = optimize_paper_json(config, tmp_path / "out")
     assert r.returncode == 3, r.stderr[-2000:]
     assert "K grid, SSP 0.20 s: 100%" in r.stderr and "<00:00" in r.stderr, r.stderr[-2000:]
     (line,) = r.stdout.strip().splitlines()
@@ -113,13 +118,7 @@ def test_search_whose_zmp_fails_names_its_centre_of_pressure_row(tmp_path):
         "optimization:\n  ssp_lengthen_factors: [1.0]\n  dsp_lengthen_factors: [1.0]\n"
         "  gradients: forward_difference\n"
     )
-    r = subprocess.run(
-        [sys.executable, "-m", "biped_drake", "optimize", "--method", "paper", "--workers", "1"]
-        + ["--config", str(config), "--out", str(tmp_path / "out"), "--json"],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    r = optimize_paper_json(config, tmp_path / "out")
     assert r.returncode == 3, r.stderr[-2000:]
     summary = json.loads(r.stdout.strip().splitlines()[-1])
     c = summary["closest"]
