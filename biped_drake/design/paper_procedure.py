@@ -293,8 +293,10 @@ def optimize_paper(
             )
         chosen = min(feasible, key=lambda m: m.J)
         failing = zmp_failing_phases(chosen.shooting, chosen.x)
-        with_zmp = measure(chosen.shooting, chosen.x, enforce_zmp=True)  # its binding ZMP row, when one fails
-        tried[-1] |= {"zmp_failing_phases": failing, "zmp_worst": with_zmp.worst, "zmp_violation": with_zmp.violation}
+        tried[-1]["zmp_failing_phases"] = failing
+        if failing:  # the binding row with the ZMP enforced
+            with_zmp = measure(chosen.shooting, chosen.x, enforce_zmp=True)
+            tried[-1] |= {"zmp_worst": with_zmp.worst, "zmp_violation": with_zmp.violation}
         log(
             f"  lowest J = {chosen.J:.4g} at K = {chosen.shooting.spring_set(chosen.x).stiffness}; ZMP fails in "
             f"{failing or 'no phase'}"
