@@ -707,22 +707,18 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("optimization.cost", o.cost, "must be torque_squared, electrical or powered_torque_squared")
     if o.swing not in ("passive", "powered"):
         fail("optimization.swing", o.swing, "must be passive or powered")
-    if o.swing == "powered" and o.dsp_passive_ankle == "powered":
-        fail(
-            "optimization.dsp_passive_ankle",
-            o.dsp_passive_ankle,
-            "must be passive with optimization.swing: powered (every motor is on)",
-        )
     if o.swing_ankle not in ("powered", "passive"):
         fail("optimization.swing_ankle", o.swing_ankle, "must be powered or passive")
-    if o.swing_ankle == "passive" and o.swing == "powered":
-        fail(
-            "optimization.swing_ankle",
-            o.swing_ankle,
-            "must be powered with optimization.swing: powered (every motor is on)",
-        )
     if o.dsp_passive_ankle not in ("powered", "passive"):
         fail("optimization.dsp_passive_ankle", o.dsp_passive_ankle, "must be powered or passive")
+    if o.swing == "powered":  # every motor is on: the semi-active step's ankle readings do not apply
+        for field, needed in (("dsp_passive_ankle", "passive"), ("swing_ankle", "powered")):
+            if getattr(o, field) != needed:
+                fail(
+                    f"optimization.{field}",
+                    getattr(o, field),
+                    f"must be {needed} with optimization.swing: powered (every motor is on)",
+                )
     if o.dsp_samples < 5:
         fail("optimization.dsp_samples", o.dsp_samples, "must be >= 5")
     if o.liftoff_zmp_window_s < 0:

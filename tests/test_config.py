@@ -46,6 +46,10 @@ def test_paper_yaml_is_the_default(config):
         ("robot: {sensor_offset_seed: 0.5}", "robot.sensor_offset_seed"),
         ("robot: {gear_backlash_deg: 90.0}", "robot.gear_backlash_deg"),
         ("motor: {standby_current_A: -0.05}", "motor.standby_current_A"),
+        ("optimization: {swing: powered, swing_ankle: passive}", "optimization.swing_ankle"),
+        ("optimization: {swing: powered, dsp_passive_ankle: powered}", "optimization.dsp_passive_ankle"),
+        ("optimization: {swing: powered, swing_ankle: free}", "optimization.swing_ankle"),
+        ("optimization: {swing: flying}", "optimization.swing"),
     ],
 )
 def test_bad_value_names_the_field(text, field):
