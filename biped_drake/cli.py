@@ -23,7 +23,7 @@ from biped_drake.commands import (
     _cmd_sweep,
 )
 from biped_drake.commands_robot import _cmd_stand, _cmd_urdf
-from biped_drake.design import METHODS
+from biped_drake.design import METHODS, PASSIVE_SWING_CHOICES
 
 
 def _positive_float(text: str) -> float:
@@ -226,6 +226,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="roll and yaw springs: their stiffness from springs.frontal_stiffness_grid_Nm_per_rad and rest "
         "angles designed on the 3D motion (optimized, the default), the rest angles alone at the config's "
         "stiffness (designed), or the config's",
+    )
+    fr.add_argument(
+        "--passive-swing",
+        choices=PASSIVE_SWING_CHOICES,
+        default=PASSIVE_SWING_CHOICES[0],
+        help="the swing leg's unpowered joints in SSP: relaxed onto their springs and the dynamics, the "
+        "passive leg's frontal springs designed with them (dynamics, the default; design.frontal_swing), or "
+        "the IK path (kinematics)",
     )
     fr.add_argument("--out", default="results", help="folder for gait3d.npz / gait3d.yaml (default results)")
     fr.add_argument("--json", action="store_true", help="print the summary as one JSON object")

@@ -153,6 +153,7 @@ def _cmd_frontal(args) -> int:
         optimize_sway,
         posture_rolls_vs_table_ii,
     )
+    from biped_drake.design.frontal_swing import relaxation_summary
     from biped_drake.design.frontal_wrench import evaluate_gait_3d
     from biped_drake.gait import _plain
 
@@ -164,6 +165,7 @@ def _cmd_frontal(args) -> int:
         swing_powered=gait.passive_motors(0),
         passive_powered=tuple(config.controller.passive_powered_3d),
         frontal_springs=args.frontal_springs,
+        passive_swing=args.passive_swing,
     )
     tries = None
     try:
@@ -191,6 +193,7 @@ def _cmd_frontal(args) -> int:
         "passive_powered": list(g3.passive_powered()),
         "J": g3.info["J"],
         "J_without_frontal_springs": g3.info.get("J_without_frontal_springs"),
+        "passive_swing": g3.info.get("passive_swing", args.passive_swing),
         "rolls_vs_table_ii": rolls,
         "evaluation": evaluation,
     }
@@ -219,8 +222,10 @@ def _cmd_frontal(args) -> int:
             print(
                 f"  {mode.replace('_', '-')}: feasible {r['feasible']}: friction {r['max_friction_ratio']:.3f}, "
                 f"ZMP margin {1e3 * r['min_zmp_margin_m']:.2f} mm, clearance {1e3 * r['min_clearance_m']:.2f} mm, "
-                f"periodicity {r['periodicity_error_rad']:.1e}, passive torque {100 * r['max_passive_torque_ratio']:.1f} % of peak"
+                f"periodicity {r['periodicity_error_rad']:.1e}, passive torque {100 * r['max_passive_torque_ratio']:.2f} % of peak"
             )
+        if g3.info.get("passive_swing"):
+            print("  " + relaxation_summary(g3.info["passive_swing"]))
     failing = [m for m, r in evaluation.items() if not r["feasible"]]
     for mode in failing:
         print(

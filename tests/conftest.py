@@ -35,3 +35,28 @@ def warm_gait(config):
     sol = measure(st, np.asarray(ws["parameters"], float))
     sol.info = {"method": "warm start"}
     return solution_gait(sol, eng, evaluate=False)
+
+
+@pytest.fixture(scope="session")
+def default_gait3d(warm_gait, config):
+    """The Gait3D that `frontal` and `compare --dim 3d` build by default on the default step: the
+    default sway, the Gait's swing motors, the passive leg's roll and yaw motors off
+    (`controller.passive_powered_3d`), its swing relaxed onto its springs (passive_swing "dynamics")."""
+    from biped_drake.design.frontal import walking_gait_3d
+
+    return walking_gait_3d(warm_gait, config)
+
+
+@pytest.fixture(scope="session")
+def ik_path_gait3d(warm_gait, config):
+    """The same 3D gait with the swing leg on its inverse-kinematics path (passive_swing "kinematics")."""
+    from biped_drake.design.frontal import SWAY_AMPLITUDE_M, build_gait_3d
+
+    return build_gait_3d(
+        warm_gait,
+        config,
+        amplitude_m=SWAY_AMPLITUDE_M,
+        swing_powered=warm_gait.passive_motors(0),
+        passive_powered=tuple(config.controller.passive_powered_3d),
+        passive_swing="kinematics",
+    )

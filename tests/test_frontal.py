@@ -16,12 +16,9 @@ def gait(warm_gait):
 
 
 @pytest.fixture(scope="module")
-def gait3d(gait, config):
-    """The Gait3D that `frontal` and `compare --dim 3d` build by default: the default sway, the
-    Gait's swing motors, the passive leg's roll and yaw motors off (`controller.passive_powered_3d`)."""
-    from biped_drake.design.frontal import walking_gait_3d
-
-    return walking_gait_3d(gait, config)
+def gait3d(default_gait3d):
+    """The Gait3D that `frontal` and `compare --dim 3d` build by default (conftest)."""
+    return default_gait3d
 
 
 @pytest.fixture(scope="module")
@@ -39,10 +36,12 @@ def test_sway_profile_is_smooth_and_periodic(gait):
     assert abs(dd[t3]) < 1e-12 and abs(ddd[t3]) < 1e-12, "t3: the sway starts from rest"
 
 
-def test_feet_keep_the_sagittal_poses_on_their_tracks_and_pitch_joints_stay_close(gait, gait3d, config):
-    """Every sample, both feet: the sagittal gait's foot pose (flat on the floor, or the swing's
-    height and pitch) moved onto its track sideways: no twist about the vertical, no slide
-    forward; the pitch joints depart from the sagittal gait's by a second-order amount only."""
+def test_feet_keep_the_sagittal_poses_on_their_tracks_and_pitch_joints_stay_close(gait, ik_path_gait3d, config):
+    """The IK path (passive_swing "kinematics"; the default relaxes the swing leg from it), every
+    sample, both feet: the sagittal gait's foot pose (flat on the floor, or the swing's height and
+    pitch) moved onto its track sideways: no twist about the vertical, no slide forward; the pitch
+    joints depart from the sagittal gait's by a second-order amount only."""
+    gait3d = ik_path_gait3d
     from biped_drake.gait import initial_positions
 
     h = make_biped_plant(config, dim="3d", springs="none")

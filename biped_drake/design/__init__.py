@@ -7,6 +7,10 @@ The front door is `optimize(config, method=...)`; one module per method behind i
 from __future__ import annotations
 
 METHODS = ("simultaneous", "paper")
+PASSIVE_SWING_CHOICES = (
+    "dynamics",
+    "kinematics",
+)  # the 3D swing leg's unpowered joints: relaxed (design.frontal_swing) or the IK path
 
 
 def optimize(config, *, method: str = "simultaneous", **options):

@@ -21,12 +21,14 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from biped_drake.config import LEGS, BipedConfig
+from biped_drake.design import PASSIVE_SWING_CHOICES
 from biped_drake.design.frontal_springs import (
     FRONTAL_SPRING_CHOICES,
     MARGIN_TOLERANCE_M,
     design_frontal_springs,
     optimize_frontal_springs,
 )
+from biped_drake.design.frontal_swing import relax_passive_swing
 from biped_drake.design.frontal_wrench import FrontalError, _torques, evaluate_gait_3d
 from biped_drake.gait import ACTIVE_LEG, JOINT_ORDER, Gait
 from biped_drake.gait3d import MODES_3D, ROLL_YAW, Gait3D
@@ -248,6 +250,7 @@ def build_gait_3d(
     passive_powered=(),
     lateral: str = "load-share",
     frontal_springs: str = "designed",
+    passive_swing: str = "dynamics",
     progress: bool = False,
 ) -> Gait3D:
     """The 3D motion of `gait` with sway amplitude A (pelvis, m), and the motor torques of each mode.
@@ -256,9 +259,15 @@ def build_gait_3d(
     the feet in the proportion of the sagittal gait's loads); "quintic": `sway` alone.
     frontal_springs "designed": the roll and yaw springs of the semi-active robot by
     `design_frontal_springs` on this motion at the config's stiffness; "optimized": also their
-    stiffness, by `optimize_frontal_springs`; "config": as the Gait carries them (the config's)."""
+    stiffness, by `optimize_frontal_springs`; "config": as the Gait carries them (the config's).
+    passive_swing "dynamics": then the swing leg's unpowered joints are relaxed onto their springs
+    and the dynamics in SSP, the roll and yaw springs of the joints the passive leg rides designed
+    with them unless frontal_springs is "config" (`relax_passive_swing`); "kinematics": they keep
+    the IK path."""
     if frontal_springs not in FRONTAL_SPRING_CHOICES:
         raise ValueError(f"frontal_springs = {frontal_springs!r}: must be one of {FRONTAL_SPRING_CHOICES}")
+    if passive_swing not in PASSIVE_SWING_CHOICES:
+        raise ValueError(f"passive_swing = {passive_swing!r}: must be one of {PASSIVE_SWING_CHOICES}")
     handles = make_biped_plant(config, dim="3d", springs="none")
     plant = handles.plant
     ik = _RollIK(handles)
@@ -347,6 +356,13 @@ def build_gait_3d(
             springs, info["frontal_spring_search"] = optimize_frontal_springs(
                 springs, carried, config.springs.frontal_stiffness_grid_Nm_per_rad, design, attempt, progress=progress
             )
+    if passive_swing == "dynamics":
+        _, _, _, on_semi = _torques(handles, config, gait, Q, V, A, mode="semi-active", springs=springs, **kw)
+        kinds = () if frontal_springs == "config" else tuple(k for k in ROLL_YAW if k not in passive_powered)
+        relaxed = relax_passive_swing(handles, config, gait, Q, V, A, springs, on_semi, spring_kinds=kinds)
+        Q, V, A, springs = relaxed.q, relaxed.v, relaxed.vdot, relaxed.springs
+        info["passive_swing"] = relaxed.to_json()
+    info["passive_swing_model"] = passive_swing
     taus, residuals, wrenches, on = {}, {}, {}, {}
     for mode in MODES_3D:
         taus[mode], needed, wrenches[mode], on[mode] = _torques(
