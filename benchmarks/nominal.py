@@ -2,7 +2,8 @@
 in the sagittal plane and in 3D, semi-active and powered; prints each walk's steps completed, the
 fall if any, distance, lateral drift and heading change (3D), and its real-time factor.
 
-  python benchmarks/nominal.py [--steps 100]
+  python benchmarks/nominal.py [--steps 100] [--dim sagittal|3d] [--config controller.yaml] [--log-period 0.005]
+  (both dims by default; --config: another config, e.g. configs/controllers/paper_pd_feedforward.yaml)
 """
 
 import argparse
@@ -17,11 +18,17 @@ from biped_drake.design.frontal import walking_gait_3d
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=100)
+    parser.add_argument("--dim", choices=("sagittal", "3d"), default=None, help="one dimension only (default both)")
+    parser.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
+    parser.add_argument(
+        "--log-period", type=float, default=0.02, help="s between logged samples (compare's is 0.005; default 0.02)"
+    )
     args = parser.parse_args()
-    config = load_config()
+    config = load_config(args.config)
     gait = walking_gait(config)
-    gait3d = walking_gait_3d(gait, config)
-    for dim in ("sagittal", "3d"):
+    dims = (args.dim,) if args.dim else ("sagittal", "3d")
+    gait3d = walking_gait_3d(gait, config) if "3d" in dims else None
+    for dim in dims:
         for mode in ("semi-active", "powered"):
             m, _, _ = run_walking(
                 gait,
@@ -30,11 +37,12 @@ def main():
                 dim=dim,
                 steps=args.steps,
                 gait3d=gait3d if dim == "3d" else None,
-                log_period_s=0.02,
+                log_period_s=args.log_period,
             )
             line = (
                 f"{dim:<8} {mode:<11} {m['steps_completed']:>3}/{args.steps} steps, "
-                f"{100 * m['distance_m']:.1f} cm, {m['electrical_energy_J']:.1f} J, C_et {m['C_et']:.2f}, "
+                f"{100 * m['distance_m']:.1f} cm, {100 * m['speed_m_s']:.2f} cm/s, {m['electrical_energy_J']:.2f} J, "
+                f"C_et {m['C_et']:.2f}, ZMP margin {1e3 * m['min_zmp_margin_m']:.2f} mm, "
                 f"RTF {m['real_time_factor']:.2f}"
             )
             if dim == "3d":

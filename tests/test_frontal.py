@@ -322,8 +322,8 @@ def test_frontal_spring_rest_angles_carry_a_passive_swing_leg(gait, gait3d, conf
     """With the passive leg's frontal motors off: on hand-made needs k (q - rest_true) at the swing
     leg (the right one in SSP), design_frontal_springs finds rest_true mirrored to the left leg,
     stiffness kept; on the default 3D gait, the designed springs carry the swing leg, so the
-    torque its roll and yaw joints still need is a small part of the peak (reported, not zero:
-    the IK's swing is not its own passive motion, docs/results.md)."""
+    torque its roll and yaw joints still need is a small part of the peak (its 0.5 % target:
+    tests/test_frontal_swing.py)."""
     from biped_drake.design.frontal_springs import ROLL_YAW, design_frontal_springs
     from biped_drake.design.frontal_wrench import evaluate_gait_3d
 
