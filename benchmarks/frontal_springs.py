@@ -2,6 +2,8 @@
 yaw stiffness, the rest angles that `design.frontal.design_frontal_springs` gives them (the spring
 carries the passive swing leg), the 3D evaluator's verdict on the gait, and a 10-step walk with the
 passive leg's frontal motors off. Prints one row per point; the default config's point is marked.
+The swing stays on its IK path (`passive_swing="kinematics"`): the relaxation that `frontal` runs
+by default redesigns these springs, so a grid point would not keep its stiffness.
 
 On the committed warm-start gait (no optimization), one process per core.
 Usage: python benchmarks/frontal_springs.py [--hip-roll 0.2 0.5 1 2] [--ankle-roll 0.2 0.5]
@@ -43,7 +45,12 @@ def point(stiffness, *, steps, config_path):
     springs = dc.replace(gait.springs, stiffness=gait.springs.stiffness | stiffness)
     gait = dc.replace(gait, springs=springs)
     g3 = build_gait_3d(
-        gait, config, amplitude_m=SWAY_AMPLITUDE_M, swing_powered=gait.passive_motors(0), passive_powered=()
+        gait,
+        config,
+        amplitude_m=SWAY_AMPLITUDE_M,
+        swing_powered=gait.passive_motors(0),
+        passive_powered=(),
+        passive_swing="kinematics",
     )
     report = evaluate_gait_3d(gait, g3, config, "semi-active")
     metrics, _, _ = run_walking(gait, config, mode="semi-active", dim="3d", steps=steps, gait3d=g3)
