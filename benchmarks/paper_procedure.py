@@ -95,7 +95,7 @@ def one_point(config_path: str, k: list[float]) -> None:
 
     from biped_drake.config import PITCH_JOINTS, load_config
     from biped_drake.design.engine import Engine, measure, zmp_failing_phases
-    from biped_drake.design.paper_procedure import _solve_point
+    from biped_drake.design.paper_procedure import solve_k_point
 
     config = load_config(config_path)
     t = config.timing
@@ -111,7 +111,7 @@ def one_point(config_path: str, k: list[float]) -> None:
     for ssp_solve, rows in readings:
         pp = config.optimization.paper_procedure
         engine.config.optimization.paper_procedure = dc.replace(pp, ssp_solve=ssp_solve, cross_rows=rows)
-        r = _solve_point(engine, k, durations, False, config.optimization.solver)
+        r = solve_k_point(engine, k, durations, False, config.optimization.solver)
         springs = engine.springs("linear", dict(zip(PITCH_JOINTS, k)))
         st = engine.shooting(springs, durations)
         m = measure(st, np.asarray(r["x"]), enforce_zmp=False)

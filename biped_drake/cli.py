@@ -14,15 +14,15 @@ import sys
 from biped_drake.commands import (
     EXIT_BAD_INPUT,
     CliError,
-    _cmd_compare,
-    _cmd_energy,
-    _cmd_frontal,
-    _cmd_optimize,
-    _cmd_robustness,
-    _cmd_simulate,
-    _cmd_sweep,
+    compare_command,
+    energy_command,
+    frontal_command,
+    optimize_command,
+    robustness_command,
+    simulate_command,
+    sweep_command,
 )
-from biped_drake.commands_robot import _cmd_stand, _cmd_urdf
+from biped_drake.commands_robot import stand_command, urdf_command
 from biped_drake.design import METHODS, PASSIVE_SWING_CHOICES
 
 
@@ -72,7 +72,7 @@ def build_parser() -> argparse.ArgumentParser:
     stand.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
     stand.add_argument("--meshcat", action="store_true", help="show the run in Meshcat (localhost)")
     stand.add_argument("--html", default=None, help="write a standalone Meshcat recording to this file")
-    stand.set_defaults(run=_cmd_stand)
+    stand.set_defaults(run=stand_command)
 
     ur = sub.add_parser(
         "urdf",
@@ -84,7 +84,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ur.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
     ur.add_argument("--out", required=True, help="the URDF file to write")
-    ur.set_defaults(run=_cmd_urdf)
+    ur.set_defaults(run=urdf_command)
 
     opt = sub.add_parser(
         "optimize",
@@ -159,7 +159,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     opt.add_argument("--out", default="results", help="folder for the gait files (default results)")
     opt.add_argument("--json", action="store_true", help="print the result as one JSON object")
-    opt.set_defaults(run=_cmd_optimize)
+    opt.set_defaults(run=optimize_command)
 
     for name, helptext in (
         ("simulate", "walk a Gait for N steps in simulation and measure energy, CoT and ZMP"),
@@ -191,7 +191,7 @@ def build_parser() -> argparse.ArgumentParser:
             )
             p.add_argument("--meshcat", action="store_true", help="show the run in Meshcat (localhost)")
             p.add_argument("--html", default=None, help="write a standalone Meshcat recording to this file")
-            p.set_defaults(run=_cmd_simulate)
+            p.set_defaults(run=simulate_command)
         else:
             p.add_argument("--out", required=True, help="folder for report.md, report.html, PNGs and metrics.json")
             p.add_argument(
@@ -200,7 +200,7 @@ def build_parser() -> argparse.ArgumentParser:
                 help="also record each walk in Meshcat (the robot and its foot contact forces) and write the "
                 "standalone pages replay_semi_active.html and replay_powered.html into --out, embedded in report.html",
             )
-            p.set_defaults(run=_cmd_compare)
+            p.set_defaults(run=compare_command)
     fr = sub.add_parser(
         "frontal",
         help="the 3D gait of a Gait: lateral sway, 3D feedforward, frontal springs, checked",
@@ -237,7 +237,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     fr.add_argument("--out", default="results", help="folder for gait3d.npz / gait3d.yaml (default results)")
     fr.add_argument("--json", action="store_true", help="print the summary as one JSON object")
-    fr.set_defaults(run=_cmd_frontal)
+    fr.set_defaults(run=frontal_command)
 
     en = sub.add_parser(
         "energy",
@@ -257,7 +257,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     en.add_argument("--steps", type=int, default=10, help="steps per walk (default 10)")
     en.add_argument("--out", default="results/energy", help="output folder (default results/energy)")
-    en.set_defaults(run=_cmd_energy)
+    en.set_defaults(run=energy_command)
 
     sw = sub.add_parser(
         "sweep",
@@ -271,7 +271,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--out", required=True, help="output folder (resumable: a rerun skips finished points)")
     sw.add_argument("--scheduler", default=None, help="address of a running dask scheduler (default: a LocalCluster)")
     sw.add_argument("--workers", type=int, default=None, help="LocalCluster worker processes (default: one per core)")
-    sw.set_defaults(run=_cmd_sweep)
+    sw.set_defaults(run=sweep_command)
 
     rb = sub.add_parser(
         "robustness",
@@ -305,7 +305,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--no-sensor-noise", action="store_true", help="leave out the encoders' noise (0.0015 rad, 0.05 rad/s)"
     )
     rb.add_argument("--out", required=True, help="folder for robustness.json, .csv and .png")
-    rb.set_defaults(run=_cmd_robustness)
+    rb.set_defaults(run=robustness_command)
     return parser
 
 

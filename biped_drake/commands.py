@@ -22,7 +22,8 @@ class CliError(Exception):
         self.code = code
 
 
-def _cmd_energy(args) -> int:
+def energy_command(args) -> int:
+    """`biped-drake energy`: every reading's config checked first, then the energy study into --out."""
     from biped_drake.analysis.study import DEFAULT_READINGS, main_study
 
     if args.steps < 1:
@@ -30,14 +31,14 @@ def _cmd_energy(args) -> int:
     root = Path(__file__).resolve().parent.parent
     readings = args.readings or list(DEFAULT_READINGS)
     for r in readings:  # every config is read and checked before any work
-        _load(r if Path(r).is_absolute() or Path(r).exists() else root / r)
-    out = _writable_folder(args.out)
+        read_config(r if Path(r).is_absolute() or Path(r).exists() else root / r)
+    out = writable_folder(args.out)
     return main_study(
         [r if Path(r).exists() else str(root / r) for r in readings], steps=args.steps, out=out, root=Path.cwd()
     )
 
 
-def _writable_folder(path) -> Path:
+def writable_folder(path) -> Path:
     """`path` as a folder that can be made and written, checked before any work without making it
     (a failed run leaves nothing behind); CliError if not."""
     out = Path(path)
@@ -51,7 +52,8 @@ def _writable_folder(path) -> Path:
     return out
 
 
-def _cmd_sweep(args) -> int:
+def sweep_command(args) -> int:
+    """`biped-drake sweep`: the spec and --out checked first, then every grid point optimized and compared."""
     from biped_drake.analysis.sweep import SweepError, load_spec, points, run_sweep
 
     if args.workers is not None and args.workers < 1:
@@ -61,7 +63,7 @@ def _cmd_sweep(args) -> int:
         n = len(points(spec))  # every point's config resolved and checked before any work
     except SweepError as e:
         raise CliError(str(e)) from None
-    out = _writable_folder(args.out)
+    out = writable_folder(args.out)
     log = lambda m: print(m, file=sys.stderr, flush=True)  # noqa: E731
     log(f"{n} points; workers: {args.scheduler or f'a local cluster of {args.workers or os.cpu_count()}'}")
     result = run_sweep(spec, out, scheduler=args.scheduler, workers=args.workers, log=log)
@@ -75,7 +77,8 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
-def _cmd_robustness(args) -> int:
+def robustness_command(args) -> int:
+    """`biped-drake robustness`: the Monte Carlo of walks on perturbed robots; the summary printed and written."""
     from biped_drake.analysis.robustness import run_robustness, summary_lines, write_robustness
 
     if args.samples < 1:
@@ -96,10 +99,10 @@ def _cmd_robustness(args) -> int:
             raise CliError(f"--push-direction {push.direction}: a sideways push needs --dim 3d")
         if push.step >= args.steps:
             raise CliError(f"--push-step {push.step}: the walk has steps 0 to {args.steps - 1} (--steps {args.steps})")
-    config = _load(args.config)
+    config = read_config(args.config)
     gait = _gait(args, config)
     gait3d = _gait3d(args, gait, config)
-    out = _writable_folder(args.out)
+    out = writable_folder(args.out)
     modes = ("semi-active", "powered") if args.mode == "both" else (args.mode,)
     result = run_robustness(
         gait,
@@ -144,7 +147,8 @@ def _infeasible_summary(args, error) -> dict:
     return out
 
 
-def _cmd_frontal(args) -> int:
+def frontal_command(args) -> int:
+    """`biped-drake frontal`: the 3D gait of a sagittal Gait (sway, feedforward, frontal springs), checked and saved."""
     from biped_drake.design.frontal import (
         SWAY_AMPLITUDE_M,
         FrontalError,
@@ -155,11 +159,11 @@ def _cmd_frontal(args) -> int:
     )
     from biped_drake.design.frontal_swing import relaxation_summary
     from biped_drake.design.frontal_wrench import evaluate_gait_3d
-    from biped_drake.gait import _plain
+    from biped_drake.gait import to_plain
 
-    config = _load(args.config)
+    config = read_config(args.config)
     gait = _load_gait(args.gait, config)
-    _writable_folder(args.out)
+    writable_folder(args.out)
     sway = args.sway if args.sway is not None else SWAY_AMPLITUDE_M
     kw = dict(
         swing_powered=gait.passive_motors(0),
@@ -200,7 +204,7 @@ def _cmd_frontal(args) -> int:
     if tries is not None:
         summary["sway_tries"] = g3.info["sway_tries"]
     if args.json:
-        print(json.dumps(_plain(summary)))
+        print(json.dumps(to_plain(summary)))
     else:
         print(
             f"3D gait: sway {100 * sway:.1f} cm, frontal springs hip roll/ankle roll/hip yaw = "
@@ -259,13 +263,15 @@ def _gait3d(args, gait, config):
         raise CliError(str(e)) from None
 
 
-def _load(path):
+def read_config(path):
+    """The config at `path` (`config.load_config`, imported when first called)."""
     from biped_drake.config import load_config
 
     return load_config(path)
 
 
-def _meshcat(args):
+def start_meshcat(args):
+    """A started Meshcat when --meshcat or --html asks for one (its address on stderr), else None."""
     if not (getattr(args, "meshcat", False) or getattr(args, "html", None)):
         return None
     from pydrake.geometry import StartMeshcat
@@ -275,7 +281,7 @@ def _meshcat(args):
     return meshcat
 
 
-def _save_html(meshcat, path, path_xyz):
+def save_replay_html(meshcat, path, path_xyz):
     """The standalone recording on `meshcat`, the camera aimed along `path_xyz` (the pelvis), to `path`."""
     if meshcat is not None and path:
         from biped_drake.analysis.replay import recording_html
@@ -285,14 +291,15 @@ def _save_html(meshcat, path, path_xyz):
         print(f"wrote {path}", file=sys.stderr)
 
 
-def _cmd_optimize(args) -> int:
+def optimize_command(args) -> int:
+    """`biped-drake optimize`: the options checked first, then the optimal step solved, evaluated and saved."""
     if args.starts < 1:
         raise CliError(f"--starts = {args.starts}: must be >= 1")
     if args.workers is not None and args.workers < 1:
         raise CliError(f"--workers = {args.workers}: must be >= 1")
     if args.method != "paper" and (args.workers is not None or args.scheduler):
         raise CliError("--workers and --scheduler are for --method paper (its K grid)")
-    config = _load(args.config)
+    config = read_config(args.config)
     for field in ("cost", "gradients", "row_screening", "variable_scaling"):  # flags named as the fields
         if getattr(args, field) is not None:
             setattr(config.optimization, field, getattr(args, field))
@@ -300,7 +307,7 @@ def _cmd_optimize(args) -> int:
         raise CliError("--method paper: optimization.swing: powered is solved by --method simultaneous")
     from biped_drake.design import optimize
     from biped_drake.design.engine import Engine, StepOptimizationError, load_warm_start, solution_gait
-    from biped_drake.gait import GaitFileError, _plain
+    from biped_drake.gait import GaitFileError, to_plain
 
     warm = None
     if args.warm_start:
@@ -308,7 +315,7 @@ def _cmd_optimize(args) -> int:
             warm = load_warm_start(args.warm_start)
         except GaitFileError as e:
             raise CliError(str(e)) from None
-    _writable_folder(args.out)
+    writable_folder(args.out)
     engine = Engine(config)
     log = (lambda m: None) if args.json else (lambda m: print(m, file=sys.stderr, flush=True))
     grid_on_dask = args.method == "paper" and (args.scheduler or args.workers != 1)
@@ -333,7 +340,7 @@ def _cmd_optimize(args) -> int:
     except StepOptimizationError as e:
         print(f"error: {e}", file=sys.stderr)
         if args.json:  # the closest step the search found, for a script to read
-            print(json.dumps(_plain(_infeasible_summary(args, e))))
+            print(json.dumps(to_plain(_infeasible_summary(args, e))))
         return EXIT_INFEASIBLE
     finally:
         stack.close()
@@ -362,7 +369,7 @@ def _cmd_optimize(args) -> int:
         "step_energy": gait.info.get("step_energy"),
     }
     if args.json:
-        print(json.dumps(_plain(summary)))
+        print(json.dumps(to_plain(summary)))
     else:
         e = report
         d = summary["durations_s"]
@@ -432,22 +439,23 @@ def _headline(m) -> str:
     )
 
 
-def _cmd_simulate(args) -> int:
+def simulate_command(args) -> int:
+    """`biped-drake simulate`: one walk of a Gait; its headline (or JSON) printed; EXIT_FELL if it falls."""
     from biped_drake.analysis.walk import run_walking, walk_duration_s
-    from biped_drake.gait import _plain
+    from biped_drake.gait import to_plain
     from biped_drake.progress import simulated_time_bar
 
-    config = _load(args.config)
+    config = read_config(args.config)
     gait = _gait(args, config)
     gait3d = _gait3d(args, gait, config)
-    meshcat = _meshcat(args)
+    meshcat = start_meshcat(args)
 
     with simulated_time_bar([walk_duration_s(gait, config, args.steps)], f"simulate {args.mode} {args.dim}"):
         metrics, log, _ = run_walking(
             gait, config, mode=args.mode, dim=args.dim, steps=args.steps, meshcat=meshcat, gait3d=gait3d
         )
-    _save_html(meshcat, args.html, log.pelvis)
-    print(json.dumps(_plain(metrics)) if args.json else _headline(metrics))
+    save_replay_html(meshcat, args.html, log.pelvis)
+    print(json.dumps(to_plain(metrics)) if args.json else _headline(metrics))
     if metrics["fell"]:
         f = metrics["fall"]
         print(
@@ -458,13 +466,14 @@ def _cmd_simulate(args) -> int:
     return 0
 
 
-def _cmd_compare(args) -> int:
+def compare_command(args) -> int:
+    """`biped-drake compare`: the same walk semi-active and powered, the report written into --out."""
     from biped_drake.analysis.report import compare_modes
-    from biped_drake.gait import _plain
+    from biped_drake.gait import to_plain
 
-    config = _load(args.config)
+    config = read_config(args.config)
     gait = _gait(args, config)
-    _writable_folder(args.out)
+    writable_folder(args.out)
     result = compare_modes(
         gait,
         config,
@@ -475,7 +484,7 @@ def _cmd_compare(args) -> int:
         replay=args.html,
     )
     if args.json:
-        print(json.dumps(_plain(result["summary"])))
+        print(json.dumps(to_plain(result["summary"])))
     else:
         for mode in ("semi_active", "powered"):
             print(_headline(result["summary"][mode]))

@@ -7,20 +7,21 @@ import json
 import sys
 from pathlib import Path
 
-from biped_drake.commands import EXIT_FELL, CliError, _load, _meshcat, _save_html, _writable_folder
+from biped_drake.commands import EXIT_FELL, CliError, read_config, save_replay_html, start_meshcat, writable_folder
 
 
-def _cmd_stand(args) -> int:
+def stand_command(args) -> int:
+    """`biped-drake stand`: posture 1 held under PD + feedforward; its metrics printed; EXIT_FELL if it falls."""
     from biped_drake.io import write_json
     from biped_drake.sim.standing import run_standing
 
-    config = _load(args.config)
+    config = read_config(args.config)
     if args.out:
-        _writable_folder(args.out)
+        writable_folder(args.out)
     from biped_drake.model.postures import solve_postures
 
     solve_postures(config)  # a robot that cannot stand is refused before the run starts (IK cached)
-    meshcat = _meshcat(args)
+    meshcat = start_meshcat(args)
     from biped_drake.progress import simulated_time_bar
 
     with simulated_time_bar([args.duration], f"stand {args.dim}"):
@@ -32,7 +33,7 @@ def _cmd_stand(args) -> int:
         paths = [write_json(Path(args.out) / "stand.json", m), plot_standing(result, Path(args.out) / "stand.png")]
         if not args.json:
             print("wrote " + ", ".join(str(p) for p in paths))
-    _save_html(meshcat, args.html, result.pelvis_xyz)
+    save_replay_html(meshcat, args.html, result.pelvis_xyz)
     if args.json:
         print(json.dumps(m))
     else:
@@ -49,15 +50,16 @@ def _cmd_stand(args) -> int:
     return 0
 
 
-def _cmd_urdf(args) -> int:
+def urdf_command(args) -> int:
+    """`biped-drake urdf`: the URDF the config makes, checked by parsing, written atomically."""
     from biped_drake.io import write_atomic
     from biped_drake.model.plant import parsed_urdf
 
-    config = _load(args.config)
+    config = read_config(args.config)
     out = Path(args.out)
     if out.is_dir():
         raise CliError(f"--out {out}: a folder; expected the URDF file's path")
-    _writable_folder(out.parent if out.exists() else out)
+    writable_folder(out.parent if out.exists() else out)
     text, handles = parsed_urdf(config)
     try:
         write_atomic(out, text)

@@ -150,7 +150,7 @@ class Gait:
             "phase_times_s": [float(t) for t in self.phase_times],
             "arrays": npz.name,
         }
-        yml = write_atomic(stem.with_suffix(".yaml"), yaml.safe_dump(_plain(summary), sort_keys=False))
+        yml = write_atomic(stem.with_suffix(".yaml"), yaml.safe_dump(to_plain(summary), sort_keys=False))
         return npz, yml
 
     def check_robot(self, config, source) -> None:
@@ -249,11 +249,13 @@ def hermite_derivative(p0, m0, p1, m1, h, s):
     return (d00 * p0 + d01 * p1) / h + d10 * m0 + d11 * m1
 
 
-def _plain(obj):
+def to_plain(obj):
+    """`obj` as JSON and YAML take it: numpy numbers and arrays as Python ones, dict keys as str,
+    non-finite floats as strings."""
     if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in obj.items()}
+        return {str(k): to_plain(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
+        return [to_plain(v) for v in obj]
     if isinstance(obj, (np.floating, float)):
         return float(obj) if math.isfinite(obj) else str(obj)
     if isinstance(obj, (np.integer,)):
@@ -261,8 +263,11 @@ def _plain(obj):
     if isinstance(obj, np.bool_):
         return bool(obj)
     if isinstance(obj, np.ndarray):
-        return _plain(obj.tolist())
+        return to_plain(obj.tolist())
     return obj
+
+
+_plain = to_plain  # the name gait3d.py imports (an allowance of tests/test_layout.py until it imports to_plain)
 
 
 def quintic(p0, v0, a0, p1, v1, a1, h, s):

@@ -23,7 +23,7 @@ def test_cop_margin_widens_by_the_evaluators_shortfall_and_is_restored(monkeypat
         st_.margins_solved.append(st_.zmp_margin)
         return x, sol(), 1
 
-    monkeypatch.setattr(E, "_solve_all", solve_all)
+    monkeypatch.setattr(E, "solve_all_parameters", solve_all)
     monkeypatch.setattr(E, "evaluator_cop_shortfall", lambda eng, st_, m: next(shortfalls))
     monkeypatch.setattr(E, "measure", lambda st_, x: sol())
     m, evaluations, margin = E.solve_composite_start(
@@ -41,7 +41,7 @@ def test_an_infeasible_solve_stops_the_margin_loop(monkeypatch):
     st = FakeShooting(0.001)
     monkeypatch.setattr(
         E,
-        "_solve_all",
+        "solve_all_parameters",
         lambda st_, x, **kw: (x, E.StepSolution(st_, x, 1.0, {}, 0.05, "DSP1: left friction"), 1),
     )
     monkeypatch.setattr(E, "evaluator_cop_shortfall", lambda *a: pytest.fail("evaluated an infeasible solve"))

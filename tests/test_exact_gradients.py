@@ -320,7 +320,7 @@ def test_a_second_process_waits_for_the_first_ones_trace(step, tmp_path, monkeyp
     import time
 
     from biped_drake.design import exact
-    from biped_drake.design.exact import ExactStep, _locked, program_key
+    from biped_drake.design.exact import ExactStep, file_lock, program_key
 
     st, x = step
     first = st.exact_step()
@@ -341,7 +341,7 @@ def test_a_second_process_waits_for_the_first_ones_trace(step, tmp_path, monkeyp
     holding = threading.Event()
 
     def other():
-        with _locked((tmp_path / name).with_suffix(".lock")):
+        with file_lock((tmp_path / name).with_suffix(".lock")):
             holding.set()
             tried.wait(60)
             time.sleep(0.2)

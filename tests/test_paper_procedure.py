@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from biped_drake.config import PITCH_JOINTS, config_from_yaml
-from biped_drake.design.engine import FEASIBLE, Engine, _phase_violation
-from biped_drake.design.paper_procedure import _theta, cross_iterate, grid_candidates
+from biped_drake.design.engine import FEASIBLE, Engine, phase_violation
+from biped_drake.design.paper_procedure import active_leg_angles, cross_iterate, grid_candidates
 
 SHORT = (
     "timing:\n  t3_s: 0.2\n  t4_s: 0.4\n  t5_s: 0.6\n"
@@ -53,7 +53,7 @@ def test_cross_iteration_stops_on_its_tolerance_and_reports_its_violation(engine
         assert info["last_change_rad"] < p.cross_tolerance_rad, info
     else:
         assert info["rounds"] == p.cross_rounds and info["last_change_rad"] >= p.cross_tolerance_rad, info
-    v, worst = _phase_violation(st, x, "SSP")
+    v, worst = phase_violation(st, x, "SSP")
     assert (v, worst) == (info["violation"], info["worst"]), (v, worst, info)
     assert worst.startswith("SSP: ") or v == 0.0, worst
     names = st.outputs(x[None], enforce_zmp=False)[4]
@@ -64,7 +64,7 @@ def test_cross_iteration_stops_on_its_tolerance_and_reports_its_violation(engine
         assert posture_miss <= FEASIBLE, f"SSP feasible but posture 3 missed by {posture_miss:.3g}"
     else:  # what the split is left with, named in the report
         assert worst in info["worst"], (worst, info)
-    assert _theta(st, x).shape == (len(st.t_ssp), 3)
+    assert active_leg_angles(st, x).shape == (len(st.t_ssp), 3)
 
 
 def test_dask_grid_gives_the_serial_candidates(engine):

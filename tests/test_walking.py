@@ -239,12 +239,12 @@ def test_report_html_keeps_a_pipe_inside_a_cell():
 def test_report_html_embeds_a_linked_page():
     """A line that is one link to an .html page is the link and the page in an <iframe>, by the
     same relative path (the report folder can be moved); images and other links stay as they were."""
-    from biped_drake.analysis.report import _replay_lines, markdown_to_html
+    from biped_drake.analysis.report import markdown_to_html, replay_lines
 
-    lines = _replay_lines({"semi_active": "replay_semi_active.html", "powered": "replay_powered.html"})
+    lines = replay_lines({"semi_active": "replay_semi_active.html", "powered": "replay_powered.html"})
     page = markdown_to_html("\n".join(lines + ["![power](power.png)", "", "see [the paper](paper.md)"]))
     for name, title in (("replay_semi_active.html", "semi-active walk"), ("replay_powered.html", "powered walk")):
         assert f"<p><a href='{name}'>{title}</a></p>" in page
         assert f"<iframe src='{name}' title='{title}'" in page
     assert page.count("<iframe") == 2 and "<img alt='power' src='power.png'>" in page
-    assert _replay_lines(None) == []
+    assert replay_lines(None) == []

@@ -91,9 +91,9 @@ def compare_modes(
     text = report_markdown(summary, figures, config)
     md = write_atomic(out / "report.md", text)
     write_atomic(out / "report.html", markdown_to_html(text))
-    from biped_drake.gait import _plain
+    from biped_drake.gait import to_plain
 
-    write_json(out / "metrics.json", _plain(summary))
+    write_json(out / "metrics.json", to_plain(summary))
     return {"summary": summary, "report": str(md), "figures": figures}
 
 
@@ -313,7 +313,7 @@ def _gait3d_lines(evaluation) -> list[str]:
     return rows + [""]
 
 
-def _replay_lines(replays) -> list[str]:
+def replay_lines(replays) -> list[str]:
     """The replays' section: a link per mode's page (in report.html, the page embedded too)."""
     if not replays:
         return []
@@ -389,7 +389,7 @@ def report_markdown(summary, figures, config) -> str:
             "",
             *table3,
             "",
-            *_replay_lines(summary.get("replays")),
+            *replay_lines(summary.get("replays")),
             "## Figures",
             "",
             *[f"![{name}]({path})" for name, path in figures.items()],

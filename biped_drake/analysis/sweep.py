@@ -319,9 +319,9 @@ def run_point(
 
 
 def _plain_metrics(m: dict) -> dict:
-    from biped_drake.gait import _plain
+    from biped_drake.gait import to_plain
 
-    return _plain({k: v for k, v in m.items() if k != "timing"})
+    return to_plain({k: v for k, v in m.items() if k != "timing"})
 
 
 NUMBERS = (

@@ -10,10 +10,10 @@ from biped_drake.design.engine import (
     Engine,
     StepOptimizationError,
     StepSolution,
-    _solve_all,
     bounds,
     gait_from_shooting,
     measure,
+    solve_all_parameters,
 )
 from biped_drake.design.shooting import StepShooting
 from biped_drake.model.spring_sizing import with_appended_springs
@@ -45,7 +45,7 @@ def solve_composite_start(eng: Engine, st: StepShooting, x, *, solver, log, labe
     margin and the step re-solved from there, up to EVALUATOR_ROUNDS times. The evaluator's
     check is not changed: the optimizer keeps a wider margin at its knots instead.
     Returns (StepSolution, evaluations, the CoP margin used in m)."""
-    _, m, n = _solve_all(st, x, solver=solver, enforce_zmp=True)
+    _, m, n = solve_all_parameters(st, x, solver=solver, enforce_zmp=True)
     base = st.zmp_margin
     margin = base
     try:
@@ -61,7 +61,7 @@ def solve_composite_start(eng: Engine, st: StepShooting, x, *, solver, log, labe
                 f"between knots; CoP margin {1e3 * margin:.2f} mm"
             )
             st.zmp_margin = margin
-            _, m, k = _solve_all(st, m.x, solver=solver, enforce_zmp=True)
+            _, m, k = solve_all_parameters(st, m.x, solver=solver, enforce_zmp=True)
             n += k
     finally:
         st.zmp_margin = base

@@ -279,7 +279,7 @@ FEASIBLE = 1e-5  # largest constraint violation accepted from the solver (N, N*m
 # evaluator then checks the physical limits, which the optimizer keeps with margins (0.95 mu, ...)
 
 
-def _solve_all(st: StepShooting, x, *, solver, enforce_zmp, restarts=2):
+def solve_all_parameters(st: StepShooting, x, *, solver, enforce_zmp, restarts=2):
     """All parameters at once; warm restarts (up to `restarts`) while a small violation is left."""
     free = np.arange(st.layout.size)
     x, result, prob = solve_subset(st, x, free, PHASES, solver=solver, enforce_zmp=enforce_zmp)
@@ -299,13 +299,13 @@ def _solve_all(st: StepShooting, x, *, solver, enforce_zmp, restarts=2):
 ZMP_HOMOTOPY_M = (-0.03, -0.02, -0.01, -0.005, 0.0)  # m, CoP margins on the way to the config's
 
 
-def _solve_enforced(st: StepShooting, x, *, solver):
+def solve_zmp_enforced(st: StepShooting, x, *, solver):
     """ZMP enforced from a ZMP-relaxed step: directly, and if that fails, by homotopy on the CoP
     margin (the CoPs first allowed 3 cm outside their soles, then drawn in step by step to
     `optimization.zmp_margin_m`); a jump from far outside lands SNOPT in a poor infeasible
     point (measured: 'SSP: swing leg at posture 3' short by 0.015, J 2.95 against 0.63 relaxed).
     Returns (x, measure, evaluations, path: the margins used)."""
-    final, m, n = _solve_all(st, x, solver=solver, enforce_zmp=True)
+    final, m, n = solve_all_parameters(st, x, solver=solver, enforce_zmp=True)
     if m.violation <= FEASIBLE:
         return final, m, n, [st.zmp_margin]
     target = st.zmp_margin
@@ -313,7 +313,7 @@ def _solve_enforced(st: StepShooting, x, *, solver):
     try:
         for margin in path:
             st.zmp_margin = margin
-            x, m, k = _solve_all(st, x, solver=solver, enforce_zmp=True)
+            x, m, k = solve_all_parameters(st, x, solver=solver, enforce_zmp=True)
             n += k
             if m.violation > FEASIBLE:
                 break
@@ -377,7 +377,8 @@ def save_warm_start(gait, path, *, config_path: str, note: str):
     return write_atomic(path, yaml.safe_dump(doc, sort_keys=False, width=100))
 
 
-def _closest(factors, f):
+def closest_index(factors, f):
+    """The index of the entry of `factors` nearest to `f`."""
     return int(np.argmin([abs(a - f) for a in factors]))
 
 
@@ -419,7 +420,9 @@ def solution_gait(sol: StepSolution, eng: Engine, *, evaluate: bool = True):
 
 
 # --- the paper's procedure (section IV, Fig. 4) -----------------------------------------------
-def _phase_violation(st: StepShooting, x, phase: str, *, enforce_zmp=False) -> tuple[float, str]:
+def phase_violation(st: StepShooting, x, phase: str, *, enforce_zmp=False) -> tuple[float, str]:
+    """(violation, row): the largest constraint violation at x among the rows of `phase` and that
+    row's name; (0.0, "") when `phase` has no rows."""
     _, G, lo, hi, names = st.outputs(x[None], enforce_zmp=enforce_zmp)
     bad = np.maximum(lo - G[0], G[0] - hi)
     mask = np.array([n.split(":")[0] == phase for n in names])

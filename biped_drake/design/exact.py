@@ -107,7 +107,7 @@ class ExactStep:
         persistent cache instead of compiling them too."""
         programs = load_programs(path, path.stem)
         if programs is None:
-            with _locked(path.with_suffix(".lock")):
+            with file_lock(path.with_suffix(".lock")):
                 programs = load_programs(path, path.stem)  # stored while this process waited
                 if programs is None:
                     self._ssp, self._dsp, self._outputs = jitted = tuple(jax.jit(e.call) for e in self._traced(path))
@@ -338,7 +338,7 @@ def load_programs(path: Path, key: str | None = None):
 
 
 @contextlib.contextmanager
-def _locked(path: Path):
+def file_lock(path: Path):
     """An advisory lock on the file `path` (fcntl.flock) while inside: the processes sharing a
     store trace one at a time. No lock where the store is not writable."""
     try:

@@ -19,8 +19,8 @@ from biped_drake.design.engine import (
     FEASIBLE,
     Engine,
     StepOptimizationError,
-    _phase_violation,
     measure,
+    phase_violation,
     solve_subset,
     zmp_failing_phases,
 )
@@ -33,7 +33,7 @@ CLEARANCE_ROW = "clearance"  # 'SSP: swing foot clearance'
 NOT_NONSLIDING = ("torque limit",)
 
 
-def _theta(st: StepShooting, x) -> np.ndarray:
+def active_leg_angles(st: StepShooting, x) -> np.ndarray:
     """theta_a_SSP(t): the active (left) leg's hip, knee and ankle on the SSP grid (rad)."""
     return st.phases(np.asarray(x, float)[None])[0].q[0, :, 3:6]
 
@@ -60,12 +60,12 @@ def cross_iterate(st: StepShooting, x, *, solver):
         x_b, _, _ = solve_subset(
             st, x_a, others, ("SSP",), solver=solver, enforce_zmp=False, drop=(POSTURE_ROW, *extra)
         )
-        change = float(np.linalg.norm(_theta(st, x_b) - _theta(st, x_a)))
+        change = float(np.linalg.norm(active_leg_angles(st, x_b) - active_leg_angles(st, x_a)))
         parts = [x_a, x_b]
         if change < p.cross_tolerance_rad:
             converged = True
             break
-    scored = [(_phase_violation(st, xi, "SSP"), xi) for xi in parts]
+    scored = [(phase_violation(st, xi, "SSP"), xi) for xi in parts]
     (v, worst), best = min(scored, key=lambda s: s[0][0])
     info = {"rounds": rounds, "last_change_rad": change, "converged": converged, "violation": v, "worst": worst}
     return best, info
@@ -76,7 +76,7 @@ def _joint_ssp(st: StepShooting, x, *, solver):
     L = st.layout
     free = np.r_[L.columns(L.ssp), L.columns(L.rest)]
     x1, _, _ = solve_subset(st, x, free, ("SSP",), solver=solver, enforce_zmp=False)
-    return x1, _phase_violation(st, x1, "SSP")
+    return x1, phase_violation(st, x1, "SSP")
 
 
 def _paper_ssp(st: StepShooting, x, *, solver, log):
@@ -125,7 +125,7 @@ def _paper_phases(st: StepShooting, x, *, solver, log):
     return x, info
 
 
-def _solve_point(eng: Engine, k, durations, free_rest_angles: bool, solver: str) -> dict:
+def solve_k_point(eng: Engine, k, durations, free_rest_angles: bool, solver: str) -> dict:
     """One K grid point: the three phases in sequence from the default guess; plain numbers."""
     start = time.perf_counter()
     st = eng.shooting(eng.springs("linear", dict(zip(PITCH_JOINTS, k))), durations, free_rest_angles=free_rest_angles)
@@ -142,12 +142,12 @@ _WORKER_ENGINES: dict[str, Engine] = {}  # a worker process's Engines, by config
 
 
 def solve_grid_point(config_yaml: str, k, durations, free_rest_angles: bool, solver: str) -> dict:
-    """`_solve_point` on a Dask worker: the config from its canonical YAML (`config.dump_config`)."""
+    """`solve_k_point` on a Dask worker: the config from its canonical YAML (`config.dump_config`)."""
     from biped_drake.config import config_from_yaml
 
     if config_yaml not in _WORKER_ENGINES:
         _WORKER_ENGINES[config_yaml] = Engine(config_from_yaml(config_yaml, source="paper K grid point"))
-    return _solve_point(_WORKER_ENGINES[config_yaml], k, durations, free_rest_angles, solver)
+    return solve_k_point(_WORKER_ENGINES[config_yaml], k, durations, free_rest_angles, solver)
 
 
 def grid_candidates(eng: Engine, grid, durations, *, free_rest_angles, solver, client=None, bar=None) -> list:
@@ -156,7 +156,7 @@ def grid_candidates(eng: Engine, grid, durations, *, free_rest_angles, solver, c
     if client is None:
         records = []
         for k in grid:
-            records.append(_solve_point(eng, k, durations, free_rest_angles, solver))
+            records.append(solve_k_point(eng, k, durations, free_rest_angles, solver))
             _tick(bar, records[-1])
     else:
         from distributed import as_completed

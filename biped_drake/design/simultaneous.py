@@ -15,9 +15,9 @@ from biped_drake.design.engine import (
     FEASIBLE,
     Engine,
     StepOptimizationError,
-    _closest,
-    _solve_all,
-    _solve_enforced,
+    closest_index,
+    solve_all_parameters,
+    solve_zmp_enforced,
     zmp_failing_phases,
 )
 from biped_drake.design.steplayout import Layout
@@ -63,8 +63,8 @@ def optimize_simultaneous(
         info = warm_start if isinstance(warm_start, dict) else warm_start.info
         x = np.asarray(info["parameters"], float)
         d = info["durations_s"]
-        i_ssp = _closest(o.ssp_lengthen_factors, d[0] / base[0])
-        i_dsp = _closest(o.dsp_lengthen_factors, d[1] / base[1])
+        i_ssp = closest_index(o.ssp_lengthen_factors, d[0] / base[0])
+        i_dsp = closest_index(o.dsp_lengthen_factors, d[1] / base[1])
     best = None
     evaluations = 0
     while True:
@@ -91,7 +91,7 @@ def optimize_simultaneous(
                 xs[:42] += 0.05 * rng.standard_normal(42)
             if warm_start is not None and start == 0 and not tried:
                 # a warm start that already meets the ZMP goes straight to the full problem
-                direct, m2, n2 = _solve_all(st, xs, solver=solver, enforce_zmp=True)
+                direct, m2, n2 = solve_all_parameters(st, xs, solver=solver, enforce_zmp=True)
                 evaluations += n2
                 log(
                     f"  durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s, warm start: "
@@ -101,7 +101,7 @@ def optimize_simultaneous(
                 if m2.violation <= FEASIBLE:
                     results.append((m2, m2))
                     continue
-            relaxed, m1, n1 = _solve_all(st, xs, solver=solver, enforce_zmp=False)
+            relaxed, m1, n1 = solve_all_parameters(st, xs, solver=solver, enforce_zmp=False)
             evaluations += n1
             log(
                 f"  durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s, start {start}: "
@@ -111,7 +111,7 @@ def optimize_simultaneous(
             if m1.violation > FEASIBLE:
                 results.append((m1, None))
                 continue
-            final, m2, n2, path = _solve_enforced(st, relaxed, solver=solver)
+            final, m2, n2, path = solve_zmp_enforced(st, relaxed, solver=solver)
             evaluations += n2
             how = "" if len(path) == 1 else f" (CoP margin homotopy {', '.join(f'{1e3 * h:g}' for h in path)} mm)"
             log(

@@ -35,7 +35,7 @@ class WalkingLog:
     )
 
 
-def _collect(bd, context, gait, spring_set=None) -> WalkingLog:
+def collect_walking_log(bd, context, gait, spring_set=None) -> WalkingLog:
     """The run's logs; the motor torques and electrical quantities are the drive's (`MotorDrive`'s
     rule on its logged inputs, the joint torque net of the back-EMF damping the plant applies)."""
     from biped_drake.model.motor import DriveLog

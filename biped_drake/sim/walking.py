@@ -21,7 +21,7 @@ from biped_drake.gait import Gait, initial_positions
 from biped_drake.sim.contacts import FootContacts
 from biped_drake.sim.diagram import build_biped_diagram, driver_breakpoints, make_simulator
 from biped_drake.sim.falls import FallDetector
-from biped_drake.sim.logs import _collect
+from biped_drake.sim.logs import collect_walking_log
 from biped_drake.sim.reference import GaitReference
 from biped_drake.sim.schedule import Phase, schedule_at
 
@@ -262,7 +262,7 @@ def simulate_walking(
         bd.meshcat_visualizer.StopRecording()
         bd.meshcat_visualizer.PublishRecording()
     context = simulator.get_context()
-    log = _collect(bd, context, gait, spring_set)
+    log = collect_walking_log(bd, context, gait, spring_set)
     sim_time = float(context.get_time())
     run = {
         "mode": mode,
