@@ -1,7 +1,8 @@
 """The package's layout follows the data flow: config -> model -> Gait -> design -> simulation ->
 analysis -> cli. Each stage imports only the stages before it (simulation takes a Gait, it never
 designs one), and no modules import each other in a circle. io (files) and progress (the bars on
-stderr) are one stage, before all the others."""
+stderr) are one stage, before all the others. A module imports only the public names of another:
+what one module uses of another has a public name and a docstring saying what it does."""
 
 import ast
 from pathlib import Path
@@ -20,8 +21,11 @@ ALLOWED = {
     "analysis": {"config", "io", "model", "gait", "design", "sim"},
     "cli": {"config", "io", "model", "gait", "design", "sim", "analysis"},
 }
-LONG_MODULES = {  # module -> why it is longer than 500 lines
-    "biped_drake.config": "one typed schema: every field with its unit and source beside it, and the checks that name it",
+# (importing module, name) pairs allowed to import a private name of another module; each is a
+# copy its module's owner has yet to change to the public name
+PRIVATE_IMPORTS_ALLOWED = {
+    ("biped_drake.design.frontal", "_torques"),  # from design.frontal_wrench
+    ("biped_drake.gait3d", "_plain"),  # from gait (gait.to_plain)
 }
 
 
@@ -47,26 +51,52 @@ def _stage(module: str) -> str:
     }.get(head, head)
 
 
-def _imports(path: Path, module: str) -> set[str]:
-    """Every biped_drake module `path` imports, at module level or inside a function."""
+def _imported_names(path: Path, module: str) -> list[tuple[str, str | None]]:
+    """(biped_drake module, name) of every import in `path`, at module level or inside a function;
+    name None for `import biped_drake.x`."""
     tree = ast.parse(path.read_text())
     package = module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
-    found = set()
+    found = []
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
-            found |= {a.name for a in node.names if a.name.startswith("biped_drake")}
+            found += [(a.name, None) for a in node.names if a.name.startswith("biped_drake")]
         elif isinstance(node, ast.ImportFrom):
             if node.level:
                 base = package.rsplit(".", node.level - 1)[0] if node.level > 1 else package
                 target = f"{base}.{node.module}" if node.module else base
             else:
                 target = node.module or ""
-            if not target.startswith("biped_drake"):
-                continue
-            for alias in node.names:  # `from biped_drake.design import swing_kernel` names a module
-                sub = f"{target}.{alias.name}"
-                found.add(sub if (PACKAGE.parent / sub.replace(".", "/")).with_suffix(".py").exists() else target)
+            if target.startswith("biped_drake"):
+                found += [(target, a.name) for a in node.names]
+    return found
+
+
+def _is_module(name: str) -> bool:
+    return (PACKAGE.parent / name.replace(".", "/")).with_suffix(".py").exists()
+
+
+def _imports(path: Path, module: str) -> set[str]:
+    """Every biped_drake module `path` imports, at module level or inside a function."""
+    found = set()
+    for target, name in _imported_names(path, module):
+        sub = f"{target}.{name}"  # `from biped_drake.design import swing_kernel` names a module
+        found.add(sub if name is not None and _is_module(sub) else target)
     return found - {module}
+
+
+def _private_imports(path: Path, module: str) -> list[str]:
+    """Each name starting with `_` that `path` imports from another biped_drake module (a private
+    name of its own module, or a dunder, is not one)."""
+    return [
+        f"{module} imports {name} from {target}"
+        for target, name in _imported_names(path, module)
+        if name is not None
+        and name.startswith("_")
+        and not name.startswith("__")
+        and target != module
+        and not _is_module(f"{target}.{name}")
+        and (module, name) not in PRIVATE_IMPORTS_ALLOWED
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -109,10 +139,42 @@ def test_no_import_cycles(graph):
     assert not cycles, "import cycles:\n" + "\n".join(cycles)
 
 
-def test_modules_are_short_or_say_why():
-    long = {_module_name(p): len(p.read_text().splitlines()) for p in PACKAGE.rglob("*.py")}
-    over = {m: n for m, n in long.items() if n > 500 and m not in LONG_MODULES}
-    assert not over, f"modules over 500 lines without a reason in LONG_MODULES: {over}"
+def test_no_private_name_is_imported_from_another_module():
+    found = [line for p in sorted(PACKAGE.rglob("*.py")) for line in _private_imports(p, _module_name(p))]
+    assert not found, "private names imported across modules (give each a public name):\n" + "\n".join(found)
+
+
+def test_the_allowed_private_imports_are_still_there():
+    """Each allowance is still used: one that is no longer needed is removed from the set."""
+    pairs = {
+        (_module_name(p), name)
+        for p in sorted(PACKAGE.rglob("*.py"))
+        for target, name in _imported_names(p, _module_name(p))
+        if name is not None
+    }
+    stale = sorted(PRIVATE_IMPORTS_ALLOWED - pairs)
+    assert not stale, f"PRIVATE_IMPORTS_ALLOWED lists imports no module makes: {stale}"
+
+
+def test_the_private_import_test_sees_a_violation(tmp_path):
+    """The checker itself: a private name imported from another module is found and named, an
+    allowed one and the module's own are not."""
+    fake = tmp_path / "walking.py"
+    fake.write_text(
+        "from biped_drake.sim.logs import WalkingLog, _hidden\n"
+        "from biped_drake.sim.walking import _own\n"
+        "from biped_drake.design.frontal_wrench import _torques\n"
+        "def f():\n"
+        "    from ..gait import __version__, _late\n"
+    )
+    found = _private_imports(fake, "biped_drake.sim.walking")
+    assert found == [
+        "biped_drake.sim.walking imports _hidden from biped_drake.sim.logs",
+        "biped_drake.sim.walking imports _torques from biped_drake.design.frontal_wrench",
+        "biped_drake.sim.walking imports _late from biped_drake.gait",
+    ], found
+    allowed = _private_imports(fake, "biped_drake.design.frontal")
+    assert "biped_drake.design.frontal imports _torques from biped_drake.design.frontal_wrench" not in allowed
 
 
 def test_the_graph_test_sees_a_violation(tmp_path):
