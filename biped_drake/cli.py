@@ -11,6 +11,19 @@ import logging
 import math
 import sys
 
+from biped_drake.choices import (
+    COMMAND_LINE_COSTS,
+    DIMS,
+    GRADIENTS,
+    METHODS,
+    MODES,
+    PASSIVE_SWING_CHOICES,
+    ROW_SCREENINGS,
+    SOLVERS,
+    SPRING_MODES,
+    SPRUNG_MODES,
+    VARIABLE_SCALINGS,
+)
 from biped_drake.commands import (
     EXIT_BAD_INPUT,
     CliError,
@@ -23,7 +36,6 @@ from biped_drake.commands import (
     sweep_command,
 )
 from biped_drake.commands_robot import stand_command, urdf_command
-from biped_drake.design import METHODS, PASSIVE_SWING_CHOICES
 
 
 def _positive_float(text: str) -> float:
@@ -60,10 +72,10 @@ def build_parser() -> argparse.ArgumentParser:
         "under PD + static feedforward, and report fall, drift, slip and speed.",
     )
     stand.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
-    stand.add_argument("--dim", choices=("sagittal", "3d"), default="3d", help="model dimension (default 3d)")
+    stand.add_argument("--dim", choices=DIMS, default="3d", help="model dimension (default 3d)")
     stand.add_argument(
         "--springs",
-        choices=("none", "linear", "composite"),
+        choices=SPRING_MODES,
         default=None,
         help="spring model (default: the config's springs.mode)",
     )
@@ -97,12 +109,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     opt.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
     opt.add_argument("--method", choices=METHODS, default="simultaneous", help="optimizer (default simultaneous)")
-    opt.add_argument(
-        "--solver", choices=("snopt", "ipopt"), default=None, help="NLP solver (default: optimization.solver)"
-    )
-    opt.add_argument(
-        "--springs", choices=("linear", "composite"), default="linear", help="spring model (default linear)"
-    )
+    opt.add_argument("--solver", choices=SOLVERS, default=None, help="NLP solver (default: optimization.solver)")
+    opt.add_argument("--springs", choices=SPRUNG_MODES, default="linear", help="spring model (default linear)")
     opt.add_argument("--seed", type=int, default=0, help="seed of the multi-start noise (default 0)")
     opt.add_argument("--starts", type=int, default=1, help="number of starts (default 1)")
     opt.add_argument(
@@ -120,14 +128,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     opt.add_argument(
         "--cost",
-        choices=("torque_squared", "electrical"),
+        choices=COMMAND_LINE_COSTS,
         default=None,
         help="objective: the paper's integral of |tau_a|^2, or the step's supply energy through the "
         "motor drive model (default: optimization.cost)",
     )
     opt.add_argument(
         "--gradients",
-        choices=("forward_difference", "exact"),
+        choices=GRADIENTS,
         default=None,
         help="derivatives for the solver: forward differences of the batched model, or exact ones by "
         "forward-mode AD (JAX; compiles once per step grid, slower per gradient; default: "
@@ -135,14 +143,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     opt.add_argument(
         "--row-screening",
-        choices=("none", "slack"),
+        choices=ROW_SCREENINGS,
         default=None,
         help="constraint rows the solver sees: every one, or only those near their bounds, the rest "
         "checked at each answer (default: optimization.row_screening)",
     )
     opt.add_argument(
         "--variable-scaling",
-        choices=("none", "cost_curvature"),
+        choices=VARIABLE_SCALINGS,
         default=None,
         help="the solver's variables as they are, or scaled by the cost's Gauss-Newton curvature at "
         "each solve's start (default: optimization.variable_scaling)",
@@ -170,7 +178,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--gait", required=True, help="Gait file (.npz or .yaml) from `biped-drake optimize`")
         p.add_argument(
             "--dim",
-            choices=("sagittal", "3d"),
+            choices=DIMS,
             default="sagittal",
             help="model dimension (default sagittal; 3d: lateral sway added, "
             "the passive leg's roll and yaw powered, README)",
@@ -185,7 +193,7 @@ def build_parser() -> argparse.ArgumentParser:
         if name == "simulate":
             p.add_argument(
                 "--mode",
-                choices=("semi-active", "powered"),
+                choices=MODES,
                 default="semi-active",
                 help="semi-active (springs, passive leg off) or powered (no springs, all motors on)",
             )
@@ -283,9 +291,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     rb.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
     rb.add_argument("--gait", required=True, help="Gait file (.npz or .yaml) from `biped-drake optimize`")
-    rb.add_argument("--dim", choices=("sagittal", "3d"), default="sagittal", help="model dimension (default sagittal)")
+    rb.add_argument("--dim", choices=DIMS, default="sagittal", help="model dimension (default sagittal)")
     rb.add_argument("--gait3d", default=None, help="3D gait file from `biped-drake frontal` (with --dim 3d)")
-    rb.add_argument("--mode", choices=("semi-active", "powered", "both"), default="both", help="modes (default both)")
+    rb.add_argument("--mode", choices=(*MODES, "both"), default="both", help="modes (default both)")
     rb.add_argument("--samples", type=int, default=20, help="number of samples (default 20)")
     rb.add_argument("--perturb", type=_positive_float, default=0.1, help="model error fraction (default 0.1: +-10 %%)")
     rb.add_argument("--seed", type=int, default=0, help="seed (default 0)")

@@ -16,9 +16,23 @@ import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
-LEG_JOINTS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
-PITCH_JOINTS = ("ankle_pitch", "knee", "hip_pitch")
-LEGS = ("left", "right")
+from biped_drake.choices import (
+    COSTS,
+    DRIVES,
+    FRONTAL_JOINTS,
+    GRADIENTS,
+    LEG_JOINTS,
+    LEGS,
+    MOTOR_STATES,
+    OFF_STATES,
+    PITCH_JOINTS,
+    ROW_SCREENINGS,
+    SOLVERS,
+    SPRING_MODES,
+    VARIABLE_SCALINGS,
+    ZMP_RULES,
+    must_be_one_of,
+)
 
 
 class ConfigError(ValueError):
@@ -592,8 +606,8 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("postures.com_margin_m", p.com_margin_m, "must be < half of foot.length_m")
 
     s = config.springs
-    if s.mode not in ("none", "linear", "composite"):
-        fail("springs.mode", s.mode, "must be one of none, linear, composite")
+    if s.mode not in SPRING_MODES:
+        fail("springs.mode", s.mode, must_be_one_of(SPRING_MODES))
     for joint, k in s.stiffness_Nm_per_rad.as_dict().items():
         if k < 0:
             fail(f"springs.stiffness_Nm_per_rad.{joint}", k, "stiffness must be >= 0")
@@ -643,10 +657,10 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("motor.no_load_current_A", m.no_load_current_A, "must be >= 0")
     if not np.isfinite(m.standby_current_A) or m.standby_current_A < 0:
         fail("motor.standby_current_A", m.standby_current_A, "must be >= 0")
-    if m.off_state not in ("open", "short"):
-        fail("motor.off_state", m.off_state, "must be open or short")
-    if m.drive not in ("pwm", "pwm_regenerative", "linear"):
-        fail("motor.drive", m.drive, "must be one of pwm, pwm_regenerative, linear")
+    if m.off_state not in OFF_STATES:
+        fail("motor.off_state", m.off_state, must_be_one_of(OFF_STATES))
+    if m.drive not in DRIVES:
+        fail("motor.drive", m.drive, must_be_one_of(DRIVES))
 
     ctrl = config.controller
     for joint, k in ctrl.kp_Nm_per_rad.as_dict().items():
@@ -665,12 +679,11 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
             "hand-over window must fit inside the double support phase",
         )
     if ctrl.first_active_leg not in LEGS:
-        fail("controller.first_active_leg", ctrl.first_active_leg, "must be left or right")
-    frontal_kinds = ("hip_yaw", "hip_roll", "ankle_roll")
-    if any(k not in frontal_kinds for k in ctrl.passive_powered_3d) or len(set(ctrl.passive_powered_3d)) < len(
+        fail("controller.first_active_leg", ctrl.first_active_leg, must_be_one_of(LEGS))
+    if any(k not in FRONTAL_JOINTS for k in ctrl.passive_powered_3d) or len(set(ctrl.passive_powered_3d)) < len(
         ctrl.passive_powered_3d
     ):
-        fail("controller.passive_powered_3d", ctrl.passive_powered_3d, f"must list distinct kinds of {frontal_kinds}")
+        fail("controller.passive_powered_3d", ctrl.passive_powered_3d, f"must list distinct kinds of {FRONTAL_JOINTS}")
     for name in ("step_advance_gain_Nm_per_m", "stance_ankle_bias_limit_Nm"):
         value = getattr(ctrl, name)
         if not np.isfinite(value) or value < 0:
@@ -701,16 +714,13 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("optimization.min_normal_force_fraction", o.min_normal_force_fraction, "must be within [0, 0.5)")
     if not 0.0 <= o.zmp_margin_m < 0.5 * config.foot.length_m:
         fail("optimization.zmp_margin_m", o.zmp_margin_m, "must be >= 0 and less than half the foot length")
-    if o.zmp_rule not in ("support_polygon", "per_foot"):
-        fail("optimization.zmp_rule", o.zmp_rule, "must be support_polygon or per_foot")
-    if o.cost not in ("torque_squared", "electrical", "powered_torque_squared"):
-        fail("optimization.cost", o.cost, "must be torque_squared, electrical or powered_torque_squared")
-    if o.swing not in ("passive", "powered"):
-        fail("optimization.swing", o.swing, "must be passive or powered")
-    if o.swing_ankle not in ("powered", "passive"):
-        fail("optimization.swing_ankle", o.swing_ankle, "must be powered or passive")
-    if o.dsp_passive_ankle not in ("powered", "passive"):
-        fail("optimization.dsp_passive_ankle", o.dsp_passive_ankle, "must be powered or passive")
+    if o.zmp_rule not in ZMP_RULES:
+        fail("optimization.zmp_rule", o.zmp_rule, must_be_one_of(ZMP_RULES))
+    if o.cost not in COSTS:
+        fail("optimization.cost", o.cost, must_be_one_of(COSTS))
+    for field in ("swing", "swing_ankle", "dsp_passive_ankle"):
+        if getattr(o, field) not in MOTOR_STATES:
+            fail(f"optimization.{field}", getattr(o, field), must_be_one_of(MOTOR_STATES))
     if o.swing == "powered":  # every motor is on: the semi-active step's ankle readings do not apply
         for field, needed in (("dsp_passive_ankle", "passive"), ("swing_ankle", "powered")):
             if getattr(o, field) != needed:
@@ -723,14 +733,14 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("optimization.dsp_samples", o.dsp_samples, "must be >= 5")
     if o.liftoff_zmp_window_s < 0:
         fail("optimization.liftoff_zmp_window_s", o.liftoff_zmp_window_s, "must be >= 0")
-    if o.row_screening not in ("none", "slack"):
-        fail("optimization.row_screening", o.row_screening, "must be none or slack")
-    if o.variable_scaling not in ("none", "cost_curvature"):
-        fail("optimization.variable_scaling", o.variable_scaling, "must be none or cost_curvature")
-    if o.gradients not in ("forward_difference", "exact"):
-        fail("optimization.gradients", o.gradients, "must be forward_difference or exact")
-    if o.solver not in ("snopt", "ipopt"):
-        fail("optimization.solver", o.solver, "must be snopt or ipopt")
+    if o.row_screening not in ROW_SCREENINGS:
+        fail("optimization.row_screening", o.row_screening, must_be_one_of(ROW_SCREENINGS))
+    if o.variable_scaling not in VARIABLE_SCALINGS:
+        fail("optimization.variable_scaling", o.variable_scaling, must_be_one_of(VARIABLE_SCALINGS))
+    if o.gradients not in GRADIENTS:
+        fail("optimization.gradients", o.gradients, must_be_one_of(GRADIENTS))
+    if o.solver not in SOLVERS:
+        fail("optimization.solver", o.solver, must_be_one_of(SOLVERS))
     pp = o.paper_procedure
     if pp.ssp_solve not in PAPER_SSP_SOLVES:
         fail("optimization.paper_procedure.ssp_solve", pp.ssp_solve, f"must be one of {', '.join(PAPER_SSP_SOLVES)}")

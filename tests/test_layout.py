@@ -46,6 +46,7 @@ def _stage(module: str) -> str:
         "__main__": "cli",
         "commands": "cli",
         "commands_robot": "cli",
+        "choices": "config",
         "config_doc": "config",
         "progress": "io",
     }.get(head, head)

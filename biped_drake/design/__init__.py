@@ -6,11 +6,7 @@ The front door is `optimize(config, method=...)`; one module per method behind i
 
 from __future__ import annotations
 
-METHODS = ("simultaneous", "paper")
-PASSIVE_SWING_CHOICES = (
-    "dynamics",
-    "kinematics",
-)  # the 3D swing leg's unpowered joints: relaxed (design.frontal_swing) or the IK path
+from biped_drake.choices import METHODS
 
 
 def optimize(config, *, method: str = "simultaneous", **options):

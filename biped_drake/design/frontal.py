@@ -20,8 +20,8 @@ import math
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
+from biped_drake.choices import PASSIVE_SWING_CHOICES
 from biped_drake.config import LEGS, BipedConfig
-from biped_drake.design import PASSIVE_SWING_CHOICES
 from biped_drake.design.frontal_springs import (
     FRONTAL_SPRING_CHOICES,
     MARGIN_TOLERANCE_M,

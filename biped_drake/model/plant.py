@@ -41,15 +41,14 @@ from pydrake.multibody.tree import (
 )
 from pydrake.systems.framework import DiagramBuilder
 
+from biped_drake.choices import FRONTAL_JOINTS, PLANT_DIMS, SPRING_MODES, SPRUNG_MODES, joint_kind
 from biped_drake.config import LEG_JOINTS, LEGS, PITCH_JOINTS, BipedConfig
 from biped_drake.model.springs import rest_angle
 from biped_drake.model.urdf import urdf_text
 
 PACKAGE_NAME = "biped_drake"
 URDF_URL = "package://biped_drake/semi_active_biped.urdf"
-DIMS = ("3d", "sagittal", "fixed")
-SPRING_MODES = ("none", "linear", "composite")
-SAGITTAL_HELD_JOINTS = ("hip_yaw", "hip_roll", "ankle_roll")
+SAGITTAL_HELD_JOINTS = FRONTAL_JOINTS
 # The builder re-registers the feet's contact geometry from config.foot (the URDF's collision
 # spheres are the same for the URDF made from the config; a hand-edited one's are replaced).
 _FOOT_CORNERS = ((-1, -1), (1, -1), (-1, 1), (1, 1))
@@ -205,7 +204,7 @@ def AddBipedMultibody(
                 plant,
                 handles.model,
                 spring_set,
-                joints=[j for j in handles.joint_names if j.split("_", 1)[1] in PITCH_JOINTS],
+                joints=[j for j in handles.joint_names if joint_kind(j) in PITCH_JOINTS],
             ),
         )
         builder.Connect(plant.get_state_output_port(), spring.get_input_port())
@@ -295,8 +294,8 @@ def add_biped_to_plant(
     pelvis_height_m: float | None = None,
 ) -> BipedHandles:
     """Parse the URDF into an unfinalized `plant` and add base, damping, contact and springs."""
-    if dim not in DIMS:
-        raise ModelError(f"dim = {dim!r}: must be one of {', '.join(DIMS)}")
+    if dim not in PLANT_DIMS:
+        raise ModelError(f"dim = {dim!r}: must be one of {', '.join(PLANT_DIMS)}")
     model = add_robot_model(plant, config)
     for leg in LEGS:
         for j in LEG_JOINTS:
@@ -320,9 +319,9 @@ def add_biped_to_plant(
         joint_name(leg, j) for leg in LEGS for j in LEG_JOINTS if not (dim == "sagittal" and j in SAGITTAL_HELD_JOINTS)
     ]
     actuated = moving  # URDF transmission order; verified after Finalize (check_actuator_order)
-    if springs in ("linear", "composite"):
+    if springs in SPRUNG_MODES:
         for name in actuated:
-            j = name.split("_", 1)[1]
+            j = joint_kind(name)
             if springs == "composite" and j in PITCH_JOINTS:
                 continue  # eq. (18) springs come from the CompositeSpring system
             k = spring_set.stiffness[j]
