@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from biped_drake.choices import joint_kind
 from biped_drake.config import PITCH_JOINTS
 from biped_drake.io import write_atomic
 from biped_drake.model.postures import Posture, posture_to_q
@@ -88,7 +89,7 @@ class Gait:
         """Joint kinds whose motors are on at the passive leg in `phase` (0 SSP, 1 DSP1, 2 DSP2):
         the swing ankle in SSP; the ankle in DSP with `optimization.dsp_passive_ankle: powered`.
         The passive leg is the right one in SSP and DSP1 and the left one in DSP2."""
-        return tuple(JOINT_ORDER[i].split("_", 1)[1] for i in self.passive_columns(phase) if self.powered[phase][i])
+        return tuple(joint_kind(JOINT_ORDER[i]) for i in self.passive_columns(phase) if self.powered[phase][i])
 
     def passive_columns(self, phase: int) -> range:
         """The passive leg's columns of tau and powered in `phase`."""
@@ -108,7 +109,7 @@ class Gait:
 
         tau = self.tau.copy()
         if self.springs.mode != "none":
-            kinds = [n.split("_", 1)[1] for n in JOINT_ORDER]
+            kinds = [joint_kind(n) for n in JOINT_ORDER]
             tau = tau - np.stack(
                 [spring_torque(k, self.q[:, 3 + i], self.springs) for i, k in enumerate(kinds)], axis=1
             )

@@ -7,6 +7,7 @@ import dataclasses as dc
 import numpy as np
 import pytest
 
+from biped_drake.choices import joint_kind
 from biped_drake.config import LEG_JOINTS, LEGS
 from biped_drake.model.motor import drive_quantities
 from biped_drake.sim.control import PdFeedforwardController, sensor_offsets_rad
@@ -68,7 +69,7 @@ def test_sensor_offsets_are_seeded_signs_of_one_magnitude(config):
     full = sensor_offsets_rad(c, names)
     np.testing.assert_allclose(np.abs(full), np.deg2rad(2.0), rtol=1e-15, err_msg="a joint's offset is not 2 deg")
     assert {-1.0, 1.0} <= set(np.sign(full)), f"seed 5 gave one sign to all 12 joints: {np.sign(full)}"
-    pitch = [n for n in names if n.split("_", 1)[1] in ("hip_pitch", "knee", "ankle_pitch")]
+    pitch = [n for n in names if joint_kind(n) in ("hip_pitch", "knee", "ankle_pitch")]
     by_name = dict(zip(names, full))
     np.testing.assert_array_equal(
         sensor_offsets_rad(c, pitch), [by_name[n] for n in pitch], "a joint's offset depends on the joints listed"
@@ -136,7 +137,7 @@ def test_calibration_offsets_on_a_standing_robot_give_the_predicted_pd_torque(co
     plant = handles.plant
     names = handles.joint_names
     delta = sensor_offsets_rad(c, names)
-    kp = np.array([c.controller.kp_Nm_per_rad.as_dict()[n.split("_", 1)[1]] for n in names])
+    kp = np.array([c.controller.kp_Nm_per_rad.as_dict()[joint_kind(n)] for n in names])
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, refs["q0"])
     rows = []

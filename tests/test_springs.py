@@ -5,6 +5,7 @@ import pytest
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 from pydrake.systems.framework import DiagramBuilder
 
+from biped_drake.choices import joint_kind
 from biped_drake.config import PITCH_JOINTS
 from biped_drake.model.plant import AddBipedMultibody
 from biped_drake.model.spring_sizing import resolve_spring_set
@@ -70,7 +71,7 @@ def test_composite_spring_system_output_matches_the_law(config, postures):
     out = system.get_output_port().Eval(context)
     for name in handles.joint_names:
         joint = plant.GetJointByName(name, handles.model)
-        kind = name.split("_", 1)[1]
+        kind = joint_kind(name)
         expected = -spring_torque(kind, x[joint.position_start()], springs) if kind in PITCH_JOINTS else 0.0
         assert out[joint.velocity_start()] == pytest.approx(expected, abs=1e-14), name
 
@@ -118,7 +119,7 @@ def swing_energy(config, springs_mode, springs, start, duration=2.0):
     context = simulator.get_mutable_context()
     pc = plant.GetMyContextFromRoot(context)
     for name in handles.joint_names:
-        kind = name.split("_", 1)[1]
+        kind = joint_kind(name)
         plant.GetJointByName(name, handles.model).set_angle(pc, start.get(name, springs.rest_rad[kind]))
 
     def energy():
@@ -126,7 +127,7 @@ def swing_energy(config, springs_mode, springs, start, duration=2.0):
         e = plant.CalcKineticEnergy(pc)
         for name in handles.joint_names:
             joint = plant.GetJointByName(name, handles.model)
-            kind = name.split("_", 1)[1]
+            kind = joint_kind(name)
             e += spring_potential(kind, q[joint.position_start()], springs)
         return e
 

@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from biped_drake.choices import joint_kind
 from biped_drake.config import BipedConfig, added_powered_damping
 from biped_drake.gait import JOINT_ORDER, Gait
 from biped_drake.model.springs import SpringSet, spring_torque
@@ -76,7 +77,7 @@ def parallel_elastic_gait(gait: Gait, config: BipedConfig, springs: SpringSet | 
         springs, fit = parallel_elastic_springs(gait, config)
     tau = gait.powered_torque(added_powered_damping(config))
     if springs.mode != "none":
-        kinds = [n.split("_", 1)[1] for n in JOINT_ORDER]
+        kinds = [joint_kind(n) for n in JOINT_ORDER]
         tau = tau + np.stack([spring_torque(k, gait.q[:, 3 + i], springs) for i, k in enumerate(kinds)], axis=1)
     info = dict(gait.info) | {
         "method": f"parallel-elastic from {gait.info.get('method', 'a gait')}",

@@ -22,6 +22,7 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.multibody.math import SpatialForce_
 from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces_
 
+from biped_drake.choices import joint_kind
 from biped_drake.config import LEGS, BipedConfig
 from biped_drake.model.plant import make_biped_plant
 from biped_drake.model.springs import rest_sign
@@ -56,7 +57,7 @@ class SagittalDynamics:
         self.base_q = plant.GetJointByName("pelvis_sagittal").position_start()
         assert self.base_q == 0 and plant.GetJointByName("pelvis_sagittal").velocity_start() == 0
         self.B = plant.MakeActuationMatrix()
-        self.kinds = [n.split("_", 1)[1] for n in self.joint_names]
+        self.kinds = [joint_kind(n) for n in self.joint_names]
         foot = config.foot
         self.ankle_height = foot.ankle_height_m
         self.foot_half_length = foot.length_m / 2

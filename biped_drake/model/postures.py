@@ -22,6 +22,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.solvers import Solve
 
+from biped_drake.choices import joint_kind
 from biped_drake.config import LEG_JOINTS, LEGS, PITCH_JOINTS, BipedConfig, TableIIPosture
 from biped_drake.model.plant import make_biped_plant
 
@@ -231,7 +232,7 @@ def _why_unreachable(handles, config: BipedConfig, passive_foot_y: float, target
         for name in handles.joint_names:
             joint = plant.GetJointByName(name, handles.model)
             angle = math.degrees(qs[joint.position_start()])
-            lo, hi = getattr(r.joint_limits_deg, name.split("_", 1)[1])
+            lo, hi = getattr(r.joint_limits_deg, joint_kind(name))
             if not lo - 1e-6 <= angle <= hi + 1e-6:
                 return (
                     f"robot.joint_limits_deg.{name.split('_', 1)[1]} = [{lo}, {hi}] deg: {name} needs {angle:.1f} deg"

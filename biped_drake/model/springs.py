@@ -21,6 +21,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector
 
+from biped_drake.choices import FRONTAL_JOINTS, joint_kind
 from biped_drake.model.leaf import PyLeafSystem
 
 
@@ -68,13 +69,7 @@ class SpringSet:
         return out
 
 
-MIRRORED_KINDS = ("hip_yaw", "hip_roll", "ankle_roll")  # rest angle negated on the right leg
-
-
-def joint_kind(joint: str) -> str:
-    """'left_hip_roll' -> 'hip_roll'; a kind is returned as it is."""
-    leg, _, kind = joint.partition("_")
-    return kind if leg in ("left", "right") else joint
+MIRRORED_KINDS = FRONTAL_JOINTS  # rest angle negated on the right leg
 
 
 def rest_sign(joint: str) -> float:
@@ -139,7 +134,7 @@ class CompositeSpring(PyLeafSystem):
         self._nv = plant.num_velocities()
         self._q_index = np.array([plant.GetJointByName(n, model).position_start() for n in joints], dtype=int)
         self._v_index = np.array([plant.GetJointByName(n, model).velocity_start() for n in joints], dtype=int)
-        kinds = [n.split("_", 1)[1] for n in joints]
+        kinds = [joint_kind(n) for n in joints]
         self._k = np.array([springs.stiffness[j] for j in kinds])
         self._rest = np.array([rest_angle(n, springs) for n in joints])
         app = [springs.appended.get(j) for j in kinds] if springs.mode == "composite" else [None] * len(kinds)

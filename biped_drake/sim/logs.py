@@ -7,6 +7,7 @@ import dataclasses as dc
 
 import numpy as np
 
+from biped_drake.choices import joint_kind
 from biped_drake.config import LEGS
 from biped_drake.model.springs import spring_torque
 
@@ -64,7 +65,7 @@ def collect_walking_log(bd, context, gait, spring_set=None) -> WalkingLog:
     tracks = track_bodies(handles, times, X.T, ["pelvis", "left_foot", "right_foot"])
     qi = handles.actuated_position_indices()
     vi = handles.actuated_velocity_indices() + nq
-    kinds = [n_.split("_", 1)[1] for n_ in handles.joint_names]
+    kinds = [joint_kind(n_) for n_ in handles.joint_names]
     springs = spring_set if spring_set is not None else gait.springs
     if handles.springs == "none":
         ks = np.zeros((n, len(kinds)))
