@@ -11,6 +11,8 @@ import os
 import sys
 from pathlib import Path
 
+from biped_drake.choices import MODES
+
 EXIT_BAD_INPUT = 2  # a malformed config, a wrong file, an out-of-range option, an unreachable posture or sway
 EXIT_INFEASIBLE = 3  # no feasible step, or a gait the evaluator rejects
 EXIT_FELL = 4  # the robot fell
@@ -103,7 +105,7 @@ def robustness_command(args) -> int:
     gait = _gait(args, config)
     gait3d = _gait3d(args, gait, config)
     out = writable_folder(args.out)
-    modes = ("semi-active", "powered") if args.mode == "both" else (args.mode,)
+    modes = MODES if args.mode == "both" else (args.mode,)
     result = run_robustness(
         gait,
         config,
@@ -182,7 +184,7 @@ def frontal_command(args) -> int:
         raise CliError(f"--sway = {given}{'' if given == 'optimal' else ' m'}: {e}") from None
     except FrontalError as e:
         raise CliError(str(e), EXIT_INFEASIBLE) from None
-    evaluation = {m.replace("-", "_"): evaluate_gait_3d(gait, g3, config, m) for m in ("semi-active", "powered")}
+    evaluation = {m.replace("-", "_"): evaluate_gait_3d(gait, g3, config, m) for m in MODES}
     if tries is not None:
         g3.info["sway_tries"] = [{"sway_m": a, "J": j, "passes": ok, "failing": why} for a, j, ok, why in tries]
     g3.info["rolls_vs_table_ii"] = rolls = posture_rolls_vs_table_ii(gait, g3, config)

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from biped_drake.choices import joint_kind
+from biped_drake.choices import FRONTAL_JOINTS, joint_kind
 from biped_drake.config import PITCH_JOINTS
 from biped_drake.io import write_atomic
 from biped_drake.model.postures import Posture, posture_to_q
@@ -134,8 +134,8 @@ class Gait:
             spring_mode=np.array(s.mode),
             stiffness=np.array([s.stiffness[j] for j in PITCH_JOINTS]),
             rest_rad=np.array([s.rest_rad[j] for j in PITCH_JOINTS]),
-            frontal_stiffness=np.array([s.stiffness.get(j, 0.0) for j in ("hip_yaw", "hip_roll", "ankle_roll")]),
-            frontal_rest_rad=np.array([s.rest_rad.get(j, 0.0) for j in ("hip_yaw", "hip_roll", "ankle_roll")]),
+            frontal_stiffness=np.array([s.stiffness.get(j, 0.0) for j in FRONTAL_JOINTS]),
+            frontal_rest_rad=np.array([s.rest_rad.get(j, 0.0) for j in FRONTAL_JOINTS]),
             k_prime=np.array([s.appended[j].k_prime_Nm_per_rad if j in s.appended else 0.0 for j in PITCH_JOINTS]),
             activation_rad=np.array([s.appended[j].activation_rad if j in s.appended else 0.0 for j in PITCH_JOINTS]),
             side=np.array([s.appended[j].side if j in s.appended else 1 for j in PITCH_JOINTS]),
@@ -173,9 +173,7 @@ class Gait:
             mode = str(data["spring_mode"])
             stiffness = {j: float(k) for j, k in zip(PITCH_JOINTS, data["stiffness"])}
             rest = {j: float(r) for j, r in zip(PITCH_JOINTS, data["rest_rad"])}
-            for j, k, r in zip(
-                ("hip_yaw", "hip_roll", "ankle_roll"), data["frontal_stiffness"], data["frontal_rest_rad"]
-            ):
+            for j, k, r in zip(FRONTAL_JOINTS, data["frontal_stiffness"], data["frontal_rest_rad"]):
                 stiffness[j], rest[j] = float(k), float(r)
             appended = {}
             if mode == "composite":

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from biped_drake.choices import LEGS
 from biped_drake.model.support import polygon_margin, support_interval, support_polygon
 
 
@@ -112,12 +113,11 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
                 margins[i] = min(zmp[i] - lo, hi - zmp[i])
     walking = t <= walk_time
     valid = walking & ~np.isnan(margins)
-    slip = max(foot_slip(log.foot_xyz[leg][:, :2], in_contact[:, k]) for k, leg in enumerate(("left", "right")))
+    slip = max(foot_slip(log.foot_xyz[leg][:, :2], in_contact[:, k]) for k, leg in enumerate(LEGS))
     # the simulated CoP always lies among the contact points: a ZMP "outside" shows as a foot that
     # tips instead, so the feet's tilt while they carry load is the telling number
     tilt = max(
-        float(np.max(log.foot_tilt_deg[leg][walking & in_contact[:, k]], initial=0.0))
-        for k, leg in enumerate(("left", "right"))
+        float(np.max(log.foot_tilt_deg[leg][walking & in_contact[:, k]], initial=0.0)) for k, leg in enumerate(LEGS)
     )
     n = len(log.joint_names)
     err = log.joint_q - log.desired[:, :n]

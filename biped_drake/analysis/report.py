@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from biped_drake.choices import LEGS, MODES
 from biped_drake.io import write_atomic, write_json
 
 TABLE_III = [
@@ -18,9 +19,6 @@ TABLE_III = [
     ("Honda's Asimo", 3.2),
     ("Cornell's powered biped", 0.2),
 ]
-
-
-MODES = ("semi-active", "powered")
 
 
 def replay_name(mode: str) -> str:
@@ -79,9 +77,7 @@ def compare_modes(
 
         summary["springs"] = gait3d.springs.as_summary()  # with the frontal springs designed in 3D
         summary["frontal_design"] = gait3d.info
-        summary["gait3d_evaluation"] = {
-            m.replace("-", "_"): evaluate_gait_3d(gait, gait3d, config, m) for m in ("semi-active", "powered")
-        }
+        summary["gait3d_evaluation"] = {m.replace("-", "_"): evaluate_gait_3d(gait, gait3d, config, m) for m in MODES}
     if pages:
         summary["replays"] = {mode.replace("-", "_"): replay_name(mode) for mode in MODES}
     out.mkdir(parents=True, exist_ok=True)
@@ -226,7 +222,7 @@ def zmp_ground_figure(metrics, log, config):
     hw, hl = config.foot.width_m / 2, config.foot.length_m / 2
     step = max(1, int(round(0.25 / np.median(np.diff(log.times)))))
     for i in range(0, len(log.times), step):
-        for k, leg in enumerate(("left", "right")):
+        for k, leg in enumerate(LEGS):
             if fz[i, k] > 0:  # the soles the ZMP metric's polygon holds
                 x, y = log.foot_xyz[leg][i, :2]
                 ax.add_patch(

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from biped_drake.choices import MODES
 from biped_drake.io import write_atomic, write_json
 
 
@@ -82,7 +83,7 @@ def run_robustness(
     fraction: float,
     seed: int = 0,
     dim: str = "sagittal",
-    modes=("semi-active", "powered"),
+    modes=MODES,
     steps: int = 20,
     gait3d=None,
     workers: int | None = None,

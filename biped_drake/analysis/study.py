@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from biped_drake.analysis.metrics import integrate
+from biped_drake.choices import MODES, PITCH_JOINTS
 from biped_drake.config import BipedConfig, dump_config, load_config
 from biped_drake.model.motor import drive_quantities
 
@@ -154,7 +155,7 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print, progress: boo
             rows.append({"reading": name, "drive": config.motor.drive, "baseline": "-", "error": entry["error"]})
             continue
         gait = entry["gait"]
-        designs[name] = {mode: step_energy(gait, config, mode=mode) for mode in ("semi-active", "powered")}
+        designs[name] = {mode: step_energy(gait, config, mode=mode) for mode in MODES}
         shares[name] = passive_leg_share(gait, designs[name]["powered"])
         semi_m, semi_log = entry["walks"]["semi"]
         weight = float(gait.info["mass_kg"]) * 9.81
@@ -170,7 +171,7 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print, progress: boo
                 "durations_s": [float(d) for d in g.info["durations_s"]],
                 "J": float(g.info["step_energy"]["semi-active"]["J_tau"]),
                 "J_powered": float(g.info["step_energy"]["powered"]["J_tau"]),
-                "K_Nm_per_rad": {j: float(g.springs.stiffness[j]) for j in ("ankle_pitch", "knee", "hip_pitch")},
+                "K_Nm_per_rad": {j: float(g.springs.stiffness[j]) for j in PITCH_JOINTS},
                 "feasible": entry["feasible"],
                 "fell": bool(semi_m["fell"] or m["fell"]),
                 "min_cop_margin_per_foot_m": min(

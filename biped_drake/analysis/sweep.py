@@ -36,11 +36,12 @@ from pathlib import Path
 import yaml
 
 from biped_drake.analysis.sweep_plots import sweep_figures
+from biped_drake.choices import MODES, PITCH_JOINTS
 from biped_drake.config import ConfigError, config_from_yaml, dump_config, load_config
 from biped_drake.io import write_atomic, write_json
 
 STAGES = ("optimize", "compare", "robustness")
-ROBUSTNESS = {"samples": 10, "perturb": 0.1, "seed": 0, "steps": 20, "modes": ["semi-active", "powered"]}
+ROBUSTNESS = {"samples": 10, "perturb": 0.1, "seed": 0, "steps": 20, "modes": list(MODES)}
 COMBINE = ("grid", "zip")
 SINGLE_THREAD_ENV = {
     "OMP_NUM_THREADS": "1",
@@ -156,8 +157,8 @@ def _robustness_options(path, raw) -> dict:
     if not isinstance(v, (int, float)) or isinstance(v, bool) or not 0 < v < 1:
         raise SweepError(f"{path}: robustness.perturb = {v!r}: a fraction in (0, 1)")
     modes = options["modes"]
-    if not isinstance(modes, list) or not modes or any(m not in ("semi-active", "powered") for m in modes):
-        raise SweepError(f"{path}: robustness.modes = {modes!r}: a list of semi-active, powered")
+    if not isinstance(modes, list) or not modes or any(m not in MODES for m in modes):
+        raise SweepError(f"{path}: robustness.modes = {modes!r}: a list of {', '.join(MODES)}")
     return options
 
 
@@ -264,11 +265,9 @@ def run_point(
                 )
         d = gait.info.get("durations_s") or [math.nan] * 3
         row.update({"ssp_s": float(d[0]), "dsp1_s": float(d[1]), "dsp2_s": float(d[2])})
-        row.update(
-            {f"K_{j}_Nm_per_rad": float(gait.springs.stiffness[j]) for j in ("ankle_pitch", "knee", "hip_pitch")}
-        )
+        row.update({f"K_{j}_Nm_per_rad": float(gait.springs.stiffness[j]) for j in PITCH_JOINTS})
         if "compare" in stages:
-            walks = {mode: run_walking(gait, config, mode=mode, steps=steps)[0] for mode in ("semi-active", "powered")}
+            walks = {mode: run_walking(gait, config, mode=mode, steps=steps)[0] for mode in MODES}
             semi, powered = walks["semi-active"], walks["powered"]
             row.update(
                 {

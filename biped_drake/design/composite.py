@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from biped_drake.choices import MODES
 from biped_drake.design.engine import (
     FEASIBLE,
     Engine,
@@ -28,7 +29,7 @@ def evaluator_cop_shortfall(eng: Engine, st: StepShooting, m: "StepSolution") ->
 
     gait = gait_from_shooting(st, m.x, {})
     worst, where = 0.0, ""
-    for mode in ("semi-active", "powered"):
+    for mode in MODES:
         report = evaluate_gait(gait, eng.config, dyn=eng.dyn, mode=mode)
         margins = dict(report["min_cop_margin_by_foot_m"]) if eng.config.optimization.zmp_rule == "per_foot" else {}
         margins["ZMP"] = report["min_zmp_margin_m"]
@@ -98,9 +99,7 @@ def composite_resolve(eng: Engine, sol: StepSolution, *, solver, log):
         x[L.k_prime] = kp
         m, evaluations, margin = solve_composite_start(eng, st, x, solver=solver, log=log, label=label)
         gait = gait_from_shooting(st, m.x, {})
-        verdicts = {
-            mode: evaluate_gait(gait, eng.config, dyn=eng.dyn, mode=mode) for mode in ("semi-active", "powered")
-        }
+        verdicts = {mode: evaluate_gait(gait, eng.config, dyn=eng.dyn, mode=mode) for mode in MODES}
         passed = all(r["feasible"] for r in verdicts.values())
         failing = "; ".join(f"{mode} {r['first_failing_check']}" for mode, r in verdicts.items() if not r["feasible"])
         log(

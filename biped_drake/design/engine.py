@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from biped_drake.choices import MODES
 from biped_drake.config import PITCH_JOINTS, BipedConfig
 from biped_drake.design.nlp import BatchedProblem, Outputs
 from biped_drake.design.planar import PlanarBiped
@@ -414,7 +415,7 @@ def solution_gait(sol: StepSolution, eng: Engine, *, evaluate: bool = True):
             for k, v in step_energy(gait, eng.config, mode=mode, dyn=eng.dyn).items()
             if k in ("J_tau", "supply_J", "copper_J", "mechanical_abs_J", "drive")
         }
-        for mode in ("semi-active", "powered")
+        for mode in MODES
     }
     return gait
 

@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from biped_drake.choices import MODES, must_be_one_of
 from biped_drake.config import BipedConfig, joint_damping
 from biped_drake.gait import PHASE_NAMES, Gait
 from biped_drake.model.dynamics import SagittalDynamics
@@ -101,8 +102,8 @@ def evaluate_gait(
     `scheme` is the interpolation between knots (`Gait.sample`). mode "powered": the same motion
     on the robot without springs and with every motor on (the paper's comparison), the feet's
     split of the load the one the Gait plans (its feedforward's) as far as balance allows."""
-    if mode not in ("semi-active", "powered"):
-        raise ValueError(f"mode = {mode!r}: must be semi-active or powered")
+    if mode not in MODES:
+        raise ValueError(f"mode = {mode!r}: {must_be_one_of(MODES)}")
     if mode == "powered":
         gait = gait.powered_version()
     dyn = dyn or SagittalDynamics(config)

@@ -18,12 +18,10 @@ import math
 
 import numpy as np
 
-from biped_drake.choices import joint_kind
+from biped_drake.choices import PITCH_JOINTS, joint_kind
 from biped_drake.config import BipedConfig, added_powered_damping
 from biped_drake.gait import JOINT_ORDER, Gait
 from biped_drake.model.springs import SpringSet, spring_torque
-
-KINDS = ("ankle_pitch", "knee", "hip_pitch")
 
 
 def _knot_weights(gait: Gait) -> np.ndarray:
@@ -46,7 +44,7 @@ def parallel_elastic_springs(gait: Gait, config: BipedConfig) -> tuple[SpringSet
     weights = _knot_weights(gait)
     lo, hi = config.springs.stiffness_bounds_Nm_per_rad[0], config.springs.stiffness_bounds_Nm_per_rad[-1]
     stiffness, rest, fit = {}, {}, {}
-    for kind in KINDS:
+    for kind in PITCH_JOINTS:
         cols = [i for i, n in enumerate(JOINT_ORDER) if n.endswith(kind)]
         w = np.concatenate([bare[:, i] for i in cols])
         theta = np.concatenate([gait.q[:, 3 + i] for i in cols])

@@ -22,6 +22,7 @@ import dataclasses as dc
 
 import numpy as np
 
+from biped_drake.choices import LEGS
 from biped_drake.config import PITCH_JOINTS
 from biped_drake.design import swing_kernel
 from biped_drake.design.planar import PlanarBiped, rotate
@@ -138,7 +139,7 @@ class StepModel:
         assert abs(self.knee_offset[0]) < 1e-12 and abs(self.ankle_offset[0]) < 1e-12
         for name in ("left_thigh", "right_thigh"):
             assert np.allclose(g[planar.by_name[name]].offset, 0.0), "hips at the pelvis origin"
-        self.foot = {leg: planar.by_name[FOOT_GROUP[leg]] for leg in ("left", "right")}
+        self.foot = {leg: planar.by_name[FOOT_GROUP[leg]] for leg in LEGS}
         self.swing_tables = None  # built on first use by ssp_rollout
 
     # numbers ---------------------------------------------------------------------------------

@@ -12,6 +12,7 @@ from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder
 from pydrake.systems.primitives import Adder, MatrixGain, Saturation
 from pydrake.trajectories import PiecewisePolynomial
 
+from biped_drake.choices import MODES, joint_kind
 from biped_drake.config import LEG_JOINTS, LEGS, BipedConfig, GaitTiming
 from biped_drake.model.leaf import PyLeafSystem
 from biped_drake.model.motor import enabled_command
@@ -62,8 +63,6 @@ class SemiActiveSelector(PyLeafSystem):
     cannot deliver more than its stall torque.
     """
 
-    MODES = ("semi-active", "powered")
-
     def __init__(
         self,
         actuator_legs: np.ndarray,
@@ -89,8 +88,8 @@ class SemiActiveSelector(PyLeafSystem):
         self._passive_powered = (
             np.zeros(len(actuator_legs), bool) if passive_powered is None else np.asarray(passive_powered, bool)
         )
-        if mode not in self.MODES:
-            raise ValueError(f"mode = {mode!r}: must be one of {', '.join(self.MODES)}")
+        if mode not in MODES:
+            raise ValueError(f"mode = {mode!r}: must be one of {', '.join(MODES)}")
         self._legs = np.asarray(actuator_legs, dtype=int)
         self._timing = config.timing
         self.window_s = config.controller.handover_fraction_of_cycle * config.timing.step_duration_s
@@ -231,7 +230,7 @@ def PdFeedforwardController(  # a System factory, named like the System it retur
 
 def pd_feedforward_for_biped(handles, config: BipedConfig) -> Diagram:
     """`PdFeedforwardController` with the config's gains on the plant's actuated joints."""
-    kinds = [n.split("_", 1)[1] for n in handles.joint_names]
+    kinds = [joint_kind(n) for n in handles.joint_names]
     kp = config.controller.kp_Nm_per_rad.as_dict()
     kd = config.controller.kd_Nms_per_rad.as_dict()
     plant = handles.plant

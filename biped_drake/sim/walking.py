@@ -16,6 +16,7 @@ import numpy as np
 from pydrake.systems.analysis import SimulatorStatus
 from pydrake.systems.primitives import TrajectorySource
 
+from biped_drake.choices import MODES
 from biped_drake.config import BipedConfig, GaitTiming, added_powered_damping, joint_damping
 from biped_drake.gait import Gait, initial_positions
 from biped_drake.sim.contacts import FootContacts
@@ -24,8 +25,6 @@ from biped_drake.sim.falls import FallDetector
 from biped_drake.sim.logs import collect_walking_log
 from biped_drake.sim.reference import GaitReference
 from biped_drake.sim.schedule import Phase, schedule_at
-
-MODES = ("semi-active", "powered")
 
 
 class WalkingError(RuntimeError):
