@@ -57,7 +57,7 @@ def main():
 
     two = st.exact_step()
     one = ExactStep(st)
-    one._devices = (jax.devices("cpu")[0],) * 2
+    one.devices = (jax.devices("cpu")[0],) * 2
 
     def per_phase(step):
         def run():
@@ -75,7 +75,7 @@ def main():
         "forward differences (49-row numpy batch)": forward_differences,
         "one pass, all 48 tangents": one_pass,
         "per phase, one device": per_phase(one),
-        f"per phase, {len({d.id for d in two._devices})} device(s) (default)": per_phase(two),
+        f"per phase, {len({d.id for d in two.devices})} device(s) (default)": per_phase(two),
     }
     start = time.perf_counter()
     results = {name: f() for name, f in ways.items() if name != next(iter(ways))}

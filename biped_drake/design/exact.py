@@ -89,7 +89,7 @@ class ExactStep:
         # this shooting's numbers, in the order the passes unpack them (`_at`)
         self.numbers = np.concatenate([numbers[k].ravel() for k, _ in self._numbers_spec])
         cpus = jax.devices("cpu")
-        self._devices = (cpus[0], cpus[-1])  # the SSP and the last stage; the DSPs
+        self.devices = (cpus[0], cpus[-1])  # the SSP and the last stage; the DSPs
         self.store = Path(store) if store is not None else CACHE / "exported"
         self.loaded = False  # the programs came from the store or this process (no tracing)
         path = self.store / f"{program_key(shooting)}.npz"
@@ -241,8 +241,8 @@ class ExactStep:
 
     def _evaluate(self, x, zmp_margin):
         """(values (3 + m,), Jacobian (3 + m, n)) as JAX arrays; the two passes run at once."""
-        first, second = self._devices
-        n1, n2 = (jax.device_put(self.numbers, d) for d in self._devices)
+        first, second = self.devices
+        n1, n2 = (jax.device_put(self.numbers, d) for d in self.devices)
         x1 = jax.device_put(x, first)
         ssp = self._ssp(x1, n1)
         dsp = jax.device_put(self._dsp(jax.device_put(x, second), n2), first)
