@@ -2,6 +2,8 @@
 command line's `choices=` read them there; a joint's kind is its name without the leg."""
 
 import argparse
+import ast
+from pathlib import Path
 
 import pytest
 
@@ -67,3 +69,57 @@ def test_the_command_line_offers_the_choices(command, flag, allowed):
 def test_the_command_line_costs_are_costs():
     assert set(choices.COMMAND_LINE_COSTS) <= set(choices.COSTS)
     assert set(choices.SPRUNG_MODES) <= set(choices.SPRING_MODES)
+
+
+PACKAGE = Path(choices.__file__).parent
+# the tuples whose copies are refused (LEGS is left out: ("left", "right") is also two feet or two sides)
+SPELLED_ONCE = [
+    name for name, value in vars(choices).items() if name.isupper() and isinstance(value, tuple) and name != "LEGS"
+]
+# (module, choice) copies allowed for now: their modules are being edited elsewhere; each to be
+# replaced by an import from biped_drake.choices
+COPIES_ALLOWED = {
+    ("biped_drake.gait3d", "MODES"),  # MODES_3D
+    ("biped_drake.gait3d", "FRONTAL_JOINTS"),  # ROLL_YAW
+    ("biped_drake.model.motor", "DRIVES"),
+}
+
+
+def _copies(path: Path, module: str, allowed=COPIES_ALLOWED) -> list[str]:
+    """Each tuple, list or set of strings in `path` that spells out one of SPELLED_ONCE, but those `allowed`."""
+    wanted = {getattr(choices, name): name for name in SPELLED_ONCE}
+    found = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, (ast.Tuple, ast.List, ast.Set)) and node.elts:
+            if all(isinstance(e, ast.Constant) and isinstance(e.value, str) for e in node.elts):
+                name = wanted.get(tuple(e.value for e in node.elts))
+                if name is not None and (module, name) not in allowed:
+                    found.append(f"{module}, line {node.lineno}: a copy of choices.{name}")
+    return found
+
+
+def _module(path: Path) -> str:
+    return ".".join(path.relative_to(PACKAGE.parent).with_suffix("").parts)
+
+
+def test_no_module_spells_out_a_choice():
+    found = [c for p in sorted(PACKAGE.rglob("*.py")) if p.name != "choices.py" for c in _copies(p, _module(p))]
+    assert not found, "import these from biped_drake.choices:\n" + "\n".join(found)
+
+
+def test_the_allowed_copies_are_still_there():
+    """Each allowance is still used: one no longer needed is removed from COPIES_ALLOWED."""
+    every = [c for p in sorted(PACKAGE.rglob("*.py")) if p.name != "choices.py" for c in _copies(p, _module(p), set())]
+    stale = sorted(
+        f"{m}: {n}" for m, n in COPIES_ALLOWED if not any(c.startswith(f"{m},") and c.endswith(f".{n}") for c in every)
+    )
+    assert not stale, f"COPIES_ALLOWED lists copies no module makes: {stale}"
+
+
+def test_the_copy_test_sees_a_copy(tmp_path):
+    fake = tmp_path / "walking.py"
+    fake.write_text('MODES = ("semi-active", "powered")\nfor d in ["sagittal", "3d"]:\n    pass\n')
+    assert _copies(fake, "biped_drake.sim.walking") == [
+        "biped_drake.sim.walking, line 1: a copy of choices.MODES",
+        "biped_drake.sim.walking, line 2: a copy of choices.DIMS",
+    ]
