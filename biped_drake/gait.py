@@ -266,9 +266,6 @@ def to_plain(obj):
     return obj
 
 
-_plain = to_plain  # the name gait3d.py imports (an allowance of tests/test_layout.py until it imports to_plain)
-
-
 def quintic(p0, v0, a0, p1, v1, a1, h, s):
     """Quintic Hermite through (p, v, a) at both ends: (value, first, second derivative) at s."""
     # basis in s on [0, 1]; derivatives scaled by 1/h

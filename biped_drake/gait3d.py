@@ -7,12 +7,13 @@ import dataclasses as dc
 
 import numpy as np
 
+from biped_drake.choices import FRONTAL_JOINTS, MODES
 from biped_drake.gait import Gait
 from biped_drake.model.springs import SpringSet
 
-ROLL_YAW = ("hip_yaw", "hip_roll", "ankle_roll")  # the joints the sagittal Gait holds at zero
+ROLL_YAW = FRONTAL_JOINTS  # the joints the sagittal Gait holds at zero
 SCHEMA_3D = "biped_drake.gait3d/2"  # /2: the motors on per sample (`powered`)
-MODES_3D = ("semi-active", "powered")
+MODES_3D = MODES  # both modes' torques are built and saved
 
 
 @dc.dataclass
@@ -52,7 +53,7 @@ class Gait3D:
 
         import yaml
 
-        from biped_drake.gait import _plain
+        from biped_drake.gait import to_plain
         from biped_drake.io import write_atomic
 
         stem = Path(stem)
@@ -67,7 +68,7 @@ class Gait3D:
             "joint_names": np.array(self.joint_names),
             "sway_amplitude_m": np.array(self.sway_amplitude_m),
             "springs_json": np.array(json.dumps(_spring_record(self.springs))),
-            "info_json": np.array(json.dumps(_plain(self.info))),
+            "info_json": np.array(json.dumps(to_plain(self.info))),
         }
         for mode in MODES_3D:
             key = mode.replace("-", "_")
@@ -85,7 +86,7 @@ class Gait3D:
             "evaluation": evaluation or {},
             "arrays": npz.name,
         }
-        yml = write_atomic(stem.with_suffix(".yaml"), yaml.safe_dump(_plain(summary), sort_keys=False))
+        yml = write_atomic(stem.with_suffix(".yaml"), yaml.safe_dump(to_plain(summary), sort_keys=False))
         return npz, yml
 
     @classmethod

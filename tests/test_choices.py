@@ -79,8 +79,6 @@ SPELLED_ONCE = [
 # (module, choice) copies allowed for now: their modules are being edited elsewhere; each to be
 # replaced by an import from biped_drake.choices
 COPIES_ALLOWED = {
-    ("biped_drake.gait3d", "MODES"),  # MODES_3D
-    ("biped_drake.gait3d", "FRONTAL_JOINTS"),  # ROLL_YAW
     ("biped_drake.model.motor", "DRIVES"),
 }
 

@@ -5,6 +5,7 @@ stderr) are one stage, before all the others. A module imports only the public n
 what one module uses of another has a public name and a docstring saying what it does."""
 
 import ast
+import sys
 from pathlib import Path
 
 import pytest
@@ -23,10 +24,7 @@ ALLOWED = {
 }
 # (importing module, name) pairs allowed to import a private name of another module; each is a
 # copy its module's owner has yet to change to the public name
-PRIVATE_IMPORTS_ALLOWED = {
-    ("biped_drake.design.frontal", "_torques"),  # from design.frontal_wrench
-    ("biped_drake.gait3d", "_plain"),  # from gait (gait.to_plain)
-}
+PRIVATE_IMPORTS_ALLOWED: set[tuple[str, str]] = set()
 
 
 def _module_name(path: Path) -> str:
@@ -157,9 +155,10 @@ def test_the_allowed_private_imports_are_still_there():
     assert not stale, f"PRIVATE_IMPORTS_ALLOWED lists imports no module makes: {stale}"
 
 
-def test_the_private_import_test_sees_a_violation(tmp_path):
+def test_the_private_import_test_sees_a_violation(tmp_path, monkeypatch):
     """The checker itself: a private name imported from another module is found and named, an
     allowed one and the module's own are not."""
+    monkeypatch.setattr(sys.modules[__name__], "PRIVATE_IMPORTS_ALLOWED", {("biped_drake.design.frontal", "_torques")})
     fake = tmp_path / "walking.py"
     fake.write_text(
         "from biped_drake.sim.logs import WalkingLog, _hidden\n"

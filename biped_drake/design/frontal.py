@@ -29,7 +29,7 @@ from biped_drake.design.frontal_springs import (
     optimize_frontal_springs,
 )
 from biped_drake.design.frontal_swing import relax_passive_swing
-from biped_drake.design.frontal_wrench import FrontalError, _torques, evaluate_gait_3d
+from biped_drake.design.frontal_wrench import FrontalError, evaluate_gait_3d, joint_torques_3d
 from biped_drake.gait import ACTIVE_LEG, JOINT_ORDER, Gait
 from biped_drake.gait3d import MODES_3D, ROLL_YAW, Gait3D
 from biped_drake.model.plant import make_biped_plant
@@ -316,7 +316,7 @@ def build_gait_3d(
     springs, info = gait.springs, {"frontal_springs": frontal_springs}
     if frontal_springs in ("designed", "optimized"):
         bare = dc.replace(gait.springs, stiffness=gait.springs.stiffness | {k: 0.0 for k in ROLL_YAW})
-        tau0, needed0, _, on0 = _torques(handles, config, gait, Q, V, A, mode="semi-active", springs=bare, **kw)
+        tau0, needed0, _, on0 = joint_torques_3d(handles, config, gait, Q, V, A, mode="semi-active", springs=bare, **kw)
         in_air = np.array([[p == 0 and not n.startswith(ACTIVE_LEG[0]) for n in names] for p in gait.phase])
 
         def design(base):
@@ -338,7 +338,7 @@ def build_gait_3d(
             margin = config.optimization.zmp_margin_m
 
             def attempt(candidate):
-                tau, needed, wrench, on = _torques(
+                tau, needed, wrench, on = joint_torques_3d(
                     handles, config, gait, Q, V, A, mode="semi-active", springs=candidate, **kw
                 )
                 probe = Gait3D(
@@ -357,7 +357,7 @@ def build_gait_3d(
                 springs, carried, config.springs.frontal_stiffness_grid_Nm_per_rad, design, attempt, progress=progress
             )
     if passive_swing == "dynamics":
-        _, _, _, on_semi = _torques(handles, config, gait, Q, V, A, mode="semi-active", springs=springs, **kw)
+        _, _, _, on_semi = joint_torques_3d(handles, config, gait, Q, V, A, mode="semi-active", springs=springs, **kw)
         kinds = () if frontal_springs == "config" else tuple(k for k in ROLL_YAW if k not in passive_powered)
         relaxed = relax_passive_swing(handles, config, gait, Q, V, A, springs, on_semi, spring_kinds=kinds)
         Q, V, A, springs = relaxed.q, relaxed.v, relaxed.vdot, relaxed.springs
@@ -365,7 +365,7 @@ def build_gait_3d(
     info["passive_swing_model"] = passive_swing
     taus, residuals, wrenches, on = {}, {}, {}, {}
     for mode in MODES_3D:
-        taus[mode], needed, wrenches[mode], on[mode] = _torques(
+        taus[mode], needed, wrenches[mode], on[mode] = joint_torques_3d(
             handles, config, gait, Q, V, A, mode=mode, springs=springs, **kw
         )
         residuals[mode] = np.max(np.abs(needed), axis=1)

@@ -7,6 +7,7 @@ import dataclasses as dc
 
 import numpy as np
 
+from biped_drake.choices import joint_kind
 from biped_drake.gait3d import ROLL_YAW
 from biped_drake.model.springs import SpringSet, rest_angle, rest_sign
 
@@ -85,7 +86,7 @@ def design_frontal_springs(
     lo, hi = bounds
     dt = np.gradient(time)
     for kind in ROLL_YAW:
-        cols = [i for i, n in enumerate(names) if n.split("_", 1)[1] == kind]
+        cols = [i for i, n in enumerate(names) if joint_kind(n) == kind]
         carried = (
             (~powered[:, cols]) & in_air[:, cols] if in_air is not None else np.zeros((len(time), len(cols)), bool)
         )

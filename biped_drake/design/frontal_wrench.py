@@ -9,6 +9,7 @@ import math
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
 
+from biped_drake.choices import joint_kind
 from biped_drake.config import LEGS, BipedConfig, joint_damping
 from biped_drake.design.evaluate import PASSIVE_TORQUE_LIMIT
 from biped_drake.gait import ACTIVE_LEG, Gait
@@ -114,7 +115,7 @@ def _wrench_qp(M, b, n_u, n_r, design, foot: _FootLimits, *, time, phase):
     return result.GetSolution(x)
 
 
-def _torques(
+def joint_torques_3d(
     handles,
     config: BipedConfig,
     gait: Gait,
@@ -146,7 +147,7 @@ def _torques(
     sag_rows = np.array([0, 4, 5])  # of [m_x, m_y, m_z, f_x, f_y, f_z]: the sagittal gait's part
     foot = _FootLimits(config)
     leg_of = np.array([0 if n.startswith("left") else 1 for n in names])
-    kind = [n.split("_", 1)[1] for n in names]
+    kind = [joint_kind(n) for n in names]
     out = np.zeros((len(Q), len(names)))
     needed = np.zeros((len(Q), len(names)))
     wrench = np.zeros((len(Q), 2, 6))
@@ -259,7 +260,7 @@ def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "s
             corners = plant.CalcPointsPositions(context, frames["right"], sole, plant.world_frame())
             clearance = min(clearance, float(np.min(corners[2])))
     n = len(g3.joint_names) // 2
-    sign = np.array([-1.0 if nm.split("_", 1)[1] in ROLL_YAW else 1.0 for nm in g3.joint_names])
+    sign = np.array([-1.0 if joint_kind(nm) in ROLL_YAW else 1.0 for nm in g3.joint_names])
     end = sign * np.r_[g3.joints[-1, n:], g3.joints[-1, :n]]
     periodicity = float(np.max(np.abs(end - g3.joints[0])))
     peak = float(np.max(np.abs(g3.tau[mode])))
