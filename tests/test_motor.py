@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
+from pydrake.trajectories import PiecewisePolynomial
 
 from biped_drake.model.motor import QUANTITIES, MotorDrive, drive_quantities, supply_limited_torque
 
@@ -233,3 +234,70 @@ def test_compiled_actuation_is_the_numpy_rule(config, off_state):
         saturated = drive.GetOutputPort("log").Eval(context)[QUANTITIES.index("saturated") * n :][:n]
         assert np.array_equal(saturated, cut.astype(float)), f"trial {trial}: the meter's cut flags"
     assert cuts > 10, f"only {cuts} supply cuts: the trials do not exercise the cut"
+
+
+@pytest.mark.parametrize("off_state, compensated", [("open", False), ("short", False), ("open", True), ("short", True)])
+def test_lines_rule_is_the_drive_rule(config, monkeypatch, off_state, compensated):
+    """With the gains a held trajectory in [0, 1] and the torque limit at most the stall torque, the
+    drive compiles `lines_actuation` (clamps between lines), and it equals the rule on floats
+    (`drive_actuation`) on floats and compiled, over commands, gains (off, below and above the
+    gear's efficiency, on) and rates that reach the torque limit and the supply's cut on the drive
+    line and on the back-driven one; the drive's `enable` output is the trajectory."""
+    import biped_drake.model.motor as motor_module
+    from biped_drake.model.motor import drive_actuation, lines_actuation
+    from biped_drake.sim.schedule import held_at_steps
+
+    m = dc.replace(config.motor, off_state=off_state, back_emf_compensated=compensated)
+    compiled_lines = []
+    monkeypatch.setattr(
+        motor_module, "lines_actuation", lambda *a, **k: compiled_lines.append(1) or lines_actuation(*a, **k)
+    )
+    rng = np.random.default_rng(5)
+    n, h = 6, 1e-3
+    rows = rng.choice([0.0, 0.05, 0.3, 0.5, 0.8, 1.0], size=(300, n))
+    enable = held_at_steps(rows, h)
+    limit = np.full(n, 1.47)
+    drive = MotorDrive(m, v_index=np.arange(n), num_positions=n, num_velocities=n, effort_limits=limit, enable=enable)
+    assert compiled_lines and not drive.HasInputPort("enable"), "the lines rule, the gains played inside"
+    context = drive.CreateDefaultContext()
+    w0 = m.supply_voltage_V / (m.torque_constant_Nm_per_A * m.gear_ratio)  # no-load rate
+    cuts = {"drive": 0, "back": 0}
+    for trial in range(2000):
+        j = rng.integers(0, len(rows))
+        context.SetTime(j * h + rng.uniform(-0.45, 0.45) * h)
+        command = rng.uniform(-10.0, 10.0, n)  # beyond L / g at the small gains
+        w = rng.choice([rng.uniform(-3 * w0, 3 * w0), rng.uniform(-w0, w0), rng.uniform(-w0, w0), 0.0], size=n)
+        drive.GetInputPort("torque_command").FixValue(context, command)
+        drive.GetInputPort("plant_state").FixValue(context, np.concatenate([np.zeros(n), w]))
+        compiled = drive.GetOutputPort("actuation").Eval(context)
+        expected, cut = drive_actuation(command, rows[j], w, m, limit)
+        assert np.array_equal(drive.GetOutputPort("enable").Eval(context), rows[j])
+        on_floats = lines_actuation(command, rows[j], w, m, limit)
+        for got in (compiled, on_floats):
+            assert np.allclose(got, expected, rtol=1e-12, atol=1e-12), f"trial {trial}: {got} against {expected}"
+        driving = cut & (np.abs(w) <= w0) & (expected * w >= 0)
+        cuts["drive"] += int(driving.sum())
+        cuts["back"] += int((cut & ~driving).sum())
+    # an uncompensated drive's winding shorted damps at b_e whatever the gain: its drive line never cuts
+    shorted = off_state == "short" and not compensated
+    assert cuts["back"] > 10 and (cuts["drive"] > 10 or shorted), f"supply cuts {cuts}"
+
+
+def test_lines_rule_only_where_it_is_the_rule(config):
+    """A torque limit above the stall torque (the supply's limit jumps at w = 0 there, the gear's
+    efficiency changing with the power's direction), no limit, or a gain outside [0, 1] keeps the
+    drive's own rule, fed the trajectory."""
+    from biped_drake.model.motor import lines_rule_holds
+    from biped_drake.sim.schedule import held_at_steps
+
+    enable = held_at_steps(np.array([[0.0, 1.0], [0.5, 0.2]]), 1e-3)
+    assert lines_rule_holds(config.motor, enable, [1.47, 1.47])
+    for limit in ([2.0, 1.47], [np.inf, np.inf]):
+        assert not lines_rule_holds(config.motor, enable, limit)
+    assert not lines_rule_holds(config.motor, held_at_steps(np.array([[1.5, 1.0]]), 1e-3), [1.47, 1.47])
+    ramp = PiecewisePolynomial.FirstOrderHold([0.0, 1.0], np.array([[0.0, 1.0]]))
+    assert not lines_rule_holds(config.motor, ramp, [1.47])
+    drive = MotorDrive(
+        config.motor, v_index=[0, 1], num_positions=2, num_velocities=2, effort_limits=[2.0, 2.0], enable=enable
+    )
+    assert drive.HasOutputPort("enable") and not drive.HasInputPort("enable")

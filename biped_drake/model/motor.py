@@ -39,7 +39,8 @@ import numpy as np
 from pydrake import symbolic
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Diagram, DiagramBuilder, ValueProducer
-from pydrake.systems.primitives import MatrixGain, Multiplexer, SymbolicVectorSystem
+from pydrake.systems.primitives import MatrixGain, Multiplexer, SymbolicVectorSystem, TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
 
 from biped_drake.config import driver_damping_gain
 from biped_drake.model.arrays import xp_of
@@ -99,6 +100,51 @@ def drive_actuation(command, gain, w, motor, limit, xp=NUMPY):
     """What a drive gives the plant (N*m): the enabled command cut at the supply voltage, and where
     it was cut; command (N*m), gain (0..1), joint rate w (rad/s), torque limit (N*m)."""
     return _supply_limited(enabled_command(gain, command, limit, xp), w, gain, motor, xp)
+
+
+def lines_actuation(command, gain, w, motor, limit, xp=NUMPY):
+    """`drive_actuation`'s actuation (N*m) as clamps between lines in w, fewer operations for a
+    compiled rule; equal to it (to rounding where it cuts) for gains in [0, 1] and a torque limit
+    0 <= L <= c_d (`lines_rule_holds`). The voltage the joint torque u - d b_e w needs rises with
+    it at a fixed w, so |V| <= V_s is u in [lo(w), hi(w)], lo(w) = -hi(-w), hi made of two lines:
+      drive  c_d + s_d w,  c_d = V_s k N eta / R,    s_d = d b_e - (k N)^2 eta / R
+      back   c_b + s_b w,  c_b = V_s k N / (eta R),  s_b = d b_e - (k N)^2 / (eta R)
+    hi is the drive line on 0 <= w <= V_s / (k N), below the back line there, and the back line
+    elsewhere: it jumps from c_b down to c_d at w = 0, which cuts no command where L <= c_d. So
+      u = clamp(clamp(u0, -c_d + s_d w, c_d + s_d w), -c_b + s_b w, c_b + s_b w)   (g > 0)
+    at every w (elsewhere the drive line's cut is beyond L, or beyond the back line, which then
+    cuts), u0 the enabled command; the drive line cuts nothing where s_d >= 0 (an uncompensated
+    drive at g >= eta, or shorted) and is left out there; g = 0 cuts nothing. The rule's own test
+    passes u0 where |V| is within 1e-12 V_s of V_s, these lines the limit."""
+    kN = motor.torque_constant_Nm_per_A * motor.gear_ratio
+    R, eta, Vs = motor.winding_resistance_ohm, motor.gearbox_efficiency, motor.supply_voltage_V
+    db = (1.0 if motor.off_state == "short" else gain) * motor.back_emf_damping_Nms_per_rad
+    u0 = enabled_command(gain, command, limit, xp)
+    u, k_d = u0, kN * kN * eta / R
+    if motor.off_state != "short" or db < k_d:  # s_d < 0 somewhere: the drive line, where it cuts
+        c_d, p = Vs * kN * eta / R, (db - k_d) * w
+        drive = xp.minimum(xp.maximum(u, p - c_d), p + c_d)
+        u = drive if motor.off_state == "short" else xp.where(xp.less(db, k_d), drive, u)
+    c_b, q = Vs * kN / (eta * R), (db - kN * kN / (eta * R)) * w
+    return xp.where(xp.greater(gain, 0.0), xp.minimum(xp.maximum(u, q - c_b), q + c_b), u0)
+
+
+def lines_rule_holds(motor, enable: PiecewisePolynomial, limit) -> bool:
+    """Whether `lines_actuation` is the drive's rule for the gains `enable` (n_u rows): held
+    constant (its derivative zero at each segment's start and middle, as a zero-order hold's), each
+    gain in [0, 1], the gear's efficiency in (0, 1], every torque limit L (N*m) with
+    0 <= L <= c_d = V_s k N eta / R, the stall torque through the driving gear."""
+    times = np.asarray(enable.get_segment_times(), float)
+    at = np.concatenate([times[:-1], 0.5 * (times[:-1] + times[1:])]) if np.isfinite(times).all() else [0.0]
+    if enable.cols() != 1 or np.any(enable.derivative(1).vector_values(at) != 0):
+        return False
+    g = enable.vector_values(at)
+    limit = np.asarray(limit, float)
+    kN = motor.torque_constant_Nm_per_A * motor.gear_ratio
+    c_d = motor.supply_voltage_V * kN * motor.gearbox_efficiency / motor.winding_resistance_ohm
+    return bool(
+        ((g >= 0) & (g <= 1)).all() and 0 < motor.gearbox_efficiency <= 1 and ((limit >= 0) & (limit <= c_d)).all()
+    )
 
 
 def amps_per_newton_metre(tau, w, motor):
@@ -200,7 +246,14 @@ class DriveLog:
 
 
 def MotorDrive(  # a System factory, named like the System it returns
-    motor, *, v_index, num_positions: int, num_velocities: int, effort_limits=None, meter: bool = True
+    motor,
+    *,
+    v_index,
+    num_positions: int,
+    num_velocities: int,
+    effort_limits=None,
+    meter: bool = True,
+    enable: PiecewisePolynomial | None = None,
 ) -> Diagram:
     """One DC gearmotor drive per actuator, vectorized (module docstring has the model).
 
@@ -221,6 +274,10 @@ def MotorDrive(  # a System factory, named like the System it returns
     (`DriveLog.from_inputs`). A plain Diagram
     (`builder.Build()`, with `.motor` and `.effort_limits`): a Python subclass built with
     `BuildInto` is never freed.
+
+    `enable` given (the gains' trajectory, n_u rows): the drive plays it itself, a `TrajectorySource`
+    (output `enable` in place of the input), and where `lines_rule_holds` it compiles
+    `lines_actuation`, the same rule in fewer operations.
     """
     if motor.drive not in DRIVES:
         raise ValueError(f"motor.drive = {motor.drive!r}: must be one of {', '.join(DRIVES)}")
@@ -233,7 +290,10 @@ def MotorDrive(  # a System factory, named like the System it returns
         np.array([symbolic.Variable(f"{name}_{i}") for i in range(n)]) for name in ("command", "gain", "rate")
     )
     with np.errstate(invalid="ignore"):  # numpy reads stale FP flags after pydrake's operators
-        u, _ = drive_actuation(command, gain, rate, motor, limit, SYMBOLIC)
+        if enable is not None and lines_rule_holds(motor, enable, limit):
+            u = lines_actuation(command, gain, rate, motor, limit, SYMBOLIC)
+        else:
+            u, _ = drive_actuation(command, gain, rate, motor, limit, SYMBOLIC)
     builder = DiagramBuilder()
     rates = builder.AddNamedSystem("joint_rates", MatrixGain(select))
     inputs = builder.AddNamedSystem("command_gain_rate", Multiplexer([n, n, n]))
@@ -243,7 +303,12 @@ def MotorDrive(  # a System factory, named like the System it returns
     builder.Connect(rates.get_output_port(), inputs.get_input_port(2))
     builder.Connect(inputs.get_output_port(), actuation.get_input_port())
     builder.ExportInput(inputs.get_input_port(0), "torque_command")
-    builder.ExportInput(inputs.get_input_port(1), "enable")
+    if enable is None:
+        builder.ExportInput(inputs.get_input_port(1), "enable")
+    else:
+        gains = builder.AddNamedSystem("enable", TrajectorySource(enable))
+        builder.Connect(gains.get_output_port(), inputs.get_input_port(1))
+        builder.ExportOutput(gains.get_output_port(), "enable")
     builder.ExportInput(rates.get_input_port(), "plant_state")
     builder.ExportOutput(actuation.get_output_port(), "actuation")
     builder.ExportOutput(inputs.get_output_port(), "command_gain_rate")

@@ -1,7 +1,7 @@
 """The simulation diagram: plant + springs + schedule + reference + PD/FF + selector + drives + loggers.
 
   reference (TrajectorySource) ──desired_state, feedforward──► PdFeedforward (MatrixGain, Adder) ──torque──►
-  selector's gains (TrajectorySource of its schedule) ──enable──► MotorDrive ──actuation──► plant
+  selector's gains (its schedule, played by the drive) ──► MotorDrive ──actuation──► plant
   plant ──state──► PdFeedforward, MotorDrive, CompositeSpring (composite mode) ──► plant
   GaitSchedule ──fsm, active_leg, time_in_step──► SemiActiveSelector (the rule; Systems of the
   diagram only where its port is the gains, semi-active without steps); the schedule's table
@@ -21,6 +21,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput, Multiplexer, TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
 
 from biped_drake.config import LEGS, BipedConfig, joint_damping
 from biped_drake.model.motor import MotorDrive
@@ -228,6 +229,14 @@ def build_biped_diagram(
         builder.Connect(command, selector.GetInputPort("torque_command"))
         for name in ("fsm", "active_leg", "time_in_step"):
             builder.Connect(schedule.GetOutputPort(name), selector.GetInputPort(name))
+    # the drivers' gains: all on when powered, the selector's schedule played in C++ (the drive plays
+    # it itself, `MotorDrive(enable=...)`), or, semi-active without steps, the selector's port
+    if mode == "powered":
+        enable = PiecewisePolynomial(np.ones((handles.num_actuators, 1)))
+    elif num_steps > 0:
+        enable = selector.gains_trajectory()
+    else:
+        enable = None
     drive = builder.AddNamedSystem(
         "motor_drive",
         MotorDrive(
@@ -237,18 +246,15 @@ def build_biped_diagram(
             num_velocities=plant.num_velocities(),
             effort_limits=handles.effort_limits(),
             meter=False,  # the logs hold its inputs, from which `DriveLog` has every quantity
+            enable=enable,
         ),
     )
-    # the drive applies the gains to the controller's command
-    if mode == "powered":
-        gains = builder.AddNamedSystem("joint_gains", ConstantVectorSource(np.ones(handles.num_actuators)))
-    elif num_steps > 0:
-        gains = builder.AddNamedSystem("joint_gains", TrajectorySource(selector.gains_trajectory()))
+    if enable is None:  # the drive applies the selector's gains to the controller's command
+        gains_port = selector.GetOutputPort("joint_gains")
+        builder.Connect(gains_port, drive.GetInputPort("enable"))
     else:
-        gains = selector
-    gains_port = gains.GetOutputPort("joint_gains") if gains is selector else gains.get_output_port()
+        gains_port = drive.GetOutputPort("enable")
     builder.Connect(command, drive.GetInputPort("torque_command"))
-    builder.Connect(gains_port, drive.GetInputPort("enable"))
     builder.Connect(plant.get_state_output_port(), drive.GetInputPort("plant_state"))
     friction_logger = None
     if handles.gear_friction:  # the plant's own friction actuators: zero input, zero desired rate
