@@ -14,8 +14,12 @@ fall check passes), and without them; each 0.2 s from the same state 0.05 s into
 interleaved --repeats times; then each Python callback's cost inside the running simulation; then
 the plant's own step (`CalcForcedUnrestrictedUpdate`) at the walk's states against the bare
 plant's, to show whether the plant works harder when walking.
+--drive-rules: CPU time per plant step of the walk's diagram as built (the drive's rule compiled as
+clamps between lines, `model.motor.lines_actuation`) against the same diagram with the drive's own
+rule compiled; each 0.2 s, interleaved --repeats times, both rebuilt 0.05 s into the walk every 5
+(the order of building and of running alternated: the one built second ran faster).
 Usage: python benchmarks/simulate.py [--repeats 3] [--duration 3] [--walk-steps 10] [--walk-3d-steps 10]
-       [--profile | --ablate]
+       [--profile | --ablate | --drive-rules]
 """
 
 import argparse
@@ -244,6 +248,38 @@ def ablate(gait, config, repeats: int) -> None:
         )
 
 
+def drive_rules(gait, config, repeats: int) -> None:
+    """Print the walk's CPU per plant step with each compiled drive rule (module docstring)."""
+    import biped_drake.model.motor as motor
+    from biped_drake.design.frontal import walking_gait_3d
+
+    holds = motor.lines_rule_holds
+    steps = round(0.2 / config.simulation.time_step_s)
+    for dim in ("sagittal", "3d"):
+        g3 = walking_gait_3d(gait, config) if dim == "3d" else None
+        cpu = {"lines": [], "own rule": []}
+        for r in range(repeats):
+            if r % 5 == 0:  # a walk of 3 steps: rebuilt before its end, in turn in either order
+                simulators = {}
+                for rule in list(cpu) if r % 10 == 0 else reversed(cpu):
+                    motor.lines_rule_holds = holds if rule == "lines" else (lambda *args: False)
+                    try:
+                        simulators[rule] = _walk_simulator(gait, config, dim, g3, "as built")
+                    finally:
+                        motor.lines_rule_holds = holds
+            for rule in cpu if r % 2 == 0 else reversed(cpu):
+                simulator = simulators[rule]
+                t0, start = simulator.get_context().get_time(), time.process_time()
+                simulator.AdvanceTo(t0 + 0.2)
+                cpu[rule].append((time.process_time() - start) / steps)
+        saved = [1e6 * (b - a) for a, b in zip(cpu["lines"], cpu["own rule"])]
+        print(
+            f"{dim}: CPU per plant step, median of {repeats} interleaved runs of 0.2 s: lines "
+            f"{1e6 * statistics.median(cpu['lines']):.1f} us, own rule {1e6 * statistics.median(cpu['own rule']):.1f} us; "
+            f"saved per run, median {statistics.median(saved):+.1f} us (from {min(saved):+.1f} to {max(saved):+.1f})"
+        )
+
+
 def _bare_states(config, dim, count: int):
     """`count` states of the bare plant's own motion from posture 1 (zero actuation), 20 ms apart."""
     import numpy as np
@@ -270,6 +306,7 @@ def main():
     parser.add_argument("--walk-3d-steps", type=int, default=10)
     parser.add_argument("--profile", action="store_true", help="profile one sagittal walk and stop")
     parser.add_argument("--ablate", action="store_true", help="where the walk's time goes beyond the plant, and stop")
+    parser.add_argument("--drive-rules", action="store_true", help="the drive's two compiled rules in a walk, and stop")
     args = parser.parse_args()
     config = load_config()
     if args.profile:
@@ -277,6 +314,9 @@ def main():
         return
     if args.ablate:
         ablate(walking_gait(config), config, max(args.repeats, 1))
+        return
+    if args.drive_rules:
+        drive_rules(walking_gait(config), config, max(args.repeats, 1))
         return
     if args.walk_steps > 0:
         from biped_drake.analysis.walk import run_walking
