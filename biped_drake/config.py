@@ -1,9 +1,10 @@
 """Typed configuration of the semi-active biped (the paper's numbers plus our assumptions).
 
-Every field states its unit and its source: a table or equation of the paper
-(cited in docs/paper.md), or "assumption" with the reason. Configs are YAML files
-loaded with `pydrake.common.yaml.yaml_load_typed`; `load_config` adds the checks that name the
-offending field (unknown key, wrong type, out-of-range value) and raises `ConfigError`.
+Every field states its unit and its source: a table, section or equation of the paper (cited in
+docs/paper.md), or "assumption"; the reasons behind them are in docs/config_notes.md, by field.
+Configs are YAML files loaded with `pydrake.common.yaml.yaml_load_typed`; `load_config` adds the
+checks that name the offending field (unknown key, wrong type, out-of-range value) and raises
+`ConfigError`.
 """
 
 import dataclasses as dc
@@ -48,7 +49,7 @@ class LinkParams:
     com_m: list[float] = dc.field(default_factory=lambda: [0.0, -0.01, 0.01])  # m, Table I r_c,i
     inertia_box_m: list[float] = dc.field(
         default_factory=lambda: [0.03, 0.03, 0.06]
-    )  # m, sides (x, y, z) of a uniform box of the link's mass about its COM, which gives its rotational inertia; assumption: the paper gives no inertias
+    )  # m, box sides (x, y, z) giving the rotational inertia; assumption
 
 
 @dc.dataclass
@@ -58,9 +59,7 @@ class JointRanges:
     hip_yaw: list[float] = dc.field(default_factory=lambda: [-45.0, 45.0])  # deg; assumption
     hip_roll: list[float] = dc.field(default_factory=lambda: [-45.0, 45.0])  # deg; assumption
     hip_pitch: list[float] = dc.field(default_factory=lambda: [-90.0, 90.0])  # deg; assumption
-    knee: list[float] = dc.field(
-        default_factory=lambda: [-5.0, 120.0]
-    )  # deg, positive = flexion; assumption: a knee does not hyperextend far
+    knee: list[float] = dc.field(default_factory=lambda: [-5.0, 120.0])  # deg, positive = flexion; assumption
     ankle_pitch: list[float] = dc.field(default_factory=lambda: [-60.0, 60.0])  # deg; assumption
     ankle_roll: list[float] = dc.field(default_factory=lambda: [-45.0, 45.0])  # deg; assumption
 
@@ -81,22 +80,18 @@ class RobotParams:
     pelvis: LinkParams = dc.field(  # Table I, i = 3 (length = distance between the hips)
         default_factory=lambda: LinkParams(0.09, 0.19, [0.045, -0.01, 0.025], [0.09, 0.03, 0.03])
     )
-    small_link_mass_kg: float = 0.002  # kg, assumption: each of the 3 intermediate links per leg
-    small_link_size_m: float = (
-        0.01  # m, each intermediate link a uniform cube of this side about its joint (its inertia); assumption
-    )
+    small_link_mass_kg: float = 0.002  # kg, each of the 3 intermediate links per leg; assumption
+    small_link_size_m: float = 0.01  # m, side of each intermediate link's uniform cube; assumption
     foot_mass_kg: float = 0.01  # kg, assumption: the paper neglects the foot's weight
-    joint_limits_deg: JointRanges = dc.field(
-        default_factory=JointRanges
-    )  # deg, the URDF's joint limits; IK keeps the postures within them
-    urdf_damping_Nms_per_rad: float = 0.488  # N*m*s/rad, the URDF's joint damping, for a tool that reads the URDF alone: section V's identified value; the builder sets the plant's from joint_damping_Nms_per_rad and the motor
-    urdf: str = ""  # a hand-edited URDF (a path, relative to the config file that names it, or a package://biped_drake/ URL) instead of the one made from these fields; the builder checks its masses, COMs and lengths against the fields above; "": the URDF made from the config (model.urdf, `biped-drake urdf`)
-    joint_damping_Nms_per_rad: float = 0.0165  # N*m*s/rad, mechanical (gears, bearings), motor on or off: section V's identified 0.488 less the servo's back-EMF damping 0.4715 (MotorParams; docs/paper.md)
-    gear_coulomb_friction_Nm: float = 0.0  # N*m at the joint, the gear's dry friction, motor on or off; 0: no published figure (configs/readings/servo_gear_friction.yaml sets one); simulation only, the design's eq. (2) has the viscous part
-    gear_friction_slip_rad_per_s: float = 1.0e-3  # rad/s, below this rate the dry friction acts as the viscous mu / w_s (the plant integrates it implicitly); assumption: far below the gait's joint rates
-    sensor_offset_deg: float = 0.0  # deg, each actuated joint's angle sensor (the servo's potentiometer) reads the true angle plus a constant offset of this size, its sign per joint drawn from sensor_offset_seed (sim.control.sensor_offsets_rad); the controller sees it, the physics does not; 0: calibrated sensors (the design's assumption); a hardware-effects study knob (docs/energy.md)
-    sensor_offset_seed: int = 0  # 1, seeds the offsets' signs (numpy default_rng), one per joint of both legs in LEGS x LEG_JOINTS order, so a joint's sign does not depend on the dimension walked
-    gear_backlash_deg: float = 0.0  # deg, the gear's lost motion (the whole band): the PD's position error passes a dead zone of +-half of it, no PD torque inside (sim.control.PdFeedforwardController); 0: no backlash (the AX-12A publishes none); a hardware-effects study knob (docs/energy.md)
+    joint_limits_deg: JointRanges = dc.field(default_factory=JointRanges)  # deg, the URDF's joint limits; assumption
+    urdf_damping_Nms_per_rad: float = 0.488  # N*m*s/rad, the URDF's joint damping; section V
+    urdf: str = ""  # a hand-edited URDF (path or package://biped_drake/ URL); "": made from the config
+    joint_damping_Nms_per_rad: float = 0.0165  # N*m*s/rad, mechanical, motor on or off; section V less the back-EMF
+    gear_coulomb_friction_Nm: float = 0.0  # N*m at the joint, the gear's dry friction (simulation only); assumption
+    gear_friction_slip_rad_per_s: float = 1.0e-3  # rad/s, below it the dry friction acts as viscous; assumption
+    sensor_offset_deg: float = 0.0  # deg, each angle sensor's constant offset; 0: calibrated (docs/energy.md)
+    sensor_offset_seed: int = 0  # 1, seeds the offsets' signs, one per joint
+    gear_backlash_deg: float = 0.0  # deg, the gear's lost motion (whole band); 0: none; study knob (docs/energy.md)
 
 
 @dc.dataclass
@@ -107,11 +102,9 @@ class FootParams:
     width_m: float = 0.07  # m, along x; assumption
     ankle_height_m: float = 0.015  # m, ankle axes above the sole; assumption
     contact_sphere_radius_m: float = 0.002  # m, one sphere at each sole corner; assumption
-    sole_thickness_m: float = 0.005  # m, the foot's mass a uniform sole plate (width x length x this) under the ankle block, its COM at the plate's centre; assumption
+    sole_thickness_m: float = 0.005  # m, the foot's mass a uniform sole plate this thick; assumption
     mu_static: float = 1.05  # 1, section V (identified on the prototype)
-    point_contact_stiffness_N_per_m: float = (
-        1.0e6  # N/m per corner; assumption: a hard floor, as the design's rigid one (configs/paper.yaml)
-    )
+    point_contact_stiffness_N_per_m: float = 1.0e6  # N/m per corner; assumption: a hard floor (docs/paper.md)
     dissipation_time_s: float = 0.01  # s, SAP relaxation time; assumption
 
 
@@ -123,7 +116,7 @@ class GaitTiming:
     t3_s: float = 0.5  # s, posture 3: swing foot lands, DSP starts (section V)
     t4_s: float = 1.0  # s, posture 4: control passes to the front leg (section V)
     t5_s: float = 1.5  # s, posture 5 = posture 1 with legs exchanged (section V)
-    step_length_m: float = 0.08  # m, l_step: the swing foot's travel per step (section V, docs/paper.md)
+    step_length_m: float = 0.08  # m, l_step, the swing foot's travel per step; section V (docs/paper.md)
 
     @property
     def ankle_separation_m(self) -> float:
@@ -147,7 +140,7 @@ class GaitTiming:
 class TableIIPosture:
     """Active-leg angles of Table II, in degrees as printed ("X/180 rad" read as X deg, docs/paper.md).
 
-    The paper's signs; `biped_drake.postures` maps them onto the URDF joints
+    The paper's signs; `model.postures` maps them onto the URDF joints
     (ankle_pitch = theta_1p, knee = theta_2p, hip_pitch = -theta_3p).
     """
 
@@ -169,9 +162,7 @@ class PostureParams:
         default_factory=lambda: TableIIPosture(13.9, 30.8, -0.65, 22.5, 22.5)
     )
     com_margin_m: float = 0.01  # m, COM at least this far inside the active foot; assumption
-    min_knee_flexion_deg: float = (
-        30.0  # deg, knees bent at least this much at postures 1, 3, 5; assumption (README: passive swing)
-    )
+    min_knee_flexion_deg: float = 30.0  # deg, at postures 1, 3, 5; assumption
 
 
 @dc.dataclass
@@ -193,21 +184,21 @@ class JointValues:
 class CompositeParams:
     """Appended springs of eq. (18) on the pitch joints, sized by eq. (19) (section V)."""
 
-    activation_margin_deg: float = 5.0  # deg, activation angle this far from posture 3, on the loaded side; assumption ("close to posture 3"; 2 deg overloads the motors at posture 1)
+    activation_margin_deg: float = 5.0  # deg, activation angle's distance from posture 3; assumption
     activation_angles_deg: dict[str, float] = dc.field(
         default_factory=dict
-    )  # deg, explicit per pitch joint, overrides the margin rule
+    )  # deg, per pitch joint, overrides the margin rule
     k_prime_Nm_per_rad: dict[str, float] = dc.field(
         default_factory=dict
-    )  # N*m/rad, explicit per pitch joint, overrides eq. (19)
+    )  # N*m/rad, per pitch joint, overrides eq. (19)
 
 
 @dc.dataclass
 class SpringParams:
     """Torsional springs in parallel with every joint motor (section II, eq. 2)."""
 
-    mode: str = "linear"  # none | linear | composite (eq. 18)
-    stiffness_Nm_per_rad: JointValues = dc.field(  # N*m/rad; the pitch joints' the optimizer's start, the roll and yaw joints' `frontal`'s start (its least-J grid point on the default step)
+    mode: str = "linear"  # none | linear | composite (eq. 18); section II
+    stiffness_Nm_per_rad: JointValues = dc.field(  # N*m/rad, the optimizers' start; assumption
         default_factory=lambda: JointValues(
             hip_yaw=0.5, hip_roll=0.5, hip_pitch=0.5, knee=0.5, ankle_pitch=0.5, ankle_roll=0.5
         )
@@ -215,15 +206,15 @@ class SpringParams:
     rest_angle_rule: str = "average_postures_1_3"  # average_postures_1_3 (section V) | explicit
     rest_angles_deg: JointValues = dc.field(
         default_factory=JointValues
-    )  # deg, used by 'explicit' and for roll/yaw joints
+    )  # deg, used by 'explicit' and for the roll and yaw joints
     stiffness_bounds_Nm_per_rad: list[float] = dc.field(
         default_factory=lambda: [0.0, 3.0]
-    )  # N*m/rad, paper's K bounds (section IV); assumption: values not given
+    )  # N*m/rad, K's bounds; section IV, values assumption
     stiffness_grid_points: int = 4  # points per pitch joint on the K grid (section IV); assumption
     frontal_stiffness_grid_Nm_per_rad: list[float] = dc.field(
         default_factory=lambda: [0.2, 0.5, 1.0, 2.0]
-    )  # N*m/rad, the values `frontal` tries for each roll and yaw spring the passive leg rides (design.frontal.optimize_frontal_springs); assumption
-    fixed_stiffness: bool = False  # true: the optimizer holds the pitch springs' K at stiffness_Nm_per_rad (a study knob, studies/spring_scale.yaml); false: K is a decision variable within the bounds (section IV)
+    )  # N*m/rad, tried by `frontal` per roll and yaw spring; assumption
+    fixed_stiffness: bool = False  # true: K held at stiffness_Nm_per_rad (a study knob); false: optimized (section IV)
     composite: CompositeParams = dc.field(default_factory=CompositeParams)
 
 
@@ -231,30 +222,24 @@ class SpringParams:
 class MotorParams:
     """DC gearmotor per joint (section VI: 'DC motors with gear reduction'; the paper names none).
 
-    Default: the ROBOTIS Dynamixel AX-12A servo, whose back-EMF damping (k_t N)^2 / R = 0.47
-    N*m*s/rad is section V's identified 0.488 (docs/paper.md). Its published figures at 12 V: stall
-    1.5 N*m at 1.5 A, no-load 59 rpm, 254:1 gear. Derived: R = 12 V / 1.5 A; k_e N = 12 V / 59 rpm
-    at the output, k_t = that / 254 at the motor; efficiency = 1.5 N*m / (k_t N * 1.5 A).
-    configs/readings/mechanical_damping.yaml has the earlier motor, a Pololu 4845 gearmotor on a
-    torque drive. Assumption: the paper's motors are unknown.
+    Default: the ROBOTIS Dynamixel AX-12A servo (an assumption: the paper's motors are unknown);
+    its datasheet figures and how the fields follow from them: docs/config_notes.md.
     """
 
-    name: str = (
-        "ROBOTIS Dynamixel AX-12A (12 V, 254:1)"  # the part, named in reports (docstring: its datasheet figures)
-    )
+    name: str = "ROBOTIS Dynamixel AX-12A (12 V, 254:1)"  # the part, named in reports
     supply_voltage_V: float = 12.0  # V, datasheet nominal
-    winding_resistance_ohm: float = 8.0  # ohm, 12 V / 1.5 A stall (datasheet)
-    torque_constant_Nm_per_A: float = 0.007647  # N*m/A (= V*s/rad) at the motor shaft, from the no-load speed
+    winding_resistance_ohm: float = 8.0  # ohm, 12 V / 1.5 A stall; datasheet
+    torque_constant_Nm_per_A: float = 0.007647  # N*m/A (= V*s/rad) at the motor shaft; datasheet no-load speed
     gear_ratio: float = 254.0  # 1, datasheet
-    gearbox_efficiency: float = 0.515  # 1, from the stall torque (see docstring)
-    no_load_current_A: float = 0.0  # A, not published (drawn only while the motor is powered and turning)
+    gearbox_efficiency: float = 0.515  # 1; datasheet stall torque
+    no_load_current_A: float = 0.0  # A, drawn while powered and turning; not published
     count_no_load_current: bool = False  # add the no-load current to |I| of a powered motor (metrics)
-    standby_current_A: float = 0.0  # A from the supply, an enabled driver's own draw at any torque and rate (its electronics), paid as V_supply x this (model.motor.drive_quantities); 0: not counted (the design's assumption); a hardware-effects study knob (docs/energy.md)
-    off_state: str = "open"  # open: a disabled driver is an open circuit (no current, no damping) | short: it shorts the winding (short-brake: the back-EMF damping stays, the supply pays nothing)
-    drive: str = "pwm"  # pwm (H-bridge, takes nothing back) | pwm_regenerative (returns braking power) | linear (the supply pays V_supply |i|); biped_drake/motor.py
-    torque_limit_Nm: float = 1.47  # N*m at the joint, the URDF's effort limit: each motor's torque is cut there (sim.control) and the design bounds |tau| by it; the stall torque (15 kg*cm) of the earlier default motor, a Pololu 4845 (configs/readings/mechanical_damping.yaml); the AX-12A stalls at 1.5
-    speed_limit_rad_per_s: float = 23.0  # rad/s at the joint, the URDF's velocity limit (no model enforces it): the Pololu 4845's no-load speed, 220 rpm
-    back_emf_compensated: bool = False  # true: the drive cancels the back-EMF (torque control), no electrical damping; false: a voltage drive, whose back-EMF damps the joint by (k_t N)^2 / R while its driver is on (section II's d)
+    standby_current_A: float = 0.0  # A, an enabled driver's own draw; 0: not counted; study knob (docs/energy.md)
+    off_state: str = "open"  # open | short: a disabled driver's winding; assumption
+    drive: str = "pwm"  # pwm | pwm_regenerative | linear; assumption (docs/energy.md)
+    torque_limit_Nm: float = 1.47  # N*m at the joint, the URDF's effort limit; assumption
+    speed_limit_rad_per_s: float = 23.0  # rad/s at the joint, the URDF's velocity limit (not enforced); assumption
+    back_emf_compensated: bool = False  # true: torque drive, no back-EMF damping | false: voltage drive (section II)
 
     @property
     def back_emf_damping_Nms_per_rad(self) -> float:
@@ -304,12 +289,10 @@ class ControllerParams:
     first_active_leg: str = "left"  # left | right: the leg powered in the first SSP (Fig. 2)
     passive_powered_3d: list[str] = dc.field(
         default_factory=list
-    )  # 3D: joint kinds (hip_yaw, hip_roll, ankle_roll) whose motors stay on at the passive leg; empty: the paper's robot, the passive leg on its springs
-    step_advance_gain_Nm_per_m: float = 15.0  # N*m per m, beyond the paper (sim.balance): each step the stance ankle's torque bias moves by K (L - the last step's pelvis advance); 0: the paper's PD + feedforward alone (configs/controllers/paper_pd_feedforward.yaml)
-    stance_ankle_bias_limit_Nm: float = (
-        0.3  # N*m, that bias stays within +-this; assumption (a fifth of the 1.5 N*m stall torque)
-    )
-    step_advance_powered: bool = False  # the balance on the powered robot too; off: its tracked swing leg sets its step, and a stance-ankle bias of either sign only shortens it, so the regulator winds up (docs/results.md)
+    )  # joint kinds whose motors stay on at the passive leg in 3D; []: the paper
+    step_advance_gain_Nm_per_m: float = 15.0  # N*m/m, the step-to-step balance's gain; beyond the paper
+    stance_ankle_bias_limit_Nm: float = 0.3  # N*m, the balance's bias stays within +-this; assumption
+    step_advance_powered: bool = False  # the balance on the powered robot too; assumption
 
 
 @dc.dataclass
@@ -318,11 +301,9 @@ class SimulationParams:
 
     time_step_s: float = 1.0e-3  # s, plant update period; assumption
     fall_pelvis_height_m: float = 0.12  # m, pelvis below this is a fall; assumption (hip height ~0.18 m)
-    fall_pelvis_roll_deg: float = (
-        30.0  # deg, pelvis tilted sideways (its lateral axis off the horizontal) beyond this is a fall (3D); assumption
-    )
+    fall_pelvis_roll_deg: float = 30.0  # deg, pelvis roll beyond it is a fall (3D); assumption
     dsp_contact_loss_s: float = 0.05  # s, a foot off the floor this long in double support is a fall; assumption
-    fall_check_period_s: float = 0.005  # s, the fall detector and the feet's contact clock look this often (5 plant steps); assumption: a fall develops over tens of ms, and checking every step cost a tenth of the walk's time
+    fall_check_period_s: float = 0.005  # s, how often the fall detector and the contact clock look; assumption
 
 
 PAPER_SSP_SOLVES = ("cross_iteration", "cross_iteration_then_joint", "joint_then_cross_iteration")
@@ -333,12 +314,10 @@ class PaperProcedureParams:
     """Section IV's sequential procedure (`optimize --method paper`, design.paper_procedure): how
     its SSP stage reads the fourth modification."""
 
-    ssp_solve: str = "cross_iteration_then_joint"  # cross_iteration: Fig. 4's fourth modification, the hip's coefficients for the posture-3 constraint cross-iterated with the other joints' for the clearance | cross_iteration_then_joint: that, then every SSP coefficient at once from its end when it is left infeasible | joint_then_cross_iteration: every SSP coefficient at once first, the cross-iteration when that fails
-    cross_tolerance_rad: float = 1e-5  # rad, the cross-iteration stops when the 2-norm (over the SSP grid and the active leg's 3 joints) of the change of theta_a_SSP(t) between its two parts is below this (section IV: "say, 1e-5")
-    cross_rounds: int = (
-        20  # most rounds (hip part, then the others) of the cross-iteration; assumption (the paper gives none)
-    )
-    cross_rows: str = "all_but_other"  # all_but_other: each part keeps every SSP constraint but the other part's (the motors' torque limit too, which section III does not have) | nonsliding: each part keeps its own constraint and the non-sliding ones (normal force, friction) only, as section IV writes
+    ssp_solve: str = "cross_iteration_then_joint"  # one of PAPER_SSP_SOLVES; section IV, Fig. 4's fourth modification
+    cross_tolerance_rad: float = 1e-5  # rad, the cross-iteration's stop; section IV ("say, 1e-5")
+    cross_rounds: int = 20  # most rounds of the cross-iteration; assumption
+    cross_rows: str = "all_but_other"  # all_but_other | nonsliding (section IV as written)
 
 
 @dc.dataclass
@@ -349,31 +328,27 @@ class OptimizationParams:
     samples_per_step: int = 31  # N equally spaced instants in [t1, t5] (section IV); assumption
     ssp_lengthen_factors: list[float] = dc.field(
         default_factory=lambda: [1.0, 2.0, 3.0]
-    )  # SSP durations tried, x (t3 - t1), first feasible kept (section IV's lengthening rule); assumption
+    )  # x (t3 - t1), SSP durations tried, first feasible kept; section IV, values assumption
     swing_clearance_m: float = (
-        0.005  # m, swing sole at least this x sin(pi s) above the floor in SSP (eq. 13 made strict); assumption
+        0.005  # m, swing sole at least this x sin(pi s) up in SSP; eq. (13) made strict, assumption
     )
     solver: str = "snopt"  # snopt | ipopt
-    gradients: str = "exact"  # exact: forward-mode AD of the step model by JAX (design.exact) | forward_difference (step 1e-6, one batched call)
-    variable_scaling: str = "cost_curvature"  # cost_curvature | none; cost_curvature: the solver's variables scaled by the cost's Gauss-Newton curvature at each solve's start (design.engine.variable_scale)
-    row_screening: str = "slack"  # slack: the solver sees only the rows near their bounds, the others checked at each answer (design.engine.solve_subset) | none: every constraint row
+    gradients: str = "exact"  # exact (JAX forward-mode AD) | forward_difference
+    variable_scaling: str = "cost_curvature"  # cost_curvature | none
+    row_screening: str = "slack"  # slack | none
     dsp_lengthen_factors: list[float] = dc.field(
         default_factory=lambda: [1.0, 2.0]
-    )  # DSP1, DSP2 durations tried, x (t4 - t3), (t5 - t4) (section IV); assumption
-    min_normal_force_fraction: float = (
-        0.05  # each foot in contact carries at least this share of the weight; assumption (margin for the simulation)
-    )
+    )  # x (t4 - t3), (t5 - t4), DSP durations tried; section IV, values assumption
+    min_normal_force_fraction: float = 0.05  # 1, least share of the weight on each foot in contact; assumption
     zmp_margin_m: float = 0.001  # m, ZMP / CoP kept this far inside (the evaluator checks >= 0); assumption
-    integration_step_s: float = (
-        0.01  # s, largest Gamma_SSP step (linearly implicit trapezoid; finer after lift-off); assumption
-    )
+    integration_step_s: float = 0.01  # s, Gamma_SSP's largest integration step; assumption
     dsp_samples: int = 121  # instants per DSP phase for J and the constraints; assumption
-    zmp_rule: str = "per_foot"  # per_foot (each loaded foot's CoP in its own sole, and so the ZMP of both in the polygon) | support_polygon (section III as written: only the ZMP of both feet)
-    dsp_passive_ankle: str = "passive"  # passive (the paper) | powered: the passive leg's ankle pitch motor on in double support, to hold its foot's CoP in its sole (README)
-    swing: str = "passive"  # passive: the swing leg rides its springs in SSP, the passive leg is torque-free in DSP (the paper) | powered: every motor on, the swing hip and knee 7th-order polynomials (eq. 16) from posture 1 to 3, the feet's split in DSP the least-norm torques of all six motors (baseline b, the powered robot's own optimal gait: configs/readings/powered_optimum.yaml)
-    swing_ankle: str = "powered"  # powered: the swing ankle pitch motor holds the swing foot level in SSP (Gamma_SSP as the paper lumps the foot) | passive: the swing ankle a third passive joint of the swing, under its spring and damping, landing flat at posture 3 (configs/readings/passive_swing_ankle.yaml)
-    cost: str = "torque_squared"  # torque_squared: J = integral of |tau_a|^2 (eq. 15) | electrical: the step's supply energy through the drive model (motor.smooth_supply_power), J | powered_torque_squared: baseline b' (shooting.StepShooting.cost_rate)
-    liftoff_zmp_window_s: float = 0.05  # s, after lift-off the stance CoP is reported, not bounded (README); assumption
+    zmp_rule: str = "per_foot"  # per_foot | support_polygon (section III as written) (docs/paper.md)
+    dsp_passive_ankle: str = "passive"  # passive (the paper) | powered
+    swing: str = "passive"  # passive (the paper) | powered: every motor on
+    swing_ankle: str = "powered"  # powered (the paper's lumped foot) | passive
+    cost: str = "torque_squared"  # torque_squared (eq. 15) | electrical | powered_torque_squared
+    liftoff_zmp_window_s: float = 0.05  # s, after lift-off the stance CoP is reported, not bounded; assumption
     paper_procedure: PaperProcedureParams = dc.field(default_factory=PaperProcedureParams)
 
 

@@ -75,11 +75,11 @@ def config_markdown() -> str:
         "# The config",
         "",
         "Every field of `biped_drake/config.py`, with its default (the code's, which `configs/paper.yaml`",
-        "restates) and the unit and source its comment gives: a table or equation of the paper, or",
-        '"assumption" with the reason. A config is YAML; `base: FILE` takes another config\'s fields and',
-        "overrides a few (`configs/readings/`). `load_config` refuses an unknown field, a wrong type or an",
-        "out-of-range value, and names the field. Made by `python -m biped_drake.config_doc`; a test checks",
-        "it against `config.py`.",
+        "restates) and the unit and source its comment gives: a table, section or equation of the paper",
+        '(`docs/paper.md`), or "assumption"; the reasons are in `docs/config_notes.md`, by field. A config',
+        "is YAML; `base: FILE` takes another config's fields and overrides a few (`configs/readings/`).",
+        "`load_config` refuses an unknown field, a wrong type or an out-of-range value, and names the",
+        "field. Made by `python -m biped_drake.config_doc`; a test checks it against `config.py`.",
         "",
     ]
     for f in dc.fields(default):

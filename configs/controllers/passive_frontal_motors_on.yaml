@@ -1,6 +1,6 @@
 # Reading: the 3D robot whose passive leg keeps its hip yaw, hip roll and ankle roll motors on,
-# position-controlled like the active leg's (the earlier default). The paper's robot has them off;
-# this reading measures what the three extra motors cost and what they buy (docs/results.md).
+# position-controlled like the active leg's. The paper's robot has them off; this reading
+# measures what the three extra motors cost and what they buy (docs/results.md).
 # The frontal springs are then sized for the motors they lighten, not for the swing they carry
 # (design.frontal.design_frontal_springs).
 base: ../paper.yaml

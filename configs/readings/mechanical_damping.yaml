@@ -1,8 +1,7 @@
 # Reading: section V's identified 0.488 N*m*s/rad is mechanical friction at every joint, motor on
 # or off, and the motors are gearmotors on torque (current) drives that cancel their back-EMF.
-# This was the project's default before the servo reading (configs/paper.yaml, docs/paper.md). On it the
-# passive leg is damped as hard as the active one; with each foot's CoP held in its sole no
-# semi-active step exists at the paper's timing (README: "Readings").
+# On it the passive leg is damped as hard as the active one; with each foot's CoP held in its sole
+# no semi-active step exists at the paper's timing (docs/paper.md, docs/results.md).
 base: ../paper.yaml
 robot:
   joint_damping_Nms_per_rad: 0.488  # N*m*s/rad, section V (identified on the prototype), all mechanical
