@@ -9,7 +9,7 @@ MODES = ("semi-active", "powered")
 DIMS = ("sagittal", "3d")
 # the plant builder's models: those of DIMS and the pelvis welded to the world
 PLANT_DIMS = ("3d", "sagittal", "fixed")
-# the joint springs: none, linear (eq. 18), or linear with the appended ones (eq. 19)
+# the joint springs: none, linear (section II), or composite: linear with the appended ones (eq. 18)
 SPRING_MODES = ("none", "linear", "composite")
 # the spring models with springs, those the optimizer designs: SPRING_MODES but none
 SPRUNG_MODES = ("linear", "composite")

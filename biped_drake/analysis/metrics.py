@@ -90,8 +90,8 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
     fz = np.nan_to_num(log.feet[:, [2, 8]])
     in_contact = fz > contact_threshold
     zmp = zmp_from_feet(log.feet)
-    # the polygon holds every sole whose force enters the ZMP (a landing foot's first 0.2 N
-    # moves it 1.4 mm), the threshold only decides which feet are loaded (slip, tilt)
+    # the polygon holds every sole whose force enters the ZMP (a landing foot's first newtons
+    # already move it), the threshold only decides which feet are loaded (slip, tilt)
     bearing = fz > 0
     half = config.foot.length_m / 2
     margins = np.full(len(t), np.nan)

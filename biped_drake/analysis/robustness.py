@@ -109,7 +109,7 @@ def run_robustness(
     rows = []
     ctx = multiprocessing.get_context("spawn")
     # a fresh process per sample: pydrake does not free a Python-built diagram (its plant, scene
-    # graph and trajectories, a few hundred MB for a 20-step walk), so a long-lived worker grows
+    # graph and trajectories), so a long-lived worker grows
     with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, max_tasks_per_child=1) as pool:
         futures = [pool.submit(run_sample, gait, config, index=i, **kw) for i in range(samples)]
         for future in tqdm(

@@ -49,7 +49,7 @@ def add_at(a, index, value):
 def _rebuilt(a, index, value, *, add):
     """JAX: the updated array rebuilt from slices of the trailing axes (XLA fuses slices and
     stacks; its scatter is a serial loop, and forward mode scatters every tangent; a static
-    gather and select measured slower)."""
+    gather and select is slower)."""
     import jax.numpy as jnp
 
     assert index[0] is Ellipsis, index
@@ -136,9 +136,8 @@ def in_chunks(fn, args, *, size: int = 11):
     """fn(*args) for arrays batched along axis 1 (the grid), each arg (B, n, ...) or None.
 
     numpy: one call. JAX: `lax.map` over chunks of `size` grid points (the last chunk padded by
-    repeating the last point), so that forward mode's tangents of a chunk stay in cache:
-    measured 96 -> 61 ms for an exact gradient of the step, where every intermediate of the
-    whole grid times 48 tangents went through memory."""
+    repeating the last point), so that forward mode's tangents of a chunk stay in cache; in one
+    call every intermediate of the whole grid, times every tangent, goes through memory."""
     if not any(is_jax(a) for a in args if a is not None):
         return fn(*args)
     import jax

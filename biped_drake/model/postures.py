@@ -176,7 +176,7 @@ def _ik(handles, config: BipedConfig, passive_foot_y: float, target: dict[str, f
     for leg, y in ((active, 0.0), (passive, passive_foot_y)):
         frame = plant.GetFrameByName(f"{leg}_foot", handles.model)
         ik.AddPositionConstraint(frame, [0, 0, 0], world, [-inf, y, h], [inf, y, h])
-        # flat foot: pitch_pelvis + hip - knee + ankle = 0 (model.py convention)
+        # flat foot: pitch_pelvis + hip - knee + ankle = 0 (the joint signs of model.plant)
         idx = [plant.GetJointByName("pelvis_sagittal").position_start() + 2] + [
             plant.GetJointByName(f"{leg}_{j}", handles.model).position_start()
             for j in ("hip_pitch", "knee", "ankle_pitch")
