@@ -1,7 +1,9 @@
 """The docs cannot drift: docs/cli.md names every command and option of the parser, docs/config.md
 is the table `config_doc.config_markdown` makes from config.py, and the defaults that help texts
-state are the code's."""
+state are the code's; and nothing in the repository refers to a path outside it."""
 
+import re
+import subprocess
 from pathlib import Path
 
 DOCS = Path(__file__).resolve().parent.parent / "docs"
@@ -56,3 +58,68 @@ def test_config_md_is_generated_from_config_py():
     assert (DOCS / "config.md").read_text() == config_markdown(), (
         "docs/config.md differs from config.py: regenerate it with `python -m biped_drake.config_doc > docs/config.md`"
     )
+
+
+# what points outside the repository: a machine's work folder, the paper's folder beside the
+# repository, a design note that is not in it (spelled in pieces, so this file does not match itself)
+OUTSIDE_MARKERS = ("/wo" + "rk/", "shared" + "/paper", "DES" + "IGN.md")
+TEXT_FILES = (".py", ".md", ".yaml", ".ipynb", ".toml")
+UP_PATH = re.compile(r"(?<![\w./-])((?:\.\./)+[\w.-]*(?:/[\w.-]+)*)")
+
+
+def tracked_text_files(root: Path) -> list[Path]:
+    """The repository's text files that can name a path: *.py, *.md, *.yaml, *.ipynb, *.toml and
+    the Makefile, as git tracks them (outside a checkout: the tree without hidden folders and the
+    ones a run makes)."""
+    listed = subprocess.run(["git", "ls-files"], cwd=root, capture_output=True, text=True)
+    if listed.returncode == 0:
+        names = [root / n for n in listed.stdout.splitlines()]
+    else:
+        skip = {".venv", "results", "build"}
+        names = [p for p in root.rglob("*") if not any(part.startswith(".") or part in skip for part in p.parts)]
+    return [p for p in names if p.is_file() and (p.suffix in TEXT_FILES or p.name == "Makefile")]
+
+
+def outside_references(root: Path, files: list[Path]) -> list[str]:
+    """`file:line: what` for every reference to a path outside `root`: a marker of
+    OUTSIDE_MARKERS, or a ../ path that, taken from the file's folder, leaves the repository."""
+    root = root.resolve()
+    found = []
+    for path in files:
+        for n, line in enumerate(path.read_text(errors="replace").splitlines(), 1):
+            where = f"{path.relative_to(root)}:{n}"
+            found += [f"{where}: {m}" for m in OUTSIDE_MARKERS if m in line]
+            for m in UP_PATH.finditer(line):
+                target = (path.parent / m.group(1)).resolve()
+                if not target.is_relative_to(root):
+                    found.append(f"{where}: {m.group(1)} leaves the repository")
+    return found
+
+
+def test_nothing_refers_to_a_path_outside_the_repository():
+    root = DOCS.parent
+    files = tracked_text_files(root)
+    assert any(p.name == "README.md" for p in files) and any(p.name == "Makefile" for p in files)
+    found = outside_references(root, files)
+    assert not found, "references outside the repository:\n" + "\n".join(found)
+
+
+def test_the_outside_check_sees_a_planted_reference(tmp_path):
+    up = ".." + "/"  # in pieces, as the markers
+    (tmp_path / "configs" / "readings").mkdir(parents=True)
+    inside = tmp_path / "configs" / "readings" / "a.yaml"
+    inside.write_text(f"base: {up}paper.yaml\nnote: see {up}{up}docs/paper.md\n")
+    planted = {
+        "notes.md": f"the paper's PDF: {up}papers/paper.pdf\n",
+        "b.py": "# run from " + "/wo" + "rk/main\n",
+        "c.toml": 'doc = "' + "shared" + '/paper/figure.png"\n',
+        "d.ipynb": '{"source": ["as ' + "DES" + 'IGN.md says"]}\n',
+        "Makefile": f"x:\n\tcat {up}{up}elsewhere/data.csv\n",
+    }
+    for name, text in planted.items():
+        (tmp_path / name).write_text(text)
+    files = [inside] + [tmp_path / name for name in planted]
+    found = outside_references(tmp_path, files)
+    assert not [f for f in found if f.startswith("configs/")], found
+    for name in planted:
+        assert any(f.startswith(f"{name}:") for f in found), (name, found)
