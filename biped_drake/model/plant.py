@@ -183,20 +183,8 @@ def AddBipedMultibody(
         discrete_contact_approximation="sap" if dt > 0 else "",
     )
     plant, scene_graph = AddMultibodyPlant(plant_config, builder)
-    _check_spring_set(springs, spring_set)
-    handles = add_biped_to_plant(
-        plant,
-        config,
-        dim=dim,
-        springs=springs,
-        spring_set=spring_set,
-        scene_graph=scene_graph,
-        pelvis_height_m=pelvis_height_m,
-    )
-    if config.robot.gear_coulomb_friction_Nm > 0:
-        add_gear_friction(plant, handles, config)
-    plant.Finalize()
-    check_actuator_order(handles)
+    biped = dict(dim=dim, springs=springs, spring_set=spring_set, pelvis_height_m=pelvis_height_m)
+    handles = _finalized_biped(plant, config, biped, scene_graph=scene_graph, gear_friction=True)
     if springs == "composite":
         spring = builder.AddNamedSystem(
             "composite_spring",
@@ -230,16 +218,18 @@ def make_biped_plant(
     if springs == "composite":
         raise ModelError("make_biped_plant: composite springs need a diagram; use AddBipedMultibody")
     plant = MultibodyPlant(time_step)
-    _check_spring_set(springs, spring_set)
-    handles = add_biped_to_plant(
-        plant,
-        config,
-        dim=dim,
-        springs=springs,
-        spring_set=spring_set,
-        scene_graph=None,
-        pelvis_height_m=pelvis_height_m,
-    )
+    biped = dict(dim=dim, springs=springs, spring_set=spring_set, pelvis_height_m=pelvis_height_m)
+    return _finalized_biped(plant, config, biped, scene_graph=None, gear_friction=False)
+
+
+def _finalized_biped(plant, config: BipedConfig, biped: dict, *, scene_graph, gear_friction: bool) -> BipedHandles:
+    """The biped added to `plant` (`biped`: add_biped_to_plant's dim, springs, spring_set and
+    pelvis_height_m, the spring set checked first), with `gear_friction` the gear friction's
+    actuators, then the plant finalized and its actuator order checked."""
+    _check_spring_set(biped["springs"], biped["spring_set"])
+    handles = add_biped_to_plant(plant, config, scene_graph=scene_graph, **biped)
+    if gear_friction and config.robot.gear_coulomb_friction_Nm > 0:
+        add_gear_friction(plant, handles, config)
     plant.Finalize()
     check_actuator_order(handles)
     return handles
