@@ -5,7 +5,7 @@ Optimizes the default step from the committed warm start at 8 points of a grid o
 `springs.fixed_stiffness`), in one process, with an empty program store (a fresh
 BIPED_DRAKE_JAX_CACHE in a temporary folder unless --cache is given). Prints, per point, J, the
 evaluator's verdict, the wall time and how many step setups this process has traced so far
-(`design.exact.traces`): one for the whole grid. Link masses and lengths are numbers of the
+(`design.batched.exact.traces`): one for the whole grid. Link masses and lengths are numbers of the
 programs too (tests/test_exact_gradients.py varies them; the config's robot sets them, and the URDF
 is made from it), so a robot of other masses and lengths compiles nothing more either.
 
@@ -27,9 +27,11 @@ def main():
     from pathlib import Path
 
     from biped_drake.config import PITCH_JOINTS, load_config
-    from biped_drake.design import exact
-    from biped_drake.design.engine import Engine, StepOptimizationError, load_warm_start, solution_gait
-    from biped_drake.design.simultaneous import optimize_simultaneous
+    from biped_drake.design.batched import exact
+    from biped_drake.design.optimizer.simultaneous import optimize_simultaneous
+    from biped_drake.design.optimizer.solution import solution_gait
+    from biped_drake.design.optimizer.step_models import StepModels, StepOptimizationError
+    from biped_drake.design.optimizer.warm_start import load_warm_start
 
     warm = load_warm_start(Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml")
     config = load_config()
@@ -46,7 +48,7 @@ def main():
                 springs=dc.replace(config.springs, stiffness_Nm_per_rad=stiffness, fixed_stiffness=True),
             )
             t = time.perf_counter()
-            engine = Engine(c)
+            engine = StepModels(c)
             try:
                 sol = optimize_simultaneous(c, engine=engine, warm_start=warm, log=lambda m: None)
                 J, ok = f"{sol.J:.4f}", solution_gait(sol, engine).info["evaluation"]["feasible"]

@@ -3,7 +3,7 @@
 For each cost (`optimization.cost`: torque_squared, the paper's integral of |tau_a|^2, and
 electrical, the step's supply energy through the drive model) this solves the linear step from
 the default guess (`optimize_simultaneous`), then the composite re-solve from it
-(`design.composite.composite_resolve`: three starts, k' bounded by `spring_sizing.k_prime_upper_bounds`,
+(`design.optimizer.composite.composite_resolve`: three starts, k' bounded by `spring_sizing.k_prime_upper_bounds`,
 the CoP margin widened while the evaluator finds a CoP outside between knots), and prints:
   - J_linear and J_composite (the optimizer's cost and J_tau), each start's J, k', activation
     angles and evaluator verdict, and the wall times;
@@ -13,7 +13,7 @@ the CoP margin widened while the evaluator finds a CoP outside between knots), a
     completed, electrical energy per step, C_et, and the semi-active / powered ratio;
   - where the appended springs act: per leg and phase, the fraction of the grid each pitch joint
     spends past its activation angle, the stance joints' angle at posture 3 against their
-    activation angle, and the design-level attribution (`design.energy.step_energy`) of the
+    activation angle, and the design-level attribution (`design.checks.energy.step_energy`) of the
     stance knee's supply energy to gravity and to the springs.
 Usage: python benchmarks/composite.py [--costs torque_squared,electrical] [--steps 10]
 """
@@ -26,10 +26,11 @@ import time
 import numpy as np
 
 from biped_drake.config import PITCH_JOINTS, load_config
-from biped_drake.design.composite import composite_resolve
-from biped_drake.design.energy import step_energy
-from biped_drake.design.engine import Engine, solution_gait
-from biped_drake.design.simultaneous import optimize_simultaneous
+from biped_drake.design.checks.energy import step_energy
+from biped_drake.design.optimizer.composite import composite_resolve
+from biped_drake.design.optimizer.simultaneous import optimize_simultaneous
+from biped_drake.design.optimizer.solution import solution_gait
+from biped_drake.design.optimizer.step_models import StepModels
 from biped_drake.gait import JOINT_ORDER, PHASE_NAMES
 
 
@@ -94,7 +95,7 @@ def walk(gait, config, steps) -> dict:
 def run_cost(cost: str, steps: int):
     config = load_config()
     config = dc.replace(config, optimization=dc.replace(config.optimization, cost=cost))
-    eng = Engine(config)
+    eng = StepModels(config)
     print(f"\n=== cost {cost} ===", flush=True)
     t0 = time.perf_counter()
     linear = optimize_simultaneous(config, engine=eng, log=lambda m: None)

@@ -12,10 +12,10 @@ Cells, on the default config (`make demo` writes the linear step):
                              evaluator and walked powered;
   linear x passive leg off   the linear step, semi-active;
   linear x every motor on    the same motion with the semi-active step's springs kept, and with
-                             springs fitted for every motor on (`design.parallel_elastic`: the
+                             springs fitted for every motor on (`design.optimizer.parallel_elastic`: the
                              parallel-elastic powered robot), on the linear step's motion and on (b)'s;
   composite x both           the same two, on `--composite-gait`'s step, if given.
-The designed step's supply energy (`design.energy.step_energy`) is printed beside each walk.
+The designed step's supply energy (`design.checks.energy.step_energy`) is printed beside each walk.
 Usage: python benchmarks/energy_table.py [--gait results/gait_simultaneous_linear.npz]
        [--composite-gait G.npz] [--steps 10] [--skip-no-spring-search]
        [--powered-reading configs/readings/powered_optimum.yaml]
@@ -27,15 +27,15 @@ import time
 
 from biped_drake.analysis.walk import run_walking
 from biped_drake.config import load_config
-from biped_drake.design.energy import step_energy
-from biped_drake.design.parallel_elastic import parallel_elastic_gait
+from biped_drake.design.checks.energy import step_energy
+from biped_drake.design.optimizer.parallel_elastic import parallel_elastic_gait
 from biped_drake.gait import Gait
 
 
 def no_spring_step(config) -> str:
     """The optimizer's verdict with every pitch spring held at K = 0, one line."""
-    from biped_drake.design.engine import StepOptimizationError
-    from biped_drake.design.simultaneous import optimize_simultaneous
+    from biped_drake.design.optimizer.simultaneous import optimize_simultaneous
+    from biped_drake.design.optimizer.step_models import StepOptimizationError
 
     zero = {k: 0.0 for k in config.springs.stiffness_Nm_per_rad.as_dict()}
     springs = dc.replace(
@@ -55,12 +55,13 @@ def powered_optimum(reading, warm_start=None, cost=None):
     """Baseline (b) on `reading`: the optimizer's step from the default guess (or from `warm_start`'s
     motion, a semi-active Gait; under `cost` if given, else the reading's) and the evaluator's
     verdict with every motor on; (Gait or None, one line)."""
-    from biped_drake.design.engine import Engine, StepOptimizationError, solution_gait
-    from biped_drake.design.simultaneous import optimize_simultaneous
+    from biped_drake.design.optimizer.simultaneous import optimize_simultaneous
+    from biped_drake.design.optimizer.solution import solution_gait
+    from biped_drake.design.optimizer.step_models import StepModels, StepOptimizationError
 
     config = load_config(reading)
     config.optimization.cost = cost or config.optimization.cost
-    engine = Engine(config)
+    engine = StepModels(config)
     start = time.perf_counter()
     try:
         sol = optimize_simultaneous(config, warm_start=warm_start, engine=engine, log=lambda m: None)

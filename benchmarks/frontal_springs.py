@@ -1,5 +1,5 @@
 """The frontal springs of the 3D semi-active robot, on a grid: for each hip roll, ankle roll and hip
-yaw stiffness, the rest angles that `design.frontal.design_frontal_springs` gives them (the spring
+yaw stiffness, the rest angles that `design.frontal.builder.design_frontal_springs` gives them (the spring
 carries the passive swing leg), the 3D evaluator's verdict on the gait, and a 10-step walk with the
 passive leg's frontal motors off. Prints one row per point; the default config's point is marked.
 The swing stays on its IK path (`passive_swing="kinematics"`): the relaxation that `frontal` runs
@@ -38,8 +38,8 @@ def point(stiffness, *, steps, config_path):
     import dataclasses as dc
 
     from biped_drake.analysis.walk import run_walking
-    from biped_drake.design.frontal import SWAY_AMPLITUDE_M, build_gait_3d
-    from biped_drake.design.frontal_wrench import evaluate_gait_3d
+    from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
+    from biped_drake.design.frontal.builder import SWAY_AMPLITUDE_M, build_gait_3d
 
     config, gait = _base(config_path)
     springs = dc.replace(gait.springs, stiffness=gait.springs.stiffness | stiffness)

@@ -1,7 +1,7 @@
 """One exact gradient of the step problem (J per phase, every constraint, their 48-column Jacobian), three ways.
 
 - one pass: all 48 tangents through every phase (`jax.jacfwd` of the whole step, the first design);
-- per phase, one device: each phase carries only its own columns' tangents (`design.exact.ExactStep`);
+- per phase, one device: each phase carries only its own columns' tangents (`design.batched.exact.ExactStep`);
 - per phase, two devices: the same, the SSP and the DSPs at once (the default on a machine with 2+ cores).
 
 Also the forward-difference batch (the model at x and at x plus each of 48 steps, numpy). The four
@@ -19,7 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from biped_drake.config import load_config
-from biped_drake.design.engine import Engine, load_warm_start
+from biped_drake.design.optimizer.step_models import StepModels
+from biped_drake.design.optimizer.warm_start import load_warm_start
 
 WARM = Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml"
 
@@ -32,10 +33,10 @@ def main():
     import jax
     import jax.numpy as jnp
 
-    from biped_drake.design.exact import ExactStep
+    from biped_drake.design.batched.exact import ExactStep
     from biped_drake.model.arrays import trapezoid
 
-    engine = Engine(load_config())
+    engine = StepModels(load_config())
     ws = load_warm_start(WARM)
     st = engine.shooting(engine.springs("linear"), ws["durations_s"], free_rest_angles=True)
     x = np.asarray(ws["parameters"], float) + 0.01 * np.random.default_rng(5).standard_normal(st.layout.size)

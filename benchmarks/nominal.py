@@ -12,7 +12,7 @@ from simulate import walking_gait
 
 from biped_drake.analysis.walk import run_walking
 from biped_drake.config import load_config
-from biped_drake.design.frontal import walking_gait_3d
+from biped_drake.design.frontal.builder import walking_gait_3d
 
 
 def main():

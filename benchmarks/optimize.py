@@ -29,11 +29,13 @@ from pathlib import Path
 import numpy as np
 
 from biped_drake.config import ConfigError, load_config, validate_config
-from biped_drake.design import nlp
-from biped_drake.design.engine import Engine, StepOptimizationError, load_warm_start, solution_gait
-from biped_drake.design.paper_procedure import optimize_paper
-from biped_drake.design.shooting import StepShooting
-from biped_drake.design.simultaneous import optimize_simultaneous
+from biped_drake.design.optimizer import nlp
+from biped_drake.design.optimizer.paper_procedure import optimize_paper
+from biped_drake.design.optimizer.shooting import StepShooting
+from biped_drake.design.optimizer.simultaneous import optimize_simultaneous
+from biped_drake.design.optimizer.solution import solution_gait
+from biped_drake.design.optimizer.step_models import StepModels, StepOptimizationError
+from biped_drake.design.optimizer.warm_start import load_warm_start
 
 WARM = Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml"
 
@@ -139,7 +141,7 @@ def main():
             raise SystemExit(f"error: {e}") from None
         settings.append(against)
     config = with_setting(config, settings[0])
-    engines = {s: Engine(with_setting(config, s)) for s in settings}
+    engines = {s: StepModels(with_setting(config, s)) for s in settings}
     runs = {s: [] for s in settings}
     print(f"simultaneous ({args.solver}) from the default initial guess, {args.repeats} runs each, same seed:")
     for i in range(args.repeats):
@@ -192,7 +194,7 @@ def main():
         paper_config = config
         if args.paper_grid:
             paper_config = dc.replace(config, springs=dc.replace(config.springs, stiffness_grid_points=args.paper_grid))
-        paper_engine = Engine(paper_config)
+        paper_engine = StepModels(paper_config)
         points = paper_config.springs.stiffness_grid_points
         r = run(optimize_paper, paper_engine, solver=args.solver, progress=False)
         print(f"paper method ({points}^3 K grid): {describe(r)}")

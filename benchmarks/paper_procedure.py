@@ -94,13 +94,13 @@ def one_point(config_path: str, k: list[float]) -> None:
     import numpy as np
 
     from biped_drake.config import PITCH_JOINTS, load_config
-    from biped_drake.design.engine import Engine, measure, zmp_failing_phases
-    from biped_drake.design.paper_procedure import solve_k_point
+    from biped_drake.design.optimizer.paper_procedure import solve_k_point
+    from biped_drake.design.optimizer.step_models import StepModels, solution_at, zmp_failing_phases
 
     config = load_config(config_path)
     t = config.timing
     durations = (t.t3_s - t.t1_s, t.t4_s - t.t3_s, t.t5_s - t.t4_s)
-    engine = Engine(config)
+    engine = StepModels(config)
     readings = [
         ("cross_iteration", "all_but_other"),
         ("cross_iteration", "nonsliding"),
@@ -114,8 +114,8 @@ def one_point(config_path: str, k: list[float]) -> None:
         r = solve_k_point(engine, k, durations, False, config.optimization.solver)
         springs = engine.springs("linear", dict(zip(PITCH_JOINTS, k)))
         st = engine.shooting(springs, durations)
-        m = measure(st, np.asarray(r["x"]), enforce_zmp=False)
-        z = measure(st, np.asarray(r["x"]), enforce_zmp=True)
+        m = solution_at(st, np.asarray(r["x"]), enforce_zmp=False)
+        z = solution_at(st, np.asarray(r["x"]), enforce_zmp=True)
         ssp, c, j = r["ssp"], r["ssp"]["cross_iteration"], r["ssp"]["joint_solve"]
         line = f"  {ssp_solve}, {rows}: SSP violation {ssp['ssp_violation']:.2e} ({ssp['ssp_worst']})"
         if c is not None:

@@ -17,8 +17,10 @@ import numpy as np
 
 from biped_drake.config import load_config
 from biped_drake.design import optimize
-from biped_drake.design.engine import Engine, StepOptimizationError, gait_from_shooting, load_warm_start
-from biped_drake.design.evaluate import evaluate_gait, public
+from biped_drake.design.checks.evaluate import evaluate_gait, without_rows
+from biped_drake.design.optimizer.solution import gait_from_shooting
+from biped_drake.design.optimizer.step_models import StepModels, StepOptimizationError
+from biped_drake.design.optimizer.warm_start import load_warm_start
 
 READING = Path(__file__).resolve().parent.parent / "configs" / "readings" / "passive_swing_ankle.yaml"
 
@@ -29,7 +31,7 @@ def main():
     ap.add_argument("--out", required=True)
     args = ap.parse_args()
     config = load_config(READING)
-    eng = Engine(config)
+    eng = StepModels(config)
     t0 = time.perf_counter()
     warm = load_warm_start(args.warm_start) if args.warm_start else None
     try:
@@ -74,7 +76,7 @@ def main():
     gait = gait_from_shooting(st, x, {"parameters": [float(v) for v in x], "durations_s": list(st.durations)})
     print(f"motors on in SSP / DSP1 / DSP2: {' / '.join(str(int(p.sum())) for p in gait.powered)}")
     for mode in ("semi-active", "powered"):
-        r = public(evaluate_gait(gait, config, dyn=eng.dyn, mode=mode))
+        r = without_rows(evaluate_gait(gait, config, dyn=eng.dyn, mode=mode))
         print(
             f"evaluator, {mode}: feasible {r['feasible']}, first failing check {r['first_failing_check']}, "
             f"clearance {1e3 * r['min_clearance_m']:.3f} mm, ZMP margin {1e3 * r['min_zmp_margin_m']:.2f} mm, "

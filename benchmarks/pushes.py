@@ -23,7 +23,7 @@ def _gaits(dim, config_path):
     import simulate
 
     from biped_drake.config import load_config
-    from biped_drake.design.frontal import walking_gait_3d
+    from biped_drake.design.frontal.builder import walking_gait_3d
 
     config = load_config(config_path)
     gait = simulate.walking_gait(config)

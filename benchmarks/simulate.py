@@ -57,12 +57,14 @@ def walking_gait(config):
 
     import numpy as np
 
-    from biped_drake.design.engine import Engine, load_warm_start, measure, solution_gait
+    from biped_drake.design.optimizer.solution import solution_gait
+    from biped_drake.design.optimizer.step_models import StepModels, solution_at
+    from biped_drake.design.optimizer.warm_start import load_warm_start
 
     warm = load_warm_start(Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml")
-    engine = Engine(config)
+    engine = StepModels(config)
     st = engine.shooting(engine.springs("linear"), warm["durations_s"], free_rest_angles=True)
-    sol = measure(st, np.asarray(warm["parameters"], float))
+    sol = solution_at(st, np.asarray(warm["parameters"], float))
     sol.info = {"method": "warm start"}
     return solution_gait(sol, engine, evaluate=False)
 
@@ -184,7 +186,7 @@ def ablate(gait, config, repeats: int) -> None:
 
     from biped_drake.analysis.walk import run_walking
     from biped_drake.config import joint_damping
-    from biped_drake.design.frontal import walking_gait_3d
+    from biped_drake.design.frontal.builder import walking_gait_3d
     from biped_drake.sim.contacts import FootContacts
     from biped_drake.sim.falls import FallDetector
 
@@ -320,7 +322,7 @@ def main():
         return
     if args.walk_steps > 0:
         from biped_drake.analysis.walk import run_walking
-        from biped_drake.design.frontal import walking_gait_3d
+        from biped_drake.design.frontal.builder import walking_gait_3d
 
         gait = walking_gait(config)
         g3 = walking_gait_3d(gait, config) if args.walk_3d_steps > 0 else None

@@ -19,9 +19,10 @@ from pathlib import Path
 import numpy as np
 
 from biped_drake.config import PITCH_JOINTS, load_config
-from biped_drake.design.engine import Engine, load_warm_start
-from biped_drake.design.simultaneous import optimize_simultaneous
-from biped_drake.design.stepmodel import BASE, KIND_INDEX, LEG_COLS
+from biped_drake.design.batched.stepmodel import BASE, KIND_INDEX, LEG_COLS
+from biped_drake.design.optimizer.simultaneous import optimize_simultaneous
+from biped_drake.design.optimizer.step_models import StepModels
+from biped_drake.design.optimizer.warm_start import load_warm_start
 
 WARM = Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml"
 
@@ -56,7 +57,7 @@ def joint_torque_of(model, phase, q, r):
 
 def main():
     config = load_config()
-    engine = Engine(config)
+    engine = StepModels(config)
     sol = optimize_simultaneous(config, warm_start=load_warm_start(WARM), engine=engine, log=lambda m: None)
     st, x = sol.shooting, sol.x
     springs = st.spring_params(x[None])

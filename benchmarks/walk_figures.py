@@ -41,7 +41,7 @@ def figures(steps: int) -> dict:
 
     from biped_drake.analysis.walk import run_walking
     from biped_drake.config import load_config
-    from biped_drake.design.frontal import walking_gait_3d
+    from biped_drake.design.frontal.builder import walking_gait_3d
 
     config = load_config()
     gait = walking_gait(config)

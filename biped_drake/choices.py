@@ -25,7 +25,7 @@ MOTOR_STATES = ("passive", "powered")
 METHODS = ("simultaneous", "paper")
 # the NLP solvers
 SOLVERS = ("snopt", "ipopt")
-# the 3D swing leg's unpowered joints: relaxed onto their springs and the dynamics (design.frontal_swing), or the IK path
+# the 3D swing leg's unpowered joints: relaxed onto their springs and the dynamics (design.frontal.swing), or the IK path
 PASSIVE_SWING_CHOICES = ("dynamics", "kinematics")
 # the objectives: |tau_a|^2 (eq. 15), the step's supply energy, |tau|^2 of all six motors with no springs
 COSTS = ("torque_squared", "electrical", "powered_torque_squared")

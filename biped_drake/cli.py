@@ -270,7 +270,7 @@ def build_parser() -> argparse.ArgumentParser:
                 "--sway",
                 type=_sway,
                 default=None,
-                help="pelvis sway over the stance foot, m (default 0.04, design.frontal.SWAY_AMPLITUDE_M), or 'optimal': the least-effort "
+                help="pelvis sway over the stance foot, m (default 0.04, design.frontal.builder.SWAY_AMPLITUDE_M), or 'optimal': the least-effort "
                 "sway in [0.02, 0.06] m that passes the 3D evaluator with the configured ZMP margin",
             ),
             _flag(
@@ -286,7 +286,7 @@ def build_parser() -> argparse.ArgumentParser:
                 choices=PASSIVE_SWING_CHOICES,
                 default=PASSIVE_SWING_CHOICES[0],
                 help="the swing leg's unpowered joints in SSP: relaxed onto their springs and the dynamics, the "
-                "passive leg's frontal springs designed with them (dynamics, the default; design.frontal_swing), or "
+                "passive leg's frontal springs designed with them (dynamics, the default; design.frontal.swing), or "
                 "the IK path (kinematics)",
             ),
             _flag("--out", default="results", help="folder for gait3d.npz / gait3d.yaml (default results)"),

@@ -151,7 +151,8 @@ def _infeasible_summary(args, error) -> dict:
 
 def frontal_command(args) -> int:
     """`biped-drake frontal`: the 3D gait of a sagittal Gait (sway, feedforward, frontal springs), checked and saved."""
-    from biped_drake.design.frontal import (
+    from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
+    from biped_drake.design.frontal.builder import (
         SWAY_AMPLITUDE_M,
         FrontalError,
         SwayUnreachable,
@@ -159,8 +160,7 @@ def frontal_command(args) -> int:
         optimize_sway,
         posture_rolls_vs_table_ii,
     )
-    from biped_drake.design.frontal_swing import relaxation_summary
-    from biped_drake.design.frontal_wrench import evaluate_gait_3d
+    from biped_drake.design.frontal.swing import relaxation_summary
     from biped_drake.gait import to_plain
 
     config = read_config(args.config)
@@ -248,7 +248,7 @@ def _gait3d(args, gait, config):
     if not getattr(args, "gait3d", None):
         if getattr(args, "dim", "sagittal") != "3d":
             return None
-        from biped_drake.design.frontal import FrontalError, walking_gait_3d
+        from biped_drake.design.frontal.builder import FrontalError, walking_gait_3d
 
         try:
             return walking_gait_3d(gait, config)
@@ -308,7 +308,9 @@ def optimize_command(args) -> int:
     if args.method == "paper" and config.optimization.swing == "powered":
         raise CliError("--method paper: optimization.swing: powered is solved by --method simultaneous")
     from biped_drake.design import optimize
-    from biped_drake.design.engine import Engine, StepOptimizationError, load_warm_start, solution_gait
+    from biped_drake.design.optimizer.solution import solution_gait
+    from biped_drake.design.optimizer.step_models import StepModels, StepOptimizationError
+    from biped_drake.design.optimizer.warm_start import load_warm_start
     from biped_drake.gait import GaitFileError, to_plain
 
     warm = None
@@ -318,7 +320,7 @@ def optimize_command(args) -> int:
         except GaitFileError as e:
             raise CliError(str(e)) from None
     writable_folder(args.out)
-    engine = Engine(config)
+    engine = StepModels(config)
     log = (lambda m: None) if args.json else (lambda m: print(m, file=sys.stderr, flush=True))
     grid_on_dask = args.method == "paper" and (args.scheduler or args.workers != 1)
     stack = contextlib.ExitStack()  # the Dask cluster of the paper's K grid, closed once the search ends

@@ -27,12 +27,14 @@ def warm_gait(config):
 
     import numpy as np
 
-    from biped_drake.design.engine import Engine, load_warm_start, measure, solution_gait
+    from biped_drake.design.optimizer.solution import solution_gait
+    from biped_drake.design.optimizer.step_models import StepModels, solution_at
+    from biped_drake.design.optimizer.warm_start import load_warm_start
 
     ws = load_warm_start(Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml")
-    eng = Engine(config)
+    eng = StepModels(config)
     st = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
-    sol = measure(st, np.asarray(ws["parameters"], float))
+    sol = solution_at(st, np.asarray(ws["parameters"], float))
     sol.info = {"method": "warm start"}
     return solution_gait(sol, eng, evaluate=False)
 
@@ -42,7 +44,7 @@ def default_gait3d(warm_gait, config):
     """The Gait3D that `frontal` and `compare --dim 3d` build by default on the default step: the
     default sway, the Gait's swing motors, the passive leg's roll and yaw motors off
     (`controller.passive_powered_3d`), its swing relaxed onto its springs (passive_swing "dynamics")."""
-    from biped_drake.design.frontal import walking_gait_3d
+    from biped_drake.design.frontal.builder import walking_gait_3d
 
     return walking_gait_3d(warm_gait, config)
 
@@ -50,7 +52,7 @@ def default_gait3d(warm_gait, config):
 @pytest.fixture(scope="session")
 def ik_path_gait3d(warm_gait, config):
     """The same 3D gait with the swing leg on its inverse-kinematics path (passive_swing "kinematics")."""
-    from biped_drake.design.frontal import SWAY_AMPLITUDE_M, build_gait_3d
+    from biped_drake.design.frontal.builder import SWAY_AMPLITUDE_M, build_gait_3d
 
     return build_gait_3d(
         warm_gait,

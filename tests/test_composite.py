@@ -1,10 +1,10 @@
-"""The composite re-solve's evaluator loop (design.composite.solve_composite_start): the optimizer's CoP
+"""The composite re-solve's evaluator loop (design.optimizer.composite.solve_composite_start): the optimizer's CoP
 margin is widened by what the evaluator finds outside between knots, never the evaluator's check."""
 
 import numpy as np
 import pytest
 
-from biped_drake.design import composite as E
+from biped_drake.design.optimizer import composite as E
 
 
 class FakeShooting:
@@ -25,7 +25,7 @@ def test_cop_margin_widens_by_the_evaluators_shortfall_and_is_restored(monkeypat
 
     monkeypatch.setattr(E, "solve_all_parameters", solve_all)
     monkeypatch.setattr(E, "evaluator_cop_shortfall", lambda eng, st_, m: next(shortfalls))
-    monkeypatch.setattr(E, "measure", lambda st_, x: sol())
+    monkeypatch.setattr(E, "solution_at", lambda st_, x: sol())
     m, evaluations, margin = E.solve_composite_start(
         None, st, np.zeros(3), solver="snopt", log=lambda s: None, label="t"
     )
@@ -45,6 +45,6 @@ def test_an_infeasible_solve_stops_the_margin_loop(monkeypatch):
         lambda st_, x, **kw: (x, E.StepSolution(st_, x, 1.0, {}, 0.05, "DSP1: left friction"), 1),
     )
     monkeypatch.setattr(E, "evaluator_cop_shortfall", lambda *a: pytest.fail("evaluated an infeasible solve"))
-    monkeypatch.setattr(E, "measure", lambda st_, x: E.StepSolution(st_, x, 1.0, {}, 0.05, "DSP1: left friction"))
+    monkeypatch.setattr(E, "solution_at", lambda st_, x: E.StepSolution(st_, x, 1.0, {}, 0.05, "DSP1: left friction"))
     m, _, margin = E.solve_composite_start(None, st, np.zeros(3), solver="snopt", log=lambda s: None, label="t")
     assert margin == 0.001 and m.violation == 0.05

@@ -36,7 +36,7 @@ def test_cli_md_names_every_command_and_option():
 
 def test_stated_defaults_are_the_codes():
     from biped_drake.analysis.study import DEFAULT_READINGS
-    from biped_drake.design.frontal import SWAY_AMPLITUDE_M
+    from biped_drake.design.frontal.builder import SWAY_AMPLITUDE_M
 
     frontal = _subparsers()["frontal"]
     sway = next(a for a in frontal._actions if "--sway" in a.option_strings)

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from biped_drake.design.energy import CAUSES, gait_torque, step_energy
+from biped_drake.design.checks.energy import CAUSES, gait_torque, step_energy
 
 ROOT = Path(__file__).resolve().parent.parent
 WARM = ROOT / "configs" / "warm_starts" / "paper_linear.yaml"

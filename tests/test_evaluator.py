@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from biped_drake.design.evaluate import evaluate_gait, public, solve_sample
+from biped_drake.design.checks.evaluate import evaluate_gait, solve_sample, without_rows
 from biped_drake.gait import Gait
 from biped_drake.model.dynamics import SagittalDynamics
 from biped_drake.model.spring_sizing import resolve_spring_set
@@ -38,7 +38,7 @@ def frozen_gait(config, postures, q):
 
 
 def test_standing_still_is_not_a_step(config, postures, dyn):
-    report = public(evaluate_gait(frozen_gait(config, postures, postures.q_sagittal(1)), config, dyn=dyn))
+    report = without_rows(evaluate_gait(frozen_gait(config, postures, postures.q_sagittal(1)), config, dyn=dyn))
     assert not report["feasible"]
     fails = set(report["failing_checks"])
     assert "clearance" in fails, report  # the swing foot never leaves the floor
@@ -54,7 +54,7 @@ def test_standing_still_is_not_a_step(config, postures, dyn):
 def test_speed_at_a_posture_is_flagged(config, postures, dyn):
     gait = frozen_gait(config, postures, postures.q_sagittal(1))
     gait.v[0, 3] = 0.2
-    report = public(evaluate_gait(gait, config, dyn=dyn, oversample=2))
+    report = without_rows(evaluate_gait(gait, config, dyn=dyn, oversample=2))
     assert report["max_posture_speed"] == pytest.approx(0.2)
     assert "posture_speed" in report["failing_checks"]
 

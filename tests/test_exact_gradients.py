@@ -1,10 +1,11 @@
-"""Exact gradients (design.exact): the traced model's values are the batched numpy model's, and its
+"""Exact gradients (design.batched.exact): the traced model's values are the batched numpy model's, and its
 forward-mode Jacobian matches central differences of the numpy model, row by named row."""
 
 import numpy as np
 import pytest
 
-from biped_drake.design.engine import PHASES, Engine, load_warm_start
+from biped_drake.design.optimizer.step_models import PHASES, StepModels
+from biped_drake.design.optimizer.warm_start import load_warm_start
 
 WARM = "configs/warm_starts/paper_linear.yaml"
 
@@ -13,7 +14,7 @@ WARM = "configs/warm_starts/paper_linear.yaml"
 def step(config):
     from pathlib import Path
 
-    eng = Engine(config)
+    eng = StepModels(config)
     ws = load_warm_start(Path(__file__).resolve().parent.parent / WARM)
     st = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
     rng = np.random.default_rng(5)
@@ -69,7 +70,7 @@ def powered_step():
 
     root = Path(__file__).resolve().parent.parent
     config = load_config(root / "configs" / "readings" / "powered_optimum.yaml")
-    eng = Engine(config)
+    eng = StepModels(config)
     ws = load_warm_start(root / "configs" / "warm_starts" / "powered_optimum.yaml")
     st = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
     x = np.asarray(ws["parameters"], float)
@@ -112,7 +113,7 @@ def passive_ankle_step():
 
     root = Path(__file__).resolve().parent.parent
     config = load_config(root / "configs" / "readings" / "passive_swing_ankle.yaml")
-    eng = Engine(config)
+    eng = StepModels(config)
     ws = load_warm_start(root / WARM)
     st = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
     assert st.model.passive_swing_ankle
@@ -143,7 +144,7 @@ def test_each_phase_depends_only_on_its_columns(step):
     model computes a phase once per distinct row of them: a column outside a phase's set must leave
     that phase's arrays unchanged. Each perturbed point is its own batch of one (no row sharing);
     DSP2 starts from DSP1's end, which the t4 state fixes (the bumps vanish at s = 1)."""
-    from biped_drake.design.exact import FIELDS
+    from biped_drake.design.batched.exact import FIELDS
 
     st, x = step
     base = st.phases(x[None])
@@ -178,8 +179,8 @@ def test_a_phase_does_depend_on_its_columns(step):
 def test_a_second_program_of_the_step_is_loaded_not_traced(step, monkeypatch):
     """The traced and lowered programs are stored (`jax.export`): a second ExactStep of the same
     step loads them without tracing (the passes must not be called) and gives the same numbers."""
-    from biped_drake.design import exact
-    from biped_drake.design.exact import ExactStep
+    from biped_drake.design.batched import exact
+    from biped_drake.design.batched.exact import ExactStep
 
     st, x = step
     first = st.exact_step()
@@ -199,8 +200,8 @@ def test_a_second_program_of_the_step_is_loaded_not_traced(step, monkeypatch):
 def test_a_later_program_in_the_process_is_neither_loaded_nor_traced(step, monkeypatch):
     """A second ExactStep of the same setup in one process takes the first one's jitted passes:
     no file is read and nothing is traced, and the numbers are the same."""
-    from biped_drake.design import exact
-    from biped_drake.design.exact import ExactStep
+    from biped_drake.design.batched import exact
+    from biped_drake.design.batched.exact import ExactStep
 
     st, x = step
     first = st.exact_step()
@@ -222,10 +223,10 @@ def test_program_key_follows_the_structure_not_the_numbers(config):
     (gradients, screening, scaling)."""
     import dataclasses as dc
 
-    from biped_drake.design.exact import program_key
+    from biped_drake.design.batched.exact import program_key
 
     def key(cfg, durations=(0.5, 0.5, 0.5), mode="linear"):
-        eng = Engine(cfg)
+        eng = StepModels(cfg)
         return program_key(eng.shooting(eng.springs(mode), durations, free_rest_angles=True))
 
     base = key(config)
@@ -250,14 +251,14 @@ def test_models_of_one_structure_share_one_program(config, step):
     import dataclasses as dc
 
     from biped_drake.config import PITCH_JOINTS
-    from biped_drake.design import exact
+    from biped_drake.design.batched import exact
 
     base_st, x = step
     traces = exact.traces
     programs, base_g = set(), None
     for damping in (config.robot.joint_damping_Nms_per_rad, 0.1):
         cfg = dc.replace(config, robot=dc.replace(config.robot, joint_damping_Nms_per_rad=damping))
-        eng = Engine(cfg)
+        eng = StepModels(cfg)
         for k in (None, 2.0):
             springs = eng.springs("linear", None if k is None else dict.fromkeys(PITCH_JOINTS, k))
             st0 = eng.shooting(springs, base_st.durations, free_rest_angles=True)
@@ -286,7 +287,7 @@ def test_models_of_one_structure_share_one_program(config, step):
 
 
 def test_a_corrupt_program_file_is_not_loaded(tmp_path):
-    from biped_drake.design.exact import load_programs
+    from biped_drake.design.batched.exact import load_programs
 
     assert load_programs(tmp_path / "missing.npz") is None
     bad = tmp_path / "bad.npz"
@@ -296,7 +297,7 @@ def test_a_corrupt_program_file_is_not_loaded(tmp_path):
 
 def test_an_altered_partial_or_foreign_program_file_is_not_loaded(step, tmp_path):
     """A stored file loads only whole, unaltered (its digest) and under its own key."""
-    from biped_drake.design.exact import load_programs, program_key
+    from biped_drake.design.batched.exact import load_programs, program_key
 
     st, _ = step
     path = st.exact_step().store / f"{program_key(st)}.npz"
@@ -319,8 +320,8 @@ def test_a_second_process_waits_for_the_first_ones_trace(step, tmp_path, monkeyp
     import threading
     import time
 
-    from biped_drake.design import exact
-    from biped_drake.design.exact import ExactStep, file_lock, program_key
+    from biped_drake.design.batched import exact
+    from biped_drake.design.batched.exact import ExactStep, file_lock, program_key
 
     st, x = step
     first = st.exact_step()
@@ -364,11 +365,11 @@ def test_baseline_b_prime_cost_is_a_number_of_the_same_program(step, config):
     import dataclasses as dc
     from pathlib import Path
 
-    from biped_drake.design.exact import program_key
+    from biped_drake.design.batched.exact import program_key
 
     st, x = step
     powered_config = dc.replace(config, optimization=dc.replace(config.optimization, cost="powered_torque_squared"))
-    eng = Engine(powered_config)
+    eng = StepModels(powered_config)
     ws = load_warm_start(Path(__file__).resolve().parent.parent / WARM)
     st_b = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
     assert program_key(st_b) == program_key(st), "baseline b''s cost compiles a program of its own"

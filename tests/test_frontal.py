@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from biped_drake.config import LEGS
-from biped_drake.design.frontal import sway
+from biped_drake.design.frontal.builder import sway
 from biped_drake.gait import JOINT_ORDER
 from biped_drake.model.plant import make_biped_plant
 
@@ -96,7 +96,7 @@ def test_semi_active_3d_walk(gait, walked_gait3d, config, steps):
 def test_lateral_com_path_keeps_the_zmp_between_the_feet(gait, config):
     """The QP's path: at rest at +-reach at t3 and t5, within +-reach, and its sideways ZMP
     (x - z/g x'') inside the load-share band at every DSP instant outside the hand-over window."""
-    from biped_drake.design.frontal import foot_track_m, lateral_com_path
+    from biped_drake.design.frontal.builder import foot_track_m, lateral_com_path
 
     reach, z = 0.027, 0.15
     handover = config.controller.handover_fraction_of_cycle * gait.step_duration
@@ -178,7 +178,7 @@ def test_compare_3d_writes_the_frontal_figures(gait, walked_gait3d, config, tmp_
 def test_3d_gait_passes_the_evaluator(gait, gait3d, config, mode):
     """The frontal gait by the sagittal evaluator's rules: friction <= mu_s, ZMP inside the 2D
     polygon outside the lift-off window, swing sole above the floor, periodic to 1e-6 rad."""
-    from biped_drake.design.frontal_wrench import evaluate_gait_3d
+    from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
 
     r = evaluate_gait_3d(gait, gait3d, config, mode)
     assert r["feasible"], (
@@ -246,7 +246,7 @@ def test_evaluate_gait_3d_checks(gait, gait3d, config):
     torque (passive torque)."""
     import copy
 
-    from biped_drake.design.frontal_wrench import evaluate_gait_3d
+    from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
 
     rep = evaluate_gait_3d(gait, gait3d, config)
     assert set(rep) >= {
@@ -297,7 +297,7 @@ def test_frontal_spring_design_recovers_a_known_spring_and_lowers_the_effort(gai
     """design_frontal_springs on hand-made torques, all motors on: a torque that a spring of 0.7
     N*m/rad would cancel exactly gives 0.7 for that joint kind (and the lower bound where the
     spring would push the wrong way); the rest angles are kept."""
-    from biped_drake.design.frontal_springs import ROLL_YAW, design_frontal_springs
+    from biped_drake.design.frontal.springs import ROLL_YAW, design_frontal_springs
 
     names = list(gait3d.joint_names)
     q = gait3d.joints
@@ -324,8 +324,8 @@ def test_frontal_spring_rest_angles_carry_a_passive_swing_leg(gait, gait3d, conf
     stiffness kept; on the default 3D gait, the designed springs carry the swing leg, so the
     torque its roll and yaw joints still need is a small part of the peak (its 0.5 % target:
     tests/test_frontal_swing.py)."""
-    from biped_drake.design.frontal_springs import ROLL_YAW, design_frontal_springs
-    from biped_drake.design.frontal_wrench import evaluate_gait_3d
+    from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
+    from biped_drake.design.frontal.springs import ROLL_YAW, design_frontal_springs
 
     names = list(gait3d.joint_names)
     q = gait3d.joints
@@ -430,8 +430,8 @@ def test_optimize_sway_takes_the_least_effort_amplitude_that_passes(gait, config
     """optimize_sway on a coarse grid (2 to 3 cm): the amplitude it returns passes the 3D
     evaluator with the ZMP margin, no passing amplitude it tried has a lower effort, and it
     sits within the tolerance of one that fails (the effort grows with the sway here)."""
-    from biped_drake.design.frontal import optimize_sway
-    from biped_drake.design.frontal_wrench import evaluate_gait_3d
+    from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
+    from biped_drake.design.frontal.builder import optimize_sway
     from biped_drake.gait3d import ROLL_YAW
 
     a, g3, table = optimize_sway(
@@ -459,7 +459,7 @@ def test_optimize_frontal_springs_takes_the_least_effort_grid_point_that_passes(
     passes, the start's stiffness stands."""
     import dataclasses as dc
 
-    from biped_drake.design.frontal_springs import optimize_frontal_springs
+    from biped_drake.design.frontal.springs import optimize_frontal_springs
     from biped_drake.model.springs import SpringSet
 
     start = SpringSet(

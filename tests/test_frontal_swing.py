@@ -1,11 +1,11 @@
-"""The passive swing leg relaxed onto its springs and the dynamics in 3D (design.frontal_swing):
+"""The passive swing leg relaxed onto its springs and the dynamics in 3D (design.frontal.swing):
 what it keeps (both end states, double support), what it reaches (the torque its unpowered joints
 still need), and its torques against a second method (the 3D wrench QP's)."""
 
 import numpy as np
 import pytest
 
-from biped_drake.design.evaluate import PASSIVE_TORQUE_LIMIT
+from biped_drake.design.checks.evaluate import PASSIVE_TORQUE_LIMIT
 
 TARGET_SHARE = 0.005  # of the peak motor torque: what the relaxed swing must reach at each unpowered joint
 
@@ -26,7 +26,7 @@ def on_ik_path(ik_path_gait3d):
 
 
 def test_correction_basis_derivatives_match_finite_differences():
-    from biped_drake.design.frontal_swing import _basis
+    from biped_drake.design.frontal.swing import _basis
 
     s = np.linspace(0.0, 1.0, 2001)
     duration = 0.5
@@ -60,7 +60,7 @@ def test_relaxation_keeps_the_end_states_and_double_support(gait, relaxed, on_ik
 
 @pytest.mark.parametrize("mode", ["semi-active", "powered"])
 def test_relaxed_3d_gait_passes_the_evaluator(gait, relaxed, config, mode):
-    from biped_drake.design.frontal_wrench import evaluate_gait_3d
+    from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
 
     r = evaluate_gait_3d(gait, relaxed, config, mode)
     assert r["feasible"], f"{mode}: the relaxed 3D gait fails '{r['first_failing_check']}'"
@@ -71,7 +71,7 @@ def test_relaxed_3d_gait_passes_the_evaluator(gait, relaxed, config, mode):
 def test_unpowered_swing_joints_need_at_most_half_a_percent(gait, relaxed, on_ik_path, config):
     """The must-show of the six-motor 3D robot: each unpowered joint of the swing leg needs at most
     0.5 % of the peak motor torque (the IK path needs more; the evaluator's limit is 2 %)."""
-    from biped_drake.design.frontal_wrench import evaluate_gait_3d
+    from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
 
     info = relaxed.info["passive_swing"]
     peak = float(np.max(np.abs(relaxed.tau["semi-active"])))

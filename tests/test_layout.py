@@ -2,7 +2,11 @@
 analysis -> cli. Each stage imports only the stages before it (simulation takes a Gait, it never
 designs one), and no modules import each other in a circle. io (files) and progress (the bars on
 stderr) are one stage, before all the others. A module imports only the public names of another:
-what one module uses of another has a public name and a docstring saying what it does."""
+what one module uses of another has a public name and a docstring saying what it does.
+
+Inside design the parts follow the same rule: the batched model and the checks import no other
+part, the optimizer runs on the batched model and checks its answers with the checks, the 3D gait
+builder is checked by the checks; the package's front door (design/__init__) calls the optimizer."""
 
 import ast
 import sys
@@ -21,6 +25,14 @@ ALLOWED = {
     "sim": {"config", "io", "model", "gait"},
     "analysis": {"config", "io", "model", "gait", "design", "sim"},
     "cli": {"config", "io", "model", "gait", "design", "sim", "analysis"},
+}
+# what each part of design may import (besides itself); "door" is design/__init__
+DESIGN_ALLOWED = {
+    "door": {"optimizer"},
+    "batched": set(),
+    "checks": set(),
+    "optimizer": {"batched", "checks"},
+    "frontal": {"checks"},
 }
 # (importing module, name) pairs allowed to import a private name of another module; each is a
 # copy its module's owner has yet to change to the public name
@@ -48,6 +60,14 @@ def _stage(module: str) -> str:
         "config_doc": "config",
         "progress": "io",
     }.get(head, head)
+
+
+def _design_part(module: str) -> str | None:
+    """The part of design a module belongs to (`DESIGN_ALLOWED`), None outside design."""
+    parts = module.split(".")
+    if len(parts) < 2 or parts[1] != "design":
+        return None
+    return parts[2] if len(parts) > 2 else "door"
 
 
 def _imported_names(path: Path, module: str) -> list[tuple[str, str | None]]:
@@ -78,7 +98,7 @@ def _imports(path: Path, module: str) -> set[str]:
     """Every biped_drake module `path` imports, at module level or inside a function."""
     found = set()
     for target, name in _imported_names(path, module):
-        sub = f"{target}.{name}"  # `from biped_drake.design import swing_kernel` names a module
+        sub = f"{target}.{name}"  # `from biped_drake.design.batched import swing_kernel` names a module
         found.add(sub if name is not None and _is_module(sub) else target)
     return found - {module}
 
@@ -116,6 +136,50 @@ def test_imports_follow_the_data_flow(graph):
         if _stage(m) in ALLOWED and _stage(t) not in ALLOWED[_stage(m)] | {_stage(m), "package"}
     ]
     assert not against, "imports against the data flow:\n" + "\n".join(against)
+
+
+def test_every_design_module_has_a_part(graph):
+    unknown = sorted(m for m in graph if _design_part(m) is not None and _design_part(m) not in DESIGN_ALLOWED)
+    assert not unknown, f"design modules outside the parts {sorted(DESIGN_ALLOWED)}: {unknown}"
+
+
+def _against_design_parts(graph) -> list[str]:
+    return [
+        f"{m} ({_design_part(m)}) imports {t} ({_design_part(t)})"
+        for m, targets in graph.items()
+        if _design_part(m) in DESIGN_ALLOWED
+        for t in sorted(targets)
+        if _design_part(t) is not None and _design_part(t) not in DESIGN_ALLOWED[_design_part(m)] | {_design_part(m)}
+    ]
+
+
+def test_design_parts_follow_the_data_flow(graph):
+    against = _against_design_parts(graph)
+    assert not against, "imports against design's data flow:\n" + "\n".join(against)
+
+
+def test_the_design_part_test_sees_a_violation(tmp_path):
+    """The checker itself: the checks importing the optimizer, and the batched model importing the
+    3D builder, are found; the optimizer importing the checks is not."""
+    fake = tmp_path / "evaluate.py"
+    fake.write_text(
+        "from biped_drake.design.optimizer.solution import solution_gait\n"
+        "def f():\n"
+        "    from biped_drake.design.frontal import builder\n"
+    )
+    legal = tmp_path / "solution.py"
+    legal.write_text("from biped_drake.design.checks.evaluate import evaluate_gait\n")
+    graph = {
+        "biped_drake.design.checks.evaluate": _imports(fake, "biped_drake.design.checks.evaluate"),
+        "biped_drake.design.batched.planar": _imports(fake, "biped_drake.design.batched.planar"),
+        "biped_drake.design.optimizer.solution": _imports(legal, "biped_drake.design.optimizer.solution"),
+    }
+    assert _against_design_parts(graph) == [
+        "biped_drake.design.checks.evaluate (checks) imports biped_drake.design.frontal.builder (frontal)",
+        "biped_drake.design.checks.evaluate (checks) imports biped_drake.design.optimizer.solution (optimizer)",
+        "biped_drake.design.batched.planar (batched) imports biped_drake.design.frontal.builder (frontal)",
+        "biped_drake.design.batched.planar (batched) imports biped_drake.design.optimizer.solution (optimizer)",
+    ]
 
 
 def test_no_import_cycles(graph):
@@ -158,31 +222,33 @@ def test_the_allowed_private_imports_are_still_there():
 def test_the_private_import_test_sees_a_violation(tmp_path, monkeypatch):
     """The checker itself: a private name imported from another module is found and named, an
     allowed one and the module's own are not."""
-    monkeypatch.setattr(sys.modules[__name__], "PRIVATE_IMPORTS_ALLOWED", {("biped_drake.design.frontal", "_torques")})
+    monkeypatch.setattr(
+        sys.modules[__name__], "PRIVATE_IMPORTS_ALLOWED", {("biped_drake.design.frontal.builder", "_torques")}
+    )
     fake = tmp_path / "walking.py"
     fake.write_text(
         "from biped_drake.sim.logs import WalkingLog, _hidden\n"
         "from biped_drake.sim.walking import _own\n"
-        "from biped_drake.design.frontal_wrench import _torques\n"
+        "from biped_drake.design.frontal.wrench import _torques\n"
         "def f():\n"
         "    from ..gait import __version__, _late\n"
     )
     found = _private_imports(fake, "biped_drake.sim.walking")
     assert found == [
         "biped_drake.sim.walking imports _hidden from biped_drake.sim.logs",
-        "biped_drake.sim.walking imports _torques from biped_drake.design.frontal_wrench",
+        "biped_drake.sim.walking imports _torques from biped_drake.design.frontal.wrench",
         "biped_drake.sim.walking imports _late from biped_drake.gait",
     ], found
-    allowed = _private_imports(fake, "biped_drake.design.frontal")
-    assert "biped_drake.design.frontal imports _torques from biped_drake.design.frontal_wrench" not in allowed
+    allowed = _private_imports(fake, "biped_drake.design.frontal.builder")
+    assert "biped_drake.design.frontal.builder imports _torques from biped_drake.design.frontal.wrench" not in allowed
 
 
 def test_the_graph_test_sees_a_violation(tmp_path):
     """The checker itself: an import from simulation into design is found."""
     path = PACKAGE / "sim" / "walking.py"
     fake = tmp_path / "walking.py"
-    fake.write_text("from biped_drake.design.frontal import build_gait_3d\n")
+    fake.write_text("from biped_drake.design.frontal.builder import build_gait_3d\n")
     targets = _imports(fake, "biped_drake.sim.walking")
-    assert "biped_drake.design.frontal" in targets
+    assert "biped_drake.design.frontal.builder" in targets
     assert "design" not in ALLOWED[_stage("biped_drake.sim.walking")]
     assert path.exists()

@@ -1,4 +1,4 @@
-"""Section IV's procedure (design.paper_procedure) on a short, coarse step (0.2 s phases, 20 ms
+"""Section IV's procedure (design.optimizer.paper_procedure) on a short, coarse step (0.2 s phases, 20 ms
 Gamma_SSP steps, 11 DSP samples, forward differences): the fourth modification's cross-iteration
 stops on its own tolerance and reports the SSP violation it is left with; the K grid on Dask gives
 the serial loop's candidates; `optimize --method paper --json` prints one object when no step
@@ -14,8 +14,13 @@ import numpy as np
 import pytest
 
 from biped_drake.config import PITCH_JOINTS, config_from_yaml
-from biped_drake.design.engine import FEASIBLE, Engine, phase_violation
-from biped_drake.design.paper_procedure import active_leg_angles, cross_iterate, grid_candidates
+from biped_drake.design.optimizer.paper_procedure import (
+    active_leg_angles,
+    cross_iterate,
+    grid_candidates,
+    phase_violation,
+)
+from biped_drake.design.optimizer.step_models import FEASIBLE, StepModels
 
 SHORT = (
     "timing:\n  t3_s: 0.2\n  t4_s: 0.4\n  t5_s: 0.6\n"
@@ -38,7 +43,7 @@ def optimize_paper_json(config, out):
 
 @pytest.fixture(scope="module")
 def engine():
-    return Engine(config_from_yaml(SHORT, source="short step"))
+    return StepModels(config_from_yaml(SHORT, source="short step"))
 
 
 def test_cross_iteration_stops_on_its_tolerance_and_reports_its_violation(engine):

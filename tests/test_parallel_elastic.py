@@ -1,5 +1,5 @@
-"""The parallel-elastic powered robot (design.parallel_elastic): its fitted springs against a second
-method (the inverse dynamics of design.energy) and against their neighbours, and its walk with
+"""The parallel-elastic powered robot (design.optimizer.parallel_elastic): its fitted springs against a second
+method (the inverse dynamics of design.checks.energy) and against their neighbours, and its walk with
 every motor on."""
 
 import numpy as np
@@ -8,14 +8,14 @@ import pytest
 
 @pytest.fixture(scope="module")
 def fitted(config, warm_gait):
-    from biped_drake.design.parallel_elastic import parallel_elastic_springs
+    from biped_drake.design.optimizer.parallel_elastic import parallel_elastic_springs
 
     return parallel_elastic_springs(warm_gait, config)
 
 
 def _J(gait, config, springs):
-    from biped_drake.design.energy import step_energy
-    from biped_drake.design.parallel_elastic import parallel_elastic_gait
+    from biped_drake.design.checks.energy import step_energy
+    from biped_drake.design.optimizer.parallel_elastic import parallel_elastic_gait
 
     return step_energy(parallel_elastic_gait(gait, config, springs), config, mode="semi-active")
 
@@ -57,7 +57,7 @@ def test_the_parallel_elastic_robot_walks_with_every_motor_on(config, warm_gait,
     """One step (SSP, DSP1, DSP2) in semi-active mode: its selector keeps all six motors on in every phase (the Gait
     powers every joint), the plant carries the fitted springs, and it does not fall."""
     from biped_drake.analysis.walk import run_walking
-    from biped_drake.design.parallel_elastic import parallel_elastic_gait
+    from biped_drake.design.optimizer.parallel_elastic import parallel_elastic_gait
 
     springs, _ = fitted
     gait = parallel_elastic_gait(warm_gait, config, springs)
@@ -70,7 +70,7 @@ def test_the_parallel_elastic_robot_walks_with_every_motor_on(config, warm_gait,
 def test_the_balance_is_off_on_a_gait_that_powers_every_joint(config, warm_gait, fitted):
     """The step-to-step balance is the semi-active robot's: a Gait with every motor on walks without
     it in either mode, as the powered robot does (`controller.step_advance_powered` off)."""
-    from biped_drake.design.parallel_elastic import parallel_elastic_gait
+    from biped_drake.design.optimizer.parallel_elastic import parallel_elastic_gait
     from biped_drake.sim.walking import gait_timing, stance_balance
 
     gait = parallel_elastic_gait(warm_gait, config, fitted[0])

@@ -32,11 +32,11 @@ def test_the_step_lands_the_passive_ankle_flat_with_its_motor_off():
     """Three motors on in SSP (the stance leg's), the posture-3 rows the swing hip, knee and ankle's
     angle and rate (rad, rad/s), equal to the rollout's end less posture 3, and the clearance rows
     the heel's and the toe's (m): at the default guess, to 1e-12."""
-    from biped_drake.design.engine import Engine
+    from biped_drake.design.optimizer.step_models import StepModels
 
     config = load_config(READING)
     config.optimization.gradients = "forward_difference"
-    eng = Engine(config)
+    eng = StepModels(config)
     st = eng.shooting(eng.springs("linear"), (0.5, 0.5, 0.5), free_rest_angles=True)
     x = st.initial_parameters()
     ssp = st.phases(x[None])[0]

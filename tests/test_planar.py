@@ -8,9 +8,8 @@ import pytest
 from pydrake.multibody.tree import MultibodyForces
 from scipy.integrate import solve_ivp
 
-from biped_drake.design import swing_kernel
-from biped_drake.design.engine import Engine
-from biped_drake.design.stepmodel import (
+from biped_drake.design.batched import swing_kernel
+from biped_drake.design.batched.stepmodel import (
     KIND_INDEX,
     SWING_ROWS,
     SWING_ROWS_PASSIVE_ANKLE,
@@ -23,12 +22,13 @@ from biped_drake.design.stepmodel import (
     swing_derivative,
     swing_joints,
 )
+from biped_drake.design.optimizer.step_models import StepModels
 from biped_drake.model.dynamics import SagittalDynamics
 
 
 @pytest.fixture(scope="module")
 def engine(config):
-    return Engine(config)
+    return StepModels(config)
 
 
 @pytest.fixture(scope="module")
@@ -36,7 +36,7 @@ def passive_ankle_engine(config):
     """The engine of `optimization.swing_ankle: passive` (configs/readings/passive_swing_ankle.yaml)."""
     config = copy.deepcopy(config)
     config.optimization.swing_ankle = "passive"
-    return Engine(config)
+    return StepModels(config)
 
 
 def test_inverse_dynamics_equals_plant(engine):

@@ -19,12 +19,14 @@ JOINTS = ("left hip", "left knee", "left ankle", "right hip", "right knee", "rig
 def powered():
     """(config, engine, Gait) of the powered optimum, re-solved from the warm start with forward
     differences (no programs to compile)."""
-    from biped_drake.design.engine import Engine, load_warm_start, solution_gait
-    from biped_drake.design.simultaneous import optimize_simultaneous
+    from biped_drake.design.optimizer.simultaneous import optimize_simultaneous
+    from biped_drake.design.optimizer.solution import solution_gait
+    from biped_drake.design.optimizer.step_models import StepModels
+    from biped_drake.design.optimizer.warm_start import load_warm_start
 
     config = load_config(READING)
     config.optimization.gradients = "forward_difference"
-    eng = Engine(config)
+    eng = StepModels(config)
     sol = optimize_simultaneous(config, warm_start=load_warm_start(WARM_START), engine=eng, log=lambda m: None)
     return config, eng, solution_gait(sol, eng, evaluate=False)
 
@@ -70,7 +72,7 @@ def test_the_evaluator_passes_the_powered_step(powered):
     """Every motor on in every phase, the swing hip and knee driven (torque above 1 mN*m), and
     the evaluator's checks (CoP in each sole between knots, friction, torque limits, clearance,
     periodicity) pass with the springs removed and every motor on."""
-    from biped_drake.design.evaluate import evaluate_gait
+    from biped_drake.design.checks.evaluate import evaluate_gait
 
     config, eng, gait = powered
     assert gait.powered.all(), f"motors off: {gait.powered}"

@@ -4,8 +4,10 @@ has the unscaled one's answer, and the scale's curvature is the cost's."""
 import numpy as np
 import pytest
 
-from biped_drake.design.engine import Engine, load_warm_start, variable_scale
-from biped_drake.design.nlp import BatchedProblem, Outputs
+from biped_drake.design.optimizer.nlp import BatchedProblem, Outputs
+from biped_drake.design.optimizer.scaling import variable_scale
+from biped_drake.design.optimizer.step_models import StepModels
+from biped_drake.design.optimizer.warm_start import load_warm_start
 
 WARM = "configs/warm_starts/paper_linear.yaml"
 
@@ -50,7 +52,7 @@ def test_bad_variable_scale_is_refused():
 def step(config):
     from pathlib import Path
 
-    eng = Engine(config)
+    eng = StepModels(config)
     ws = load_warm_start(Path(__file__).resolve().parent.parent / WARM)
     st = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
     return st, st.initial_parameters()
@@ -96,7 +98,7 @@ def test_variable_scale_evens_the_curvature(step):
     free = np.arange(st.layout.size)
     scale = variable_scale(st, x, free)
     curvature = st.cost_curvature(x) * scale**2
-    from biped_drake.design.engine import CURVATURE_FLOOR
+    from biped_drake.design.optimizer.scaling import CURVATURE_FLOOR
 
     raw = st.cost_curvature(x)
     above = raw >= CURVATURE_FLOOR * np.median(raw)

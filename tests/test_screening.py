@@ -6,15 +6,10 @@ from pathlib import Path
 
 import numpy as np
 
-from biped_drake.design.engine import (
-    FEASIBLE,
-    PHASES,
-    SCREENING_NEIGHBOURS,
-    Engine,
-    load_warm_start,
-    screened_rows,
-    solve_subset,
-)
+from biped_drake.design.optimizer.screening import SCREENING_NEIGHBOURS, screened_rows
+from biped_drake.design.optimizer.step_models import FEASIBLE, PHASES, StepModels
+from biped_drake.design.optimizer.subset import solve_subset
+from biped_drake.design.optimizer.warm_start import load_warm_start
 
 WARM = Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml"
 
@@ -38,7 +33,7 @@ def test_screened_solve_meets_every_row(config):
     setting the README gives for speed: exact gradients, the variables scaled."""
     fast = dc.replace(config.optimization, row_screening="slack", gradients="exact", variable_scaling="cost_curvature")
     cfg = dc.replace(config, optimization=fast)
-    eng = Engine(cfg)
+    eng = StepModels(cfg)
     ws = load_warm_start(WARM)
     st = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
     x0 = np.asarray(ws["parameters"], float) + 0.02 * np.random.default_rng(3).standard_normal(len(ws["parameters"]))

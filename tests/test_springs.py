@@ -181,7 +181,8 @@ def test_k_prime_bound_is_the_motor_torque_over_the_stance_travel(config, postur
     """k'_max (spring_sizing.k_prime_upper_bounds): an appended spring activated at posture 1's
     angle and pushed to posture 3's by the stance joint gives exactly the motor's torque limit
     (eq. 18 through spring_torque, k = 0), and the composite shooting's bounds carry it."""
-    from biped_drake.design.engine import Engine, bounds
+    from biped_drake.design.optimizer.bounds import bounds
+    from biped_drake.design.optimizer.step_models import StepModels
     from biped_drake.model.spring_sizing import k_prime_upper_bounds, with_appended_springs
 
     limit = config.motor.torque_limit_Nm
@@ -194,7 +195,7 @@ def test_k_prime_bound_is_the_motor_torque_over_the_stance_travel(config, postur
         assert abs(tau) == pytest.approx(limit, rel=1e-12), (
             f"{j}: |tau'| = {abs(tau):.6g} N*m at posture 3, not {limit}"
         )
-    eng = Engine(config)
+    eng = StepModels(config)
     composite = with_appended_springs(config, eng.springs("linear"), eng.postures)
     st = eng.shooting(composite, (0.5, 0.5, 0.5), free_rest_angles=True, free_k_prime=True, free_activation=True)
     lo, hi = bounds(st)

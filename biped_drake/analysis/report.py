@@ -40,7 +40,7 @@ def compare_modes(
 
     out = Path(out)
     if dim == "3d" and gait3d is None:
-        raise ValueError("dim = '3d' compares a Gait3D of the gait: pass gait3d (design.frontal.build_gait_3d)")
+        raise ValueError("dim = '3d' compares a Gait3D of the gait: pass gait3d (design.frontal.builder.build_gait_3d)")
     runs, pages = {}, {}
     meshcat = None
     if replay:
@@ -73,7 +73,7 @@ def compare_modes(
         "springs": gait.springs.as_summary(),
     }
     if gait3d is not None:
-        from biped_drake.design.frontal_wrench import evaluate_gait_3d
+        from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
 
         summary["springs"] = gait3d.springs.as_summary()  # with the frontal springs designed in 3D
         summary["frontal_design"] = gait3d.info
@@ -146,7 +146,7 @@ def stick_figure(gait, config, frames: int = 12):
     """Consecutive stick figures of one step, sagittal view (Fig. 2 / Fig. 5), shifted apart."""
     import matplotlib.pyplot as plt
 
-    from biped_drake.design.planar import PlanarBiped
+    from biped_drake.design.batched.planar import PlanarBiped
     from biped_drake.model.dynamics import SagittalDynamics
 
     pb = PlanarBiped(SagittalDynamics(config).handles)
@@ -290,7 +290,7 @@ def zmp_figure(metrics, log, config):
 
 
 def _gait3d_lines(evaluation) -> list[str]:
-    """The 3D gait's design checks (design.frontal_wrench.evaluate_gait_3d), one row per mode."""
+    """The 3D gait's design checks (design.checks.evaluate_3d.evaluate_gait_3d), one row per mode."""
     if not evaluation:
         return []
     rows = [

@@ -73,9 +73,10 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print, progress: boo
     from tqdm import tqdm
 
     from biped_drake.analysis.walk import run_walking
-    from biped_drake.design.energy import passive_leg_share, step_energy
-    from biped_drake.design.engine import Engine, StepOptimizationError, solution_gait
-    from biped_drake.design.simultaneous import optimize_simultaneous
+    from biped_drake.design.checks.energy import passive_leg_share, step_energy
+    from biped_drake.design.optimizer.simultaneous import optimize_simultaneous
+    from biped_drake.design.optimizer.solution import solution_gait
+    from biped_drake.design.optimizer.step_models import StepModels, StepOptimizationError
     from biped_drake.progress import between_bars
     from biped_drake.sim.walking import WalkingError
 
@@ -97,7 +98,7 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print, progress: boo
             entry = {}
             stages_before = bar.n
             try:
-                engine = Engine(config)
+                engine = StepModels(config)
                 sol = optimize_simultaneous(config, engine=engine, log=lambda m: None)
                 gait = solution_gait(sol, engine)
                 entry["gait"] = gait
@@ -111,7 +112,7 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print, progress: boo
                 powered_config = dc.replace(
                     config, optimization=dc.replace(config.optimization, cost="powered_torque_squared")
                 )
-                pe = Engine(powered_config)
+                pe = StepModels(powered_config)
                 try:
                     bsol = optimize_simultaneous(powered_config, engine=pe, warm_start=gait, log=lambda m: None)
                     entry["gait_b"] = solution_gait(bsol, pe)
@@ -237,7 +238,7 @@ def write_study(study: dict, out: Path) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from biped_drake.design.energy import attribution_figure
+    from biped_drake.design.checks.energy import attribution_figure
     from biped_drake.io import write_atomic, write_json
 
     out.mkdir(parents=True, exist_ok=True)

@@ -231,9 +231,10 @@ def run_point(
         with tempfile.TemporaryDirectory() as tmp:
             if "optimize" in stages:
                 from biped_drake.design import optimize
-                from biped_drake.design.engine import Engine, StepOptimizationError, solution_gait
+                from biped_drake.design.optimizer.solution import solution_gait
+                from biped_drake.design.optimizer.step_models import StepModels, StepOptimizationError
 
-                engine = Engine(config)
+                engine = StepModels(config)
                 try:
                     sol = optimize(config, method="simultaneous", engine=engine, log=lambda m: None)
                 except StepOptimizationError as e:

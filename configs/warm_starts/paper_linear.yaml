@@ -2,7 +2,7 @@ schema: biped_drake.warm_start/1
 note: 'Parameters of the step `biped-drake optimize` finds from the default guess on configs/paper.yaml
   (SSP/DSP1/DSP2 0.5/0.5/0.5 s, ZMP relaxed then enforced; exact gradients, row screening, scaled variables).
   A starting point only: `biped-drake optimize --warm-start` re-solves from it and the evaluator re-checks;
-  it gives the same J. Layout: biped_drake/design/shooting.py (Layout); written by biped_drake.design.engine.save_warm_start.'
+  it gives the same J. Layout: biped_drake/design/optimizer/shooting.py (Layout); written by biped_drake.design.optimizer.warm_start.save_warm_start.'
 config: configs/paper.yaml
 spring_mode: linear
 free_rest_angles: true

@@ -2,8 +2,8 @@ schema: biped_drake.warm_start/1
 note: 'Parameters of the step `biped-drake optimize --config configs/readings/powered_optimum.yaml` finds
   from the default guess (baseline b: K = 0, every motor on, the swing hip and knee polynomials, the least-norm
   DSP split; SSP/DSP1/DSP2 0.5/0.5/0.5 s, exact gradients). A starting point only: `optimize --warm-start`
-  re-solves from it and the evaluator re-checks. Layout: biped_drake/design/steplayout.py (Layout, the
-  swing block last); written by biped_drake.design.engine.save_warm_start.'
+  re-solves from it and the evaluator re-checks. Layout: biped_drake/design/optimizer/steplayout.py (Layout, the
+  swing block last); written by biped_drake.design.optimizer.warm_start.save_warm_start.'
 config: configs/readings/powered_optimum.yaml
 spring_mode: linear
 free_rest_angles: true

@@ -24,8 +24,8 @@ import numpy as np
 
 from biped_drake.choices import LEGS
 from biped_drake.config import PITCH_JOINTS
-from biped_drake.design import swing_kernel
-from biped_drake.design.planar import PlanarBiped, rotate
+from biped_drake.design.batched import swing_kernel
+from biped_drake.design.batched.planar import PlanarBiped, rotate
 from biped_drake.model.arrays import as_number, einsum, in_chunks, is_jax, set_at, solve, xp_of
 
 KIND = {0: "hip_pitch", 1: "knee", 2: "ankle_pitch"}  # joint column within a leg

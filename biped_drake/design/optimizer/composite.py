@@ -6,26 +6,26 @@ from __future__ import annotations
 import numpy as np
 
 from biped_drake.choices import MODES
-from biped_drake.design.engine import (
+from biped_drake.design.optimizer.bounds import bounds
+from biped_drake.design.optimizer.shooting import StepShooting
+from biped_drake.design.optimizer.solution import gait_from_shooting
+from biped_drake.design.optimizer.step_models import (
     FEASIBLE,
-    Engine,
+    StepModels,
     StepOptimizationError,
     StepSolution,
-    bounds,
-    gait_from_shooting,
-    measure,
-    solve_all_parameters,
+    solution_at,
 )
-from biped_drake.design.shooting import StepShooting
+from biped_drake.design.optimizer.subset import solve_all_parameters
 from biped_drake.model.spring_sizing import with_appended_springs
 
 EVALUATOR_ROUNDS = 3  # re-solves with a wider CoP margin while the evaluator finds a CoP outside between knots
 
 
-def evaluator_cop_shortfall(eng: Engine, st: StepShooting, m: "StepSolution") -> tuple[float, str]:
+def evaluator_cop_shortfall(eng: StepModels, st: StepShooting, m: "StepSolution") -> tuple[float, str]:
     """(m, where): how far (m) the evaluator finds a foot's CoP or the ZMP outside its sole or
     polygon at its between-knot samples, semi-active and powered (0 when inside), and where."""
-    from biped_drake.design.evaluate import evaluate_gait
+    from biped_drake.design.checks.evaluate import evaluate_gait
 
     gait = gait_from_shooting(st, m.x, {})
     worst, where = 0.0, ""
@@ -39,7 +39,7 @@ def evaluator_cop_shortfall(eng: Engine, st: StepShooting, m: "StepSolution") ->
     return worst, where
 
 
-def solve_composite_start(eng: Engine, st: StepShooting, x, *, solver, log, label):
+def solve_composite_start(eng: StepModels, st: StepShooting, x, *, solver, log, label):
     """One start of the composite re-solve: the whole step with ZMP enforced; then, while the evaluator
     finds a CoP outside its sole between the knots (the appended springs' kinks make the wrenches
     bend between them), the optimizer's CoP margin widened by that shortfall plus the config's
@@ -66,10 +66,10 @@ def solve_composite_start(eng: Engine, st: StepShooting, x, *, solver, log, labe
             n += k
     finally:
         st.zmp_margin = base
-    return measure(st, m.x), n, margin
+    return solution_at(st, m.x), n, margin
 
 
-def composite_resolve(eng: Engine, sol: StepSolution, *, solver, log):
+def composite_resolve(eng: StepModels, sol: StepSolution, *, solver, log):
     """Section V, simultaneously: appended springs added to the linear optimum and every number
     re-optimized at once (trajectories, K, rest angles, k' from 0 to the motor's torque over the
     stance travel, `spring_sizing.k_prime_upper_bounds`, and the activation angles). Starts: k'
@@ -78,7 +78,7 @@ def composite_resolve(eng: Engine, sol: StepSolution, *, solver, log):
     k' = 0.5 N*m/rad at those activation angles (so the optimizer sees the appended springs
     engaged). Each start as `solve_composite_start`; the lowest J whose step the evaluator
     passes (semi-active and powered) is kept, else the lowest feasible J."""
-    from biped_drake.design.evaluate import evaluate_gait
+    from biped_drake.design.checks.evaluate import evaluate_gait
 
     st0 = sol.shooting
     composite = with_appended_springs(eng.config, st0.spring_set(sol.x), eng.postures)

@@ -15,22 +15,33 @@ import time
 import numpy as np
 
 from biped_drake.config import PITCH_JOINTS, BipedConfig
-from biped_drake.design.engine import (
+from biped_drake.design.optimizer.shooting import StepShooting
+from biped_drake.design.optimizer.step_models import (
     FEASIBLE,
-    Engine,
+    StepModels,
     StepOptimizationError,
-    measure,
-    phase_violation,
-    solve_subset,
+    solution_at,
     zmp_failing_phases,
 )
-from biped_drake.design.shooting import StepShooting
+from biped_drake.design.optimizer.subset import solve_subset
 from biped_drake.model.spring_sizing import with_appended_springs
 
 POSTURE_ROW = "posture 3"  # the SSP's end-posture equality ('SSP: swing leg at posture 3 (angle, rate)')
 CLEARANCE_ROW = "clearance"  # 'SSP: swing foot clearance'
 # rows outside "non-sliding" (normal force, friction) that the `nonsliding` reading drops in both parts
 NOT_NONSLIDING = ("torque limit",)
+
+
+def phase_violation(st: StepShooting, x, phase: str, *, enforce_zmp=False) -> tuple[float, str]:
+    """(violation, row): the largest constraint violation at x among the rows of `phase` and that
+    row's name; (0.0, "") when `phase` has no rows."""
+    _, G, lo, hi, names = st.outputs(x[None], enforce_zmp=enforce_zmp)
+    bad = np.maximum(lo - G[0], G[0] - hi)
+    mask = np.array([n.split(":")[0] == phase for n in names])
+    if not mask.any():
+        return 0.0, ""
+    i = int(np.argmax(np.where(mask, bad, -np.inf)))
+    return float(max(bad[i], 0.0)), names[i]
 
 
 def active_leg_angles(st: StepShooting, x) -> np.ndarray:
@@ -125,7 +136,7 @@ def _paper_phases(st: StepShooting, x, *, solver, log):
     return x, info
 
 
-def solve_k_point(eng: Engine, k, durations, free_rest_angles: bool, solver: str) -> dict:
+def solve_k_point(eng: StepModels, k, durations, free_rest_angles: bool, solver: str) -> dict:
     """One K grid point: the three phases in sequence from the default guess; plain numbers."""
     start = time.perf_counter()
     st = eng.shooting(eng.springs("linear", dict(zip(PITCH_JOINTS, k))), durations, free_rest_angles=free_rest_angles)
@@ -138,19 +149,19 @@ def solve_k_point(eng: Engine, k, durations, free_rest_angles: bool, solver: str
     }
 
 
-_WORKER_ENGINES: dict[str, Engine] = {}  # a worker process's Engines, by config YAML (built once each)
+_WORKER_MODELS: dict[str, StepModels] = {}  # a worker process's StepModels, by config YAML (built once each)
 
 
 def solve_grid_point(config_yaml: str, k, durations, free_rest_angles: bool, solver: str) -> dict:
     """`solve_k_point` on a Dask worker: the config from its canonical YAML (`config.dump_config`)."""
     from biped_drake.config import config_from_yaml
 
-    if config_yaml not in _WORKER_ENGINES:
-        _WORKER_ENGINES[config_yaml] = Engine(config_from_yaml(config_yaml, source="paper K grid point"))
-    return solve_k_point(_WORKER_ENGINES[config_yaml], k, durations, free_rest_angles, solver)
+    if config_yaml not in _WORKER_MODELS:
+        _WORKER_MODELS[config_yaml] = StepModels(config_from_yaml(config_yaml, source="paper K grid point"))
+    return solve_k_point(_WORKER_MODELS[config_yaml], k, durations, free_rest_angles, solver)
 
 
-def grid_candidates(eng: Engine, grid, durations, *, free_rest_angles, solver, client=None, bar=None) -> list:
+def grid_candidates(eng: StepModels, grid, durations, *, free_rest_angles, solver, client=None, bar=None) -> list:
     """Every K of `grid` solved at `durations`, in grid order: in this process, or on the Dask
     `client`'s workers (one point a task). Returns [(StepSolution with ZMP relaxed, point record)]."""
     if client is None:
@@ -176,7 +187,7 @@ def grid_candidates(eng: Engine, grid, durations, *, free_rest_angles, solver, c
         st = eng.shooting(
             eng.springs("linear", dict(zip(PITCH_JOINTS, r["K"]))), durations, free_rest_angles=free_rest_angles
         )
-        out.append((measure(st, np.asarray(r["x"]), enforce_zmp=False), r))
+        out.append((solution_at(st, np.asarray(r["x"]), enforce_zmp=False), r))
     return out
 
 
@@ -192,7 +203,7 @@ def optimize_paper(
     *,
     solver: str | None = None,
     spring_mode: str = "linear",
-    engine: Engine | None = None,
+    engine: StepModels | None = None,
     log=print,
     progress: bool = True,
     free_rest_angles: bool = False,
@@ -213,7 +224,7 @@ def optimize_paper(
 
     log = between_bars(log) if progress else log
     solver = solver or config.optimization.solver
-    eng = engine or Engine(config)
+    eng = engine or StepModels(config)
     o, t, s = config.optimization, config.timing, config.springs
     base = (t.t3_s - t.t1_s, t.t4_s - t.t3_s, t.t5_s - t.t4_s)
     k_lo, k_hi = s.stiffness_bounds_Nm_per_rad
@@ -295,7 +306,7 @@ def optimize_paper(
         failing = zmp_failing_phases(chosen.shooting, chosen.x)
         tried[-1]["zmp_failing_phases"] = failing
         if failing:  # the binding row with the ZMP enforced
-            with_zmp = measure(chosen.shooting, chosen.x, enforce_zmp=True)
+            with_zmp = solution_at(chosen.shooting, chosen.x, enforce_zmp=True)
             tried[-1] |= {"zmp_worst": with_zmp.worst, "zmp_violation": with_zmp.violation}
         log(
             f"  lowest J = {chosen.J:.4g} at K = {chosen.shooting.spring_set(chosen.x).stiffness}; ZMP fails in "
@@ -322,7 +333,7 @@ def optimize_paper(
         composite = with_appended_springs(config, best.shooting.spring_set(best.x), eng.postures)
         st = eng.shooting(composite, best.shooting.durations, free_rest_angles=free_rest_angles)
         x, _ = _paper_phases(st, best.x, solver=solver, log=log)
-        best = measure(st, x, enforce_zmp=True)
+        best = solution_at(st, x, enforce_zmp=True)
     best.info = info()
     if best.violation > FEASIBLE:
         raise StepOptimizationError(f"paper method: '{best.worst}' violated by {best.violation:.3g}", best)

@@ -244,6 +244,6 @@ def evaluate_gait(
     return report
 
 
-def public(report: dict) -> dict:
+def without_rows(report: dict) -> dict:
     """The report without its per-sample rows (for JSON / YAML)."""
     return {k: v for k, v in report.items() if not k.startswith("_")}

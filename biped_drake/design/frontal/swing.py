@@ -28,7 +28,7 @@ import numpy as np
 from pydrake.multibody.tree import MultibodyForces
 
 from biped_drake.config import BipedConfig, joint_damping
-from biped_drake.design.frontal_wrench import FrontalError
+from biped_drake.design.frontal.wrench import FrontalError
 from biped_drake.gait import ACTIVE_LEG, Gait
 from biped_drake.model.springs import SpringSet, rest_sign, spring_generalized_force
 

@@ -3,7 +3,7 @@
 The step model evaluates many states at once for the price of one (numpy overhead dominates),
 so forward differences take the Jacobian of every cost and constraint from one batched call at x
 and at x plus each coordinate step; given `jacobian`, the program takes exact derivatives from it
-instead (`design.exact`). Cost and constraints share that call through a one-entry cache.
+instead (`design.batched.exact`). Cost and constraints share that call through a one-entry cache.
 The solver's variables may be scaled, x = variable_scale * y, so that its first Hessian guess
 (the identity) is near the cost's curvature (`StepShooting.cost_curvature`).
 """

@@ -10,17 +10,10 @@ import time
 import numpy as np
 
 from biped_drake.config import BipedConfig
-from biped_drake.design.composite import composite_resolve
-from biped_drake.design.engine import (
-    FEASIBLE,
-    Engine,
-    StepOptimizationError,
-    closest_index,
-    solve_all_parameters,
-    solve_zmp_enforced,
-    zmp_failing_phases,
-)
-from biped_drake.design.steplayout import Layout
+from biped_drake.design.optimizer.composite import composite_resolve
+from biped_drake.design.optimizer.step_models import FEASIBLE, StepModels, StepOptimizationError, zmp_failing_phases
+from biped_drake.design.optimizer.steplayout import Layout
+from biped_drake.design.optimizer.subset import solve_all_parameters, solve_zmp_enforced
 
 
 def optimize_simultaneous(
@@ -32,7 +25,7 @@ def optimize_simultaneous(
     seed: int = 0,
     starts: int = 1,
     warm_start=None,
-    engine: Engine | None = None,
+    engine: StepModels | None = None,
     log=print,
 ):
     """Whole step, K (and rest angles) in one program, ZMP enforced; returns a StepSolution.
@@ -50,7 +43,7 @@ def optimize_simultaneous(
 
     log = between_bars(log) if starts > 1 else log
     solver = solver or config.optimization.solver
-    eng = engine or Engine(config)
+    eng = engine or StepModels(config)
     o, t = config.optimization, config.timing
     base = (t.t3_s - t.t1_s, t.t4_s - t.t3_s, t.t5_s - t.t4_s)
     springs = eng.springs("linear")
@@ -194,3 +187,8 @@ def start_from_passive_swing(st, x_passive) -> np.ndarray:
     x[keep] = X[0, keep]
     x[st.layout.swing] = c.T.ravel()
     return x
+
+
+def closest_index(factors, f):
+    """The index of the entry of `factors` nearest to `f`."""
+    return int(np.argmin([abs(a - f) for a in factors]))

@@ -22,9 +22,8 @@ import hashlib
 import numpy as np
 
 from biped_drake.config import PITCH_JOINTS, BipedConfig, added_powered_damping, joint_damping
-from biped_drake.design.planar import PlanarBiped
-from biped_drake.design.steplayout import Layout, PhaseArrays, distinct_rows, ssp_grid
-from biped_drake.design.stepmodel import (
+from biped_drake.design.batched.planar import PlanarBiped
+from biped_drake.design.batched.stepmodel import (
     BASE,
     LEG_COLS,
     SpringParams,
@@ -39,6 +38,7 @@ from biped_drake.design.stepmodel import (
     swing_joints,
     wrench_rows,
 )
+from biped_drake.design.optimizer.steplayout import Layout, PhaseArrays, distinct_rows, ssp_grid
 from biped_drake.model.arrays import as_number, einsum, in_chunks, is_jax, set_at, solve, trapezoid, xp_of
 from biped_drake.model.motor import smooth_supply_power
 from biped_drake.model.springs import SpringSet
@@ -71,7 +71,7 @@ class StepShooting:
         exact_steps: dict | None = None,
     ):
         """`exact_steps`: compiled exact-derivative programs shared by the shootings of one
-        config (an Engine's), keyed by what else a shooting's program depends on."""
+        config (a StepModels'), keyed by what else a shooting's program depends on."""
         o = config.optimization
         self.config = config
         self.model = StepModel(
@@ -130,7 +130,7 @@ class StepShooting:
         self.ssp_rows = np.unique(np.r_[fine, np.arange(fine[-1], self.n_ssp + 1, stride), self.n_ssp])
         self.ssp_stride = stride
         self._exact_steps = {} if exact_steps is None else exact_steps
-        self._exact_key = (  # the step's structure, not its numbers (design.exact.program_key)
+        self._exact_key = (  # the step's structure, not its numbers (design.batched.exact.program_key)
             springs.mode,
             self.spring_base.side.tolist(),
             sorted(springs.appended) if springs.mode == "composite" else [],
@@ -145,13 +145,13 @@ class StepShooting:
         )
 
     def exact_step(self):
-        """The compiled exact-derivative program of this step (`design.exact.ExactStep`), built on
+        """The compiled exact-derivative program of this step (`design.batched.exact.ExactStep`), built on
         first use of its setup: tracing takes seconds and compiling a minute, which JAX's
         persistent cache then keeps across processes. Call it with this shooting's CoP margin."""
         numbers = hashlib.sha256(b"".join(k.encode() + v.tobytes() for k, v in sorted(self.numbers().items())))
         key = (repr(self._exact_key), numbers.hexdigest())
         if key not in self._exact_steps:
-            from biped_drake.design.exact import ExactStep
+            from biped_drake.design.batched.exact import ExactStep
 
             self._exact_steps[key] = ExactStep(self)
         return self._exact_steps[key]
@@ -161,7 +161,7 @@ class StepShooting:
         """Every number the step's programs read, by name (float arrays, SI units as their
         attributes'): the planar model's ("planar."), the step model's ("model."), the motor's
         ("motor."), the spring set's where x does not set them ("springs."), and this
-        shooting's own. The rest of the step is structure (`design.exact.program_key`)."""
+        shooting's own. The rest of the step is structure (`design.batched.exact.program_key`)."""
         out = {f"planar.{k}": v for k, v in self.model.pb.numbers().items()}
         out |= {f"model.{k}": v for k, v in self.model.numbers().items()}
         out |= {f"motor.{k}": np.array(getattr(self.motor, k), float) for k in MOTOR_NUMBERS}
@@ -259,7 +259,7 @@ class StepShooting:
         }
 
     def phases(self, X) -> list[PhaseArrays]:
-        """The three phases of each parameter row X (B, n), numpy or JAX (`design.exact`)."""
+        """The three phases of each parameter row X (B, n), numpy or JAX (`design.batched.exact`)."""
         X = X if is_jax(X) else np.atleast_2d(X)
         sp = self.spring_params(X)
         dsp1 = self.dsp_phase("DSP1", X, sp)

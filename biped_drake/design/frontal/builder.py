@@ -22,14 +22,15 @@ from pydrake.multibody.tree import JacobianWrtVariable
 
 from biped_drake.choices import PASSIVE_SWING_CHOICES
 from biped_drake.config import LEGS, BipedConfig
-from biped_drake.design.frontal_springs import (
+from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
+from biped_drake.design.frontal.springs import (
     FRONTAL_SPRING_CHOICES,
     MARGIN_TOLERANCE_M,
     design_frontal_springs,
     optimize_frontal_springs,
 )
-from biped_drake.design.frontal_swing import relax_passive_swing
-from biped_drake.design.frontal_wrench import FrontalError, evaluate_gait_3d, joint_torques_3d
+from biped_drake.design.frontal.swing import relax_passive_swing
+from biped_drake.design.frontal.wrench import FrontalError, joint_torques_3d
 from biped_drake.gait import ACTIVE_LEG, JOINT_ORDER, Gait
 from biped_drake.gait3d import MODES_3D, ROLL_YAW, Gait3D
 from biped_drake.model.plant import make_biped_plant

@@ -40,7 +40,7 @@ from biped_drake.io import write_atomic
 from biped_drake.model.arrays import trapezoid
 
 # PhaseArrays' arrays, which the passes compute; the rest (name, grid, motors on) is static.
-# Spelled out: importing design.shooting here would close an import cycle (it builds ExactStep)
+# Spelled out: importing design.optimizer.shooting here would close an import cycle (it builds ExactStep)
 FIELDS = ("q", "v", "a", "f_left", "f_right", "tau", "reach", "spring_tau")
 
 jax.config.update("jax_enable_x64", True)  # the step model is float64 throughout
@@ -262,11 +262,11 @@ PROGRAMS = ("ssp", "dsp", "outputs")
 # the modules whose code the passes trace (the shooting's phases, constraints and cost, the step and
 # planar models, the array helpers, the motor's supply power), relative to the package
 TRACED = (
-    "design/exact.py",
-    "design/shooting.py",
-    "design/steplayout.py",
-    "design/stepmodel.py",
-    "design/planar.py",
+    "design/batched/exact.py",
+    "design/optimizer/shooting.py",
+    "design/optimizer/steplayout.py",
+    "design/batched/stepmodel.py",
+    "design/batched/planar.py",
     "model/arrays.py",
     "model/motor.py",
 )
@@ -274,7 +274,7 @@ TRACED = (
 
 @functools.cache
 def _traced_source() -> bytes:
-    package = Path(__file__).resolve().parent.parent
+    package = Path(__file__).resolve().parents[2]
     h = hashlib.sha256()
     for rel in TRACED:
         h.update(rel.encode() + (package / rel).read_bytes())

@@ -1,0 +1,70 @@
+"""A solved step as a Gait: its arrays on every grid instant, its parameters and J, the
+evaluator's report in both modes and the design-level energy."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from biped_drake.choices import MODES
+from biped_drake.design.optimizer.shooting import StepShooting
+from biped_drake.design.optimizer.step_models import PHASES, StepModels, StepSolution
+from biped_drake.model.plant import robot_hash
+
+
+def gait_from_shooting(st: StepShooting, x, info: dict):
+    """The solved step as a Gait artifact (every grid instant of every phase)."""
+    from biped_drake.gait import Gait
+
+    phases = st.phases(np.asarray(x, float)[None])
+    cat = lambda f: np.concatenate([f(ph) for ph in phases])  # noqa: E731
+    return Gait(
+        time=cat(lambda p: p.time),
+        phase=cat(lambda p: np.full(len(p.time), PHASES.index(p.name))),
+        q=cat(lambda p: p.q[0]),
+        v=cat(lambda p: p.v[0]),
+        a=cat(lambda p: p.a[0]),
+        tau=cat(lambda p: np.where(p.powered, p.tau[0], 0.0)),
+        wrench_left=cat(lambda p: p.f_left[0]),
+        wrench_right=cat(lambda p: p.f_right[0]),
+        phase_times=np.array([0.0, st.durations[0], st.durations[0] + st.durations[1], sum(st.durations)]),
+        powered=np.array([p.powered for p in phases]),
+        springs=st.spring_set(x),
+        info=dict(info),
+    )
+
+
+def solution_gait(sol: StepSolution, eng: StepModels, *, evaluate: bool = True):
+    """The Gait artifact of a solution: arrays, parameters, J, springs and the evaluator's report."""
+    from biped_drake.design.checks.evaluate import evaluate_gait, without_rows
+
+    st = sol.shooting
+    info = dict(sol.info)
+    info.update(
+        {
+            "J": sol.J,
+            "J_phases": sol.J_phases,
+            "max_constraint_violation": sol.violation,
+            "durations_s": list(st.durations),
+            "parameters": [float(v) for v in sol.x],
+            "mass_kg": float(eng.planar.mass),
+            "robot_hash": robot_hash(eng.config),
+            "postures_vs_table_ii_deg": eng.postures.table_ii_difference_deg(),
+        }
+    )
+    gait = gait_from_shooting(st, sol.x, info)
+    if evaluate:
+        report = evaluate_gait(gait, eng.config, dyn=eng.dyn)
+        gait.info["evaluation"] = without_rows(report)
+        gait.info["evaluation_powered"] = without_rows(evaluate_gait(gait, eng.config, dyn=eng.dyn, mode="powered"))
+    from biped_drake.design.checks.energy import step_energy
+
+    gait.info["cost"] = eng.config.optimization.cost
+    gait.info["step_energy"] = {
+        mode: {
+            k: v
+            for k, v in step_energy(gait, eng.config, mode=mode, dyn=eng.dyn).items()
+            if k in ("J_tau", "supply_J", "copper_J", "mechanical_abs_J", "drive")
+        }
+        for mode in MODES
+    }
+    return gait
