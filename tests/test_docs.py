@@ -1,6 +1,7 @@
 """The docs cannot drift: docs/cli.md names every command and option of the parser, docs/config.md
 is the table `config_doc.config_markdown` makes from config.py, and the defaults that help texts
-state are the code's; and nothing in the repository refers to a path outside it."""
+state are the code's; nothing in the repository refers to a path outside it; docs/architecture.md
+names every module, and the README stays short."""
 
 import re
 import subprocess
@@ -123,3 +124,22 @@ def test_the_outside_check_sees_a_planted_reference(tmp_path):
     assert not [f for f in found if f.startswith("configs/")], found
     for name in planted:
         assert any(f.startswith(f"{name}:") for f in found), (name, found)
+
+
+def test_architecture_md_names_every_module():
+    """Each module of biped_drake, by its dotted name under the package (`design.optimizer.subset`,
+    `sim.walking`, `config`), and each subpackage of design, appears in docs/architecture.md in
+    backticks."""
+    package = DOCS.parent / "biped_drake"
+    text = (DOCS / "architecture.md").read_text()
+    names = {
+        ".".join(p.relative_to(package).with_suffix("").parts) for p in package.rglob("*.py") if p.name != "__init__.py"
+    }
+    names |= {".".join(p.parent.relative_to(package).parts) for p in (package / "design").rglob("__init__.py")}
+    missing = sorted(n for n in names if f"`{n}`" not in text)
+    assert not missing, f"docs/architecture.md does not name: {missing}"
+
+
+def test_readme_is_at_most_1500_words():
+    words = len((DOCS.parent / "README.md").read_text().split())
+    assert words <= 1500, f"README.md has {words} words (at most 1500: replace, don't add)"
