@@ -1,4 +1,4 @@
-"""The motor drive (biped_drake.motor) against analytic DC-motor cases, and its energy balance over a
+"""The motor drive (biped_drake.model.motor) against analytic DC-motor cases, and its energy balance over a
 walking run checked against the plant's own actuation and joint rates."""
 
 import dataclasses as dc

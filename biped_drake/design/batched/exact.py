@@ -10,9 +10,9 @@ structure (`program_key`). The swing leg's
 rollout is the numba kernel's scheme as a `lax.scan` with its own derivative rule
 (`stepmodel._traced_rollout`), and the grid runs in chunks (`model.arrays.in_chunks`).
 Tests hold the values to the numpy model's and the Jacobian to central differences.
-Tracing takes about 20 s a process, so the traced and lowered programs are kept too
-(`jax.export`, in CACHE/exported, one file per traced source, JAX and step structure): a later
-process loads them and XLA's compiled code from JAX's own cache in about 3 s.
+Tracing is slow, so the traced and lowered programs are kept too (`jax.export`, in
+CACHE/exported, one file per traced source, JAX and step structure): a later process loads them
+and XLA's compiled code from JAX's own cache (docs/results.md has the times).
 Importing this module sets JAX to float64 on the CPU, with two CPU devices, for the process.
 """
 
@@ -48,15 +48,14 @@ jax.config.update("jax_platforms", "cpu")
 # two CPU devices, so the SSP's derivatives and the DSPs' run at once (ExactStep)
 jax.config.update("jax_num_cpu_devices", max(1, min(2, os.cpu_count() or 1)))
 CACHE = Path(os.environ.get("BIPED_DRAKE_JAX_CACHE", Path.home() / ".cache" / "biped_drake" / "jax"))
-# compiled programs persist across processes: the first optimize of a config and grid compiles
-# (about a minute), later ones load it
+# compiled programs persist across processes: the first optimize of a config and grid compiles,
+# later ones load it
 jax.config.update("jax_compilation_cache_dir", str(CACHE))
 jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.5)
 
 
 # stored program file -> its three passes, jitted: the process's own compile cache, as jax.jit's,
 # so a later optimize of the same setup in this process neither loads nor lowers them again
-# (about 6 s a solve otherwise)
 _JITTED: dict[str, tuple] = {}
 traces = 0  # step setups traced by this process (each traces its three passes once)
 

@@ -368,7 +368,7 @@ def _traced_rollout(model, qs, vs, as_, x0, h, springs):
     `_trapezoid_step`; its forward-mode derivative by a custom rule, dX_{k+1} = Phi_x dX_k + c_k,
     with Phi_x (4 x 4) and c_k (the step's response to its inputs' tangents) computed for every
     step at once from the primal X, and only that small linear recursion sequential (tangents
-    carried through the scan itself cost a step's whole Jacobian per step: measured 40 ms)."""
+    carried through the scan itself would cost a step's whole Jacobian per step)."""
     import jax
     import jax.numpy as jnp
 

@@ -8,7 +8,7 @@ A Gait's motor torque at each knot is split exactly into its causes, by eq. (2) 
   springs  = K (theta - rest) (zero with the springs removed)
 This u is the torque the motor delivers at the joint. A voltage drive's own back-EMF damping b_e
 is not a load: its command is u + b_e v, and b_e v is the back-EMF's voltage k N w, which draws no
-current (motor.py).
+current (`model.motor`).
 The drive makes supply power linear in the current given its operating point: P = lambda i, with
 lambda = V where V i > 0 (pwm; 0 elsewhere), V (pwm_regenerative), V_supply sign(i) (linear).
 So cause c's share is lambda i_c and of the copper loss R i i_c, with i_c its current through the

@@ -123,8 +123,7 @@ class BatchedProblem:
         for k, v in SOLVER_OPTIONS[solver].items():
             opts.SetOption(s.solver_id(), k, v)
         # exact gradients: XLA's threads run the model between the solver's calls, and OpenBLAS's,
-        # left spinning after numpy's small products here, took their cores (measured: 60 ms a
-        # gradient inside a SNOPT run against 39 ms with one BLAS thread, the same numbers)
+        # left spinning after numpy's small products here, would take their cores: one BLAS thread
         with threadpool_limits(1, user_api="blas") if self.jacobian is not None else contextlib.nullcontext():
             result = s.Solve(self.prog, np.asarray(x0, float) / self.variable_scale, opts)
         return result

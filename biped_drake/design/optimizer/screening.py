@@ -8,8 +8,7 @@ import numpy as np
 SCREENING_ROUNDS = 4  # re-solves with the violated rows added, before one on every row
 SCREENING_TOLERANCE = 1e-7  # a dropped row this far past its bound joins the problem (its unit)
 SCREENING_NEIGHBOURS = 4  # grid instants either side of a kept row, kept too (the binding set moves)
-# slack (g - lower bound) below which an inequality row is kept, by constraint kind, in its unit;
-# measured on the default start: with these, 740 of 2818 rows and one re-solve
+# slack (g - lower bound) below which an inequality row is kept, by constraint kind, in its unit
 SCREENING_SLACK = {
     "torque limit": 0.9,  # N*m
     "normal force": 3.0,  # N

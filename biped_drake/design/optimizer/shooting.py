@@ -146,8 +146,8 @@ class StepShooting:
 
     def exact_step(self):
         """The compiled exact-derivative program of this step (`design.batched.exact.ExactStep`), built on
-        first use of its setup: tracing takes seconds and compiling a minute, which JAX's
-        persistent cache then keeps across processes. Call it with this shooting's CoP margin."""
+        first use of its setup: traced and compiled once, which JAX's persistent cache then keeps
+        across processes. Call it with this shooting's CoP margin."""
         numbers = hashlib.sha256(b"".join(k.encode() + v.tobytes() for k, v in sorted(self.numbers().items())))
         key = (repr(self._exact_key), numbers.hexdigest())
         if key not in self._exact_steps:

@@ -131,8 +131,7 @@ def optimize_simultaneous(
                 break
         else:
             # no step at all: the next SSP starts afresh (this one's parameters are polynomial
-            # coefficients in normalized time, a poor start for another duration: measured
-            # 1164 evaluations from them at SSP 1.0 s against 188 from the default guess)
+            # coefficients in normalized time, a poor start for another duration)
             x = None
             if i_ssp + 1 < len(o.ssp_lengthen_factors):
                 i_ssp += 1

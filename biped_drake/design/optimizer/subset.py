@@ -128,8 +128,8 @@ ZMP_HOMOTOPY_M = (-0.03, -0.02, -0.01, -0.005, 0.0)  # m, CoP margins on the way
 def solve_zmp_enforced(st: StepShooting, x, *, solver):
     """ZMP enforced from a ZMP-relaxed step: directly, and if that fails, by homotopy on the CoP
     margin (the CoPs first allowed 3 cm outside their soles, then drawn in step by step to
-    `optimization.zmp_margin_m`); a jump from far outside lands SNOPT in a poor infeasible
-    point (measured: 'SSP: swing leg at posture 3' short by 0.015, J 2.95 against 0.63 relaxed).
+    `optimization.zmp_margin_m`); a jump from far outside can land SNOPT in a poor infeasible
+    point (docs/results.md).
     Returns (x, its StepSolution, evaluations, path: the margins used)."""
     final, m, n = solve_all_parameters(st, x, solver=solver, enforce_zmp=True)
     if m.violation <= FEASIBLE:
