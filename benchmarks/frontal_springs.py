@@ -1,5 +1,5 @@
 """The frontal springs of the 3D semi-active robot, on a grid: for each hip roll, ankle roll and hip
-yaw stiffness, the rest angles that `design.frontal.builder.design_frontal_springs` gives them (the spring
+yaw stiffness, the rest angles that `design.frontal.springs.design_frontal_springs` gives them (the spring
 carries the passive swing leg), the 3D evaluator's verdict on the gait, and a 10-step walk with the
 passive leg's frontal motors off. Prints one row per point; the default config's point is marked.
 The swing stays on its IK path (`passive_swing="kinematics"`): the relaxation that `frontal` runs

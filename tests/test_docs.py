@@ -143,3 +143,34 @@ def test_architecture_md_names_every_module():
 def test_readme_is_at_most_1500_words():
     words = len((DOCS.parent / "README.md").read_text().split())
     assert words <= 1500, f"README.md has {words} words (at most 1500: replace, don't add)"
+
+
+def test_design_names_in_the_docs_resolve():
+    """Each `design.x.y` the README and docs/ name is a module, or a name defined in the module
+    named (docs/config.md is config.py's, findings_earlier_readings.md keeps the names of its time)."""
+    import importlib
+    import re
+
+    root = DOCS.parent
+    paths = [root / "README.md"] + [
+        p for p in sorted(DOCS.glob("*.md")) if p.name not in ("config.md", "findings_earlier_readings.md")
+    ]
+    wrong = []
+    for path in paths:
+        for ref in sorted(set(re.findall(r"\bdesign\.[A-Za-z_][\w.]*\w", path.read_text()))):
+            parts = ("biped_drake." + ref).split(".")
+            for i in range(len(parts), 1, -1):
+                try:
+                    module = importlib.import_module(".".join(parts[:i]))
+                except ImportError:
+                    continue
+                rest = parts[i:]
+                break
+            else:
+                wrong.append(f"{path.name}: {ref} (no such module)")
+                continue
+            if rest and getattr(getattr(module, rest[0], None), "__module__", module.__name__) != module.__name__:
+                wrong.append(f"{path.name}: {ref} ({rest[0]} is not defined in {module.__name__})")
+            elif rest and not hasattr(module, rest[0]):
+                wrong.append(f"{path.name}: {ref} (no {rest[0]} in {module.__name__})")
+    assert not wrong, "stale design names:\n" + "\n".join(wrong)

@@ -26,13 +26,13 @@ def solve_subset(
     With `optimization.row_screening: slack` the solver sees only the rows that can bind (see
     `screened_rows`); every row is checked at its answer, the violated ones (and their
     neighbours) join, and it solves again from there, up to SCREENING_ROUNDS times, then on
-    every row. Returns (x, the last solver result, Work: the evaluations of all rounds)."""
+    every row. Returns (x, the last solver result, SolveEffort: the evaluations of all rounds)."""
     x = np.array(x, float)
     _, G0, lo, hi, names = st.outputs(x[None], enforce_zmp=enforce_zmp)
     keep = np.array([n.split(":")[0] in phase_prefixes and not any(d in n for d in drop) for n in names])
     cost_phases = cost_phases or phase_prefixes
     free = np.asarray(free)
-    work = Work()
+    work = SolveEffort()
     rows = keep & screened_rows(G0[0], lo, hi, names) if st.config.optimization.row_screening == "slack" else keep
     scale = variable_scale(st, x, free) if st.config.optimization.variable_scaling == "cost_curvature" else None
     for round_ in range(SCREENING_ROUNDS + 1):
@@ -54,7 +54,7 @@ def solve_subset(
 
 
 @dc.dataclass
-class Work:
+class SolveEffort:
     """What a solve cost: value-and-gradient evaluations over its screening rounds."""
 
     evaluations: int = 0
