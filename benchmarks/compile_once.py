@@ -48,10 +48,10 @@ def main():
                 springs=dc.replace(config.springs, stiffness_Nm_per_rad=stiffness, fixed_stiffness=True),
             )
             t = time.perf_counter()
-            engine = StepModels(c)
+            models = StepModels(c)
             try:
-                sol = optimize_simultaneous(c, engine=engine, warm_start=warm, log=lambda m: None)
-                J, ok = f"{sol.J:.4f}", solution_gait(sol, engine).info["evaluation"]["feasible"]
+                sol = optimize_simultaneous(c, models=models, warm_start=warm, log=lambda m: None)
+                J, ok = f"{sol.J:.4f}", solution_gait(sol, models).info["evaluation"]["feasible"]
             except StepOptimizationError as e:
                 J, ok = "no step", str(e).split(":")[0]
             print(

@@ -95,17 +95,17 @@ def walk(gait, config, steps) -> dict:
 def run_cost(cost: str, steps: int):
     config = load_config()
     config = dc.replace(config, optimization=dc.replace(config.optimization, cost=cost))
-    eng = StepModels(config)
+    models = StepModels(config)
     print(f"\n=== cost {cost} ===", flush=True)
     t0 = time.perf_counter()
-    linear = optimize_simultaneous(config, engine=eng, log=lambda m: None)
+    linear = optimize_simultaneous(config, models=models, log=lambda m: None)
     t_lin = time.perf_counter() - t0
     t0 = time.perf_counter()
-    composite, starts = composite_resolve(eng, linear, solver=config.optimization.solver, log=print)
+    composite, starts = composite_resolve(models, linear, solver=config.optimization.solver, log=print)
     t_comp = time.perf_counter() - t0
     composite.info = {"method": "simultaneous", "solver": config.optimization.solver, "spring_mode": "composite"}
     linear.info = {"method": "simultaneous", "solver": config.optimization.solver, "spring_mode": "linear"}
-    gaits = {"linear": solution_gait(linear, eng), "composite": solution_gait(composite, eng)}
+    gaits = {"linear": solution_gait(linear, models), "composite": solution_gait(composite, models)}
     print(
         f"J_linear ({cost}) = {linear.J:.4f} in {t_lin:.0f} s; J_composite = {composite.J:.4f} in {t_comp:.0f} s more "
         f"({100 * (composite.J / linear.J - 1):+.1f} %)"
@@ -131,7 +131,7 @@ def run_cost(cost: str, steps: int):
             f"  designed step: supply semi-active {semi['supply_J']:.3f} J, powered {pw['supply_J']:.3f} J, "
             f"ratio {semi['supply_J'] / pw['supply_J']:.3f}"
         )
-        full = step_energy(g, config, dyn=eng.dyn)
+        full = step_energy(g, config, dyn=models.dyn)
         print(f"  stance knee's supply by cause (designed, semi-active): {knee_attribution(full)}")
         if name == "composite":
             print(f"  stance leg at posture 3: {stance_at_posture3(g)}")

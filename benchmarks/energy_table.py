@@ -61,13 +61,13 @@ def powered_optimum(reading, warm_start=None, cost=None):
 
     config = load_config(reading)
     config.optimization.cost = cost or config.optimization.cost
-    engine = StepModels(config)
+    models = StepModels(config)
     start = time.perf_counter()
     try:
-        sol = optimize_simultaneous(config, warm_start=warm_start, engine=engine, log=lambda m: None)
+        sol = optimize_simultaneous(config, warm_start=warm_start, models=models, log=lambda m: None)
     except StepOptimizationError as e:
         return None, f"no step ({time.perf_counter() - start:.0f} s): {str(e).splitlines()[0]}"
-    gait = solution_gait(sol, engine)
+    gait = solution_gait(sol, models)
     ev = gait.info["evaluation_powered"]
     cop = min(ev["min_cop_margin_by_foot_m"].values())
     verdict = "feasible" if ev["feasible"] else f"infeasible ({ev['first_failing_check']})"

@@ -36,9 +36,9 @@ def main():
     from biped_drake.design.batched.exact import ExactStep
     from biped_drake.model.arrays import trapezoid
 
-    engine = StepModels(load_config())
+    models = StepModels(load_config())
     ws = load_warm_start(WARM)
-    st = engine.shooting(engine.springs("linear"), ws["durations_s"], free_rest_angles=True)
+    st = models.shooting(models.springs("linear"), ws["durations_s"], free_rest_angles=True)
     x = np.asarray(ws["parameters"], float) + 0.01 * np.random.default_rng(5).standard_normal(st.layout.size)
     n = x.size
 

@@ -67,16 +67,16 @@ def _perturbed_initial(self):
 StepShooting.initial_parameters = _perturbed_initial
 
 
-def run(optimize, engine, **kw):
+def run(optimize, models, **kw):
     start = time.perf_counter()
     model_before = MODEL_TIME[0]
     try:
-        sol = optimize(engine.config, engine=engine, log=lambda m: None, **kw)
+        sol = optimize(models.config, models=models, log=lambda m: None, **kw)
     except StepOptimizationError as e:
         return {"wall": time.perf_counter() - start, "J": None, "message": str(e)}
     wall = time.perf_counter() - start
     model = MODEL_TIME[0] - model_before
-    ev = solution_gait(sol, engine).info["evaluation"]
+    ev = solution_gait(sol, models).info["evaluation"]
     return {
         "wall": wall,
         "model": model,
@@ -184,11 +184,11 @@ def main():
                 f"({min(evals)}-{max(evals)}), J median {statistics.median(Js):.4f} ({min(Js):.4f}-{max(Js):.4f}), "
                 f"evaluator feasible {sum(r['feasible'] for r in ok)}/{len(ok)}"
             )
-    engine = engines[settings[0]]
+    models = engines[settings[0]]
     median = medians[settings[0]]
     Js = [r["J"] for r in runs[settings[0]] if r["J"] is not None]
     if args.warm_start:
-        r = run(optimize_simultaneous, engine, solver=args.solver, warm_start=load_warm_start(WARM))
+        r = run(optimize_simultaneous, models, solver=args.solver, warm_start=load_warm_start(WARM))
         print(f"simultaneous from {WARM.name}: {describe(r)}")
     if args.paper:
         paper_config = config

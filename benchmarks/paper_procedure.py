@@ -100,7 +100,7 @@ def one_point(config_path: str, k: list[float]) -> None:
     config = load_config(config_path)
     t = config.timing
     durations = (t.t3_s - t.t1_s, t.t4_s - t.t3_s, t.t5_s - t.t4_s)
-    engine = StepModels(config)
+    models = StepModels(config)
     readings = [
         ("cross_iteration", "all_but_other"),
         ("cross_iteration", "nonsliding"),
@@ -110,10 +110,10 @@ def one_point(config_path: str, k: list[float]) -> None:
     print(f"K {'/'.join(f'{v:g}' for v in k)} N*m/rad (ankle/knee/hip), durations {durations} s")
     for ssp_solve, rows in readings:
         pp = config.optimization.paper_procedure
-        engine.config.optimization.paper_procedure = dc.replace(pp, ssp_solve=ssp_solve, cross_rows=rows)
-        r = solve_k_point(engine, k, durations, False, config.optimization.solver)
-        springs = engine.springs("linear", dict(zip(PITCH_JOINTS, k)))
-        st = engine.shooting(springs, durations)
+        models.config.optimization.paper_procedure = dc.replace(pp, ssp_solve=ssp_solve, cross_rows=rows)
+        r = solve_k_point(models, k, durations, False, config.optimization.solver)
+        springs = models.springs("linear", dict(zip(PITCH_JOINTS, k)))
+        st = models.shooting(springs, durations)
         m = solution_at(st, np.asarray(r["x"]), enforce_zmp=False)
         z = solution_at(st, np.asarray(r["x"]), enforce_zmp=True)
         ssp, c, j = r["ssp"], r["ssp"]["cross_iteration"], r["ssp"]["joint_solve"]
@@ -126,7 +126,7 @@ def one_point(config_path: str, k: list[float]) -> None:
         line += f"; point J {m.J:.4f}, worst {m.violation:.2e} ({m.worst})"
         line += f"; with the ZMP enforced worst {z.violation:.3g} ({z.worst}), failing in {zmp_failing_phases(st, np.asarray(r['x']))}"
         print(line + f"; {r['wall_time_s']:.0f} s")
-        engine.config.optimization.paper_procedure = pp
+        models.config.optimization.paper_procedure = pp
 
 
 def main() -> int:

@@ -31,11 +31,11 @@ def main():
     ap.add_argument("--out", required=True)
     args = ap.parse_args()
     config = load_config(READING)
-    eng = StepModels(config)
+    models = StepModels(config)
     t0 = time.perf_counter()
     warm = load_warm_start(args.warm_start) if args.warm_start else None
     try:
-        sol = optimize(config, engine=eng, warm_start=warm, log=lambda m: print(m, flush=True))
+        sol = optimize(config, models=models, warm_start=warm, log=lambda m: print(m, flush=True))
         print(f"step found: J {sol.J:.4f} ({time.perf_counter() - t0:.0f} s)")
     except StepOptimizationError as e:
         print(f"no step: {e} ({time.perf_counter() - t0:.0f} s)")
@@ -76,7 +76,7 @@ def main():
     gait = gait_from_shooting(st, x, {"parameters": [float(v) for v in x], "durations_s": list(st.durations)})
     print(f"motors on in SSP / DSP1 / DSP2: {' / '.join(str(int(p.sum())) for p in gait.powered)}")
     for mode in ("semi-active", "powered"):
-        r = without_rows(evaluate_gait(gait, config, dyn=eng.dyn, mode=mode))
+        r = without_rows(evaluate_gait(gait, config, dyn=models.dyn, mode=mode))
         print(
             f"evaluator, {mode}: feasible {r['feasible']}, first failing check {r['first_failing_check']}, "
             f"clearance {1e3 * r['min_clearance_m']:.3f} mm, ZMP margin {1e3 * r['min_zmp_margin_m']:.2f} mm, "

@@ -62,11 +62,11 @@ def walking_gait(config):
     from biped_drake.design.optimizer.warm_start import load_warm_start
 
     warm = load_warm_start(Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml")
-    engine = StepModels(config)
-    st = engine.shooting(engine.springs("linear"), warm["durations_s"], free_rest_angles=True)
+    models = StepModels(config)
+    st = models.shooting(models.springs("linear"), warm["durations_s"], free_rest_angles=True)
     sol = solution_at(st, np.asarray(warm["parameters"], float))
     sol.info = {"method": "warm start"}
-    return solution_gait(sol, engine, evaluate=False)
+    return solution_gait(sol, models, evaluate=False)
 
 
 def profile_walk(gait, config, steps: int) -> None:

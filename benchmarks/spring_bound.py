@@ -57,8 +57,8 @@ def joint_torque_of(model, phase, q, r):
 
 def main():
     config = load_config()
-    engine = StepModels(config)
-    sol = optimize_simultaneous(config, warm_start=load_warm_start(WARM), engine=engine, log=lambda m: None)
+    models = StepModels(config)
+    sol = optimize_simultaneous(config, warm_start=load_warm_start(WARM), models=models, log=lambda m: None)
     st, x = sol.shooting, sol.x
     springs = st.spring_params(x[None])
     model = st.model

@@ -320,7 +320,7 @@ def optimize_command(args) -> int:
         except GaitFileError as e:
             raise CliError(str(e)) from None
     writable_folder(args.out)
-    engine = StepModels(config)
+    models = StepModels(config)
     log = (lambda m: None) if args.json else (lambda m: print(m, file=sys.stderr, flush=True))
     grid_on_dask = args.method == "paper" and (args.scheduler or args.workers != 1)
     stack = contextlib.ExitStack()  # the Dask cluster of the paper's K grid, closed once the search ends
@@ -339,7 +339,7 @@ def optimize_command(args) -> int:
                 "free_rest_angles": args.rest_angles in (None, "free"),
             }
         sol = optimize(
-            config, method=args.method, solver=args.solver, spring_mode=args.springs, engine=engine, log=log, **options
+            config, method=args.method, solver=args.solver, spring_mode=args.springs, models=models, log=log, **options
         )
     except StepOptimizationError as e:
         print(f"error: {e}", file=sys.stderr)
@@ -348,7 +348,7 @@ def optimize_command(args) -> int:
         return EXIT_INFEASIBLE
     finally:
         stack.close()
-    gait = solution_gait(sol, engine)
+    gait = solution_gait(sol, models)
     report = dict(gait.info["evaluation"])
     powered = gait.info["evaluation_powered"]
     if not powered["feasible"]:  # the same motion must also pass with the springs removed, all motors on

@@ -32,11 +32,11 @@ def warm_gait(config):
     from biped_drake.design.optimizer.warm_start import load_warm_start
 
     ws = load_warm_start(Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml")
-    eng = StepModels(config)
-    st = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
+    models = StepModels(config)
+    st = models.shooting(models.springs("linear"), ws["durations_s"], free_rest_angles=True)
     sol = solution_at(st, np.asarray(ws["parameters"], float))
     sol.info = {"method": "warm start"}
-    return solution_gait(sol, eng, evaluate=False)
+    return solution_gait(sol, models, evaluate=False)
 
 
 @pytest.fixture(scope="session")

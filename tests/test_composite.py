@@ -24,7 +24,7 @@ def test_cop_margin_widens_by_the_evaluators_shortfall_and_is_restored(monkeypat
         return x, sol(), 1
 
     monkeypatch.setattr(E, "solve_all_parameters", solve_all)
-    monkeypatch.setattr(E, "evaluator_cop_shortfall", lambda eng, st_, m: next(shortfalls))
+    monkeypatch.setattr(E, "evaluator_cop_shortfall", lambda models, st_, m: next(shortfalls))
     monkeypatch.setattr(E, "solution_at", lambda st_, x: sol())
     m, evaluations, margin = E.solve_composite_start(
         None, st, np.zeros(3), solver="snopt", log=lambda s: None, label="t"

@@ -14,9 +14,9 @@ WARM = "configs/warm_starts/paper_linear.yaml"
 def step(config):
     from pathlib import Path
 
-    eng = StepModels(config)
+    models = StepModels(config)
     ws = load_warm_start(Path(__file__).resolve().parent.parent / WARM)
-    st = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
+    st = models.shooting(models.springs("linear"), ws["durations_s"], free_rest_angles=True)
     rng = np.random.default_rng(5)
     x = np.asarray(ws["parameters"], float)
     return st, x + 0.01 * rng.standard_normal(x.size)  # off the optimum: no constraint sits on its bound
@@ -70,9 +70,9 @@ def powered_step():
 
     root = Path(__file__).resolve().parent.parent
     config = load_config(root / "configs" / "readings" / "powered_optimum.yaml")
-    eng = StepModels(config)
+    models = StepModels(config)
     ws = load_warm_start(root / "configs" / "warm_starts" / "powered_optimum.yaml")
-    st = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
+    st = models.shooting(models.springs("linear"), ws["durations_s"], free_rest_angles=True)
     x = np.asarray(ws["parameters"], float)
     for seed in range(5, 50):  # off the optimum, and off the kinks of |.| (below)
         xs = x + 0.01 * np.random.default_rng(seed).standard_normal(x.size)
@@ -113,9 +113,9 @@ def passive_ankle_step():
 
     root = Path(__file__).resolve().parent.parent
     config = load_config(root / "configs" / "readings" / "passive_swing_ankle.yaml")
-    eng = StepModels(config)
+    models = StepModels(config)
     ws = load_warm_start(root / WARM)
-    st = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
+    st = models.shooting(models.springs("linear"), ws["durations_s"], free_rest_angles=True)
     assert st.model.passive_swing_ankle
     x = np.asarray(ws["parameters"], float)
     return st, x + 0.01 * np.random.default_rng(5).standard_normal(x.size)
@@ -226,8 +226,8 @@ def test_program_key_follows_the_structure_not_the_numbers(config):
     from biped_drake.design.batched.exact import program_key
 
     def key(cfg, durations=(0.5, 0.5, 0.5), mode="linear"):
-        eng = StepModels(cfg)
-        return program_key(eng.shooting(eng.springs(mode), durations, free_rest_angles=True))
+        models = StepModels(cfg)
+        return program_key(models.shooting(models.springs(mode), durations, free_rest_angles=True))
 
     base = key(config)
     o = config.optimization
@@ -258,10 +258,10 @@ def test_models_of_one_structure_share_one_program(config, step):
     programs, base_g = set(), None
     for damping in (config.robot.joint_damping_Nms_per_rad, 0.1):
         cfg = dc.replace(config, robot=dc.replace(config.robot, joint_damping_Nms_per_rad=damping))
-        eng = StepModels(cfg)
+        models = StepModels(cfg)
         for k in (None, 2.0):
-            springs = eng.springs("linear", None if k is None else dict.fromkeys(PITCH_JOINTS, k))
-            st0 = eng.shooting(springs, base_st.durations, free_rest_angles=True)
+            springs = models.springs("linear", None if k is None else dict.fromkeys(PITCH_JOINTS, k))
+            st0 = models.shooting(springs, base_st.durations, free_rest_angles=True)
             xk = x.copy()
             xk[st0.layout.k] = st0.initial_parameters()[st0.layout.k]
             n = st0.numbers()
@@ -369,9 +369,9 @@ def test_baseline_b_prime_cost_is_a_number_of_the_same_program(step, config):
 
     st, x = step
     powered_config = dc.replace(config, optimization=dc.replace(config.optimization, cost="powered_torque_squared"))
-    eng = StepModels(powered_config)
+    models = StepModels(powered_config)
     ws = load_warm_start(Path(__file__).resolve().parent.parent / WARM)
-    st_b = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
+    st_b = models.shooting(models.springs("linear"), ws["durations_s"], free_rest_angles=True)
     assert program_key(st_b) == program_key(st), "baseline b''s cost compiles a program of its own"
     for label, s in (("torque_squared", st), ("powered_torque_squared", st_b)):
         J_phases, _, _, _ = s.exact_step()(x)

@@ -42,16 +42,16 @@ def optimize_paper_json(config, out):
 
 
 @pytest.fixture(scope="module")
-def engine():
+def models():
     return StepModels(config_from_yaml(SHORT, source="short step"))
 
 
-def test_cross_iteration_stops_on_its_tolerance_and_reports_its_violation(engine):
+def test_cross_iteration_stops_on_its_tolerance_and_reports_its_violation(models):
     """One K point: the rounds stop when theta_a_SSP(t) changes less than cross_tolerance_rad
     between the two parts (or at cross_rounds); the violation it reports is the SSP's own at the
     returned parameters, named; posture 3 is met when the SSP's constraints are."""
-    p = engine.config.optimization.paper_procedure
-    st = engine.shooting(engine.springs("linear", dict(zip(PITCH_JOINTS, (0.5, 0.5, 0.5)))), DURATIONS)
+    p = models.config.optimization.paper_procedure
+    st = models.shooting(models.springs("linear", dict(zip(PITCH_JOINTS, (0.5, 0.5, 0.5)))), DURATIONS)
     x, info = cross_iterate(st, st.initial_parameters(), solver="snopt")
     assert 1 <= info["rounds"] <= p.cross_rounds, info
     if info["converged"]:
@@ -72,16 +72,16 @@ def test_cross_iteration_stops_on_its_tolerance_and_reports_its_violation(engine
     assert active_leg_angles(st, x).shape == (len(st.t_ssp), 3)
 
 
-def test_dask_grid_gives_the_serial_candidates(engine):
+def test_dask_grid_gives_the_serial_candidates(models):
     """Two K points, solved in this process one after another and on a two-worker in-process
     LocalCluster: the same parameters, J and binding constraint, in grid order."""
     from distributed import Client, LocalCluster
 
     grid = [(0.5, 0.5, 0.5), (0.0, 1.0, 0.0)]
-    serial = grid_candidates(engine, grid, DURATIONS, free_rest_angles=False, solver="snopt")
+    serial = grid_candidates(models, grid, DURATIONS, free_rest_angles=False, solver="snopt")
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=":0") as cluster:
         with Client(cluster) as client:
-            dask = grid_candidates(engine, grid, DURATIONS, free_rest_angles=False, solver="snopt", client=client)
+            dask = grid_candidates(models, grid, DURATIONS, free_rest_angles=False, solver="snopt", client=client)
     assert [r["K"] for _, r in serial] == [r["K"] for _, r in dask] == [list(k) for k in grid]
     for (a, ra), (b, rb) in zip(serial, dask):
         assert np.array_equal(a.x, b.x), f"K {ra['K']}: parameters differ by {np.max(np.abs(a.x - b.x)):.3g}"

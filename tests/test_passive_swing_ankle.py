@@ -36,8 +36,8 @@ def test_the_step_lands_the_passive_ankle_flat_with_its_motor_off():
 
     config = load_config(READING)
     config.optimization.gradients = "forward_difference"
-    eng = StepModels(config)
-    st = eng.shooting(eng.springs("linear"), (0.5, 0.5, 0.5), free_rest_angles=True)
+    models = StepModels(config)
+    st = models.shooting(models.springs("linear"), (0.5, 0.5, 0.5), free_rest_angles=True)
     x = st.initial_parameters()
     ssp = st.phases(x[None])[0]
     assert ssp.powered.tolist() == [True, True, True, False, False, False], f"SSP motors on {ssp.powered}"

@@ -27,22 +27,22 @@ from biped_drake.model.dynamics import SagittalDynamics
 
 
 @pytest.fixture(scope="module")
-def engine(config):
+def models(config):
     return StepModels(config)
 
 
 @pytest.fixture(scope="module")
-def passive_ankle_engine(config):
-    """The engine of `optimization.swing_ankle: passive` (configs/readings/passive_swing_ankle.yaml)."""
+def passive_ankle_models(config):
+    """The step models of `optimization.swing_ankle: passive` (configs/readings/passive_swing_ankle.yaml)."""
     config = copy.deepcopy(config)
     config.optimization.swing_ankle = "passive"
     return StepModels(config)
 
 
-def test_inverse_dynamics_equals_plant(engine):
-    plant = engine.dyn.handles.plant
+def test_inverse_dynamics_equals_plant(models):
+    plant = models.dyn.handles.plant
     context = plant.CreateDefaultContext()
-    pb = engine.planar
+    pb = models.planar
     rng = np.random.default_rng(3)
     for i in range(25):
         q, v, a = rng.uniform(-1, 1, 9), rng.uniform(-3, 3, 9), rng.uniform(-20, 20, 9)
@@ -63,9 +63,9 @@ def test_inverse_dynamics_equals_plant(engine):
         assert np.allclose(batch[i], pb.inverse_dynamics(Q[i], V[i], A[i]), atol=1e-12)
 
 
-def test_mass_matrix_rows_equal_the_full_matrix(engine):
+def test_mass_matrix_rows_equal_the_full_matrix(models):
     """The swing rows summed over the swing leg's bodies only equal the full M and h rows."""
-    pb = engine.planar
+    pb = models.planar
     rng = np.random.default_rng(5)
     Q, V = rng.uniform(-1, 1, (20, 9)), rng.uniform(-3, 3, (20, 9))
     M, h = pb.mass_matrix_and_bias(Q, V)
@@ -75,15 +75,15 @@ def test_mass_matrix_rows_equal_the_full_matrix(engine):
 
 
 @pytest.mark.parametrize("swing_ankle", ["powered", "passive"])
-def test_compiled_swing_derivative_equals_numpy(engine, passive_ankle_engine, swing_ankle):
+def test_compiled_swing_derivative_equals_numpy(models, passive_ankle_models, swing_ankle):
     """swing_kernel's compiled derivative (used by the rollout) vs stepmodel.swing_derivative, at
     random states, with composite springs on both sides of their activation angle; the swing hip
     and knee (the foot level), or with a passive swing ankle the hip, knee and ankle."""
-    engine = passive_ankle_engine if swing_ankle == "passive" else engine
-    st = engine.shooting(engine.springs("composite"), (1.0, 0.5, 0.5))
+    models = passive_ankle_models if swing_ankle == "passive" else models
+    st = models.shooting(models.springs("composite"), (1.0, 0.5, 0.5))
     model = st.model
     n = swing_joints(model)
-    tables = swing_kernel.SwingTables(engine.planar, SWING_ROWS_PASSIVE_ANKLE if n == 3 else SWING_ROWS)
+    tables = swing_kernel.SwingTables(models.planar, SWING_ROWS_PASSIVE_ANKLE if n == 3 else SWING_ROWS)
     rng = np.random.default_rng(11)
     sp = SpringParams.from_spring_set(st.springs, 1)
     sp.k_prime[:] = [2.0, 3.0, 1.5]  # appended springs engaged on one side of each activation angle
@@ -100,7 +100,7 @@ def test_compiled_swing_derivative_equals_numpy(engine, passive_ankle_engine, sw
 
 
 @pytest.mark.parametrize("swing_ankle", ["powered", "passive"])
-def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, engine, passive_ankle_engine, swing_ankle):
+def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, models, passive_ankle_models, swing_ankle):
     """Stance leg on a polynomial, swing hip and knee free under springs and damping (the swing
     foot held level), or with `optimization.swing_ankle: passive` the swing hip, knee and ankle
     free, the foot's inertia in the plant: our linearly implicit trapezoid on PlanarBiped vs
@@ -109,9 +109,9 @@ def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, engine, pas
     from biped_drake.config import joint_damping
 
     if swing_ankle == "passive":
-        engine, config = passive_ankle_engine, passive_ankle_engine.config
-    springs = engine.springs("linear", {"ankle_pitch": 0.3, "knee": 1.5, "hip_pitch": 0.6})
-    st = engine.shooting(springs, (0.6, 0.5, 0.5))
+        models, config = passive_ankle_models, passive_ankle_models.config
+    springs = models.springs("linear", {"ankle_pitch": 0.3, "knee": 1.5, "hip_pitch": 0.6})
+    st = models.shooting(springs, (0.6, 0.5, 0.5))
     n = swing_joints(st.model)
     assert n == (3 if swing_ankle == "passive" else 2)
     damping = joint_damping(config, ssp_powered(st.model))
@@ -129,7 +129,7 @@ def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, engine, pas
     th, thd, thdd = poly_eval(poly_basis(grid / T), q1[None, 3:6], zero, q3[None, 3:6], zero, c, T)
     x0 = np.r_[q1[6 : 6 + n], np.zeros(n)][None]
     ours = ssp_rollout(st.model, th, thd, thdd, x0, np.diff(grid), sp)[0, -1]
-    dyn: SagittalDynamics = engine.dyn
+    dyn: SagittalDynamics = models.dyn
     k = springs.stiffness
     rest = springs.rest_rad
     rows = [6, 7, 8][:n]
@@ -174,19 +174,19 @@ def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, engine, pas
 
 
 @pytest.mark.parametrize("swing_ankle", ["powered", "passive"])
-def test_wrenches_balance_the_robot(config, engine, passive_ankle_engine, swing_ankle):
+def test_wrenches_balance_the_robot(config, models, passive_ankle_models, swing_ankle):
     """In every phase, the plant's eq. (2) residual with our wrenches and torques is zero:
     base rows (total momentum rate) and the unpowered joints (torque-free) to 1e-9, each joint
     damped as its driver's state says; with a passive swing ankle its motor is off in SSP."""
     from biped_drake.config import joint_damping
 
     if swing_ankle == "passive":
-        engine, config = passive_ankle_engine, passive_ankle_engine.config
-    springs = engine.springs("linear", {"ankle_pitch": 0.3, "knee": 1.0, "hip_pitch": 0.5})
-    st = engine.shooting(springs, (1.0, 0.5, 0.5))
+        models, config = passive_ankle_models, passive_ankle_models.config
+    springs = models.springs("linear", {"ankle_pitch": 0.3, "knee": 1.0, "hip_pitch": 0.5})
+    st = models.shooting(springs, (1.0, 0.5, 0.5))
     x = st.initial_parameters()
     x[:42] += 0.05 * np.random.default_rng(0).standard_normal(42)
-    dyn = engine.dyn
+    dyn = models.dyn
     for ph in st.phases(x[None]):
         if ph.name == "SSP":
             assert ph.powered[5] == (swing_ankle == "powered"), f"SSP: swing ankle motor on {ph.powered[5]}"
@@ -204,16 +204,16 @@ def test_wrenches_balance_the_robot(config, engine, passive_ankle_engine, swing_
             )
 
 
-def test_composite_with_zero_k_prime_is_the_linear_step(engine):
+def test_composite_with_zero_k_prime_is_the_linear_step(models):
     """The free-k' and activation layout: k' = 0 gives the linear springs' step exactly (cost and
     every constraint) at any activation angles, and k' and the activation angles read back from
     the parameters are what the springs carry."""
     from biped_drake.model.spring_sizing import with_appended_springs
 
-    linear = engine.springs("linear", {"ankle_pitch": 0.3, "knee": 1.0, "hip_pitch": 0.5})
-    composite = with_appended_springs(engine.config, linear, engine.postures)
-    st_lin = engine.shooting(linear, (1.0, 0.5, 0.5), free_rest_angles=True)
-    st_cmp = engine.shooting(composite, (1.0, 0.5, 0.5), free_rest_angles=True, free_k_prime=True, free_activation=True)
+    linear = models.springs("linear", {"ankle_pitch": 0.3, "knee": 1.0, "hip_pitch": 0.5})
+    composite = with_appended_springs(models.config, linear, models.postures)
+    st_lin = models.shooting(linear, (1.0, 0.5, 0.5), free_rest_angles=True)
+    st_cmp = models.shooting(composite, (1.0, 0.5, 0.5), free_rest_angles=True, free_k_prime=True, free_activation=True)
     x = st_lin.initial_parameters()
     x[:42] += 0.05 * np.random.default_rng(2).standard_normal(42)
     xc = np.r_[x, 0.0, 0.0, 0.0, 0.1, 0.5, -0.2]  # k' = 0 at any activation angles

@@ -17,7 +17,7 @@ JOINTS = ("left hip", "left knee", "left ankle", "right hip", "right knee", "rig
 
 @pytest.fixture(scope="module")
 def powered():
-    """(config, engine, Gait) of the powered optimum, re-solved from the warm start with forward
+    """(config, step models, Gait) of the powered optimum, re-solved from the warm start with forward
     differences (no programs to compile)."""
     from biped_drake.design.optimizer.simultaneous import optimize_simultaneous
     from biped_drake.design.optimizer.solution import solution_gait
@@ -26,17 +26,17 @@ def powered():
 
     config = load_config(READING)
     config.optimization.gradients = "forward_difference"
-    eng = StepModels(config)
-    sol = optimize_simultaneous(config, warm_start=load_warm_start(WARM_START), engine=eng, log=lambda m: None)
-    return config, eng, solution_gait(sol, eng, evaluate=False)
+    models = StepModels(config)
+    sol = optimize_simultaneous(config, warm_start=load_warm_start(WARM_START), models=models, log=lambda m: None)
+    return config, models, solution_gait(sol, models, evaluate=False)
 
 
 def test_double_support_torques_are_the_least_norm_split(powered):
     """At every 10th knot of DSP1 and DSP2: the six motor torques and both feet's wrenches equal the
     least-|tau|^2 solution of Drake's eq. (2) residual with both feet's wrench (numpy lstsq over the
     null space of the base rows), to 1e-8 N*m and 1e-8 N (the planar model is Drake's to 1e-9)."""
-    config, eng, gait = powered
-    dyn = eng.dyn
+    config, models, gait = powered
+    dyn = models.dyn
     damping = joint_damping(config, np.ones(6, bool))
     s = gait.springs
     worst_tau, worst_f = 0.0, 0.0
@@ -74,18 +74,18 @@ def test_the_evaluator_passes_the_powered_step(powered):
     periodicity) pass with the springs removed and every motor on."""
     from biped_drake.design.checks.evaluate import evaluate_gait
 
-    config, eng, gait = powered
+    config, models, gait = powered
     assert gait.powered.all(), f"motors off: {gait.powered}"
     assert all(k == 0.0 for k in gait.springs.stiffness.values()), gait.springs.stiffness
     ssp = gait.phase_slice(0)
     for col, joint in ((3, "right hip"), (4, "right knee")):
         peak = float(np.max(np.abs(gait.tau[ssp, col])))
         assert peak > 1e-3, f"SSP {joint}: the swing is not driven ({peak:.1e} N*m)"
-    report = evaluate_gait(gait, config, dyn=eng.dyn, mode="powered")
+    report = evaluate_gait(gait, config, dyn=models.dyn, mode="powered")
     assert report["feasible"], (
         f"evaluator: failing {report['failing_checks']}; CoP {report['min_cop_margin_by_foot_m']}"
     )
-    assert report["max_active_torque_Nm"] <= min(eng.effort), f"peak torque {report['max_active_torque_Nm']:.3f} N*m"
+    assert report["max_active_torque_Nm"] <= min(models.effort), f"peak torque {report['max_active_torque_Nm']:.3f} N*m"
 
 
 def test_swing_field_is_checked():

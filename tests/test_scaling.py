@@ -52,9 +52,9 @@ def test_bad_variable_scale_is_refused():
 def step(config):
     from pathlib import Path
 
-    eng = StepModels(config)
+    models = StepModels(config)
     ws = load_warm_start(Path(__file__).resolve().parent.parent / WARM)
-    st = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
+    st = models.shooting(models.springs("linear"), ws["durations_s"], free_rest_angles=True)
     return st, st.initial_parameters()
 
 

@@ -33,9 +33,9 @@ def test_screened_solve_meets_every_row(config):
     setting the README gives for speed: exact gradients, the variables scaled."""
     fast = dc.replace(config.optimization, row_screening="slack", gradients="exact", variable_scaling="cost_curvature")
     cfg = dc.replace(config, optimization=fast)
-    eng = StepModels(cfg)
+    models = StepModels(cfg)
     ws = load_warm_start(WARM)
-    st = eng.shooting(eng.springs("linear"), ws["durations_s"], free_rest_angles=True)
+    st = models.shooting(models.springs("linear"), ws["durations_s"], free_rest_angles=True)
     x0 = np.asarray(ws["parameters"], float) + 0.02 * np.random.default_rng(3).standard_normal(len(ws["parameters"]))
     _, G0, lo, hi, names = st.outputs(x0[None])
     assert screened_rows(G0[0], lo, hi, names).sum() < 0.5 * len(names), "screening keeps most rows"

@@ -195,9 +195,9 @@ def test_k_prime_bound_is_the_motor_torque_over_the_stance_travel(config, postur
         assert abs(tau) == pytest.approx(limit, rel=1e-12), (
             f"{j}: |tau'| = {abs(tau):.6g} N*m at posture 3, not {limit}"
         )
-    eng = StepModels(config)
-    composite = with_appended_springs(config, eng.springs("linear"), eng.postures)
-    st = eng.shooting(composite, (0.5, 0.5, 0.5), free_rest_angles=True, free_k_prime=True, free_activation=True)
+    models = StepModels(config)
+    composite = with_appended_springs(config, models.springs("linear"), models.postures)
+    st = models.shooting(composite, (0.5, 0.5, 0.5), free_rest_angles=True, free_k_prime=True, free_activation=True)
     lo, hi = bounds(st)
     for i, j in enumerate(PITCH_JOINTS):
         assert lo[st.layout.k_prime][i] == 0.0, f"{j}: k' lower bound {lo[st.layout.k_prime][i]}"

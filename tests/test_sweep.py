@@ -150,13 +150,13 @@ def test_fixed_stiffness_holds_k_in_the_optimizer(config):
 
     springs = dc.replace(config.springs, fixed_stiffness=True)
     c = dc.replace(config, springs=springs)
-    eng = StepModels(c)
-    st = eng.shooting(eng.springs("linear"), (0.5, 0.5, 0.5), free_rest_angles=True)
+    models = StepModels(c)
+    st = models.shooting(models.springs("linear"), (0.5, 0.5, 0.5), free_rest_angles=True)
     lo, hi = bounds(st)
     k = [springs.stiffness_Nm_per_rad.as_dict()[j] for j in PITCH_JOINTS]
     assert np.array_equal(lo[st.layout.k], k) and np.array_equal(hi[st.layout.k], k), (lo[st.layout.k], k)
     lo_free, hi_free = bounds(
-        StepModels(config).shooting(eng.springs("linear"), (0.5, 0.5, 0.5), free_rest_angles=True)
+        StepModels(config).shooting(models.springs("linear"), (0.5, 0.5, 0.5), free_rest_angles=True)
     )
     assert np.all(hi_free[st.layout.k] > lo_free[st.layout.k]), "K should be free by default"
 

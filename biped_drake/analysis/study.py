@@ -98,9 +98,9 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print, progress: boo
             entry = {}
             stages_before = bar.n
             try:
-                engine = StepModels(config)
-                sol = optimize_simultaneous(config, engine=engine, log=lambda m: None)
-                gait = solution_gait(sol, engine)
+                models = StepModels(config)
+                sol = optimize_simultaneous(config, models=models, log=lambda m: None)
+                gait = solution_gait(sol, models)
                 entry["gait"] = gait
                 ok = gait.info["evaluation"]["feasible"] and gait.info["evaluation_powered"]["feasible"]
                 entry["feasible"] = bool(ok)
@@ -114,7 +114,7 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print, progress: boo
                 )
                 pe = StepModels(powered_config)
                 try:
-                    bsol = optimize_simultaneous(powered_config, engine=pe, warm_start=gait, log=lambda m: None)
+                    bsol = optimize_simultaneous(powered_config, models=pe, warm_start=gait, log=lambda m: None)
                     entry["gait_b"] = solution_gait(bsol, pe)
                     log(
                         f"    b': powered J = {bsol.J:.4f} N^2*m^2*s (the semi-active optimum's: "

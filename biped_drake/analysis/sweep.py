@@ -234,15 +234,15 @@ def run_point(
                 from biped_drake.design.optimizer.solution import solution_gait
                 from biped_drake.design.optimizer.step_models import StepModels, StepOptimizationError
 
-                engine = StepModels(config)
+                models = StepModels(config)
                 try:
-                    sol = optimize(config, method="simultaneous", engine=engine, log=lambda m: None)
+                    sol = optimize(config, method="simultaneous", models=models, log=lambda m: None)
                 except StepOptimizationError as e:
                     return {
                         "error": f"optimize: {str(e).splitlines()[0]}",
                         "wall_time_s": time.perf_counter() - start,
                     }, {}
-                gait = solution_gait(sol, engine)
+                gait = solution_gait(sol, models)
                 ev, evp = gait.info["evaluation"], gait.info["evaluation_powered"]
                 row.update(
                     {

@@ -22,7 +22,7 @@ from biped_drake.model.spring_sizing import with_appended_springs
 EVALUATOR_ROUNDS = 3  # re-solves with a wider CoP margin while the evaluator finds a CoP outside between knots
 
 
-def evaluator_cop_shortfall(eng: StepModels, st: StepShooting, m: "StepSolution") -> tuple[float, str]:
+def evaluator_cop_shortfall(models: StepModels, st: StepShooting, m: "StepSolution") -> tuple[float, str]:
     """(m, where): how far (m) the evaluator finds a foot's CoP or the ZMP outside its sole or
     polygon at its between-knot samples, semi-active and powered (0 when inside), and where."""
     from biped_drake.design.checks.evaluate import evaluate_gait
@@ -30,8 +30,8 @@ def evaluator_cop_shortfall(eng: StepModels, st: StepShooting, m: "StepSolution"
     gait = gait_from_shooting(st, m.x, {})
     worst, where = 0.0, ""
     for mode in MODES:
-        report = evaluate_gait(gait, eng.config, dyn=eng.dyn, mode=mode)
-        margins = dict(report["min_cop_margin_by_foot_m"]) if eng.config.optimization.zmp_rule == "per_foot" else {}
+        report = evaluate_gait(gait, models.config, dyn=models.dyn, mode=mode)
+        margins = dict(report["min_cop_margin_by_foot_m"]) if models.config.optimization.zmp_rule == "per_foot" else {}
         margins["ZMP"] = report["min_zmp_margin_m"]
         for place, margin in margins.items():
             if -margin > worst:
@@ -39,7 +39,7 @@ def evaluator_cop_shortfall(eng: StepModels, st: StepShooting, m: "StepSolution"
     return worst, where
 
 
-def solve_composite_start(eng: StepModels, st: StepShooting, x, *, solver, log, label):
+def solve_composite_start(models: StepModels, st: StepShooting, x, *, solver, log, label):
     """One start of the composite re-solve: the whole step with ZMP enforced; then, while the evaluator
     finds a CoP outside its sole between the knots (the appended springs' kinks make the wrenches
     bend between them), the optimizer's CoP margin widened by that shortfall plus the config's
@@ -53,7 +53,7 @@ def solve_composite_start(eng: StepModels, st: StepShooting, x, *, solver, log, 
         for _ in range(EVALUATOR_ROUNDS):
             if m.violation > FEASIBLE:
                 break
-            short, where = evaluator_cop_shortfall(eng, st, m)
+            short, where = evaluator_cop_shortfall(models, st, m)
             if short <= 0.0:
                 break
             margin += short + base
@@ -69,7 +69,7 @@ def solve_composite_start(eng: StepModels, st: StepShooting, x, *, solver, log, 
     return solution_at(st, m.x), n, margin
 
 
-def composite_resolve(eng: StepModels, sol: StepSolution, *, solver, log):
+def composite_resolve(models: StepModels, sol: StepSolution, *, solver, log):
     """Section V, simultaneously: appended springs added to the linear optimum and every number
     re-optimized at once (trajectories, K, rest angles, k' from 0 to the motor's torque over the
     stance travel, `spring_sizing.k_prime_upper_bounds`, and the activation angles). Starts: k'
@@ -81,8 +81,8 @@ def composite_resolve(eng: StepModels, sol: StepSolution, *, solver, log):
     from biped_drake.design.checks.evaluate import evaluate_gait
 
     st0 = sol.shooting
-    composite = with_appended_springs(eng.config, st0.spring_set(sol.x), eng.postures)
-    st = eng.shooting(
+    composite = with_appended_springs(models.config, st0.spring_set(sol.x), models.postures)
+    st = models.shooting(
         composite, st0.durations, free_rest_angles=st0.layout.rest is not None, free_k_prime=True, free_activation=True
     )
     L = st.layout
@@ -97,9 +97,9 @@ def composite_resolve(eng: StepModels, sol: StepSolution, *, solver, log):
     ):
         x = start.copy()
         x[L.k_prime] = kp
-        m, evaluations, margin = solve_composite_start(eng, st, x, solver=solver, log=log, label=label)
+        m, evaluations, margin = solve_composite_start(models, st, x, solver=solver, log=log, label=label)
         gait = gait_from_shooting(st, m.x, {})
-        verdicts = {mode: evaluate_gait(gait, eng.config, dyn=eng.dyn, mode=mode) for mode in MODES}
+        verdicts = {mode: evaluate_gait(gait, models.config, dyn=models.dyn, mode=mode) for mode in MODES}
         passed = all(r["feasible"] for r in verdicts.values())
         failing = "; ".join(f"{mode} {r['first_failing_check']}" for mode, r in verdicts.items() if not r["feasible"])
         log(

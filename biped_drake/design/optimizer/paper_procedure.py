@@ -136,10 +136,12 @@ def _paper_phases(st: StepShooting, x, *, solver, log):
     return x, info
 
 
-def solve_k_point(eng: StepModels, k, durations, free_rest_angles: bool, solver: str) -> dict:
+def solve_k_point(models: StepModels, k, durations, free_rest_angles: bool, solver: str) -> dict:
     """One K grid point: the three phases in sequence from the default guess; plain numbers."""
     start = time.perf_counter()
-    st = eng.shooting(eng.springs("linear", dict(zip(PITCH_JOINTS, k))), durations, free_rest_angles=free_rest_angles)
+    st = models.shooting(
+        models.springs("linear", dict(zip(PITCH_JOINTS, k))), durations, free_rest_angles=free_rest_angles
+    )
     x, info = _paper_phases(st, st.initial_parameters(), solver=solver, log=lambda m: None)
     return {
         "K": [float(v) for v in k],
@@ -161,20 +163,20 @@ def solve_grid_point(config_yaml: str, k, durations, free_rest_angles: bool, sol
     return solve_k_point(_WORKER_MODELS[config_yaml], k, durations, free_rest_angles, solver)
 
 
-def grid_candidates(eng: StepModels, grid, durations, *, free_rest_angles, solver, client=None, bar=None) -> list:
+def grid_candidates(models: StepModels, grid, durations, *, free_rest_angles, solver, client=None, bar=None) -> list:
     """Every K of `grid` solved at `durations`, in grid order: in this process, or on the Dask
     `client`'s workers (one point a task). Returns [(StepSolution with ZMP relaxed, point record)]."""
     if client is None:
         records = []
         for k in grid:
-            records.append(solve_k_point(eng, k, durations, free_rest_angles, solver))
+            records.append(solve_k_point(models, k, durations, free_rest_angles, solver))
             _tick(bar, records[-1])
     else:
         from distributed import as_completed
 
         from biped_drake.config import dump_config
 
-        text = dump_config(eng.config)
+        text = dump_config(models.config)
         futures = [
             client.submit(solve_grid_point, text, tuple(k), tuple(durations), free_rest_angles, solver, pure=False)
             for k in grid
@@ -184,8 +186,8 @@ def grid_candidates(eng: StepModels, grid, durations, *, free_rest_angles, solve
         records = [f.result() for f in futures]
     out = []
     for r in records:
-        st = eng.shooting(
-            eng.springs("linear", dict(zip(PITCH_JOINTS, r["K"]))), durations, free_rest_angles=free_rest_angles
+        st = models.shooting(
+            models.springs("linear", dict(zip(PITCH_JOINTS, r["K"]))), durations, free_rest_angles=free_rest_angles
         )
         out.append((solution_at(st, np.asarray(r["x"]), enforce_zmp=False), r))
     return out
@@ -203,7 +205,7 @@ def optimize_paper(
     *,
     solver: str | None = None,
     spring_mode: str = "linear",
-    engine: StepModels | None = None,
+    models: StepModels | None = None,
     log=print,
     progress: bool = True,
     free_rest_angles: bool = False,
@@ -224,7 +226,7 @@ def optimize_paper(
 
     log = between_bars(log) if progress else log
     solver = solver or config.optimization.solver
-    eng = engine or StepModels(config)
+    models = models or StepModels(config)
     o, t, s = config.optimization, config.timing, config.springs
     base = (t.t3_s - t.t1_s, t.t4_s - t.t3_s, t.t5_s - t.t4_s)
     k_lo, k_hi = s.stiffness_bounds_Nm_per_rad
@@ -259,7 +261,7 @@ def optimize_paper(
         )
         bar = tqdm(total=len(grid), desc=f"K grid, SSP {durations[0]:.2f} s", disable=not progress, unit="K")
         pairs = grid_candidates(
-            eng, grid, durations, free_rest_angles=free_rest_angles, solver=solver, client=client, bar=bar
+            models, grid, durations, free_rest_angles=free_rest_angles, solver=solver, client=client, bar=bar
         )
         bar.close()
         candidates = [m for m, _ in pairs]
@@ -330,8 +332,8 @@ def optimize_paper(
             tuple(chosen.shooting.spring_set(chosen.x).stiffness[j] for j in PITCH_JOINTS)
         ]  # re-solve at the best K
     if spring_mode == "composite":
-        composite = with_appended_springs(config, best.shooting.spring_set(best.x), eng.postures)
-        st = eng.shooting(composite, best.shooting.durations, free_rest_angles=free_rest_angles)
+        composite = with_appended_springs(config, best.shooting.spring_set(best.x), models.postures)
+        st = models.shooting(composite, best.shooting.durations, free_rest_angles=free_rest_angles)
         x, _ = _paper_phases(st, best.x, solver=solver, log=log)
         best = solution_at(st, x, enforce_zmp=True)
     best.info = info()

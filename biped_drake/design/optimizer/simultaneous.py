@@ -25,7 +25,7 @@ def optimize_simultaneous(
     seed: int = 0,
     starts: int = 1,
     warm_start=None,
-    engine: StepModels | None = None,
+    models: StepModels | None = None,
     log=print,
 ):
     """Whole step, K (and rest angles) in one program, ZMP enforced; returns a StepSolution.
@@ -43,10 +43,10 @@ def optimize_simultaneous(
 
     log = between_bars(log) if starts > 1 else log
     solver = solver or config.optimization.solver
-    eng = engine or StepModels(config)
+    models = models or StepModels(config)
     o, t = config.optimization, config.timing
     base = (t.t3_s - t.t1_s, t.t4_s - t.t3_s, t.t5_s - t.t4_s)
-    springs = eng.springs("linear")
+    springs = models.springs("linear")
     start_time = time.perf_counter()
     tried = []
     rng = np.random.default_rng(seed)
@@ -66,7 +66,7 @@ def optimize_simultaneous(
             base[1] * o.dsp_lengthen_factors[i_dsp],
             base[2] * o.dsp_lengthen_factors[i_dsp],
         )
-        st = eng.shooting(springs, durations, free_rest_angles=free_rest_angles)
+        st = models.shooting(springs, durations, free_rest_angles=free_rest_angles)
         if x is None or len(x) != st.layout.size:
             x0 = st.initial_parameters()
             if x is not None and st.layout.swing is not None and len(x) == st.layout.swing.start:
@@ -161,7 +161,7 @@ def optimize_simultaneous(
         )
     if spring_mode == "composite":
         info["linear_J"] = best.J
-        best, info["composite_starts"] = composite_resolve(eng, best, solver=solver, log=log)
+        best, info["composite_starts"] = composite_resolve(models, best, solver=solver, log=log)
     best.info = info
     best.info["wall_time_s"] = time.perf_counter() - start_time
     return best

@@ -33,7 +33,7 @@ def gait_from_shooting(st: StepShooting, x, info: dict):
     )
 
 
-def solution_gait(sol: StepSolution, eng: StepModels, *, evaluate: bool = True):
+def solution_gait(sol: StepSolution, models: StepModels, *, evaluate: bool = True):
     """The Gait artifact of a solution: arrays, parameters, J, springs and the evaluator's report."""
     from biped_drake.design.checks.evaluate import evaluate_gait, without_rows
 
@@ -46,23 +46,25 @@ def solution_gait(sol: StepSolution, eng: StepModels, *, evaluate: bool = True):
             "max_constraint_violation": sol.violation,
             "durations_s": list(st.durations),
             "parameters": [float(v) for v in sol.x],
-            "mass_kg": float(eng.planar.mass),
-            "robot_hash": robot_hash(eng.config),
-            "postures_vs_table_ii_deg": eng.postures.table_ii_difference_deg(),
+            "mass_kg": float(models.planar.mass),
+            "robot_hash": robot_hash(models.config),
+            "postures_vs_table_ii_deg": models.postures.table_ii_difference_deg(),
         }
     )
     gait = gait_from_shooting(st, sol.x, info)
     if evaluate:
-        report = evaluate_gait(gait, eng.config, dyn=eng.dyn)
+        report = evaluate_gait(gait, models.config, dyn=models.dyn)
         gait.info["evaluation"] = without_rows(report)
-        gait.info["evaluation_powered"] = without_rows(evaluate_gait(gait, eng.config, dyn=eng.dyn, mode="powered"))
+        gait.info["evaluation_powered"] = without_rows(
+            evaluate_gait(gait, models.config, dyn=models.dyn, mode="powered")
+        )
     from biped_drake.design.checks.energy import step_energy
 
-    gait.info["cost"] = eng.config.optimization.cost
+    gait.info["cost"] = models.config.optimization.cost
     gait.info["step_energy"] = {
         mode: {
             k: v
-            for k, v in step_energy(gait, eng.config, mode=mode, dyn=eng.dyn).items()
+            for k, v in step_energy(gait, models.config, mode=mode, dyn=models.dyn).items()
             if k in ("J_tau", "supply_J", "copper_J", "mechanical_abs_J", "drive")
         }
         for mode in MODES
