@@ -182,7 +182,8 @@ def test_the_design_part_test_sees_a_violation(tmp_path):
     ]
 
 
-def test_no_import_cycles(graph):
+def _cycles(graph) -> list[str]:
+    """Each import cycle of `graph` found by a depth-first walk, as "a -> b -> a"."""
     state, stack, cycles = {}, [], []
 
     def visit(m):
@@ -199,7 +200,21 @@ def test_no_import_cycles(graph):
     for m in sorted(graph):
         if m not in state:
             visit(m)
+    return cycles
+
+
+def test_no_import_cycles(graph):
+    cycles = _cycles(graph)
     assert not cycles, "import cycles:\n" + "\n".join(cycles)
+
+
+def test_the_cycle_test_sees_a_cycle(graph):
+    """The checker itself: a planted import of the optimizer's solution module by the batched
+    model's planar module closes a cycle (solution -> step_models -> planar -> solution)."""
+    planted = {m: set(t) for m, t in graph.items()}
+    planted["biped_drake.design.batched.planar"].add("biped_drake.design.optimizer.solution")
+    found = _cycles(planted)
+    assert any("biped_drake.design.batched.planar -> biped_drake.design.optimizer.solution" in c for c in found), found
 
 
 def test_no_private_name_is_imported_from_another_module():
