@@ -311,7 +311,7 @@ PAPER_SSP_SOLVES = ("cross_iteration", "cross_iteration_then_joint", "joint_then
 
 @dc.dataclass
 class PaperProcedureParams:
-    """Section IV's sequential procedure (`optimize --method paper`, design.paper_procedure): how
+    """Section IV's sequential procedure (`optimize --method paper`, design.optimizer.paper_procedure): how
     its SSP stage reads the fourth modification."""
 
     ssp_solve: str = "cross_iteration_then_joint"  # one of PAPER_SSP_SOLVES; section IV, Fig. 4's fourth modification
