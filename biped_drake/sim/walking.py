@@ -152,7 +152,9 @@ def simulate_walking(
     dsp_powered = tuple(sorted(set(gait.passive_motors(1)) | set(gait.passive_motors(2))))
     if dim == "3d":
         if gait3d is None:
-            raise ValueError("dim = '3d' walks a Gait3D of the gait: pass gait3d (design.frontal.builder.build_gait_3d)")
+            raise ValueError(
+                "dim = '3d' walks a Gait3D of the gait: pass gait3d (design.frontal.builder.build_gait_3d)"
+            )
         passive_powered = tuple(passive_powered) if passive_powered is not None else gait3d.passive_powered()
         if mode == "semi-active":
             spring_set = gait3d.springs  # with the frontal springs designed on the 3D motion
