@@ -157,7 +157,7 @@ def test_design_names_in_the_docs_resolve():
     ]
     wrong = []
     for path in paths:
-        for ref in sorted(set(re.findall(r"\bdesign\.[A-Za-z_][\w.]*\w", path.read_text()))):
+        for ref in sorted(set(re.findall(r"(?<![\w/])design\.(?!md\b)[A-Za-z_][\w.]*\w", path.read_text()))):
             parts = ("biped_drake." + ref).split(".")
             for i in range(len(parts), 1, -1):
                 try:
