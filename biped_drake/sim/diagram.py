@@ -23,6 +23,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput, Multiplexer, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
+from biped_drake.choices import joint_kind
 from biped_drake.config import LEGS, BipedConfig, joint_damping
 from biped_drake.model.motor import MotorDrive
 from biped_drake.model.plant import AddBipedMultibody, BipedHandles
@@ -122,6 +123,181 @@ def driver_breakpoints(timing, *, num_steps: int, window_s: float, time_step_s: 
     return np.unique(np.round(times, 9))
 
 
+def add_plant(builder: DiagramBuilder, config: BipedConfig, *, dim: str, springs: str, spring_set=None) -> BipedHandles:
+    """The MultibodyPlant and its SceneGraph (`model.plant.AddBipedMultibody`), with the springs:
+    `springs` the spring mode ("none": no spring force elements), `spring_set` the stiffnesses
+    (N*m/rad) and rest angles (rad) of the designed springs."""
+    return AddBipedMultibody(builder, config, dim=dim, springs=springs, spring_set=spring_set)
+
+
+def add_schedule(builder: DiagramBuilder, config: BipedConfig, timing, *, num_steps: int, in_diagram: bool):
+    """The GaitSchedule of `num_steps` steps at `timing` (s), the first active leg from the config;
+    a System of the diagram only when `in_diagram` (a semi-active diagram without steps), else a
+    plain object whose rule the selector tabulates (a Python System costs every plant step: the
+    simulator asks each for its witness functions)."""
+    schedule = GaitSchedule(timing, num_steps=num_steps, first_leg=config.controller.first_active_leg)
+    return builder.AddNamedSystem("schedule", schedule) if in_diagram else schedule
+
+
+def add_controller(builder: DiagramBuilder, handles: BipedHandles, config: BipedConfig):
+    """The PD + feedforward controller (`sim.control.pd_feedforward_for_biped`): tau = tau_ff +
+    Kp (q_d - q) + Kd (v_d - v), N*m per actuated joint, the config's gains."""
+    return builder.AddNamedSystem("pd_feedforward", pd_feedforward_for_biped(handles, config))
+
+
+def add_selector(
+    builder: DiagramBuilder,
+    handles: BipedHandles,
+    config: BipedConfig,
+    timing,
+    *,
+    mode: str,
+    num_steps: int,
+    in_diagram: bool,
+    swing_powered=None,
+    passive_powered=None,
+    dsp_powered=None,
+) -> SemiActiveSelector:
+    """The semi-active selector: each driver's gain (0 off .. 1 on) by the rule of section VI at
+    `timing`, with the joint kinds in `swing_powered` (SSP), `dsp_powered` (DSP1/DSP2) and
+    `passive_powered` (always) kept on on the passive leg; its gains tabulated at the plant's
+    steps. A System of the diagram only when `in_diagram`."""
+
+    def mask(kinds):  # joint kinds -> one bool per actuator
+        return None if kinds is None else [joint_kind(n) in kinds for n in handles.joint_names]
+
+    selector = SemiActiveSelector(
+        handles.actuator_legs,
+        dc.replace(config, timing=timing),
+        mode=mode,
+        effort_limits=handles.effort_limits(),
+        swing_powered=mask(swing_powered),
+        passive_powered=mask(passive_powered),
+        dsp_powered=mask(dsp_powered),
+        schedule={
+            "num_steps": num_steps,
+            "first_leg": LEGS.index(config.controller.first_active_leg),
+            "time_step_s": config.simulation.time_step_s,
+        },
+    )
+    return builder.AddNamedSystem("selector", selector) if in_diagram else selector
+
+
+def add_measured_state(builder: DiagramBuilder, handles: BipedHandles, config: BipedConfig, sensor_noise=None):
+    """The plant state [q; v] (rad, m; rad/s, m/s) as the controller and the leveller measure it:
+    plus `sensor_noise(handles)`'s trajectory (nx) when it gives one (an `Adder`
+    "measured_state"), plus the joint sensors' calibration offsets (rad, `robot.sensor_offset_deg`)
+    when any is nonzero (an `Adder` "offset_state"). Returns the measured state's output port."""
+    plant = handles.plant
+    nx = plant.num_positions() + plant.num_velocities()
+    measured = plant.get_state_output_port()
+    noise_trajectory = sensor_noise(handles) if sensor_noise is not None else None
+    if noise_trajectory is not None:
+        noise = builder.AddNamedSystem("sensor_noise", TrajectorySource(noise_trajectory))
+        noisy = builder.AddNamedSystem("measured_state", Adder(2, nx))
+        builder.Connect(measured, noisy.get_input_port(0))
+        builder.Connect(noise.get_output_port(), noisy.get_input_port(1))
+        measured = noisy.get_output_port()
+    offsets = sensor_offsets_rad(config, handles.joint_names)
+    if offsets.any():
+        x_offset = np.zeros(nx)
+        x_offset[handles.actuated_position_indices()] = offsets
+        offset = builder.AddNamedSystem("sensor_offsets", ConstantVectorSource(x_offset))
+        offset_state = builder.AddNamedSystem("offset_state", Adder(2, nx))
+        builder.Connect(measured, offset_state.get_input_port(0))
+        builder.Connect(offset.get_output_port(), offset_state.get_input_port(1))
+        measured = offset_state.get_output_port()
+    return measured
+
+
+def add_leveller(builder: DiagramBuilder, handles: BipedHandles, schedule, config: BipedConfig, desired, measured):
+    """The passive foot's leveller (`sim.reference.SwingFootLeveler`, 3D): the passive ankle's
+    desired roll (and in SSP its pitch) corrected, rad, for the pelvis's tilt and the passive
+    hip's tracking error in the measured state; the schedule's [fsm, active_leg] tabulated at the
+    plant's steps (`config.simulation.time_step_s`, s) and played in C++. Returns the levelled
+    desired state's output port."""
+    from biped_drake.sim.reference import SwingFootLeveler
+
+    leveler = builder.AddNamedSystem("passive_foot_leveler", SwingFootLeveler(handles))
+    table = builder.AddNamedSystem(
+        "schedule_table", TrajectorySource(schedule.trajectory(config.simulation.time_step_s))
+    )
+    builder.Connect(desired, leveler.GetInputPort("desired_state"))
+    builder.Connect(measured, leveler.GetInputPort("plant_state"))
+    builder.Connect(table.get_output_port(), leveler.GetInputPort("schedule"))
+    return leveler.GetOutputPort("desired_state")
+
+
+def add_balance(builder: DiagramBuilder, handles: BipedHandles, command, balance, measured):
+    """The command (n_u, N*m) plus the torques of `balance(builder, handles, measured)` (an
+    `Adder` "plus_balance"). Returns the sum's output port."""
+    plus_balance = builder.AddNamedSystem("plus_balance", Adder(2, handles.num_actuators))
+    builder.Connect(command, plus_balance.get_input_port(0))
+    builder.Connect(balance(builder, handles, measured), plus_balance.get_input_port(1))
+    return plus_balance.get_output_port()
+
+
+def drive_gains(handles: BipedHandles, selector: SemiActiveSelector, *, mode: str, num_steps: int):
+    """The drivers' gains (0 off .. 1 on per actuator) as a trajectory the drive plays itself: all
+    on when powered, the selector's tabulated schedule when it has steps; None for a semi-active
+    diagram without steps, whose drive reads the selector's `joint_gains` port."""
+    if mode == "powered":
+        return PiecewisePolynomial(np.ones((handles.num_actuators, 1)))
+    if num_steps > 0:
+        return selector.gains_trajectory()
+    return None
+
+
+def add_drive(builder: DiagramBuilder, handles: BipedHandles, config: BipedConfig, enable) -> MotorDrive:
+    """The motor drive (`model.motor.MotorDrive`): the commanded torque (N*m) through each
+    gearmotor at its gain, limited by its voltage, back-EMF and stall torque; `enable` the gains'
+    trajectory (`drive_gains`), or None to read them from its `enable` port. Not metered: the logs
+    hold its inputs, from which `DriveLog` has every quantity."""
+    plant = handles.plant
+    drive = MotorDrive(
+        config.motor,
+        v_index=handles.actuated_velocity_indices(),
+        num_positions=plant.num_positions(),
+        num_velocities=plant.num_velocities(),
+        effort_limits=handles.effort_limits(),
+        meter=False,
+        enable=enable,
+    )
+    return builder.AddNamedSystem("motor_drive", drive)
+
+
+def connect_actuation(builder: DiagramBuilder, handles: BipedHandles, actuation):
+    """The drive's actuation (n_u, N*m) into the plant. With gear friction
+    (`model.plant.add_gear_friction`) the plant's actuation is [drive; zeros] (its own friction
+    actuators: zero input, zero desired rate) and its net actuation, the friction included, is
+    returned to be logged; else None."""
+    plant = handles.plant
+    if not handles.gear_friction:
+        builder.Connect(actuation, plant.get_actuation_input_port())
+        return None
+    n = handles.num_actuators
+    mux = builder.AddNamedSystem("actuation_with_gear_friction", Multiplexer([n, n]))
+    builder.Connect(actuation, mux.get_input_port(0))
+    builder.Connect(builder.AddSystem(ConstantVectorSource(np.zeros(n))).get_output_port(), mux.get_input_port(1))
+    builder.Connect(mux.get_output_port(), plant.get_actuation_input_port())
+    desired_zero = np.zeros(plant.get_desired_state_input_port(handles.model).size())
+    builder.Connect(
+        builder.AddSystem(ConstantVectorSource(desired_zero)).get_output_port(),
+        plant.get_desired_state_input_port(handles.model),
+    )
+    return plant.get_net_actuation_output_port()
+
+
+def add_visualizer(builder: DiagramBuilder, handles: BipedHandles, meshcat):
+    """Drake's MeshcatVisualizer of the scene on `meshcat`, with the feet's contact forces
+    (`add_contact_forces`)."""
+    from pydrake.geometry import MeshcatVisualizer
+
+    visualizer = MeshcatVisualizer.AddToBuilder(builder, handles.scene_graph, meshcat)
+    add_contact_forces(builder, handles, meshcat)
+    return visualizer
+
+
 def build_biped_diagram(
     config: BipedConfig,
     *,
@@ -142,7 +318,8 @@ def build_biped_diagram(
     sensor_noise=None,
     balance=None,
 ) -> BipedDiagram:
-    """Assemble the diagram. `make_reference(handles)` returns the reference LeafSystem.
+    """Assemble the diagram: each subsystem added by its function, then the wiring.
+    `make_reference(handles)` returns the reference LeafSystem.
     `sensor_noise(handles)`: a PiecewisePolynomial (nx), or None, added to the plant state that
     the controller and the leveller measure (the drive's physics keeps the true rates).
     `balance(builder, handles, measured_state_port)`: an output port of torques (n_u, N*m) added
@@ -151,104 +328,43 @@ def build_biped_diagram(
     diagram's signals (`SharedLogger.add`)."""
     builder = DiagramBuilder()
     log = SharedLogger(builder, log_period_s)
-    handles = AddBipedMultibody(builder, config, dim=dim, springs=springs, spring_set=spring_set)
+    handles = add_plant(builder, config, dim=dim, springs=springs, spring_set=spring_set)
     plant = handles.plant
     timing = timing or config.timing
-    # the drivers' gains are known in advance, so the selector's rule plays from a TrajectorySource
-    # (all on, a ConstantVectorSource, when powered); only a semi-active diagram without steps
-    # reads them from the selector's port, and only it has the schedule and the selector as Systems
-    # (a Python System costs every plant step: the simulator asks each for its witness functions)
+    # only a semi-active diagram without steps has the schedule and the selector as Systems; else
+    # the drivers' gains, known in advance, play from a trajectory (`drive_gains`)
     selector_in_diagram = mode != "powered" and num_steps <= 0
-    add = builder.AddNamedSystem if selector_in_diagram else (lambda name, system: system)
-    schedule = add("schedule", GaitSchedule(timing, num_steps=num_steps, first_leg=config.controller.first_active_leg))
+    schedule = add_schedule(builder, config, timing, num_steps=num_steps, in_diagram=selector_in_diagram)
     reference = builder.AddNamedSystem("reference", make_reference(handles))
-    controller = builder.AddNamedSystem("pd_feedforward", pd_feedforward_for_biped(handles, config))
-
-    def mask(kinds):  # joint kinds -> one bool per actuator
-        return None if kinds is None else [n.split("_", 1)[1] in kinds for n in handles.joint_names]
-
-    selector = add(
-        "selector",
-        SemiActiveSelector(
-            handles.actuator_legs,
-            dc.replace(config, timing=timing),
-            mode=mode,
-            effort_limits=handles.effort_limits(),
-            swing_powered=mask(swing_powered),
-            passive_powered=mask(passive_powered),
-            dsp_powered=mask(dsp_powered),
-            schedule={
-                "num_steps": num_steps,
-                "first_leg": LEGS.index(config.controller.first_active_leg),
-                "time_step_s": config.simulation.time_step_s,
-            },
-        ),
+    controller = add_controller(builder, handles, config)
+    selector = add_selector(
+        builder,
+        handles,
+        config,
+        timing,
+        mode=mode,
+        num_steps=num_steps,
+        in_diagram=selector_in_diagram,
+        swing_powered=swing_powered,
+        passive_powered=passive_powered,
+        dsp_powered=dsp_powered,
     )
-    measured = plant.get_state_output_port()
-    noise_trajectory = sensor_noise(handles) if sensor_noise is not None else None
-    if noise_trajectory is not None:
-        nx = plant.num_positions() + plant.num_velocities()
-        noise = builder.AddNamedSystem("sensor_noise", TrajectorySource(noise_trajectory))
-        noisy = builder.AddNamedSystem("measured_state", Adder(2, nx))
-        builder.Connect(measured, noisy.get_input_port(0))
-        builder.Connect(noise.get_output_port(), noisy.get_input_port(1))
-        measured = noisy.get_output_port()
-    offsets = sensor_offsets_rad(config, handles.joint_names)  # robot.sensor_offset_deg
-    if offsets.any():  # the joint sensors' calibration offsets, seen by every consumer of `measured`
-        nx = plant.num_positions() + plant.num_velocities()
-        x_offset = np.zeros(nx)
-        x_offset[handles.actuated_position_indices()] = offsets
-        offset = builder.AddNamedSystem("sensor_offsets", ConstantVectorSource(x_offset))
-        offset_state = builder.AddNamedSystem("offset_state", Adder(2, nx))
-        builder.Connect(measured, offset_state.get_input_port(0))
-        builder.Connect(offset.get_output_port(), offset_state.get_input_port(1))
-        measured = offset_state.get_output_port()
-    builder.Connect(measured, controller.GetInputPort("plant_state"))
+    measured = add_measured_state(builder, handles, config, sensor_noise)
     desired = reference.GetOutputPort("desired_state")
     if level_passive_foot:
-        from biped_drake.sim.reference import SwingFootLeveler
-
-        leveler = builder.AddNamedSystem("passive_foot_leveler", SwingFootLeveler(handles))
-        # the schedule is known in advance: tabulated at the plant's steps, played in C++
-        table = builder.AddNamedSystem(
-            "schedule_table", TrajectorySource(schedule.trajectory(config.simulation.time_step_s))
-        )
-        builder.Connect(desired, leveler.GetInputPort("desired_state"))
-        builder.Connect(measured, leveler.GetInputPort("plant_state"))
-        builder.Connect(table.get_output_port(), leveler.GetInputPort("schedule"))
-        desired = leveler.GetOutputPort("desired_state")
+        desired = add_leveller(builder, handles, schedule, config, desired, measured)
+    builder.Connect(measured, controller.GetInputPort("plant_state"))
     builder.Connect(desired, controller.GetInputPort("desired_state"))
     builder.Connect(reference.GetOutputPort("feedforward_torque"), controller.GetInputPort("feedforward_torque"))
     command = controller.GetOutputPort("torque")
     if balance is not None:
-        plus_balance = builder.AddNamedSystem("plus_balance", Adder(2, handles.num_actuators))
-        builder.Connect(command, plus_balance.get_input_port(0))
-        builder.Connect(balance(builder, handles, measured), plus_balance.get_input_port(1))
-        command = plus_balance.get_output_port()
+        command = add_balance(builder, handles, command, balance, measured)
     if selector_in_diagram:
         builder.Connect(command, selector.GetInputPort("torque_command"))
         for name in ("fsm", "active_leg", "time_in_step"):
             builder.Connect(schedule.GetOutputPort(name), selector.GetInputPort(name))
-    # the drivers' gains: all on when powered, the selector's schedule played in C++ (the drive plays
-    # it itself, `MotorDrive(enable=...)`), or, semi-active without steps, the selector's port
-    if mode == "powered":
-        enable = PiecewisePolynomial(np.ones((handles.num_actuators, 1)))
-    elif num_steps > 0:
-        enable = selector.gains_trajectory()
-    else:
-        enable = None
-    drive = builder.AddNamedSystem(
-        "motor_drive",
-        MotorDrive(
-            config.motor,
-            v_index=handles.actuated_velocity_indices(),
-            num_positions=plant.num_positions(),
-            num_velocities=plant.num_velocities(),
-            effort_limits=handles.effort_limits(),
-            meter=False,  # the logs hold its inputs, from which `DriveLog` has every quantity
-            enable=enable,
-        ),
-    )
+    enable = drive_gains(handles, selector, mode=mode, num_steps=num_steps)
+    drive = add_drive(builder, handles, config, enable)
     if enable is None:  # the drive applies the selector's gains to the controller's command
         gains_port = selector.GetOutputPort("joint_gains")
         builder.Connect(gains_port, drive.GetInputPort("enable"))
@@ -256,36 +372,17 @@ def build_biped_diagram(
         gains_port = drive.GetOutputPort("enable")
     builder.Connect(command, drive.GetInputPort("torque_command"))
     builder.Connect(plant.get_state_output_port(), drive.GetInputPort("plant_state"))
-    friction_logger = None
-    if handles.gear_friction:  # the plant's own friction actuators: zero input, zero desired rate
-        n = handles.num_actuators
-        mux = builder.AddNamedSystem("actuation_with_gear_friction", Multiplexer([n, n]))
-        builder.Connect(drive.GetOutputPort("actuation"), mux.get_input_port(0))
-        builder.Connect(builder.AddSystem(ConstantVectorSource(np.zeros(n))).get_output_port(), mux.get_input_port(1))
-        builder.Connect(mux.get_output_port(), plant.get_actuation_input_port())
-        desired_zero = np.zeros(plant.get_desired_state_input_port(handles.model).size())
-        builder.Connect(
-            builder.AddSystem(ConstantVectorSource(desired_zero)).get_output_port(),
-            plant.get_desired_state_input_port(handles.model),
-        )
-        friction_logger = log.add(plant.get_net_actuation_output_port())
-    else:
-        builder.Connect(drive.GetOutputPort("actuation"), plant.get_actuation_input_port())
+    net_actuation = connect_actuation(builder, handles, drive.GetOutputPort("actuation"))
+    friction_logger = log.add(net_actuation) if net_actuation is not None else None
     state_logger = log.add(plant.get_state_output_port())
     actuation_logger = log.add(drive.GetOutputPort("actuation"))
     drive_logger = log.add(drive.GetOutputPort("command_gain_rate"))
     gains_logger = log.add(gains_port)
     extras = extra(builder, handles, schedule, log.add) if extra is not None else {}
     log.build()
-    visualizer = None
-    if meshcat is not None:
-        from pydrake.geometry import MeshcatVisualizer
-
-        visualizer = MeshcatVisualizer.AddToBuilder(builder, handles.scene_graph, meshcat)
-        add_contact_forces(builder, handles, meshcat)
-    diagram = builder.Build()
+    visualizer = add_visualizer(builder, handles, meshcat) if meshcat is not None else None
     return BipedDiagram(
-        diagram,
+        builder.Build(),
         handles,
         schedule,
         selector,
