@@ -105,6 +105,139 @@ def stance_balance(gait: Gait, config: BipedConfig, timing: GaitTiming, steps: i
     return add
 
 
+def check_walk_options(*, mode: str, dim: str, steps: int, feedforward: str) -> None:
+    """ValueError unless `mode` is one of MODES, `steps` >= 1 and `feedforward` one of
+    FEEDFORWARDS, "open_chain" only for a powered, sagittal walk."""
+    if mode not in MODES:
+        raise ValueError(f"mode = {mode!r}: must be one of {', '.join(MODES)}")
+    if steps < 1:
+        raise ValueError(f"steps = {steps}: must be >= 1")
+    if feedforward not in FEEDFORWARDS:
+        raise ValueError(f"feedforward = {feedforward!r}: must be one of {', '.join(FEEDFORWARDS)}")
+    if feedforward != "gait" and (mode != "powered" or dim != "sagittal"):
+        raise ValueError(f"feedforward = {feedforward!r} is a powered, sagittal baseline")
+
+
+def plant_springs(gait: Gait, *, mode: str, dim: str, gait3d=None, deviation=None):
+    """The springs the simulated robot has (a SpringSet, N*m/rad and rad): the Gait's when
+    semi-active (in 3D the Gait3D's, with the frontal springs designed on the 3D motion), None when
+    powered (springs removed); scaled by `deviation` (model error) when it is given."""
+    spring_set = gait.springs if mode == "semi-active" else None
+    if dim == "3d" and mode == "semi-active":
+        spring_set = gait3d.springs
+    return deviation.springs(spring_set) if deviation is not None else spring_set
+
+
+def walk_reference(gait: Gait, config: BipedConfig, *, steps: int, mode: str, gait3d=None, feedforward=None):
+    """`make_reference(handles)` for the diagram: the Gait's desired state (rad, rad/s) and
+    feedforward torque (N*m) played step after step (`sim.reference.GaitReference`), the torque
+    from `feedforward` (N, 6) when it is given (`open_chain_feedforward`)."""
+
+    def make_reference(handles):
+        return GaitReference(
+            gait,
+            handles.joint_names,
+            num_steps=steps,
+            mode=mode,
+            gait3d=gait3d,
+            added_damping=added_powered_damping(config),
+            feedforward=feedforward,
+            time_step_s=config.simulation.time_step_s,
+        )
+
+    return make_reference
+
+
+def add_contacts(builder, handles, config: BipedConfig) -> FootContacts:
+    """The feet's contact forces (N) and centres of pressure (m), from the plant's contact
+    results, sampled every `simulation.fall_check_period_s` s (`sim.contacts.FootContacts`)."""
+    contacts = builder.AddNamedSystem(
+        "foot_contacts", FootContacts(handles.plant, handles.model, period_s=config.simulation.fall_check_period_s)
+    )
+    builder.Connect(handles.plant.get_contact_results_output_port(), contacts.get_input_port(0))
+    return contacts
+
+
+def add_fall_check(builder, handles, contacts, timing: GaitTiming, *, steps: int, config: BipedConfig):
+    """The fall detector (`sim.falls.FallDetector`), which ends the simulation on a fall by the
+    config's limits (m, deg, s), from the plant's state and body poses and the feet's contacts."""
+    falls = builder.AddNamedSystem(
+        "fall_detector", FallDetector(handles.plant, handles.model, timing, num_steps=steps, config=config)
+    )
+    builder.Connect(handles.plant.get_state_output_port(), falls.GetInputPort("plant_state"))
+    builder.Connect(handles.plant.get_body_poses_output_port(), falls.GetInputPort("body_poses"))
+    builder.Connect(contacts.GetOutputPort("feet"), falls.GetInputPort("feet"))
+    builder.Connect(contacts.GetOutputPort("last_contact"), falls.GetInputPort("last_contact"))
+    return falls
+
+
+def add_push(builder, handles, push, timing: GaitTiming, *, end_s: float) -> None:
+    """The push's generalized force on the pelvis (N, N*m; `sim.push.Push`), played until
+    `end_s` (s) into the plant's applied generalized force."""
+    shove = builder.AddNamedSystem("push", TrajectorySource(push.generalized_force(handles, timing, end_s=end_s)))
+    builder.Connect(shove.get_output_port(), handles.plant.get_applied_generalized_force_input_port())
+
+
+def walk_extras(config: BipedConfig, timing: GaitTiming, *, steps: int, push=None, end_s: float):
+    """`extra(builder, handles, schedule, log)` for the diagram: the feet's contacts, the fall
+    check, the push when one is given; logged: the contacts and the reference's desired state."""
+
+    def extra(builder, handles, schedule, log):
+        contacts = add_contacts(builder, handles, config)
+        falls = add_fall_check(builder, handles, contacts, timing, steps=steps, config=config)
+        if push is not None:
+            add_push(builder, handles, push, timing, end_s=end_s)
+        return {
+            "contacts": contacts,
+            "fall_detector": falls,
+            "contacts_logger": log(contacts.get_output_port(0)),
+            "desired_logger": log(builder.GetSubsystemByName("reference").GetOutputPort("desired_state")),
+        }
+
+    return extra
+
+
+def start_positions(handles, gait: Gait, *, gait3d=None, deviation=None) -> np.ndarray:
+    """The plant's positions at t = 0 (rad, m): the Gait's first knot (the Gait3D's in 3D), plus
+    the deviation's start error of the actuated joints (rad) when it has one."""
+    q0 = gait3d.q[0] if gait3d is not None else initial_positions(handles, gait)
+    if deviation is not None and deviation.joint_error_rad is not None:
+        q0 = q0.copy()
+        q0[handles.actuated_position_indices()] += deviation.joint_error_rad
+    return q0
+
+
+def advance(simulator, bd, timing: GaitTiming, *, steps: int, duration_s: float, physics: BipedConfig, config):
+    """Run the simulator to `duration_s` (s) or a fall; returns its SimulatorStatus. With the
+    motors' back-EMF damping (`added_powered_damping`), it stops at every `driver_breakpoints`
+    time (at the plant's step `config.simulation.time_step_s`) to set the joints' damping from
+    their drivers' gains (`apply_driver_damping`, by the `physics` config)."""
+    status = None
+    if added_powered_damping(physics) > 0:
+        context = simulator.get_mutable_context()
+        for t in driver_breakpoints(
+            timing, num_steps=steps, window_s=bd.selector.window_s, time_step_s=config.simulation.time_step_s
+        ):
+            if t > 0:
+                status = simulator.AdvanceTo(min(t, duration_s))
+                if status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition:
+                    break
+                bd.apply_driver_damping(context, physics)
+    if status is None or status.reason() != SimulatorStatus.ReturnReason.kReachedTerminationCondition:
+        status = simulator.AdvanceTo(duration_s)
+    return status
+
+
+def fall_of(status, timing: GaitTiming, *, steps: int) -> dict:
+    """The fall a SimulatorStatus reports (the fall detector's termination): t (s), step
+    (0-based), phase and reason; empty when the walk did not fall."""
+    if status.reason() != SimulatorStatus.ReturnReason.kReachedTerminationCondition:
+        return {}
+    t = status.return_time()
+    phase, _, k, _ = schedule_at(t, timing, num_steps=steps)
+    return {"t": t, "step": int(k), "phase": Phase(phase).name, "reason": status.message()}
+
+
 def simulate_walking(
     gait: Gait,
     config: BipedConfig,
@@ -135,80 +268,30 @@ def simulate_walking(
     `deviation` (a `sim.deviation.RobotDeviation`): the simulated robot differs from the designed
     one (model error); the controller keeps `config` and the Gait.
     `push` (a `sim.push.Push`): a shove on the pelvis during the walk."""
-    if mode not in MODES:
-        raise ValueError(f"mode = {mode!r}: must be one of {', '.join(MODES)}")
-    if steps < 1:
-        raise ValueError(f"steps = {steps}: must be >= 1")
-    if feedforward not in FEEDFORWARDS:
-        raise ValueError(f"feedforward = {feedforward!r}: must be one of {', '.join(FEEDFORWARDS)}")
-    if feedforward != "gait" and (mode != "powered" or dim != "sagittal"):
-        raise ValueError(f"feedforward = {feedforward!r} is a powered, sagittal baseline")
+    check_walk_options(mode=mode, dim=dim, steps=steps, feedforward=feedforward)
+    if dim == "3d" and gait3d is None:
+        raise ValueError("dim = '3d' walks a Gait3D of the gait: pass gait3d (design.frontal.builder.build_gait_3d)")
     ff_table = open_chain_feedforward(gait, config) if feedforward == "open_chain" else None
     timing = gait_timing(gait, config.timing.step_length_m)
-    springs = gait.springs.mode if mode == "semi-active" else "none"
-    spring_set = gait.springs if mode == "semi-active" else None
-
+    duration = steps * timing.step_duration_s + rest_s
     swing_powered = tuple(swing_powered) if swing_powered is not None else gait.passive_motors(0)
     dsp_powered = tuple(sorted(set(gait.passive_motors(1)) | set(gait.passive_motors(2))))
     if dim == "3d":
-        if gait3d is None:
-            raise ValueError(
-                "dim = '3d' walks a Gait3D of the gait: pass gait3d (design.frontal.builder.build_gait_3d)"
-            )
         passive_powered = tuple(passive_powered) if passive_powered is not None else gait3d.passive_powered()
-        if mode == "semi-active":
-            spring_set = gait3d.springs  # with the frontal springs designed on the 3D motion
-
+    if level_passive_foot is None:
+        level_passive_foot = dim == "3d" and mode == "semi-active"
+    spring_set = plant_springs(gait, mode=mode, dim=dim, gait3d=gait3d, deviation=deviation)
     physics = deviation.config if deviation is not None else config  # the robot the plant is
+    noise = None
     if deviation is not None:
-        spring_set = deviation.springs(spring_set)
-
-    def make_reference(handles):
-        return GaitReference(
-            gait,
-            handles.joint_names,
-            num_steps=steps,
-            mode=mode,
-            gait3d=gait3d,
-            added_damping=added_powered_damping(config),
-            feedforward=ff_table,
-            time_step_s=config.simulation.time_step_s,
-        )
-
-    def extra(builder, handles, schedule, log):
-        contacts = builder.AddNamedSystem(
-            "foot_contacts", FootContacts(handles.plant, handles.model, period_s=config.simulation.fall_check_period_s)
-        )
-        builder.Connect(handles.plant.get_contact_results_output_port(), contacts.get_input_port(0))
-        reference = builder.GetSubsystemByName("reference")
-        falls = builder.AddNamedSystem(
-            "fall_detector", FallDetector(handles.plant, handles.model, timing, num_steps=steps, config=config)
-        )
-        builder.Connect(handles.plant.get_state_output_port(), falls.GetInputPort("plant_state"))
-        builder.Connect(handles.plant.get_body_poses_output_port(), falls.GetInputPort("body_poses"))
-        builder.Connect(contacts.GetOutputPort("feet"), falls.GetInputPort("feet"))
-        builder.Connect(contacts.GetOutputPort("last_contact"), falls.GetInputPort("last_contact"))
-        if push is not None:
-            shove = builder.AddNamedSystem(
-                "push",
-                TrajectorySource(
-                    push.generalized_force(handles, timing, end_s=steps * timing.step_duration_s + rest_s)
-                ),
-            )
-            builder.Connect(shove.get_output_port(), handles.plant.get_applied_generalized_force_input_port())
-        return {
-            "contacts": contacts,
-            "fall_detector": falls,
-            "contacts_logger": log(contacts.get_output_port(0)),
-            "desired_logger": log(reference.GetOutputPort("desired_state")),
-        }
-
+        dt = config.simulation.time_step_s
+        noise = lambda handles: deviation.sensor_noise(handles, duration_s=duration, time_step_s=dt)
     bd = build_biped_diagram(
         physics,
         dim=dim,
-        springs=springs,
+        springs=gait.springs.mode if mode == "semi-active" else "none",
         mode=mode,
-        make_reference=make_reference,
+        make_reference=walk_reference(gait, config, steps=steps, mode=mode, gait3d=gait3d, feedforward=ff_table),
         num_steps=steps,
         spring_set=spring_set,
         meshcat=meshcat,
@@ -216,49 +299,22 @@ def simulate_walking(
         swing_powered=swing_powered,
         passive_powered=passive_powered,
         dsp_powered=dsp_powered,
-        extra=extra,
+        extra=walk_extras(config, timing, steps=steps, push=push, end_s=duration),
         log_period_s=log_period_s,
-        level_passive_foot=(dim == "3d" and mode == "semi-active")
-        if level_passive_foot is None
-        else level_passive_foot,
+        level_passive_foot=level_passive_foot,
         balance=stance_balance(gait, config, timing, steps, mode),
-        sensor_noise=None
-        if deviation is None
-        else lambda handles: deviation.sensor_noise(
-            handles, duration_s=steps * timing.step_duration_s + rest_s, time_step_s=config.simulation.time_step_s
-        ),
+        sensor_noise=noise,
     )
     handles = bd.handles
-    plant = handles.plant
-    q0 = gait3d.q[0] if gait3d is not None else initial_positions(handles, gait)
-    if deviation is not None and deviation.joint_error_rad is not None:
-        q0 = q0.copy()
-        q0[handles.actuated_position_indices()] += deviation.joint_error_rad
-    prepare = (lambda c: deviation.apply(plant, handles.model, c)) if deviation is not None else None
+    q0 = start_positions(handles, gait, gait3d=gait3d, deviation=deviation)
+    prepare = (lambda c: deviation.apply(handles.plant, handles.model, c)) if deviation is not None else None
     simulator = make_simulator(bd, q0, config=physics, prepare_plant=prepare)
     if meshcat is not None:
         bd.meshcat_visualizer.StartRecording()
-    duration = steps * timing.step_duration_s + rest_s
     start = time.perf_counter()
-    status = None
-    if added_powered_damping(physics) > 0:  # the joints' damping follows their drivers' gains
-        context = simulator.get_mutable_context()
-        for t in driver_breakpoints(
-            timing, num_steps=steps, window_s=bd.selector.window_s, time_step_s=config.simulation.time_step_s
-        ):
-            if t > 0:
-                status = simulator.AdvanceTo(min(t, duration))
-                if status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition:
-                    break
-                bd.apply_driver_damping(context, physics)
-    if status is None or status.reason() != SimulatorStatus.ReturnReason.kReachedTerminationCondition:
-        status = simulator.AdvanceTo(duration)
+    status = advance(simulator, bd, timing, steps=steps, duration_s=duration, physics=physics, config=config)
     wall = time.perf_counter() - start
-    fall = {}
-    if status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition:
-        t = status.return_time()
-        phase, _, k, _ = schedule_at(t, timing, num_steps=steps)
-        fall = {"t": t, "step": int(k), "phase": Phase(phase).name, "reason": status.message()}
+    fall = fall_of(status, timing, steps=steps)
     if meshcat is not None:
         bd.meshcat_visualizer.StopRecording()
         bd.meshcat_visualizer.PublishRecording()
