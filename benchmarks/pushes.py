@@ -40,7 +40,7 @@ def walks(impulse, *, dim, mode, direction, phase, push_step, steps, config_path
     _, run, _ = simulate_walking(
         gait, config, mode=mode, dim=dim, gait3d=gait3d, steps=steps, push=push, log_period_s=0.05
     )
-    return not run["fell"], (run.get("fall") or {}).get("reason", "")
+    return not run.fell, run.fall.reason if run.fall is not None else ""
 
 
 def largest_survived(job):

@@ -47,8 +47,8 @@ def test_a_hard_push_fells_the_walker(config, warm_gait):
     from biped_drake.sim.walking import simulate_walking
 
     _, run, _ = simulate_walking(warm_gait, config, steps=4, push=Push(2.0, step=1), log_period_s=0.05)
-    assert run["fell"], "a 2 N*s push (20 N for 0.1 s) did not fell the robot"
-    assert run["fall"]["step"] >= 1 and run["fall"]["t"] >= Push(2.0, step=1).start_s(run["timing"]), run["fall"]
+    assert run.fell, "a 2 N*s push (20 N for 0.1 s) did not fell the robot"
+    assert run.fall.step >= 1 and run.fall.t >= Push(2.0, step=1).start_s(run.timing), run.fall
 
 
 @pytest.mark.parametrize(

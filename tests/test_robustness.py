@@ -61,7 +61,7 @@ def test_sensor_noise_reaches_the_controller_only(config, warm_gait):
 
     deviation = RobotDeviation(config=config, angle_noise_rad=0.002, rate_noise_rad_per_s=0.05, noise_seed=(7,))
     log, run, bd = simulate_walking(warm_gait, config, steps=1, deviation=deviation, rest_s=0.0)
-    assert not run["fell"], run.get("fall")
+    assert not run.fell, run.fall
     h = bd.handles
     trajectory = deviation.sensor_noise(h, duration_s=1.5, time_step_s=config.simulation.time_step_s)
     rows = np.array([trajectory.value(t).ravel() for t in np.arange(0.0, 1.5, 1e-3)])

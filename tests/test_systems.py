@@ -6,6 +6,7 @@ import pytest
 from biped_drake.sim.control import (
     ConstantReference,
     PdFeedforwardController,
+    SelectorSchedule,
     SemiActiveSelector,
     handover_gains,
 )
@@ -182,7 +183,9 @@ def test_tabulated_gains_are_the_scheduled_ones(config):
     swing = np.array([False, False, True, False, False, True])
     dt = config.simulation.time_step_s
     kw = dict(mode="semi-active", swing_powered=swing)
-    tabulated = SemiActiveSelector(legs, config, schedule={"num_steps": 2, "first_leg": 0, "time_step_s": dt}, **kw)
+    tabulated = SemiActiveSelector(
+        legs, config, schedule=SelectorSchedule(num_steps=2, first_leg=0, time_step_s=dt), **kw
+    )
     builder = DiagramBuilder()
     schedule = builder.AddSystem(GaitSchedule(config.timing, num_steps=2))
     plain = builder.AddSystem(SemiActiveSelector(legs, config, **kw))

@@ -248,3 +248,19 @@ def test_report_html_embeds_a_linked_page():
         assert f"<iframe src='{name}' title='{title}'" in page
     assert page.count("<iframe") == 2 and "<img alt='power' src='power.png'>" in page
     assert replay_lines(None) == []
+
+
+def test_a_walk_run_is_its_facts_in_the_metrics_order(config):
+    """`WalkRun.to_json` lists the facts as the walk's metrics (and so metrics.json) hold them:
+    the timing left out, `fall` only when it fell, the steps completed those before the fall."""
+    from biped_drake.sim.walking import Fall, WalkRun
+
+    walked = WalkRun("powered", "3d", 4, config.timing, 2.5, 2.6, 6.5)
+    assert not walked.fell and walked.steps_completed == 4
+    facts = ["mode", "dim", "steps", "fell", "real_time_factor", "wall_time_s", "simulated_s", "steps_completed"]
+    assert list(walked.to_json()) == facts
+    fell = WalkRun("semi-active", "sagittal", 4, config.timing, 2.0, 1.0, 2.0, Fall(1.845, 1, "SSP", "pelvis low"))
+    assert fell.fell and fell.steps_completed == 1
+    assert fell.to_json()["fall"] == {"t": 1.845, "step": 1, "phase": "SSP", "reason": "pelvis low"}
+    assert list(fell.to_json()) == [*facts, "fall"]
+    assert json.loads(json.dumps(fell.to_json())) == fell.to_json()

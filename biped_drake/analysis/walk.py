@@ -13,10 +13,8 @@ def run_walking(gait, config, **options):
     metrics hold the run's facts too: fell (and `fall`), steps_completed, real_time_factor,
     wall_time_s, simulated_s."""
     log, run, bd = simulate_walking(gait, config, **options)
-    metrics = walking_metrics(
-        log, config, gait, timing=run["timing"], steps=run["steps"], mode=run["mode"], dim=run["dim"]
-    )
-    metrics.update({k: v for k, v in run.items() if k != "timing"})
+    metrics = walking_metrics(log, config, gait, timing=run.timing, steps=run.steps, mode=run.mode, dim=run.dim)
+    metrics.update(run.to_json())
     return metrics, log, bd
 
 

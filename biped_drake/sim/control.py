@@ -5,6 +5,7 @@ All torques are joint torques in N*m, in the plant's actuator order (`BipedHandl
 
 from __future__ import annotations
 
+import dataclasses as dc
 import itertools
 
 import numpy as np
@@ -49,6 +50,19 @@ def handover_gains(
     return gains
 
 
+@dc.dataclass(frozen=True)
+class SelectorSchedule:
+    """The walk's schedule as the selector tabulates its gains: `num_steps` steps, the first active
+    leg `first_leg` (0 left, 1 right), at the plant's step `time_step_s` (s)."""
+
+    num_steps: int
+    first_leg: int
+    time_step_s: float
+
+    def to_json(self) -> dict:
+        return {"num_steps": self.num_steps, "first_leg": self.first_leg, "time_step_s": self.time_step_s}
+
+
 class SemiActiveSelector(PyLeafSystem):
     """Actuation = leg gain x commanded torque, joint by joint (section VI).
 
@@ -73,7 +87,7 @@ class SemiActiveSelector(PyLeafSystem):
         swing_powered: np.ndarray | None = None,
         passive_powered: np.ndarray | None = None,
         dsp_powered: np.ndarray | None = None,
-        schedule: dict | None = None,
+        schedule: SelectorSchedule | None = None,
     ):
         super().__init__()
         # joints that stay powered on the leg in the air during SSP (the swing ankle, which sets
@@ -103,14 +117,14 @@ class SemiActiveSelector(PyLeafSystem):
         self.DeclareVectorOutputPort("actuation", n, self._calc)
         self.DeclareVectorOutputPort("leg_gains", 2, self._calc_gains)
         self.DeclareVectorOutputPort("joint_gains", n, lambda c, o: o.SetFromVector(self.joint_gains(c)))
-        # `schedule` {num_steps, first_leg (0, 1), time_step_s}: the gains are a function of time
-        # alone, so they are tabulated once at the plant's steps (`schedule_at`, the GaitSchedule's
-        # own rule); other times read the schedule's ports
+        # with a `schedule` the gains are a function of time alone, so they are tabulated once at
+        # the plant's steps (`schedule_at`, the GaitSchedule's own rule); other times read the
+        # schedule's ports
         self._h, self._table = None, None
         self._schedule = schedule
         if schedule is not None and mode == "semi-active":
-            self._h = float(schedule["time_step_s"])
-            count = round(schedule["num_steps"] * self._timing.step_duration_s / self._h)
+            self._h = float(schedule.time_step_s)
+            count = round(schedule.num_steps * self._timing.step_duration_s / self._h)
             self._table = np.array([self.gains_at(i * self._h) for i in range(count)])
 
     def gains(self, context) -> np.ndarray:
@@ -140,7 +154,7 @@ class SemiActiveSelector(PyLeafSystem):
         if self.mode == "powered":
             return np.ones(len(self._legs))
         s = self._schedule
-        fsm, leg, _, tau = schedule_at(t, self._timing, num_steps=s["num_steps"], first_leg=s["first_leg"])
+        fsm, leg, _, tau = schedule_at(t, self._timing, num_steps=s.num_steps, first_leg=s.first_leg)
         return self._joint_gains_at(fsm, leg, tau)
 
     def gains_trajectory(self) -> PiecewisePolynomial:

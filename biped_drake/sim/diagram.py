@@ -27,7 +27,12 @@ from biped_drake.choices import joint_kind
 from biped_drake.config import LEGS, BipedConfig, joint_damping
 from biped_drake.model.motor import MotorDrive
 from biped_drake.model.plant import AddBipedMultibody, BipedHandles
-from biped_drake.sim.control import SemiActiveSelector, pd_feedforward_for_biped, sensor_offsets_rad
+from biped_drake.sim.control import (
+    SelectorSchedule,
+    SemiActiveSelector,
+    pd_feedforward_for_biped,
+    sensor_offsets_rad,
+)
 from biped_drake.sim.schedule import GaitSchedule
 
 
@@ -174,11 +179,11 @@ def add_selector(
         swing_powered=mask(swing_powered),
         passive_powered=mask(passive_powered),
         dsp_powered=mask(dsp_powered),
-        schedule={
-            "num_steps": num_steps,
-            "first_leg": LEGS.index(config.controller.first_active_leg),
-            "time_step_s": config.simulation.time_step_s,
-        },
+        schedule=SelectorSchedule(
+            num_steps=num_steps,
+            first_leg=LEGS.index(config.controller.first_active_leg),
+            time_step_s=config.simulation.time_step_s,
+        ),
     )
     return builder.AddNamedSystem("selector", selector) if in_diagram else selector
 

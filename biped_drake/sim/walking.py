@@ -10,6 +10,7 @@ robot's inverse dynamics along the same Gait (same contact wrenches: tau - K (th
 
 from __future__ import annotations
 
+import dataclasses as dc
 import time
 
 import numpy as np
@@ -33,6 +34,63 @@ class WalkingError(RuntimeError):
     def __init__(self, message, result=None):
         super().__init__(message)
         self.result = result
+
+
+@dc.dataclass(frozen=True)
+class Fall:
+    """Where and why a walk fell: at `t` (s), in step `step` (0-based) and its `phase` (a Phase's
+    name), for `reason` (the fall detector's message)."""
+
+    t: float
+    step: int
+    phase: str
+    reason: str
+
+    def to_json(self) -> dict:
+        return {"t": self.t, "step": self.step, "phase": self.phase, "reason": self.reason}
+
+
+@dc.dataclass(frozen=True)
+class WalkRun:
+    """The facts of one walk: its `mode`, `dim`, `steps` asked for and `timing` (the Gait's, s);
+    `fall` (None when it walked them all); the simulated seconds, the wall-clock seconds of the
+    simulator's advance, and their ratio."""
+
+    mode: str
+    dim: str
+    steps: int
+    timing: GaitTiming
+    real_time_factor: float
+    wall_time_s: float
+    simulated_s: float
+    fall: Fall | None = None
+
+    @property
+    def fell(self) -> bool:
+        return self.fall is not None
+
+    @property
+    def steps_completed(self) -> int:
+        """The steps walked: the fall's step (the one it fell in is not counted), else all."""
+        return self.fall.step if self.fall is not None else self.steps
+
+    def to_json(self) -> dict:
+        """The facts as the walk's metrics hold them (the timing left out, it is the config's):
+        mode, dim, steps, fell, real_time_factor, wall_time_s, simulated_s, steps_completed, and
+        `fall` when it fell."""
+        out = {
+            "mode": self.mode,
+            "dim": self.dim,
+            "steps": self.steps,
+            "fell": self.fell,
+            "real_time_factor": self.real_time_factor,
+            "wall_time_s": self.wall_time_s,
+            "simulated_s": self.simulated_s,
+            "steps_completed": self.steps_completed,
+        }
+        if self.fall is not None:
+            out["fall"] = self.fall.to_json()
+        return out
 
 
 def gait_timing(gait: Gait, step_length: float) -> GaitTiming:
@@ -228,14 +286,14 @@ def advance(simulator, bd, timing: GaitTiming, *, steps: int, duration_s: float,
     return status
 
 
-def fall_of(status, timing: GaitTiming, *, steps: int) -> dict:
-    """The fall a SimulatorStatus reports (the fall detector's termination): t (s), step
-    (0-based), phase and reason; empty when the walk did not fall."""
+def fall_of(status, timing: GaitTiming, *, steps: int) -> Fall | None:
+    """The fall a SimulatorStatus reports (the fall detector's termination); None when the walk
+    did not fall."""
     if status.reason() != SimulatorStatus.ReturnReason.kReachedTerminationCondition:
-        return {}
+        return None
     t = status.return_time()
     phase, _, k, _ = schedule_at(t, timing, num_steps=steps)
-    return {"t": t, "step": int(k), "phase": Phase(phase).name, "reason": status.message()}
+    return Fall(t=t, step=int(k), phase=Phase(phase).name, reason=status.message())
 
 
 def simulate_walking(
@@ -256,9 +314,8 @@ def simulate_walking(
     deviation=None,
     push=None,
 ):
-    """Simulate `steps` steps of `gait`; returns (WalkingLog, run, diagram), `run` a dict: mode, dim,
-    steps, timing, fell (and `fall`: t, step, phase, reason), steps_completed, real_time_factor,
-    wall_time_s, simulated_s. `analysis.walk.run_walking` adds the metrics.
+    """Simulate `steps` steps of `gait`; returns (WalkingLog, WalkRun, diagram).
+    `analysis.walk.run_walking` adds the metrics.
 
     dim "3d": the gait with lateral sway (a Gait3D, from design.frontal) on the
     free-floating 12-DOF plant, the passive leg's roll and yaw motors on (`passive_powered`);
@@ -321,17 +378,5 @@ def simulate_walking(
     context = simulator.get_context()
     log = collect_walking_log(bd, context, gait, spring_set)
     sim_time = float(context.get_time())
-    run = {
-        "mode": mode,
-        "dim": dim,
-        "steps": steps,
-        "timing": timing,
-        "fell": bool(fall),
-        "real_time_factor": sim_time / wall,
-        "wall_time_s": wall,
-        "simulated_s": sim_time,
-        "steps_completed": fall["step"] if fall else steps,
-    }
-    if fall:
-        run["fall"] = fall
+    run = WalkRun(mode, dim, steps, timing, sim_time / wall, wall, sim_time, fall)
     return log, run, bd
