@@ -1,6 +1,6 @@
 """Model error reaches the plant and only the plant: a deviation of ones is the nominal walk to the
-bit, a heavier pelvis is in the plant's context, scaled springs in its spring torques; the
-Monte Carlo is reproducible by seed."""
+bit, the walk's feet carry a heavier pelvis, its plant has the scaled springs; the Monte Carlo is
+reproducible by seed."""
 
 import dataclasses as dc
 
@@ -21,20 +21,30 @@ def test_a_deviation_of_ones_is_the_nominal_walk(config, warm_gait):
 
 
 def test_the_plant_gets_the_deviation(config, warm_gait):
+    """What the walk's own plant had, not what the deviation's helper would set: the feet carry
+    the heavier pelvis's weight (the mean of the logged vertical contact forces over a step, N,
+    against the nominal walk's), the plant's knee springs are half as stiff (its RevoluteSpring
+    force elements), and the joints start off by the error."""
+    from pydrake.multibody.tree import ForceElementIndex, RevoluteSpring
+
     heavy = RobotDeviation(
         config=config, mass_scale={"pelvis": 2.0}, spring_scale={"knee": 0.5}, joint_error_rad=np.full(6, 0.01)
     )
-    m, log, bd = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0, deviation=heavy)
-    plant = bd.handles.plant
-    context = plant.CreateDefaultContext()
-    heavy.apply(plant, bd.handles.model, context)
-    pelvis = plant.GetBodyByName("pelvis", bd.handles.model)
-    assert pelvis.get_mass(context) == 2.0 * pelvis.default_mass(), "the pelvis mass did not reach the plant"
-    knee = [i for i, n in enumerate(log.joint_names) if n.endswith("_knee")]
-    k, rest = warm_gait.springs.stiffness["knee"], warm_gait.springs.rest_rad["knee"]
-    expected = 0.5 * k * (log.joint_q[:, knee] - rest)  # the log's sign: K (theta - rest), eq. (2)
-    assert np.allclose(log.spring_torque[:, knee], expected, atol=1e-12), "the knee springs are not half as stiff"
+    _, log, bd = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0, deviation=heavy)
     _, nominal, _ = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0)
+    plant = bd.handles.plant
+    pelvis = plant.GetBodyByName("pelvis", bd.handles.model).default_mass()
+    g = float(np.linalg.norm(plant.gravity_field().gravity_vector()))
+    load = lambda walk: float(np.mean(walk.feet[:, 2] + walk.feet[:, 8]))  # left and right f_z, N
+    extra = (load(log) - load(nominal)) / (pelvis * g)
+    assert abs(extra - 1.0) < 0.05, f"the feet carry {extra:.3f} of the added pelvis weight, not all of it"
+    k, rest = warm_gait.springs.stiffness["knee"], warm_gait.springs.rest_rad["knee"]
+    springs = [plant.get_force_element(ForceElementIndex(i)) for i in range(plant.num_force_elements())]
+    knees = [s for s in springs if isinstance(s, RevoluteSpring) and s.joint().name().endswith("_knee")]
+    assert len(knees) == 2 and all(s.default_stiffness() == 0.5 * k for s in knees), "the plant's knee springs"
+    knee = [i for i, n in enumerate(log.joint_names) if n.endswith("_knee")]
+    expected = 0.5 * k * (log.joint_q[:, knee] - rest)  # the log's sign: K (theta - rest), eq. (2)
+    assert np.allclose(log.spring_torque[:, knee], expected, atol=1e-12), "the logged knee springs"
     start = log.joint_q[0] - nominal.joint_q[0]
     assert np.allclose(start, 0.01, atol=1e-12), f"the joints' start error: {start}"
 
