@@ -271,6 +271,34 @@ def add_drive(builder: DiagramBuilder, handles: BipedHandles, config: BipedConfi
     return builder.AddNamedSystem("motor_drive", drive)
 
 
+def connect_controller(builder: DiagramBuilder, controller, measured, desired, feedforward):
+    """The controller's inputs: the measured state [q; v], the desired state [q_d; v_d] (rad,
+    rad/s) and the feedforward torque (N*m). Returns its torque command's output port."""
+    builder.Connect(measured, controller.GetInputPort("plant_state"))
+    builder.Connect(desired, controller.GetInputPort("desired_state"))
+    builder.Connect(feedforward, controller.GetInputPort("feedforward_torque"))
+    return controller.GetOutputPort("torque")
+
+
+def connect_selector(builder: DiagramBuilder, schedule, selector: SemiActiveSelector, command) -> None:
+    """The selector's inputs, when it is a System of the diagram: the torque command (N*m) and the
+    schedule's fsm, active leg and time in step (s)."""
+    builder.Connect(command, selector.GetInputPort("torque_command"))
+    for name in ("fsm", "active_leg", "time_in_step"):
+        builder.Connect(schedule.GetOutputPort(name), selector.GetInputPort(name))
+
+
+def connect_drive(builder: DiagramBuilder, handles: BipedHandles, drive: MotorDrive, command, selector_gains=None):
+    """The drive's inputs: the torque command (N*m), the plant's true state (its joint rates, rad/s)
+    and, when its gains are not its own trajectory, the selector's `selector_gains` port. Returns
+    the port of the gains it applies (0 off .. 1 on per actuator), to be logged."""
+    if selector_gains is not None:
+        builder.Connect(selector_gains, drive.GetInputPort("enable"))
+    builder.Connect(command, drive.GetInputPort("torque_command"))
+    builder.Connect(handles.plant.get_state_output_port(), drive.GetInputPort("plant_state"))
+    return selector_gains if selector_gains is not None else drive.GetOutputPort("enable")
+
+
 def connect_actuation(builder: DiagramBuilder, handles: BipedHandles, actuation):
     """The drive's actuation (n_u, N*m) into the plant. With gear friction
     (`model.plant.add_gear_friction`) the plant's actuation is [drive; zeros] (its own friction
@@ -358,25 +386,15 @@ def build_biped_diagram(
     desired = reference.GetOutputPort("desired_state")
     if level_passive_foot:
         desired = add_leveller(builder, handles, schedule, config, desired, measured)
-    builder.Connect(measured, controller.GetInputPort("plant_state"))
-    builder.Connect(desired, controller.GetInputPort("desired_state"))
-    builder.Connect(reference.GetOutputPort("feedforward_torque"), controller.GetInputPort("feedforward_torque"))
-    command = controller.GetOutputPort("torque")
+    command = connect_controller(builder, controller, measured, desired, reference.GetOutputPort("feedforward_torque"))
     if balance is not None:
         command = add_balance(builder, handles, command, balance, measured)
     if selector_in_diagram:
-        builder.Connect(command, selector.GetInputPort("torque_command"))
-        for name in ("fsm", "active_leg", "time_in_step"):
-            builder.Connect(schedule.GetOutputPort(name), selector.GetInputPort(name))
+        connect_selector(builder, schedule, selector, command)
     enable = drive_gains(handles, selector, mode=mode, num_steps=num_steps)
     drive = add_drive(builder, handles, config, enable)
-    if enable is None:  # the drive applies the selector's gains to the controller's command
-        gains_port = selector.GetOutputPort("joint_gains")
-        builder.Connect(gains_port, drive.GetInputPort("enable"))
-    else:
-        gains_port = drive.GetOutputPort("enable")
-    builder.Connect(command, drive.GetInputPort("torque_command"))
-    builder.Connect(plant.get_state_output_port(), drive.GetInputPort("plant_state"))
+    selector_gains = selector.GetOutputPort("joint_gains") if enable is None else None
+    gains_port = connect_drive(builder, handles, drive, command, selector_gains)
     net_actuation = connect_actuation(builder, handles, drive.GetOutputPort("actuation"))
     friction_logger = log.add(net_actuation) if net_actuation is not None else None
     state_logger = log.add(plant.get_state_output_port())
