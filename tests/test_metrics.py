@@ -53,3 +53,19 @@ def test_motors_on_per_phase_leaves_out_only_the_hand_over():
     assert got == {"SSP": 7, "DSP1": 6, "DSP2": 6}, got
     with_window = motors_on_per_phase(t, gains, timing, steps=2, handover_s=0.0)
     assert with_window == {"SSP": 7, "DSP1": 12, "DSP2": 12}, with_window
+
+
+def test_walk_metrics_json_lists_the_3d_figures_first_and_only_in_3d():
+    """`WalkMetrics.to_json` keeps metrics.json's order: in 3D the lateral drift and the heading
+    change come first, a sagittal walk has neither; the rest in the fields' order."""
+    import dataclasses as dc
+
+    from biped_drake.analysis.metrics import WalkMetrics
+
+    names = [f.name for f in dc.fields(WalkMetrics)]
+    values = {name: 0.0 for name in names} | {"tracking_rms_rad": {"left_knee": 0.1}, "motors_on_per_phase": {}}
+    sagittal = WalkMetrics(**(values | {"mode": "powered", "dim": "sagittal", "steps": 2}))
+    assert list(sagittal.to_json()) == names[:-2]
+    spatial = WalkMetrics(**(values | {"mode": "powered", "dim": "3d", "steps": 2}))
+    assert list(spatial.to_json()) == ["lateral_drift_m", "heading_change_deg", *names[:-2]]
+    assert spatial.to_json()["tracking_rms_rad"] == {"left_knee": 0.1}

@@ -7,6 +7,7 @@ losses. Mechanical power per joint: tau w.
 
 from __future__ import annotations
 
+import dataclasses as dc
 import math
 
 import numpy as np
@@ -72,7 +73,55 @@ def motors_on_per_phase(t, gains, timing, *, steps: int, handover_s: float) -> d
     return {name: int(np.max(on[walking & outside & mask], initial=0)) for name, mask in phases.items()}
 
 
-def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
+@dc.dataclass(frozen=True)
+class WalkMetrics:
+    """Everything section VI measures of one walk (`walking_metrics`), over its walking time (the
+    steps asked for, or up to the end of the log) unless said otherwise."""
+
+    mode: str
+    dim: str
+    steps: int
+    distance_m: float  # the pelvis's advance, forward (m)
+    speed_m_s: float  # distance over the walking time
+    electrical_energy_J: float  # the supply's energy over the whole log
+    copper_loss_J: float
+    gear_loss_J: float
+    drive_loss_J: float
+    gear_friction_loss_J: float  # the gears' dry friction (0 without it)
+    supply_saturated_fraction: float  # of the (walking instant, drive) pairs, those saturated (`DriveLog`)
+    mechanical_positive_work_J: float  # the joints' positive tau w
+    mechanical_abs_energy_J: float  # the joints' |tau w|
+    C_et: float  # electrical cost of transport, E / (m g d); inf without advance
+    mean_electrical_power_W: float
+    zmp_inside_fraction: float  # of the walking instants with a support polygon
+    min_zmp_margin_m: float
+    max_foot_slip_m: float  # a loaded foot's horizontal travel in one contact
+    max_loaded_foot_tilt_deg: float
+    tracking_rms_rad: dict  # joint name -> RMS of its angle's tracking error (rad)
+    max_tracking_rms_rad: float
+    peak_motor_torque_Nm: float
+    peak_motor_current_A: float
+    peak_motor_voltage_V: float
+    motors_on_per_phase: dict  # SSP, DSP1, DSP2 -> the most motors on (`motors_on_per_phase`)
+    motor: str  # the config's motor and drive names
+    drive: str
+    mass_kg: float
+    lateral_drift_m: float | None = None  # 3D: the feet's midline sideways (m)
+    heading_change_deg: float | None = None  # 3D: the pelvis's turn about the vertical (deg)
+
+    def to_json(self) -> dict:
+        """The metrics as metrics.json holds them: the 3D ones first (in 3D only), then the rest in
+        the fields' order."""
+        three_d = ("lateral_drift_m", "heading_change_deg")
+        out = {} if self.dim != "3d" else {name: getattr(self, name) for name in three_d}
+        for f in dc.fields(self):
+            if f.name not in three_d:
+                value = getattr(self, f.name)
+                out[f.name] = dict(value) if isinstance(value, dict) else value
+        return out
+
+
+def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> WalkMetrics:
     """Everything section VI measures, from a WalkingLog."""
     t = log.times
     m = float(gait.info.get("mass_kg", 0.0)) or _mass(config)
@@ -122,50 +171,51 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> dict:
     n = len(log.joint_names)
     err = log.joint_q - log.desired[:, :n]
     rms = {name: float(np.sqrt(np.mean(err[walking, i] ** 2))) for i, name in enumerate(log.joint_names)}
-    extra = {}
+    extra = {}  # the 3D fields
     if dim == "3d":  # the feet's midline sideways, and the pelvis's turn about the vertical
         mid = 0.5 * (log.foot_xyz["left"][:, 0] + log.foot_xyz["right"][:, 0])
         w, x, y, z = (log.q[:, k] for k in range(4))
         yaw = np.unwrap(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
         extra = {"lateral_drift_m": float(mid[-1] - mid[0]), "heading_change_deg": float(np.degrees(yaw[-1] - yaw[0]))}
-    return extra | {
-        "mode": mode,
-        "dim": dim,
-        "steps": steps,
-        "distance_m": distance,
-        "speed_m_s": distance / walk_time if walk_time > 0 else 0.0,
-        "electrical_energy_J": e_el,
-        "copper_loss_J": copper,
-        "gear_loss_J": gear,
-        "drive_loss_J": float(integrate(t, d.drive_loss.sum(axis=1))),
-        "gear_friction_loss_J": float(integrate(t, -(log.gear_friction_torque * log.joint_v).sum(axis=1)))
+    return WalkMetrics(
+        mode=mode,
+        dim=dim,
+        steps=steps,
+        distance_m=distance,
+        speed_m_s=distance / walk_time if walk_time > 0 else 0.0,
+        electrical_energy_J=e_el,
+        copper_loss_J=copper,
+        gear_loss_J=gear,
+        drive_loss_J=float(integrate(t, d.drive_loss.sum(axis=1))),
+        gear_friction_loss_J=float(integrate(t, -(log.gear_friction_torque * log.joint_v).sum(axis=1)))
         if log.gear_friction_torque is not None
         else 0.0,
-        "supply_saturated_fraction": float(np.mean(d.saturated[walking] > 0)),
-        "mechanical_positive_work_J": w_pos,
-        "mechanical_abs_energy_J": e_abs,
-        "C_et": e_el / (weight * distance) if distance > 1e-6 else math.inf,
-        "mean_electrical_power_W": e_el / float(t[-1]) if t[-1] > 0 else 0.0,
-        "zmp_inside_fraction": float(np.mean(margins[valid] >= 0)) if valid.any() else 0.0,
-        "min_zmp_margin_m": float(np.min(margins[valid])) if valid.any() else -math.inf,
-        "max_foot_slip_m": slip,
-        "max_loaded_foot_tilt_deg": tilt,
-        "tracking_rms_rad": rms,
-        "max_tracking_rms_rad": max(rms.values()),
-        "peak_motor_torque_Nm": float(np.max(np.abs(log.tau))),
-        "peak_motor_current_A": float(np.max(np.abs(d.current))),
-        "peak_motor_voltage_V": float(np.max(np.abs(d.voltage))),
-        "motors_on_per_phase": motors_on_per_phase(
+        supply_saturated_fraction=float(np.mean(d.saturated[walking] > 0)),
+        mechanical_positive_work_J=w_pos,
+        mechanical_abs_energy_J=e_abs,
+        C_et=e_el / (weight * distance) if distance > 1e-6 else math.inf,
+        mean_electrical_power_W=e_el / float(t[-1]) if t[-1] > 0 else 0.0,
+        zmp_inside_fraction=float(np.mean(margins[valid] >= 0)) if valid.any() else 0.0,
+        min_zmp_margin_m=float(np.min(margins[valid])) if valid.any() else -math.inf,
+        max_foot_slip_m=slip,
+        max_loaded_foot_tilt_deg=tilt,
+        tracking_rms_rad=rms,
+        max_tracking_rms_rad=max(rms.values()),
+        peak_motor_torque_Nm=float(np.max(np.abs(log.tau))),
+        peak_motor_current_A=float(np.max(np.abs(d.current))),
+        peak_motor_voltage_V=float(np.max(np.abs(d.voltage))),
+        motors_on_per_phase=motors_on_per_phase(
             t,
             log.gains,
             timing,
             steps=steps,
             handover_s=config.controller.handover_fraction_of_cycle * timing.step_duration_s,
         ),
-        "motor": config.motor.name,
-        "drive": config.motor.drive,
-        "mass_kg": m,
-    }
+        motor=config.motor.name,
+        drive=config.motor.drive,
+        mass_kg=m,
+        **extra,
+    )
 
 
 def _mass(config) -> float:

@@ -9,11 +9,12 @@ from biped_drake.sim.walking import gait_timing, simulate_walking
 
 
 def run_walking(gait, config, **options):
-    """Simulate `gait` (options of `simulate_walking`); returns (metrics, WalkingLog, diagram). The
-    metrics hold the run's facts too: fell (and `fall`), steps_completed, real_time_factor,
-    wall_time_s, simulated_s."""
+    """Simulate `gait` (options of `simulate_walking`); returns (metrics, WalkingLog, diagram), the
+    metrics a dict: the `WalkMetrics`' `to_json()`, then the run's facts (`WalkRun.to_json()`:
+    fell and `fall`, steps_completed, real_time_factor, wall_time_s, simulated_s)."""
     log, run, bd = simulate_walking(gait, config, **options)
-    metrics = walking_metrics(log, config, gait, timing=run.timing, steps=run.steps, mode=run.mode, dim=run.dim)
+    measured = walking_metrics(log, config, gait, timing=run.timing, steps=run.steps, mode=run.mode, dim=run.dim)
+    metrics = measured.to_json()
     metrics.update(run.to_json())
     return metrics, log, bd
 
