@@ -52,13 +52,6 @@ def default_gait3d(warm_gait, config):
 @pytest.fixture(scope="session")
 def ik_path_gait3d(warm_gait, config):
     """The same 3D gait with the swing leg on its inverse-kinematics path (passive_swing "kinematics")."""
-    from biped_drake.design.frontal.builder import SWAY_AMPLITUDE_M, build_gait_3d
+    from biped_drake.design.frontal.builder import walking_gait_3d
 
-    return build_gait_3d(
-        warm_gait,
-        config,
-        amplitude_m=SWAY_AMPLITUDE_M,
-        swing_powered=warm_gait.passive_motors(0),
-        passive_powered=tuple(config.controller.passive_powered_3d),
-        passive_swing="kinematics",
-    )
+    return walking_gait_3d(warm_gait, config, passive_swing="kinematics")

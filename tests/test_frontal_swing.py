@@ -10,21 +10,6 @@ from biped_drake.design.checks.evaluate import PASSIVE_TORQUE_LIMIT
 TARGET_SHARE = 0.005  # of the peak motor torque: what the relaxed swing must reach at each unpowered joint
 
 
-@pytest.fixture(scope="module")
-def gait(warm_gait):
-    return warm_gait
-
-
-@pytest.fixture(scope="module")
-def relaxed(default_gait3d):
-    return default_gait3d
-
-
-@pytest.fixture(scope="module")
-def on_ik_path(ik_path_gait3d):
-    return ik_path_gait3d
-
-
 def test_correction_basis_derivatives_match_finite_differences():
     from biped_drake.design.frontal.swing import _basis
 
@@ -40,65 +25,65 @@ def test_correction_basis_derivatives_match_finite_differences():
         assert np.max(np.abs(acceleration - ddP[:, k])) < 1e-3 * max(1.0, np.max(np.abs(ddP[:, k]))), f"b_{k}: accel"
 
 
-def test_relaxation_keeps_the_end_states_and_double_support(gait, relaxed, on_ik_path):
+def test_relaxation_keeps_the_end_states_and_double_support(warm_gait, default_gait3d, ik_path_gait3d):
     """Only SSP's inner samples move, so lift-off, landing, DSP and periodicity are the IK gait's."""
-    dsp = gait.phase > 0
-    assert np.array_equal(relaxed.q[dsp], on_ik_path.q[dsp]), "DSP positions changed"
-    assert np.array_equal(relaxed.v[dsp], on_ik_path.v[dsp]), "DSP velocities changed"
-    ssp = np.flatnonzero(gait.phase == 0)
+    dsp = warm_gait.phase > 0
+    assert np.array_equal(default_gait3d.q[dsp], ik_path_gait3d.q[dsp]), "DSP positions changed"
+    assert np.array_equal(default_gait3d.v[dsp], ik_path_gait3d.v[dsp]), "DSP velocities changed"
+    ssp = np.flatnonzero(warm_gait.phase == 0)
     for i, where in ((ssp[0], "lift-off (t1)"), (ssp[-1], "landing (t3)")):
-        assert np.max(np.abs(relaxed.q[i] - on_ik_path.q[i])) < 1e-12, f"{where}: positions moved"
-        assert np.max(np.abs(relaxed.v[i] - on_ik_path.v[i])) < 1e-9, f"{where}: velocities moved"
+        assert np.max(np.abs(default_gait3d.q[i] - ik_path_gait3d.q[i])) < 1e-12, f"{where}: positions moved"
+        assert np.max(np.abs(default_gait3d.v[i] - ik_path_gait3d.v[i])) < 1e-9, f"{where}: velocities moved"
     moved = [
         n
-        for k, n in enumerate(relaxed.joint_names)
-        if np.max(np.abs(relaxed.joints[:, k] - on_ik_path.joints[:, k])) > 0
+        for k, n in enumerate(default_gait3d.joint_names)
+        if np.max(np.abs(default_gait3d.joints[:, k] - ik_path_gait3d.joints[:, k])) > 0
     ]
     assert moved and all(n.startswith("right_") for n in moved), f"joints moved: {moved}"
     assert "right_ankle_pitch" not in moved, "the powered swing ankle keeps its path"
 
 
 @pytest.mark.parametrize("mode", ["semi-active", "powered"])
-def test_relaxed_3d_gait_passes_the_evaluator(gait, relaxed, config, mode):
+def test_relaxed_3d_gait_passes_the_evaluator(warm_gait, default_gait3d, config, mode):
     from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
 
-    r = evaluate_gait_3d(gait, relaxed, config, mode)
+    r = evaluate_gait_3d(warm_gait, default_gait3d, config, mode)
     assert r["feasible"], f"{mode}: the relaxed 3D gait fails '{r['first_failing_check']}'"
     margin = config.optimization.zmp_margin_m
     assert r["min_cop_margin_m"] >= margin - 1e-6, f"{mode}: CoP margin {1e3 * r['min_cop_margin_m']:.3f} mm"
 
 
-def test_unpowered_swing_joints_need_at_most_half_a_percent(gait, relaxed, on_ik_path, config):
+def test_unpowered_swing_joints_need_at_most_half_a_percent(warm_gait, default_gait3d, ik_path_gait3d, config):
     """The must-show of the six-motor 3D robot: each unpowered joint of the swing leg needs at most
     0.5 % of the peak motor torque (the IK path needs more; the evaluator's limit is 2 %)."""
     from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
 
-    info = relaxed.info["passive_swing"]
-    peak = float(np.max(np.abs(relaxed.tau["semi-active"])))
+    info = default_gait3d.info["passive_swing"]
+    peak = float(np.max(np.abs(default_gait3d.tau["semi-active"])))
     for joint in info["joints"]:
         share = info["needed_after_Nm"][joint] / peak
         assert share <= TARGET_SHARE, f"SSP, {joint}: needs {100 * share:.3f} % of the peak motor torque"
-    relaxed_share = evaluate_gait_3d(gait, relaxed, config, "semi-active")["max_passive_torque_ratio"]
-    ik_share = evaluate_gait_3d(gait, on_ik_path, config, "semi-active")["max_passive_torque_ratio"]
+    relaxed_share = evaluate_gait_3d(warm_gait, default_gait3d, config, "semi-active")["max_passive_torque_ratio"]
+    ik_share = evaluate_gait_3d(warm_gait, ik_path_gait3d, config, "semi-active")["max_passive_torque_ratio"]
     assert relaxed_share <= TARGET_SHARE <= PASSIVE_TORQUE_LIMIT, f"evaluator: {100 * relaxed_share:.3f} % of peak"
     assert relaxed_share < ik_share, (
         f"relaxed {100 * relaxed_share:.3f} % is not below the IK path's {100 * ik_share:.3f} %"
     )
 
 
-def test_relaxation_torques_agree_with_the_wrench_qp(gait, relaxed):
+def test_relaxation_torques_agree_with_the_wrench_qp(warm_gait, default_gait3d):
     """Two methods: the relaxation's inverse dynamics at the free rows, and the residual the 3D wrench
     QP (`frontal_wrench`) reports for the same motion and springs, per SSP sample."""
-    info = relaxed.info["passive_swing"]
-    ssp = gait.phase == 0
-    qp_worst = float(np.max(relaxed.residual["semi-active"][ssp]))
+    info = default_gait3d.info["passive_swing"]
+    ssp = warm_gait.phase == 0
+    qp_worst = float(np.max(default_gait3d.residual["semi-active"][ssp]))
     relaxation_worst = max(info["needed_after_Nm"].values())
     assert abs(qp_worst - relaxation_worst) < 1e-9, (
         f"QP {qp_worst:.9f} N*m against the relaxation's {relaxation_worst:.9f}"
     )
 
 
-def test_relaxed_springs_stay_within_their_bounds(relaxed, config):
+def test_relaxed_springs_stay_within_their_bounds(default_gait3d, config):
     from biped_drake.gait3d import ROLL_YAW
     from biped_drake.model.plant import make_biped_plant
     from biped_drake.model.springs import rest_angle
@@ -107,11 +92,11 @@ def test_relaxed_springs_stay_within_their_bounds(relaxed, config):
     lo, hi = config.springs.stiffness_bounds_Nm_per_rad
     least = min(config.springs.frontal_stiffness_grid_Nm_per_rad)
     for kind in ROLL_YAW:
-        k = relaxed.springs.stiffness[kind]
+        k = default_gait3d.springs.stiffness[kind]
         assert max(lo, least) - 1e-9 <= k <= hi + 1e-9, f"{kind}: stiffness {k:.4f} N*m/rad out of bounds"
         for leg in ("left", "right"):
             joint = handles.plant.GetJointByName(f"{leg}_{kind}", handles.model)
-            rest = rest_angle(f"{leg}_{kind}", relaxed.springs)
+            rest = rest_angle(f"{leg}_{kind}", default_gait3d.springs)
             low, high = joint.position_lower_limits()[0], joint.position_upper_limits()[0]
             assert low - 1e-9 <= rest <= high + 1e-9, (
                 f"{leg}_{kind}: rest angle {np.degrees(rest):.1f} deg past its limits"

@@ -374,16 +374,17 @@ def build_gait_3d(
     return Gait3D(Q, V, A, Q[:, jq], V[:, jv], taus, residuals, wrenches, on, float(amplitude_m), names, springs, info)
 
 
-def walking_gait_3d(gait: Gait, config: BipedConfig) -> Gait3D:
+def walking_gait_3d(gait: Gait, config: BipedConfig, **options) -> Gait3D:
     """The Gait3D that `compare --dim 3d` walks when given none: the default sway, the Gait's swing
     motors, and the passive leg's roll and yaw motors the config keeps on
-    (`controller.passive_powered_3d`; none by default)."""
+    (`controller.passive_powered_3d`; none by default); `options` go to `build_gait_3d`."""
     return build_gait_3d(
         gait,
         config,
         amplitude_m=SWAY_AMPLITUDE_M,
         swing_powered=gait.passive_motors(0),
         passive_powered=tuple(config.controller.passive_powered_3d),
+        **options,
     )
 
 
