@@ -60,6 +60,14 @@ def optimize_simultaneous(
         i_dsp = closest_index(o.dsp_lengthen_factors, d[1] / base[1])
     best = None
     evaluations = 0
+
+    def solved(m, n) -> str:
+        """A solve's log line: J, the worst violation and its row, evaluations and time so far."""
+        return (
+            f"J = {m.J:.4g}, worst violation {m.violation:.2e} ({m.worst}) "
+            f"[{n} evaluations, {time.perf_counter() - start_time:.0f} s]"
+        )
+
     while True:
         durations = (
             base[0] * o.ssp_lengthen_factors[i_ssp],
@@ -75,6 +83,7 @@ def optimize_simultaneous(
                 x0[: min(len(x), 45)] = x[: min(len(x), 45)]
             x = x0
         results = []
+        phases = f"durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s"
         bar = tqdm(
             range(starts), desc=f"starts, SSP {durations[0]:.2f} s", unit="start", file=sys.stderr, disable=starts == 1
         )
@@ -86,31 +95,20 @@ def optimize_simultaneous(
                 # a warm start that already meets the ZMP goes straight to the full problem
                 direct, m2, n2 = solve_all_parameters(st, xs, solver=solver, enforce_zmp=True)
                 evaluations += n2
-                log(
-                    f"  durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s, warm start: "
-                    f"J = {m2.J:.4g}, worst violation {m2.violation:.2e} ({m2.worst}) "
-                    f"[{n2} evaluations, {time.perf_counter() - start_time:.0f} s]"
-                )
+                log(f"  {phases}, warm start: {solved(m2, n2)}")
                 if m2.violation <= FEASIBLE:
                     results.append((m2, m2))
                     continue
             relaxed, m1, n1 = solve_all_parameters(st, xs, solver=solver, enforce_zmp=False)
             evaluations += n1
-            log(
-                f"  durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s, start {start}: "
-                f"ZMP relaxed J = {m1.J:.4g}, worst violation {m1.violation:.2e} ({m1.worst}) "
-                f"[{n1} evaluations, {time.perf_counter() - start_time:.0f} s]"
-            )
+            log(f"  {phases}, start {start}: ZMP relaxed {solved(m1, n1)}")
             if m1.violation > FEASIBLE:
                 results.append((m1, None))
                 continue
             final, m2, n2, path = solve_zmp_enforced(st, relaxed, solver=solver)
             evaluations += n2
             how = "" if len(path) == 1 else f" (CoP margin homotopy {', '.join(f'{1e3 * h:g}' for h in path)} mm)"
-            log(
-                f"  ... ZMP enforced{how} J = {m2.J:.4g}, worst violation {m2.violation:.2e} ({m2.worst}) "
-                f"[{n2} evaluations, {time.perf_counter() - start_time:.0f} s]"
-            )
+            log(f"  ... ZMP enforced{how} {solved(m2, n2)}")
             results.append((m1, m2))
         ok = [m2 for _, m2 in results if m2 is not None and m2.violation <= FEASIBLE]
         tried.append({"durations_s": list(durations), "feasible": bool(ok), "J": min((m.J for m in ok), default=None)})
