@@ -17,7 +17,7 @@ import numpy as np
 
 from biped_drake.config import load_config
 from biped_drake.design import optimize
-from biped_drake.design.checks.evaluate import evaluate_gait, without_rows
+from biped_drake.design.checks.evaluate import evaluate_gait
 from biped_drake.design.optimizer.solution import gait_from_shooting
 from biped_drake.design.optimizer.step_models import StepModels, StepOptimizationError
 from biped_drake.design.optimizer.warm_start import load_warm_start
@@ -76,11 +76,11 @@ def main():
     gait = gait_from_shooting(st, x, {"parameters": [float(v) for v in x], "durations_s": list(st.durations)})
     print(f"motors on in SSP / DSP1 / DSP2: {' / '.join(str(int(p.sum())) for p in gait.powered)}")
     for mode in ("semi-active", "powered"):
-        r = without_rows(evaluate_gait(gait, config, dyn=models.dyn, mode=mode))
+        r = evaluate_gait(gait, config, dyn=models.dyn, mode=mode)
         print(
-            f"evaluator, {mode}: feasible {r['feasible']}, first failing check {r['first_failing_check']}, "
-            f"clearance {1e3 * r['min_clearance_m']:.3f} mm, ZMP margin {1e3 * r['min_zmp_margin_m']:.2f} mm, "
-            f"passive torque {100 * r['max_passive_torque_ratio']:.3f} % of peak"
+            f"evaluator, {mode}: feasible {r.feasible}, first failing check {r.first_failing_check}, "
+            f"clearance {1e3 * r.min_clearance_m:.3f} mm, ZMP margin {1e3 * r.min_zmp_margin_m:.2f} mm, "
+            f"passive torque {100 * r.max_passive_torque_ratio:.3f} % of peak"
         )
 
 

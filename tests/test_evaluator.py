@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from biped_drake.design.checks.evaluate import evaluate_gait, solve_sample, without_rows
+from biped_drake.design.checks.evaluate import evaluate_gait, solve_sample
 from biped_drake.gait import Gait
 from biped_drake.model.dynamics import SagittalDynamics
 from biped_drake.model.spring_sizing import resolve_spring_set
@@ -38,25 +38,25 @@ def frozen_gait(config, postures, q):
 
 
 def test_standing_still_is_not_a_step(config, postures, dyn):
-    report = without_rows(evaluate_gait(frozen_gait(config, postures, postures.q_sagittal(1)), config, dyn=dyn))
-    assert not report["feasible"]
-    fails = set(report["failing_checks"])
+    report = evaluate_gait(frozen_gait(config, postures, postures.q_sagittal(1)), config, dyn=dyn)
+    assert not report.feasible
+    fails = set(report.failing_checks)
     assert "clearance" in fails, report  # the swing foot never leaves the floor
     assert "periodicity" in fails, report  # posture 1 is not posture 5
     assert "passive_torque" in fails, report  # gravity on the unpowered swing hip and knee
-    assert report["min_clearance_m"] == pytest.approx(0.0, abs=1e-6)
+    assert report.min_clearance_m == pytest.approx(0.0, abs=1e-6)
     # the gait ends in posture 1, where posture 5 (built by postures.py) was due
     q1, q5 = postures.q_sagittal(1), postures.q_sagittal(5)
-    assert report["periodicity_error"] == pytest.approx(np.max(np.abs(q1 - q5)), abs=1e-9)
-    assert report["max_continuity_error"] == 0.0 and report["max_posture_speed"] == 0.0
+    assert report.periodicity_error == pytest.approx(np.max(np.abs(q1 - q5)), abs=1e-9)
+    assert report.max_continuity_error == 0.0 and report.max_posture_speed == 0.0
 
 
 def test_speed_at_a_posture_is_flagged(config, postures, dyn):
     gait = frozen_gait(config, postures, postures.q_sagittal(1))
     gait.v[0, 3] = 0.2
-    report = without_rows(evaluate_gait(gait, config, dyn=dyn, oversample=2))
-    assert report["max_posture_speed"] == pytest.approx(0.2)
-    assert "posture_speed" in report["failing_checks"]
+    report = evaluate_gait(gait, config, dyn=dyn, oversample=2)
+    assert report.max_posture_speed == pytest.approx(0.2)
+    assert "posture_speed" in report.failing_checks
 
 
 def test_double_support_statics_match_the_static_solver(config, postures, dyn):
@@ -65,3 +65,39 @@ def test_double_support_statics_match_the_static_solver(config, postures, dyn):
     u, wrenches, passive = solve_sample(dyn, gait, 1, postures.q_sagittal(1), np.zeros(9), np.zeros(9))
     assert sum(w[2] for w in wrenches.values()) == pytest.approx(dyn.mass * 9.81, rel=1e-9)
     assert np.max(np.abs(passive)) < 1e-9
+
+
+def test_the_report_to_json_is_the_gait_files_evaluation(config, postures, dyn):
+    """GaitEvaluation.to_json(): the keys a Gait's info["evaluation"] holds, in their order, without the rows."""
+    report = evaluate_gait(frozen_gait(config, postures, postures.q_sagittal(1)), config, dyn=dyn, oversample=2)
+    assert list(report.to_json()) == [
+        "mode",
+        "samples",
+        "oversample",
+        "interpolation",
+        "max_passive_torque_Nm",
+        "max_active_torque_Nm",
+        "max_passive_torque_ratio",
+        "min_clearance_m",
+        "max_friction_ratio",
+        "min_normal_force_N",
+        "min_zmp_margin_m",
+        "liftoff_window_s",
+        "liftoff_min_zmp_margin_m",
+        "liftoff_zmp_outside_s",
+        "worst_passive_torque_at",
+        "zmp_rule",
+        "min_cop_margin_m",
+        "min_cop_margin_by_foot_m",
+        "max_stance_foot_drift",
+        "max_contact_acceleration_projected",
+        "max_continuity_error",
+        "max_posture_speed",
+        "periodicity_error",
+        "J",
+        "J_phases",
+        "feasible",
+        "first_failing_check",
+        "failing_checks",
+    ]
+    assert len(report.rows) == report.samples

@@ -82,10 +82,8 @@ def test_the_evaluator_passes_the_powered_step(powered):
         peak = float(np.max(np.abs(gait.tau[ssp, col])))
         assert peak > 1e-3, f"SSP {joint}: the swing is not driven ({peak:.1e} N*m)"
     report = evaluate_gait(gait, config, dyn=models.dyn, mode="powered")
-    assert report["feasible"], (
-        f"evaluator: failing {report['failing_checks']}; CoP {report['min_cop_margin_by_foot_m']}"
-    )
-    assert report["max_active_torque_Nm"] <= min(models.effort), f"peak torque {report['max_active_torque_Nm']:.3f} N*m"
+    assert report.feasible, f"evaluator: failing {report.failing_checks}; CoP {report.min_cop_margin_by_foot_m}"
+    assert report.max_active_torque_Nm <= min(models.effort), f"peak torque {report.max_active_torque_Nm:.3f} N*m"
 
 
 def test_swing_field_is_checked():

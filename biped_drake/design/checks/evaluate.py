@@ -14,6 +14,7 @@ centre of pressure is inside its sole (a flat foot can make no other wrench).
 
 from __future__ import annotations
 
+import dataclasses as dc
 import math
 
 import numpy as np
@@ -25,6 +26,52 @@ from biped_drake.model.dynamics import SagittalDynamics
 
 CONTACTS = {0: ("left",), 1: ("left", "right"), 2: ("left", "right")}
 PASSIVE_TORQUE_LIMIT = 0.02  # of the peak motor torque: what an unpowered joint may still need (a semi-active gait)
+
+
+@dc.dataclass(frozen=True)
+class GaitEvaluation:
+    """The evaluator's report on one Gait (`evaluate_gait`): its figures over the resampled
+    instants, the checks' verdict, and the per-sample rows (not written out)."""
+
+    mode: str  # "semi-active" or "powered"
+    samples: int  # instants evaluated (a phase boundary counted in both phases)
+    oversample: int  # samples per knot interval
+    interpolation: str  # the scheme between knots (`Gait.sample`)
+    max_passive_torque_Nm: float  # the most an unpowered joint still needs
+    max_active_torque_Nm: float  # the peak powered torque
+    max_passive_torque_ratio: float  # of the two above (inf without active torque)
+    min_clearance_m: float  # the swing sole's lowest point in SSP, its first and last 2 % excluded
+    max_friction_ratio: float  # |f_y| / f_z of a loaded foot
+    min_normal_force_N: float
+    min_zmp_margin_m: float  # to the support's edge, outside the lift-off window
+    liftoff_window_s: float  # after lift-off, where the ZMP is reported, not checked
+    liftoff_min_zmp_margin_m: float  # inside that window (nan when empty)
+    liftoff_zmp_outside_s: float  # time the ZMP spends outside inside that window
+    worst_passive_torque_at: dict  # {"phase": name, "t_s": time (s)} of max_passive_torque_Nm
+    zmp_rule: str  # the config's `optimization.zmp_rule`
+    min_cop_margin_m: float  # a loaded foot's CoP to its sole's edge, outside the lift-off window
+    min_cop_margin_by_foot_m: dict  # "<phase> <leg>" -> that margin (m)
+    max_stance_foot_drift: float  # a contact foot's pose off its place (m or rad)
+    max_contact_acceleration_projected: float  # the foot acceleration removed (m/s^2 or rad/s^2)
+    max_continuity_error: float  # q, v jumps at the phase boundary knots (rad, rad/s)
+    max_posture_speed: float  # |v| at the postures (rad/s or m/s)
+    periodicity_error: float  # the step's end against its start mirrored (rad, m, or rad/s)
+    J: float  # int |u|^2 dt over the step (N^2*m^2*s)
+    J_phases: dict  # phase name -> its part of J (N^2*m^2*s)
+    feasible: bool  # every check passes
+    first_failing_check: str | None
+    failing_checks: list  # the checks' names that fail, in order
+    # per sample: phase, t, u, passive, wrenches, q, zmp_y, margins, ...; not in to_json()
+    rows: list = dc.field(repr=False, compare=False)
+
+    def to_json(self) -> dict:
+        """The report as the Gait's info holds it: every field but `rows`, in the fields' order."""
+        out = {}
+        for f in dc.fields(self):
+            if f.name != "rows":
+                value = getattr(self, f.name)
+                out[f.name] = type(value)(value) if isinstance(value, (dict, list)) else value
+        return out
 
 
 def prescribed_joints(gait: Gait, phase: int) -> np.ndarray:
@@ -96,7 +143,7 @@ def evaluate_gait(
     oversample: int = 10,
     scheme: str = "hermite",
     mode: str = "semi-active",
-) -> dict:
+) -> GaitEvaluation:
     """Report of section III's constraints on a densely resampled gait; see module docstring.
 
     `scheme` is the interpolation between knots (`Gait.sample`). mode "powered": the same motion
@@ -194,7 +241,7 @@ def evaluate_gait(
         float(np.max(np.abs(gait.q[last] - q5_expected))),
         float(np.max(np.abs(gait.v[last] - dyn.mirror_v(gait.v[first])))),
     )
-    report = {
+    figures = {
         "mode": mode,
         "samples": len(rows),
         "oversample": oversample,
@@ -226,24 +273,21 @@ def evaluate_gait(
         "J_phases": J_phases,
     }
     checks = [
-        ("passive_torque", report["max_passive_torque_ratio"] <= PASSIVE_TORQUE_LIMIT),
-        ("clearance", report["min_clearance_m"] > 1e-6),  # above the floor by more than 1 um
-        ("friction", report["max_friction_ratio"] <= mu),
-        ("normal_force", report["min_normal_force_N"] >= -1e-6),
-        ("zmp", report["min_zmp_margin_m"] >= 0),
-        ("cop_per_foot", config.optimization.zmp_rule != "per_foot" or report["min_cop_margin_m"] >= 0),
-        ("continuity", report["max_continuity_error"] <= 1e-6),
-        ("posture_speed", report["max_posture_speed"] <= 1e-6),
-        ("periodicity", report["periodicity_error"] <= 1e-6),
+        ("passive_torque", figures["max_passive_torque_ratio"] <= PASSIVE_TORQUE_LIMIT),
+        ("clearance", figures["min_clearance_m"] > 1e-6),  # above the floor by more than 1 um
+        ("friction", figures["max_friction_ratio"] <= mu),
+        ("normal_force", figures["min_normal_force_N"] >= -1e-6),
+        ("zmp", figures["min_zmp_margin_m"] >= 0),
+        ("cop_per_foot", config.optimization.zmp_rule != "per_foot" or figures["min_cop_margin_m"] >= 0),
+        ("continuity", figures["max_continuity_error"] <= 1e-6),
+        ("posture_speed", figures["max_posture_speed"] <= 1e-6),
+        ("periodicity", figures["periodicity_error"] <= 1e-6),
     ]
     failing = [name for name, ok in checks if not ok]
-    report["feasible"] = not failing
-    report["first_failing_check"] = failing[0] if failing else None
-    report["failing_checks"] = failing
-    report["_rows"] = rows
-    return report
-
-
-def without_rows(report: dict) -> dict:
-    """The report without its per-sample rows (for JSON / YAML)."""
-    return {k: v for k, v in report.items() if not k.startswith("_")}
+    return GaitEvaluation(
+        **figures,
+        feasible=not failing,
+        first_failing_check=failing[0] if failing else None,
+        failing_checks=failing,
+        rows=rows,
+    )

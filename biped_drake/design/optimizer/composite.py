@@ -31,8 +31,8 @@ def evaluator_cop_shortfall(models: StepModels, st: StepShooting, m: "StepSoluti
     worst, where = 0.0, ""
     for mode in MODES:
         report = evaluate_gait(gait, models.config, dyn=models.dyn, mode=mode)
-        margins = dict(report["min_cop_margin_by_foot_m"]) if models.config.optimization.zmp_rule == "per_foot" else {}
-        margins["ZMP"] = report["min_zmp_margin_m"]
+        margins = dict(report.min_cop_margin_by_foot_m) if models.config.optimization.zmp_rule == "per_foot" else {}
+        margins["ZMP"] = report.min_zmp_margin_m
         for place, margin in margins.items():
             if -margin > worst:
                 worst, where = -margin, f"{mode}, {place}"
@@ -100,8 +100,8 @@ def composite_resolve(models: StepModels, sol: StepSolution, *, solver, log):
         m, evaluations, margin = solve_composite_start(models, st, x, solver=solver, log=log, label=label)
         gait = gait_from_shooting(st, m.x, {})
         verdicts = {mode: evaluate_gait(gait, models.config, dyn=models.dyn, mode=mode) for mode in MODES}
-        passed = all(r["feasible"] for r in verdicts.values())
-        failing = "; ".join(f"{mode} {r['first_failing_check']}" for mode, r in verdicts.items() if not r["feasible"])
+        passed = all(r.feasible for r in verdicts.values())
+        failing = "; ".join(f"{mode} {r.first_failing_check}" for mode, r in verdicts.items() if not r.feasible)
         log(
             f"  composite springs, start {label}: J = {m.J:.4g}, k' = {np.round(m.x[L.k_prime], 3).tolist()} N*m/rad, "
             f"activation {np.round(np.degrees(m.x[L.activation]), 1).tolist()} deg, worst violation {m.violation:.2e} "

@@ -35,7 +35,7 @@ def gait_from_shooting(st: StepShooting, x, info: dict):
 
 def solution_gait(sol: StepSolution, models: StepModels, *, evaluate: bool = True):
     """The Gait artifact of a solution: arrays, parameters, J, springs and the evaluator's report."""
-    from biped_drake.design.checks.evaluate import evaluate_gait, without_rows
+    from biped_drake.design.checks.evaluate import evaluate_gait
 
     st = sol.shooting
     info = dict(sol.info)
@@ -53,11 +53,8 @@ def solution_gait(sol: StepSolution, models: StepModels, *, evaluate: bool = Tru
     )
     gait = gait_from_shooting(st, sol.x, info)
     if evaluate:
-        report = evaluate_gait(gait, models.config, dyn=models.dyn)
-        gait.info["evaluation"] = without_rows(report)
-        gait.info["evaluation_powered"] = without_rows(
-            evaluate_gait(gait, models.config, dyn=models.dyn, mode="powered")
-        )
+        gait.info["evaluation"] = evaluate_gait(gait, models.config, dyn=models.dyn).to_json()
+        gait.info["evaluation_powered"] = evaluate_gait(gait, models.config, dyn=models.dyn, mode="powered").to_json()
     from biped_drake.design.checks.energy import step_energy
 
     gait.info["cost"] = models.config.optimization.cost
