@@ -88,11 +88,11 @@ def main():
                 else f"{m['steps_completed']} steps, {100 * m['distance_m']:.1f} cm, {m['electrical_energy_J']:.2f} J, "
                 f"heading {m['heading_change_deg']:+.1f} deg, drift {100 * m['lateral_drift_m']:+.1f} cm"
             )
-            verdict = "passes" if r["feasible"] else f"fails {r['first_failing_check']}"
+            verdict = "passes" if r.feasible else f"fails {r.first_failing_check}"
             print(
                 f"{stiffness['hip_roll']:.2f}/{stiffness['ankle_roll']:.2f}/{stiffness['hip_yaw']:.2f}{mark} | "
                 f"{rest['hip_roll']:.1f}/{rest['ankle_roll']:.1f}/{rest['hip_yaw']:.1f} | {J:.3f} | {verdict} | "
-                f"{100 * r['max_passive_torque_ratio']:.2f} | {1e3 * r['min_cop_margin_m']:.2f} | {walk}",
+                f"{100 * r.max_passive_torque_ratio:.2f} | {1e3 * r.min_cop_margin_m:.2f} | {walk}",
                 flush=True,
             )
 

@@ -188,7 +188,7 @@ def frontal_command(args) -> int:
     if tries is not None:
         g3.info["sway_tries"] = [{"sway_m": a, "J": j, "passes": ok, "failing": why} for a, j, ok, why in tries]
     g3.info["rolls_vs_table_ii"] = rolls = posture_rolls_vs_table_ii(gait, g3, config)
-    npz, _ = g3.save(Path(args.out) / "gait3d", gait, evaluation)
+    npz, _ = g3.save(Path(args.out) / "gait3d", gait, {m: r.to_json() for m, r in evaluation.items()})
     k, rest = g3.springs.stiffness, g3.springs.rest_rad
     summary = {
         "gait3d_file": str(npz),
@@ -201,7 +201,7 @@ def frontal_command(args) -> int:
         "J_without_frontal_springs": g3.info.get("J_without_frontal_springs"),
         "passive_swing": g3.info.get("passive_swing", args.passive_swing),
         "rolls_vs_table_ii": rolls,
-        "evaluation": evaluation,
+        "evaluation": {m: r.to_json() for m, r in evaluation.items()},
     }
     if tries is not None:
         summary["sway_tries"] = g3.info["sway_tries"]
@@ -226,17 +226,17 @@ def frontal_command(args) -> int:
             )
         for mode, r in evaluation.items():
             print(
-                f"  {mode.replace('_', '-')}: feasible {r['feasible']}: friction {r['max_friction_ratio']:.3f}, "
-                f"ZMP margin {1e3 * r['min_zmp_margin_m']:.2f} mm, clearance {1e3 * r['min_clearance_m']:.2f} mm, "
-                f"periodicity {r['periodicity_error_rad']:.1e}, passive torque {100 * r['max_passive_torque_ratio']:.2f} % of peak"
+                f"  {mode.replace('_', '-')}: feasible {r.feasible}: friction {r.max_friction_ratio:.3f}, "
+                f"ZMP margin {1e3 * r.min_zmp_margin_m:.2f} mm, clearance {1e3 * r.min_clearance_m:.2f} mm, "
+                f"periodicity {r.periodicity_error_rad:.1e}, passive torque {100 * r.max_passive_torque_ratio:.2f} % of peak"
             )
         if g3.info.get("passive_swing"):
             print("  " + relaxation_summary(g3.info["passive_swing"]))
-    failing = [m for m, r in evaluation.items() if not r["feasible"]]
+    failing = [m for m, r in evaluation.items() if not r.feasible]
     for mode in failing:
         print(
             f"error: the 3D gait fails the evaluator in {mode.replace('_', '-')} mode: "
-            f"{evaluation[mode]['first_failing_check']}; saved as {npz}, marked infeasible",
+            f"{evaluation[mode].first_failing_check}; saved as {npz}, marked infeasible",
             file=sys.stderr,
         )
     return EXIT_INFEASIBLE if failing else 0

@@ -181,10 +181,10 @@ def test_3d_gait_passes_the_evaluator(gait, gait3d, config, mode):
     from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
 
     r = evaluate_gait_3d(gait, gait3d, config, mode)
-    assert r["feasible"], (
-        f"{mode}: 3D gait fails '{r['first_failing_check']}': friction {r['max_friction_ratio']:.3f}, "
-        f"ZMP margin {1e3 * r['min_zmp_margin_m']:.2f} mm, clearance {1e3 * r['min_clearance_m']:.2f} mm, "
-        f"periodicity {r['periodicity_error_rad']:.1e}"
+    assert r.feasible, (
+        f"{mode}: 3D gait fails '{r.first_failing_check}': friction {r.max_friction_ratio:.3f}, "
+        f"ZMP margin {1e3 * r.min_zmp_margin_m:.2f} mm, clearance {1e3 * r.min_clearance_m:.2f} mm, "
+        f"periodicity {r.periodicity_error_rad:.1e}"
     )
 
 
@@ -249,48 +249,56 @@ def test_evaluate_gait_3d_checks(gait, gait3d, config):
     from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
 
     rep = evaluate_gait_3d(gait, gait3d, config)
-    assert set(rep) >= {
+    assert list(rep.to_json()) == [
         "max_friction_ratio",
+        "mu_s",
         "min_normal_force_N",
         "min_zmp_margin_m",
+        "min_zmp_margin_t_s",
+        "liftoff_window_s",
+        "liftoff_min_zmp_margin_m",
+        "min_cop_margin_m",
+        "min_cop_margin_t_s",
         "min_clearance_m",
         "periodicity_error_rad",
+        "max_passive_torque_Nm",
+        "max_active_torque_Nm",
+        "max_passive_torque_ratio",
         "feasible",
         "first_failing_check",
-        "max_passive_torque_ratio",
-    }
-    assert rep["feasible"] == (rep["first_failing_check"] is None)
+    ]  # the 3D gait's YAML and `frontal --json`, in this order
+    assert rep.feasible == (rep.first_failing_check is None)
     i = gait.phase_slice(1)[len(gait.phase_slice(1)) // 2]
     slip = copy.deepcopy(gait3d)
     slip.wrench["semi-active"][i, 1, 3] += 2 * config.foot.mu_static * slip.wrench["semi-active"][i, 1, 5]
     r = evaluate_gait_3d(gait, slip, config)
-    assert r["first_failing_check"] == "friction", f"friction {r['max_friction_ratio']:.3f}: {r['first_failing_check']}"
+    assert r.first_failing_check == "friction", f"friction {r.max_friction_ratio:.3f}: {r.first_failing_check}"
     out = copy.deepcopy(gait3d)
     j = gait.phase_slice(0)[len(gait.phase_slice(0)) // 2]
     out.wrench["semi-active"][j, 0, 1] += 0.2 * out.wrench["semi-active"][j, 0, 5]
     r = evaluate_gait_3d(gait, out, config)
-    assert r["first_failing_check"] == "ZMP", f"ZMP margin {r['min_zmp_margin_m']:.4f} m: {r['first_failing_check']}"
+    assert r.first_failing_check == "ZMP", f"ZMP margin {r.min_zmp_margin_m:.4f} m: {r.first_failing_check}"
     low = copy.deepcopy(gait3d)
     low.q[gait.phase == 0, 6] -= 0.02
     r = evaluate_gait_3d(gait, low, config)
-    assert r["min_clearance_m"] < -0.01, f"swing sole {r['min_clearance_m']:.4f} m: should be under the floor"
-    assert not r["feasible"]
+    assert r.min_clearance_m < -0.01, f"swing sole {r.min_clearance_m:.4f} m: should be under the floor"
+    assert not r.feasible
     odd = copy.deepcopy(gait3d)
     odd.joints[-1, 1] += np.radians(1.0)
     r = evaluate_gait_3d(gait, odd, config)
-    assert r["first_failing_check"] == "periodicity", r["first_failing_check"]
+    assert r.first_failing_check == "periodicity", r.first_failing_check
     # one foot's CoP 5 cm sideways, the other's back the other way: the ZMP of both stays put
     tipped = copy.deepcopy(gait3d)
     W = tipped.wrench["semi-active"]
     W[i, 0, 1] += 0.05 * W[i, 0, 5]
     W[i, 1, 1] -= 0.05 * W[i, 0, 5]
     r = evaluate_gait_3d(gait, tipped, config)
-    assert r["first_failing_check"] == "CoP", f"CoP margin {r['min_cop_margin_m']:.4f} m: {r['first_failing_check']}"
-    assert abs(r["min_cop_margin_t_s"] - gait.time[i]) < 1e-12, r["min_cop_margin_t_s"]
+    assert r.first_failing_check == "CoP", f"CoP margin {r.min_cop_margin_m:.4f} m: {r.first_failing_check}"
+    assert abs(r.min_cop_margin_t_s - gait.time[i]) < 1e-12, r.min_cop_margin_t_s
     pushed = copy.deepcopy(gait3d)
     pushed.residual["semi-active"][j] = 0.03 * np.max(np.abs(pushed.tau["semi-active"]))
     r = evaluate_gait_3d(gait, pushed, config)
-    assert r["first_failing_check"] == "passive torque", r["first_failing_check"]
+    assert r.first_failing_check == "passive torque", r.first_failing_check
 
 
 def test_frontal_spring_design_recovers_a_known_spring_and_lowers_the_effort(gait, gait3d, config):
@@ -346,7 +354,7 @@ def test_frontal_spring_rest_angles_carry_a_passive_swing_leg(gait, gait3d, conf
         assert designed.stiffness[kind] == springs.stiffness[kind], f"{kind}: stiffness changed"
     r = evaluate_gait_3d(gait, gait3d, config, "semi-active")
     assert gait3d.passive_powered() == (), "the default 3D gait keeps no passive-leg frontal motor on"
-    assert r["max_passive_torque_ratio"] < 0.03, f"passive torque {100 * r['max_passive_torque_ratio']:.2f} % of peak"
+    assert r.max_passive_torque_ratio < 0.03, f"passive torque {100 * r.max_passive_torque_ratio:.2f} % of peak"
 
 
 def test_3d_gait_keeps_six_motors_on(gait, gait3d):
@@ -445,7 +453,7 @@ def test_optimize_sway_takes_the_least_effort_amplitude_that_passes(gait, config
     )
     for mode in ("semi-active", "powered"):
         r = evaluate_gait_3d(gait, g3, config, mode)
-        assert r["feasible"] and r["min_zmp_margin_m"] >= config.optimization.zmp_margin_m, (mode, r)
+        assert r.feasible and r.min_zmp_margin_m >= config.optimization.zmp_margin_m, (mode, r)
     passing = {row[0]: row[1] for row in table if row[2]}
     assert passing[a] == min(passing.values()), table
     failing = [row[0] for row in table if not row[2]]

@@ -48,9 +48,9 @@ def test_relaxed_3d_gait_passes_the_evaluator(warm_gait, default_gait3d, config,
     from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
 
     r = evaluate_gait_3d(warm_gait, default_gait3d, config, mode)
-    assert r["feasible"], f"{mode}: the relaxed 3D gait fails '{r['first_failing_check']}'"
+    assert r.feasible, f"{mode}: the relaxed 3D gait fails '{r.first_failing_check}'"
     margin = config.optimization.zmp_margin_m
-    assert r["min_cop_margin_m"] >= margin - 1e-6, f"{mode}: CoP margin {1e3 * r['min_cop_margin_m']:.3f} mm"
+    assert r.min_cop_margin_m >= margin - 1e-6, f"{mode}: CoP margin {1e3 * r.min_cop_margin_m:.3f} mm"
 
 
 def test_unpowered_swing_joints_need_at_most_half_a_percent(warm_gait, default_gait3d, ik_path_gait3d, config):
@@ -63,8 +63,8 @@ def test_unpowered_swing_joints_need_at_most_half_a_percent(warm_gait, default_g
     for joint in info["joints"]:
         share = info["needed_after_Nm"][joint] / peak
         assert share <= TARGET_SHARE, f"SSP, {joint}: needs {100 * share:.3f} % of the peak motor torque"
-    relaxed_share = evaluate_gait_3d(warm_gait, default_gait3d, config, "semi-active")["max_passive_torque_ratio"]
-    ik_share = evaluate_gait_3d(warm_gait, ik_path_gait3d, config, "semi-active")["max_passive_torque_ratio"]
+    relaxed_share = evaluate_gait_3d(warm_gait, default_gait3d, config, "semi-active").max_passive_torque_ratio
+    ik_share = evaluate_gait_3d(warm_gait, ik_path_gait3d, config, "semi-active").max_passive_torque_ratio
     assert relaxed_share <= TARGET_SHARE <= PASSIVE_TORQUE_LIMIT, f"evaluator: {100 * relaxed_share:.3f} % of peak"
     assert relaxed_share < ik_share, (
         f"relaxed {100 * relaxed_share:.3f} % is not below the IK path's {100 * ik_share:.3f} %"

@@ -77,7 +77,9 @@ def compare_modes(
 
         summary["springs"] = gait3d.springs.as_summary()  # with the frontal springs designed in 3D
         summary["frontal_design"] = gait3d.info
-        summary["gait3d_evaluation"] = {m.replace("-", "_"): evaluate_gait_3d(gait, gait3d, config, m) for m in MODES}
+        summary["gait3d_evaluation"] = {
+            m.replace("-", "_"): evaluate_gait_3d(gait, gait3d, config, m).to_json() for m in MODES
+        }
     if pages:
         summary["replays"] = {mode.replace("-", "_"): replay_name(mode) for mode in MODES}
     out.mkdir(parents=True, exist_ok=True)

@@ -3,6 +3,7 @@ foot wrenches of its torque split."""
 
 from __future__ import annotations
 
+import dataclasses as dc
 import math
 
 import numpy as np
@@ -15,7 +16,33 @@ from biped_drake.gait3d import ROLL_YAW, Gait3D
 from biped_drake.model.plant import make_biped_plant
 
 
-def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "semi-active") -> dict:
+@dc.dataclass(frozen=True)
+class Gait3DEvaluation:
+    """The 3D evaluator's report on one mode of a 3D gait (`evaluate_gait_3d`), on its own grid."""
+
+    max_friction_ratio: float  # |f_t| / f_n of a loaded foot
+    mu_s: float  # the static friction coefficient it is checked against
+    min_normal_force_N: float  # of a foot on the floor
+    min_zmp_margin_m: float  # to the soles' polygon, outside the lift-off window
+    min_zmp_margin_t_s: float  # where (s)
+    liftoff_window_s: float  # after lift-off, where the ZMP is reported, not checked
+    liftoff_min_zmp_margin_m: float  # inside that window (nan when empty)
+    min_cop_margin_m: float  # a loaded foot's CoP to its sole's edge
+    min_cop_margin_t_s: float  # where (s)
+    min_clearance_m: float  # the swing sole's lowest corner in SSP, its first and last 2 % excluded
+    periodicity_error_rad: float  # the step's end, legs exchanged and mirrored, against its start
+    max_passive_torque_Nm: float  # the most an unpowered joint still needs
+    max_active_torque_Nm: float  # the peak motor torque
+    max_passive_torque_ratio: float  # of the two above (inf without motor torque)
+    feasible: bool  # every check passes
+    first_failing_check: str | None
+
+    def to_json(self) -> dict:
+        """The report as the 3D gait's YAML and `frontal --json` hold it, in the fields' order."""
+        return {f.name: getattr(self, f.name) for f in dc.fields(self)}
+
+
+def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "semi-active") -> Gait3DEvaluation:
     """The evaluator's checks on a 3D gait (its own grid), from its kinematics and foot wrenches,
     by the sagittal evaluator's rules: friction |f_t| / f_n per foot against mu_s, the smallest
     normal force of a foot on the floor, the ZMP (from both feet's wrenches) margin to the soles'
@@ -73,7 +100,7 @@ def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "s
     end = sign * np.r_[g3.joints[-1, n:], g3.joints[-1, :n]]
     periodicity = float(np.max(np.abs(end - g3.joints[0])))
     peak = float(np.max(np.abs(g3.tau[mode])))
-    report = {
+    figures = {
         "max_friction_ratio": friction,
         "mu_s": f.mu_static,
         "min_normal_force_N": min_fz,
@@ -92,13 +119,11 @@ def evaluate_gait_3d(gait: Gait, g3: Gait3D, config: BipedConfig, mode: str = "s
     checks = [
         ("friction", friction <= f.mu_static),
         ("normal force", min_fz >= 0.0),
-        ("ZMP", report["min_zmp_margin_m"] >= 0.0),
-        ("CoP", report["min_cop_margin_m"] >= 0.0 or config.optimization.zmp_rule != "per_foot"),
+        ("ZMP", figures["min_zmp_margin_m"] >= 0.0),
+        ("CoP", figures["min_cop_margin_m"] >= 0.0 or config.optimization.zmp_rule != "per_foot"),
         ("clearance", clearance > 0.0),
         ("periodicity", periodicity <= 1e-6),
-        ("passive torque", report["max_passive_torque_ratio"] <= PASSIVE_TORQUE_LIMIT),
+        ("passive torque", figures["max_passive_torque_ratio"] <= PASSIVE_TORQUE_LIMIT),
     ]
     failing = [name for name, ok in checks if not ok]
-    report["feasible"] = not failing
-    report["first_failing_check"] = failing[0] if failing else None
-    return report
+    return Gait3DEvaluation(**figures, feasible=not failing, first_failing_check=failing[0] if failing else None)

@@ -347,8 +347,8 @@ def build_gait_3d(
                     {"semi-active": wrench}, {"semi-active": on}, float(amplitude_m), names, candidate,
                 )  # fmt: skip
                 report = evaluate_gait_3d(gait, probe, config, "semi-active")
-                failing = report["first_failing_check"]
-                short = min(report["min_zmp_margin_m"], report["min_cop_margin_m"]) < margin - MARGIN_TOLERANCE_M
+                failing = report.first_failing_check
+                short = min(report.min_zmp_margin_m, report.min_cop_margin_m) < margin - MARGIN_TOLERANCE_M
                 if failing is None and short:
                     failing = f"ZMP or CoP margin < {1e3 * margin:g} mm"
                 return _effort(tau, gait.time), failing is None, failing
@@ -414,8 +414,8 @@ def optimize_sway(
             try:
                 g3 = build_gait_3d(gait, config, amplitude_m=a, **build_kw)
                 reports = [evaluate_gait_3d(gait, g3, config, m) for m in MODES_3D]
-                failing = next((r["first_failing_check"] for r in reports if not r["feasible"]), None)
-                if failing is None and min(r["min_zmp_margin_m"] for r in reports) < margin:
+                failing = next((r.first_failing_check for r in reports if not r.feasible), None)
+                if failing is None and min(r.min_zmp_margin_m for r in reports) < margin:
                     failing = f"ZMP margin < {1e3 * margin:g} mm"
                 tried[a] = (g3.info["J"]["semi-active"], failing is None, failing, g3)
             except SwayUnreachable as e:
