@@ -2,12 +2,13 @@
 the same numbers from one worker and from two; a rerun computes nothing; bad specs end with one
 line and exit 2, naming the field, before any work."""
 
+import dataclasses as dc
 import subprocess
 import sys
 
 import pytest
 
-from biped_drake.analysis.sweep import NUMBERS, SweepError, load_spec, points, run_sweep
+from biped_drake.analysis.sweep import NUMBERS, SweepError, SweepRow, load_spec, points, run_sweep
 
 
 @pytest.fixture(scope="module")
@@ -54,6 +55,37 @@ def test_two_points_on_one_and_two_workers(spec_path, tmp_path):
     again = _run(spec_path, tmp_path / "one", 2)
     assert again["computed"] == 0 and again["skipped"] == 2, "a rerun recomputed finished points"
     assert again["table"][list(NUMBERS)].equals(a[list(NUMBERS)])
+
+
+def test_sweep_row_to_json_is_row_json():
+    """SweepRow.to_json(): the fields set, in row.json's order, the stiffnesses flattened; a failed
+    point is its error (and time) alone."""
+    row = SweepRow(
+        J=0.8,
+        feasible=True,
+        first_failing_check="",
+        ssp_s=0.5,
+        dsp1_s=0.5,
+        dsp2_s=0.5,
+        K_Nm_per_rad={"ankle_pitch": 0.1, "knee": 1.5, "hip_pitch": 0.03},
+        survival_semi=1.0,
+        wall_time_s=2.0,
+    )
+    assert list(row.to_json()) == [
+        "J",
+        "feasible",
+        "first_failing_check",
+        "ssp_s",
+        "dsp1_s",
+        "dsp2_s",
+        "K_ankle_pitch_Nm_per_rad",
+        "K_knee_Nm_per_rad",
+        "K_hip_pitch_Nm_per_rad",
+        "survival_semi",
+        "wall_time_s",
+    ]
+    assert SweepRow(error="optimize: no", wall_time_s=1.0).to_json() == {"error": "optimize: no", "wall_time_s": 1.0}
+    assert set(NUMBERS) <= {f.name for f in dc.fields(SweepRow)} | set(row.to_json())
 
 
 @pytest.mark.parametrize(

@@ -208,21 +208,62 @@ def points(spec: SweepSpec) -> list[Point]:
     return out
 
 
+@dc.dataclass(frozen=True)
+class SweepRow:
+    """One point's numbers (`run_point`). A field is None where its stage did not run, or the point
+    failed before it; to_json() leaves those out."""
+
+    J: float | None = None  # int |u|^2 dt of the step, by the evaluator (N^2*m^2*s)
+    feasible: bool | None = None  # the evaluator passes the step, semi-active and powered
+    first_failing_check: str | None = None  # "" when feasible
+    ssp_s: float | None = None  # the phases' durations (s)
+    dsp1_s: float | None = None
+    dsp2_s: float | None = None
+    K_Nm_per_rad: dict | None = None  # pitch joint kind -> its spring's stiffness (N*m/rad)
+    E_semi_J_per_step: float | None = None  # the supply's energy per step, semi-active walk
+    E_powered_J_per_step: float | None = None
+    ratio: float | None = None  # of the two energies above
+    C_et_semi: float | None = None  # electrical cost of transport
+    C_et_powered: float | None = None
+    distance_semi_m: float | None = None  # the pelvis's advance
+    distance_powered_m: float | None = None
+    fell: bool | None = None  # either walk fell
+    fall: str | None = None  # where and why, per mode that fell ("" when none)
+    survival_semi: float | None = None  # share of the Monte Carlo's samples that walked
+    survival_powered: float | None = None
+    error: str | None = None  # the point's failure
+    wall_time_s: float | None = None  # the point's time (s)
+
+    def to_json(self) -> dict:
+        """The row as DIR/points/<key>/row.json holds it (before its overrides): the fields set,
+        in their order, the stiffnesses as K_<joint kind>_Nm_per_rad."""
+        out = {}
+        for f in dc.fields(self):
+            value = getattr(self, f.name)
+            if value is None:
+                continue
+            if f.name == "K_Nm_per_rad":
+                out |= {f"K_{kind}_Nm_per_rad": k for kind, k in value.items()}
+            else:
+                out[f.name] = value
+        return out
+
+
 def _label(overrides: dict) -> str:
     return ", ".join(f"{k}={v}" for k, v in overrides.items())
 
 
 def run_point(
     config_yaml: str, stages: tuple, steps: int, gait_bytes: bytes | None = None, robustness: dict | None = None
-) -> dict:
+) -> tuple[SweepRow, dict]:
     """One point: optimize (from the default guess), compare (sagittal, both modes) and/or
     robustness (the Monte Carlo of `robustness` options, its samples in turn: the sweep's
-    parallelism is its points). Returns (row, files): the row's numbers, and the artifacts as
+    parallelism is its points). Returns (SweepRow, files): the row's numbers, and the artifacts as
     {name: bytes}. Never raises: a failure is a row with `error`."""
     for name, value in SINGLE_THREAD_ENV.items():
         os.environ.setdefault(name, value)
     start = time.perf_counter()
-    row, files = {}, {}
+    row, files = {}, {}  # row: SweepRow's fields, as the stages give them
     try:
         from biped_drake.analysis.walk import run_walking
         from biped_drake.gait import Gait
@@ -238,10 +279,9 @@ def run_point(
                 try:
                     sol = optimize(config, method="simultaneous", models=models, log=lambda m: None)
                 except StepOptimizationError as e:
-                    return {
-                        "error": f"optimize: {str(e).splitlines()[0]}",
-                        "wall_time_s": time.perf_counter() - start,
-                    }, {}
+                    return SweepRow(
+                        error=f"optimize: {str(e).splitlines()[0]}", wall_time_s=time.perf_counter() - start
+                    ), {}
                 gait = solution_gait(sol, models)
                 ev, evp = gait.info["evaluation"], gait.info["evaluation_powered"]
                 row.update(
@@ -266,7 +306,7 @@ def run_point(
                 )
         d = gait.info.get("durations_s") or [math.nan] * 3
         row.update({"ssp_s": float(d[0]), "dsp1_s": float(d[1]), "dsp2_s": float(d[2])})
-        row.update({f"K_{j}_Nm_per_rad": float(gait.springs.stiffness[j]) for j in PITCH_JOINTS})
+        row["K_Nm_per_rad"] = {j: float(gait.springs.stiffness[j]) for j in PITCH_JOINTS}
         if "compare" in stages:
             walks = {mode: run_walking(gait, config, mode=mode, steps=steps)[0] for mode in MODES}
             semi, powered = walks["semi-active"], walks["powered"]
@@ -315,7 +355,7 @@ def run_point(
         row["error"] = f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"
         files["traceback.txt"] = traceback.format_exc().encode()
     row["wall_time_s"] = time.perf_counter() - start
-    return row, files
+    return SweepRow(**row), files
 
 
 def _plain_metrics(m: dict) -> dict:
@@ -444,12 +484,12 @@ def run_sweep(
                 try:
                     row, files = future.result()
                 except Exception as e:  # the worker itself died
-                    row, files = {"error": f"worker: {type(e).__name__}: {e}"}, {}
+                    row, files = SweepRow(error=f"worker: {type(e).__name__}: {e}"), {}
                 folder = out / "points" / p.key
                 for name, data in files.items():
                     write_atomic(folder / name, data)
                 write_atomic(folder / "config.yaml", p.config_yaml)
-                row = row | {"overrides": p.overrides}
+                row = row.to_json() | {"overrides": p.overrides}
                 write_json(folder / "row.json", row)  # last: its presence marks the point done
                 rows[p.key] = row
                 bar.update(1)
