@@ -13,7 +13,7 @@ from biped_drake.design.batched.stepmodel import (
     KIND_INDEX,
     SWING_ROWS,
     SWING_ROWS_PASSIVE_ANKLE,
-    SpringParams,
+    SpringArrays,
     poly_basis,
     poly_eval,
     ssp_powered,
@@ -85,7 +85,7 @@ def test_compiled_swing_derivative_equals_numpy(models, passive_ankle_models, sw
     n = swing_joints(model)
     tables = swing_kernel.SwingTables(models.planar, SWING_ROWS_PASSIVE_ANKLE if n == 3 else SWING_ROWS)
     rng = np.random.default_rng(11)
-    sp = SpringParams.from_spring_set(st.springs, 1)
+    sp = SpringArrays.from_spring_set(st.springs, 1)
     sp.k_prime[:] = [2.0, 3.0, 1.5]  # appended springs engaged on one side of each activation angle
     spring = swing_kernel.spring_rows(sp, *KIND_INDEX[3 : 3 + n])[0]
     for i in range(30):
@@ -124,7 +124,7 @@ def test_gamma_ssp_agrees_with_the_plant_integrated_by_radau(config, models, pas
         b = poly_basis(np.atleast_1d(t / T))
         return [x[:, 0] for x in poly_eval(b, q1[None, 3:6], zero, q3[None, 3:6], zero, c, T)]
 
-    sp = SpringParams.from_spring_set(springs, 1)
+    sp = SpringArrays.from_spring_set(springs, 1)
     grid = np.linspace(0, T, 601)
     th, thd, thdd = poly_eval(poly_basis(grid / T), q1[None, 3:6], zero, q3[None, 3:6], zero, c, T)
     x0 = np.r_[q1[6 : 6 + n], np.zeros(n)][None]

@@ -63,7 +63,7 @@ def poly_eval(basis, p0, v0, p1, v1, c, T):
 
 # --- springs ----------------------------------------------------------------------------------
 @dc.dataclass
-class SpringParams:
+class SpringArrays:
     """Spring numbers as arrays over PITCH_JOINTS (ankle, knee, hip), batched (B, 3)."""
 
     k: np.ndarray
@@ -84,12 +84,12 @@ class SpringParams:
         engaged = xp_of(theta, self.k).maximum(0.0, side * (theta - per_joint(self.activation)))
         return tau + per_joint(self.k_prime) * side * engaged
 
-    def rows(self, index) -> "SpringParams":
+    def rows(self, index) -> "SpringArrays":
         """The batch members `index`."""
-        return SpringParams(*[getattr(self, f.name)[index] for f in dc.fields(SpringParams)])
+        return SpringArrays(*[getattr(self, f.name)[index] for f in dc.fields(SpringArrays)])
 
     @classmethod
-    def from_spring_set(cls, springs, batch: int = 1) -> "SpringParams":
+    def from_spring_set(cls, springs, batch: int = 1) -> "SpringArrays":
         ap = springs.appended if springs.mode == "composite" else {}
 
         def arr(f):
@@ -212,7 +212,7 @@ class StepModel:
         return set_at(x, (..., cols), -solve(J[..., cols], r[..., None])[..., 0])
 
     # dynamics --------------------------------------------------------------------------------
-    def joint_torque(self, q, v, springs: SpringParams, powered):
+    def joint_torque(self, q, v, springs: SpringArrays, powered):
         """Springs and damping at the six joints (paper's sign, as eq. 2's K(theta - rest) + d);
         `powered` (6,) bool: whose driver is on (and so whose back-EMF damps it)."""
         return (
@@ -284,7 +284,7 @@ SWING_DIRECTIONS[6, 0], SWING_DIRECTIONS[8, 0] = 1.0, -1.0
 SWING_DIRECTIONS[7, 1], SWING_DIRECTIONS[8, 1] = 1.0, 1.0
 
 
-def swing_derivative(model: StepModel, qs, vs, as_, x, springs: SpringParams, subtree=None):
+def swing_derivative(model: StepModel, qs, vs, as_, x, springs: SpringArrays, subtree=None):
     """d/dt of the swing state x = (hip, knee, rates) (..., 4): eq. (2)'s swing hip and knee rows
     with zero motor torque, given the pelvis/stance motion qs, vs, as_ (..., 6). With x = (hip,
     knee, ankle, rates) (..., 6) the swing ankle's row too, its motor off (a passive swing ankle)."""
@@ -310,7 +310,7 @@ def swing_derivative(model: StepModel, qs, vs, as_, x, springs: SpringParams, su
     return xp.concatenate([x[..., 2:4], w], axis=-1)
 
 
-def ssp_rollout(model: StepModel, th_a, thd_a, thdd_a, x0, h, springs: SpringParams):
+def ssp_rollout(model: StepModel, th_a, thd_a, thdd_a, x0, h, springs: SpringArrays):
     """Swing leg (hip, knee, rates) integrated over a time grid with steps h (N,), x (B, N+1, 4).
 
     th_a, thd_a, thdd_a (B, N+1, 3): the stance leg on the grid; the pelvis and stance motion
@@ -377,11 +377,11 @@ def _traced_rollout(model, qs, vs, as_, x0, h, springs):
     h = jnp.asarray(h, dtype=float)
 
     def params(k, rest, k_prime, activation):
-        return SpringParams(k, rest, k_prime, activation, side)
+        return SpringArrays(k, rest, k_prime, activation, side)
 
     def step_all(x, U, k, rest, k_prime, activation):
         """Every step at once: x (B, N, 4) the states at t_k, U (B, N+1, 18)."""
-        sp = params(k, rest, k_prime, activation)  # (B, 3) each: SpringParams broadcasts over steps
+        sp = params(k, rest, k_prime, activation)  # (B, 3) each: SpringArrays broadcasts over steps
         return _trapezoid_step(model, x, U[:, :-1], U[:, 1:], h, sp)
 
     @jax.custom_jvp
@@ -419,7 +419,7 @@ def _traced_rollout(model, qs, vs, as_, x0, h, springs):
     return rollout(jnp.concatenate([qs, vs, as_], axis=-1), *as_float)
 
 
-def wrench_rows(model: StepModel, q, v, a, springs: SpringParams, powered):
+def wrench_rows(model: StepModel, q, v, a, springs: SpringArrays, powered):
     """Generalized force eq. (2) needs before motors and ground: ID + springs + damping
     (`powered` (6,) bool: the joints whose drivers are on)."""
     r = model.pb.inverse_dynamics(q, v, a)
@@ -427,7 +427,7 @@ def wrench_rows(model: StepModel, q, v, a, springs: SpringParams, powered):
     return xp.concatenate([r[..., :3], r[..., 3:] + model.joint_torque(q, v, springs, powered)], axis=-1)
 
 
-def ssp_solution(model: StepModel, th_a, thd_a, thdd_a, X, springs: SpringParams):
+def ssp_solution(model: StepModel, th_a, thd_a, thdd_a, X, springs: SpringArrays):
     """q, v, a, stance wrench F (m_x, f_y, f_z) and joint torques (6, motors) on the SSP grid.
 
     The base rows give the stance wrench (eq. 9); the joint rows what the motors supply; the
@@ -439,7 +439,7 @@ def ssp_solution(model: StepModel, th_a, thd_a, thdd_a, X, springs: SpringParams
     return _ssp_wrench_and_torques(model, q, v, J, as_, w, springs, ssp_powered(model))
 
 
-def ssp_powered_solution(model: StepModel, th_a, thd_a, thdd_a, swing, springs: SpringParams):
+def ssp_powered_solution(model: StepModel, th_a, thd_a, thdd_a, swing, springs: SpringArrays):
     """As `ssp_solution`, every motor on (`optimization.swing: powered`): the swing hip and knee
     follow eq. (16)'s polynomials, swing = (basis, posture-1 angles (2,), posture-3 angles (2,),
     coefficients (B, 8), SSP duration), at rest at both ends; their rows are what their motors

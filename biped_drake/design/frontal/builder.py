@@ -139,7 +139,7 @@ def _flat_q(handles, gait: Gait, i: int) -> np.ndarray:
     return initial_positions(handles, gait, i)
 
 
-class _RollIK:
+class FeetOnTracksIK:
     """Newton iterations on all 12 joints and the pelvis height, the pelvis's other coordinates
     prescribed (sagittal y and pitch, the sway sideways, level, square): each foot at the sagittal
     gait's pose (flat on the floor, or the swing's height and pitch) moved onto its track
@@ -271,7 +271,7 @@ def build_gait_3d(
         raise ValueError(f"passive_swing = {passive_swing!r}: must be one of {PASSIVE_SWING_CHOICES}")
     handles = make_biped_plant(config, dim="3d", springs="none")
     plant = handles.plant
-    ik = _RollIK(handles)
+    ik = FeetOnTracksIK(handles)
     names = tuple(handles.joint_names)
     N = len(gait.time)
     flats = np.array([_flat_q(handles, gait, i) for i in range(N)])  # the sagittal poses on the 3D plant

@@ -26,7 +26,7 @@ from biped_drake.design.batched.planar import PlanarBiped
 from biped_drake.design.batched.stepmodel import (
     BASE,
     LEG_COLS,
-    SpringParams,
+    SpringArrays,
     StepModel,
     least_norm_split,
     poly_basis,
@@ -118,7 +118,7 @@ class StepShooting:
         # baseline b''s cost is a number of the torque cost's programs, not a program of its own
         self.powered_cost_weight = 1.0 if o.cost == "powered_torque_squared" else 0.0
         self.motor = config.motor  # the drive model of the electrical cost
-        self.spring_base = SpringParams.from_spring_set(springs, 1)  # (1, 3) each: what x does not set
+        self.spring_base = SpringArrays.from_spring_set(springs, 1)  # (1, 3) each: what x does not set
         self.back_emf_damping = config.motor.back_emf_damping_Nms_per_rad
         self.added_powered_damping = added_powered_damping(config)
         self.min_fz = o.min_normal_force_fraction * self.weight
@@ -206,12 +206,12 @@ class StepShooting:
             x[self.layout.activation] = [self.springs.appended[j].activation_rad for j in PITCH_JOINTS]
         return x
 
-    def spring_params(self, X) -> SpringParams:
+    def spring_params(self, X) -> SpringArrays:
         B = X.shape[0]
         base = self.spring_base
         xp = xp_of(X, base.rest, base.k_prime, base.activation)
         tiled = [xp.tile(getattr(base, f), (B, 1)) for f in ("k", "rest", "k_prime", "activation")]
-        sp = SpringParams(*tiled, np.tile(base.side, (B, 1)))  # the sides are structure: numpy
+        sp = SpringArrays(*tiled, np.tile(base.side, (B, 1)))  # the sides are structure: numpy
         sp.k = X[:, self.layout.k].copy()
         if self.layout.rest is not None:
             sp.rest = X[:, self.layout.rest].copy()
