@@ -1,5 +1,6 @@
-"""Exact gradients (design.batched.exact): the traced model's values are the batched numpy model's, and its
-forward-mode Jacobian matches central differences of the numpy model, row by named row."""
+"""Exact gradients (design.batched.exact): the program's phases and columns, its stored and shared
+programs and their keys. Its values against the batched numpy model and its forward-mode Jacobian
+against central differences: tests/test_fast_equals_reference.py."""
 
 import numpy as np
 import pytest
@@ -20,112 +21,6 @@ def step(config):
     rng = np.random.default_rng(5)
     x = np.asarray(ws["parameters"], float)
     return st, x + 0.01 * rng.standard_normal(x.size)  # off the optimum: no constraint sits on its bound
-
-
-def test_exact_values_equal_the_batched_model(step):
-    """J per phase and every constraint from the JAX trace (its swing rollout a lax.scan, the
-    numpy path's a numba kernel) against the numpy model, within 1e-11 of each row's scale
-    (measured: 1e-13)."""
-    st, x = step
-    J, G, _, _, names = st.outputs(x[None])
-    J_phases, g, _, _ = st.exact_step()(x)
-    assert abs(J_phases.sum() - J[0]) <= 1e-11 * J[0], f"J: exact {J_phases.sum()} against numpy {J[0]}"
-    err = np.abs(g - G[0]) / (1.0 + np.abs(G[0]))
-    i = int(np.argmax(err))
-    assert err[i] < 1e-11, f"constraint '{names[i]}' (row {i}): exact {g[i]} against numpy {G[0, i]}"
-
-
-def test_exact_jacobian_matches_central_differences(step):
-    """dJ/dx and dg/dx against central differences (step 1e-5) of the numpy model, within 1e-7
-    of each row's scale: measured 9e-9 at step 1e-5 and 9e-7 at 1e-4, the h^2 of their truncation
-    error; a wrong chain rule is off by O(1)."""
-    _check_jacobian(*step, h=1e-5)
-
-
-def _check_jacobian(st, x, h):
-    """dJ/dx and dg/dx of `st` at x: exact against central differences of step h, within 1e-7."""
-    n = x.size
-    X = np.vstack([x + h * np.eye(n), x - h * np.eye(n)])
-    J, G, _, _, names = st.outputs(X)
-    dJ_cd = (J[:n] - J[n:]) / (2 * h)
-    dG_cd = ((G[:n] - G[n:]) / (2 * h)).T
-    _, _, dJ, dG = st.exact_step()(x)
-    scale = 1.0 + np.max(np.abs(dJ_cd))
-    err_J = np.abs(dJ.sum(axis=0) - dJ_cd) / scale
-    j = int(np.argmax(err_J))
-    assert err_J[j] < 1e-7, f"dJ/dx[{j}]: exact {dJ.sum(axis=0)[j]} against central {dJ_cd[j]}"
-    err = np.abs(dG - dG_cd) / (1.0 + np.max(np.abs(dG_cd), axis=1, keepdims=True))
-    i, k = np.unravel_index(int(np.argmax(err)), err.shape)
-    assert err[i, k] < 1e-7, (
-        f"d '{names[i]}' (row {i}) / dx[{k}]: exact {dG[i, k]} against central {dG_cd[i, k]} ({err[i, k]:.1e})"
-    )
-
-
-@pytest.fixture(scope="module")
-def powered_step():
-    """The powered-swing step (baseline b, configs/readings/powered_optimum.yaml) off its warm start."""
-    from pathlib import Path
-
-    from biped_drake.config import load_config
-
-    root = Path(__file__).resolve().parent.parent
-    config = load_config(root / "configs" / "readings" / "powered_optimum.yaml")
-    models = StepModels(config)
-    ws = load_warm_start(root / "configs" / "warm_starts" / "powered_optimum.yaml")
-    st = models.shooting(models.springs("linear"), ws["durations_s"], free_rest_angles=True)
-    x = np.asarray(ws["parameters"], float)
-    for seed in range(5, 50):  # off the optimum, and off the kinks of |.| (below)
-        xs = x + 0.01 * np.random.default_rng(seed).standard_normal(x.size)
-        if _nearest_kink(st, xs) > 1e-4:
-            return st, xs
-    raise AssertionError("no perturbation of the powered step clear of |.|'s kinks")
-
-
-def _nearest_kink(st, x) -> float:
-    """The least |value| (N*m, N) of what the constraints take |.| of: the torques, the feet's f_y and
-    their CoP moments. With every motor on, the powered step's small DSP torques cross zero, and a
-    central difference that straddles a kink of |tau| is not its derivative: measured at seed 5, a
-    torque 2.3e-5 N*m from zero, central -2.28 at step 1e-5 against -4.67 exact and at 1e-6."""
-    values = []
-    for ph in st.phases(x[None]):
-        values.append(ph.tau[..., ph.powered].ravel())
-        for f in (ph.f_left,) if ph.name == "SSP" else (ph.f_left, ph.f_right):
-            values += [f[..., 1].ravel(), (f[..., 0] - st.model.ankle_z * f[..., 1]).ravel()]
-    return float(np.min(np.abs(np.concatenate(values))))
-
-
-def test_powered_swing_exact_values_and_jacobian(powered_step):
-    """The two checks above on the powered-swing step: its swing polynomials and its least-norm
-    double-support split traced, within the same tolerances; central differences at step 1e-6,
-    which with every |.| argument 1e-4 or more from zero straddle no kink below a slope of 100."""
-    test_exact_values_equal_the_batched_model(powered_step)
-    _check_jacobian(*powered_step, h=1e-6)
-
-
-@pytest.fixture(scope="module")
-def passive_ankle_step():
-    """The passive-swing-ankle step (configs/readings/passive_swing_ankle.yaml: the swing hip, knee
-    and ankle integrated, a 6-state rollout) off the paper's linear warm start (its layout is the
-    same: the passive ankle adds no parameters)."""
-    from pathlib import Path
-
-    from biped_drake.config import load_config
-
-    root = Path(__file__).resolve().parent.parent
-    config = load_config(root / "configs" / "readings" / "passive_swing_ankle.yaml")
-    models = StepModels(config)
-    ws = load_warm_start(root / WARM)
-    st = models.shooting(models.springs("linear"), ws["durations_s"], free_rest_angles=True)
-    assert st.model.passive_swing_ankle
-    x = np.asarray(ws["parameters"], float)
-    return st, x + 0.01 * np.random.default_rng(5).standard_normal(x.size)
-
-
-def test_passive_swing_ankle_exact_values_and_jacobian(passive_ankle_step):
-    """The two checks above on the passive-swing-ankle step: its 3-joint swing rollout traced (a
-    lax.scan of a 6-state trapezoid with its own derivative rule), within the same tolerances."""
-    test_exact_values_equal_the_batched_model(passive_ankle_step)
-    _check_jacobian(*passive_ankle_step, h=1e-5)
 
 
 def test_cost_per_phase_is_named(step):

@@ -1,5 +1,6 @@
 """The motor drive (biped_drake.model.motor) against analytic DC-motor cases, and its energy balance over a
-walking run checked against the plant's own actuation and joint rates."""
+walking run checked against the plant's own actuation and joint rates. The compiled actuation against
+the rule on floats: tests/test_fast_equals_reference.py."""
 
 import dataclasses as dc
 
@@ -201,86 +202,6 @@ def test_gear_friction_over_a_walking_run(config, warm_gait):
         parts["net joint work"] = float(integrate(t, (motor_tau[:, k] + f[:, k]) * w[:, k]))
         parts["friction loss"] = float(integrate(t, -f[:, k] * w[:, k]))
         assert abs(s - sum(parts.values())) <= 1e-6 * supply, f"{name}: supply {s:.9f} J vs {parts}"
-
-
-@pytest.mark.parametrize("off_state", ["open", "short"])
-def test_compiled_actuation_is_the_numpy_rule(config, off_state):
-    """The plant's actuation (the drive rule compiled into a C++ SymbolicVectorSystem) equals the
-    rule on floats (`drive_actuation`, which the meter and the logs use), over commands, gains and
-    rates that reach the torque limit and the supply cut in both directions."""
-    from biped_drake.model.motor import drive_actuation
-
-    m = dc.replace(config.motor, off_state=off_state)
-    rng = np.random.default_rng(3)
-    n = 6
-    limit = np.full(n, 2.0)  # above the 1.5 N*m stall torque, so the supply cuts too
-    drive = MotorDrive(m, v_index=np.arange(n), num_positions=n, num_velocities=n, effort_limits=limit)
-    context = drive.CreateDefaultContext()
-    w0 = m.supply_voltage_V / (m.torque_constant_Nm_per_A * m.gear_ratio)  # no-load rate
-    cuts = 0
-    for trial in range(200):
-        command = rng.uniform(-3.0, 3.0, n)
-        gain = np.where(rng.random(n) < 0.3, 0.0, rng.uniform(0.0, 1.0, n))
-        w = rng.uniform(-1.5 * w0, 1.5 * w0, n)
-        drive.GetInputPort("torque_command").FixValue(context, command)
-        drive.GetInputPort("enable").FixValue(context, gain)
-        drive.GetInputPort("plant_state").FixValue(context, np.concatenate([np.zeros(n), w]))
-        compiled = drive.GetOutputPort("actuation").Eval(context)
-        expected, cut = drive_actuation(command, gain, w, m, limit)
-        cuts += int(cut.sum())
-        assert np.allclose(compiled, expected, rtol=1e-12, atol=1e-12), (
-            f"trial {trial}: compiled {compiled} against the rule {expected}"
-        )
-        saturated = drive.GetOutputPort("log").Eval(context)[QUANTITIES.index("saturated") * n :][:n]
-        assert np.array_equal(saturated, cut.astype(float)), f"trial {trial}: the meter's cut flags"
-    assert cuts > 10, f"only {cuts} supply cuts: the trials do not exercise the cut"
-
-
-@pytest.mark.parametrize("off_state, compensated", [("open", False), ("short", False), ("open", True), ("short", True)])
-def test_lines_rule_is_the_drive_rule(config, monkeypatch, off_state, compensated):
-    """With the gains a held trajectory in [0, 1] and the torque limit at most the stall torque, the
-    drive compiles `lines_actuation` (clamps between lines), and it equals the rule on floats
-    (`drive_actuation`) on floats and compiled, over commands, gains (off, below and above the
-    gear's efficiency, on) and rates that reach the torque limit and the supply's cut on the drive
-    line and on the back-driven one; the drive's `enable` output is the trajectory."""
-    import biped_drake.model.motor as motor_module
-    from biped_drake.model.motor import drive_actuation, lines_actuation
-    from biped_drake.sim.schedule import held_at_steps
-
-    m = dc.replace(config.motor, off_state=off_state, back_emf_compensated=compensated)
-    compiled_lines = []
-    monkeypatch.setattr(
-        motor_module, "lines_actuation", lambda *a, **k: compiled_lines.append(1) or lines_actuation(*a, **k)
-    )
-    rng = np.random.default_rng(5)
-    n, h = 6, 1e-3
-    rows = rng.choice([0.0, 0.05, 0.3, 0.5, 0.8, 1.0], size=(300, n))
-    enable = held_at_steps(rows, h)
-    limit = np.full(n, 1.47)
-    drive = MotorDrive(m, v_index=np.arange(n), num_positions=n, num_velocities=n, effort_limits=limit, enable=enable)
-    assert compiled_lines and not drive.HasInputPort("enable"), "the lines rule, the gains played inside"
-    context = drive.CreateDefaultContext()
-    w0 = m.supply_voltage_V / (m.torque_constant_Nm_per_A * m.gear_ratio)  # no-load rate
-    cuts = {"drive": 0, "back": 0}
-    for trial in range(2000):
-        j = rng.integers(0, len(rows))
-        context.SetTime(j * h + rng.uniform(-0.45, 0.45) * h)
-        command = rng.uniform(-10.0, 10.0, n)  # beyond L / g at the small gains
-        w = rng.choice([rng.uniform(-3 * w0, 3 * w0), rng.uniform(-w0, w0), rng.uniform(-w0, w0), 0.0], size=n)
-        drive.GetInputPort("torque_command").FixValue(context, command)
-        drive.GetInputPort("plant_state").FixValue(context, np.concatenate([np.zeros(n), w]))
-        compiled = drive.GetOutputPort("actuation").Eval(context)
-        expected, cut = drive_actuation(command, rows[j], w, m, limit)
-        assert np.array_equal(drive.GetOutputPort("enable").Eval(context), rows[j])
-        on_floats = lines_actuation(command, rows[j], w, m, limit)
-        for got in (compiled, on_floats):
-            assert np.allclose(got, expected, rtol=1e-12, atol=1e-12), f"trial {trial}: {got} against {expected}"
-        driving = cut & (np.abs(w) <= w0) & (expected * w >= 0)
-        cuts["drive"] += int(driving.sum())
-        cuts["back"] += int((cut & ~driving).sum())
-    # an uncompensated drive's winding shorted damps at b_e whatever the gain: its drive line never cuts
-    shorted = off_state == "short" and not compensated
-    assert cuts["back"] > 10 and (cuts["drive"] > 10 or shorted), f"supply cuts {cuts}"
 
 
 def test_lines_rule_only_where_it_is_the_rule(config):

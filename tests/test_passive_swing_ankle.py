@@ -1,8 +1,8 @@
 """The passive swing ankle (`optimization.swing_ankle: passive`, configs/readings/passive_swing_ankle.yaml):
 the field is checked, and the reading's step has the swing ankle's motor off in SSP, its angle and
 rate among the posture-3 rows and the swing foot's heel and toe each under the clearance rule. The
-3-joint swing against Drake's plant is tests/test_planar.py's; its exact gradients
-tests/test_exact_gradients.py's."""
+3-joint swing against Drake's plant is tests/test_planar.py's; its compiled swing kernel and its
+exact gradients against their references tests/test_fast_equals_reference.py's."""
 
 from pathlib import Path
 

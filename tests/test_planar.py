@@ -1,25 +1,20 @@
-"""The fast sagittal model equals the plant; Gamma_SSP agrees with the plant integrated by a second
-method; the wrenches of eqs. (7), (9) balance the robot (the plant's eq. 2 residual)."""
+"""Gamma_SSP agrees with the plant integrated by a second method; the wrenches of eqs. (7), (9)
+balance the robot (the plant's eq. 2 residual). The fast sagittal model against the plant, and the
+compiled swing kernel against the numpy model: tests/test_fast_equals_reference.py."""
 
 import copy
 
 import numpy as np
 import pytest
-from pydrake.multibody.tree import MultibodyForces
 from scipy.integrate import solve_ivp
 
-from biped_drake.design.batched import swing_kernel
 from biped_drake.design.batched.stepmodel import (
-    KIND_INDEX,
-    SWING_ROWS,
-    SWING_ROWS_PASSIVE_ANKLE,
     SpringArrays,
     poly_basis,
     poly_eval,
     ssp_powered,
     ssp_rollout,
     ssp_state,
-    swing_derivative,
     swing_joints,
 )
 from biped_drake.design.optimizer.step_models import StepModels
@@ -37,66 +32,6 @@ def passive_ankle_models(config):
     config = copy.deepcopy(config)
     config.optimization.swing_ankle = "passive"
     return StepModels(config)
-
-
-def test_inverse_dynamics_equals_plant(models):
-    plant = models.dyn.handles.plant
-    context = plant.CreateDefaultContext()
-    pb = models.planar
-    rng = np.random.default_rng(3)
-    for i in range(25):
-        q, v, a = rng.uniform(-1, 1, 9), rng.uniform(-3, 3, 9), rng.uniform(-20, 20, 9)
-        plant.SetPositions(context, q)
-        plant.SetVelocities(context, v)
-        forces = MultibodyForces(plant)
-        plant.CalcForceElementsContribution(context, forces)
-        expected = plant.CalcInverseDynamics(context, a, forces)
-        got = pb.inverse_dynamics(q, v, a)
-        assert np.max(np.abs(got - expected)) < 1e-9, (
-            f"state {i}: inverse dynamics differs by {np.abs(got - expected).max()}"
-        )
-        assert np.max(np.abs(pb.mass_matrix(q) - plant.CalcMassMatrix(context))) < 1e-9, f"state {i}: mass matrix"
-    # batched evaluation gives the same rows
-    Q, V, A = rng.uniform(-1, 1, (7, 9)), rng.uniform(-1, 1, (7, 9)), rng.uniform(-1, 1, (7, 9))
-    batch = pb.inverse_dynamics(Q, V, A)
-    for i in range(7):
-        assert np.allclose(batch[i], pb.inverse_dynamics(Q[i], V[i], A[i]), atol=1e-12)
-
-
-def test_mass_matrix_rows_equal_the_full_matrix(models):
-    """The swing rows summed over the swing leg's bodies only equal the full M and h rows."""
-    pb = models.planar
-    rng = np.random.default_rng(5)
-    Q, V = rng.uniform(-1, 1, (20, 9)), rng.uniform(-3, 3, (20, 9))
-    M, h = pb.mass_matrix_and_bias(Q, V)
-    Mr, hr = pb.mass_matrix_rows_and_bias(Q, V, SWING_ROWS)
-    assert np.max(np.abs(Mr - M[:, SWING_ROWS])) < 1e-12, f"M rows differ by {np.abs(Mr - M[:, SWING_ROWS]).max()}"
-    assert np.max(np.abs(hr - h[:, SWING_ROWS])) < 1e-12, f"h rows differ by {np.abs(hr - h[:, SWING_ROWS]).max()}"
-
-
-@pytest.mark.parametrize("swing_ankle", ["powered", "passive"])
-def test_compiled_swing_derivative_equals_numpy(models, passive_ankle_models, swing_ankle):
-    """swing_kernel's compiled derivative (used by the rollout) vs stepmodel.swing_derivative, at
-    random states, with composite springs on both sides of their activation angle; the swing hip
-    and knee (the foot level), or with a passive swing ankle the hip, knee and ankle."""
-    models = passive_ankle_models if swing_ankle == "passive" else models
-    st = models.shooting(models.springs("composite"), (1.0, 0.5, 0.5))
-    model = st.model
-    n = swing_joints(model)
-    tables = swing_kernel.SwingTables(models.planar, SWING_ROWS_PASSIVE_ANKLE if n == 3 else SWING_ROWS)
-    rng = np.random.default_rng(11)
-    sp = SpringArrays.from_spring_set(st.springs, 1)
-    sp.k_prime[:] = [2.0, 3.0, 1.5]  # appended springs engaged on one side of each activation angle
-    spring = swing_kernel.spring_rows(sp, *KIND_INDEX[3 : 3 + n])[0]
-    for i in range(30):
-        qs, vs, as_ = rng.uniform(-0.6, 0.6, 6), rng.uniform(-2, 2, 6), rng.uniform(-10, 10, 6)
-        x = np.r_[rng.uniform(-0.8, 0.8, n), rng.uniform(-3, 3, n)]
-        ours = swing_kernel.derivative(tables, qs, vs, as_, x, spring, model.b_off)
-        ref = swing_derivative(model, qs[None], vs[None], as_[None], x[None], sp)[0]
-        err = np.max(np.abs(ours - ref)) / (1 + np.max(np.abs(ref)))
-        assert err < 1e-10, (
-            f"state {i}, swing ankle {swing_ankle}: compiled swing derivative differs from numpy by {err:.2e} (relative)"
-        )
 
 
 @pytest.mark.parametrize("swing_ankle", ["powered", "passive"])
