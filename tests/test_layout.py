@@ -128,13 +128,17 @@ def test_every_module_has_a_stage(graph):
     assert not unknown, f"modules outside the stages {sorted(ALLOWED)}: {unknown}"
 
 
-def test_imports_follow_the_data_flow(graph):
-    against = [
+def _against_data_flow(graph) -> list[str]:
+    return [
         f"{m} ({_stage(m)}) imports {t} ({_stage(t)})"
         for m, targets in graph.items()
         for t in sorted(targets)
         if _stage(m) in ALLOWED and _stage(t) not in ALLOWED[_stage(m)] | {_stage(m), "package"}
     ]
+
+
+def test_imports_follow_the_data_flow(graph):
+    against = _against_data_flow(graph)
     assert not against, "imports against the data flow:\n" + "\n".join(against)
 
 
@@ -222,16 +226,35 @@ def test_no_private_name_is_imported_from_another_module():
     assert not found, "private names imported across modules (give each a public name):\n" + "\n".join(found)
 
 
-def test_the_allowed_private_imports_are_still_there():
-    """Each allowance is still used: one that is no longer needed is removed from the set."""
-    pairs = {
+def _imported_pairs() -> set[tuple[str, str]]:
+    """(importing module, name) of every `from ... import name` in the package."""
+    return {
         (_module_name(p), name)
         for p in sorted(PACKAGE.rglob("*.py"))
         for target, name in _imported_names(p, _module_name(p))
         if name is not None
     }
-    stale = sorted(PRIVATE_IMPORTS_ALLOWED - pairs)
+
+
+def _stale(allowed: set[tuple[str, str]]) -> list[tuple[str, str]]:
+    """The allowances of `allowed` that no module's imports use."""
+    return sorted(allowed - _imported_pairs())
+
+
+def test_the_allowed_private_imports_are_still_there():
+    """Each allowance is still used: one that is no longer needed is removed from the set."""
+    stale = _stale(PRIVATE_IMPORTS_ALLOWED)
     assert not stale, f"PRIVATE_IMPORTS_ALLOWED lists imports no module makes: {stale}"
+
+
+def test_the_stale_allowance_test_sees_a_stale_one():
+    """The checker itself: an allowance of an import no module makes is stale, one of an import
+    a module makes is not (the set being empty, the test above sees nothing of its own)."""
+    unused = ("biped_drake.design.frontal.builder", "FeetOnTracksIK")  # builder's own class: not imported
+    assert _stale({unused}) == [unused]
+    made = ("biped_drake.sim.walking", "FootContacts")
+    assert made in _imported_pairs(), "sim.walking no longer imports FootContacts: pick another import"
+    assert _stale({made}) == []
 
 
 def test_the_private_import_test_sees_a_violation(tmp_path, monkeypatch):
@@ -258,12 +281,19 @@ def test_the_private_import_test_sees_a_violation(tmp_path, monkeypatch):
     assert "biped_drake.design.frontal.builder imports _torques from biped_drake.design.frontal.wrench" not in allowed
 
 
-def test_the_graph_test_sees_a_violation(tmp_path):
-    """The checker itself: an import from simulation into design is found."""
-    path = PACKAGE / "sim" / "walking.py"
+def test_the_graph_test_sees_a_violation(tmp_path, graph):
+    """The checker itself: a planted import of design by simulation (at module level, and inside a
+    function) is found against the data flow; the package's own imports of simulation by
+    analysis are not."""
     fake = tmp_path / "walking.py"
-    fake.write_text("from biped_drake.design.frontal.builder import build_gait_3d\n")
-    targets = _imports(fake, "biped_drake.sim.walking")
-    assert "biped_drake.design.frontal.builder" in targets
-    assert "design" not in ALLOWED[_stage("biped_drake.sim.walking")]
-    assert path.exists()
+    fake.write_text(
+        "from biped_drake.sim.logs import WalkingLog\n"
+        "def f():\n"
+        "    from biped_drake.design.frontal.builder import build_gait_3d\n"
+    )
+    planted = dict(graph)
+    planted["biped_drake.sim.walking"] = _imports(fake, "biped_drake.sim.walking")
+    assert _against_data_flow(planted) == [
+        "biped_drake.sim.walking (sim) imports biped_drake.design.frontal.builder (design)"
+    ]
+    assert "biped_drake.sim.walking" in graph["biped_drake.analysis.walk"], "analysis.walk no longer imports sim"
