@@ -495,6 +495,16 @@ def test_fast_equals_reference(name):
     check(CASES[name]())
 
 
+def test_the_lines_drive_plays_its_gains_exactly():
+    """The lines drive's `enable` output is the held gain trajectory itself, to the bit, at every
+    trial time (the actuation case above checks it beside the torques to 1e-12)."""
+    _, rows, _, drive, context, inputs = _lines_drive("open", False)
+    for j, t, _, _ in inputs:
+        context.SetTime(t)
+        played = drive.GetOutputPort("enable").Eval(context)
+        assert np.array_equal(played, rows[j]), f"t = {t:.6f} s (step {j}): enable {played} against {rows[j]}"
+
+
 def test_the_drive_inputs_reach_the_supply_cut():
     """The compiled-drive cases' trials exercise the cut (else they test the unsaturated line only)."""
     from biped_drake.model.motor import drive_actuation
