@@ -68,23 +68,13 @@ def _derivative(
     x,
     spring,
     damping,
-    parent,
-    q_index,
-    sign,
-    offset,
-    com,
-    mass,
-    inertia,
-    A,
-    path,
-    path_len,
-    moved,
-    needed,
-    rows,
+    tables,
     out,
 ):
     """out (2r,) = d/dt (swing angles, their rates) for r = len(rows) swing joints (hip, knee[,
-    ankle]); spring (5r,) = [k, rest, k', activation, side], each the r joints' values."""
+    ankle]); spring (5r,) = [k, rest, k', activation, side], each the r joints' values; tables
+    `SwingTables.args()`."""
+    parent, q_index, sign, offset, com, mass, inertia, A, path, path_len, moved, needed, rows = tables
     nq = 9
     dt = x.dtype  # complex for the complex-step Jacobian
     q = np.zeros(nq, dtype=dt)
@@ -216,19 +206,7 @@ def _rollout(
     h,
     spring,
     damping,
-    parent,
-    q_index,
-    sign,
-    offset,
-    com,
-    mass,
-    inertia,
-    A,
-    path,
-    path_len,
-    moved,
-    needed,
-    rows,
+    tables,
 ):
     B, n1, n = qs.shape[0], qs.shape[1], x0.shape[1]
     X = np.zeros((B, n1, n))
@@ -250,19 +228,7 @@ def _rollout(
                 x,
                 spring[b],
                 damping,
-                parent,
-                q_index,
-                sign,
-                offset,
-                com,
-                mass,
-                inertia,
-                A,
-                path,
-                path_len,
-                moved,
-                needed,
-                rows,
+                tables,
                 f_now,
             )
             _derivative(
@@ -272,19 +238,7 @@ def _rollout(
                 x,
                 spring[b],
                 damping,
-                parent,
-                q_index,
-                sign,
-                offset,
-                com,
-                mass,
-                inertia,
-                A,
-                path,
-                path_len,
-                moved,
-                needed,
-                rows,
+                tables,
                 f_next,
             )
             for i in range(n):
@@ -298,19 +252,7 @@ def _rollout(
                     xp,
                     spring[b],
                     damping,
-                    parent,
-                    q_index,
-                    sign,
-                    offset,
-                    com,
-                    mass,
-                    inertia,
-                    A,
-                    path,
-                    path_len,
-                    moved,
-                    needed,
-                    rows,
+                    tables,
                     f_pert,
                 )
                 for j in range(n):
@@ -354,7 +296,7 @@ def derivative(tables: SwingTables, qs, vs, as_, x, spring, damping: float) -> n
         np.asarray(x, float),
         np.asarray(spring, float),
         float(damping),
-        *tables.args(),
+        tables.args(),
         out,
     )
     return out
@@ -371,5 +313,5 @@ def rollout(tables: SwingTables, qs, vs, as_, x0, h, spring, damping: float) -> 
         c(np.broadcast_to(h, (qs.shape[1] - 1,)), dtype=float),
         spring,
         float(damping),
-        *tables.args(),
+        tables.args(),
     )
