@@ -60,7 +60,7 @@ def main():
     models = StepModels(config)
     sol = optimize_simultaneous(config, warm_start=load_warm_start(WARM), models=models, log=lambda m: None)
     st, x = sol.shooting, sol.x
-    springs = st.spring_params(x[None])
+    springs = st.spring_arrays(x[None])
     model = st.model
     print(
         f"step: durations {st.durations} s, J = {sol.J:.4f}, K ankle/knee/hip = "

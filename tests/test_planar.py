@@ -159,7 +159,7 @@ def test_composite_with_zero_k_prime_is_the_linear_step(models):
     s = st_cmp.spring_set(xc)
     assert [s.appended[j].k_prime_Nm_per_rad for j in ("ankle_pitch", "knee", "hip_pitch")] == [0.2, 0.4, 0.6]
     assert [s.appended[j].activation_rad for j in ("ankle_pitch", "knee", "hip_pitch")] == [0.1, 0.5, -0.2]
-    assert np.allclose(st_cmp.spring_params(xc[None]).k_prime, [[0.2, 0.4, 0.6]])
-    assert np.allclose(st_cmp.spring_params(xc[None]).activation, [[0.1, 0.5, -0.2]])
+    assert np.allclose(st_cmp.spring_arrays(xc[None]).k_prime, [[0.2, 0.4, 0.6]])
+    assert np.allclose(st_cmp.spring_arrays(xc[None]).activation, [[0.1, 0.5, -0.2]])
     J_eng, *_ = st_cmp.outputs(xc[None])
     assert abs(J_eng[0] - J_cmp[0]) > 1e-6, "engaged appended springs must change the step's cost"

@@ -157,7 +157,7 @@ class ExactStep:
         motion, springs = cols[~is_spring], cols[is_spring]
 
         def split_arrays(xm, xs, *extra):
-            ph = build(x.at[motion].set(xm)[None], st.spring_params(x.at[springs].set(xs)[None]), *extra)
+            ph = build(x.at[motion].set(xm)[None], st.spring_arrays(x.at[springs].set(xs)[None]), *extra)
             return tuple(getattr(ph, f) for f in FIELDS)
 
         xm, xs = x[motion], x[springs]

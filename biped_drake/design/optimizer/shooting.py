@@ -206,7 +206,7 @@ class StepShooting:
             x[self.layout.activation] = [self.springs.appended[j].activation_rad for j in PITCH_JOINTS]
         return x
 
-    def spring_params(self, X) -> SpringArrays:
+    def spring_arrays(self, X) -> SpringArrays:
         B = X.shape[0]
         base = self.spring_base
         xp = xp_of(X, base.rest, base.k_prime, base.activation)
@@ -261,7 +261,7 @@ class StepShooting:
     def phases(self, X) -> list[PhaseArrays]:
         """The three phases of each parameter row X (B, n), numpy or JAX (`design.batched.exact`)."""
         X = X if is_jax(X) else np.atleast_2d(X)
-        sp = self.spring_params(X)
+        sp = self.spring_arrays(X)
         dsp1 = self.dsp_phase("DSP1", X, sp)
         return [self.ssp_phase(X, sp), dsp1, self.dsp_phase("DSP2", X, sp, (dsp1.q[:, -1], dsp1.v[:, -1]))]
 

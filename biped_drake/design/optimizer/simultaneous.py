@@ -174,7 +174,7 @@ def start_from_passive_swing(st, x_passive) -> np.ndarray:
     passive.powered_swing = False
     passive.layout = Layout(*st.free_blocks)
     X = np.asarray(x_passive, float)[None]
-    theta = passive.ssp_phase(X, passive.spring_params(X)).q[0, :, 6:8]
+    theta = passive.ssp_phase(X, passive.spring_arrays(X)).q[0, :, 6:8]
     P = st.basis_ssp[0]
     weight = np.sqrt(np.r_[st.h, 0.0] + np.r_[0.0, st.h])[:, None]
     hermite = P[:, [0]] * st.q1[6:8] + P[:, [2]] * st.q3[6:8]
