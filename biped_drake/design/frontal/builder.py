@@ -30,7 +30,7 @@ from biped_drake.design.frontal.springs import (
     optimize_frontal_springs,
 )
 from biped_drake.design.frontal.swing import relax_passive_swing
-from biped_drake.design.frontal.wrench import FrontalError, joint_torques_3d
+from biped_drake.design.frontal.wrench import FrontalError, joint_torques_3d, motors_on
 from biped_drake.gait import ACTIVE_LEG, JOINT_ORDER, Gait
 from biped_drake.gait3d import MODES_3D, ROLL_YAW, Gait3D
 from biped_drake.model.plant import make_biped_plant
@@ -358,7 +358,7 @@ def build_gait_3d(
                 springs, carried, config.springs.frontal_stiffness_grid_Nm_per_rad, design, attempt, progress=progress
             )
     if passive_swing == "dynamics":
-        _, _, _, on_semi = joint_torques_3d(handles, config, gait, Q, V, A, mode="semi-active", springs=springs, **kw)
+        on_semi = np.array([motors_on(names, gait, int(p), "semi-active", **kw) for p in gait.phase])
         kinds = () if frontal_springs == "config" else tuple(k for k in ROLL_YAW if k not in passive_powered)
         relaxed = relax_passive_swing(handles, config, gait, Q, V, A, springs, on_semi, spring_kinds=kinds)
         Q, V, A, springs = relaxed.q, relaxed.v, relaxed.vdot, relaxed.springs

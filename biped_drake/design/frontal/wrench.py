@@ -111,6 +111,21 @@ def _wrench_qp(M, b, n_u, n_r, design, foot: _FootLimits, *, time, phase):
     return result.GetSolution(x)
 
 
+def motors_on(names, gait: Gait, phase: int, mode: str, swing_powered, passive_powered) -> np.ndarray:
+    """(12,) bool: the motors `mode` powers in `phase` (0 SSP, 1 DSP1, 2 DSP2): every one when
+    powered; semi-active, the active leg's, the passive leg's kinds in `passive_powered` or the
+    Gait's `passive_motors`, and in SSP the swing kinds in `swing_powered`."""
+    if mode == "powered":
+        return np.ones(len(names), bool)
+    active = ACTIVE_LEG[phase]
+    kinds = [joint_kind(n) for n in names]
+    on = np.array([n.startswith(active) for n in names])
+    on |= np.array([k in passive_powered or k in gait.passive_motors(phase) for k in kinds])
+    if phase == 0:
+        on |= np.array([k in swing_powered for k in kinds])
+    return on
+
+
 def joint_torques_3d(
     handles,
     config: BipedConfig,
@@ -143,7 +158,6 @@ def joint_torques_3d(
     sag_rows = np.array([0, 4, 5])  # of [m_x, m_y, m_z, f_x, f_y, f_z]: the sagittal gait's part
     foot = _FootLimits(config)
     leg_of = np.array([0 if n.startswith("left") else 1 for n in names])
-    kind = [joint_kind(n) for n in names]
     out = np.zeros((len(Q), len(names)))
     needed = np.zeros((len(Q), len(names)))
     wrench = np.zeros((len(Q), 2, 6))
@@ -163,13 +177,7 @@ def joint_torques_3d(
             b = b - spring_generalized_force(handles, Q[i], springs if springs is not None else gait.springs)
         p = int(gait.phase[i])
         support = ("left",) if p == 0 else ("left", "right")
-        if mode == "powered":
-            on = np.ones(len(names), bool)
-        else:
-            active = LEGS.index(ACTIVE_LEG[p])
-            on = (leg_of == active) | np.array([k in passive_powered or k in gait.passive_motors(p) for k in kind])
-            if p == 0:
-                on |= np.array([k in swing_powered for k in kind])
+        on = motors_on(names, gait, p, mode, swing_powered, passive_powered)
         b[jv] += (joint_damping(config, on) - config.robot.joint_damping_Nms_per_rad) * V[i][jv]  # the back-EMF's part
         Js = [
             plant.CalcJacobianSpatialVelocity(
