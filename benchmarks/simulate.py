@@ -55,18 +55,11 @@ def walking_gait(config):
     """The Gait of the committed warm start, without re-solving (benchmarks the simulator only)."""
     from pathlib import Path
 
-    import numpy as np
+    from biped_drake.design.optimizer.solution import warm_start_gait
 
-    from biped_drake.design.optimizer.solution import solution_gait
-    from biped_drake.design.optimizer.step_models import StepModels, solution_at
-    from biped_drake.design.optimizer.warm_start import load_warm_start
-
-    warm = load_warm_start(Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml")
-    models = StepModels(config)
-    st = models.shooting(models.springs("linear"), warm["durations_s"], free_rest_angles=True)
-    sol = solution_at(st, np.asarray(warm["parameters"], float))
-    sol.info = {"method": "warm start"}
-    return solution_gait(sol, models, evaluate=False)
+    return warm_start_gait(
+        config, Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml"
+    )
 
 
 def profile_walk(gait, config, steps: int) -> None:

@@ -25,18 +25,11 @@ def warm_gait(config):
     but for the evaluator's report (no solve: the warm start is the default optimizer's answer)."""
     from pathlib import Path
 
-    import numpy as np
+    from biped_drake.design.optimizer.solution import warm_start_gait
 
-    from biped_drake.design.optimizer.solution import solution_gait
-    from biped_drake.design.optimizer.step_models import StepModels, solution_at
-    from biped_drake.design.optimizer.warm_start import load_warm_start
-
-    ws = load_warm_start(Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml")
-    models = StepModels(config)
-    st = models.shooting(models.springs("linear"), ws["durations_s"], free_rest_angles=True)
-    sol = solution_at(st, np.asarray(ws["parameters"], float))
-    sol.info = {"method": "warm start"}
-    return solution_gait(sol, models, evaluate=False)
+    return warm_start_gait(
+        config, Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "paper_linear.yaml"
+    )
 
 
 @pytest.fixture(scope="session")

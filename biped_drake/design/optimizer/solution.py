@@ -7,7 +7,7 @@ import numpy as np
 
 from biped_drake.choices import MODES
 from biped_drake.design.optimizer.shooting import StepShooting
-from biped_drake.design.optimizer.step_models import PHASES, StepModels, StepSolution
+from biped_drake.design.optimizer.step_models import PHASES, StepModels, StepSolution, solution_at
 from biped_drake.model.plant import robot_hash
 
 
@@ -67,3 +67,17 @@ def solution_gait(sol: StepSolution, models: StepModels, *, evaluate: bool = Tru
         for mode in MODES
     }
     return gait
+
+
+def warm_start_gait(config, path, *, evaluate: bool = False):
+    """The Gait at a warm start's parameters and durations (`load_warm_start`), with no solve: the
+    step a warm start records, on `config`'s model (linear springs, free rest angles, as
+    `optimize` solves it). evaluate: with the evaluator's report, as `optimize` writes it."""
+    from biped_drake.design.optimizer.warm_start import load_warm_start
+
+    warm = load_warm_start(path)
+    models = StepModels(config)
+    st = models.shooting(models.springs("linear"), warm["durations_s"], free_rest_angles=True)
+    sol = solution_at(st, np.asarray(warm["parameters"], float))
+    sol.info = {"method": "warm start"}
+    return solution_gait(sol, models, evaluate=evaluate)
