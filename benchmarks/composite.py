@@ -25,13 +25,14 @@ import time
 
 import numpy as np
 
+from biped_drake.choices import STEP_PHASES
 from biped_drake.config import PITCH_JOINTS, load_config
 from biped_drake.design.checks.energy import step_energy
 from biped_drake.design.optimizer.composite import composite_resolve
 from biped_drake.design.optimizer.simultaneous import optimize_simultaneous
 from biped_drake.design.optimizer.solution import solution_gait
 from biped_drake.design.optimizer.step_models import StepModels
-from biped_drake.gait import JOINT_ORDER, PHASE_NAMES
+from biped_drake.gait import JOINT_ORDER
 
 
 def verdict(ev) -> str:
@@ -44,7 +45,7 @@ def engagement(gait) -> list[str]:
     """Per phase and leg, the fraction of the grid each pitch joint is past its activation angle."""
     s = gait.springs
     lines = []
-    for p, name in enumerate(PHASE_NAMES):
+    for p, name in enumerate(STEP_PHASES):
         idx = np.flatnonzero(gait.phase == p)
         for leg in ("left", "right"):
             parts = []

@@ -11,6 +11,7 @@ import argparse
 from simulate import walking_gait
 
 from biped_drake.analysis.walk import run_walking
+from biped_drake.choices import DIMS
 from biped_drake.config import load_config
 from biped_drake.design.frontal.builder import walking_gait_3d
 
@@ -18,7 +19,7 @@ from biped_drake.design.frontal.builder import walking_gait_3d
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=100)
-    parser.add_argument("--dim", choices=("sagittal", "3d"), default=None, help="one dimension only (default both)")
+    parser.add_argument("--dim", choices=DIMS, default=None, help="one dimension only (default both)")
     parser.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
     parser.add_argument(
         "--log-period", type=float, default=0.02, help="s between logged samples (compare's is 0.005; default 0.02)"

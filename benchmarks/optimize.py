@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from biped_drake.choices import GRADIENTS, ROW_SCREENINGS, SOLVERS, VARIABLE_SCALINGS
 from biped_drake.config import ConfigError, load_config, validate_config
 from biped_drake.design.optimizer import nlp
 from biped_drake.design.optimizer.paper_procedure import optimize_paper
@@ -115,10 +116,10 @@ def main():
     parser.add_argument("--warm-start", action="store_true")
     parser.add_argument("--paper", action="store_true")
     parser.add_argument("--paper-grid", type=int, default=None, help="K grid points per joint (default: config)")
-    parser.add_argument("--solver", default="snopt", choices=("snopt", "ipopt"))
-    parser.add_argument("--gradients", default=None, choices=("forward_difference", "exact"), help="default: config")
-    parser.add_argument("--row-screening", default=None, choices=("none", "slack"), help="default: config")
-    parser.add_argument("--variable-scaling", default=None, choices=("none", "cost_curvature"), help="default: config")
+    parser.add_argument("--solver", default="snopt", choices=SOLVERS)
+    parser.add_argument("--gradients", default=None, choices=GRADIENTS, help="default: config")
+    parser.add_argument("--row-screening", default=None, choices=ROW_SCREENINGS, help="default: config")
+    parser.add_argument("--variable-scaling", default=None, choices=VARIABLE_SCALINGS, help="default: config")
     parser.add_argument("--against", default=None, help="a second setting GRADIENTS,SCREENING,SCALING, interleaved")
     parser.add_argument("--perturbed", type=int, default=0, help="runs from the default guess plus 1e-7 noise")
     args = parser.parse_args()

@@ -17,6 +17,8 @@ import multiprocessing
 import os
 import time
 
+from biped_drake.choices import DIMS, MODES, STEP_PHASES
+
 
 @functools.cache
 def _gaits(dim, config_path):
@@ -72,12 +74,12 @@ def largest_survived(job):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--phase", default="ssp", choices=("ssp", "dsp1", "dsp2"))
+    parser.add_argument("--phase", default="ssp", choices=[p.lower() for p in STEP_PHASES])
     parser.add_argument("--push-step", type=int, default=2)
     parser.add_argument("--steps", type=int, default=6)
     parser.add_argument("--start", type=float, default=0.25, help="first impulse tried, N*s")
     parser.add_argument("--bisections", type=int, default=6)
-    parser.add_argument("--dims", nargs="+", default=["sagittal", "3d"], choices=("sagittal", "3d"))
+    parser.add_argument("--dims", nargs="+", default=list(DIMS), choices=DIMS)
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     parser.add_argument(
         "--config",
@@ -89,7 +91,7 @@ def main():
     jobs = []
     for dim in args.dims:
         directions = ("forward", "backward") if dim == "sagittal" else ("forward", "backward", "left", "right")
-        for mode in ("semi-active", "powered"):
+        for mode in MODES:
             for direction in directions:
                 jobs.append((dim, mode, direction, dict(options, start=args.start, bisections=args.bisections)))
     t0 = time.perf_counter()

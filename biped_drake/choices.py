@@ -19,12 +19,20 @@ DRIVES = ("pwm", "pwm_regenerative", "linear")
 OFF_STATES = ("open", "short")
 # a joint's motor in a phase: off (its spring and damping alone), or on
 MOTOR_STATES = ("passive", "powered")
+# the phases of a step (Fig. 2), in their order: the integers of a Gait's `phase` index them
+STEP_PHASES = ("SSP", "DSP1", "DSP2")
+# a push's direction on the walking robot (sim.push)
+PUSH_DIRECTIONS = ("forward", "backward", "left", "right")
 
 # --- the optimizer -------------------------------------------------------------------------------
 # the optimization methods: every phase in one program, or section IV's procedure
 METHODS = ("simultaneous", "paper")
 # the NLP solvers
 SOLVERS = ("snopt", "ipopt")
+# the spring rest angles: decision variables, or section V's rule
+REST_ANGLE_CHOICES = ("free", "rule")
+# the 3D gait's roll and yaw springs: stiffness and rest angles designed, rest angles alone, or the config's
+FRONTAL_SPRING_CHOICES = ("optimized", "designed", "config")
 # the 3D swing leg's unpowered joints: relaxed onto their springs and the dynamics (design.frontal.swing), or the IK path
 PASSIVE_SWING_CHOICES = ("dynamics", "kinematics")
 # the objectives: |tau_a|^2 (eq. 15), the step's supply energy, |tau|^2 of all six motors with no springs

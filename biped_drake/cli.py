@@ -14,10 +14,13 @@ import sys
 from biped_drake.choices import (
     COMMAND_LINE_COSTS,
     DIMS,
+    FRONTAL_SPRING_CHOICES,
     GRADIENTS,
     METHODS,
     MODES,
     PASSIVE_SWING_CHOICES,
+    PUSH_DIRECTIONS,
+    REST_ANGLE_CHOICES,
     ROW_SCREENINGS,
     SOLVERS,
     SPRING_MODES,
@@ -140,7 +143,7 @@ def build_parser() -> argparse.ArgumentParser:
             _flag("--starts", type=int, default=1, help="number of starts (default 1)"),
             _flag(
                 "--rest-angles",
-                choices=("free", "rule"),
+                choices=REST_ANGLE_CHOICES,
                 default=None,
                 help="spring rest angles: decision variables or section V's rule (default: free for "
                 "simultaneous, rule for paper, as the paper writes it)",
@@ -275,7 +278,7 @@ def build_parser() -> argparse.ArgumentParser:
             ),
             _flag(
                 "--frontal-springs",
-                choices=("optimized", "designed", "config"),
+                choices=FRONTAL_SPRING_CHOICES,
                 default="optimized",
                 help="roll and yaw springs: their stiffness from springs.frontal_stiffness_grid_Nm_per_rad and rest "
                 "angles designed on the 3D motion (optimized, the default), the rest angles alone at the config's "
@@ -362,7 +365,7 @@ def build_parser() -> argparse.ArgumentParser:
             ),
             _flag(
                 "--push-direction",
-                choices=("forward", "backward", "left", "right"),
+                choices=PUSH_DIRECTIONS,
                 default="forward",
                 help="the push's direction (default forward; left and right need --dim 3d)",
             ),

@@ -31,7 +31,6 @@ from biped_drake.model.springs import AppendedSpring, SpringSet
 
 SCHEMA = "biped_drake.gait/1"
 JOINT_ORDER = ("left_hip_pitch", "left_knee", "left_ankle_pitch", "right_hip_pitch", "right_knee", "right_ankle_pitch")
-PHASE_NAMES = ("SSP", "DSP1", "DSP2")
 ACTIVE_LEG = ("left", "left", "right")  # the powered leg of the stored step in SSP, DSP1, DSP2
 LEG_COLUMNS = {"left": range(0, 3), "right": range(3, 6)}  # a leg's columns of tau / powered
 

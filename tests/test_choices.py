@@ -60,6 +60,10 @@ def _choices(command: str, flag: str):
         ("simulate", "--mode", choices.MODES),
         ("compare", "--dim", choices.DIMS),
         ("robustness", "--mode", (*choices.MODES, "both")),
+        ("robustness", "--push-direction", choices.PUSH_DIRECTIONS),
+        ("optimize", "--rest-angles", choices.REST_ANGLE_CHOICES),
+        ("frontal", "--frontal-springs", choices.FRONTAL_SPRING_CHOICES),
+        ("frontal", "--passive-swing", choices.PASSIVE_SWING_CHOICES),
     ],
 )
 def test_the_command_line_offers_the_choices(command, flag, allowed):
@@ -76,11 +80,8 @@ PACKAGE = Path(choices.__file__).parent
 SPELLED_ONCE = [
     name for name, value in vars(choices).items() if name.isupper() and isinstance(value, tuple) and name != "LEGS"
 ]
-# (module, choice) copies allowed for now: their modules are being edited elsewhere; each to be
-# replaced by an import from biped_drake.choices
-COPIES_ALLOWED = {
-    ("biped_drake.model.motor", "DRIVES"),
-}
+# (module, choice) copies allowed, each with its reason: none
+COPIES_ALLOWED = set()
 
 
 def _copies(path: Path, module: str, allowed=COPIES_ALLOWED) -> list[str]:

@@ -5,7 +5,8 @@ against central differences: tests/test_fast_equals_reference.py."""
 import numpy as np
 import pytest
 
-from biped_drake.design.optimizer.step_models import PHASES, StepModels
+from biped_drake.choices import STEP_PHASES
+from biped_drake.design.optimizer.step_models import StepModels
 from biped_drake.design.optimizer.warm_start import load_warm_start
 
 WARM = "configs/warm_starts/paper_linear.yaml"
@@ -28,7 +29,7 @@ def test_cost_per_phase_is_named(step):
     st, x = step
     J_phases, _, _, _ = st.exact_step()(x)
     phases = st.phases(x[None])
-    for name, value, ph in zip(PHASES, J_phases, phases):
+    for name, value, ph in zip(STEP_PHASES, J_phases, phases):
         e = st.cost_rate(ph)[0]
         ref = float(np.sum(0.5 * (e[1:] + e[:-1]) * np.diff(ph.time)))
         assert ph.name == name and abs(value - ref) <= 1e-9 * (1 + ref), f"{name}: exact {value} against {ref}"

@@ -6,8 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
+from biped_drake.choices import STEP_PHASES
 from biped_drake.design.optimizer.screening import SCREENING_NEIGHBOURS, screened_rows
-from biped_drake.design.optimizer.step_models import FEASIBLE, PHASES, StepModels
+from biped_drake.design.optimizer.step_models import FEASIBLE, StepModels
 from biped_drake.design.optimizer.subset import solve_subset
 from biped_drake.design.optimizer.warm_start import load_warm_start
 
@@ -39,7 +40,7 @@ def test_screened_solve_meets_every_row(config):
     x0 = np.asarray(ws["parameters"], float) + 0.02 * np.random.default_rng(3).standard_normal(len(ws["parameters"]))
     _, G0, lo, hi, names = st.outputs(x0[None])
     assert screened_rows(G0[0], lo, hi, names).sum() < 0.5 * len(names), "screening keeps most rows"
-    x, result, work = solve_subset(st, x0, np.arange(st.layout.size), PHASES, enforce_zmp=True)
+    x, result, work = solve_subset(st, x0, np.arange(st.layout.size), STEP_PHASES, enforce_zmp=True)
     _, G, lo, hi, names = st.outputs(x[None])
     bad = np.maximum(lo - G[0], G[0] - hi)
     i = int(np.argmax(bad))

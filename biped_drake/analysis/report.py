@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from biped_drake.choices import LEGS, MODES
+from biped_drake.choices import LEGS, MODES, STEP_PHASES
 from biped_drake.io import write_atomic, write_json
 
 TABLE_III = [
@@ -353,7 +353,7 @@ def report_markdown(summary, figures, config) -> str:
         ("real_time_factor", "real-time factor", "{:.2f}"),
     ):
         rows.append(f"| {label} | {fmt.format(s[key])} | {fmt.format(p[key])} |")
-    on = [" / ".join(str(m["motors_on_per_phase"][ph]) for ph in ("SSP", "DSP1", "DSP2")) for m in (s, p)]
+    on = [" / ".join(str(m["motors_on_per_phase"][ph]) for ph in STEP_PHASES) for m in (s, p)]
     rows.append(f"| motors on in SSP / DSP1 / DSP2 (outside the hand-over) | {on[0]} | {on[1]} |")
     table3 = ["| Walking object | C_et |", "|---|---|"] + [f"| {n} | {c} |" for n, c in TABLE_III]
     table3.append(f"| **this simulation, semi-active** ({config.motor.name}) | **{s['C_et']:.2f}** |")

@@ -42,12 +42,12 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, ValueProducer
 from pydrake.systems.primitives import MatrixGain, Multiplexer, SymbolicVectorSystem, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
+from biped_drake.choices import DRIVES, must_be_one_of
 from biped_drake.config import driver_damping_gain
 from biped_drake.model.arrays import xp_of
 from biped_drake.model.elementwise import NUMPY, SYMBOLIC
 from biped_drake.model.leaf import PyLeafSystem
 
-DRIVES = ("pwm", "pwm_regenerative", "linear")
 # the quantities of `drive_quantities`, in the order of the drive's `log` port
 QUANTITIES = (
     "joint_torque",
@@ -164,7 +164,7 @@ def supply_per_amp(voltage, current, motor):
         return np.where(voltage * current > 0, voltage, 0.0)
     if motor.drive == "linear":
         return motor.supply_voltage_V * np.sign(current)
-    raise ValueError(f"motor.drive = {motor.drive!r}: must be one of {', '.join(DRIVES)}")
+    raise ValueError(f"motor.drive = {motor.drive!r}: {must_be_one_of(DRIVES)}")
 
 
 def _current_voltage(tau, w, motor):
@@ -280,7 +280,7 @@ def MotorDrive(  # a System factory, named like the System it returns
     `lines_actuation`, the same rule in fewer operations.
     """
     if motor.drive not in DRIVES:
-        raise ValueError(f"motor.drive = {motor.drive!r}: must be one of {', '.join(DRIVES)}")
+        raise ValueError(f"motor.drive = {motor.drive!r}: {must_be_one_of(DRIVES)}")
     v_index = np.asarray(v_index, int)
     n = len(v_index)
     limit = np.full(n, np.inf) if effort_limits is None else np.asarray(effort_limits, dtype=float)

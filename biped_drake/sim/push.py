@@ -10,10 +10,11 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.trajectories import PiecewisePolynomial
 
+from biped_drake.choices import PUSH_DIRECTIONS, STEP_PHASES
 from biped_drake.sim.schedule import Phase
 
-# world (x, y) of each direction: the robot walks along +y, with +x on its right (the plant's frame)
-DIRECTIONS = {"forward": (0.0, 1.0), "backward": (0.0, -1.0), "left": (-1.0, 0.0), "right": (1.0, 0.0)}
+# world (x, y) of each of PUSH_DIRECTIONS: the robot walks along +y, with +x on its right (the plant's frame)
+DIRECTIONS = dict(zip(PUSH_DIRECTIONS, ((0.0, 1.0), (0.0, -1.0), (-1.0, 0.0), (1.0, 0.0))))
 PUSH_DURATION_S = 0.1  # s; assumption: a hand's shove lasts about a tenth of a second
 _SPEC = re.compile(r"^\s*([0-9.eE+-]+)\s*@\s*(ssp|dsp1|dsp2)\s*$", re.IGNORECASE)
 
@@ -36,7 +37,7 @@ class Push:
     def __post_init__(self):
         if self.direction not in DIRECTIONS:
             raise PushError(f"push direction {self.direction!r}: must be one of {', '.join(DIRECTIONS)}")
-        if self.phase.upper() not in ("SSP", "DSP1", "DSP2"):
+        if self.phase.upper() not in STEP_PHASES:
             raise PushError(f"push phase {self.phase!r}: must be ssp, dsp1 or dsp2")
         if not np.isfinite(self.impulse_Ns) or self.impulse_Ns < 0:
             raise PushError(f"push impulse {self.impulse_Ns}: must be a number >= 0 N*s")

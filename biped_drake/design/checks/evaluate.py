@@ -19,9 +19,9 @@ import math
 
 import numpy as np
 
-from biped_drake.choices import MODES, must_be_one_of
+from biped_drake.choices import MODES, STEP_PHASES, must_be_one_of
 from biped_drake.config import BipedConfig, joint_damping
-from biped_drake.gait import PHASE_NAMES, Gait
+from biped_drake.gait import Gait
 from biped_drake.model.dynamics import SagittalDynamics
 
 CONTACTS = {0: ("left",), 1: ("left", "right"), 2: ("left", "right")}
@@ -222,7 +222,7 @@ def evaluate_gait(
         pr = [r for r in rows if r["phase"] == p]
         tt = np.array([r["t"] for r in pr])
         uu = np.array([float(np.sum(r["u"] ** 2)) for r in pr])
-        J_phases[PHASE_NAMES[p]] = float(np.trapezoid(uu, tt))
+        J_phases[STEP_PHASES[p]] = float(np.trapezoid(uu, tt))
     # continuity at t3, t4 (phase boundary knots) and speeds at the postures
     cont = 0.0
     for p in range(2):
@@ -256,11 +256,11 @@ def evaluate_gait(
         "liftoff_window_s": window,
         "liftoff_min_zmp_margin_m": min((r["zmp_margin"] for r in in_window), default=math.nan),
         "liftoff_zmp_outside_s": float(sum(dt_window)),
-        "worst_passive_torque_at": {"phase": PHASE_NAMES[worst_passive["phase"]], "t_s": float(worst_passive["t"])},
+        "worst_passive_torque_at": {"phase": STEP_PHASES[worst_passive["phase"]], "t_s": float(worst_passive["t"])},
         "zmp_rule": config.optimization.zmp_rule,
         "min_cop_margin_m": min(r["cop_margin"] for r in outside),
         "min_cop_margin_by_foot_m": {
-            f"{PHASE_NAMES[p]} {leg}": min(r["cop_margin_by_foot"][leg] for r in outside if r["phase"] == p)
+            f"{STEP_PHASES[p]} {leg}": min(r["cop_margin_by_foot"][leg] for r in outside if r["phase"] == p)
             for p in range(3)
             for leg in CONTACTS[p]
         },

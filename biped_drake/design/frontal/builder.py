@@ -20,11 +20,10 @@ import math
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from biped_drake.choices import PASSIVE_SWING_CHOICES
+from biped_drake.choices import FRONTAL_SPRING_CHOICES, PASSIVE_SWING_CHOICES, must_be_one_of
 from biped_drake.config import LEGS, BipedConfig
 from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
 from biped_drake.design.frontal.springs import (
-    FRONTAL_SPRING_CHOICES,
     MARGIN_TOLERANCE_M,
     design_frontal_springs,
     optimize_frontal_springs,
@@ -266,9 +265,9 @@ def build_gait_3d(
     with them unless frontal_springs is "config" (`relax_passive_swing`); "kinematics": they keep
     the IK path."""
     if frontal_springs not in FRONTAL_SPRING_CHOICES:
-        raise ValueError(f"frontal_springs = {frontal_springs!r}: must be one of {FRONTAL_SPRING_CHOICES}")
+        raise ValueError(f"frontal_springs = {frontal_springs!r}: {must_be_one_of(FRONTAL_SPRING_CHOICES)}")
     if passive_swing not in PASSIVE_SWING_CHOICES:
-        raise ValueError(f"passive_swing = {passive_swing!r}: must be one of {PASSIVE_SWING_CHOICES}")
+        raise ValueError(f"passive_swing = {passive_swing!r}: {must_be_one_of(PASSIVE_SWING_CHOICES)}")
     handles = make_biped_plant(config, dim="3d", springs="none")
     plant = handles.plant
     ik = FeetOnTracksIK(handles)

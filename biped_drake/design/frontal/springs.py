@@ -15,7 +15,6 @@ FRONTAL_SPRING_GROUPS = (("hip_roll", "ankle_roll"), ("hip_yaw",))  # searched j
 # roll springs share the frontal moment of a leg on the floor, the yaw spring barely moves J
 
 
-FRONTAL_SPRING_CHOICES = ("designed", "optimized", "config")  # build_gait_3d's frontal_springs
 MARGIN_TOLERANCE_M = 1e-6  # m: a margin this close to the optimizer's is met (the wrench QP's tolerance)
 
 

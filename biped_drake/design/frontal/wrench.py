@@ -8,7 +8,7 @@ import dataclasses as dc
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
 
-from biped_drake.choices import joint_kind
+from biped_drake.choices import STEP_PHASES, joint_kind
 from biped_drake.config import LEGS, BipedConfig, joint_damping
 from biped_drake.gait import ACTIVE_LEG, Gait
 from biped_drake.model.springs import SpringSet, spring_generalized_force
@@ -105,7 +105,7 @@ def _wrench_qp(M, b, n_u, n_r, design, foot: _FootLimits, *, time, phase):
     result = ClarabelSolver().Solve(prog)
     if not result.is_success():
         raise FrontalError(
-            f"3D torques: the wrench QP failed at t = {time:.3f} s ({('SSP', 'DSP1', 'DSP2')[phase]}): "
+            f"3D torques: the wrench QP failed at t = {time:.3f} s ({STEP_PHASES[phase]}): "
             f"{result.get_solution_result()}"
         )
     return result.GetSolution(x)

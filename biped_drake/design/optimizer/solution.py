@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from biped_drake.choices import MODES
+from biped_drake.choices import MODES, STEP_PHASES
 from biped_drake.design.optimizer.shooting import StepShooting
-from biped_drake.design.optimizer.step_models import PHASES, StepModels, StepSolution, solution_at
+from biped_drake.design.optimizer.step_models import StepModels, StepSolution, solution_at
 from biped_drake.model.plant import robot_hash
 
 
@@ -19,7 +19,7 @@ def gait_from_shooting(st: StepShooting, x, info: dict):
     cat = lambda f: np.concatenate([f(ph) for ph in phases])  # noqa: E731
     return Gait(
         time=cat(lambda p: p.time),
-        phase=cat(lambda p: np.full(len(p.time), PHASES.index(p.name))),
+        phase=cat(lambda p: np.full(len(p.time), STEP_PHASES.index(p.name))),
         q=cat(lambda p: p.q[0]),
         v=cat(lambda p: p.v[0]),
         a=cat(lambda p: p.a[0]),

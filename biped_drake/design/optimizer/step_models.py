@@ -16,8 +16,6 @@ from biped_drake.model.postures import solve_postures
 from biped_drake.model.spring_sizing import resolve_spring_set, with_appended_springs
 from biped_drake.model.springs import SpringSet
 
-PHASES = ("SSP", "DSP1", "DSP2")
-
 
 class StepOptimizationError(RuntimeError):
     """No feasible step; `best` holds the least-violating parameters and their shooting setup."""

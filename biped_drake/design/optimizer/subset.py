@@ -8,12 +8,13 @@ import dataclasses as dc
 
 import numpy as np
 
+from biped_drake.choices import STEP_PHASES
 from biped_drake.design.optimizer.bounds import bounds
 from biped_drake.design.optimizer.nlp import BatchedProblem, Outputs
 from biped_drake.design.optimizer.scaling import variable_scale
 from biped_drake.design.optimizer.screening import SCREENING_ROUNDS, SCREENING_TOLERANCE, screened_rows, with_neighbours
 from biped_drake.design.optimizer.shooting import StepShooting
-from biped_drake.design.optimizer.step_models import FEASIBLE, PHASES, solution_at
+from biped_drake.design.optimizer.step_models import FEASIBLE, solution_at
 from biped_drake.model.arrays import trapezoid
 
 
@@ -80,7 +81,7 @@ def _solve_rows(st, x, free, rows, lo, hi, cost_phases, solver, enforce_zmp, sca
     jacobian = None
     if st.config.optimization.gradients == "exact":
         exact = st.exact_step()
-        in_cost = np.array([name in cost_phases for name in PHASES])
+        in_cost = np.array([name in cost_phases for name in STEP_PHASES])
 
         def jacobian(xs):
             X = x.copy()
@@ -108,13 +109,13 @@ def _solve_rows(st, x, free, rows, lo, hi, cost_phases, solver, enforce_zmp, sca
 def solve_all_parameters(st: StepShooting, x, *, solver, enforce_zmp, restarts=2):
     """All parameters at once; warm restarts (up to `restarts`) while a small violation is left."""
     free = np.arange(st.layout.size)
-    x, result, prob = solve_subset(st, x, free, PHASES, solver=solver, enforce_zmp=enforce_zmp)
+    x, result, prob = solve_subset(st, x, free, STEP_PHASES, solver=solver, enforce_zmp=enforce_zmp)
     n = prob.evaluations
     m = solution_at(st, x, enforce_zmp=enforce_zmp)
     for _ in range(restarts):
         if m.violation <= FEASIBLE or m.violation > 1e-2:
             break
-        again, _, prob = solve_subset(st, x, free, PHASES, solver=solver, enforce_zmp=enforce_zmp)
+        again, _, prob = solve_subset(st, x, free, STEP_PHASES, solver=solver, enforce_zmp=enforce_zmp)
         n += prob.evaluations
         m2 = solution_at(st, again, enforce_zmp=enforce_zmp)
         if m2.violation < m.violation:
