@@ -57,7 +57,7 @@ _HEADER = """<?xml version="1.0"?>
     ankle_pitch axis +x : positive = dorsiflexion (shank leans forward over a flat foot)
     hip_roll, ankle_roll axis +y; hip_yaw axis +z.
   Springs, the floating base or sagittal constraint, and contact parameters are added by
-  biped_drake.model.AddBipedMultibody from the config.
+  biped_drake.model.plant.AddBipedMultibody from the config.
   Joint limits: robot.joint_limits_deg. Effort and velocity limits: motor.torque_limit_Nm,
   motor.speed_limit_rad_per_s. Joint damping: robot.urdf_damping_Nms_per_rad, which
   AddBipedMultibody replaces with the config's mechanical damping, adding the motors'
