@@ -213,8 +213,8 @@ def build_parser() -> argparse.ArgumentParser:
             "--dim",
             choices=DIMS,
             default="sagittal",
-            help="model dimension (default sagittal; 3d: lateral sway added, "
-            "the passive leg's roll and yaw powered, README)",
+            help="model dimension (default sagittal; 3d: the 12-DOF robot with lateral sway, the passive "
+            "leg's motors off but those of controller.passive_powered_3d)",
         ),
         _flag("--steps", type=int, default=10, help="number of steps (default 10)"),
         _flag(

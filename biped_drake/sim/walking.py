@@ -318,7 +318,8 @@ def simulate_walking(
     `analysis.walk.run_walking` adds the metrics.
 
     dim "3d": the gait with lateral sway (a Gait3D, from design.frontal) on the
-    free-floating 12-DOF plant, the passive leg's roll and yaw motors on (`passive_powered`);
+    free-floating 12-DOF plant, the passive leg's motors off but those of the config's
+    `controller.passive_powered_3d` (none by default);
     `gait3d` (required for 3D): the Gait3D of `gait`, which holds both modes' torques.
     feedforward "open_chain" (powered, sagittal): `open_chain_feedforward`, in place of the Gait's
     closed-chain torques less the springs'.
