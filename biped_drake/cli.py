@@ -88,12 +88,29 @@ def _command(sub, name: str, run, flags, **texts) -> argparse.ArgumentParser:
     return parser
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(
-        prog="biped-drake", description="Design, optimize, simulate and evaluate the semi-active biped on Drake."
-    )
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True, parser_class=_Parser)
+# the options of simulate and compare, the two walks of a Gait
+WALK_OPTIONS = [
+    CONFIG,
+    GAIT,
+    _flag(
+        "--dim",
+        choices=DIMS,
+        default="sagittal",
+        help="model dimension (default sagittal; 3d: the 12-DOF robot with lateral sway, the passive "
+        "leg's motors off but those of controller.passive_powered_3d)",
+    ),
+    _flag("--steps", type=int, default=10, help="number of steps (default 10)"),
+    _flag(
+        "--gait3d",
+        default=None,
+        help="3D gait file from `biped-drake frontal` (with --dim 3d; default: built from --gait)",
+    ),
+    _json("metrics"),
+]
 
+
+def _add_stand(sub) -> None:
+    """`stand`: posture 1 held under PD and gravity feedforward."""
     _command(
         sub,
         "stand",
@@ -118,6 +135,9 @@ def build_parser() -> argparse.ArgumentParser:
         "under PD + static feedforward, and report fall, drift, slip and speed.",
     )
 
+
+def _add_urdf(sub) -> None:
+    """`urdf`: the URDF made from a config."""
     _command(
         sub,
         "urdf",
@@ -130,6 +150,9 @@ def build_parser() -> argparse.ArgumentParser:
         "configs/paper.yaml it is urdf/semi_active_biped.urdf.",
     )
 
+
+def _add_optimize(sub) -> None:
+    """`optimize`: the optimal step and spring constants."""
     _command(
         sub,
         "optimize",
@@ -206,30 +229,15 @@ def build_parser() -> argparse.ArgumentParser:
         "phase-by-phase solve). Exit 3 when no feasible step is found.",
     )
 
-    walk = [  # the options of simulate and compare, the two walks of a Gait
-        CONFIG,
-        GAIT,
-        _flag(
-            "--dim",
-            choices=DIMS,
-            default="sagittal",
-            help="model dimension (default sagittal; 3d: the 12-DOF robot with lateral sway, the passive "
-            "leg's motors off but those of controller.passive_powered_3d)",
-        ),
-        _flag("--steps", type=int, default=10, help="number of steps (default 10)"),
-        _flag(
-            "--gait3d",
-            default=None,
-            help="3D gait file from `biped-drake frontal` (with --dim 3d; default: built from --gait)",
-        ),
-        _json("metrics"),
-    ]
+
+def _add_simulate(sub) -> None:
+    """`simulate`: one walk of a Gait."""
     simulate = "walk a Gait for N steps in simulation and measure energy, CoT and ZMP"
     _command(
         sub,
         "simulate",
         simulate_command,
-        walk
+        WALK_OPTIONS
         + [
             _flag(
                 "--mode",
@@ -243,12 +251,16 @@ def build_parser() -> argparse.ArgumentParser:
         help=simulate,
         description=simulate + ". Exit 4 if the robot falls.",
     )
+
+
+def _add_compare(sub) -> None:
+    """`compare`: a Gait walked semi-active and powered, and the report."""
     compare = "walk a Gait semi-active and powered, and write the report (Fig. 6, Table III)"
     _command(
         sub,
         "compare",
         compare_command,
-        walk
+        WALK_OPTIONS
         + [
             _flag("--out", required=True, help="folder for report.md, report.html, PNGs and metrics.json"),
             _flag(
@@ -262,6 +274,9 @@ def build_parser() -> argparse.ArgumentParser:
         description=compare + ". Exit 4 if the robot falls.",
     )
 
+
+def _add_frontal(sub) -> None:
+    """`frontal`: the 3D gait of a sagittal Gait."""
     _command(
         sub,
         "frontal",
@@ -303,6 +318,9 @@ def build_parser() -> argparse.ArgumentParser:
         "atomic). Exit 3 if a mode fails the evaluator (the file is still written, marked).",
     )
 
+
+def _add_energy(sub) -> None:
+    """`energy`: the energy study over reading configs."""
     _command(
         sub,
         "energy",
@@ -326,6 +344,9 @@ def build_parser() -> argparse.ArgumentParser:
         "figure per reading.",
     )
 
+
+def _add_sweep(sub) -> None:
+    """`sweep`: a design-space study on Dask."""
     _command(
         sub,
         "sweep",
@@ -343,6 +364,9 @@ def build_parser() -> argparse.ArgumentParser:
         "DIR/points/<hash>/.",
     )
 
+
+def _add_robustness(sub) -> None:
+    """`robustness`: a Monte Carlo under model error."""
     _command(
         sub,
         "robustness",
@@ -381,6 +405,25 @@ def build_parser() -> argparse.ArgumentParser:
         "(biped_drake/analysis/robustness.py), in a process pool; report each mode's survival and each sample's steps "
         "before a fall and its reason.",
     )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="biped-drake", description="Design, optimize, simulate and evaluate the semi-active biped on Drake."
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True, parser_class=_Parser)
+    for add in (
+        _add_stand,
+        _add_urdf,
+        _add_optimize,
+        _add_simulate,
+        _add_compare,
+        _add_frontal,
+        _add_energy,
+        _add_sweep,
+        _add_robustness,
+    ):
+        add(sub)
     return parser
 
 
