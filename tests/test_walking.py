@@ -264,3 +264,19 @@ def test_a_walk_run_is_its_facts_in_the_metrics_order(config):
     assert fell.to_json()["fall"] == {"t": 1.845, "step": 1, "phase": "SSP", "reason": "pelvis low"}
     assert list(fell.to_json()) == [*facts, "fall"]
     assert json.loads(json.dumps(fell.to_json())) == fell.to_json()
+
+
+def test_a_walk_run_is_read_back_from_its_json(config):
+    """`WalkRun.from_json` (with the timing its JSON leaves out) and `Fall.from_json` invert
+    their to_json(), a fall or none."""
+    from biped_drake.sim.walking import Fall, WalkRun
+
+    fall = Fall(1.845, 1, "SSP", "pelvis low")
+    assert Fall.from_json(fall.to_json()) == fall
+    for run in (
+        WalkRun("powered", "3d", 4, config.timing, 2.5, 2.6, 6.5),
+        WalkRun("semi-active", "sagittal", 4, config.timing, 2.0, 1.0, 2.0, fall),
+    ):
+        data = run.to_json()
+        assert WalkRun.from_json(data, config.timing) == run
+        assert WalkRun.from_json(data, config.timing).to_json() == data

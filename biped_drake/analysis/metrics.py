@@ -120,6 +120,21 @@ class WalkMetrics:
                 out[f.name] = dict(value) if isinstance(value, dict) else value
         return out
 
+    @classmethod
+    def from_json(cls, data: dict) -> WalkMetrics:
+        """The metrics from their to_json(), or from a walk's (`analysis.walk.Walk.to_json`: the
+        run's facts beside them are left out); a number as a file holds it too, non-finite as a
+        string ("inf", `gait.to_plain`)."""
+        values = {}
+        for f in dc.fields(cls):
+            if f.name not in data:
+                continue  # the 3D ones, in a sagittal walk's
+            value = data[f.name]
+            if f.type.startswith("float") and value is not None:
+                value = float(value)
+            values[f.name] = dict(value) if isinstance(value, dict) else value
+        return cls(**values)
+
 
 def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> WalkMetrics:
     """Everything section VI measures, from a WalkingLog."""

@@ -49,6 +49,11 @@ class Fall:
     def to_json(self) -> dict:
         return {"t": self.t, "step": self.step, "phase": self.phase, "reason": self.reason}
 
+    @classmethod
+    def from_json(cls, data: dict) -> Fall:
+        """The fall from its to_json()."""
+        return cls(t=float(data["t"]), step=data["step"], phase=data["phase"], reason=data["reason"])
+
 
 @dc.dataclass(frozen=True)
 class WalkRun:
@@ -91,6 +96,22 @@ class WalkRun:
         if self.fall is not None:
             out["fall"] = self.fall.to_json()
         return out
+
+    @classmethod
+    def from_json(cls, data: dict, timing: GaitTiming) -> WalkRun:
+        """The facts from their to_json(), or from a walk's metrics, which hold them, with the
+        `timing` (s) the JSON leaves out; fell and steps_completed follow from `fall`."""
+        fall = data.get("fall")
+        return cls(
+            mode=data["mode"],
+            dim=data["dim"],
+            steps=data["steps"],
+            timing=timing,
+            real_time_factor=float(data["real_time_factor"]),
+            wall_time_s=float(data["wall_time_s"]),
+            simulated_s=float(data["simulated_s"]),
+            fall=Fall.from_json(fall) if fall is not None else None,
+        )
 
 
 def gait_timing(gait: Gait, step_length: float) -> GaitTiming:
