@@ -3,6 +3,7 @@ the same numbers from one worker and from two; a rerun computes nothing; bad spe
 line and exit 2, naming the field, before any work."""
 
 import dataclasses as dc
+import json
 import subprocess
 import sys
 
@@ -86,6 +87,39 @@ def test_sweep_row_to_json_is_row_json():
     ]
     assert SweepRow(error="optimize: no", wall_time_s=1.0).to_json() == {"error": "optimize: no", "wall_time_s": 1.0}
     assert set(NUMBERS) <= {f.name for f in dc.fields(SweepRow)} | set(row.to_json())
+
+
+def test_sweep_row_is_read_back_from_row_json():
+    """SweepRow.from_json inverts to_json (the stiffnesses folded back into K_Nm_per_rad), for a
+    full row, a failed one and an empty one; a key of no field is a TypeError (a rerun recomputes
+    that point)."""
+    full = SweepRow(
+        J=0.8,
+        feasible=False,
+        first_failing_check="zmp",
+        ssp_s=0.5,
+        dsp1_s=0.5,
+        dsp2_s=0.5,
+        K_Nm_per_rad={"ankle_pitch": 0.1, "knee": 1.5, "hip_pitch": 0.03},
+        E_semi_J_per_step=1.4,
+        E_powered_J_per_step=1.1,
+        ratio=1.3,
+        C_et_semi=3.0,
+        C_et_powered=float("inf"),
+        distance_semi_m=0.08,
+        distance_powered_m=0.0,
+        fell=True,
+        fall="powered: step 0 SSP: pelvis low",
+        survival_semi=0.5,
+        survival_powered=0.0,
+        wall_time_s=2.0,
+    )
+    for row in (full, SweepRow(error="optimize: no", wall_time_s=1.0), SweepRow()):
+        data = json.loads(json.dumps(row.to_json()))
+        assert SweepRow.from_json(data) == row
+        assert SweepRow.from_json(data).to_json() == data
+    with pytest.raises(TypeError):
+        SweepRow.from_json({"J": 0.8, "overrides": {}})
 
 
 @pytest.mark.parametrize(

@@ -248,6 +248,18 @@ class SweepRow:
                 out[f.name] = value
         return out
 
+    @classmethod
+    def from_json(cls, data: dict) -> SweepRow:
+        """The row from its to_json() (row.json without its overrides); TypeError on a key that is
+        no field of the row."""
+        fields = dict(data)
+        stiffness = {
+            key.removeprefix("K_").removesuffix("_Nm_per_rad"): fields.pop(key)
+            for key in list(fields)
+            if key.startswith("K_") and key.endswith("_Nm_per_rad")
+        }
+        return cls(**fields, K_Nm_per_rad=stiffness or None)
+
 
 def _label(overrides: dict) -> str:
     return ", ".join(f"{k}={v}" for k, v in overrides.items())
@@ -389,18 +401,19 @@ def _table(spec: SweepSpec, pts: list[Point], rows: dict):
 
     records = []
     for p in pts:
-        r = rows.get(p.key, {})
+        r = rows.get(p.key, SweepRow())
+        numbers = r.to_json()  # the stiffnesses by their columns' names
         record = {"point": p.index, "key": p.key}
         record |= {f"axis_{name}": i for name, i in p.axes.items()}
         record |= {f: (json.dumps(v) if isinstance(v, (list, dict)) else v) for f, v in p.overrides.items()}
-        record |= {n: float(r.get(n, math.nan)) for n in NUMBERS}
+        record |= {n: float(numbers.get(n, math.nan)) for n in NUMBERS}
         record |= {
-            "feasible": bool(r.get("feasible", False)),
-            "fell": bool(r.get("fell", False)),
-            "first_failing_check": r.get("first_failing_check", ""),
-            "fall": r.get("fall", ""),
-            "wall_time_s": float(r.get("wall_time_s", math.nan)),
-            "error": r.get("error", ""),
+            "feasible": bool(r.feasible),
+            "fell": bool(r.fell),
+            "first_failing_check": r.first_failing_check or "",
+            "fall": r.fall or "",
+            "wall_time_s": float(r.wall_time_s) if r.wall_time_s is not None else math.nan,
+            "error": r.error or "",
         }
         records.append(record)
     return pd.DataFrame.from_records(records)
@@ -450,9 +463,11 @@ def run_sweep(
         done = out / "points" / p.key / "row.json"
         if done.is_file():
             try:
-                rows[p.key] = json.loads(done.read_text())
+                data = json.loads(done.read_text())
+                data.pop("overrides", None)  # the point's own
+                rows[p.key] = SweepRow.from_json(data)
                 continue
-            except (json.JSONDecodeError, UnicodeDecodeError):
+            except (json.JSONDecodeError, UnicodeDecodeError, TypeError):
                 pass  # a corrupt row is recomputed
         todo.append(p)
     skipped = len(pts) - len(todo)
@@ -489,12 +504,12 @@ def run_sweep(
                 for name, data in files.items():
                     write_atomic(folder / name, data)
                 write_atomic(folder / "config.yaml", p.config_yaml)
-                row = row.to_json() | {"overrides": p.overrides}
-                write_json(folder / "row.json", row)  # last: its presence marks the point done
+                # last: its presence marks the point done
+                write_json(folder / "row.json", row.to_json() | {"overrides": p.overrides})
                 rows[p.key] = row
                 bar.update(1)
-                if row.get("error"):
-                    bar.write(f"point {p.index} ({_label(p.overrides)}): {row['error']}")
+                if row.error:
+                    bar.write(f"point {p.index} ({_label(p.overrides)}): {row.error}")
             bar.close()
         finally:
             stack.close()
