@@ -84,13 +84,12 @@ def knee_attribution(se) -> str:
 
 
 def walk(gait, config, steps) -> dict:
+    """mode -> the Walk of `steps` sagittal steps of `gait`."""
     from biped_drake.analysis.walk import run_walking
 
-    out = {}
-    for mode in ("semi-active", "powered"):
-        m, _, _ = run_walking(gait, config, mode=mode, dim="sagittal", steps=steps)
-        out[mode] = m
-    return out
+    return {
+        mode: run_walking(gait, config, mode=mode, dim="sagittal", steps=steps) for mode in ("semi-active", "powered")
+    }
 
 
 def run_cost(cost: str, steps: int):
@@ -141,14 +140,15 @@ def run_cost(cost: str, steps: int):
         if steps > 0:
             t0 = time.perf_counter()
             walks[name] = w = walk(g, config, steps)
-            for mode, m in w.items():
-                n = max(m["steps_completed"], 1)
+            for mode, one in w.items():
+                m, run = one.metrics, one.run
+                n = max(run.steps_completed, 1)
                 print(
-                    f"  walk {mode}: {m['steps_completed']}/{steps} steps, fell {m['fell']}, "
-                    f"{m['electrical_energy_J'] / n:.3f} J per step, C_et {m['C_et']:.2f}, "
-                    f"distance {100 * m['distance_m']:.1f} cm"
+                    f"  walk {mode}: {run.steps_completed}/{steps} steps, fell {run.fell}, "
+                    f"{m.electrical_energy_J / n:.3f} J per step, C_et {m.C_et:.2f}, "
+                    f"distance {100 * m.distance_m:.1f} cm"
                 )
-            semi_e, pw_e = w["semi-active"]["electrical_energy_J"], w["powered"]["electrical_energy_J"]
+            semi_e, pw_e = w["semi-active"].metrics.electrical_energy_J, w["powered"].metrics.electrical_energy_J
             print(
                 f"  walked ratio semi-active / powered {semi_e / pw_e:.3f} ({time.perf_counter() - t0:.0f} s)",
                 flush=True,

@@ -81,18 +81,19 @@ def powered_optimum(reading, warm_start=None, cost=None):
 
 def cell(name, gait, config, mode, steps):
     design = step_energy(gait, config, mode=mode)
-    m, _, _ = run_walking(gait, config, mode=mode, steps=steps)
-    on = m["motors_on_per_phase"]
-    walk = (
-        f"fell in step {m['fall']['step']} ({m['fall']['phase']})"
-        if m["fell"]
-        else f"{100 * m['distance_m']:5.1f} cm  {m['electrical_energy_J'] / steps:6.3f} J/step  C_et {m['C_et']:5.2f}"
+    walk = run_walking(gait, config, mode=mode, steps=steps)
+    m, fall = walk.metrics, walk.run.fall
+    on = m.motors_on_per_phase
+    walked = (
+        f"fell in step {fall.step} ({fall.phase})"
+        if walk.run.fell
+        else f"{100 * m.distance_m:5.1f} cm  {m.electrical_energy_J / steps:6.3f} J/step  C_et {m.C_et:5.2f}"
     )
     print(
-        f"{name:<44} {on['SSP']}/{on['DSP1']}/{on['DSP2']}  designed {design['supply_J']:6.3f} J/step  walk: {walk}",
+        f"{name:<44} {on['SSP']}/{on['DSP1']}/{on['DSP2']}  designed {design['supply_J']:6.3f} J/step  walk: {walked}",
         flush=True,
     )
-    return m
+    return walk
 
 
 def springs_line(gait) -> str:
@@ -133,9 +134,9 @@ def main():
         families.append(("composite", Gait.load(args.composite_gait)))
     for family, g in families:
         semi = cell(f"{family} x passive leg off", g, config, "semi-active", args.steps)
-        for label, m in walks.items():
-            if not (semi["fell"] or m["fell"]):
-                ratio = semi["electrical_energy_J"] / m["electrical_energy_J"]
+        for label, powered in walks.items():
+            if not (semi.run.fell or powered.run.fell):
+                ratio = semi.metrics.electrical_energy_J / powered.metrics.electrical_energy_J
                 print(f"    semi-active / {label}: {ratio:.3f} (electrical energy over the walk)")
         cell(
             f"{family} x every motor on, its springs",

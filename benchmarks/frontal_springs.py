@@ -34,7 +34,8 @@ def _base(config_path):
 
 
 def point(stiffness, *, steps, config_path):
-    """(stiffness, designed rest angles deg, evaluator report, walk metrics) at one grid point."""
+    """(stiffness, designed rest angles deg, evaluator report, the walk's WalkMetrics and WalkRun, J)
+    at one grid point (the walk's log and diagram stay in the worker)."""
     import dataclasses as dc
 
     from biped_drake.analysis.walk import run_walking
@@ -53,9 +54,9 @@ def point(stiffness, *, steps, config_path):
         passive_swing="kinematics",
     )
     report = evaluate_gait_3d(gait, g3, config, "semi-active")
-    metrics, _, _ = run_walking(gait, config, mode="semi-active", dim="3d", steps=steps, gait3d=g3)
+    walk = run_walking(gait, config, mode="semi-active", dim="3d", steps=steps, gait3d=g3)
     rest = {k: math.degrees(g3.springs.rest_rad[k]) for k in stiffness}
-    return stiffness, rest, report, metrics, g3.info["J"]["semi-active"]
+    return stiffness, rest, report, walk.metrics, walk.run, g3.info["J"]["semi-active"]
 
 
 def main():
@@ -80,13 +81,13 @@ def main():
         "3D evaluator | passive torque (% of peak) | least CoP margin (mm) | walk"
     )
     with cf.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        for stiffness, rest, r, m, J in pool.map(job, grid):
+        for stiffness, rest, r, m, run, J in pool.map(job, grid):
             mark = " (default)" if all(abs(getattr(default, k) - v) < 1e-12 for k, v in stiffness.items()) else ""
             walk = (
-                f"fell in step {m['fall']['step']} ({m['fall']['phase']}: {m['fall']['reason']})"
-                if m["fell"]
-                else f"{m['steps_completed']} steps, {100 * m['distance_m']:.1f} cm, {m['electrical_energy_J']:.2f} J, "
-                f"heading {m['heading_change_deg']:+.1f} deg, drift {100 * m['lateral_drift_m']:+.1f} cm"
+                f"fell in step {run.fall.step} ({run.fall.phase}: {run.fall.reason})"
+                if run.fell
+                else f"{run.steps_completed} steps, {100 * m.distance_m:.1f} cm, {m.electrical_energy_J:.2f} J, "
+                f"heading {m.heading_change_deg:+.1f} deg, drift {100 * m.lateral_drift_m:+.1f} cm"
             )
             verdict = "passes" if r.feasible else f"fails {r.first_failing_check}"
             print(

@@ -133,7 +133,7 @@ def main() -> int:
     gait = walking_gait(config)
     table = effects(config)
     steps = args.steps
-    walks = {}  # (effect, line, value) -> {mode: metrics}; the baseline once
+    walks = {}  # (effect, line, value) -> {mode: (WalkMetrics, WalkRun, torque reversals)}; the baseline once
 
     def todo():
         jobs = [("baseline", "", 0.0, config)]
@@ -154,22 +154,22 @@ def main() -> int:
         for name, line, v, cfg in jobs:
             pair = {}
             for mode in ("semi-active", "powered"):
-                m, log, _ = run_walking(gait, cfg, mode=mode, steps=steps)
-                pair[mode] = m | {"chatter": chatter(log)}
+                walk = run_walking(gait, cfg, mode=mode, steps=steps)
+                pair[mode] = (walk.metrics, walk.run, chatter(walk.log))
                 if name == "baseline":
-                    logs[mode] = log
+                    logs[mode] = walk.log
             walks[(name, line, v)] = pair
-            s, p = pair["semi-active"], pair["powered"]
+            (s, s_run, _), (p, p_run, _) = pair["semi-active"], pair["powered"]
             say(
-                f"{name} {line} {v:g}: semi {s['electrical_energy_J'] / steps:.3f} J/step"
-                f"{' (fell)' if s['fell'] else ''}, powered {p['electrical_energy_J'] / steps:.3f} J/step"
-                f"{' (fell)' if p['fell'] else ''}"
+                f"{name} {line} {v:g}: semi {s.electrical_energy_J / steps:.3f} J/step"
+                f"{' (fell)' if s_run.fell else ''}, powered {p.electrical_energy_J / steps:.3f} J/step"
+                f"{' (fell)' if p_run.fell else ''}"
             )
     base = walks[("baseline", "", 0.0)]
     # the accounting reproduces the walk's own figure (the same function on the same logged inputs)
     for mode, log in logs.items():
         again = supply_per_step(log, config.motor, steps)
-        own = base[mode]["electrical_energy_J"] / steps
+        own = base[mode][0].electrical_energy_J / steps
         assert abs(again - own) <= 1e-9 * abs(own), f"{mode}: accounting {again} J/step, walk {own} J/step"
 
     result = {"steps": steps, "target_ratio": TARGET, "effects": {}}
@@ -181,13 +181,13 @@ def main() -> int:
                 cfg = make(v, **kw)
                 if walked:
                     pair = base if cfg == config else walks[(name, line, v)]
-                    e_s = pair["semi-active"]["electrical_energy_J"] / steps
-                    e_p = pair["powered"]["electrical_energy_J"] / steps
-                    fell = {m: bool(w["fell"]) for m, w in pair.items()}
+                    e_s = pair["semi-active"][0].electrical_energy_J / steps
+                    e_p = pair["powered"][0].electrical_energy_J / steps
+                    fell = {m: bool(run.fell) for m, (_, run, _) in pair.items()}
                 else:
                     e_s = supply_per_step(logs["semi-active"], cfg.motor, steps)
                     e_p = supply_per_step(logs["powered"], cfg.motor, steps)
-                    fell = {m: bool(w["fell"]) for m, w in base.items()}
+                    fell = {m: bool(run.fell) for m, (_, run, _) in base.items()}
                 ok = not any(fell.values())
                 rows.append(
                     {
@@ -196,7 +196,7 @@ def main() -> int:
                         "E_powered_J_per_step": e_p,
                         "ratio": e_s / e_p if ok else None,
                         "fell": fell,
-                        "chatter": max(w["chatter"] for w in pair.values()) if walked else None,
+                        "chatter": max(reversals for _, _, reversals in pair.values()) if walked else None,
                     }
                 )
             out["lines"][line] = {"rows": rows, "crossing": crossing(values, [r["ratio"] for r in rows])}

@@ -31,7 +31,7 @@ def main():
     gait3d = walking_gait_3d(gait, config) if "3d" in dims else None
     for dim in dims:
         for mode in ("semi-active", "powered"):
-            m, _, _ = run_walking(
+            walk = run_walking(
                 gait,
                 config,
                 mode=mode,
@@ -40,17 +40,18 @@ def main():
                 gait3d=gait3d if dim == "3d" else None,
                 log_period_s=args.log_period,
             )
+            m, run = walk.metrics, walk.run
             line = (
-                f"{dim:<8} {mode:<11} {m['steps_completed']:>3}/{args.steps} steps, "
-                f"{100 * m['distance_m']:.1f} cm, {100 * m['speed_m_s']:.2f} cm/s, {m['electrical_energy_J']:.2f} J, "
-                f"C_et {m['C_et']:.2f}, ZMP margin {1e3 * m['min_zmp_margin_m']:.2f} mm, "
-                f"RTF {m['real_time_factor']:.2f}"
+                f"{dim:<8} {mode:<11} {run.steps_completed:>3}/{args.steps} steps, "
+                f"{100 * m.distance_m:.1f} cm, {100 * m.speed_m_s:.2f} cm/s, {m.electrical_energy_J:.2f} J, "
+                f"C_et {m.C_et:.2f}, ZMP margin {1e3 * m.min_zmp_margin_m:.2f} mm, "
+                f"RTF {run.real_time_factor:.2f}"
             )
             if dim == "3d":
-                line += f", drift {100 * m['lateral_drift_m']:.1f} cm, heading {m['heading_change_deg']:+.1f} deg"
-            if m["fell"]:
-                f = m["fall"]
-                line += f"; FELL in step {f['step']} ({f['phase']}): {f['reason']}"
+                line += f", drift {100 * m.lateral_drift_m:.1f} cm, heading {m.heading_change_deg:+.1f} deg"
+            if run.fell:
+                f = run.fall
+                line += f"; FELL in step {f.step} ({f.phase}): {f.reason}"
             print(line, flush=True)
 
 

@@ -224,7 +224,7 @@ def ablate(gait, config, repeats: int) -> None:
         print("  Python callbacks in the running simulation (CPU per call; _check includes a _calc when it is first):")
         for name in calls:
             print(f"    {name:<8} {calls[name]:4d} calls, {1e6 * spent[name] / calls[name]:6.1f} us each")
-        _, log, _ = run_walking(gait, config, mode="semi-active", dim=dim, gait3d=g3, steps=2)
+        log = run_walking(gait, config, mode="semi-active", dim=dim, gait3d=g3, steps=2).log
         walk_plant = _plant_for_steps(config, dim, g3.springs if g3 else gait.springs)
         X = np.hstack([log.q, log.v])
         rows = range(0, len(X), 4)
@@ -325,10 +325,10 @@ def main():
             sim_s = steps * gait.step_duration + 0.5
             full, bare = [], []
             for _ in range(args.repeats):  # interleaved, so a change in the machine's load hits both
-                m = run_walking(
+                walk = run_walking(
                     gait, config, mode="semi-active", dim=dim, gait3d=g3 if dim == "3d" else None, steps=steps
                 )
-                full.append(m[0]["real_time_factor"])
+                full.append(walk.run.real_time_factor)
                 bare.append(bare_plant_rtf(config, dim, sim_s))
             ratios = [f / b for f, b in zip(full, bare)]
             print(

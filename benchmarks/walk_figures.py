@@ -4,10 +4,10 @@ simulation diagram's systems changes no walk figure.
 Walks of the committed warm-start gait (`benchmarks/simulate.py`'s `walking_gait`): --steps
 sagittal and 3D semi-active steps, and four that fall (a hard push forward in SSP, a hard push
 sideways in 3D, a fall height above the pelvis, a foot off the floor in double support for more
-than 2 ms in 3D and 8 ms sagittal). Each walk's metrics dict (without its wall-clock
-figures) and every array of its WalkingLog are stored; --compare prints the largest relative
-difference per walk, |a - b| / max(|a|, |b|, 1e-12) elementwise, and exits 1 above --tolerance or
-when a string, a flag or an array's shape differs.
+than 2 ms in 3D and 8 ms sagittal). Each walk's metrics (`Walk.to_json()`, without its
+wall-clock figures) and every array of its WalkingLog are stored; --compare prints the largest
+relative difference per walk, |a - b| / max(|a|, |b|, 1e-12) elementwise, and exits 1 above
+--tolerance or when a string, a flag or an array's shape differs.
 Usage: python benchmarks/walk_figures.py --save before.pkl | --compare before.pkl [--steps 10]
 """
 
@@ -51,13 +51,15 @@ def figures(steps: int) -> dict:
         cfg = config
         if overrides:
             cfg = dc.replace(config, simulation=dc.replace(config.simulation, **overrides))
-        m, log, _ = run_walking(gait, cfg, mode="semi-active", gait3d=g3 if options["dim"] == "3d" else None, **options)
+        walk = run_walking(gait, cfg, mode="semi-active", gait3d=g3 if options["dim"] == "3d" else None, **options)
+        log = walk.log
         arrays = {f.name: getattr(log, f.name) for f in dc.fields(log) if getattr(log, f.name) is not None}
         if log.drive is not None:
             arrays["drive"] = log.drive.data
-        metrics = {k: v for k, v in m.items() if k not in WALL_CLOCK}
+        metrics = {k: v for k, v in walk.to_json().items() if k not in WALL_CLOCK}
         out[name] = {"metrics": metrics, "log": arrays}
-        print(f"{name}: fell {m['fell']} {m.get('fall', '')}, {m['real_time_factor']:.2f} x real time", flush=True)
+        fall = walk.run.fall.to_json() if walk.run.fell else ""
+        print(f"{name}: fell {walk.run.fell} {fall}, {walk.run.real_time_factor:.2f} x real time", flush=True)
     return out
 
 

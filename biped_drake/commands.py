@@ -434,12 +434,13 @@ def _gait(args, config=None):
     return _load_gait(args.gait, config)
 
 
-def _headline(m) -> str:
+def _headline(walk) -> str:
+    m, run = walk.metrics, walk.run
     return (
-        f"{m['mode']}: {m['steps_completed']}/{m['steps']} steps, fell={m['fell']}, distance "
-        f"{100 * m['distance_m']:.1f} cm, electrical {m['electrical_energy_J']:.2f} J, mechanical |P| "
-        f"{m['mechanical_abs_energy_J']:.3f} J, C_et {m['C_et']:.2f}, ZMP inside {100 * m['zmp_inside_fraction']:.1f} % "
-        f"(min margin {1e3 * m['min_zmp_margin_m']:.2f} mm), RTF {m['real_time_factor']:.2f}"
+        f"{run.mode}: {run.steps_completed}/{run.steps} steps, fell={run.fell}, distance "
+        f"{100 * m.distance_m:.1f} cm, electrical {m.electrical_energy_J:.2f} J, mechanical |P| "
+        f"{m.mechanical_abs_energy_J:.3f} J, C_et {m.C_et:.2f}, ZMP inside {100 * m.zmp_inside_fraction:.1f} % "
+        f"(min margin {1e3 * m.min_zmp_margin_m:.2f} mm), RTF {run.real_time_factor:.2f}"
     )
 
 
@@ -455,15 +456,13 @@ def simulate_command(args) -> int:
     meshcat = start_meshcat(args)
 
     with simulated_time_bar([walk_duration_s(gait, config, args.steps)], f"simulate {args.mode} {args.dim}"):
-        metrics, log, _ = run_walking(
-            gait, config, mode=args.mode, dim=args.dim, steps=args.steps, meshcat=meshcat, gait3d=gait3d
-        )
-    save_replay_html(meshcat, args.html, log.pelvis)
-    print(json.dumps(to_plain(metrics)) if args.json else _headline(metrics))
-    if metrics["fell"]:
-        f = metrics["fall"]
+        walk = run_walking(gait, config, mode=args.mode, dim=args.dim, steps=args.steps, meshcat=meshcat, gait3d=gait3d)
+    save_replay_html(meshcat, args.html, walk.log.pelvis)
+    print(json.dumps(to_plain(walk.to_json())) if args.json else _headline(walk))
+    if walk.run.fell:
+        f = walk.run.fall
         print(
-            f"error: the robot fell in step {f['step']} ({f['phase']}) at t = {f['t']:.3f} s: {f['reason']}",
+            f"error: the robot fell in step {f.step} ({f.phase}) at t = {f.t:.3f} s: {f.reason}",
             file=sys.stderr,
         )
         return EXIT_FELL
@@ -472,7 +471,7 @@ def simulate_command(args) -> int:
 
 def compare_command(args) -> int:
     """`biped-drake compare`: the same walk semi-active and powered, the report written into --out."""
-    from biped_drake.analysis.report import compare_modes
+    from biped_drake.analysis.report import compare_modes, summary_json
     from biped_drake.gait import to_plain
 
     config = read_config(args.config)
@@ -488,7 +487,7 @@ def compare_command(args) -> int:
         replay=args.html,
     )
     if args.json:
-        print(json.dumps(to_plain(result["summary"])))
+        print(json.dumps(to_plain(summary_json(result["summary"]))))
     else:
         for mode in ("semi_active", "powered"):
             print(_headline(result["summary"][mode]))
@@ -503,11 +502,11 @@ def compare_command(args) -> int:
             f"electrical energy ratio semi-active / powered = {result['summary']['electrical_ratio']:.3f}; "
             f"report: {result['report']}"
         )
-    fell = [m for m in ("semi_active", "powered") if result["summary"][m]["fell"]]
+    fell = [m for m in ("semi_active", "powered") if result["summary"][m].run.fell]
     for mode in fell:
-        f = result["summary"][mode]["fall"]
+        f = result["summary"][mode].run.fall
         print(
-            f"error: {mode} walking fell in step {f['step']} ({f['phase']}) at t = {f['t']:.3f} s: {f['reason']}",
+            f"error: {mode} walking fell in step {f.step} ({f.phase}) at t = {f.t:.3f} s: {f.reason}",
             file=sys.stderr,
         )
     return EXIT_FELL if fell else 0

@@ -42,8 +42,9 @@ def test_designed_energy_matches_the_simulated_walk(config, warm_gait):
     steps = 4
     for mode in ("semi-active", "powered"):
         design = step_energy(warm_gait, config, mode=mode)["supply_J"]
-        m, log, _ = run_walking(warm_gait, config, mode=mode, steps=steps, rest_s=0.0)
-        assert not m["fell"], f"{mode}: {m.get('fall')}"
+        walk = run_walking(warm_gait, config, mode=mode, steps=steps, rest_s=0.0)
+        assert not walk.run.fell, f"{mode}: {walk.run.fall}"
+        log = walk.log
         T = warm_gait.step_duration
         later = log.times >= T  # after the first step's start from rest
         simulated = float(integrate(log.times[later], log.drive.supply_power[later].sum(axis=1))) / (steps - 1)

@@ -78,18 +78,17 @@ def test_semi_active_3d_walk(gait, walked_gait3d, config, steps):
     heading swings within a step: -3 deg after two, README)."""
     from biped_drake.analysis.walk import run_walking
 
-    m, _, _ = run_walking(gait, config, mode="semi-active", dim="3d", steps=steps, gait3d=walked_gait3d)
-    assert not m["fell"], f"semi-active 3D walk fell: {m.get('fall')}"
+    walk = run_walking(gait, config, mode="semi-active", dim="3d", steps=steps, gait3d=walked_gait3d)
+    m = walk.metrics
+    assert not walk.run.fell, f"semi-active 3D walk fell: {walk.run.fall}"
     least = {2: 1.7, 10: 9.0}[steps]  # pelvis advances per step; 10 steps: the issue's pelvis travel >= 9 of them
-    assert m["distance_m"] > least * config.timing.pelvis_advance_m, (
-        f"travelled {m['distance_m']:.3f} m in {steps} steps"
-    )
-    assert m["zmp_inside_fraction"] == 1.0, (
-        f"ZMP outside the 2D polygon in {100 * (1 - m['zmp_inside_fraction']):.2f} % of samples (min margin {m['min_zmp_margin_m']:.4f} m)"
+    assert m.distance_m > least * config.timing.pelvis_advance_m, f"travelled {m.distance_m:.3f} m in {steps} steps"
+    assert m.zmp_inside_fraction == 1.0, (
+        f"ZMP outside the 2D polygon in {100 * (1 - m.zmp_inside_fraction):.2f} % of samples (min margin {m.min_zmp_margin_m:.4f} m)"
     )
     if steps == 10:
-        assert abs(m["heading_change_deg"]) < 2.0 and abs(m["lateral_drift_m"]) < 0.01, (
-            f"heading {m['heading_change_deg']:.2f} deg, lateral drift {m['lateral_drift_m']:.4f} m after 10 steps"
+        assert abs(m.heading_change_deg) < 2.0 and abs(m.lateral_drift_m) < 0.01, (
+            f"heading {m.heading_change_deg:.2f} deg, lateral drift {m.lateral_drift_m:.4f} m after 10 steps"
         )
 
 
@@ -168,10 +167,11 @@ def test_compare_3d_writes_the_frontal_figures(gait, walked_gait3d, config, tmp_
     assert (tmp_path / "stick_figures_frontal.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     summary = result["summary"]
     for mode in ("semi_active", "powered"):
-        assert summary[mode]["dim"] == "3d" and "lateral_drift_m" in summary[mode], f"{mode}: 3D metrics missing"
+        m = summary[mode].metrics
+        assert m.dim == "3d" and m.lateral_drift_m is not None, f"{mode}: 3D metrics missing"
         assert summary["gait3d_evaluation"][mode]["feasible"] in (True, False), f"{mode}: 3D design checks missing"
     assert "## The 3D gait at design level" in (tmp_path / "report.md").read_text()
-    assert not summary["powered"]["fell"], f"powered 3D step fell: {summary['powered'].get('fall')}"
+    assert not summary["powered"].run.fell, f"powered 3D step fell: {summary['powered'].run.fall}"
 
 
 @pytest.mark.parametrize("mode", ["semi-active", "powered"])

@@ -117,8 +117,9 @@ def test_energy_balance_over_a_walking_run(config, warm_gait):
     from biped_drake.analysis.metrics import integrate
     from biped_drake.analysis.walk import run_walking
 
-    m, log, _ = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0)
-    assert not m["fell"], m.get("fall")
+    walk = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0)
+    assert not walk.run.fell, walk.run.fall
+    log = walk.log
     d, t = log.drive, log.times
     from biped_drake.config import driver_damping_gain
 
@@ -186,13 +187,14 @@ def test_gear_friction_over_a_walking_run(config, warm_gait):
 
     mu = 0.015
     c = dc.replace(config, robot=dc.replace(config.robot, gear_coulomb_friction_Nm=mu))
-    m, log, _ = run_walking(warm_gait, c, mode="semi-active", steps=1, rest_s=0.0)
-    assert not m["fell"], m.get("fall")
+    walk = run_walking(warm_gait, c, mode="semi-active", steps=1, rest_s=0.0)
+    assert not walk.run.fell, walk.run.fall
+    log = walk.log
     f, w, t, d = log.gear_friction_torque, log.joint_v, log.times, log.drive
     assert np.max(np.abs(f)) <= mu * (1 + 1e-9), f"friction torque {np.max(np.abs(f)):.5f} N*m above mu = {mu}"
     assert np.max(np.abs(f)) >= 0.99 * mu, "the gears never slid"
     assert np.all(f * w <= 1e-9), f"gear friction made power: {np.max(f * w):.3e} W"
-    assert m["gear_friction_loss_J"] > 0
+    assert walk.metrics.gear_friction_loss_J > 0
     b_e = config.motor.back_emf_damping_Nms_per_rad
     motor_tau = log.plant_actuation - b_e * driver_damping_gain(config.motor, log.gains) * w
     supply = float(integrate(t, d.supply_power.sum(axis=1)))

@@ -61,10 +61,11 @@ def test_the_parallel_elastic_robot_walks_with_every_motor_on(config, warm_gait,
 
     springs, _ = fitted
     gait = parallel_elastic_gait(warm_gait, config, springs)
-    metrics, log, _ = run_walking(gait, config, mode="semi-active", steps=1)
-    assert not metrics["fell"], f"the parallel-elastic robot fell: {metrics.get('fall')}"
-    assert metrics["motors_on_per_phase"] == {"SSP": 6, "DSP1": 6, "DSP2": 6}, metrics["motors_on_per_phase"]
-    assert np.any(np.abs(log.spring_torque) > 1e-3), "no spring torque in the walk"
+    walk = run_walking(gait, config, mode="semi-active", steps=1)
+    assert not walk.run.fell, f"the parallel-elastic robot fell: {walk.run.fall}"
+    on = walk.metrics.motors_on_per_phase
+    assert on == {"SSP": 6, "DSP1": 6, "DSP2": 6}, on
+    assert np.any(np.abs(walk.log.spring_torque) > 1e-3), "no spring torque in the walk"
 
 
 def test_the_balance_is_off_on_a_gait_that_powers_every_joint(config, warm_gait, fitted):

@@ -11,13 +11,13 @@ from biped_drake.sim.deviation import BODIES, RobotDeviation, sample_deviation
 
 
 def test_a_deviation_of_ones_is_the_nominal_walk(config, warm_gait):
-    nominal, log0, _ = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0)
+    nominal = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0)
     same = RobotDeviation(
         config=config, mass_scale={b: 1.0 for b in BODIES}, spring_scale={"knee": 1.0}, joint_error_rad=np.zeros(6)
     )
-    m, log1, _ = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0, deviation=same)
-    assert np.array_equal(log0.q, log1.q), "a deviation of ones changed the walk"
-    assert m["electrical_energy_J"] == nominal["electrical_energy_J"]
+    walk = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0, deviation=same)
+    assert np.array_equal(nominal.log.q, walk.log.q), "a deviation of ones changed the walk"
+    assert walk.metrics.electrical_energy_J == nominal.metrics.electrical_energy_J
 
 
 def test_the_plant_gets_the_deviation(config, warm_gait):
@@ -30,8 +30,9 @@ def test_the_plant_gets_the_deviation(config, warm_gait):
     heavy = RobotDeviation(
         config=config, mass_scale={"pelvis": 2.0}, spring_scale={"knee": 0.5}, joint_error_rad=np.full(6, 0.01)
     )
-    _, log, bd = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0, deviation=heavy)
-    _, nominal, _ = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0)
+    deviated = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0, deviation=heavy)
+    log, bd = deviated.log, deviated.diagram
+    nominal = run_walking(warm_gait, config, mode="semi-active", steps=1, rest_s=0.0).log
     plant = bd.handles.plant
     pelvis = plant.GetBodyByName("pelvis", bd.handles.model).default_mass()
     g = float(np.linalg.norm(plant.gravity_field().gravity_vector()))

@@ -34,14 +34,16 @@ def compare_modes(
     progress: a bar over the walks' simulated seconds on stderr (`biped_drake.progress`).
     replay: each walk recorded on a Meshcat (the robot and its foot contact forces,
     `analysis.replay`) and written as a standalone page, `replay_name(mode)`, which report.html
-    embeds; the summary's "replays" names them. Without it the walks' diagrams have no visualizer."""
+    embeds; the summary's "replays" names them. Without it the walks' diagrams have no visualizer.
+    The summary holds each mode's `Walk` ("semi_active", "powered"); metrics.json is its
+    `summary_json`."""
     from biped_drake.analysis.walk import run_walking, walk_duration_s
     from biped_drake.progress import simulated_time_bar
 
     out = Path(out)
     if dim == "3d" and gait3d is None:
         raise ValueError("dim = '3d' compares a Gait3D of the gait: pass gait3d (design.frontal.builder.build_gait_3d)")
-    runs, pages = {}, {}
+    walks, pages = {}, {}
     meshcat = None
     if replay:
         from biped_drake.analysis import replay as recording
@@ -55,19 +57,18 @@ def compare_modes(
         for mode in MODES:
             if meshcat is not None:
                 recording.clear(meshcat)
-            metrics, log, _ = run_walking(gait, config, mode=mode, dim=dim, steps=steps, gait3d=gait3d, meshcat=meshcat)
-            runs[mode] = (metrics, log)
+            walks[mode] = run_walking(gait, config, mode=mode, dim=dim, steps=steps, gait3d=gait3d, meshcat=meshcat)
             if meshcat is not None:
-                pages[replay_name(mode)] = recording.recording_html(meshcat, log.pelvis)
-    semi, powered = runs["semi-active"][0], runs["powered"][0]
+                pages[replay_name(mode)] = recording.recording_html(meshcat, walks[mode].log.pelvis)
+    semi, powered = walks["semi-active"].metrics, walks["powered"].metrics
     summary = {
-        "semi_active": semi,
-        "powered": powered,
-        "electrical_ratio": semi["electrical_energy_J"] / powered["electrical_energy_J"]
-        if powered["electrical_energy_J"] > 0
+        "semi_active": walks["semi-active"],
+        "powered": walks["powered"],
+        "electrical_ratio": semi.electrical_energy_J / powered.electrical_energy_J
+        if powered.electrical_energy_J > 0
         else math.nan,
-        "mechanical_abs_ratio": semi["mechanical_abs_energy_J"] / powered["mechanical_abs_energy_J"]
-        if powered["mechanical_abs_energy_J"] > 0
+        "mechanical_abs_ratio": semi.mechanical_abs_energy_J / powered.mechanical_abs_energy_J
+        if powered.mechanical_abs_energy_J > 0
         else math.nan,
         "gait": {k: gait.info.get(k) for k in ("method", "solver", "J", "durations_s")},
         "springs": gait.springs.as_summary(),
@@ -83,7 +84,7 @@ def compare_modes(
     if pages:
         summary["replays"] = {mode.replace("-", "_"): replay_name(mode) for mode in MODES}
     out.mkdir(parents=True, exist_ok=True)
-    figures = write_figures(gait, config, runs, out, gait3d=gait3d)
+    figures = write_figures(gait, config, walks, out, gait3d=gait3d)
     for name, page in pages.items():
         write_atomic(out / name, page)
     text = report_markdown(summary, figures, config)
@@ -91,11 +92,18 @@ def compare_modes(
     write_atomic(out / "report.html", markdown_to_html(text))
     from biped_drake.gait import to_plain
 
-    write_json(out / "metrics.json", to_plain(summary))
+    write_json(out / "metrics.json", to_plain(summary_json(summary)))
     return {"summary": summary, "report": str(md), "figures": figures}
 
 
-def write_figures(gait, config, runs, out: Path, gait3d=None) -> dict:
+def summary_json(summary: dict) -> dict:
+    """`compare_modes`' summary as metrics.json holds it (and `compare --json` prints it, through
+    `gait.to_plain`): each mode's Walk as its to_json(), in its place."""
+    return summary | {mode: summary[mode].to_json() for mode in ("semi_active", "powered")}
+
+
+def write_figures(gait, config, walks, out: Path, gait3d=None) -> dict:
+    """The report's figures, of `walks` (mode -> Walk), as PNGs into `out`; returns name -> file."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -108,16 +116,16 @@ def write_figures(gait, config, runs, out: Path, gait3d=None) -> dict:
         plt.close(fig)
         return name
 
-    dim = runs["semi-active"][0]["dim"]
+    dim = walks["semi-active"].run.dim
     figs = {"stick": save(stick_figure(gait, config), "stick_figures.png")}
     if dim == "3d":
         figs["frontal"] = save(frontal_stick_figure(gait, config, gait3d), "stick_figures_frontal.png")
-    figs["power"] = save(power_figure(runs, config), "power.png")
+    figs["power"] = save(power_figure(walks, config), "power.png")
     if dim == "3d":
-        figs["zmp"] = save(zmp_ground_figure(*runs["semi-active"], config), "zmp.png")
+        figs["zmp"] = save(zmp_ground_figure(walks["semi-active"], config), "zmp.png")
     else:
-        figs["zmp"] = save(zmp_figure(*runs["semi-active"], config), "zmp.png")
-    log = runs["semi-active"][1]
+        figs["zmp"] = save(zmp_figure(walks["semi-active"], config), "zmp.png")
+    log = walks["semi-active"].log
     # desired vs simulated joint angles (semi-active) and spring torques
     rows = int(math.ceil(len(log.joint_names) / 3))
     fig, axes = plt.subplots(rows, 3, figsize=(10, 2.5 * rows), sharex=True)
@@ -213,12 +221,13 @@ def frontal_stick_figure(gait, config, gait3d, frames: int = 9):
     return fig
 
 
-def zmp_ground_figure(metrics, log, config):
-    """3D: the ZMP path on the floor among the soles in contact (their outlines every 0.25 s)."""
+def zmp_ground_figure(walk, config):
+    """3D: the ZMP path on the floor among the soles in contact (their outlines every 0.25 s), of a Walk."""
     import matplotlib.pyplot as plt
 
     from biped_drake.analysis.metrics import zmp_xy_from_feet
 
+    log = walk.log
     fig, ax = plt.subplots(figsize=(9, 4))
     fz = np.nan_to_num(log.feet[:, [2, 8]])
     hw, hl = config.foot.width_m / 2, config.foot.length_m / 2
@@ -237,22 +246,21 @@ def zmp_ground_figure(metrics, log, config):
     ax.set_aspect("equal")
     ax.set_xlabel("forward y (cm)")
     ax.set_ylabel("sideways x (cm)")
-    ax.set_title(f"{metrics['mode']} walking (3D): ZMP path and the soles in contact (grey, every 0.25 s)")
+    ax.set_title(f"{walk.run.mode} walking (3D): ZMP path and the soles in contact (grey, every 0.25 s)")
     ax.legend(fontsize=8)
     return fig
 
 
-def power_figure(runs, config):
-    """Fig. 6: total electrical and |mechanical| power of all motors, per mode."""
+def power_figure(walks, config):
+    """Fig. 6: total electrical and |mechanical| power of all motors, per mode (`walks`: mode -> Walk)."""
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
-    for mode, (m, log) in runs.items():
+    for mode, walk in walks.items():
+        log, m = walk.log, walk.metrics
         p_el, p_mech = log.drive.supply_power, log.drive.joint_power
-        axes[0].plot(log.times, p_el.sum(axis=1), label=f"{mode} ({m['electrical_energy_J']:.1f} J)", lw=0.9)
-        axes[1].plot(
-            log.times, np.abs(p_mech).sum(axis=1), label=f"{mode} ({m['mechanical_abs_energy_J']:.2f} J)", lw=0.9
-        )
+        axes[0].plot(log.times, p_el.sum(axis=1), label=f"{mode} ({m.electrical_energy_J:.1f} J)", lw=0.9)
+        axes[1].plot(log.times, np.abs(p_mech).sum(axis=1), label=f"{mode} ({m.mechanical_abs_energy_J:.2f} J)", lw=0.9)
     axes[0].set_ylabel("electrical power (W)")
     axes[1].set_ylabel("|mechanical power| (W)")
     axes[1].set_xlabel("time (s)")
@@ -263,13 +271,14 @@ def power_figure(runs, config):
     return fig
 
 
-def zmp_figure(metrics, log, config):
-    """ZMP from the simulated contact forces inside the support polygon, over time."""
+def zmp_figure(walk, config):
+    """ZMP from the simulated contact forces inside the support polygon, over time, of a Walk."""
     import matplotlib.pyplot as plt
 
     from biped_drake.analysis.metrics import zmp_from_feet
     from biped_drake.model.support import support_interval
 
+    log = walk.log
     fig, ax = plt.subplots(figsize=(9, 3.5))
     zmp = zmp_from_feet(log.feet)
     fz = np.nan_to_num(log.feet[:, [2, 8]])
@@ -286,7 +295,7 @@ def zmp_figure(metrics, log, config):
     ax.plot(log.times, zmp * 100, lw=0.8, label="ZMP (simulated contact forces)")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("forward y (cm)")
-    ax.set_title(f"{metrics['mode']} walking: ZMP and the support polygon")
+    ax.set_title(f"{walk.run.mode} walking: ZMP and the support polygon")
     ax.legend(fontsize=8)
     return fig
 
@@ -326,38 +335,45 @@ def replay_lines(replays) -> list[str]:
     return rows
 
 
+def _table_rows(walk) -> list[tuple[str, str, object]]:
+    """(label, format, value) of each row of the report's table, of one Walk."""
+    m, run = walk.metrics, walk.run
+    return [
+        ("steps completed", "{}", run.steps_completed),
+        ("fell", "{}", run.fell),
+        ("pelvis travel (m)", "{:.4f}", m.distance_m),
+        ("speed (m/s)", "{:.4f}", m.speed_m_s),
+        ("electrical energy (J)", "{:.2f}", m.electrical_energy_J),
+        ("of which copper loss i^2 R (J)", "{:.2f}", m.copper_loss_J),
+        ("gear loss (J)", "{:.2f}", m.gear_loss_J),
+        ("gear dry-friction loss (J)", "{:.2f}", m.gear_friction_loss_J),
+        ("samples at the supply voltage (fraction)", "{:.4f}", m.supply_saturated_fraction),
+        ("positive mechanical work (J)", "{:.3f}", m.mechanical_positive_work_J),
+        (r"integral of \|mechanical power\| (J)", "{:.3f}", m.mechanical_abs_energy_J),  # \| : a pipe in a cell
+        ("C_et (electrical / (m g d))", "{:.2f}", m.C_et),
+        ("ZMP inside support polygon (fraction)", "{:.4f}", m.zmp_inside_fraction),
+        ("min ZMP margin (m)", "{:.4f}", m.min_zmp_margin_m),
+        ("max foot slip (m)", "{:.4f}", m.max_foot_slip_m),
+        ("max tilt of a loaded foot (deg)", "{:.2f}", m.max_loaded_foot_tilt_deg),
+        ("worst joint tracking RMS (rad)", "{:.4f}", m.max_tracking_rms_rad),
+        ("peak motor torque (N*m)", "{:.3f}", m.peak_motor_torque_Nm),
+        ("peak motor current (A)", "{:.2f}", m.peak_motor_current_A),
+        ("peak motor voltage (V)", "{:.2f}", m.peak_motor_voltage_V),
+        ("real-time factor", "{:.2f}", run.real_time_factor),
+    ]
+
+
 def report_markdown(summary, figures, config) -> str:
+    """report.md of `compare_modes`' summary (each mode's Walk) and its `figures` (name -> file)."""
     s, p = summary["semi_active"], summary["powered"]
     rows = ["| | semi-active | powered |", "|---|---|---|"]
-    for key, label, fmt in (
-        ("steps_completed", "steps completed", "{}"),
-        ("fell", "fell", "{}"),
-        ("distance_m", "pelvis travel (m)", "{:.4f}"),
-        ("speed_m_s", "speed (m/s)", "{:.4f}"),
-        ("electrical_energy_J", "electrical energy (J)", "{:.2f}"),
-        ("copper_loss_J", "of which copper loss i^2 R (J)", "{:.2f}"),
-        ("gear_loss_J", "gear loss (J)", "{:.2f}"),
-        ("gear_friction_loss_J", "gear dry-friction loss (J)", "{:.2f}"),
-        ("supply_saturated_fraction", "samples at the supply voltage (fraction)", "{:.4f}"),
-        ("mechanical_positive_work_J", "positive mechanical work (J)", "{:.3f}"),
-        ("mechanical_abs_energy_J", r"integral of \|mechanical power\| (J)", "{:.3f}"),  # \| : a pipe in a cell
-        ("C_et", "C_et (electrical / (m g d))", "{:.2f}"),
-        ("zmp_inside_fraction", "ZMP inside support polygon (fraction)", "{:.4f}"),
-        ("min_zmp_margin_m", "min ZMP margin (m)", "{:.4f}"),
-        ("max_foot_slip_m", "max foot slip (m)", "{:.4f}"),
-        ("max_loaded_foot_tilt_deg", "max tilt of a loaded foot (deg)", "{:.2f}"),
-        ("max_tracking_rms_rad", "worst joint tracking RMS (rad)", "{:.4f}"),
-        ("peak_motor_torque_Nm", "peak motor torque (N*m)", "{:.3f}"),
-        ("peak_motor_current_A", "peak motor current (A)", "{:.2f}"),
-        ("peak_motor_voltage_V", "peak motor voltage (V)", "{:.2f}"),
-        ("real_time_factor", "real-time factor", "{:.2f}"),
-    ):
-        rows.append(f"| {label} | {fmt.format(s[key])} | {fmt.format(p[key])} |")
-    on = [" / ".join(str(m["motors_on_per_phase"][ph]) for ph in STEP_PHASES) for m in (s, p)]
+    for (label, fmt, semi), (_, _, powered) in zip(_table_rows(s), _table_rows(p)):
+        rows.append(f"| {label} | {fmt.format(semi)} | {fmt.format(powered)} |")
+    on = [" / ".join(str(w.metrics.motors_on_per_phase[ph]) for ph in STEP_PHASES) for w in (s, p)]
     rows.append(f"| motors on in SSP / DSP1 / DSP2 (outside the hand-over) | {on[0]} | {on[1]} |")
     table3 = ["| Walking object | C_et |", "|---|---|"] + [f"| {n} | {c} |" for n, c in TABLE_III]
-    table3.append(f"| **this simulation, semi-active** ({config.motor.name}) | **{s['C_et']:.2f}** |")
-    table3.append(f"| this simulation, powered, no springs | {p['C_et']:.2f} |")
+    table3.append(f"| **this simulation, semi-active** ({config.motor.name}) | **{s.metrics.C_et:.2f}** |")
+    table3.append(f"| this simulation, powered, no springs | {p.metrics.C_et:.2f} |")
     g = summary["gait"]
     k = summary["springs"]["stiffness_Nm_per_rad"]
     return "\n".join(
@@ -373,7 +389,7 @@ def report_markdown(summary, figures, config) -> str:
                 else ""
             )
             + ".",
-            f"Steps: {s['steps']}, model: {s['dim']}; motor model: {config.motor.name} "
+            f"Steps: {s.run.steps}, model: {s.run.dim}; motor model: {config.motor.name} "
             f"(R = {config.motor.winding_resistance_ohm} ohm, k_t = {config.motor.torque_constant_Nm_per_A} N m/A, "
             f"N = {config.motor.gear_ratio}, efficiency {config.motor.gearbox_efficiency}; no regeneration).",
             "",

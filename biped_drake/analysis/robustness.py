@@ -48,7 +48,7 @@ def run_sample(
     )
     rows = []
     for mode in modes:
-        m, _, _ = run_walking(
+        walk = run_walking(
             gait,
             config,
             mode=mode,
@@ -59,17 +59,17 @@ def run_sample(
             push=push,
             log_period_s=0.02,
         )
-        fall = m.get("fall") or {}
+        fall = walk.run.fall
         rows.append(
             {
                 "sample": index,
                 "mode": mode,
                 "dim": dim,
-                "survived": not m["fell"],
-                "steps_completed": int(m["steps_completed"]),
-                "fall_phase": fall.get("phase", ""),
-                "fall_reason": fall.get("reason", ""),
-                "distance_m": float(m["distance_m"]),
+                "survived": not walk.run.fell,
+                "steps_completed": int(walk.run.steps_completed),
+                "fall_phase": fall.phase if fall is not None else "",
+                "fall_reason": fall.reason if fall is not None else "",
+                "distance_m": float(walk.metrics.distance_m),
             }
         )
     return rows

@@ -136,13 +136,14 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print, progress: boo
                         continue
                     try:
                         g = entry["gait_b"] if label == "b'" else gait
-                        m, wl, _ = run_walking(g, config, mode=mode, steps=steps, feedforward=ff)
-                    except WalkingError as e:
-                        m, wl = {"fell": True, "fall": str(e)}, None
-                    walks[label] = (m, wl)
+                        walk = run_walking(g, config, mode=mode, steps=steps, feedforward=ff)
+                    except WalkingError:
+                        walk = None  # counted as a fall, without numbers
+                    walks[label] = walk
                     log(
-                        f"    walk {label}: fell {m['fell']}, {100 * m.get('distance_m', math.nan):.1f} cm, "
-                        f"{m.get('electrical_energy_J', math.nan):.2f} J"
+                        f"    walk {label}: fell {walk is None or walk.run.fell}, "
+                        f"{100 * (walk.metrics.distance_m if walk is not None else math.nan):.1f} cm, "
+                        f"{walk.metrics.electrical_energy_J if walk is not None else math.nan:.2f} J"
                     )
                     bar.update(1)
                 entry["walks"] = walks
@@ -158,12 +159,12 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print, progress: boo
         gait = entry["gait"]
         designs[name] = {mode: step_energy(gait, config, mode=mode) for mode in MODES}
         shares[name] = passive_leg_share(gait, designs[name]["powered"])
-        semi_m, semi_log = entry["walks"]["semi"]
+        semi = entry["walks"]["semi"]
         weight = float(gait.info["mass_kg"]) * 9.81
         for b in ("a", "b'", "c"):
             if b not in entry["walks"]:
                 continue
-            m, wl = entry["walks"][b]
+            walk = entry["walks"][b]
             g = entry["gait_b"] if b == "b'" else gait
             row = {
                 "reading": name,
@@ -174,24 +175,24 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print, progress: boo
                 "J_powered": float(g.info["step_energy"]["powered"]["J_tau"]),
                 "K_Nm_per_rad": {j: float(g.springs.stiffness[j]) for j in PITCH_JOINTS},
                 "feasible": entry["feasible"],
-                "fell": bool(semi_m["fell"] or m["fell"]),
+                "fell": bool(semi is None or semi.run.fell or walk is None or walk.run.fell),
                 "min_cop_margin_per_foot_m": min(
                     min(g.info[e]["min_cop_margin_by_foot_m"].values()) for e in ("evaluation", "evaluation_powered")
                 ),
             }
-            if semi_log is not None and wl is not None:
-                e_semi, mech_semi = _supply_per_step(semi_log, config.motor, steps)
-                e_pow, mech_pow = _supply_per_step(wl, config.motor, steps)
+            if semi is not None and walk is not None:
+                e_semi, mech_semi = _supply_per_step(semi.log, config.motor, steps)
+                e_pow, mech_pow = _supply_per_step(walk.log, config.motor, steps)
                 row.update(
                     {
                         "E_semi_J_per_step": e_semi,
                         "E_powered_J_per_step": e_pow,
                         "ratio": e_semi / e_pow,
-                        "C_et_semi": e_semi * steps / (weight * semi_m["distance_m"]),
-                        "C_et_powered": e_pow * steps / (weight * m["distance_m"]),
+                        "C_et_semi": e_semi * steps / (weight * semi.metrics.distance_m),
+                        "C_et_powered": e_pow * steps / (weight * walk.metrics.distance_m),
                         "mechanical_ratio": mech_semi / mech_pow,
-                        "speed_semi_cm_s": 100 * semi_m["speed_m_s"],
-                        "speed_powered_cm_s": 100 * m["speed_m_s"],
+                        "speed_semi_cm_s": 100 * semi.metrics.speed_m_s,
+                        "speed_powered_cm_s": 100 * walk.metrics.speed_m_s,
                     }
                 )
             rows.append(row)

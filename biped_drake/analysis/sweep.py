@@ -278,7 +278,7 @@ def run_point(
     row, files = {}, {}  # row: SweepRow's fields, as the stages give them
     try:
         from biped_drake.analysis.walk import run_walking
-        from biped_drake.gait import Gait
+        from biped_drake.gait import Gait, to_plain
 
         config = config_from_yaml(config_yaml, source="sweep point")
         with tempfile.TemporaryDirectory() as tmp:
@@ -320,26 +320,26 @@ def run_point(
         row.update({"ssp_s": float(d[0]), "dsp1_s": float(d[1]), "dsp2_s": float(d[2])})
         row["K_Nm_per_rad"] = {j: float(gait.springs.stiffness[j]) for j in PITCH_JOINTS}
         if "compare" in stages:
-            walks = {mode: run_walking(gait, config, mode=mode, steps=steps)[0] for mode in MODES}
-            semi, powered = walks["semi-active"], walks["powered"]
+            walks = {mode: run_walking(gait, config, mode=mode, steps=steps) for mode in MODES}
+            semi, powered = walks["semi-active"].metrics, walks["powered"].metrics
             row.update(
                 {
-                    "E_semi_J_per_step": semi["electrical_energy_J"] / steps,
-                    "E_powered_J_per_step": powered["electrical_energy_J"] / steps,
-                    "ratio": semi["electrical_energy_J"] / powered["electrical_energy_J"],
-                    "C_et_semi": semi["C_et"],
-                    "C_et_powered": powered["C_et"],
-                    "distance_semi_m": semi["distance_m"],
-                    "distance_powered_m": powered["distance_m"],
-                    "fell": bool(semi["fell"] or powered["fell"]),
+                    "E_semi_J_per_step": semi.electrical_energy_J / steps,
+                    "E_powered_J_per_step": powered.electrical_energy_J / steps,
+                    "ratio": semi.electrical_energy_J / powered.electrical_energy_J,
+                    "C_et_semi": semi.C_et,
+                    "C_et_powered": powered.C_et,
+                    "distance_semi_m": semi.distance_m,
+                    "distance_powered_m": powered.distance_m,
+                    "fell": bool(walks["semi-active"].run.fell or walks["powered"].run.fell),
                     "fall": "; ".join(
-                        f"{m}: step {w['fall']['step']} {w['fall']['phase']}: {w['fall']['reason']}"
+                        f"{m}: step {w.run.fall.step} {w.run.fall.phase}: {w.run.fall.reason}"
                         for m, w in walks.items()
-                        if w["fell"]
+                        if w.run.fell
                     ),
                 }
             )
-            files["walks.json"] = json.dumps({m: _plain_metrics(w) for m, w in walks.items()}, indent=1).encode()
+            files["walks.json"] = json.dumps({m: to_plain(w.to_json()) for m, w in walks.items()}, indent=1).encode()
         if "robustness" in stages:
             from biped_drake.analysis.robustness import run_sample
 
@@ -368,12 +368,6 @@ def run_point(
         files["traceback.txt"] = traceback.format_exc().encode()
     row["wall_time_s"] = time.perf_counter() - start
     return SweepRow(**row), files
-
-
-def _plain_metrics(m: dict) -> dict:
-    from biped_drake.gait import to_plain
-
-    return to_plain({k: v for k, v in m.items() if k != "timing"})
 
 
 NUMBERS = (
