@@ -25,7 +25,7 @@ import time
 
 import numpy as np
 
-from biped_drake.choices import STEP_PHASES
+from biped_drake.choices import MODES, STEP_PHASES
 from biped_drake.config import PITCH_JOINTS, load_config
 from biped_drake.design.checks.energy import step_energy
 from biped_drake.design.optimizer.composite import composite_resolve
@@ -87,9 +87,7 @@ def walk(gait, config, steps) -> dict:
     """mode -> the Walk of `steps` sagittal steps of `gait`."""
     from biped_drake.analysis.walk import run_walking
 
-    return {
-        mode: run_walking(gait, config, mode=mode, dim="sagittal", steps=steps) for mode in ("semi-active", "powered")
-    }
+    return {mode: run_walking(gait, config, mode=mode, dim="sagittal", steps=steps) for mode in MODES}
 
 
 def run_cost(cost: str, steps: int):

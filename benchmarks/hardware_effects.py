@@ -126,6 +126,7 @@ def main() -> int:
     from simulate import walking_gait
 
     from biped_drake.analysis.walk import run_walking, walk_duration_s
+    from biped_drake.choices import MODES
     from biped_drake.config import load_config, validate_config
     from biped_drake.progress import between_bars, simulated_time_bar
 
@@ -153,7 +154,7 @@ def main() -> int:
     with simulated_time_bar(span, "hardware effects"):
         for name, line, v, cfg in jobs:
             pair = {}
-            for mode in ("semi-active", "powered"):
+            for mode in MODES:
                 walk = run_walking(gait, cfg, mode=mode, steps=steps)
                 pair[mode] = (walk.metrics, walk.run, chatter(walk.log))
                 if name == "baseline":

@@ -11,7 +11,7 @@ import argparse
 from simulate import walking_gait
 
 from biped_drake.analysis.walk import run_walking
-from biped_drake.choices import DIMS
+from biped_drake.choices import DIMS, MODES
 from biped_drake.config import load_config
 from biped_drake.design.frontal.builder import walking_gait_3d
 
@@ -27,10 +27,10 @@ def main():
     args = parser.parse_args()
     config = load_config(args.config)
     gait = walking_gait(config)
-    dims = (args.dim,) if args.dim else ("sagittal", "3d")
+    dims = (args.dim,) if args.dim else DIMS
     gait3d = walking_gait_3d(gait, config) if "3d" in dims else None
     for dim in dims:
-        for mode in ("semi-active", "powered"):
+        for mode in MODES:
             walk = run_walking(
                 gait,
                 config,

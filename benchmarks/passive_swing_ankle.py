@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from biped_drake.choices import MODES
 from biped_drake.config import load_config
 from biped_drake.design import optimize
 from biped_drake.design.checks.evaluate import evaluate_gait
@@ -75,7 +76,7 @@ def main():
         )
     gait = gait_from_shooting(st, x, {"parameters": [float(v) for v in x], "durations_s": list(st.durations)})
     print(f"motors on in SSP / DSP1 / DSP2: {' / '.join(str(int(p.sum())) for p in gait.powered)}")
-    for mode in ("semi-active", "powered"):
+    for mode in MODES:
         r = evaluate_gait(gait, config, dyn=models.dyn, mode=mode)
         print(
             f"evaluator, {mode}: feasible {r.feasible}, first failing check {r.first_failing_check}, "

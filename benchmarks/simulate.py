@@ -29,6 +29,7 @@ import time
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
+from biped_drake.choices import DIMS
 from biped_drake.config import load_config
 from biped_drake.model.plant import AddBipedMultibody
 from biped_drake.model.postures import posture_to_q, solve_postures
@@ -183,7 +184,7 @@ def ablate(gait, config, repeats: int) -> None:
     from biped_drake.sim.contacts import FootContacts
     from biped_drake.sim.falls import FallDetector
 
-    for dim in ("sagittal", "3d"):
+    for dim in DIMS:
         g3 = walking_gait_3d(gait, config) if dim == "3d" else None
         variants = ("as built", "trivial Python", "without them")
         simulators = {v: _walk_simulator(gait, config, dim, g3, v) for v in variants}
@@ -250,7 +251,7 @@ def drive_rules(gait, config, repeats: int) -> None:
 
     holds = motor.lines_rule_holds
     steps = round(0.2 / config.simulation.time_step_s)
-    for dim in ("sagittal", "3d"):
+    for dim in DIMS:
         g3 = walking_gait_3d(gait, config) if dim == "3d" else None
         cpu = {"lines": [], "own rule": []}
         for r in range(repeats):
@@ -344,7 +345,7 @@ def main():
         f"median of {args.repeats} runs"
     )
     print(f"{'dim':<9} {'full diagram RTF':>17} {'bare plant RTF':>15} {'ratio':>7}")
-    for dim in ("sagittal", "3d"):
+    for dim in DIMS:
         full = statistics.median(
             run_standing(config, dim=dim, springs="linear", duration_s=args.duration).metrics["real_time_factor"]
             for _ in range(args.repeats)
