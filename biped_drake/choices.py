@@ -5,6 +5,8 @@ imports nothing, so every stage may import it (tests/test_layout.py counts it in
 # --- how the robot is driven and modelled --------------------------------------------------------
 # a walk's or a designed step's drive: springs with the passive leg's motors off, or every motor on and no springs
 MODES = ("semi-active", "powered")
+# the modes as the keys of a summary (metrics.json, --json): semi_active, powered
+MODE_KEYS = tuple(mode.replace("-", "_") for mode in MODES)
 # the walking model: the sagittal plant (its frontal joints held) or the full 3D one
 DIMS = ("sagittal", "3d")
 # the plant builder's models: those of DIMS and the pelvis welded to the world

@@ -11,7 +11,7 @@ import os
 import sys
 from pathlib import Path
 
-from biped_drake.choices import MODES
+from biped_drake.choices import MODE_KEYS, MODES
 
 EXIT_BAD_INPUT = 2  # a malformed config, a wrong file, an out-of-range option, an unreachable posture or sway
 EXIT_INFEASIBLE = 3  # no feasible step, or a gait the evaluator rejects
@@ -489,7 +489,7 @@ def compare_command(args) -> int:
     if args.json:
         print(json.dumps(to_plain(summary_json(result["summary"]))))
     else:
-        for mode in ("semi_active", "powered"):
+        for mode in MODE_KEYS:
             print(_headline(result["summary"][mode]))
         for mode, r in result["summary"].get("gait3d_evaluation", {}).items():
             print(
@@ -502,7 +502,7 @@ def compare_command(args) -> int:
             f"electrical energy ratio semi-active / powered = {result['summary']['electrical_ratio']:.3f}; "
             f"report: {result['report']}"
         )
-    fell = [m for m in ("semi_active", "powered") if result["summary"][m].run.fell]
+    fell = [m for m in MODE_KEYS if result["summary"][m].run.fell]
     for mode in fell:
         f = result["summary"][mode].run.fall
         print(

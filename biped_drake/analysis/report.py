@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from biped_drake.choices import LEGS, MODES, STEP_PHASES
+from biped_drake.choices import LEGS, MODE_KEYS, MODES, STEP_PHASES
 from biped_drake.io import write_atomic, write_json
 
 TABLE_III = [
@@ -99,7 +99,7 @@ def compare_modes(
 def summary_json(summary: dict) -> dict:
     """`compare_modes`' summary as metrics.json holds it (and `compare --json` prints it, through
     `gait.to_plain`): each mode's Walk as its to_json(), in its place."""
-    return summary | {mode: summary[mode].to_json() for mode in ("semi_active", "powered")}
+    return summary | {mode: summary[mode].to_json() for mode in MODE_KEYS}
 
 
 def write_figures(gait, config, walks, out: Path, gait3d=None) -> dict:
