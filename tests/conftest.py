@@ -48,3 +48,31 @@ def ik_path_gait3d(warm_gait, config):
     from biped_drake.design.frontal.builder import walking_gait_3d
 
     return walking_gait_3d(warm_gait, config, passive_swing="kinematics")
+
+
+@pytest.fixture
+def made_up_walk_metrics():
+    """make(dim, steps): a WalkMetrics of made-up numbers (0.25 in every float, an infinite cost of
+    transport and least ZMP margin, the 3D fields None outside 3D), for the JSON round trips."""
+    import dataclasses as dc
+    import math
+
+    from biped_drake.analysis.metrics import WalkMetrics
+
+    def make(dim: str, steps: int = 3) -> WalkMetrics:
+        values = {f.name: 0.25 for f in dc.fields(WalkMetrics)} | {
+            "mode": "semi-active",
+            "dim": dim,
+            "steps": steps,
+            "C_et": math.inf,
+            "min_zmp_margin_m": -math.inf,
+            "tracking_rms_rad": {"left_knee": 0.1, "right_knee": 0.2},
+            "motors_on_per_phase": {"SSP": 7, "DSP1": 6, "DSP2": 6},
+            "motor": "dynamixel_ax12a",
+            "drive": "pwm",
+        }
+        if dim != "3d":
+            values |= {"lateral_drift_m": None, "heading_change_deg": None}
+        return WalkMetrics(**values)
+
+    return make

@@ -75,31 +75,15 @@ def test_walk_metrics_json_lists_the_3d_figures_first_and_only_in_3d():
 
 
 @pytest.mark.parametrize("dim", ["sagittal", "3d"])
-def test_walk_metrics_read_back_from_their_json_and_from_a_file(dim):
+def test_walk_metrics_read_back_from_their_json_and_from_a_file(dim, made_up_walk_metrics):
     """`WalkMetrics.from_json` inverts `to_json`, and reads the metrics back as metrics.json holds
     them (`gait.to_plain`: a cost of transport without advance as "inf")."""
-    import dataclasses as dc
     import json
-    import math
 
     from biped_drake.analysis.metrics import WalkMetrics
     from biped_drake.gait import to_plain
 
-    names = [f.name for f in dc.fields(WalkMetrics)]
-    values = {name: 0.25 for name in names} | {
-        "mode": "semi-active",
-        "dim": dim,
-        "steps": 3,
-        "C_et": math.inf,
-        "min_zmp_margin_m": -math.inf,
-        "tracking_rms_rad": {"left_knee": 0.1, "right_knee": 0.2},
-        "motors_on_per_phase": {"SSP": 7, "DSP1": 6, "DSP2": 6},
-        "motor": "dynamixel_ax12a",
-        "drive": "pwm",
-    }
-    if dim != "3d":
-        values |= {"lateral_drift_m": None, "heading_change_deg": None}
-    metrics = WalkMetrics(**values)
+    metrics = made_up_walk_metrics(dim)
     data = metrics.to_json()
     assert WalkMetrics.from_json(data) == metrics
     assert WalkMetrics.from_json(data).to_json() == data

@@ -58,20 +58,22 @@ def test_two_points_on_one_and_two_workers(spec_path, tmp_path):
     assert again["table"][list(NUMBERS)].equals(a[list(NUMBERS)])
 
 
+# a point's designed step as a SweepRow holds it (made-up numbers)
+A_DESIGNED_STEP = {
+    "J": 0.8,
+    "feasible": True,
+    "first_failing_check": "",
+    "ssp_s": 0.5,
+    "dsp1_s": 0.5,
+    "dsp2_s": 0.5,
+    "K_Nm_per_rad": {"ankle_pitch": 0.1, "knee": 1.5, "hip_pitch": 0.03},
+}
+
+
 def test_sweep_row_to_json_is_row_json():
     """SweepRow.to_json(): the fields set, in row.json's order, the stiffnesses flattened; a failed
     point is its error (and time) alone."""
-    row = SweepRow(
-        J=0.8,
-        feasible=True,
-        first_failing_check="",
-        ssp_s=0.5,
-        dsp1_s=0.5,
-        dsp2_s=0.5,
-        K_Nm_per_rad={"ankle_pitch": 0.1, "knee": 1.5, "hip_pitch": 0.03},
-        survival_semi=1.0,
-        wall_time_s=2.0,
-    )
+    row = SweepRow(**A_DESIGNED_STEP, survival_semi=1.0, wall_time_s=2.0)
     assert list(row.to_json()) == [
         "J",
         "feasible",
@@ -94,13 +96,7 @@ def test_sweep_row_is_read_back_from_row_json():
     full row, a failed one and an empty one; a key of no field is a TypeError (a rerun recomputes
     that point)."""
     full = SweepRow(
-        J=0.8,
-        feasible=False,
-        first_failing_check="zmp",
-        ssp_s=0.5,
-        dsp1_s=0.5,
-        dsp2_s=0.5,
-        K_Nm_per_rad={"ankle_pitch": 0.1, "knee": 1.5, "hip_pitch": 0.03},
+        **A_DESIGNED_STEP | {"feasible": False, "first_failing_check": "zmp"},
         E_semi_J_per_step=1.4,
         E_powered_J_per_step=1.1,
         ratio=1.3,

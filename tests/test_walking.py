@@ -283,30 +283,17 @@ def test_a_walk_run_is_read_back_from_its_json(config):
 
 
 @pytest.mark.parametrize("dim", ["sagittal", "3d"])
-def test_a_walk_is_its_metrics_then_its_facts_and_is_read_back(config, dim):
+def test_a_walk_is_its_metrics_then_its_facts_and_is_read_back(config, dim, made_up_walk_metrics):
     """`Walk.to_json` is the metrics' JSON updated with the run's (mode, dim and steps in the
     metrics' place, the facts after them, `fall` last); `Walk.from_json` (the timing given) reads
     back its metrics and facts, from the JSON and from the file `gait.to_plain` makes of it."""
-    import dataclasses as dc
+    import json
 
-    from biped_drake.analysis.metrics import WalkMetrics
     from biped_drake.analysis.walk import Walk
     from biped_drake.gait import to_plain
     from biped_drake.sim.walking import Fall, WalkRun
 
-    values = {f.name: 0.5 for f in dc.fields(WalkMetrics)} | {
-        "mode": "semi-active",
-        "dim": dim,
-        "steps": 4,
-        "C_et": math.inf,
-        "tracking_rms_rad": {"left_knee": 0.01},
-        "motors_on_per_phase": {"SSP": 7, "DSP1": 6, "DSP2": 6},
-        "motor": "dynamixel_ax12a",
-        "drive": "pwm",
-    }
-    if dim != "3d":
-        values |= {"lateral_drift_m": None, "heading_change_deg": None}
-    metrics = WalkMetrics(**values)
+    metrics = made_up_walk_metrics(dim, steps=4)
     run = WalkRun("semi-active", dim, 4, config.timing, 2.0, 1.0, 2.0, Fall(1.845, 1, "SSP", "pelvis low"))
     walk = Walk(metrics, run, log=None, diagram=None)
     data = walk.to_json()
