@@ -145,32 +145,75 @@ def test_readme_is_at_most_1500_words():
     assert words <= 1500, f"README.md has {words} words (at most 1500: replace, don't add)"
 
 
-def test_design_names_in_the_docs_resolve():
-    """Each `design.x.y` the README and docs/ name is a module, or a name defined in the module
-    named (docs/config.md is config.py's, findings_earlier_readings.md keeps the names of its time)."""
-    import importlib
-    import re
+# a module name: `design.x.y` (or sim., model., analysis.) in the docs, `biped_drake.x.y` anywhere;
+# not a schema name (`biped_drake.gait/1`) and not a file (`design.md`)
+STAGE_NAME = re.compile(
+    r"(?<![\w/.])(?:biped_drake\.)?(?:design|sim|model|analysis)\.(?!md\b|py\b)[A-Za-z_][\w.]*\w(?![\w/])"
+)
+PACKAGE_NAME = re.compile(r"(?<![\w/.])biped_drake\.[A-Za-z_][\w.]*\w(?![\w/])")
+PACKAGE_FILE = re.compile(r"(?<![\w/.])biped_drake/[\w/]+\.py")
+# the pages that keep other names: config.md is config.py's, findings_earlier_readings.md those of its time
+NAMES_OF_THEIR_OWN = ("config.md", "findings_earlier_readings.md")
 
-    root = DOCS.parent
-    paths = [root / "README.md"] + [
-        p for p in sorted(DOCS.glob("*.md")) if p.name not in ("config.md", "findings_earlier_readings.md")
-    ]
+
+def stale_names(root: Path, files: list[Path]) -> list[str]:
+    """`file: name (why)` for each module name or package file that `files` give and that does not
+    resolve: in Markdown the stage-relative names (`sim.walking.simulate_walking`) too, elsewhere
+    the `biped_drake.` ones (a variable `model.pb` in code is no module name)."""
+    import importlib
+
     wrong = []
-    for path in paths:
-        for ref in sorted(set(re.findall(r"(?<![\w/])design\.(?!md\b)[A-Za-z_][\w.]*\w", path.read_text()))):
-            parts = ("biped_drake." + ref).split(".")
+    for path in files:
+        text = path.read_text(errors="replace")
+        refs = set(PACKAGE_NAME.findall(text)) | (set(STAGE_NAME.findall(text)) if path.suffix == ".md" else set())
+        for ref in sorted(refs):
+            parts = (ref if ref.startswith("biped_drake.") else "biped_drake." + ref).split(".")
             for i in range(len(parts), 1, -1):
                 try:
-                    module = importlib.import_module(".".join(parts[:i]))
+                    obj = importlib.import_module(".".join(parts[:i]))
                 except ImportError:
                     continue
                 rest = parts[i:]
                 break
             else:
-                wrong.append(f"{path.name}: {ref} (no such module)")
+                wrong.append(f"{path.relative_to(root)}: {ref} (no such module)")
                 continue
-            if rest and getattr(getattr(module, rest[0], None), "__module__", module.__name__) != module.__name__:
-                wrong.append(f"{path.name}: {ref} ({rest[0]} is not defined in {module.__name__})")
-            elif rest and not hasattr(module, rest[0]):
-                wrong.append(f"{path.name}: {ref} (no {rest[0]} in {module.__name__})")
-    assert not wrong, "stale design names:\n" + "\n".join(wrong)
+            for name in rest:
+                if not hasattr(obj, name):
+                    wrong.append(f"{path.relative_to(root)}: {ref} (no {name} in {getattr(obj, '__name__', obj)})")
+                    break
+                obj = getattr(obj, name)
+        wrong += [
+            f"{path.relative_to(root)}: {f} (no such file)"
+            for f in PACKAGE_FILE.findall(text)
+            if not (root / f).is_file()
+        ]
+    return wrong
+
+
+def test_the_module_names_the_repository_gives_resolve():
+    """Each module, name in a module, or package file that the README, docs/, configs, the code,
+    benchmarks and tests name exists."""
+    root = DOCS.parent
+    files = [
+        p
+        for p in tracked_text_files(root)
+        if p.suffix in (".md", ".py", ".yaml", ".ipynb", ".urdf")
+        and p.name not in NAMES_OF_THEIR_OWN
+        and p != Path(__file__).resolve()  # its planted names
+    ]
+    assert any(p.name == "architecture.md" for p in files) and any(p.name == "walking.py" for p in files)
+    wrong = stale_names(root, files)
+    assert not wrong, "names of modules that do not exist:\n" + "\n".join(wrong)
+
+
+def test_the_name_check_sees_a_stale_name(tmp_path):
+    page = tmp_path / "page.md"
+    page.write_text("See `sim.walking.simulate_walking`, `biped_drake/walking.py` and `sim.no_such_module`.\n")
+    code = tmp_path / "code.py"
+    code.write_text("model.pb.frames  # biped_drake.energy, schema biped_drake.gait/1\n")
+    assert stale_names(tmp_path, [page, code]) == [
+        "page.md: sim.no_such_module (no no_such_module in biped_drake.sim)",
+        "page.md: biped_drake/walking.py (no such file)",
+        "code.py: biped_drake.energy (no such module)",
+    ]

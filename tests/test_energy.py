@@ -1,4 +1,4 @@
-"""Energy of a designed step through the drive model (biped_drake.energy): the per-cause split
+"""Energy of a designed step through the drive model (biped_drake.design.checks.energy): the per-cause split
 against the totals, against the simulated walk (a second method), the open-chain feedforward in
 single support, and the optimizer's electrical cost."""
 
