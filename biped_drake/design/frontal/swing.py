@@ -90,6 +90,141 @@ def _basis(s: np.ndarray, duration: float, degree: int):
     return np.array(P).T, np.array(dP).T, np.array(ddP).T
 
 
+class _SwingProblem:
+    """The relaxation's unknowns x: each free joint's correction coefficients (a row of degree + 1
+    per joint), then per spring kind its stiffness (N*m/rad) and rest angle (rad); and what x
+    gives: the motion, the springs, the torque the free joints still need, the sole's corners."""
+
+    def __init__(self, handles, config, gait, Q, V, A, springs, powered, kinds, degree):
+        plant = handles.plant
+        self.plant, self.handles, self.springs = plant, handles, springs
+        self.Q, self.V, self.A = Q, V, A
+        self.kinds = kinds
+        self.context = plant.CreateDefaultContext()
+        self.forces = MultibodyForces(plant)
+        self.names = names = list(handles.joint_names)
+        self.jq = np.array([plant.GetJointByName(n, handles.model).position_start() for n in names])
+        self.jv = np.array([plant.GetJointByName(n, handles.model).velocity_start() for n in names])
+        self.ssp = ssp = np.flatnonzero(gait.phase == 0)
+        swing = "right" if ACTIVE_LEG[0] == "left" else "left"
+        self.free = free = [k for k in range(len(names)) if names[k].startswith(swing) and not powered[ssp[0], k]]
+        if any(bool(powered[i, k]) for i in ssp for k in free):
+            raise ValueError("relax_passive_swing: the swing leg's motors must stay off or on through single support")
+        self.mechanical = np.zeros(plant.num_velocities())
+        self.mechanical[self.jv] = [plant.GetJointByName(n, handles.model).default_damping() for n in names]
+        self.back_emf = joint_damping(config, powered[ssp[0]]) - config.robot.joint_damping_Nms_per_rad
+        t1, t3 = (float(t) for t in gait.phase_times[:2])
+        self.s = (gait.time[ssp] - t1) / (t3 - t1)
+        self.P, self.dP, self.ddP = _basis(self.s, t3 - t1, degree)
+        self.degree = degree
+        self.foot = plant.GetFrameByName(f"{swing}_foot", handles.model)
+        f = config.foot
+        self.sole = np.array(
+            [[sx * f.width_m / 2, sy * f.length_m / 2, -f.ankle_height_m] for sx in (-1, 1) for sy in (-1, 1)]
+        ).T
+        self.n_c = len(free) * (degree + 1)
+
+    def start(self) -> np.ndarray:
+        """x with no correction and the springs as given."""
+        x = np.zeros(self.n_c + 2 * len(self.kinds))
+        for i, k in enumerate(self.kinds):
+            x[self.n_c + 2 * i], x[self.n_c + 2 * i + 1] = self.springs.stiffness[k], self.springs.rest_rad[k]
+        return x
+
+    def motion(self, x):
+        """The 3D gait's (q, v, vdot) with the free joints' corrections of x added in SSP."""
+        C = x[: self.n_c].reshape(len(self.free), self.degree + 1)
+        q, v, a = self.Q.copy(), self.V.copy(), self.A.copy()
+        for j, k in enumerate(self.free):
+            q[self.ssp, self.jq[k]] += self.P @ C[j]
+            v[self.ssp, self.jv[k]] += self.dP @ C[j]
+            a[self.ssp, self.jv[k]] += self.ddP @ C[j]
+        return q, v, a
+
+    def spring_set(self, x) -> SpringSet:
+        """The springs with the stiffness and rest angle of x for each spring kind."""
+        extra = x[self.n_c :]
+        kinds = self.kinds
+        return dc.replace(
+            self.springs,
+            stiffness=self.springs.stiffness | {k: float(extra[2 * i]) for i, k in enumerate(kinds)},
+            rest_rad=self.springs.rest_rad | {k: float(extra[2 * i + 1]) for i, k in enumerate(kinds)},
+        )
+
+    def needed(self, x):
+        """(n_ssp, n_free) N*m: the torque each free joint's motion needs beyond its spring and damping."""
+        plant, context, forces, jv = self.plant, self.context, self.forces, self.jv
+        q, v, a = self.motion(x)
+        spring = self.spring_set(x)
+        out = np.zeros((len(self.ssp), len(self.free)))
+        for r, i in enumerate(self.ssp):
+            plant.SetPositions(context, q[i])
+            plant.SetVelocities(context, v[i])
+            forces.SetZero()
+            b = plant.CalcInverseDynamics(context, a[i], forces) - plant.CalcGravityGeneralizedForces(context)
+            b += self.mechanical * v[i] - spring_generalized_force(self.handles, q[i], spring)
+            b[jv] += self.back_emf * v[i][jv]
+            out[r] = -b[jv[self.free]]
+        return out
+
+    def corners(self, x):
+        """(n_ssp, 4) m: the heights of the swing sole's corners (only the correction moves them)."""
+        plant, context = self.plant, self.context
+        q, _, _ = self.motion(x)
+        out = np.zeros((len(self.ssp), self.sole.shape[1]))
+        for r, i in enumerate(self.ssp):
+            plant.SetPositions(context, q[i])
+            out[r] = plant.CalcPointsPositions(context, self.foot, self.sole, plant.world_frame())[2]
+        return out
+
+
+def _spring_bounds(handles, config: BipedConfig, kinds) -> tuple[float, float, dict]:
+    """The designed springs' bounds: the least and largest stiffness (N*m/rad), and per kind the
+    range (rad) of a rest angle (the left leg's; the right's mirrored) inside both legs' limits."""
+    plant = handles.plant
+    lo_k, hi_k = config.springs.stiffness_bounds_Nm_per_rad
+    # no softer than the frontal search's least stiffness: a passive yaw on no spring is held by
+    # nothing in the air (docs/results.md: it turns, and the walk falls)
+    lo_k = max(lo_k, min(config.springs.frontal_stiffness_grid_Nm_per_rad))
+    rest_range = {}
+    for kind in kinds:
+        limits = []
+        for leg in ("left", "right"):
+            joint = plant.GetJointByName(f"{leg}_{kind}", handles.model)
+            lo, hi = float(joint.position_lower_limits()[0]), float(joint.position_upper_limits()[0])
+            sign = rest_sign(f"{leg}_{kind}")
+            limits.append(sorted((sign * lo, sign * hi)))
+        rest_range[kind] = (max(lim[0] for lim in limits), min(lim[1] for lim in limits))
+    return lo_k, hi_k, rest_range
+
+
+def _damped_minimax_step(J, rn, Jc, corner_room, mu, x, n_c, kinds, bounds):
+    """One Levenberg-Marquardt step dx of the largest torque: min t + mu dx' D dx subject to
+    |rn + J dx| <= t, the sole's corners raised by at least `corner_room` (Jc dx), and the springs
+    inside `bounds` (`_spring_bounds`). FrontalError if the QP fails."""
+    from pydrake.solvers import ClarabelSolver, MathematicalProgram
+
+    lo_k, hi_k, rest_range = bounds
+    prog = MathematicalProgram()
+    dx = prog.NewContinuousVariables(len(x), "dx")
+    t = prog.NewContinuousVariables(1, "t")[0]
+    D = np.diag(np.sum(J**2, axis=0) / len(rn) + 1e-12)
+    prog.AddLinearCost(t)
+    prog.AddQuadraticCost(2 * mu * D, np.zeros(len(x)), dx)
+    ones = np.ones((len(rn), 1))
+    prog.AddLinearConstraint(np.hstack([J, -ones]), np.full(len(rn), -np.inf), -rn, np.r_[dx, t])
+    prog.AddLinearConstraint(np.hstack([J, ones]), -rn, np.full(len(rn), np.inf), np.r_[dx, t])
+    prog.AddLinearConstraint(Jc, corner_room, np.full(corner_room.size, np.inf), dx)
+    for i, kind in enumerate(kinds):
+        c = n_c + 2 * i
+        prog.AddBoundingBoxConstraint(lo_k - x[c], hi_k - x[c], dx[c])
+        prog.AddBoundingBoxConstraint(rest_range[kind][0] - x[c + 1], rest_range[kind][1] - x[c + 1], dx[c + 1])
+    result = ClarabelSolver().Solve(prog)
+    if not result.is_success():
+        raise FrontalError(f"3D passive swing: the relaxation's QP failed ({result.get_solution_result()})")
+    return result.GetSolution(dx)
+
+
 def relax_passive_swing(
     handles,
     config: BipedConfig,
@@ -108,93 +243,14 @@ def relax_passive_swing(
     Q (N, 19), V, A (N, 18) the 3D gait on the 3D plant of `handles`; springs the semi-active
     robot's; spring_kinds the frontal springs designed with the motion (within
     `springs.stiffness_bounds_Nm_per_rad`). FrontalError if a QP fails."""
-    from pydrake.solvers import ClarabelSolver, MathematicalProgram
-
-    plant = handles.plant
-    context = plant.CreateDefaultContext()
-    forces = MultibodyForces(plant)
-    names = list(handles.joint_names)
-    jq = np.array([plant.GetJointByName(n, handles.model).position_start() for n in names])
-    jv = np.array([plant.GetJointByName(n, handles.model).velocity_start() for n in names])
-    ssp = np.flatnonzero(gait.phase == 0)
-    swing = "right" if ACTIVE_LEG[0] == "left" else "left"
-    free = [k for k in range(len(names)) if names[k].startswith(swing) and not powered[ssp[0], k]]
-    if any(bool(powered[i, k]) for i in ssp for k in free):
-        raise ValueError("relax_passive_swing: the swing leg's motors must stay off or on through single support")
-    mechanical = np.zeros(plant.num_velocities())
-    mechanical[jv] = [plant.GetJointByName(n, handles.model).default_damping() for n in names]
-    back_emf = joint_damping(config, powered[ssp[0]]) - config.robot.joint_damping_Nms_per_rad
-    t1, t3 = (float(t) for t in gait.phase_times[:2])
-    s = (gait.time[ssp] - t1) / (t3 - t1)
-    P, dP, ddP = _basis(s, t3 - t1, degree)
-    foot = plant.GetFrameByName(f"{swing}_foot", handles.model)
-    f = config.foot
-    sole = np.array(
-        [[sx * f.width_m / 2, sy * f.length_m / 2, -f.ankle_height_m] for sx in (-1, 1) for sy in (-1, 1)]
-    ).T
-    lo_k, hi_k = config.springs.stiffness_bounds_Nm_per_rad
-    # no softer than the frontal search's least stiffness: a passive yaw on no spring is held by
-    # nothing in the air (docs/results.md: it turns, and the walk falls)
-    lo_k = max(lo_k, min(config.springs.frontal_stiffness_grid_Nm_per_rad))
-    n_c = len(free) * (degree + 1)
     kinds = tuple(spring_kinds)
-    rest_range = {}  # rad: a rest angle (left leg's; the right's mirrored) inside both legs' joint limits
-    for kind in kinds:
-        limits = []
-        for leg in ("left", "right"):
-            joint = plant.GetJointByName(f"{leg}_{kind}", handles.model)
-            lo, hi = float(joint.position_lower_limits()[0]), float(joint.position_upper_limits()[0])
-            sign = rest_sign(f"{leg}_{kind}")
-            limits.append(sorted((sign * lo, sign * hi)))
-        rest_range[kind] = (max(lim[0] for lim in limits), min(lim[1] for lim in limits))
-
-    def motion(x):
-        C = x[:n_c].reshape(len(free), degree + 1)
-        q, v, a = Q.copy(), V.copy(), A.copy()
-        for j, k in enumerate(free):
-            q[ssp, jq[k]] += P @ C[j]
-            v[ssp, jv[k]] += dP @ C[j]
-            a[ssp, jv[k]] += ddP @ C[j]
-        return q, v, a
-
-    def spring_set(x):
-        extra = x[n_c:]
-        return dc.replace(
-            springs,
-            stiffness=springs.stiffness | {k: float(extra[2 * i]) for i, k in enumerate(kinds)},
-            rest_rad=springs.rest_rad | {k: float(extra[2 * i + 1]) for i, k in enumerate(kinds)},
-        )
-
-    def needed(x):
-        """(n_ssp, n_free) N*m: the torque each free joint's motion needs beyond its spring and damping."""
-        q, v, a = motion(x)
-        spring = spring_set(x)
-        out = np.zeros((len(ssp), len(free)))
-        for r, i in enumerate(ssp):
-            plant.SetPositions(context, q[i])
-            plant.SetVelocities(context, v[i])
-            forces.SetZero()
-            b = plant.CalcInverseDynamics(context, a[i], forces) - plant.CalcGravityGeneralizedForces(context)
-            b += mechanical * v[i] - spring_generalized_force(handles, q[i], spring)
-            b[jv] += back_emf * v[i][jv]
-            out[r] = -b[jv[free]]
-        return out
-
-    def corners(x):
-        """(n_ssp, 4) m: the heights of the swing sole's corners (only the correction moves them)."""
-        q, _, _ = motion(x)
-        out = np.zeros((len(ssp), sole.shape[1]))
-        for r, i in enumerate(ssp):
-            plant.SetPositions(context, q[i])
-            out[r] = plant.CalcPointsPositions(context, foot, sole, plant.world_frame())[2]
-        return out
-
-    x = np.zeros(n_c + 2 * len(kinds))
-    for i, k in enumerate(kinds):
-        x[n_c + 2 * i], x[n_c + 2 * i + 1] = springs.stiffness[k], springs.rest_rad[k]
-    floor = np.minimum(corners(x).min(axis=1), config.optimization.swing_clearance_m * np.sin(np.pi * s))
-    inner = (s > 0) & (s < 1)  # the ends do not move
-    floor = np.repeat(floor[inner], sole.shape[1])  # each corner of an inner sample above its floor
+    problem = _SwingProblem(handles, config, gait, Q, V, A, springs, powered, kinds, degree)
+    bounds = _spring_bounds(handles, config, kinds)
+    n_c, corners, needed = problem.n_c, problem.corners, problem.needed
+    x = problem.start()
+    floor = np.minimum(corners(x).min(axis=1), config.optimization.swing_clearance_m * np.sin(np.pi * problem.s))
+    inner = (problem.s > 0) & (problem.s < 1)  # the ends do not move
+    floor = np.repeat(floor[inner], problem.sole.shape[1])  # each corner of an inner sample above its floor
     r0 = needed(x)
     before = r0.copy()
     unit = max(float(np.max(np.abs(r0))), 1e-12)  # N*m: the QP's torques in units of the largest at the start
@@ -210,26 +266,8 @@ def relax_passive_swing(
             J[:, c] = (needed(x + e) - r0).ravel() / (unit * DIFFERENCE_STEP)
             if c < n_c:
                 Jc[:, c] = (corners(x + e)[inner].ravel() - corner0) / DIFFERENCE_STEP
-        rn = r0.ravel() / unit
-        prog = MathematicalProgram()
-        dx = prog.NewContinuousVariables(len(x), "dx")
-        t = prog.NewContinuousVariables(1, "t")[0]
-        # min t + mu dx' D dx with |r + J dx| <= t: the largest torque, a Levenberg-Marquardt step
-        D = np.diag(np.sum(J**2, axis=0) / len(rn) + 1e-12)
-        prog.AddLinearCost(t)
-        prog.AddQuadraticCost(2 * mu * D, np.zeros(len(x)), dx)
-        ones = np.ones((len(rn), 1))
-        prog.AddLinearConstraint(np.hstack([J, -ones]), np.full(len(rn), -np.inf), -rn, np.r_[dx, t])
-        prog.AddLinearConstraint(np.hstack([J, ones]), -rn, np.full(len(rn), np.inf), np.r_[dx, t])
-        prog.AddLinearConstraint(Jc, floor - corner0, np.full(floor.size, np.inf), dx)
-        for i, kind in enumerate(kinds):
-            c = n_c + 2 * i
-            prog.AddBoundingBoxConstraint(lo_k - x[c], hi_k - x[c], dx[c])
-            prog.AddBoundingBoxConstraint(rest_range[kind][0] - x[c + 1], rest_range[kind][1] - x[c + 1], dx[c + 1])
-        result = ClarabelSolver().Solve(prog)
-        if not result.is_success():
-            raise FrontalError(f"3D passive swing: the relaxation's QP failed ({result.get_solution_result()})")
-        trial = x + result.GetSolution(dx)
+        dx = _damped_minimax_step(J, r0.ravel() / unit, Jc, floor - corner0, mu, x, n_c, kinds, bounds)
+        trial = x + dx
         r_trial = needed(trial)
         trial_worst = float(np.max(np.abs(r_trial))) / unit
         if trial_worst >= worst or np.any(corners(trial)[inner].ravel() - floor < -CLEARANCE_TOLERANCE_M):
@@ -240,14 +278,15 @@ def relax_passive_swing(
         x, r0, worst = trial, r_trial, trial_worst
         if gain < RELATIVE_TOLERANCE:
             break
-    q, v, a = motion(x)
-    joints = tuple(names[k] for k in free)
-    corrections = q[np.ix_(ssp, jq[free])] - Q[np.ix_(ssp, jq[free])]
+    q, v, a = problem.motion(x)
+    free, jq = problem.free, problem.jq
+    joints = tuple(problem.names[k] for k in free)
+    corrections = q[np.ix_(problem.ssp, jq[free])] - Q[np.ix_(problem.ssp, jq[free])]
     return SwingRelaxation(
         q,
         v,
         a,
-        spring_set(x),
+        problem.spring_set(x),
         kinds,
         joints,
         dict(zip(joints, np.max(np.abs(before), axis=0).tolist())),
