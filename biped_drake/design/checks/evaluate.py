@@ -135,6 +135,85 @@ def project_on_contacts(dyn: SagittalDynamics, q, v, a, legs):
     return v, a - pinv @ foot_acc, float(np.max(np.abs(foot_acc)))
 
 
+def _sample_instants(gait: Gait, oversample: int) -> list[tuple[int, float]]:
+    """(phase, t s) of every evaluated instant: `oversample` per knot interval of each phase and
+    the phase's last knot, so a boundary instant is sampled in both of its phases."""
+    samples = []
+    for p in range(3):
+        idx = gait.phase_slice(p)
+        t = gait.time[idx]
+        fine = np.concatenate(
+            [np.linspace(t[k], t[k + 1], oversample, endpoint=False) for k in range(len(t) - 1)] + [t[-1:]]
+        )
+        for ti in fine:
+            samples.append((p, ti))
+    return samples
+
+
+def _evaluate_instant(dyn, gait: Gait, config: BipedConfig, mode: str, p: int, t: float, scheme: str) -> dict:
+    """One evaluated instant's row: the torques, wrenches and the passive joints' residual
+    (`solve_sample`), then its ZMP and each foot's CoP margin (m), friction ratio, least normal
+    force (N), stance feet's drift (m) and, in SSP, the swing sole's clearance (m)."""
+    foot = config.foot
+    L2, ha = foot.length_m / 2, foot.ankle_height_m
+    foot_y = {"left": 0.0, "right": config.timing.ankle_separation_m}
+    _, q, v, a = gait.sample(t, phase=p, scheme=scheme)
+    # the interpolant between knots leaves the contact feet's velocity and acceleration
+    # slightly off zero; project them back (reported, so it is not hidden)
+    v, a, contact_acc = project_on_contacts(dyn, q, v, a, CONTACTS[p])
+    _, i0, i1, _, s = gait.segment(t, phase=p)
+    if mode == "powered":  # every motor on: the split is the feedforward's, no torque is prescribed
+        planned = None
+        planned_wrenches = {leg: (1 - s) * gait.wrench(leg)[i0] + s * gait.wrench(leg)[i1] for leg in CONTACTS[p]}
+    else:
+        planned = (1 - s) * gait.tau[i0] + s * gait.tau[i1]  # as GaitReference plays it
+        planned_wrenches = None
+    u, wrenches, passive = solve_sample(dyn, gait, p, q, v, a, planned, planned_wrenches)
+    row = {"phase": p, "t": t, "u": u, "passive": passive, "wrenches": wrenches, "q": q, "contact_acc": contact_acc}
+    legs = CONTACTS[p]
+    fz = sum(w[2] for w in wrenches.values())
+    num = sum(foot_y[leg] * w[2] + w[0] - ha * w[1] for leg, w in wrenches.items())
+    row["zmp_y"] = num / fz if fz > 1e-9 else math.nan
+    ys = [foot_y[leg] for leg in legs]
+    lo, hi = min(ys) - L2, max(ys) + L2
+    row["zmp_margin"] = min(row["zmp_y"] - lo, hi - row["zmp_y"]) if fz > 1e-9 else -math.inf
+    row["friction"] = max(abs(w[1]) / w[2] if w[2] > 1e-9 else math.inf for w in wrenches.values())
+    row["min_fn"] = min(w[2] for w in wrenches.values())
+    # each foot's own CoP (m from its ankle, on the sole) against its half-length
+    row["cop_margin_by_foot"] = {
+        leg: L2 - abs((w[0] - ha * w[1]) / w[2]) if w[2] > 1e-9 else -math.inf for leg, w in wrenches.items()
+    }
+    row["cop_margin"] = min(row["cop_margin_by_foot"].values())
+    row["stance_drift"] = max(float(np.max(np.abs(dyn.foot_pose(q, leg) - [foot_y[leg], ha, 0.0]))) for leg in legs)
+    if p == 0:
+        row["clearance"] = float(np.min(dyn.sole_heights(q, "right")))
+    return row
+
+
+def _knot_errors(gait: Gait, dyn, spacing: float) -> tuple[float, float, float]:
+    """On the Gait's knots: the largest jump of q or v at t3 and t4 (the phase boundaries), the
+    largest joint speed at the postures, and the step's periodicity error (the last knot against
+    the first mirrored and moved on by `spacing` m)."""
+    cont = 0.0
+    for p in range(2):
+        a_end, b_start = gait.phase_slice(p)[-1], gait.phase_slice(p + 1)[0]
+        cont = max(
+            cont,
+            float(np.max(np.abs(gait.q[a_end] - gait.q[b_start]))),
+            float(np.max(np.abs(gait.v[a_end] - gait.v[b_start]))),
+        )
+    first, t3_end, t3_start, last = 0, gait.phase_slice(0)[-1], gait.phase_slice(1)[0], len(gait.time) - 1
+    posture_speed = max(float(np.max(np.abs(gait.v[i]))) for i in (first, t3_end, t3_start, last))
+    q1 = gait.q[first].copy()
+    q5_expected = dyn.mirror(q1)
+    q5_expected[0] += spacing
+    periodicity = max(
+        float(np.max(np.abs(gait.q[last] - q5_expected))),
+        float(np.max(np.abs(gait.v[last] - dyn.mirror_v(gait.v[first])))),
+    )
+    return cont, posture_speed, periodicity
+
+
 def evaluate_gait(
     gait: Gait,
     config: BipedConfig,
@@ -154,54 +233,8 @@ def evaluate_gait(
     if mode == "powered":
         gait = gait.powered_version()
     dyn = dyn or SagittalDynamics(config)
-    foot = config.foot
-    L2 = foot.length_m / 2
-    ha = foot.ankle_height_m
-    mu = foot.mu_static
-    spacing = config.timing.ankle_separation_m
-    foot_y = {"left": 0.0, "right": spacing}
-    samples = []
-    for p in range(3):
-        idx = gait.phase_slice(p)
-        t = gait.time[idx]
-        fine = np.concatenate(
-            [np.linspace(t[k], t[k + 1], oversample, endpoint=False) for k in range(len(t) - 1)] + [t[-1:]]
-        )
-        for ti in fine:
-            samples.append((p, ti))
-    rows = []
-    for p, t in samples:  # a boundary instant is sampled in both of its phases
-        _, q, v, a = gait.sample(t, phase=p, scheme=scheme)
-        # the interpolant between knots leaves the contact feet's velocity and acceleration
-        # slightly off zero; project them back (reported, so it is not hidden)
-        v, a, contact_acc = project_on_contacts(dyn, q, v, a, CONTACTS[p])
-        _, i0, i1, _, s = gait.segment(t, phase=p)
-        if mode == "powered":  # every motor on: the split is the feedforward's, no torque is prescribed
-            planned = None
-            planned_wrenches = {leg: (1 - s) * gait.wrench(leg)[i0] + s * gait.wrench(leg)[i1] for leg in CONTACTS[p]}
-        else:
-            planned = (1 - s) * gait.tau[i0] + s * gait.tau[i1]  # as GaitReference plays it
-            planned_wrenches = None
-        u, wrenches, passive = solve_sample(dyn, gait, p, q, v, a, planned, planned_wrenches)
-        row = {"phase": p, "t": t, "u": u, "passive": passive, "wrenches": wrenches, "q": q, "contact_acc": contact_acc}
-        legs = CONTACTS[p]
-        fz = sum(w[2] for w in wrenches.values())
-        num = sum(foot_y[leg] * w[2] + w[0] - ha * w[1] for leg, w in wrenches.items())
-        row["zmp_y"] = num / fz if fz > 1e-9 else math.nan
-        ys = [foot_y[leg] for leg in legs]
-        lo, hi = min(ys) - L2, max(ys) + L2
-        row["zmp_margin"] = min(row["zmp_y"] - lo, hi - row["zmp_y"]) if fz > 1e-9 else -math.inf
-        row["friction"] = max(abs(w[1]) / w[2] if w[2] > 1e-9 else math.inf for w in wrenches.values())
-        row["min_fn"] = min(w[2] for w in wrenches.values())
-        # each foot's own CoP (m from its ankle, on the sole) against its half-length
-        row["cop_margin_by_foot"] = {
-            leg: L2 - abs((w[0] - ha * w[1]) / w[2]) if w[2] > 1e-9 else -math.inf for leg, w in wrenches.items()
-        }
-        row["cop_margin"] = min(row["cop_margin_by_foot"].values())
-        row["stance_drift"] = max(float(np.max(np.abs(dyn.foot_pose(q, leg) - [foot_y[leg], ha, 0.0]))) for leg in legs)
-        if p == 0:
-            row["clearance"] = float(np.min(dyn.sole_heights(q, "right")))
-        rows.append(row)
+    mu = config.foot.mu_static
+    rows = [_evaluate_instant(dyn, gait, config, mode, p, t, scheme) for p, t in _sample_instants(gait, oversample)]
 
     peak_active = max(float(np.max(np.abs(r["u"]))) for r in rows)
     worst_passive = max(rows, key=lambda r: float(np.max(np.abs(r["passive"]))))
@@ -224,23 +257,7 @@ def evaluate_gait(
         uu = np.array([float(np.sum(r["u"] ** 2)) for r in pr])
         J_phases[STEP_PHASES[p]] = float(np.trapezoid(uu, tt))
     # continuity at t3, t4 (phase boundary knots) and speeds at the postures
-    cont = 0.0
-    for p in range(2):
-        a_end, b_start = gait.phase_slice(p)[-1], gait.phase_slice(p + 1)[0]
-        cont = max(
-            cont,
-            float(np.max(np.abs(gait.q[a_end] - gait.q[b_start]))),
-            float(np.max(np.abs(gait.v[a_end] - gait.v[b_start]))),
-        )
-    first, t3_end, t3_start, last = 0, gait.phase_slice(0)[-1], gait.phase_slice(1)[0], len(gait.time) - 1
-    posture_speed = max(float(np.max(np.abs(gait.v[i]))) for i in (first, t3_end, t3_start, last))
-    q1 = gait.q[first].copy()
-    q5_expected = dyn.mirror(q1)
-    q5_expected[0] += spacing
-    periodicity = max(
-        float(np.max(np.abs(gait.q[last] - q5_expected))),
-        float(np.max(np.abs(gait.v[last] - dyn.mirror_v(gait.v[first])))),
-    )
+    cont, posture_speed, periodicity = _knot_errors(gait, dyn, config.timing.ankle_separation_m)
     figures = {
         "mode": mode,
         "samples": len(rows),
