@@ -241,34 +241,10 @@ def _differentiate(values, time, phase):
     return out
 
 
-def build_gait_3d(
-    gait: Gait,
-    config: BipedConfig,
-    *,
-    amplitude_m: float,
-    swing_powered=("ankle_pitch",),
-    passive_powered=(),
-    lateral: str = "load-share",
-    frontal_springs: str = "designed",
-    passive_swing: str = "dynamics",
-    progress: bool = False,
-) -> Gait3D:
-    """The 3D motion of `gait` with sway amplitude A (pelvis, m), and the motor torques of each mode.
-
-    lateral "load-share": in DSP the sideways path follows `lateral_com_path` (the ZMP between
-    the feet in the proportion of the sagittal gait's loads); "quintic": `sway` alone.
-    frontal_springs "designed": the roll and yaw springs of the semi-active robot by
-    `design_frontal_springs` on this motion at the config's stiffness; "optimized": also their
-    stiffness, by `optimize_frontal_springs`; "config": as the Gait carries them (the config's).
-    passive_swing "dynamics": then the swing leg's unpowered joints are relaxed onto their springs
-    and the dynamics in SSP, the roll and yaw springs of the joints the passive leg rides designed
-    with them unless frontal_springs is "config" (`relax_passive_swing`); "kinematics": they keep
-    the IK path."""
-    if frontal_springs not in FRONTAL_SPRING_CHOICES:
-        raise ValueError(f"frontal_springs = {frontal_springs!r}: {must_be_one_of(FRONTAL_SPRING_CHOICES)}")
-    if passive_swing not in PASSIVE_SWING_CHOICES:
-        raise ValueError(f"passive_swing = {passive_swing!r}: {must_be_one_of(PASSIVE_SWING_CHOICES)}")
-    handles = make_biped_plant(config, dim="3d", springs="none")
+def _swayed_motion(handles, gait: Gait, config: BipedConfig, amplitude_m: float, lateral: str):
+    """(Q, V, A) on the 3D plant of `handles`: the sagittal gait with the pelvis swayed sideways
+    (`build_gait_3d`'s `lateral`), each pose by IK with the feet square on their tracks, and its
+    rates the sagittal gait's plus the derivatives of what the sway adds."""
     plant = handles.plant
     ik = FeetOnTracksIK(handles)
     names = tuple(handles.joint_names)
@@ -312,11 +288,24 @@ def build_gait_3d(
     extra_rate = _differentiate(extra, gait.time, gait.phase)
     V = _sagittal_to_3d(handles, gait.v) + extra_rate
     A = _sagittal_to_3d(handles, gait.a) + _differentiate(extra_rate, gait.time, gait.phase)
-    kw = dict(swing_powered=swing_powered, passive_powered=passive_powered)
+    return Q, V, A
+
+
+def _frontal_springs_on(
+    handles, config: BipedConfig, gait: Gait, Q, V, A, frontal_springs: str, *, motors: dict, amplitude_m, progress
+):
+    """The semi-active robot's springs with the roll and yaw ones of `frontal_springs` (see
+    `build_gait_3d`) designed on the motion (Q, V, A), `motors` the swing and passive legs' motors
+    on (`joint_torques_3d`'s swing_powered, passive_powered), and what the design records."""
+    names = tuple(handles.joint_names)
+    jq = handles.actuated_position_indices()
+    jv = np.array([handles.plant.GetJointByName(n, handles.model).velocity_start() for n in names])
     springs, info = gait.springs, {"frontal_springs": frontal_springs}
     if frontal_springs in ("designed", "optimized"):
         bare = dc.replace(gait.springs, stiffness=gait.springs.stiffness | {k: 0.0 for k in ROLL_YAW})
-        tau0, needed0, _, on0 = joint_torques_3d(handles, config, gait, Q, V, A, mode="semi-active", springs=bare, **kw)
+        tau0, needed0, _, on0 = joint_torques_3d(
+            handles, config, gait, Q, V, A, mode="semi-active", springs=bare, **motors
+        )
         in_air = np.array([[p == 0 and not n.startswith(ACTIVE_LEG[0]) for n in names] for p in gait.phase])
 
         def design(base):
@@ -339,7 +328,7 @@ def build_gait_3d(
 
             def attempt(candidate):
                 tau, needed, wrench, on = joint_torques_3d(
-                    handles, config, gait, Q, V, A, mode="semi-active", springs=candidate, **kw
+                    handles, config, gait, Q, V, A, mode="semi-active", springs=candidate, **motors
                 )
                 probe = Gait3D(
                     Q, V, A, Q[:, jq], V[:, jv], {"semi-active": tau}, {"semi-active": np.max(np.abs(needed), axis=1)},
@@ -352,12 +341,52 @@ def build_gait_3d(
                     failing = f"ZMP or CoP margin < {1e3 * margin:g} mm"
                 return _effort(tau, gait.time), failing is None, failing
 
-            carried = tuple(k for k in ROLL_YAW if k not in passive_powered)
+            carried = tuple(k for k in ROLL_YAW if k not in motors["passive_powered"])
             springs, info["frontal_spring_search"] = optimize_frontal_springs(
                 springs, carried, config.springs.frontal_stiffness_grid_Nm_per_rad, design, attempt, progress=progress
             )
+    return springs, info
+
+
+def build_gait_3d(
+    gait: Gait,
+    config: BipedConfig,
+    *,
+    amplitude_m: float,
+    swing_powered=("ankle_pitch",),
+    passive_powered=(),
+    lateral: str = "load-share",
+    frontal_springs: str = "designed",
+    passive_swing: str = "dynamics",
+    progress: bool = False,
+) -> Gait3D:
+    """The 3D motion of `gait` with sway amplitude A (pelvis, m), and the motor torques of each mode.
+
+    lateral "load-share": in DSP the sideways path follows `lateral_com_path` (the ZMP between
+    the feet in the proportion of the sagittal gait's loads); "quintic": `sway` alone.
+    frontal_springs "designed": the roll and yaw springs of the semi-active robot by
+    `design_frontal_springs` on this motion at the config's stiffness; "optimized": also their
+    stiffness, by `optimize_frontal_springs`; "config": as the Gait carries them (the config's).
+    passive_swing "dynamics": then the swing leg's unpowered joints are relaxed onto their springs
+    and the dynamics in SSP, the roll and yaw springs of the joints the passive leg rides designed
+    with them unless frontal_springs is "config" (`relax_passive_swing`); "kinematics": they keep
+    the IK path."""
+    if frontal_springs not in FRONTAL_SPRING_CHOICES:
+        raise ValueError(f"frontal_springs = {frontal_springs!r}: {must_be_one_of(FRONTAL_SPRING_CHOICES)}")
+    if passive_swing not in PASSIVE_SWING_CHOICES:
+        raise ValueError(f"passive_swing = {passive_swing!r}: {must_be_one_of(PASSIVE_SWING_CHOICES)}")
+    handles = make_biped_plant(config, dim="3d", springs="none")
+    plant = handles.plant
+    names = tuple(handles.joint_names)
+    jq = handles.actuated_position_indices()
+    jv = np.array([plant.GetJointByName(n, handles.model).velocity_start() for n in names])
+    Q, V, A = _swayed_motion(handles, gait, config, amplitude_m, lateral)
+    motors = dict(swing_powered=swing_powered, passive_powered=passive_powered)
+    springs, info = _frontal_springs_on(
+        handles, config, gait, Q, V, A, frontal_springs, motors=motors, amplitude_m=amplitude_m, progress=progress
+    )
     if passive_swing == "dynamics":
-        on_semi = np.array([motors_on(names, gait, int(p), "semi-active", **kw) for p in gait.phase])
+        on_semi = np.array([motors_on(names, gait, int(p), "semi-active", **motors) for p in gait.phase])
         kinds = () if frontal_springs == "config" else tuple(k for k in ROLL_YAW if k not in passive_powered)
         relaxed = relax_passive_swing(handles, config, gait, Q, V, A, springs, on_semi, spring_kinds=kinds)
         Q, V, A, springs = relaxed.q, relaxed.v, relaxed.vdot, relaxed.springs
@@ -366,7 +395,7 @@ def build_gait_3d(
     taus, residuals, wrenches, on = {}, {}, {}, {}
     for mode in MODES_3D:
         taus[mode], needed, wrenches[mode], on[mode] = joint_torques_3d(
-            handles, config, gait, Q, V, A, mode=mode, springs=springs, **kw
+            handles, config, gait, Q, V, A, mode=mode, springs=springs, **motors
         )
         residuals[mode] = np.max(np.abs(needed), axis=1)
     info["J"] = {mode: _effort(taus[mode], gait.time) for mode in taus}
