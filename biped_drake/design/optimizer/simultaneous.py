@@ -76,12 +76,7 @@ def optimize_simultaneous(
         )
         st = models.shooting(springs, durations, free_rest_angles=free_rest_angles)
         if x is None or len(x) != st.layout.size:
-            x0 = st.initial_parameters()
-            if x is not None and st.layout.swing is not None and len(x) == st.layout.swing.start:
-                x0 = start_from_passive_swing(st, x)  # a semi-active step's motion, its swing fitted
-            elif x is not None:
-                x0[: min(len(x), 45)] = x[: min(len(x), 45)]
-            x = x0
+            x = _start_parameters(st, x)
         results = []
         phases = f"durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s"
         bar = tqdm(
@@ -91,50 +86,24 @@ def optimize_simultaneous(
             xs = x.copy()
             if start > 0:
                 xs[:42] += 0.05 * rng.standard_normal(42)
-            if warm_start is not None and start == 0 and not tried:
-                # a warm start that already meets the ZMP goes straight to the full problem
-                direct, m2, n2 = solve_all_parameters(st, xs, solver=solver, enforce_zmp=True)
-                evaluations += n2
-                log(f"  {phases}, warm start: {solved(m2, n2)}")
-                if m2.violation <= FEASIBLE:
-                    results.append((m2, m2))
-                    continue
-            relaxed, m1, n1 = solve_all_parameters(st, xs, solver=solver, enforce_zmp=False)
-            evaluations += n1
-            log(f"  {phases}, start {start}: ZMP relaxed {solved(m1, n1)}")
-            if m1.violation > FEASIBLE:
-                results.append((m1, None))
-                continue
-            final, m2, n2, path = solve_zmp_enforced(st, relaxed, solver=solver)
-            evaluations += n2
-            how = "" if len(path) == 1 else f" (CoP margin homotopy {', '.join(f'{1e3 * h:g}' for h in path)} mm)"
-            log(f"  ... ZMP enforced{how} {solved(m2, n2)}")
-            results.append((m1, m2))
+            warm = warm_start is not None and start == 0 and not tried
+            pair, n = _solve_start(st, xs, start, solver=solver, warm=warm, phases=phases, log=log, solved=solved)
+            evaluations += n
+            results.append(pair)
         ok = [m2 for _, m2 in results if m2 is not None and m2.violation <= FEASIBLE]
         tried.append({"durations_s": list(durations), "feasible": bool(ok), "J": min((m.J for m in ok), default=None)})
         if ok:
             best = min(ok, key=lambda m: m.J)
             break
+        # only the ZMP fails: the failing phase(s) lengthened, from the relaxed step; no step at
+        # all: the next SSP afresh (these parameters are polynomial coefficients in normalized
+        # time, a poor start for another duration)
         relaxed_ok = [m1 for m1, _ in results if m1.violation <= FEASIBLE]
-        if relaxed_ok:  # only the ZMP fails: lengthen the failing phase(s)
-            x = relaxed_ok[0].x
-            failing = zmp_failing_phases(st, x)
-            if "SSP" in failing and i_ssp + 1 < len(o.ssp_lengthen_factors):
-                i_ssp += 1
-            elif i_dsp + 1 < len(o.dsp_lengthen_factors):
-                i_dsp += 1
-            elif i_ssp + 1 < len(o.ssp_lengthen_factors):
-                i_ssp += 1
-            else:
-                break
-        else:
-            # no step at all: the next SSP starts afresh (this one's parameters are polynomial
-            # coefficients in normalized time, a poor start for another duration)
-            x = None
-            if i_ssp + 1 < len(o.ssp_lengthen_factors):
-                i_ssp += 1
-            else:
-                break
+        x = relaxed_ok[0].x if relaxed_ok else None
+        nxt = lengthened(o, i_ssp, i_dsp, zmp_failing_phases(st, x) if relaxed_ok else None)
+        if nxt is None:
+            break
+        i_ssp, i_dsp = nxt
     wall = time.perf_counter() - start_time
     info = {
         "method": "simultaneous",
@@ -163,6 +132,55 @@ def optimize_simultaneous(
     best.info = info
     best.info["wall_time_s"] = time.perf_counter() - start_time
     return best
+
+
+def _start_parameters(st, x) -> np.ndarray:
+    """The parameters to start `st` from when `x` (None, or another layout's) does not fit it:
+    the default guess, with a semi-active step's motion and its swing fitted (a passive-swing
+    step's `x`), or with the leading parameters `x` shares."""
+    x0 = st.initial_parameters()
+    if x is not None and st.layout.swing is not None and len(x) == st.layout.swing.start:
+        x0 = start_from_passive_swing(st, x)  # a semi-active step's motion, its swing fitted
+    elif x is not None:
+        x0[: min(len(x), 45)] = x[: min(len(x), 45)]
+    return x0
+
+
+def _solve_start(st, xs, start: int, *, solver, warm: bool, phases: str, log, solved):
+    """One start from `xs`: ((the ZMP-relaxed solution, the ZMP-enforced one or None), the
+    evaluations). `warm`: first the full problem, kept when it is feasible (a warm start that
+    already meets the ZMP). `phases` and `solved` make its log lines."""
+    evaluations = 0
+    if warm:
+        _, m2, n2 = solve_all_parameters(st, xs, solver=solver, enforce_zmp=True)
+        evaluations += n2
+        log(f"  {phases}, warm start: {solved(m2, n2)}")
+        if m2.violation <= FEASIBLE:
+            return (m2, m2), evaluations
+    relaxed, m1, n1 = solve_all_parameters(st, xs, solver=solver, enforce_zmp=False)
+    evaluations += n1
+    log(f"  {phases}, start {start}: ZMP relaxed {solved(m1, n1)}")
+    if m1.violation > FEASIBLE:
+        return (m1, None), evaluations
+    _, m2, n2, path = solve_zmp_enforced(st, relaxed, solver=solver)
+    evaluations += n2
+    how = "" if len(path) == 1 else f" (CoP margin homotopy {', '.join(f'{1e3 * h:g}' for h in path)} mm)"
+    log(f"  ... ZMP enforced{how} {solved(m2, n2)}")
+    return (m1, m2), evaluations
+
+
+def lengthened(o, i_ssp: int, i_dsp: int, zmp_failing) -> tuple[int, int] | None:
+    """Section IV's rule after no start met every constraint: the next indices into `o`'s
+    `ssp_lengthen_factors` and `dsp_lengthen_factors`, or None when the schedule is spent.
+    `zmp_failing`: the phases whose ZMP fails when only the ZMP fails (those are lengthened: the
+    SSP, else both DSPs, else the SSP), None when no step met the other constraints (the SSP)."""
+    more_ssp = i_ssp + 1 < len(o.ssp_lengthen_factors)
+    if zmp_failing is not None:
+        if "SSP" in zmp_failing and more_ssp:
+            return i_ssp + 1, i_dsp
+        if i_dsp + 1 < len(o.dsp_lengthen_factors):
+            return i_ssp, i_dsp + 1
+    return (i_ssp + 1, i_dsp) if more_ssp else None
 
 
 def start_from_passive_swing(st, x_passive) -> np.ndarray:
