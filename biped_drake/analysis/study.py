@@ -62,7 +62,123 @@ def _supply_per_step(log, motor, steps: int) -> tuple[float, float]:
     )
 
 
-STAGES = 6  # per gait (readings that share one count once): its step, b's step, four walks
+# the study's walks: (label, mode, feedforward); b' walks the powered robot's own optimal gait
+WALKS = (
+    ("semi", "semi-active", "gait"),
+    ("a", "powered", "gait"),
+    ("b'", "powered", "gait"),
+    ("c", "powered", "open_chain"),
+)
+# per gait (readings that share one count once): its step, b's step, and its walks
+STAGES = 2 + len(WALKS)
+
+
+def _design_and_walk(config, steps: int, bar, log) -> dict:
+    """One distinct gait's stages: the optimal step, the powered robot's own (b'), and the walks of
+    WALKS, each a stage of `bar`. {"gait", "feasible", "gait_b" (None: no step), "walks" (label ->
+    Walk, None for a fall without numbers)}, or {"error"} when no step is found."""
+    from biped_drake.analysis.walk import run_walking
+    from biped_drake.design.optimizer.simultaneous import optimize_simultaneous
+    from biped_drake.design.optimizer.solution import solution_gait
+    from biped_drake.design.optimizer.step_models import StepModels, StepOptimizationError
+    from biped_drake.sim.walking import WalkingError
+
+    start = time.perf_counter()
+    entry = {}
+    stages_before = bar.n
+    try:
+        models = StepModels(config)
+        sol = optimize_simultaneous(config, models=models, log=lambda m: None)
+        gait = solution_gait(sol, models)
+        entry["gait"] = gait
+        ok = gait.info["evaluation"]["feasible"] and gait.info["evaluation_powered"]["feasible"]
+        entry["feasible"] = bool(ok)
+        log(
+            f"    optimize: J = {sol.J:.4f} N^2*m^2*s, durations {'/'.join(f'{d:.2f}' for d in sol.shooting.durations)} s, "
+            f"evaluator feasible {ok} [{time.perf_counter() - start:.0f} s]"
+        )
+        bar.update(1)
+        powered_config = dc.replace(config, optimization=dc.replace(config.optimization, cost="powered_torque_squared"))
+        pe = StepModels(powered_config)
+        try:
+            bsol = optimize_simultaneous(powered_config, models=pe, warm_start=gait, log=lambda m: None)
+            entry["gait_b"] = solution_gait(bsol, pe)
+            log(
+                f"    b': powered J = {bsol.J:.4f} N^2*m^2*s (the semi-active optimum's: "
+                f"{gait.info['step_energy']['powered']['J_tau']:.4f})"
+            )
+        except StepOptimizationError as e:
+            entry["gait_b"] = None
+            log(f"    b': no step ({str(e).splitlines()[0]})")
+        bar.update(1)
+        walks = {}
+        for label, mode, ff in WALKS:
+            if label == "b'" and entry["gait_b"] is None:
+                bar.update(1)
+                continue
+            try:
+                g = entry["gait_b"] if label == "b'" else gait
+                walk = run_walking(g, config, mode=mode, steps=steps, feedforward=ff)
+            except WalkingError:
+                walk = None  # counted as a fall, without numbers
+            walks[label] = walk
+            log(
+                f"    walk {label}: fell {walk is None or walk.run.fell}, "
+                f"{100 * (walk.metrics.distance_m if walk is not None else math.nan):.1f} cm, "
+                f"{walk.metrics.electrical_energy_J if walk is not None else math.nan:.2f} J"
+            )
+            bar.update(1)
+        entry["walks"] = walks
+    except StepOptimizationError as e:
+        entry = {"error": str(e).splitlines()[0]}
+        log(f"    no step: {entry['error']}")
+    bar.update(stages_before + STAGES - bar.n)  # the stages a failed step skipped
+    return entry
+
+
+def _baseline_rows(name: str, config, entry: dict, steps: int) -> list[dict]:
+    """The study table's rows of one reading: each powered baseline walked against the semi-active
+    walk, the supply energy per step recomputed through the reading's drive (`_supply_per_step`)."""
+    gait = entry["gait"]
+    semi = entry["walks"]["semi"]
+    weight = float(gait.info["mass_kg"]) * 9.81
+    rows = []
+    for b in ("a", "b'", "c"):
+        if b not in entry["walks"]:
+            continue
+        walk = entry["walks"][b]
+        g = entry["gait_b"] if b == "b'" else gait
+        row = {
+            "reading": name,
+            "drive": config.motor.drive,
+            "baseline": b,
+            "durations_s": [float(d) for d in g.info["durations_s"]],
+            "J": float(g.info["step_energy"]["semi-active"]["J_tau"]),
+            "J_powered": float(g.info["step_energy"]["powered"]["J_tau"]),
+            "K_Nm_per_rad": {j: float(g.springs.stiffness[j]) for j in PITCH_JOINTS},
+            "feasible": entry["feasible"],
+            "fell": bool(semi is None or semi.run.fell or walk is None or walk.run.fell),
+            "min_cop_margin_per_foot_m": min(
+                min(g.info[e]["min_cop_margin_by_foot_m"].values()) for e in ("evaluation", "evaluation_powered")
+            ),
+        }
+        if semi is not None and walk is not None:
+            e_semi, mech_semi = _supply_per_step(semi.log, config.motor, steps)
+            e_pow, mech_pow = _supply_per_step(walk.log, config.motor, steps)
+            row.update(
+                {
+                    "E_semi_J_per_step": e_semi,
+                    "E_powered_J_per_step": e_pow,
+                    "ratio": e_semi / e_pow,
+                    "C_et_semi": e_semi * steps / (weight * semi.metrics.distance_m),
+                    "C_et_powered": e_pow * steps / (weight * walk.metrics.distance_m),
+                    "mechanical_ratio": mech_semi / mech_pow,
+                    "speed_semi_cm_s": 100 * semi.metrics.speed_m_s,
+                    "speed_powered_cm_s": 100 * walk.metrics.speed_m_s,
+                }
+            )
+        rows.append(row)
+    return rows
 
 
 def run_study(readings, *, steps: int = 10, root: Path, log=print, progress: bool = True) -> dict:
@@ -72,13 +188,8 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print, progress: boo
     of it."""
     from tqdm import tqdm
 
-    from biped_drake.analysis.walk import run_walking
     from biped_drake.design.checks.energy import passive_leg_share, step_energy
-    from biped_drake.design.optimizer.simultaneous import optimize_simultaneous
-    from biped_drake.design.optimizer.solution import solution_gait
-    from biped_drake.design.optimizer.step_models import StepModels, StepOptimizationError
     from biped_drake.progress import between_bars
-    from biped_drake.sim.walking import WalkingError
 
     cache, rows, designs, shares = {}, [], {}, {}
     total = len(readings)
@@ -94,108 +205,14 @@ def run_study(readings, *, steps: int = 10, root: Path, log=print, progress: boo
             f"{config.robot.joint_damping_Nms_per_rad:g} + {config.motor.back_emf_damping_Nms_per_rad:.4g} while on N*m*s/rad"
         )
         if key not in cache:
-            start = time.perf_counter()
-            entry = {}
-            stages_before = bar.n
-            try:
-                models = StepModels(config)
-                sol = optimize_simultaneous(config, models=models, log=lambda m: None)
-                gait = solution_gait(sol, models)
-                entry["gait"] = gait
-                ok = gait.info["evaluation"]["feasible"] and gait.info["evaluation_powered"]["feasible"]
-                entry["feasible"] = bool(ok)
-                log(
-                    f"    optimize: J = {sol.J:.4f} N^2*m^2*s, durations {'/'.join(f'{d:.2f}' for d in sol.shooting.durations)} s, "
-                    f"evaluator feasible {ok} [{time.perf_counter() - start:.0f} s]"
-                )
-                bar.update(1)
-                powered_config = dc.replace(
-                    config, optimization=dc.replace(config.optimization, cost="powered_torque_squared")
-                )
-                pe = StepModels(powered_config)
-                try:
-                    bsol = optimize_simultaneous(powered_config, models=pe, warm_start=gait, log=lambda m: None)
-                    entry["gait_b"] = solution_gait(bsol, pe)
-                    log(
-                        f"    b': powered J = {bsol.J:.4f} N^2*m^2*s (the semi-active optimum's: "
-                        f"{gait.info['step_energy']['powered']['J_tau']:.4f})"
-                    )
-                except StepOptimizationError as e:
-                    entry["gait_b"] = None
-                    log(f"    b': no step ({str(e).splitlines()[0]})")
-                bar.update(1)
-                walks = {}
-                for label, mode, ff in (
-                    ("semi", "semi-active", "gait"),
-                    ("a", "powered", "gait"),
-                    ("b'", "powered", "gait"),
-                    ("c", "powered", "open_chain"),
-                ):
-                    if label == "b'" and entry["gait_b"] is None:
-                        bar.update(1)
-                        continue
-                    try:
-                        g = entry["gait_b"] if label == "b'" else gait
-                        walk = run_walking(g, config, mode=mode, steps=steps, feedforward=ff)
-                    except WalkingError:
-                        walk = None  # counted as a fall, without numbers
-                    walks[label] = walk
-                    log(
-                        f"    walk {label}: fell {walk is None or walk.run.fell}, "
-                        f"{100 * (walk.metrics.distance_m if walk is not None else math.nan):.1f} cm, "
-                        f"{walk.metrics.electrical_energy_J if walk is not None else math.nan:.2f} J"
-                    )
-                    bar.update(1)
-                entry["walks"] = walks
-            except StepOptimizationError as e:
-                entry = {"error": str(e).splitlines()[0]}
-                log(f"    no step: {entry['error']}")
-            bar.update(stages_before + STAGES - bar.n)  # the stages a failed step skipped
-            cache[key] = entry
+            cache[key] = _design_and_walk(config, steps, bar, log)
         entry = cache[key]
         if "error" in entry:
             rows.append({"reading": name, "drive": config.motor.drive, "baseline": "-", "error": entry["error"]})
             continue
-        gait = entry["gait"]
-        designs[name] = {mode: step_energy(gait, config, mode=mode) for mode in MODES}
-        shares[name] = passive_leg_share(gait, designs[name]["powered"])
-        semi = entry["walks"]["semi"]
-        weight = float(gait.info["mass_kg"]) * 9.81
-        for b in ("a", "b'", "c"):
-            if b not in entry["walks"]:
-                continue
-            walk = entry["walks"][b]
-            g = entry["gait_b"] if b == "b'" else gait
-            row = {
-                "reading": name,
-                "drive": config.motor.drive,
-                "baseline": b,
-                "durations_s": [float(d) for d in g.info["durations_s"]],
-                "J": float(g.info["step_energy"]["semi-active"]["J_tau"]),
-                "J_powered": float(g.info["step_energy"]["powered"]["J_tau"]),
-                "K_Nm_per_rad": {j: float(g.springs.stiffness[j]) for j in PITCH_JOINTS},
-                "feasible": entry["feasible"],
-                "fell": bool(semi is None or semi.run.fell or walk is None or walk.run.fell),
-                "min_cop_margin_per_foot_m": min(
-                    min(g.info[e]["min_cop_margin_by_foot_m"].values()) for e in ("evaluation", "evaluation_powered")
-                ),
-            }
-            if semi is not None and walk is not None:
-                e_semi, mech_semi = _supply_per_step(semi.log, config.motor, steps)
-                e_pow, mech_pow = _supply_per_step(walk.log, config.motor, steps)
-                row.update(
-                    {
-                        "E_semi_J_per_step": e_semi,
-                        "E_powered_J_per_step": e_pow,
-                        "ratio": e_semi / e_pow,
-                        "C_et_semi": e_semi * steps / (weight * semi.metrics.distance_m),
-                        "C_et_powered": e_pow * steps / (weight * walk.metrics.distance_m),
-                        "mechanical_ratio": mech_semi / mech_pow,
-                        "speed_semi_cm_s": 100 * semi.metrics.speed_m_s,
-                        "speed_powered_cm_s": 100 * walk.metrics.speed_m_s,
-                    }
-                )
-            rows.append(row)
+        designs[name] = {mode: step_energy(entry["gait"], config, mode=mode) for mode in MODES}
+        shares[name] = passive_leg_share(entry["gait"], designs[name]["powered"])
+        rows += _baseline_rows(name, config, entry, steps)
     bar.close()
     return {"rows": rows, "designs": designs, "passive_share": shares, "steps": steps}
 
