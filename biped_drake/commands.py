@@ -293,6 +293,43 @@ def save_replay_html(meshcat, path, path_xyz):
         print(f"wrote {path}", file=sys.stderr)
 
 
+def _optimize_headline(summary: dict, gait, npz) -> list[str]:
+    """`optimize`'s printed lines: J and the durations, the evaluator's checks, each foot's CoP
+    margin in both modes, the spring constants and the designed step through the drive model."""
+    lines = []
+    e = summary["evaluation"]
+    d = summary["durations_s"]
+    lines.append(
+        f"{summary['method']} ({summary['solver']}): J = {summary['J']:.4f} N^2*m^2*s (evaluator; optimizer "
+        f"{summary['J_optimizer']:.4f}), durations SSP/DSP1/DSP2 {d[0]:.2f}/{d[1]:.2f}/{d[2]:.2f} s, "
+        f"{summary['wall_time_s']:.1f} s; wrote {npz}"
+    )
+    lines.append(
+        f"  feasible {e['feasible']}: passive torque {100 * e['max_passive_torque_ratio']:.3f} % of peak, "
+        f"clearance {1e3 * e['min_clearance_m']:.2f} mm, friction {e['max_friction_ratio']:.3f}, "
+        f"ZMP margin {1e3 * e['min_zmp_margin_m']:.2f} mm (lift-off: {1e3 * e['liftoff_min_zmp_margin_m']:.1f} mm "
+        f"for {1e3 * e['liftoff_zmp_outside_s']:.0f} ms), periodicity {e['periodicity_error']:.1e}"
+    )
+    for label, ev in (("semi-active", e), ("powered", gait.info.get("evaluation_powered"))):
+        if ev is not None:
+            cop = ", ".join(f"{where} {1e3 * m:.2f}" for where, m in ev["min_cop_margin_by_foot_m"].items())
+            lines.append(
+                f"  {label}: each foot's own CoP margin (mm, outside the lift-off window) {cop}; "
+                f"feasible {ev['feasible']}"
+            )
+    k = gait.springs.stiffness
+    lines.append(f"  K ankle/knee/hip = {k['ankle_pitch']:.3f}/{k['knee']:.3f}/{k['hip_pitch']:.3f} N*m/rad")
+    se = gait.info["step_energy"]
+    semi, pw = se["semi-active"], se["powered"]
+    lines.append(
+        f"  drive model ({semi['drive']}), one designed step: cost {gait.info['cost']}; semi-active J_tau "
+        f"{semi['J_tau']:.4f} N^2*m^2*s, supply {semi['supply_J']:.3f} J (copper i^2 R {semi['copper_J']:.3f} J); "
+        f"powered J_tau {pw['J_tau']:.4f}, supply {pw['supply_J']:.3f} J (copper {pw['copper_J']:.3f} J); "
+        f"ratio {semi['supply_J'] / pw['supply_J']:.3f}"
+    )
+    return lines
+
+
 def optimize_command(args) -> int:
     """`biped-drake optimize`: the options checked first, then the optimal step solved, evaluated and saved."""
     if args.starts < 1:
@@ -375,36 +412,7 @@ def optimize_command(args) -> int:
     if args.json:
         print(json.dumps(to_plain(summary)))
     else:
-        e = report
-        d = summary["durations_s"]
-        print(
-            f"{args.method} ({summary['solver']}): J = {summary['J']:.4f} N^2*m^2*s (evaluator; optimizer "
-            f"{sol.J:.4f}), durations SSP/DSP1/DSP2 {d[0]:.2f}/{d[1]:.2f}/{d[2]:.2f} s, "
-            f"{summary['wall_time_s']:.1f} s; wrote {npz}"
-        )
-        print(
-            f"  feasible {e['feasible']}: passive torque {100 * e['max_passive_torque_ratio']:.3f} % of peak, "
-            f"clearance {1e3 * e['min_clearance_m']:.2f} mm, friction {e['max_friction_ratio']:.3f}, "
-            f"ZMP margin {1e3 * e['min_zmp_margin_m']:.2f} mm (lift-off: {1e3 * e['liftoff_min_zmp_margin_m']:.1f} mm "
-            f"for {1e3 * e['liftoff_zmp_outside_s']:.0f} ms), periodicity {e['periodicity_error']:.1e}"
-        )
-        for label, ev in (("semi-active", e), ("powered", gait.info.get("evaluation_powered"))):
-            if ev is not None:
-                cop = ", ".join(f"{where} {1e3 * m:.2f}" for where, m in ev["min_cop_margin_by_foot_m"].items())
-                print(
-                    f"  {label}: each foot's own CoP margin (mm, outside the lift-off window) {cop}; "
-                    f"feasible {ev['feasible']}"
-                )
-        k = gait.springs.stiffness
-        print(f"  K ankle/knee/hip = {k['ankle_pitch']:.3f}/{k['knee']:.3f}/{k['hip_pitch']:.3f} N*m/rad")
-        se = gait.info["step_energy"]
-        semi, pw = se["semi-active"], se["powered"]
-        print(
-            f"  drive model ({semi['drive']}), one designed step: cost {gait.info['cost']}; semi-active J_tau "
-            f"{semi['J_tau']:.4f} N^2*m^2*s, supply {semi['supply_J']:.3f} J (copper i^2 R {semi['copper_J']:.3f} J); "
-            f"powered J_tau {pw['J_tau']:.4f}, supply {pw['supply_J']:.3f} J (copper {pw['copper_J']:.3f} J); "
-            f"ratio {semi['supply_J'] / pw['supply_J']:.3f}"
-        )
+        print("\n".join(_optimize_headline(summary, gait, npz)))
     if not report["feasible"]:
         print(
             f"error: the evaluator rejects the gait: first failing check {report['first_failing_check']}; "
