@@ -149,6 +149,40 @@ def _infeasible_summary(args, error) -> dict:
     return out
 
 
+def _frontal_headline(g3, evaluation: dict, sway: float, npz) -> list[str]:
+    """`frontal`'s printed lines: the sway and the frontal springs, the postures' rolls against
+    Table II, each mode's 3D checks, and the passive swing's relaxation."""
+    from biped_drake.design.frontal.swing import relaxation_summary
+
+    k, rest, rolls = g3.springs.stiffness, g3.springs.rest_rad, g3.info["rolls_vs_table_ii"]
+    lines = []
+    lines.append(
+        f"3D gait: sway {100 * sway:.1f} cm, frontal springs hip roll/ankle roll/hip yaw = "
+        f"{k['hip_roll']:.3f}/{k['ankle_roll']:.3f}/{k['hip_yaw']:.3f} N*m/rad, rest "
+        f"{math.degrees(rest['hip_roll']):.1f}/{math.degrees(rest['ankle_roll']):.1f}/{math.degrees(rest['hip_yaw']):.1f} deg "
+        f"(left leg; {g3.info['frontal_springs']}), passive leg's frontal motors on: "
+        f"{', '.join(g3.passive_powered()) or 'none'}, "
+        f"int u^2 dt semi-active {g3.info['J']['semi-active']:.4f}, powered {g3.info['J']['powered']:.4f} N^2*m^2*s; wrote {npz}"
+    )
+    for posture, row in rolls.items():
+        lines.append(
+            f"  {posture}: "
+            + ", ".join(
+                f"{sym} {v['ours_deg']:.1f} deg (Table II {v['table_ii_deg']:.1f}, {v['difference_deg']:+.1f})"
+                for sym, v in row.items()
+            )
+        )
+    for mode, r in evaluation.items():
+        lines.append(
+            f"  {mode.replace('_', '-')}: feasible {r.feasible}: friction {r.max_friction_ratio:.3f}, "
+            f"ZMP margin {1e3 * r.min_zmp_margin_m:.2f} mm, clearance {1e3 * r.min_clearance_m:.2f} mm, "
+            f"periodicity {r.periodicity_error_rad:.1e}, passive torque {100 * r.max_passive_torque_ratio:.2f} % of peak"
+        )
+    if g3.info.get("passive_swing"):
+        lines.append("  " + relaxation_summary(g3.info["passive_swing"]))
+    return lines
+
+
 def frontal_command(args) -> int:
     """`biped-drake frontal`: the 3D gait of a sagittal Gait (sway, feedforward, frontal springs), checked and saved."""
     from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
@@ -160,7 +194,6 @@ def frontal_command(args) -> int:
         optimize_sway,
         posture_rolls_vs_table_ii,
     )
-    from biped_drake.design.frontal.swing import relaxation_summary
     from biped_drake.gait import to_plain
 
     config = read_config(args.config)
@@ -208,30 +241,7 @@ def frontal_command(args) -> int:
     if args.json:
         print(json.dumps(to_plain(summary)))
     else:
-        print(
-            f"3D gait: sway {100 * sway:.1f} cm, frontal springs hip roll/ankle roll/hip yaw = "
-            f"{k['hip_roll']:.3f}/{k['ankle_roll']:.3f}/{k['hip_yaw']:.3f} N*m/rad, rest "
-            f"{math.degrees(rest['hip_roll']):.1f}/{math.degrees(rest['ankle_roll']):.1f}/{math.degrees(rest['hip_yaw']):.1f} deg "
-            f"(left leg; {args.frontal_springs}), passive leg's frontal motors on: "
-            f"{', '.join(g3.passive_powered()) or 'none'}, "
-            f"int u^2 dt semi-active {g3.info['J']['semi-active']:.4f}, powered {g3.info['J']['powered']:.4f} N^2*m^2*s; wrote {npz}"
-        )
-        for posture, row in rolls.items():
-            print(
-                f"  {posture}: "
-                + ", ".join(
-                    f"{sym} {v['ours_deg']:.1f} deg (Table II {v['table_ii_deg']:.1f}, {v['difference_deg']:+.1f})"
-                    for sym, v in row.items()
-                )
-            )
-        for mode, r in evaluation.items():
-            print(
-                f"  {mode.replace('_', '-')}: feasible {r.feasible}: friction {r.max_friction_ratio:.3f}, "
-                f"ZMP margin {1e3 * r.min_zmp_margin_m:.2f} mm, clearance {1e3 * r.min_clearance_m:.2f} mm, "
-                f"periodicity {r.periodicity_error_rad:.1e}, passive torque {100 * r.max_passive_torque_ratio:.2f} % of peak"
-            )
-        if g3.info.get("passive_swing"):
-            print("  " + relaxation_summary(g3.info["passive_swing"]))
+        print("\n".join(_frontal_headline(g3, evaluation, sway, npz)))
     failing = [m for m, r in evaluation.items() if not r.feasible]
     for mode in failing:
         print(
