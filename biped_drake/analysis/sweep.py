@@ -265,6 +265,95 @@ def _label(overrides: dict) -> str:
     return ", ".join(f"{k}={v}" for k, v in overrides.items())
 
 
+def _designed_step(config, tmp: Path):
+    """The optimize stage: the optimal step from the default guess, the row's J and verdict (both
+    modes), and the Gait's files as {name: bytes}. StepOptimizationError if none is found."""
+    from biped_drake.design import optimize
+    from biped_drake.design.optimizer.solution import solution_gait
+    from biped_drake.design.optimizer.step_models import StepModels
+
+    models = StepModels(config)
+    sol = optimize(config, method="simultaneous", models=models, log=lambda m: None)
+    gait = solution_gait(sol, models)
+    ev, evp = gait.info["evaluation"], gait.info["evaluation_powered"]
+    fields = {
+        "J": float(ev["J"]),
+        "feasible": bool(ev["feasible"] and evp["feasible"]),
+        "first_failing_check": ev["first_failing_check"] or evp["first_failing_check"] or "",
+    }
+    npz, yml = gait.save(tmp / "gait")
+    return gait, fields, {p.name: p.read_bytes() for p in (npz, yml)}
+
+
+def _given_step(gait_bytes: bytes, tmp: Path):
+    """The sweep's own Gait (its .npz bytes) and the row's J and verdict as the file records them."""
+    from biped_drake.gait import Gait
+
+    path = tmp / "gait.npz"
+    path.write_bytes(gait_bytes)
+    gait = Gait.load(path)
+    fields = {
+        "J": float(gait.info.get("J", math.nan)),
+        "feasible": bool(gait.info.get("feasible", True)),
+        "first_failing_check": "",
+    }
+    return gait, fields
+
+
+def _compare_stage(gait, config, steps: int) -> tuple[dict, bytes]:
+    """The compare stage: both modes walked `steps` steps; the row's energies per step (J), ratio,
+    C_et, distances (m) and falls, and walks.json."""
+    from biped_drake.analysis.walk import run_walking
+    from biped_drake.gait import to_plain
+
+    walks = {mode: run_walking(gait, config, mode=mode, steps=steps) for mode in MODES}
+    semi, powered = walks["semi-active"].metrics, walks["powered"].metrics
+    fields = {
+        "E_semi_J_per_step": semi.electrical_energy_J / steps,
+        "E_powered_J_per_step": powered.electrical_energy_J / steps,
+        "ratio": semi.electrical_energy_J / powered.electrical_energy_J,
+        "C_et_semi": semi.C_et,
+        "C_et_powered": powered.C_et,
+        "distance_semi_m": semi.distance_m,
+        "distance_powered_m": powered.distance_m,
+        "fell": bool(walks["semi-active"].run.fell or walks["powered"].run.fell),
+        "fall": "; ".join(
+            f"{m}: step {w.run.fall.step} {w.run.fall.phase}: {w.run.fall.reason}"
+            for m, w in walks.items()
+            if w.run.fell
+        ),
+    }
+    return fields, json.dumps({m: to_plain(w.to_json()) for m, w in walks.items()}, indent=1).encode()
+
+
+def _robustness_stage(gait, config, robustness: dict | None) -> tuple[dict, bytes]:
+    """The robustness stage: the Monte Carlo of ROBUSTNESS updated with `robustness`, its samples in
+    turn; each mode's survival (fraction) and robustness.json."""
+    from biped_drake.analysis.robustness import run_sample
+
+    o = dict(ROBUSTNESS) | (robustness or {})
+    samples = [
+        r
+        for i in range(o["samples"])
+        for r in run_sample(
+            gait,
+            config,
+            index=i,
+            seed=o["seed"],
+            fraction=o["perturb"],
+            dim="sagittal",
+            modes=tuple(o["modes"]),
+            steps=o["steps"],
+        )
+    ]
+    fields = {}
+    for mode, column in (("semi-active", "survival_semi"), ("powered", "survival_powered")):
+        mine = [r["survived"] for r in samples if r["mode"] == mode]
+        if mine:
+            fields[column] = sum(mine) / len(mine)
+    return fields, json.dumps({"options": o, "rows": samples}, indent=1).encode()
+
+
 def run_point(
     config_yaml: str, stages: tuple, steps: int, gait_bytes: bytes | None = None, robustness: dict | None = None
 ) -> tuple[SweepRow, dict]:
@@ -277,92 +366,29 @@ def run_point(
     start = time.perf_counter()
     row, files = {}, {}  # row: SweepRow's fields, as the stages give them
     try:
-        from biped_drake.analysis.walk import run_walking
-        from biped_drake.gait import Gait, to_plain
-
         config = config_from_yaml(config_yaml, source="sweep point")
         with tempfile.TemporaryDirectory() as tmp:
             if "optimize" in stages:
-                from biped_drake.design import optimize
-                from biped_drake.design.optimizer.solution import solution_gait
-                from biped_drake.design.optimizer.step_models import StepModels, StepOptimizationError
+                from biped_drake.design.optimizer.step_models import StepOptimizationError
 
-                models = StepModels(config)
                 try:
-                    sol = optimize(config, method="simultaneous", models=models, log=lambda m: None)
+                    gait, fields, files = _designed_step(config, Path(tmp))
                 except StepOptimizationError as e:
                     return SweepRow(
                         error=f"optimize: {str(e).splitlines()[0]}", wall_time_s=time.perf_counter() - start
                     ), {}
-                gait = solution_gait(sol, models)
-                ev, evp = gait.info["evaluation"], gait.info["evaluation_powered"]
-                row.update(
-                    {
-                        "J": float(ev["J"]),
-                        "feasible": bool(ev["feasible"] and evp["feasible"]),
-                        "first_failing_check": ev["first_failing_check"] or evp["first_failing_check"] or "",
-                    }
-                )
-                npz, yml = gait.save(Path(tmp) / "gait")
-                files = {p.name: p.read_bytes() for p in (npz, yml)}
             else:
-                path = Path(tmp) / "gait.npz"
-                path.write_bytes(gait_bytes)
-                gait = Gait.load(path)
-                row.update(
-                    {
-                        "J": float(gait.info.get("J", math.nan)),
-                        "feasible": bool(gait.info.get("feasible", True)),
-                        "first_failing_check": "",
-                    }
-                )
+                gait, fields = _given_step(gait_bytes, Path(tmp))
+            row.update(fields)
         d = gait.info.get("durations_s") or [math.nan] * 3
         row.update({"ssp_s": float(d[0]), "dsp1_s": float(d[1]), "dsp2_s": float(d[2])})
         row["K_Nm_per_rad"] = {j: float(gait.springs.stiffness[j]) for j in PITCH_JOINTS}
         if "compare" in stages:
-            walks = {mode: run_walking(gait, config, mode=mode, steps=steps) for mode in MODES}
-            semi, powered = walks["semi-active"].metrics, walks["powered"].metrics
-            row.update(
-                {
-                    "E_semi_J_per_step": semi.electrical_energy_J / steps,
-                    "E_powered_J_per_step": powered.electrical_energy_J / steps,
-                    "ratio": semi.electrical_energy_J / powered.electrical_energy_J,
-                    "C_et_semi": semi.C_et,
-                    "C_et_powered": powered.C_et,
-                    "distance_semi_m": semi.distance_m,
-                    "distance_powered_m": powered.distance_m,
-                    "fell": bool(walks["semi-active"].run.fell or walks["powered"].run.fell),
-                    "fall": "; ".join(
-                        f"{m}: step {w.run.fall.step} {w.run.fall.phase}: {w.run.fall.reason}"
-                        for m, w in walks.items()
-                        if w.run.fell
-                    ),
-                }
-            )
-            files["walks.json"] = json.dumps({m: to_plain(w.to_json()) for m, w in walks.items()}, indent=1).encode()
+            fields, files["walks.json"] = _compare_stage(gait, config, steps)
+            row.update(fields)
         if "robustness" in stages:
-            from biped_drake.analysis.robustness import run_sample
-
-            o = dict(ROBUSTNESS) | (robustness or {})
-            samples = [
-                r
-                for i in range(o["samples"])
-                for r in run_sample(
-                    gait,
-                    config,
-                    index=i,
-                    seed=o["seed"],
-                    fraction=o["perturb"],
-                    dim="sagittal",
-                    modes=tuple(o["modes"]),
-                    steps=o["steps"],
-                )
-            ]
-            for mode, column in (("semi-active", "survival_semi"), ("powered", "survival_powered")):
-                mine = [r["survived"] for r in samples if r["mode"] == mode]
-                if mine:
-                    row[column] = sum(mine) / len(mine)
-            files["robustness.json"] = json.dumps({"options": o, "rows": samples}, indent=1).encode()
+            fields, files["robustness.json"] = _robustness_stage(gait, config, robustness)
+            row.update(fields)
     except Exception as e:  # a point's failure is its row, never the sweep's
         row["error"] = f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"
         files["traceback.txt"] = traceback.format_exc().encode()
