@@ -200,6 +200,42 @@ def _tick(bar, record):
         bar.update(1)
 
 
+def stiffness_grid(springs) -> tuple[np.ndarray, list[tuple]]:
+    """Section IV's K grid of the springs section: the values (N*m/rad) each pitch joint takes,
+    `stiffness_grid_points` across `stiffness_bounds_Nm_per_rad`, and the grid's (ankle, knee,
+    hip) points; one point, the config's K, with `fixed_stiffness`."""
+    k_lo, k_hi = springs.stiffness_bounds_Nm_per_rad
+    values = np.linspace(k_lo, k_hi, springs.stiffness_grid_points)
+    grid = list(itertools.product(values, repeat=3))
+    if springs.fixed_stiffness:
+        grid = [tuple(springs.stiffness_Nm_per_rad.as_dict()[j] for j in PITCH_JOINTS)]
+    return values, grid
+
+
+def _grid_record(durations, pairs, feasible, ssp_ok: int) -> dict:
+    """What one pass over the K grid at `durations` (s) records: the points and how many were
+    feasible (with the ZMP relaxed, and in the SSP alone), the least J, and each point's K, J,
+    worst constraint, SSP stage and wall time."""
+    return {
+        "durations_s": list(durations),
+        "grid_points": len(pairs),
+        "feasible_points": len(feasible),
+        "ssp_feasible_points": int(ssp_ok),
+        "J": min((m.J for m in feasible), default=None),
+        "points": [
+            {
+                "K_Nm_per_rad": r["K"],
+                "J": m.J,
+                "violation": m.violation,
+                "worst": m.worst,
+                "ssp": r["ssp"],
+                "wall_time_s": r["wall_time_s"],
+            }
+            for m, r in pairs
+        ],
+    }
+
+
 def optimize_paper(
     config: BipedConfig,
     *,
@@ -229,11 +265,7 @@ def optimize_paper(
     models = models or StepModels(config)
     o, t, s = config.optimization, config.timing, config.springs
     base = (t.t3_s - t.t1_s, t.t4_s - t.t3_s, t.t5_s - t.t4_s)
-    k_lo, k_hi = s.stiffness_bounds_Nm_per_rad
-    values = np.linspace(k_lo, k_hi, s.stiffness_grid_points)
-    grid = list(itertools.product(values, repeat=3))
-    if s.fixed_stiffness:  # one grid point: the config's K (springs.fixed_stiffness)
-        grid = [tuple(s.stiffness_Nm_per_rad.as_dict()[j] for j in PITCH_JOINTS)]
+    values, grid = stiffness_grid(s)
     start_time = time.perf_counter()
     tried = []
     i_ssp, i_dsp = 0, 0
@@ -267,26 +299,7 @@ def optimize_paper(
         candidates = [m for m, _ in pairs]
         feasible = [m for m in candidates if m.violation <= FEASIBLE]
         ssp_ok = sum(r["ssp"]["ssp_violation"] <= FEASIBLE for _, r in pairs)
-        tried.append(
-            {
-                "durations_s": list(durations),
-                "grid_points": len(grid),
-                "feasible_points": len(feasible),
-                "ssp_feasible_points": int(ssp_ok),
-                "J": min((m.J for m in feasible), default=None),
-                "points": [
-                    {
-                        "K_Nm_per_rad": r["K"],
-                        "J": m.J,
-                        "violation": m.violation,
-                        "worst": m.worst,
-                        "ssp": r["ssp"],
-                        "wall_time_s": r["wall_time_s"],
-                    }
-                    for m, r in pairs
-                ],
-            }
-        )
+        tried.append(_grid_record(durations, pairs, feasible, ssp_ok))
         log(
             f"  durations {durations[0]:.2f}/{durations[1]:.2f}/{durations[2]:.2f} s: {len(feasible)} of "
             f"{len(grid)} K points feasible with ZMP relaxed ({ssp_ok} with the SSP's constraints met) "
