@@ -136,6 +136,41 @@ class WalkMetrics:
         return cls(**values)
 
 
+def _zmp_margins(log, config, dim: str, bearing, zmp) -> np.ndarray:
+    """(n,) m: the ZMP's margin inside the support of the soles `bearing` load at each logged
+    instant (NaN where there is none): the 2D polygon of the soles in 3D, their interval along
+    the walk in the sagittal plane (`zmp`, the ZMP's forward coordinate)."""
+    t = log.times
+    half = config.foot.length_m / 2
+    margins = np.full(len(t), np.nan)
+    if dim == "3d":
+        zmp_xy = zmp_xy_from_feet(log.feet)
+        for i in range(len(t)):
+            poly = support_polygon(
+                [log.foot_xyz["left"][i, :2], log.foot_xyz["right"][i, :2]],
+                bearing[i],
+                half,
+                config.foot.width_m / 2,
+                [log.foot_yaw_rad["left"][i], log.foot_yaw_rad["right"][i]],
+            )
+            margins[i] = polygon_margin(zmp_xy[i], poly)
+    else:
+        for i in range(len(t)):
+            lo, hi = support_interval([log.foot_xyz["left"][i, 1], log.foot_xyz["right"][i, 1]], bearing[i], half)
+            if not math.isnan(lo) and not math.isnan(zmp[i]):
+                margins[i] = min(zmp[i] - lo, hi - zmp[i])
+    return margins
+
+
+def _drift_and_heading(log) -> dict:
+    """3D: how far the feet's midline moved sideways (m), and the pelvis's turn about the vertical
+    (deg), from the first logged instant to the last."""
+    mid = 0.5 * (log.foot_xyz["left"][:, 0] + log.foot_xyz["right"][:, 0])
+    w, x, y, z = (log.q[:, k] for k in range(4))
+    yaw = np.unwrap(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+    return {"lateral_drift_m": float(mid[-1] - mid[0]), "heading_change_deg": float(np.degrees(yaw[-1] - yaw[0]))}
+
+
 def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> WalkMetrics:
     """Everything section VI measures, from a WalkingLog."""
     t = log.times
@@ -157,24 +192,7 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> WalkMetri
     # the polygon holds every sole whose force enters the ZMP (a landing foot's first newtons
     # already move it), the threshold only decides which feet are loaded (slip, tilt)
     bearing = fz > 0
-    half = config.foot.length_m / 2
-    margins = np.full(len(t), np.nan)
-    if dim == "3d":  # the 2D polygon of the soles in contact
-        zmp_xy = zmp_xy_from_feet(log.feet)
-        for i in range(len(t)):
-            poly = support_polygon(
-                [log.foot_xyz["left"][i, :2], log.foot_xyz["right"][i, :2]],
-                bearing[i],
-                half,
-                config.foot.width_m / 2,
-                [log.foot_yaw_rad["left"][i], log.foot_yaw_rad["right"][i]],
-            )
-            margins[i] = polygon_margin(zmp_xy[i], poly)
-    else:
-        for i in range(len(t)):
-            lo, hi = support_interval([log.foot_xyz["left"][i, 1], log.foot_xyz["right"][i, 1]], bearing[i], half)
-            if not math.isnan(lo) and not math.isnan(zmp[i]):
-                margins[i] = min(zmp[i] - lo, hi - zmp[i])
+    margins = _zmp_margins(log, config, dim, bearing, zmp)
     walking = t <= walk_time
     valid = walking & ~np.isnan(margins)
     slip = max(foot_slip(log.foot_xyz[leg][:, :2], in_contact[:, k]) for k, leg in enumerate(LEGS))
@@ -186,12 +204,7 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> WalkMetri
     n = len(log.joint_names)
     err = log.joint_q - log.desired[:, :n]
     rms = {name: float(np.sqrt(np.mean(err[walking, i] ** 2))) for i, name in enumerate(log.joint_names)}
-    extra = {}  # the 3D fields
-    if dim == "3d":  # the feet's midline sideways, and the pelvis's turn about the vertical
-        mid = 0.5 * (log.foot_xyz["left"][:, 0] + log.foot_xyz["right"][:, 0])
-        w, x, y, z = (log.q[:, k] for k in range(4))
-        yaw = np.unwrap(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
-        extra = {"lateral_drift_m": float(mid[-1] - mid[0]), "heading_change_deg": float(np.degrees(yaw[-1] - yaw[0]))}
+    extra = _drift_and_heading(log) if dim == "3d" else {}  # the 3D fields
     return WalkMetrics(
         mode=mode,
         dim=dim,
