@@ -13,6 +13,8 @@ DIMS = ("sagittal", "3d")
 PLANT_DIMS = ("3d", "sagittal", "fixed")
 # the joint springs: none, linear (section II), or composite: linear with the appended ones (eq. 18)
 SPRING_MODES = ("none", "linear", "composite")
+# the spring rest angles' rule: the average of postures 1 and 3 (section V), or the config's
+REST_ANGLE_RULES = ("average_postures_1_3", "explicit")
 # the spring models with springs, those the optimizer designs: SPRING_MODES but none
 SPRUNG_MODES = ("linear", "composite")
 # the motor drive: an H-bridge, an H-bridge returning braking power, a linear amplifier
@@ -43,6 +45,10 @@ COSTS = ("torque_squared", "electrical", "powered_torque_squared")
 COMMAND_LINE_COSTS = ("torque_squared", "electrical")
 # the solver's derivatives: forward differences, or forward-mode AD (JAX)
 GRADIENTS = ("forward_difference", "exact")
+# section IV's procedure, its SSP stage: the cross-iteration alone, then the joint solve, or the joint solve first
+PAPER_SSP_SOLVES = ("cross_iteration", "cross_iteration_then_joint", "joint_then_cross_iteration")
+# section IV's procedure, the cross-iteration's rows: all but the other part's, or the non-sliding ones (as written)
+CROSS_ROWS = ("all_but_other", "nonsliding")
 # the constraint rows the solver sees: every one, or only those near their bounds
 ROW_SCREENINGS = ("none", "slack")
 # the solver's variables as they are, or scaled by the cost's curvature

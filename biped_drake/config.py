@@ -19,6 +19,7 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from biped_drake.choices import (
     COSTS,
+    CROSS_ROWS,
     DRIVES,
     FRONTAL_JOINTS,
     GRADIENTS,
@@ -26,7 +27,9 @@ from biped_drake.choices import (
     LEGS,
     MOTOR_STATES,
     OFF_STATES,
+    PAPER_SSP_SOLVES,
     PITCH_JOINTS,
+    REST_ANGLE_RULES,
     ROW_SCREENINGS,
     SOLVERS,
     SPRING_MODES,
@@ -306,15 +309,12 @@ class SimulationParams:
     fall_check_period_s: float = 0.005  # s, how often the fall detector and the contact clock look; assumption
 
 
-PAPER_SSP_SOLVES = ("cross_iteration", "cross_iteration_then_joint", "joint_then_cross_iteration")
-
-
 @dc.dataclass
 class PaperProcedureParams:
     """Section IV's sequential procedure (`optimize --method paper`, design.optimizer.paper_procedure): how
     its SSP stage reads the fourth modification."""
 
-    ssp_solve: str = "cross_iteration_then_joint"  # one of PAPER_SSP_SOLVES; section IV, Fig. 4's fourth modification
+    ssp_solve: str = "cross_iteration_then_joint"  # cross_iteration | cross_iteration_then_joint | joint_then_cross_iteration; section IV, Fig. 4's fourth modification
     cross_tolerance_rad: float = 1e-5  # rad, the cross-iteration's stop; section IV ("say, 1e-5")
     cross_rounds: int = 20  # most rounds of the cross-iteration; assumption
     cross_rows: str = "all_but_other"  # all_but_other | nonsliding (section IV as written)
@@ -507,16 +507,8 @@ def _check_type(value: typing.Any, hint: typing.Any, field: str, source: str) ->
             _check_type(v, item, f"{field}.{k}", source)
 
 
-def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
-    """Range checks; the first violation raises ConfigError naming the field."""
-
-    def fail(field: str, value: typing.Any, rule: str) -> typing.NoReturn:
-        raise ConfigError(f"{source}: {field} = {value!r}: {rule}")
-
-    def positive(field: str, value: float) -> None:
-        if not value > 0:
-            fail(field, value, "must be > 0")
-
+def _check_robot(config: BipedConfig, fail, positive) -> None:
+    """The `robot` section: the links, joint limits, damping, gear friction and sensor errors."""
     r = config.robot
     for name in ("shank", "thigh", "pelvis"):
         link = getattr(r, name)
@@ -551,6 +543,9 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
     if r.sensor_offset_seed < 0:
         fail("robot.sensor_offset_seed", r.sensor_offset_seed, "seed must be >= 0")
 
+
+def _check_foot(config: BipedConfig, fail, positive) -> None:
+    """The `foot` section: the sole and its contact."""
     f = config.foot
     for name in (
         "length_m",
@@ -569,25 +564,35 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
     if f.sole_thickness_m >= f.ankle_height_m:
         fail("foot.sole_thickness_m", f.sole_thickness_m, "must be < foot.ankle_height_m")
 
+
+def _check_timing(config: BipedConfig, fail, positive) -> None:
+    """The `timing` section: the step's phase times and length."""
     t = config.timing
     if not (t.t1_s < t.t3_s < t.t4_s < t.t5_s):
         fail("timing", [t.t1_s, t.t3_s, t.t4_s, t.t5_s], "must satisfy t1_s < t3_s < t4_s < t5_s")
     positive("timing.step_length_m", t.step_length_m)
 
+
+def _check_postures(config: BipedConfig, fail, positive) -> None:
+    """The `postures` section: the postures' COM margin."""
+    f = config.foot
     p = config.postures
     if p.com_margin_m < 0:
         fail("postures.com_margin_m", p.com_margin_m, "must be >= 0")
     if p.com_margin_m >= f.length_m / 2:
         fail("postures.com_margin_m", p.com_margin_m, "must be < half of foot.length_m")
 
+
+def _check_springs(config: BipedConfig, fail, positive) -> None:
+    """The `springs` section: the spring model, its stiffness bounds and grids, the composite springs."""
     s = config.springs
     if s.mode not in SPRING_MODES:
         fail("springs.mode", s.mode, must_be_one_of(SPRING_MODES))
     for joint, k in s.stiffness_Nm_per_rad.as_dict().items():
         if k < 0:
             fail(f"springs.stiffness_Nm_per_rad.{joint}", k, "stiffness must be >= 0")
-    if s.rest_angle_rule not in ("average_postures_1_3", "explicit"):
-        fail("springs.rest_angle_rule", s.rest_angle_rule, "must be average_postures_1_3 or explicit")
+    if s.rest_angle_rule not in REST_ANGLE_RULES:
+        fail("springs.rest_angle_rule", s.rest_angle_rule, must_be_one_of(REST_ANGLE_RULES))
     lo_hi = s.stiffness_bounds_Nm_per_rad
     if len(lo_hi) != 2 or not (0 <= lo_hi[0] < lo_hi[1]):
         fail("springs.stiffness_bounds_Nm_per_rad", lo_hi, "must be [low, high] with 0 <= low < high")
@@ -616,6 +621,9 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         if value < 0:
             fail(f"springs.composite.k_prime_Nm_per_rad.{joint}", value, "stiffness must be >= 0")
 
+
+def _check_motor(config: BipedConfig, fail, positive) -> None:
+    """The `motor` section: the gearmotor and its drive."""
     m = config.motor
     for name in (
         "supply_voltage_V",
@@ -637,6 +645,10 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
     if m.drive not in DRIVES:
         fail("motor.drive", m.drive, must_be_one_of(DRIVES))
 
+
+def _check_controller(config: BipedConfig, fail, positive) -> None:
+    """The `controller` section: the gains, the hand-over and the legs it powers."""
+    t = config.timing
     ctrl = config.controller
     for joint, k in ctrl.kp_Nm_per_rad.as_dict().items():
         if k < 0:
@@ -664,6 +676,9 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         if not np.isfinite(value) or value < 0:
             fail(f"controller.{name}", value, "must be >= 0")
 
+
+def _check_simulation(config: BipedConfig, fail, positive) -> None:
+    """The `simulation` section: the plant step and the fall detector."""
     sim = config.simulation
     positive("simulation.time_step_s", sim.time_step_s)
     positive("simulation.fall_pelvis_height_m", sim.fall_pelvis_height_m)
@@ -672,6 +687,9 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
     positive("simulation.dsp_contact_loss_s", sim.dsp_contact_loss_s)
     positive("simulation.fall_check_period_s", sim.fall_check_period_s)
 
+
+def _check_optimization(config: BipedConfig, fail, positive) -> None:
+    """The `optimization` section: the step problem, its solver and the paper procedure."""
     o = config.optimization
     if o.polynomial_order < 1:
         fail("optimization.polynomial_order", o.polynomial_order, "must be >= 1")
@@ -718,10 +736,34 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         fail("optimization.solver", o.solver, must_be_one_of(SOLVERS))
     pp = o.paper_procedure
     if pp.ssp_solve not in PAPER_SSP_SOLVES:
-        fail("optimization.paper_procedure.ssp_solve", pp.ssp_solve, f"must be one of {', '.join(PAPER_SSP_SOLVES)}")
+        fail("optimization.paper_procedure.ssp_solve", pp.ssp_solve, must_be_one_of(PAPER_SSP_SOLVES))
     if not pp.cross_tolerance_rad > 0:
         fail("optimization.paper_procedure.cross_tolerance_rad", pp.cross_tolerance_rad, "must be > 0")
     if pp.cross_rounds < 1:
         fail("optimization.paper_procedure.cross_rounds", pp.cross_rounds, "must be >= 1")
-    if pp.cross_rows not in ("nonsliding", "all_but_other"):
-        fail("optimization.paper_procedure.cross_rows", pp.cross_rows, "must be nonsliding or all_but_other")
+    if pp.cross_rows not in CROSS_ROWS:
+        fail("optimization.paper_procedure.cross_rows", pp.cross_rows, must_be_one_of(CROSS_ROWS))
+
+
+def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
+    """Range checks, section by section; the first violation raises ConfigError naming the field."""
+
+    def fail(field: str, value: typing.Any, rule: str) -> typing.NoReturn:
+        raise ConfigError(f"{source}: {field} = {value!r}: {rule}")
+
+    def positive(field: str, value: float) -> None:
+        if not value > 0:
+            fail(field, value, "must be > 0")
+
+    for check in (
+        _check_robot,
+        _check_foot,
+        _check_timing,
+        _check_postures,
+        _check_springs,
+        _check_motor,
+        _check_controller,
+        _check_simulation,
+        _check_optimization,
+    ):
+        check(config, fail, positive)

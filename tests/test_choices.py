@@ -10,6 +10,8 @@ import pytest
 from biped_drake import choices
 from biped_drake.config import ConfigError, config_from_yaml
 
+CONFIG_MD = Path(__file__).resolve().parent.parent / "docs" / "config.md"
+
 
 def test_joint_kind_is_the_name_without_the_leg():
     assert choices.joint_kind("left_hip_pitch") == "hip_pitch"
@@ -30,14 +32,21 @@ def test_joint_kind_is_the_name_without_the_leg():
         ("optimization.gradients", choices.GRADIENTS),
         ("optimization.swing_ankle", choices.MOTOR_STATES),
         ("optimization.zmp_rule", choices.ZMP_RULES),
+        ("springs.rest_angle_rule", choices.REST_ANGLE_RULES),
+        ("optimization.paper_procedure.ssp_solve", choices.PAPER_SSP_SOLVES),
+        ("optimization.paper_procedure.cross_rows", choices.CROSS_ROWS),
     ],
 )
 def test_the_config_refuses_a_value_outside_the_choices_and_names_them(field, allowed):
-    section, name = field.split(".")
+    """The check's message names every allowed value, and so does the field's row of docs/config.md."""
+    *sections, name = field.split(".")
+    text = "".join(f"{'  ' * i}{section}:\n" for i, section in enumerate(sections))
     with pytest.raises(ConfigError) as info:
-        config_from_yaml(f"{section}: {{{name}: nonsense}}", source="bad.yaml")
+        config_from_yaml(text + f"{'  ' * len(sections)}{name}: nonsense\n", source="bad.yaml")
     assert str(info.value) == f"bad.yaml: {field} = 'nonsense': {choices.must_be_one_of(allowed)}"
     assert all(value in str(info.value) for value in allowed)
+    row = next(line for line in CONFIG_MD.read_text().splitlines() if line.startswith(f"| `{field}` |"))
+    assert all(value in row.split("|")[3] for value in allowed), f"docs/config.md's {field} does not name {allowed}"
 
 
 def _choices(command: str, flag: str):

@@ -22,7 +22,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.solvers import Solve
 
-from biped_drake.choices import joint_kind
+from biped_drake.choices import FRONTAL_JOINTS, joint_kind
 from biped_drake.config import LEG_JOINTS, LEGS, PITCH_JOINTS, BipedConfig, TableIIPosture
 from biped_drake.model.plant import make_biped_plant
 
@@ -46,7 +46,7 @@ class Posture:
         for name, value in self.joints.items():
             leg, j = name.split("_", 1)
             other = "right" if leg == "left" else "left"
-            sign = -1.0 if j in ("hip_roll", "ankle_roll", "hip_yaw") else 1.0
+            sign = -1.0 if j in FRONTAL_JOINTS else 1.0
             swapped[f"{other}_{j}"] = sign * value
         return Posture(self.base_y_m + shift_y_m, self.base_z_m, self.base_pitch_rad, swapped)
 

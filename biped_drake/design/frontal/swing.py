@@ -27,6 +27,7 @@ import math
 import numpy as np
 from pydrake.multibody.tree import MultibodyForces
 
+from biped_drake.choices import LEGS
 from biped_drake.config import BipedConfig, joint_damping
 from biped_drake.design.frontal.wrench import FrontalError
 from biped_drake.gait import ACTIVE_LEG, Gait
@@ -189,7 +190,7 @@ def _spring_bounds(handles, config: BipedConfig, kinds) -> tuple[float, float, d
     rest_range = {}
     for kind in kinds:
         limits = []
-        for leg in ("left", "right"):
+        for leg in LEGS:
             joint = plant.GetJointByName(f"{leg}_{kind}", handles.model)
             lo, hi = float(joint.position_lower_limits()[0]), float(joint.position_upper_limits()[0])
             sign = rest_sign(f"{leg}_{kind}")
