@@ -507,255 +507,268 @@ def _check_type(value: typing.Any, hint: typing.Any, field: str, source: str) ->
             _check_type(v, item, f"{field}.{k}", source)
 
 
-def _check_robot(config: BipedConfig, fail, positive) -> None:
+class _RangeCheck:
+    """The range checks' verdicts on `config` read from `source`: the first violation raises
+    ConfigError naming the file, the field and the rule."""
+
+    def __init__(self, config: BipedConfig, source: str):
+        self.config, self.source = config, source
+
+    def fail(self, field: str, value: typing.Any, rule: str) -> typing.NoReturn:
+        raise ConfigError(f"{self.source}: {field} = {value!r}: {rule}")
+
+    def positive(self, field: str, value: float) -> None:
+        if not value > 0:
+            self.fail(field, value, "must be > 0")
+
+    def positive_fields(self, section: str, names: str) -> None:
+        """Each of the space-separated `names` of the config's `section` must be > 0, in turn."""
+        for name in names.split():
+            self.positive(f"{section}.{name}", getattr(getattr(self.config, section), name))
+
+
+def _check_robot(config: BipedConfig, check: _RangeCheck) -> None:
     """The `robot` section: the links, joint limits, damping, gear friction and sensor errors."""
     r = config.robot
     for name in ("shank", "thigh", "pelvis"):
         link = getattr(r, name)
-        positive(f"robot.{name}.length_m", link.length_m)
-        positive(f"robot.{name}.mass_kg", link.mass_kg)
+        check.positive(f"robot.{name}.length_m", link.length_m)
+        check.positive(f"robot.{name}.mass_kg", link.mass_kg)
         if len(link.com_m) != 3:
-            fail(f"robot.{name}.com_m", link.com_m, "must have 3 entries (x, y, z)")
+            check.fail(f"robot.{name}.com_m", link.com_m, "must have 3 entries (x, y, z)")
         if len(link.inertia_box_m) != 3 or min(link.inertia_box_m) <= 0:
-            fail(f"robot.{name}.inertia_box_m", link.inertia_box_m, "must be 3 sides (x, y, z) > 0")
-    positive("robot.small_link_mass_kg", r.small_link_mass_kg)
-    positive("robot.small_link_size_m", r.small_link_size_m)
-    positive("robot.foot_mass_kg", r.foot_mass_kg)
+            check.fail(f"robot.{name}.inertia_box_m", link.inertia_box_m, "must be 3 sides (x, y, z) > 0")
+    check.positive("robot.small_link_mass_kg", r.small_link_mass_kg)
+    check.positive("robot.small_link_size_m", r.small_link_size_m)
+    check.positive("robot.foot_mass_kg", r.foot_mass_kg)
     for joint, lo_hi in r.joint_limits_deg.as_dict().items():
         if len(lo_hi) != 2 or not -180.0 <= lo_hi[0] < lo_hi[1] <= 180.0:
-            fail(f"robot.joint_limits_deg.{joint}", lo_hi, "must be [lower, upper] with -180 <= lower < upper <= 180")
+            check.fail(
+                f"robot.joint_limits_deg.{joint}", lo_hi, "must be [lower, upper] with -180 <= lower < upper <= 180"
+            )
     if r.urdf_damping_Nms_per_rad < 0:
-        fail("robot.urdf_damping_Nms_per_rad", r.urdf_damping_Nms_per_rad, "damping must be >= 0")
+        check.fail("robot.urdf_damping_Nms_per_rad", r.urdf_damping_Nms_per_rad, "damping must be >= 0")
     if r.urdf.startswith("package://"):
         if not r.urdf.startswith("package://biped_drake/"):
-            fail("robot.urdf", r.urdf, "a package URL must be package://biped_drake/FILE")
+            check.fail("robot.urdf", r.urdf, "a package URL must be package://biped_drake/FILE")
     elif r.urdf and not Path(r.urdf).is_file():
-        fail("robot.urdf", r.urdf, "URDF file not found")
+        check.fail("robot.urdf", r.urdf, "URDF file not found")
     if r.joint_damping_Nms_per_rad < 0:
-        fail("robot.joint_damping_Nms_per_rad", r.joint_damping_Nms_per_rad, "damping must be >= 0")
+        check.fail("robot.joint_damping_Nms_per_rad", r.joint_damping_Nms_per_rad, "damping must be >= 0")
     if r.gear_coulomb_friction_Nm < 0:
-        fail("robot.gear_coulomb_friction_Nm", r.gear_coulomb_friction_Nm, "friction torque must be >= 0")
-    positive("robot.gear_friction_slip_rad_per_s", r.gear_friction_slip_rad_per_s)
+        check.fail("robot.gear_coulomb_friction_Nm", r.gear_coulomb_friction_Nm, "friction torque must be >= 0")
+    check.positive("robot.gear_friction_slip_rad_per_s", r.gear_friction_slip_rad_per_s)
     for name in ("sensor_offset_deg", "gear_backlash_deg"):
         value = getattr(r, name)
         if not (np.isfinite(value) and 0 <= value < 90):
-            fail(f"robot.{name}", value, "must be >= 0 and < 90 deg")
+            check.fail(f"robot.{name}", value, "must be >= 0 and < 90 deg")
     if r.sensor_offset_seed < 0:
-        fail("robot.sensor_offset_seed", r.sensor_offset_seed, "seed must be >= 0")
+        check.fail("robot.sensor_offset_seed", r.sensor_offset_seed, "seed must be >= 0")
 
 
-def _check_foot(config: BipedConfig, fail, positive) -> None:
+def _check_foot(config: BipedConfig, check: _RangeCheck) -> None:
     """The `foot` section: the sole and its contact."""
     f = config.foot
-    for name in (
-        "length_m",
-        "width_m",
-        "ankle_height_m",
-        "contact_sphere_radius_m",
-        "point_contact_stiffness_N_per_m",
-        "dissipation_time_s",
-    ):
-        positive(f"foot.{name}", getattr(f, name))
+    check.positive_fields(
+        "foot",
+        "length_m width_m ankle_height_m contact_sphere_radius_m point_contact_stiffness_N_per_m dissipation_time_s",
+    )
     if not f.mu_static > 0:
-        fail("foot.mu_static", f.mu_static, "friction coefficient must be > 0")
+        check.fail("foot.mu_static", f.mu_static, "friction coefficient must be > 0")
     if f.contact_sphere_radius_m >= f.ankle_height_m:
-        fail("foot.contact_sphere_radius_m", f.contact_sphere_radius_m, "must be < foot.ankle_height_m")
-    positive("foot.sole_thickness_m", f.sole_thickness_m)
+        check.fail("foot.contact_sphere_radius_m", f.contact_sphere_radius_m, "must be < foot.ankle_height_m")
+    check.positive("foot.sole_thickness_m", f.sole_thickness_m)
     if f.sole_thickness_m >= f.ankle_height_m:
-        fail("foot.sole_thickness_m", f.sole_thickness_m, "must be < foot.ankle_height_m")
+        check.fail("foot.sole_thickness_m", f.sole_thickness_m, "must be < foot.ankle_height_m")
 
 
-def _check_timing(config: BipedConfig, fail, positive) -> None:
+def _check_timing(config: BipedConfig, check: _RangeCheck) -> None:
     """The `timing` section: the step's phase times and length."""
     t = config.timing
     if not (t.t1_s < t.t3_s < t.t4_s < t.t5_s):
-        fail("timing", [t.t1_s, t.t3_s, t.t4_s, t.t5_s], "must satisfy t1_s < t3_s < t4_s < t5_s")
-    positive("timing.step_length_m", t.step_length_m)
+        check.fail("timing", [t.t1_s, t.t3_s, t.t4_s, t.t5_s], "must satisfy t1_s < t3_s < t4_s < t5_s")
+    check.positive("timing.step_length_m", t.step_length_m)
 
 
-def _check_postures(config: BipedConfig, fail, positive) -> None:
+def _check_postures(config: BipedConfig, check: _RangeCheck) -> None:
     """The `postures` section: the postures' COM margin."""
     f = config.foot
     p = config.postures
     if p.com_margin_m < 0:
-        fail("postures.com_margin_m", p.com_margin_m, "must be >= 0")
+        check.fail("postures.com_margin_m", p.com_margin_m, "must be >= 0")
     if p.com_margin_m >= f.length_m / 2:
-        fail("postures.com_margin_m", p.com_margin_m, "must be < half of foot.length_m")
+        check.fail("postures.com_margin_m", p.com_margin_m, "must be < half of foot.length_m")
 
 
-def _check_springs(config: BipedConfig, fail, positive) -> None:
+def _check_springs(config: BipedConfig, check: _RangeCheck) -> None:
     """The `springs` section: the spring model, its stiffness bounds and grids, the composite springs."""
     s = config.springs
     if s.mode not in SPRING_MODES:
-        fail("springs.mode", s.mode, must_be_one_of(SPRING_MODES))
+        check.fail("springs.mode", s.mode, must_be_one_of(SPRING_MODES))
     for joint, k in s.stiffness_Nm_per_rad.as_dict().items():
         if k < 0:
-            fail(f"springs.stiffness_Nm_per_rad.{joint}", k, "stiffness must be >= 0")
+            check.fail(f"springs.stiffness_Nm_per_rad.{joint}", k, "stiffness must be >= 0")
     if s.rest_angle_rule not in REST_ANGLE_RULES:
-        fail("springs.rest_angle_rule", s.rest_angle_rule, must_be_one_of(REST_ANGLE_RULES))
+        check.fail("springs.rest_angle_rule", s.rest_angle_rule, must_be_one_of(REST_ANGLE_RULES))
     lo_hi = s.stiffness_bounds_Nm_per_rad
     if len(lo_hi) != 2 or not (0 <= lo_hi[0] < lo_hi[1]):
-        fail("springs.stiffness_bounds_Nm_per_rad", lo_hi, "must be [low, high] with 0 <= low < high")
+        check.fail("springs.stiffness_bounds_Nm_per_rad", lo_hi, "must be [low, high] with 0 <= low < high")
     if s.stiffness_grid_points < 1:
-        fail("springs.stiffness_grid_points", s.stiffness_grid_points, "must be >= 1")
+        check.fail("springs.stiffness_grid_points", s.stiffness_grid_points, "must be >= 1")
     lo_k, hi_k = s.stiffness_bounds_Nm_per_rad[0], s.stiffness_bounds_Nm_per_rad[-1]
     if not s.frontal_stiffness_grid_Nm_per_rad or any(
         not (lo_k <= k <= hi_k) or k <= 0 for k in s.frontal_stiffness_grid_Nm_per_rad
     ):
-        fail(
+        check.fail(
             "springs.frontal_stiffness_grid_Nm_per_rad",
             s.frontal_stiffness_grid_Nm_per_rad,
             "must be a non-empty list of stiffnesses > 0 within springs.stiffness_bounds_Nm_per_rad",
         )
     c = s.composite
     if c.activation_margin_deg <= 0:
-        fail("springs.composite.activation_margin_deg", c.activation_margin_deg, "must be > 0")
+        check.fail("springs.composite.activation_margin_deg", c.activation_margin_deg, "must be > 0")
     for table, name in (
         (c.activation_angles_deg, "activation_angles_deg"),
         (c.k_prime_Nm_per_rad, "k_prime_Nm_per_rad"),
     ):
         for joint, value in table.items():
             if joint not in PITCH_JOINTS:
-                fail(f"springs.composite.{name}.{joint}", value, f"joint must be one of {', '.join(PITCH_JOINTS)}")
+                check.fail(
+                    f"springs.composite.{name}.{joint}", value, f"joint must be one of {', '.join(PITCH_JOINTS)}"
+                )
     for joint, value in c.k_prime_Nm_per_rad.items():
         if value < 0:
-            fail(f"springs.composite.k_prime_Nm_per_rad.{joint}", value, "stiffness must be >= 0")
+            check.fail(f"springs.composite.k_prime_Nm_per_rad.{joint}", value, "stiffness must be >= 0")
 
 
-def _check_motor(config: BipedConfig, fail, positive) -> None:
+def _check_motor(config: BipedConfig, check: _RangeCheck) -> None:
     """The `motor` section: the gearmotor and its drive."""
     m = config.motor
-    for name in (
-        "supply_voltage_V",
-        "winding_resistance_ohm",
-        "torque_constant_Nm_per_A",
-        "gear_ratio",
-        "torque_limit_Nm",
-        "speed_limit_rad_per_s",
-    ):
-        positive(f"motor.{name}", getattr(m, name))
+    check.positive_fields(
+        "motor",
+        "supply_voltage_V winding_resistance_ohm torque_constant_Nm_per_A gear_ratio torque_limit_Nm speed_limit_rad_per_s",
+    )
     if not 0 < m.gearbox_efficiency <= 1:
-        fail("motor.gearbox_efficiency", m.gearbox_efficiency, "must be in (0, 1]")
+        check.fail("motor.gearbox_efficiency", m.gearbox_efficiency, "must be in (0, 1]")
     if m.no_load_current_A < 0:
-        fail("motor.no_load_current_A", m.no_load_current_A, "must be >= 0")
+        check.fail("motor.no_load_current_A", m.no_load_current_A, "must be >= 0")
     if not np.isfinite(m.standby_current_A) or m.standby_current_A < 0:
-        fail("motor.standby_current_A", m.standby_current_A, "must be >= 0")
+        check.fail("motor.standby_current_A", m.standby_current_A, "must be >= 0")
     if m.off_state not in OFF_STATES:
-        fail("motor.off_state", m.off_state, must_be_one_of(OFF_STATES))
+        check.fail("motor.off_state", m.off_state, must_be_one_of(OFF_STATES))
     if m.drive not in DRIVES:
-        fail("motor.drive", m.drive, must_be_one_of(DRIVES))
+        check.fail("motor.drive", m.drive, must_be_one_of(DRIVES))
 
 
-def _check_controller(config: BipedConfig, fail, positive) -> None:
+def _check_controller(config: BipedConfig, check: _RangeCheck) -> None:
     """The `controller` section: the gains, the hand-over and the legs it powers."""
     t = config.timing
     ctrl = config.controller
     for joint, k in ctrl.kp_Nm_per_rad.as_dict().items():
         if k < 0:
-            fail(f"controller.kp_Nm_per_rad.{joint}", k, "gain must be >= 0")
+            check.fail(f"controller.kp_Nm_per_rad.{joint}", k, "gain must be >= 0")
     for joint, k in ctrl.kd_Nms_per_rad.as_dict().items():
         if k < 0:
-            fail(f"controller.kd_Nms_per_rad.{joint}", k, "gain must be >= 0")
+            check.fail(f"controller.kd_Nms_per_rad.{joint}", k, "gain must be >= 0")
     if not 0 < ctrl.handover_fraction_of_cycle < 0.5:
-        fail("controller.handover_fraction_of_cycle", ctrl.handover_fraction_of_cycle, "must be in (0, 0.5)")
+        check.fail("controller.handover_fraction_of_cycle", ctrl.handover_fraction_of_cycle, "must be in (0, 0.5)")
     window = ctrl.handover_fraction_of_cycle * t.step_duration_s
     if window / 2 > min(t.t4_s - t.t3_s, t.t5_s - t.t4_s):
-        fail(
+        check.fail(
             "controller.handover_fraction_of_cycle",
             ctrl.handover_fraction_of_cycle,
             "hand-over window must fit inside the double support phase",
         )
     if ctrl.first_active_leg not in LEGS:
-        fail("controller.first_active_leg", ctrl.first_active_leg, must_be_one_of(LEGS))
+        check.fail("controller.first_active_leg", ctrl.first_active_leg, must_be_one_of(LEGS))
     if any(k not in FRONTAL_JOINTS for k in ctrl.passive_powered_3d) or len(set(ctrl.passive_powered_3d)) < len(
         ctrl.passive_powered_3d
     ):
-        fail("controller.passive_powered_3d", ctrl.passive_powered_3d, f"must list distinct kinds of {FRONTAL_JOINTS}")
+        check.fail(
+            "controller.passive_powered_3d", ctrl.passive_powered_3d, f"must list distinct kinds of {FRONTAL_JOINTS}"
+        )
     for name in ("step_advance_gain_Nm_per_m", "stance_ankle_bias_limit_Nm"):
         value = getattr(ctrl, name)
         if not np.isfinite(value) or value < 0:
-            fail(f"controller.{name}", value, "must be >= 0")
+            check.fail(f"controller.{name}", value, "must be >= 0")
 
 
-def _check_simulation(config: BipedConfig, fail, positive) -> None:
+def _check_simulation(config: BipedConfig, check: _RangeCheck) -> None:
     """The `simulation` section: the plant step and the fall detector."""
     sim = config.simulation
-    positive("simulation.time_step_s", sim.time_step_s)
-    positive("simulation.fall_pelvis_height_m", sim.fall_pelvis_height_m)
+    check.positive("simulation.time_step_s", sim.time_step_s)
+    check.positive("simulation.fall_pelvis_height_m", sim.fall_pelvis_height_m)
     if not 0 < sim.fall_pelvis_roll_deg < 90:
-        fail("simulation.fall_pelvis_roll_deg", sim.fall_pelvis_roll_deg, "must be in (0, 90) deg")
-    positive("simulation.dsp_contact_loss_s", sim.dsp_contact_loss_s)
-    positive("simulation.fall_check_period_s", sim.fall_check_period_s)
+        check.fail("simulation.fall_pelvis_roll_deg", sim.fall_pelvis_roll_deg, "must be in (0, 90) deg")
+    check.positive("simulation.dsp_contact_loss_s", sim.dsp_contact_loss_s)
+    check.positive("simulation.fall_check_period_s", sim.fall_check_period_s)
 
 
-def _check_optimization(config: BipedConfig, fail, positive) -> None:
+def _check_optimization(config: BipedConfig, check: _RangeCheck) -> None:
     """The `optimization` section: the step problem, its solver and the paper procedure."""
     o = config.optimization
     if o.polynomial_order < 1:
-        fail("optimization.polynomial_order", o.polynomial_order, "must be >= 1")
+        check.fail("optimization.polynomial_order", o.polynomial_order, "must be >= 1")
     if o.samples_per_step < 4:
-        fail("optimization.samples_per_step", o.samples_per_step, "must be >= 4")
+        check.fail("optimization.samples_per_step", o.samples_per_step, "must be >= 4")
     if not o.ssp_lengthen_factors or min(o.ssp_lengthen_factors) < 1.0:
-        fail("optimization.ssp_lengthen_factors", o.ssp_lengthen_factors, "must be a non-empty list of factors >= 1")
+        check.fail(
+            "optimization.ssp_lengthen_factors", o.ssp_lengthen_factors, "must be a non-empty list of factors >= 1"
+        )
     if o.swing_clearance_m < 0:
-        fail("optimization.swing_clearance_m", o.swing_clearance_m, "must be >= 0")
+        check.fail("optimization.swing_clearance_m", o.swing_clearance_m, "must be >= 0")
     if not 1e-4 <= o.integration_step_s <= 0.02:
-        fail("optimization.integration_step_s", o.integration_step_s, "must be within [0.0001, 0.02] s")
+        check.fail("optimization.integration_step_s", o.integration_step_s, "must be within [0.0001, 0.02] s")
     if not o.dsp_lengthen_factors or min(o.dsp_lengthen_factors) < 1.0:
-        fail("optimization.dsp_lengthen_factors", o.dsp_lengthen_factors, "must be a non-empty list of factors >= 1")
+        check.fail(
+            "optimization.dsp_lengthen_factors", o.dsp_lengthen_factors, "must be a non-empty list of factors >= 1"
+        )
     if not 0.0 <= o.min_normal_force_fraction < 0.5:
-        fail("optimization.min_normal_force_fraction", o.min_normal_force_fraction, "must be within [0, 0.5)")
+        check.fail("optimization.min_normal_force_fraction", o.min_normal_force_fraction, "must be within [0, 0.5)")
     if not 0.0 <= o.zmp_margin_m < 0.5 * config.foot.length_m:
-        fail("optimization.zmp_margin_m", o.zmp_margin_m, "must be >= 0 and less than half the foot length")
+        check.fail("optimization.zmp_margin_m", o.zmp_margin_m, "must be >= 0 and less than half the foot length")
     if o.zmp_rule not in ZMP_RULES:
-        fail("optimization.zmp_rule", o.zmp_rule, must_be_one_of(ZMP_RULES))
+        check.fail("optimization.zmp_rule", o.zmp_rule, must_be_one_of(ZMP_RULES))
     if o.cost not in COSTS:
-        fail("optimization.cost", o.cost, must_be_one_of(COSTS))
+        check.fail("optimization.cost", o.cost, must_be_one_of(COSTS))
     for field in ("swing", "swing_ankle", "dsp_passive_ankle"):
         if getattr(o, field) not in MOTOR_STATES:
-            fail(f"optimization.{field}", getattr(o, field), must_be_one_of(MOTOR_STATES))
+            check.fail(f"optimization.{field}", getattr(o, field), must_be_one_of(MOTOR_STATES))
     if o.swing == "powered":  # every motor is on: the semi-active step's ankle readings do not apply
         for field, needed in (("dsp_passive_ankle", "passive"), ("swing_ankle", "powered")):
             if getattr(o, field) != needed:
-                fail(
+                check.fail(
                     f"optimization.{field}",
                     getattr(o, field),
                     f"must be {needed} with optimization.swing: powered (every motor is on)",
                 )
     if o.dsp_samples < 5:
-        fail("optimization.dsp_samples", o.dsp_samples, "must be >= 5")
+        check.fail("optimization.dsp_samples", o.dsp_samples, "must be >= 5")
     if o.liftoff_zmp_window_s < 0:
-        fail("optimization.liftoff_zmp_window_s", o.liftoff_zmp_window_s, "must be >= 0")
+        check.fail("optimization.liftoff_zmp_window_s", o.liftoff_zmp_window_s, "must be >= 0")
     if o.row_screening not in ROW_SCREENINGS:
-        fail("optimization.row_screening", o.row_screening, must_be_one_of(ROW_SCREENINGS))
+        check.fail("optimization.row_screening", o.row_screening, must_be_one_of(ROW_SCREENINGS))
     if o.variable_scaling not in VARIABLE_SCALINGS:
-        fail("optimization.variable_scaling", o.variable_scaling, must_be_one_of(VARIABLE_SCALINGS))
+        check.fail("optimization.variable_scaling", o.variable_scaling, must_be_one_of(VARIABLE_SCALINGS))
     if o.gradients not in GRADIENTS:
-        fail("optimization.gradients", o.gradients, must_be_one_of(GRADIENTS))
+        check.fail("optimization.gradients", o.gradients, must_be_one_of(GRADIENTS))
     if o.solver not in SOLVERS:
-        fail("optimization.solver", o.solver, must_be_one_of(SOLVERS))
+        check.fail("optimization.solver", o.solver, must_be_one_of(SOLVERS))
     pp = o.paper_procedure
     if pp.ssp_solve not in PAPER_SSP_SOLVES:
-        fail("optimization.paper_procedure.ssp_solve", pp.ssp_solve, must_be_one_of(PAPER_SSP_SOLVES))
+        check.fail("optimization.paper_procedure.ssp_solve", pp.ssp_solve, must_be_one_of(PAPER_SSP_SOLVES))
     if not pp.cross_tolerance_rad > 0:
-        fail("optimization.paper_procedure.cross_tolerance_rad", pp.cross_tolerance_rad, "must be > 0")
+        check.fail("optimization.paper_procedure.cross_tolerance_rad", pp.cross_tolerance_rad, "must be > 0")
     if pp.cross_rounds < 1:
-        fail("optimization.paper_procedure.cross_rounds", pp.cross_rounds, "must be >= 1")
+        check.fail("optimization.paper_procedure.cross_rounds", pp.cross_rounds, "must be >= 1")
     if pp.cross_rows not in CROSS_ROWS:
-        fail("optimization.paper_procedure.cross_rows", pp.cross_rows, must_be_one_of(CROSS_ROWS))
+        check.fail("optimization.paper_procedure.cross_rows", pp.cross_rows, must_be_one_of(CROSS_ROWS))
 
 
 def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
     """Range checks, section by section; the first violation raises ConfigError naming the field."""
-
-    def fail(field: str, value: typing.Any, rule: str) -> typing.NoReturn:
-        raise ConfigError(f"{source}: {field} = {value!r}: {rule}")
-
-    def positive(field: str, value: float) -> None:
-        if not value > 0:
-            fail(field, value, "must be > 0")
-
-    for check in (
+    check = _RangeCheck(config, source)
+    for section_check in (
         _check_robot,
         _check_foot,
         _check_timing,
@@ -766,4 +779,4 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         _check_simulation,
         _check_optimization,
     ):
-        check(config, fail, positive)
+        section_check(config, check)
