@@ -5,8 +5,8 @@ imports nothing, so every stage may import it (tests/test_layout.py counts it in
 # --- how the robot is driven and modelled --------------------------------------------------------
 # a walk's or a designed step's drive: springs with the passive leg's motors off, or every motor on and no springs
 MODES = ("semi-active", "powered")
-# the modes as the keys of a summary (metrics.json, --json): semi_active, powered
-MODE_KEYS = tuple(mode.replace("-", "_") for mode in MODES)
+# the modes as the keys of a summary (metrics.json, --json): semi_active, powered (`mode_key`)
+MODE_KEYS = ("semi_active", "powered")
 # the walking model: the sagittal plant (its frontal joints held) or the full 3D one
 DIMS = ("sagittal", "3d")
 # the plant builder's models: those of DIMS and the pelvis welded to the world
@@ -72,6 +72,16 @@ def joint_kind(name: str) -> str:
     kind is returned as it is."""
     leg, _, kind = name.partition("_")
     return kind if leg in LEGS else name
+
+
+def mode_key(mode: str) -> str:
+    """A mode's key in a summary (`semi-active` -> `semi_active`), the MODE_KEYS entry of MODES'."""
+    return MODE_KEYS[MODES.index(mode)]
+
+
+def key_mode(key: str) -> str:
+    """The mode of a summary's key (`semi_active` -> `semi-active`)."""
+    return MODES[MODE_KEYS.index(key)]
 
 
 def must_be_one_of(values) -> str:

@@ -11,7 +11,7 @@ import os
 import sys
 from pathlib import Path
 
-from biped_drake.choices import MODE_KEYS, MODES
+from biped_drake.choices import MODE_KEYS, MODES, key_mode, mode_key
 
 EXIT_BAD_INPUT = 2  # a malformed config, a wrong file, an out-of-range option, an unreachable posture or sway
 EXIT_INFEASIBLE = 3  # no feasible step, or a gait the evaluator rejects
@@ -174,7 +174,7 @@ def _frontal_headline(g3, evaluation: dict, sway: float, npz) -> list[str]:
         )
     for mode, r in evaluation.items():
         lines.append(
-            f"  {mode.replace('_', '-')}: feasible {r.feasible}: friction {r.max_friction_ratio:.3f}, "
+            f"  {key_mode(mode)}: feasible {r.feasible}: friction {r.max_friction_ratio:.3f}, "
             f"ZMP margin {1e3 * r.min_zmp_margin_m:.2f} mm, clearance {1e3 * r.min_clearance_m:.2f} mm, "
             f"periodicity {r.periodicity_error_rad:.1e}, passive torque {100 * r.max_passive_torque_ratio:.2f} % of peak"
         )
@@ -217,7 +217,7 @@ def frontal_command(args) -> int:
         raise CliError(f"--sway = {given}{'' if given == 'optimal' else ' m'}: {e}") from None
     except FrontalError as e:
         raise CliError(str(e), EXIT_INFEASIBLE) from None
-    evaluation = {m.replace("-", "_"): evaluate_gait_3d(gait, g3, config, m) for m in MODES}
+    evaluation = {mode_key(m): evaluate_gait_3d(gait, g3, config, m) for m in MODES}
     if tries is not None:
         g3.info["sway_tries"] = [{"sway_m": a, "J": j, "passes": ok, "failing": why} for a, j, ok, why in tries]
     g3.info["rolls_vs_table_ii"] = rolls = posture_rolls_vs_table_ii(gait, g3, config)
@@ -245,7 +245,7 @@ def frontal_command(args) -> int:
     failing = [m for m, r in evaluation.items() if not r.feasible]
     for mode in failing:
         print(
-            f"error: the 3D gait fails the evaluator in {mode.replace('_', '-')} mode: "
+            f"error: the 3D gait fails the evaluator in {key_mode(mode)} mode: "
             f"{evaluation[mode].first_failing_check}; saved as {npz}, marked infeasible",
             file=sys.stderr,
         )
@@ -511,7 +511,7 @@ def compare_command(args) -> int:
             print(_headline(result["summary"][mode]))
         for mode, r in result["summary"].get("gait3d_evaluation", {}).items():
             print(
-                f"3D gait ({mode.replace('_', '-')}) at design level: feasible {r['feasible']}"
+                f"3D gait ({key_mode(mode)}) at design level: feasible {r['feasible']}"
                 f"{'' if r['feasible'] else ' (' + r['first_failing_check'] + ')'}: friction {r['max_friction_ratio']:.3f}, "
                 f"ZMP margin {1e3 * r['min_zmp_margin_m']:.2f} mm, clearance {1e3 * r['min_clearance_m']:.2f} mm, "
                 f"periodicity {r['periodicity_error_rad']:.1e}"

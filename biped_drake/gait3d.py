@@ -7,7 +7,7 @@ import dataclasses as dc
 
 import numpy as np
 
-from biped_drake.choices import FRONTAL_JOINTS, MODES
+from biped_drake.choices import FRONTAL_JOINTS, MODES, mode_key
 from biped_drake.gait import Gait
 from biped_drake.model.springs import SpringSet
 
@@ -71,7 +71,7 @@ class Gait3D:
             "info_json": np.array(json.dumps(to_plain(self.info))),
         }
         for mode in MODES_3D:
-            key = mode.replace("-", "_")
+            key = mode_key(mode)
             arrays[f"tau_{key}"], arrays[f"residual_{key}"] = self.tau[mode], self.residual[mode]
             arrays[f"wrench_{key}"], arrays[f"powered_{key}"] = self.wrench[mode], self.powered[mode]
         buffer = io.BytesIO()

@@ -131,3 +131,8 @@ def test_the_copy_test_sees_a_copy(tmp_path):
         "biped_drake.sim.walking, line 1: a copy of choices.MODES",
         "biped_drake.sim.walking, line 2: a copy of choices.DIMS",
     ]
+
+
+def test_a_mode_key_is_the_mode_with_an_underscore_and_back():
+    assert choices.MODE_KEYS == tuple(mode.replace("-", "_") for mode in choices.MODES)
+    assert [choices.key_mode(choices.mode_key(m)) for m in choices.MODES] == list(choices.MODES)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from biped_drake.choices import LEGS, MODE_KEYS, MODES, STEP_PHASES
+from biped_drake.choices import LEGS, MODE_KEYS, MODES, STEP_PHASES, key_mode, mode_key
 from biped_drake.io import write_atomic, write_json
 
 TABLE_III = [
@@ -78,11 +78,9 @@ def compare_modes(
 
         summary["springs"] = gait3d.springs.as_summary()  # with the frontal springs designed in 3D
         summary["frontal_design"] = gait3d.info
-        summary["gait3d_evaluation"] = {
-            m.replace("-", "_"): evaluate_gait_3d(gait, gait3d, config, m).to_json() for m in MODES
-        }
+        summary["gait3d_evaluation"] = {mode_key(m): evaluate_gait_3d(gait, gait3d, config, m).to_json() for m in MODES}
     if pages:
-        summary["replays"] = {mode.replace("-", "_"): replay_name(mode) for mode in MODES}
+        summary["replays"] = {mode_key(mode): replay_name(mode) for mode in MODES}
     out.mkdir(parents=True, exist_ok=True)
     figures = write_figures(gait, config, walks, out, gait3d=gait3d)
     for name, page in pages.items():
@@ -313,7 +311,7 @@ def _gait3d_lines(evaluation) -> list[str]:
     for mode, r in evaluation.items():
         verdict = "yes" if r["feasible"] else f"no ({r['first_failing_check']})"
         rows.append(
-            f"| {mode.replace('_', '-')} | {verdict} | {r['max_friction_ratio']:.3f} / {r['mu_s']:.2f} | "
+            f"| {key_mode(mode)} | {verdict} | {r['max_friction_ratio']:.3f} / {r['mu_s']:.2f} | "
             f"{1e3 * r['min_zmp_margin_m']:.2f} | {1e3 * r['min_clearance_m']:.2f} | "
             f"{r['periodicity_error_rad']:.1e} | {100 * r['max_passive_torque_ratio']:.2f} % |"
         )
@@ -331,7 +329,7 @@ def replay_lines(replays) -> list[str]:
         "",
     ]
     for mode, page in replays.items():
-        rows += [f"[{mode.replace('_', '-')} walk]({page})", ""]
+        rows += [f"[{key_mode(mode)} walk]({page})", ""]
     return rows
 
 
