@@ -53,11 +53,12 @@ def ik_path_gait3d(warm_gait, config):
 @pytest.fixture
 def made_up_walk_metrics():
     """make(dim, steps): a WalkMetrics of made-up numbers (0.25 in every float, an infinite cost of
-    transport and least ZMP margin, the 3D fields None outside 3D), for the JSON round trips."""
+    transport and least ZMP margin, two joints' energies, the 3D fields None outside 3D), for the
+    JSON round trips."""
     import dataclasses as dc
     import math
 
-    from biped_drake.analysis.metrics import WalkMetrics
+    from biped_drake.analysis.metrics import JointEnergy, WalkMetrics
 
     def make(dim: str, steps: int = 3) -> WalkMetrics:
         values = {f.name: 0.25 for f in dc.fields(WalkMetrics)} | {
@@ -68,6 +69,7 @@ def made_up_walk_metrics():
             "min_zmp_margin_m": -math.inf,
             "tracking_rms_rad": {"left_knee": 0.1, "right_knee": 0.2},
             "motors_on_per_phase": {"SSP": 7, "DSP1": 6, "DSP2": 6},
+            "per_joint": {"left_knee": JointEnergy(0.5, 0.25, 0.125), "right_knee": JointEnergy(0.75, 0.5, 0.0)},
             "motor": "dynamixel_ax12a",
             "drive": "pwm",
         }

@@ -63,15 +63,22 @@ def test_walk_metrics_json_lists_the_3d_figures_first_and_only_in_3d():
     change come first, a sagittal walk has neither; the rest in the fields' order."""
     import dataclasses as dc
 
-    from biped_drake.analysis.metrics import WalkMetrics
+    from biped_drake.analysis.metrics import JointEnergy, WalkMetrics
 
     names = [f.name for f in dc.fields(WalkMetrics)]
-    values = {name: 0.0 for name in names} | {"tracking_rms_rad": {"left_knee": 0.1}, "motors_on_per_phase": {}}
+    values = {name: 0.0 for name in names} | {
+        "tracking_rms_rad": {"left_knee": 0.1},
+        "motors_on_per_phase": {},
+        "per_joint": {"left_knee": JointEnergy(0.5, 0.25, 0.125)},
+    }
     sagittal = WalkMetrics(**(values | {"mode": "powered", "dim": "sagittal", "steps": 2}))
     assert list(sagittal.to_json()) == names[:-2]
     spatial = WalkMetrics(**(values | {"mode": "powered", "dim": "3d", "steps": 2}))
     assert list(spatial.to_json()) == ["lateral_drift_m", "heading_change_deg", *names[:-2]]
     assert spatial.to_json()["tracking_rms_rad"] == {"left_knee": 0.1}
+    assert spatial.to_json()["per_joint"] == {
+        "left_knee": {"supply_J": 0.5, "copper_loss_J": 0.25, "positive_work_J": 0.125}
+    }
 
 
 @pytest.mark.parametrize("dim", ["sagittal", "3d"])

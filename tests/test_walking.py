@@ -91,6 +91,7 @@ def test_semi_active_and_powered_walk(optimized, config):
         "zmp_inside_fraction",
         "min_zmp_margin_m",
         "max_foot_slip_m",
+        "per_joint",
         "real_time_factor",
     ):
         assert key in m, key

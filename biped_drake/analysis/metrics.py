@@ -74,6 +74,36 @@ def motors_on_per_phase(t, gains, timing, *, steps: int, handover_s: float) -> d
 
 
 @dc.dataclass(frozen=True)
+class JointEnergy:
+    """One joint's energy over a walk (J), over the window of the totals it adds up to (the whole
+    log, `WalkMetrics`): the supply's, the winding's copper loss i^2 R, and the positive mechanical
+    work at the joint, the integral of max(tau w, 0)."""
+
+    supply_J: float
+    copper_loss_J: float
+    positive_work_J: float
+
+    def to_json(self) -> dict:
+        return dc.asdict(self)
+
+    @classmethod
+    def from_json(cls, data: dict) -> JointEnergy:
+        """From its to_json()."""
+        return cls(**{f.name: float(data[f.name]) for f in dc.fields(cls)})
+
+
+def per_joint_energy(t, drive, joint_names) -> dict[str, JointEnergy]:
+    """Joint name -> its `JointEnergy` (J) from the drives' log `drive` (`model.motor.DriveLog`, its
+    columns the joints `joint_names`) over the logged times `t` (s): each the integral whose sum
+    over the joints is the walk's total (`walking_metrics`: electrical_energy_J, copper_loss_J,
+    mechanical_positive_work_J), to rounding."""
+    supply = integrate(t, drive.supply_power)
+    copper = integrate(t, drive.copper_loss)
+    work = integrate(t, np.maximum(drive.joint_power, 0.0))
+    return {name: JointEnergy(float(supply[k]), float(copper[k]), float(work[k])) for k, name in enumerate(joint_names)}
+
+
+@dc.dataclass(frozen=True)
 class WalkMetrics:
     """Everything section VI measures of one walk (`walking_metrics`), over its walking time (the
     steps asked for, or up to the end of the log) unless said otherwise."""
@@ -83,7 +113,8 @@ class WalkMetrics:
     steps: int
     distance_m: float  # the pelvis's advance, forward (m)
     speed_m_s: float  # distance over the walking time
-    electrical_energy_J: float  # the supply's energy over the whole log
+    # the energies (J) over the whole log (the walk and its rest), as the cost of transport's
+    electrical_energy_J: float  # the supply's energy
     copper_loss_J: float
     gear_loss_J: float
     drive_loss_J: float
@@ -106,6 +137,7 @@ class WalkMetrics:
     motor: str  # the config's motor and drive names
     drive: str
     mass_kg: float
+    per_joint: dict  # joint name -> JointEnergy: supply, copper loss, positive work (J), summing to the totals
     lateral_drift_m: float | None = None  # 3D: the feet's midline sideways (m)
     heading_change_deg: float | None = None  # 3D: the pelvis's turn about the vertical (deg)
 
@@ -115,7 +147,9 @@ class WalkMetrics:
         three_d = ("lateral_drift_m", "heading_change_deg")
         out = {} if self.dim != "3d" else {name: getattr(self, name) for name in three_d}
         for f in dc.fields(self):
-            if f.name not in three_d:
+            if f.name == "per_joint":
+                out[f.name] = {name: e.to_json() for name, e in self.per_joint.items()}
+            elif f.name not in three_d:
                 value = getattr(self, f.name)
                 out[f.name] = dict(value) if isinstance(value, dict) else value
         return out
@@ -132,6 +166,8 @@ class WalkMetrics:
             value = data[f.name]
             if f.type.startswith("float") and value is not None:
                 value = float(value)
+            if f.name == "per_joint":
+                value = {name: JointEnergy.from_json(e) for name, e in value.items()}
             values[f.name] = dict(value) if isinstance(value, dict) else value
         return cls(**values)
 
@@ -242,6 +278,7 @@ def walking_metrics(log, config, gait, *, timing, steps, mode, dim) -> WalkMetri
         motor=config.motor.name,
         drive=config.motor.drive,
         mass_kg=m,
+        per_joint=per_joint_energy(t, d, log.joint_names),
         **extra,
     )
 

@@ -1,0 +1,139 @@
+"""Energy per joint: the walk's (`WalkMetrics.per_joint`, metrics.json) against its totals and
+against the plant's side."""
+
+import dataclasses as dc
+import json
+
+import numpy as np
+import pytest
+
+from biped_drake.choices import DIMS, MODES
+
+STEPS = 1  # and the walk's default rest after it: the whole log is longer than the walking time
+SUM_RTOL = 1e-12  # joints vs total: the same integrals summed in another order
+JOINT_ATOL_J = 1e-12  # a joint vs the plant's side: torques equal to 1e-12 N*m (tests/test_motor.py)
+TOTALS = {  # JointEnergy field -> the WalkMetrics total it adds up to
+    "supply_J": "electrical_energy_J",
+    "copper_loss_J": "copper_loss_J",
+    "positive_work_J": "mechanical_positive_work_J",
+}
+
+
+@pytest.fixture(scope="module")
+def walks(warm_gait, default_gait3d, config):
+    """(dim, mode) -> a short real Walk of the default step, each dim and mode."""
+    from biped_drake.analysis.walk import run_walking
+
+    out = {}
+    for dim in DIMS:
+        for mode in MODES:
+            g3 = default_gait3d if dim == "3d" else None
+            out[dim, mode] = run_walking(warm_gait, config, mode=mode, dim=dim, steps=STEPS, gait3d=g3)
+            assert not out[dim, mode].run.fell, (dim, mode, out[dim, mode].run.fall)
+    return out
+
+
+def sum_mismatches(metrics) -> list[str]:
+    """Where the joints' figures do not add up to the walk's totals, one line each."""
+    bad = []
+    for field, total in TOTALS.items():
+        joints = sum(getattr(e, field) for e in metrics.per_joint.values())
+        whole = getattr(metrics, total)
+        if abs(joints - whole) > SUM_RTOL * abs(whole):
+            bad.append(
+                f"{metrics.dim} {metrics.mode}: {field} of the joints sums to {joints:.9f} J, {total} {whole:.9f} J"
+            )
+    return bad
+
+
+def plant_side(log, config) -> dict:
+    """Per joint (J), by the drive's equations written out here for the default drive (pwm, open
+    circuit when off, no standby or no-load current): the joint torque from the plant's own
+    actuation input less the back-EMF damping it applies, g b_e w, and its joint rates."""
+    m = config.motor
+    assert (m.drive, m.off_state, m.standby_current_A, m.count_no_load_current) == ("pwm", "open", 0.0, False), (
+        "plant_side writes out the default drive only"
+    )
+    kN, R, eta = m.torque_constant_Nm_per_A * m.gear_ratio, m.winding_resistance_ohm, m.gearbox_efficiency
+    g, w = log.gains, log.joint_v
+    tau = log.plant_actuation - m.back_emf_damping_Nms_per_rad * g * w
+    on = g > 0
+    i = np.where(on, np.where(tau * w >= 0, tau / (eta * kN), tau * eta / kN), 0.0)
+    V = i * R + kN * w
+    powers = {
+        "supply_J": np.where(on, np.maximum(V * i, 0.0), 0.0),
+        "copper_loss_J": i**2 * R,
+        "positive_work_J": np.maximum(tau * w, 0.0),
+    }
+    return {field: np.trapezoid(p, log.times, axis=0) for field, p in powers.items()}
+
+
+def joint_mismatches(metrics, expected: dict, joint_names) -> list[str]:
+    """Where a joint's figure differs from `expected` (field -> per joint), one line each."""
+    bad = []
+    for k, name in enumerate(joint_names):
+        for field, values in expected.items():
+            got = getattr(metrics.per_joint[name], field)
+            if abs(got - values[k]) > JOINT_ATOL_J:
+                bad.append(
+                    f"{metrics.dim} {metrics.mode} {name}: {field} {got:.9f} J, the plant's side {values[k]:.9f} J"
+                )
+    return bad
+
+
+@pytest.mark.parametrize("dim", DIMS)
+def test_the_joints_add_up_to_the_walks_totals(walks, dim):
+    """Supply, copper loss and positive work: the joints' figures sum to the walk's totals, in both
+    modes; each joint of the log has its figures, and the walk draws energy."""
+    for mode in MODES:
+        walk = walks[dim, mode]
+        m = walk.metrics
+        assert list(m.per_joint) == list(walk.log.joint_names), (dim, mode, list(m.per_joint))
+        assert len(m.per_joint) == (12 if dim == "3d" else 6), (dim, mode)
+        assert m.electrical_energy_J > 0 and m.mechanical_positive_work_J > 0, (dim, mode)
+        bad = sum_mismatches(m)
+        assert not bad, "\n".join(bad)
+
+
+@pytest.mark.parametrize("dim", DIMS)
+def test_each_joint_is_the_plants_side(walks, config, dim):
+    """Each joint's supply, copper loss and positive work equal the drive's equations applied to the
+    plant's own actuation input and joint rates, integrated by numpy, within 1e-12 J."""
+    for mode in MODES:
+        log = walks[dim, mode].log
+        bad = joint_mismatches(walks[dim, mode].metrics, plant_side(log, config), log.joint_names)
+        assert not bad, "\n".join(bad)
+
+
+def test_the_checks_see_planted_defects(walks, config):
+    """Per-joint figures over the walking time only (the totals hold the whole log, rest included)
+    fail the sum, naming the mode; two joints' figures swapped pass the sum and fail the joint
+    check, naming both joints."""
+    from biped_drake.analysis.metrics import per_joint_energy
+    from biped_drake.model.motor import DriveLog
+
+    walk = walks["3d", "semi-active"]
+    log, m = walk.log, walk.metrics
+    walking = log.times <= STEPS * walk.run.timing.step_duration_s
+    assert not walking.all(), "the log must outlast the walking time for this defect"
+    short = DriveLog({k: v[walking] for k, v in log.drive.data.items()})
+    windowed = dc.replace(m, per_joint=per_joint_energy(log.times[walking], short, log.joint_names))
+    bad = sum_mismatches(windowed)
+    assert len(bad) == len(TOTALS) and all(line.startswith("3d semi-active: ") for line in bad), bad
+    a, b = "left_hip_roll", "left_knee"
+    swapped = dc.replace(m, per_joint=m.per_joint | {a: m.per_joint[b], b: m.per_joint[a]})
+    assert not sum_mismatches(swapped)
+    bad = joint_mismatches(swapped, plant_side(log, config), log.joint_names)
+    assert bad and {line.split(":")[0].split()[-1] for line in bad} == {a, b}, bad
+
+
+def test_a_real_walks_metrics_read_back_from_their_file(walks):
+    """The per-joint figures go through metrics.json's form (`gait.to_plain`) and back."""
+    from biped_drake.analysis.metrics import JointEnergy, WalkMetrics
+    from biped_drake.gait import to_plain
+
+    m = walks["3d", "powered"].metrics
+    data = json.loads(json.dumps(to_plain(m.to_json())))
+    assert set(data["per_joint"]["left_hip_roll"]) == {"supply_J", "copper_loss_J", "positive_work_J"}
+    back = WalkMetrics.from_json(data)
+    assert back == m and all(isinstance(e, JointEnergy) for e in back.per_joint.values())
