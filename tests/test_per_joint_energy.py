@@ -1,5 +1,5 @@
-"""Energy per joint: the walk's (`WalkMetrics.per_joint`, metrics.json) against its totals and
-against the plant's side."""
+"""Energy per joint: the walk's (`WalkMetrics.per_joint`, metrics.json, the report) against its totals
+and against the plant's side."""
 
 import dataclasses as dc
 import json
@@ -137,3 +137,55 @@ def test_a_real_walks_metrics_read_back_from_their_file(walks):
     assert set(data["per_joint"]["left_hip_roll"]) == {"supply_J", "copper_loss_J", "positive_work_J"}
     back = WalkMetrics.from_json(data)
     assert back == m and all(isinstance(e, JointEnergy) for e in back.per_joint.values())
+
+
+def test_compare_writes_the_per_joint_figures(warm_gait, config, tmp_path):
+    """`compare_modes` (sagittal, one step): metrics.json and `summary_json` (compare --json) carry
+    each mode's per-joint figures; report.md tables them, a row per joint and the totals; the
+    figure is written."""
+    from biped_drake.analysis.report import compare_modes, summary_json
+    from biped_drake.choices import MODE_KEYS
+    from biped_drake.gait import to_plain
+
+    result = compare_modes(warm_gait, config, steps=STEPS, out=tmp_path, progress=False)
+    on_file = json.loads((tmp_path / "metrics.json").read_text())
+    printed = json.loads(json.dumps(to_plain(summary_json(result["summary"]))))
+    for key in MODE_KEYS:
+        walk = result["summary"][key]
+        expected = {j: e.to_json() for j, e in walk.metrics.per_joint.items()}
+        assert on_file[key]["per_joint"] == expected, key
+        assert printed[key]["per_joint"] == expected, key
+        assert list(expected) == list(walk.log.joint_names), key
+    assert (tmp_path / "per_joint_energy.png").is_file()
+    text = (tmp_path / "report.md").read_text()
+    table = text.split("## Energy per joint")[1].split("\n## ")[0]
+    rows = [line for line in table.splitlines() if line.startswith("| ") and "joint |" not in line]
+    assert len(rows) == 6 + 1, rows  # the joints and the totals
+    total = result["summary"]["semi_active"].metrics.electrical_energy_J
+    assert rows[-1].startswith("| **all joints** | ") and f"**{total:.3f}**" in rows[-1], rows[-1]
+
+
+def test_the_3d_table_and_figure_have_every_joint(walks):
+    """The report's table and bar chart of a 3D walk: twelve joints, each mode's bars side by side."""
+    import matplotlib.pyplot as plt
+
+    from biped_drake.analysis.plots import PER_JOINT_ROWS, per_joint_energy_figure
+    from biped_drake.analysis.report import per_joint_lines
+
+    by_mode = {mode: walks["3d", mode] for mode in MODES}
+    lines = per_joint_lines({mode: w.metrics for mode, w in by_mode.items()})
+    assert len(lines) == 2 + 12 + 1, lines
+    assert lines[0].count("(J)") == 3 * len(MODES), lines[0]
+    fig = per_joint_energy_figure(by_mode)
+    try:
+        axes = fig.axes
+        assert len(axes) == len(PER_JOINT_ROWS)
+        for ax, (field, label) in zip(axes, PER_JOINT_ROWS):
+            assert "(J)" in ax.get_ylabel(), label
+            assert len(ax.patches) == 12 * len(MODES), (field, len(ax.patches))
+            for mode, container in zip(MODES, ax.containers):
+                heights = [bar.get_height() for bar in container]
+                want = [getattr(e, field) for e in by_mode[mode].metrics.per_joint.values()]
+                assert heights == pytest.approx(want, rel=1e-12), (mode, field)
+    finally:
+        plt.close(fig)

@@ -111,6 +111,8 @@ def test_compare_writes_report(optimized, tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     s = json.loads(r.stdout)
     assert set(s) >= {"semi_active", "powered", "electrical_ratio"}
+    for mode in ("semi_active", "powered"):
+        assert len(s[mode]["per_joint"]) == 6, f"{mode}: per_joint {s[mode]['per_joint']}"
     assert s["electrical_ratio"] == pytest.approx(
         s["semi_active"]["electrical_energy_J"] / s["powered"]["electrical_energy_J"], rel=1e-12
     )
@@ -119,6 +121,7 @@ def test_compare_writes_report(optimized, tmp_path):
         "report.html",
         "metrics.json",
         "power.png",
+        "per_joint_energy.png",
         "zmp.png",
         "stick_figures.png",
         "tracking.png",

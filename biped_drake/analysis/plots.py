@@ -46,3 +46,36 @@ def plot_standing(result, path: str | Path) -> Path:
     data = figure_bytes(fig)
     plt.close(fig)
     return write_atomic(path, data)
+
+
+# the per-joint energy figure's rows: (JointEnergy field, axis label with its unit)
+PER_JOINT_ROWS = (
+    ("supply_J", "supply energy (J)"),
+    ("copper_loss_J", "copper loss i²R (J)"),
+    ("positive_work_J", "positive mechanical work (J)"),
+)
+
+
+def per_joint_energy_figure(walks):
+    """Per joint, each mode's supply energy, copper loss and positive mechanical work over its walk
+    (`walks`: mode -> Walk, read from `metrics.per_joint`), grouped bars side by side, one row per
+    quantity; the legend gives each mode's total."""
+    import matplotlib.pyplot as plt
+
+    modes = list(walks)
+    joints = list(walks[modes[0]].metrics.per_joint)
+    x = np.arange(len(joints))
+    width = 0.8 / len(modes)
+    fig, axes = plt.subplots(len(PER_JOINT_ROWS), 1, figsize=(max(7.0, 0.75 * len(joints) + 2), 7.5), sharex=True)
+    for ax, (field, label) in zip(axes, PER_JOINT_ROWS):
+        for k, mode in enumerate(modes):
+            per_joint = walks[mode].metrics.per_joint
+            values = np.array([getattr(per_joint[j], field) for j in joints])
+            ax.bar(x + (k - (len(modes) - 1) / 2) * width, values, width, label=f"{mode} ({values.sum():.2f} J)")
+        ax.set_ylabel(label, fontsize=8)
+        ax.legend(fontsize=8)
+        ax.grid(axis="y", alpha=0.3)
+    axes[-1].set_xticks(x, [j.replace("_", "\n", 1) for j in joints], fontsize=8)
+    run = walks[modes[0]].run
+    axes[0].set_title(f"Energy per joint over the walk and its rest ({run.dim}, {run.steps} steps)")
+    return fig

@@ -107,7 +107,7 @@ def write_figures(gait, config, walks, out: Path, gait3d=None) -> dict:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from biped_drake.analysis.plots import figure_bytes
+    from biped_drake.analysis.plots import figure_bytes, per_joint_energy_figure
 
     def save(fig, name):
         write_atomic(out / name, figure_bytes(fig))
@@ -119,6 +119,7 @@ def write_figures(gait, config, walks, out: Path, gait3d=None) -> dict:
     if dim == "3d":
         figs["frontal"] = save(frontal_stick_figure(gait, config, gait3d), "stick_figures_frontal.png")
     figs["power"] = save(power_figure(walks, config), "power.png")
+    figs["per_joint_energy"] = save(per_joint_energy_figure(walks), "per_joint_energy.png")
     if dim == "3d":
         figs["zmp"] = save(zmp_ground_figure(walks["semi-active"], config), "zmp.png")
     else:
@@ -318,6 +319,29 @@ def _gait3d_lines(evaluation) -> list[str]:
     return rows + [""]
 
 
+# the per-joint table's columns per mode: (JointEnergy field, the walk's total it adds up to, header)
+PER_JOINT_COLUMNS = (
+    ("supply_J", "electrical_energy_J", "supply (J)"),
+    ("copper_loss_J", "copper_loss_J", "copper loss (J)"),
+    ("positive_work_J", "mechanical_positive_work_J", "positive work (J)"),
+)
+
+
+def per_joint_lines(metrics: dict) -> list[str]:
+    """A Markdown table of the walks' energy per joint (`metrics`: mode -> WalkMetrics, all of one
+    robot): a row per joint, for each mode its supply energy, copper loss and positive mechanical
+    work (J, over the whole log), and a last row of the walks' totals, which the joints add up to."""
+    modes = list(metrics)
+    head = [f"{mode} {header}" for mode in modes for _, _, header in PER_JOINT_COLUMNS]
+    rows = ["| joint | " + " | ".join(head) + " |", "|---" * (1 + len(head)) + "|"]
+    for joint in metrics[modes[0]].per_joint:
+        cells = [getattr(metrics[m].per_joint[joint], f) for m in modes for f, _, _ in PER_JOINT_COLUMNS]
+        rows.append(f"| {joint} | " + " | ".join(f"{c:.3f}" for c in cells) + " |")
+    totals = [getattr(metrics[m], total) for m in modes for _, total, _ in PER_JOINT_COLUMNS]
+    rows.append("| **all joints** | " + " | ".join(f"**{c:.3f}**" for c in totals) + " |")
+    return rows
+
+
 def replay_lines(replays) -> list[str]:
     """The replays' section: a link per mode's page (in report.html, the page embedded too)."""
     if not replays:
@@ -395,6 +419,10 @@ def report_markdown(summary, figures, config) -> str:
             f"|mechanical| energy ratio: {summary['mechanical_abs_ratio']:.3f} (paper: about 1).",
             "",
             *rows,
+            "",
+            "## Energy per joint (the walk and its rest, as the totals above)",
+            "",
+            *per_joint_lines({key_mode(k): summary[k].metrics for k in MODE_KEYS}),
             "",
             *_gait3d_lines(summary.get("gait3d_evaluation")),
             "## Table III: C_et (the paper's rows, and this simulation)",
