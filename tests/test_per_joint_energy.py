@@ -1,8 +1,10 @@
 """Energy per joint: the walk's (`WalkMetrics.per_joint`, metrics.json, the report) against its totals
-and against the plant's side."""
+and against the plant's side, and the designed 3D step's (`design.checks.energy.gait3d_step_energy`)
+against the drive's own rule and a constant-torque case worked by hand."""
 
 import dataclasses as dc
 import json
+import types
 
 import numpy as np
 import pytest
@@ -189,3 +191,118 @@ def test_the_3d_table_and_figure_have_every_joint(walks):
                 assert heights == pytest.approx(want, rel=1e-12), (mode, field)
     finally:
         plt.close(fig)
+
+
+# --- the designed 3D step -------------------------------------------------------------------
+
+
+def _per_phase_trapezoid(gait, x) -> np.ndarray:
+    """(..., n) -> per column: numpy's trapezoid phase by phase on the Gait's grid, summed."""
+    return sum(np.trapezoid(x[gait.phase == p], gait.time[gait.phase == p], axis=0) for p in range(3))
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_the_designed_3d_step_is_the_drives_rule(warm_gait, default_gait3d, config, mode):
+    """Per joint, the designed step's figures equal the drive's own rule on the Gait3D as a walk's
+    drive gets it (`model.motor.drive_rows` of [command; gain; rate], the torque limit; nothing cut
+    at the supply voltage on this step), integrated by numpy per phase, within 1e-12 J; the joints
+    add up to the totals."""
+    from biped_drake.design.checks.energy import gait3d_step_energy
+    from biped_drake.model.motor import QUANTITIES, drive_rows
+
+    g3 = default_gait3d
+    on = g3.powered[mode]
+    inputs = np.concatenate([np.where(on, g3.tau[mode], 0.0), on.astype(float), g3.joint_rates], axis=1)
+    rows = dict(zip(QUANTITIES, drive_rows(inputs, config.motor, np.full(12, config.motor.torque_limit_Nm))))
+    assert not rows["saturated"].any(), f"{mode}: the drive cuts a command, the designed torque is not delivered"
+    expected = {
+        "supply_J": _per_phase_trapezoid(warm_gait, rows["supply_power"]),
+        "copper_loss_J": _per_phase_trapezoid(warm_gait, rows["copper_loss"]),
+        "positive_work_J": _per_phase_trapezoid(warm_gait, np.maximum(rows["joint_power"], 0.0)),
+    }
+    e = gait3d_step_energy(warm_gait, g3, config, mode)
+    assert list(e.per_joint) == list(g3.joint_names) and e.mode == mode
+    for k, name in enumerate(g3.joint_names):
+        for field, values in expected.items():
+            got = e.per_joint[name][field]
+            assert abs(got - values[k]) <= 1e-12, f"{mode} {name}: {field} {got:.12f} J, drive rule {values[k]:.12f} J"
+    for field in expected:
+        joints = sum(j[field] for j in e.per_joint.values())
+        assert joints == pytest.approx(getattr(e, field), rel=SUM_RTOL), (
+            f"{mode}: {field} {joints} vs {getattr(e, field)}"
+        )
+    assert e.supply_J > 0 and e.to_json()["per_joint"] == e.per_joint
+    assert json.loads(json.dumps(e.to_json())) == e.to_json()
+
+
+def _constant_step(u, w, on, names):
+    """A hand-made step of 1.5 s (three phases of 0.5 s, 11 knots each, the boundary knots in both)
+    holding the commands `u` (N*m), rates `w` (rad/s) and drivers `on` of the joints `names`."""
+    time = np.concatenate([np.linspace(0.5 * p, 0.5 * (p + 1), 11) for p in range(3)])
+    phase = np.repeat([0, 1, 2], 11)
+    gait = types.SimpleNamespace(time=time, phase=phase)
+    n = len(time)
+    hold = {mode: np.tile(np.asarray(x, float), (n, 1)) for mode, x in (("semi-active", u), ("powered", u))}
+    g3 = types.SimpleNamespace(
+        joint_names=tuple(names),
+        tau=hold,
+        joint_rates=np.tile(np.asarray(w, float), (n, 1)),
+        powered={mode: np.tile(np.asarray(on, bool), (n, 1)) for mode in MODES},
+    )
+    return gait, g3
+
+
+@pytest.mark.parametrize("off_state", ["open", "short"])
+def test_the_designed_3d_step_at_constant_torque(config, off_state):
+    """Constant torques and rates over 1.5 s, worked by hand from V = i R + k N w, the gear's
+    efficiency by the direction of the power, and the pwm supply max(V i, 0): a joint driving, one
+    back-driven with V i < 0 (the supply pays nothing), one back-driven with V i > 0, one holding
+    still, and one off (open: nothing; short: V = 0, i = -k N w / R, the brake's torque -b_e w)."""
+    from biped_drake.design.checks.energy import gait3d_step_energy
+
+    c = dc.replace(config, motor=dc.replace(config.motor, off_state=off_state))
+    m = c.motor
+    assert m.drive == "pwm" and m.standby_current_A == 0 and not m.count_no_load_current
+    kN, R, eta = m.torque_constant_Nm_per_A * m.gear_ratio, m.winding_resistance_ohm, m.gearbox_efficiency
+    b_e = m.back_emf_damping_Nms_per_rad
+    T = 1.5
+    names = ("left_hip_pitch", "left_knee", "left_ankle_pitch", "left_hip_roll", "right_knee")
+    tau_j = np.array([0.5, -0.4, -1.0, 0.3, 0.0])  # delivered, N*m (the off joint's is set below)
+    w = np.array([1.0, 0.8, 0.05, 0.0, 2.0])
+    on = np.array([True, True, True, True, False])
+    u = np.where(on, tau_j + b_e * w, 7.0)  # the command; an off joint's is never delivered
+    expected = {}
+    for k, name in enumerate(names):
+        if on[k]:
+            t = tau_j[k]
+            i = t / (eta * kN) if t * w[k] >= 0 else t * eta / kN
+            V = i * R + kN * w[k]
+            expected[name] = {"supply_J": max(V * i, 0.0) * T, "copper_loss_J": i**2 * R * T, "work": t * w[k]}
+        elif off_state == "short":
+            i = -kN * w[k] / R
+            expected[name] = {"supply_J": 0.0, "copper_loss_J": i**2 * R * T, "work": -b_e * w[k] ** 2}
+        else:
+            expected[name] = {"supply_J": 0.0, "copper_loss_J": 0.0, "work": 0.0}
+        expected[name]["positive_work_J"] = max(expected[name].pop("work"), 0.0) * T
+    V_i = [(tau_j[k] * eta / kN * R + kN * w[k]) * tau_j[k] * eta / kN for k in (1, 2)]
+    assert V_i[0] < 0 < V_i[1], f"the back-driven cases' V i: {V_i}"  # the cases are the ones named
+    gait, g3 = _constant_step(u, w, on, names)
+    for mode in MODES:
+        e = gait3d_step_energy(gait, g3, c, mode)
+        for name in names:
+            for field, want in expected[name].items():
+                got = e.per_joint[name][field]
+                assert got == pytest.approx(want, rel=1e-12, abs=1e-15), (
+                    f"{off_state} {mode} {name}: {field} {got} vs {want}"
+                )
+        assert e.supply_J == pytest.approx(sum(x["supply_J"] for x in expected.values()), rel=1e-12)
+    for field in ("supply_J", "copper_loss_J", "positive_work_J"):
+        want = expected["left_hip_roll"][field] / sum(x[field] for x in expected.values())
+        assert e.share(("hip_roll",), field) == pytest.approx(want, rel=1e-12), field
+
+
+def test_gait3d_step_energy_refuses_an_unknown_mode(warm_gait, default_gait3d, config):
+    from biped_drake.design.checks.energy import gait3d_step_energy
+
+    with pytest.raises(ValueError, match="mode = 'passive'"):
+        gait3d_step_energy(warm_gait, default_gait3d, config, "passive")

@@ -13,13 +13,21 @@ The drive makes supply power linear in the current given its operating point: P 
 lambda = V where V i > 0 (pwm; 0 elsewhere), V (pwm_regenerative), V_supply sign(i) (linear).
 So cause c's share is lambda i_c and of the copper loss R i i_c, with i_c its current through the
 gear (the gear's direction that of the whole torque): the shares sum to the totals exactly.
+
+A 3D step (`gait3d_step_energy`): the Gait3D's torques per mode are the drivers' commands, the
+back-EMF's part g b_e w included, so the joint torque the motor delivers is tau_j = u - g b_e w
+(the drive's rule, `model.motor.drive_rows`); per joint its supply energy, copper loss and positive
+mechanical work (the integral of max(tau_j w, 0)), on the sagittal Gait's time grid.
 """
 
 from __future__ import annotations
 
+import dataclasses as dc
+
 import numpy as np
 
-from biped_drake.config import BipedConfig, added_powered_damping
+from biped_drake.choices import joint_kind
+from biped_drake.config import BipedConfig, added_powered_damping, driver_damping_gain
 from biped_drake.gait import JOINT_ORDER, Gait
 from biped_drake.model.arrays import trapezoid
 from biped_drake.model.motor import amps_per_newton_metre, drive_quantities, supply_per_amp
@@ -80,8 +88,8 @@ def step_energy(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
     R = motor.winding_resistance_ohm
     phases = [np.flatnonzero(gait.phase == p) for p in range(3)]
 
-    def integral(x):  # per phase on its grid (the boundary knots belong to both)
-        return sum(float(trapezoid(x[idx], gait.time[idx])) for idx in phases)
+    def integral(x):
+        return phase_integral(gait, x)
 
     shares = {c: {"supply_J": [], "copper_J": []} for c in CAUSES}
     for c in CAUSES:
@@ -116,6 +124,84 @@ def step_energy(gait: Gait, config: BipedConfig, *, mode: str = "semi-active", d
             )
         ),
     }
+
+
+def phase_integral(gait: Gait, x: np.ndarray):
+    """The integral over one step of x (N, ...) on the Gait's knots, trapezoidal phase by phase on
+    each phase's grid (the boundary knots belong to both): (...)."""
+    x = np.moveaxis(np.asarray(x, float), 0, -1)  # time last, as `trapezoid` takes it
+    total = np.zeros(x.shape[:-1])
+    for p in range(3):
+        idx = np.flatnonzero(gait.phase == p)
+        total = total + trapezoid(x[..., idx], gait.time[idx])
+    return float(total) if total.ndim == 0 else total
+
+
+@dc.dataclass(frozen=True)
+class StepEnergy3D:
+    """One designed 3D step through the drive model, J per step (`gait3d_step_energy`): per joint
+    (the 3D plant's actuator order) and in all, the supply energy, the copper loss i^2 R and the
+    positive mechanical work; the totals are the integrals of the joints' summed powers, which the
+    joints add up to (to rounding)."""
+
+    mode: str
+    drive: str
+    per_joint: dict  # joint name -> {"supply_J", "copper_loss_J", "positive_work_J"} (J per step)
+    supply_J: float
+    copper_loss_J: float
+    positive_work_J: float
+
+    def to_json(self) -> dict:
+        return {
+            "mode": self.mode,
+            "drive": self.drive,
+            "supply_J": self.supply_J,
+            "copper_loss_J": self.copper_loss_J,
+            "positive_work_J": self.positive_work_J,
+            "per_joint": {name: dict(e) for name, e in self.per_joint.items()},
+        }
+
+    def share(self, kinds, field: str = "supply_J") -> float:
+        """The part of a total (`field`: supply_J, copper_loss_J or positive_work_J) that the joints
+        of `kinds` (e.g. ("hip_roll", "ankle_roll")) take on both legs, 0..1 (NaN of a zero total)."""
+        part = sum(e[field] for name, e in self.per_joint.items() if joint_kind(name) in kinds)
+        whole = getattr(self, field)
+        return part / whole if whole != 0 else float("nan")
+
+    def lines(self) -> list[str]:
+        """The figures as printed lines: a header, one line per joint, the totals."""
+        out = [f"designed 3D step, {self.mode} ({self.drive}), J per step: supply, copper loss, positive work"]
+        for name, e in self.per_joint.items():
+            out.append(f"  {name:<18} {e['supply_J']:8.4f} {e['copper_loss_J']:8.4f} {e['positive_work_J']:8.4f}")
+        out.append(f"  {'all joints':<18} {self.supply_J:8.4f} {self.copper_loss_J:8.4f} {self.positive_work_J:8.4f}")
+        return out
+
+
+def gait3d_step_energy(gait: Gait, g3, config: BipedConfig, mode: str = "semi-active") -> StepEnergy3D:
+    """One designed 3D step (`g3`, the Gait3D of `gait`, on its time grid) of `mode` through the
+    config's drive model: the joint torque each motor delivers, tau_j = u - g b_e w (u the Gait3D's
+    command `tau[mode]` where `powered[mode]`, 0 elsewhere; g the driver's gain, 1 on and 0 off, or
+    1 for a shorted winding, `config.driver_damping_gain`; w `joint_rates`, rad/s), through
+    `model.motor.drive_quantities`, integrated over the step phase by phase (`phase_integral`)."""
+    if mode not in WHEN:
+        raise ValueError(f"mode = {mode!r}: must be one of {', '.join(WHEN)}")
+    motor = config.motor
+    on = np.asarray(g3.powered[mode], bool)
+    gain = on.astype(float)
+    w = np.asarray(g3.joint_rates, float)
+    tau = np.where(on, g3.tau[mode], 0.0) - driver_damping_gain(motor, gain) * motor.back_emf_damping_Nms_per_rad * w
+    d = drive_quantities(tau, w, gain, motor)
+    powers = {
+        "supply_J": d["supply_power"],
+        "copper_loss_J": d["copper_loss"],
+        "positive_work_J": np.maximum(d["joint_power"], 0.0),
+    }
+    per_joint_arrays = {key: phase_integral(gait, p) for key, p in powers.items()}
+    per_joint = {
+        name: {key: float(per_joint_arrays[key][j]) for key in powers} for j, name in enumerate(g3.joint_names)
+    }
+    totals = {key: phase_integral(gait, p.sum(axis=1)) for key, p in powers.items()}
+    return StepEnergy3D(mode=mode, drive=motor.drive, per_joint=per_joint, **totals)
 
 
 def passive_leg_share(gait: Gait, powered_energy: dict) -> float:
