@@ -32,7 +32,7 @@ DESIGN_ALLOWED = {
     "batched": set(),
     "checks": set(),
     "optimizer": {"batched", "checks"},
-    "frontal": {"checks"},
+    "frontal": {"batched", "checks", "optimizer"},
 }
 # (importing module, name) pairs allowed to import a private name of another module; each is a
 # copy its module's owner has yet to change to the public name

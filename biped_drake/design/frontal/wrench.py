@@ -113,14 +113,16 @@ def _wrench_qp(M, b, n_u, n_r, design, foot: _FootLimits, *, time, phase):
 
 def motors_on(names, gait: Gait, phase: int, mode: str, swing_powered, passive_powered) -> np.ndarray:
     """(12,) bool: the motors `mode` powers in `phase` (0 SSP, 1 DSP1, 2 DSP2): every one when
-    powered; semi-active, the active leg's, the passive leg's kinds in `passive_powered` or the
-    Gait's `passive_motors`, and in SSP the swing kinds in `swing_powered`."""
+    powered; semi-active, the active leg's, the passive leg's kinds in `passive_powered`, in
+    double support the Gait's `passive_motors`, and in SSP the swing kinds in `swing_powered`
+    (the 3D gait's own choice: the sagittal Gait's swing ankle is one the caller may pass)."""
     if mode == "powered":
         return np.ones(len(names), bool)
     active = ACTIVE_LEG[phase]
     kinds = [joint_kind(n) for n in names]
     on = np.array([n.startswith(active) for n in names])
-    on |= np.array([k in passive_powered or k in gait.passive_motors(phase) for k in kinds])
+    held = gait.passive_motors(phase) if phase else ()
+    on |= np.array([k in passive_powered or k in held for k in kinds])
     if phase == 0:
         on |= np.array([k in swing_powered for k in kinds])
     return on
