@@ -36,6 +36,8 @@ SOLVERS = ("snopt", "ipopt")
 # the spring rest angles: decision variables, or section V's rule
 REST_ANGLE_CHOICES = ("free", "rule")
 # the 3D gait's roll and yaw springs: stiffness and rest angles designed, rest angles alone, or the config's
+FRONTAL_DESIGNS = ("optimized", "sway")
+# how the 3D step's frontal plane is made: optimized (footnote 1) or the sway builder (IK on a sway)
 FRONTAL_SPRING_CHOICES = ("optimized", "designed", "config")
 # the 3D swing leg's unpowered joints: relaxed onto their springs and the dynamics (design.frontal.swing), or the IK path
 PASSIVE_SWING_CHOICES = ("dynamics", "kinematics")

@@ -21,6 +21,7 @@ from biped_drake.choices import (
     COSTS,
     CROSS_ROWS,
     DRIVES,
+    FRONTAL_DESIGNS,
     FRONTAL_JOINTS,
     GRADIENTS,
     LEG_JOINTS,
@@ -353,6 +354,25 @@ class OptimizationParams:
 
 
 @dc.dataclass
+class FrontalParams:
+    """The 3D step's frontal plane (footnote 1 of the paper), on the sagittal step."""
+
+    design: str = "optimized"  # optimized (footnote 1) | sway (IK on a lateral sway, the earlier reading)
+    correction_degree: int = 8  # the swing joints' correction polynomials' degree; assumption
+    stance_pitch_correction_degree: int = (
+        3  # SSP stance pitch corrections' degree (-1: the sagittal step's motion); assumption
+    )
+    passive_torque_tolerance_Nm: float = 0.003  # N*m, the most an unpowered swing joint may still need; assumption
+    table_ii_rolls: bool = False  # the postures' rolls fixed at Table II's, else designed
+    dsp_row_stride: int = 2  # DSP instants between the design's rows (every SSP one); assumption
+    feet_gap_m: float = 0.005  # m, the swing ankle kept a sole's width and this apart sideways; assumption
+    joint_limit_margin_rad: float = 0.02  # rad, the designed joints kept this far inside their limits; assumption
+    switched_off_swing: list[str] = dc.field(
+        default_factory=lambda: ["ankle_pitch"]
+    )  # swing joints unpowered in SSP but not designed passive (their motion the sagittal step's)
+
+
+@dc.dataclass
 class BipedConfig:
     """Everything a run needs; `configs/paper.yaml` is the paper's default."""
 
@@ -365,6 +385,7 @@ class BipedConfig:
     controller: ControllerParams = dc.field(default_factory=ControllerParams)
     simulation: SimulationParams = dc.field(default_factory=SimulationParams)
     optimization: OptimizationParams = dc.field(default_factory=OptimizationParams)
+    frontal: FrontalParams = dc.field(default_factory=FrontalParams)
 
     def hash(self) -> str:
         """Short SHA-256 of the canonical YAML dump; identifies the config in artifacts."""
@@ -765,6 +786,31 @@ def _check_optimization(config: BipedConfig, check: _RangeCheck) -> None:
         check.fail("optimization.paper_procedure.cross_rows", pp.cross_rows, must_be_one_of(CROSS_ROWS))
 
 
+def _check_frontal(config: BipedConfig, check: _RangeCheck) -> None:
+    """The `frontal` section: the 3D step's frontal design."""
+    f = config.frontal
+    if f.design not in FRONTAL_DESIGNS:
+        check.fail("frontal.design", f.design, must_be_one_of(FRONTAL_DESIGNS))
+    if not 1 <= f.correction_degree <= 12:
+        check.fail("frontal.correction_degree", f.correction_degree, "must be within [1, 12]")
+    if not -1 <= f.stance_pitch_correction_degree <= 12:
+        check.fail(
+            "frontal.stance_pitch_correction_degree", f.stance_pitch_correction_degree, "must be within [-1, 12]"
+        )
+    check.positive("frontal.passive_torque_tolerance_Nm", f.passive_torque_tolerance_Nm)
+    if f.dsp_row_stride < 1:
+        check.fail("frontal.dsp_row_stride", f.dsp_row_stride, "must be >= 1")
+    if f.feet_gap_m < 0:
+        check.fail("frontal.feet_gap_m", f.feet_gap_m, "must be >= 0")
+    if not 0 <= f.joint_limit_margin_rad < 0.2:
+        check.fail("frontal.joint_limit_margin_rad", f.joint_limit_margin_rad, "must be within [0, 0.2) rad")
+    wrong = [k for k in f.switched_off_swing if k not in LEG_JOINTS]
+    if wrong:
+        check.fail(
+            "frontal.switched_off_swing", f.switched_off_swing, f"names {wrong[0]}, not one of {', '.join(LEG_JOINTS)}"
+        )
+
+
 def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
     """Range checks, section by section; the first violation raises ConfigError naming the field."""
     check = _RangeCheck(config, source)
@@ -778,5 +824,6 @@ def validate_config(config: BipedConfig, *, source: str = "<config>") -> None:
         _check_controller,
         _check_simulation,
         _check_optimization,
+        _check_frontal,
     ):
         section_check(config, check)

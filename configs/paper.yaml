@@ -164,3 +164,13 @@ optimization:
     cross_tolerance_rad: 1.0e-5 # rad, the cross-iteration's stop; section IV ("say, 1e-5")
     cross_rounds: 20            # most rounds of the cross-iteration; assumption
     cross_rows: all_but_other   # all_but_other | nonsliding (section IV as written)
+frontal:                        # the 3D step's frontal plane, footnote 1 (docs/design.md)
+  design: optimized             # optimized (footnote 1) | sway (IK on a searched sway, the earlier reading)
+  correction_degree: 8          # the swing joints' correction polynomials; assumption
+  stance_pitch_correction_degree: 3  # SSP stance pitch joints corrected (a joint design; -1: the sagittal step's); assumption
+  passive_torque_tolerance_Nm: 0.003  # N*m, most an unpowered swing joint may still need (eq. 5); assumption
+  table_ii_rolls: false         # true: the postures' rolls fixed at Table II's
+  dsp_row_stride: 2             # DSP instants between the design's rows; assumption
+  feet_gap_m: 0.005             # m, swing ankle kept a sole's width and this apart sideways; assumption
+  joint_limit_margin_rad: 0.02  # rad, designed joints this far inside their limits; assumption
+  switched_off_swing: [ankle_pitch]  # unpowered in SSP, motion the sagittal swing's: a passive one stubs the toe (docs/results.md)

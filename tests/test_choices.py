@@ -32,6 +32,7 @@ def test_joint_kind_is_the_name_without_the_leg():
         ("optimization.gradients", choices.GRADIENTS),
         ("optimization.swing_ankle", choices.MOTOR_STATES),
         ("optimization.zmp_rule", choices.ZMP_RULES),
+        ("frontal.design", choices.FRONTAL_DESIGNS),
         ("springs.rest_angle_rule", choices.REST_ANGLE_RULES),
         ("optimization.paper_procedure.ssp_solve", choices.PAPER_SSP_SOLVES),
         ("optimization.paper_procedure.cross_rows", choices.CROSS_ROWS),
