@@ -138,7 +138,7 @@ def test_an_instant_of_the_3d_step_solves_eq_2_on_the_plant(frontal_step, phase,
     wrench unknown too, so the 18 rows fix u and both wrenches); in SSP the swing leg's residual is
     the plant's row at its joints."""
     fs = frontal_step
-    x = jnp.asarray(fs.initial_parameters())
+    x = jnp.asarray(_some_parameters(fs))
     idx = np.array([position])
     inputs = fs.phase_inputs(x, phase, idx)
     out = fs._instant(x, phase, *(a[0] for a in inputs))
@@ -190,6 +190,44 @@ def test_an_instant_of_the_3d_step_solves_eq_2_on_the_plant(frontal_step, phase,
         np.testing.assert_allclose(
             np.asarray(out["F_passive"]), F[passive], atol=1e-10, err_msg=f"{phase}: passive foot wrench"
         )
+
+
+def _some_parameters(fs, seed=0):
+    """The start parameters with every block moved a little (the corrections and bumps nonzero)."""
+    x = fs.initial_parameters()
+    rng = np.random.default_rng(seed)
+    L = fs.layout
+    for block, size in ((L.ssp, 0.05), (L.dsp1, 0.05), (L.dsp2, 0.05), (L.swing, 0.02), (L.stance, 0.02), (L.t4, 0.02)):
+        x[block] += rng.normal(size=x[block].shape) * size
+    return x
+
+
+def test_the_3d_step_is_continuous_at_t3_and_t4_and_periodic(frontal_step):
+    """Eqs. (10)-(11) and periodicity by construction, checked: every joint's angle and rate where
+    SSP ends equal DSP1's at t3, where DSP1 ends DSP2's at t4, and DSP2's end the step's start
+    with the legs exchanged and mirrored (1e-9 rad, rad/s), for moved parameters."""
+    from biped_drake.design.frontal.step3d import mirrored
+
+    fs = frontal_step
+    x = jnp.asarray(_some_parameters(fs, seed=1))
+    ends = {}
+    for phase in ("SSP", "DSP1", "DSP2"):
+        n = len(fs.phase_index[phase])
+        out = fs.phase_outputs(x, phase, np.array([0, n - 1]))
+        ends[phase] = (np.asarray(out["q"]), np.asarray(out["dq"]))
+    left, right = fs.cols["left"], fs.cols["right"]
+    for a, b, where in (("SSP", "DSP1", "t3"), ("DSP1", "DSP2", "t4")):
+        for k, what in enumerate(("angle", "rate")):
+            gap = np.abs(ends[a][k][1] - ends[b][k][0])
+            worst = int(np.argmax(gap))
+            assert gap[worst] < 1e-9, f"{where}: {fs.names[worst]} {what} jumps by {gap[worst]:.3g}"
+    for k, what in enumerate(("angle", "rate")):
+        start, end = ends["SSP"][k][0], ends["DSP2"][k][1]
+        swapped = np.empty_like(start)
+        swapped[left], swapped[right] = mirrored(end[right]), mirrored(end[left])
+        gap = np.abs(swapped - start)
+        worst = int(np.argmax(gap))
+        assert gap[worst] < 1e-9, f"periodicity: {fs.names[worst]} {what} off by {gap[worst]:.3g}"
 
 
 def _plant_instant(fs, phases, phase):

@@ -20,9 +20,9 @@ import dataclasses as dc
 
 import numpy as np
 
-from biped_drake.choices import LEGS
+from biped_drake.choices import LEG_JOINTS, LEGS
 
-LEG_JOINTS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")  # root to foot
+# LEG_JOINTS: a leg's joints from the root to the foot
 # the axes of LEG_JOINTS as the closed-form inverse kinematics assumes them (frames without rotation)
 LEG_AXES = ((0, 0, 1), (0, 1, 0), (1, 0, 0), (-1, 0, 0), (1, 0, 0), (0, 1, 0))
 

@@ -7,9 +7,9 @@ is the 3D step's. The parameters x (`FrontalLayout`):
   posture 1 to 3 in SSP, from posture 3 to the t4 state in DSP1 (the left leg), and in DSP2 the
   right leg's from where DSP1 leaves it at t4 (value and rate) to posture 5, posture 1 mirrored;
   its hip yaw too in DSP2 (zero in SSP and DSP1 and at posture 5: the leg starts its stance
-  square). The postures' rolls are parameters, or Table II's (`frontal.posture_roll`).
+  square). The postures' rolls are parameters, or Table II's (`frontal.table_ii_rolls`).
 - the swing leg's six joints in SSP: the sagittal swing (hip and knee passive, the ankle's level
-  foot) moved onto the 3D step's lift-off and landing states by a cubic blend, plus a correction
+  foot) moved onto the 3D step's lift-off and landing states (angles and rates) by a cubic blend, plus a correction
   s^2 (1 - s)^2 sum_k c_k b_k(s) per joint (b_k Bernstein) that keeps both states; its motion must
   be the one its springs and the dynamics make (eq. 5): the torque each of its unpowered joints
   still needs stays within `frontal.passive_torque_tolerance_Nm` at every SSP instant;
@@ -28,12 +28,11 @@ are on, or their supply energy (`optimization.cost`).
 
 from __future__ import annotations
 
-import dataclasses as dc
 import math
 
 import numpy as np
 
-from biped_drake.choices import LEGS
+from biped_drake.choices import LEGS, STEP_PHASES
 from biped_drake.config import BipedConfig, joint_damping
 from biped_drake.design.batched import exact as _jax_setup  # noqa: F401 - JAX in float64 on the CPU
 from biped_drake.design.batched.stepmodel import poly_basis
@@ -46,7 +45,8 @@ FRONTAL_KINDS = ("hip_roll", "ankle_roll", "hip_yaw")  # the springs this design
 ROLLS = ("ankle_roll", "hip_roll")  # the active leg's polynomial joints (eq. 16), SSP and DSP1
 DSP2_JOINTS = ("ankle_roll", "hip_roll", "hip_yaw")  # and DSP2's (the right leg starts it rotated by IK)
 BUMPS = 4  # free coefficients of a 7th-order polynomial with both ends given (stepmodel.poly_basis)
-PHASE_NAMES = ("SSP", "DSP1", "DSP2")
+PHASE_NAMES = STEP_PHASES
+STANCE_PITCH = ("hip_pitch", "knee", "ankle_pitch")  # the SSP stance leg's joints a joint design corrects
 
 
 def leg_index(kind: str) -> int:
@@ -56,10 +56,11 @@ def leg_index(kind: str) -> int:
 class FrontalLayout:
     """Where each block of the frontal parameter vector lives."""
 
-    def __init__(self, correction_degree: int, free_postures: bool):
+    def __init__(self, correction_degree: int, free_postures: bool, stance_degree: int = -1):
         sizes = [
             ("postures", 4 if free_postures else 0),  # left ankle roll, hip roll at posture 1, then 3 (rad)
             ("ssp", len(ROLLS) * BUMPS),
+            ("stance", len(STANCE_PITCH) * (stance_degree + 1)),  # rad, the SSP stance leg's pitch corrections
             ("dsp1", len(ROLLS) * BUMPS),
             ("t4", 2 * len(ROLLS)),  # left ankle roll, hip roll at t4 (rad), then their rates (rad/s)
             ("dsp2", len(DSP2_JOINTS) * BUMPS),
@@ -72,6 +73,7 @@ class FrontalLayout:
             at += n
         self.size = at
         self.degree = correction_degree
+        self.stance_degree = stance_degree
         self.free_postures = free_postures
 
 
@@ -116,33 +118,22 @@ def mirrored(q6):
     return q6 * sign
 
 
-@dc.dataclass(frozen=True)
-class FrontalOptions:
-    """The frontal design's own numbers (config `frontal`)."""
-
-    correction_degree: int = 8  # degree of each swing joint's correction polynomial
-    passive_torque_tolerance_Nm: float = 0.003  # N*m, the most an unpowered swing joint may still need
-    table_ii_rolls: bool = False  # the postures' rolls fixed at Table II's (else parameters)
-    dsp_row_stride: int = 2  # DSP instants between constraint rows
-    feet_gap_m: float = (
-        0.005  # m, the swing foot's ankle kept this much more than a sole's width from the stance one's sideways
-    )
-    joint_limit_margin_rad: float = 0.02  # rad, joints kept this far inside their limits
-
-
 class FrontalStep:
     """The 3D step problem on one sagittal Gait (module docstring). `outputs(x)` evaluates it;
     `program()` is a JAX function of (x, numbers) for the exact derivatives."""
 
-    def __init__(self, config: BipedConfig, gait: Gait, options: FrontalOptions = FrontalOptions()):
+    def __init__(self, config: BipedConfig, gait: Gait):
         from biped_drake.model.plant import make_biped_plant
 
         if gait.springs.mode == "composite":
             raise ValueError("the frontal design takes a sagittal step with linear springs")
-        self.config, self.gait, self.options = config, gait, options
+        self.config, self.gait, self.options = config, gait, config.frontal
+        options = self.options
         self.handles = handles = make_biped_plant(config, dim="3d", springs="none")
         self.tree = tree = rigid.Tree.from_plant(handles)
-        self.layout = FrontalLayout(options.correction_degree, not options.table_ii_rolls)
+        self.layout = FrontalLayout(
+            options.correction_degree, not options.table_ii_rolls, options.stance_pitch_correction_degree
+        )
         self.names = tree.joint_names
         self.cols = {leg: tree.leg_joints[leg] for leg in LEGS}
         self.phase_index = {p: np.flatnonzero(gait.phase == i) for i, p in enumerate(PHASE_NAMES)}
@@ -151,6 +142,9 @@ class FrontalStep:
         self.s = {p: (gait.time[idx] - gait.time[idx[0]]) / self.durations[p] for p, idx in self.phase_index.items()}
         self.poly = {p: poly_basis(self.s[p]) for p in PHASE_NAMES}
         self.correction = bernstein_corrections(self.s["SSP"], self.durations["SSP"], options.correction_degree)
+        self.stance_correction = bernstein_corrections(
+            self.s["SSP"], self.durations["SSP"], max(options.stance_pitch_correction_degree, 0)
+        )
         self.blend = {p: hermite(self.s[p], self.durations[p]) for p in ("SSP", "DSP2")}
         self.pitch = self._sagittal_pitch()
         self.feet = self._feet()
@@ -179,6 +173,8 @@ class FrontalStep:
         self.pitch_springs = {
             k: (gait.springs.stiffness[k], gait.springs.rest_rad[k]) for k in ("hip_pitch", "knee", "ankle_pitch")
         }
+        # the swing joints held to their passive dynamics (eq. 5), as positions in LEG_JOINTS
+        self.held_swing = np.array([i for i, k in enumerate(rigid.LEG_JOINTS) if k not in options.switched_off_swing])
         self.rows_dsp = {p: np.arange(0, len(self.phase_index[p]), options.dsp_row_stride) for p in ("DSP1", "DSP2")}
         self.swing_inner = (self.s["SSP"] > 0) & (self.s["SSP"] < 1)
         self.stance_cop_free = (gait.time[self.phase_index["SSP"]] - t1) < self.window
@@ -428,13 +424,18 @@ class FrontalStep:
             )
             if name == "DSP1":
                 return q, v, a
+            if L.stance_degree >= 0:  # a joint design: the stance leg's pitch joints corrected
+                pitch = np.array([leg_index(k) for k in STANCE_PITCH])
+                C, B = x[L.stance].reshape(len(STANCE_PITCH), L.stance_degree + 1), self.stance_correction[:, idx]
+                q, v, a = (arr.at[:, pitch].add(jnp.einsum("nk,jk->nj", B[d], C)) for d, arr in enumerate((q, v, a)))
             # the swing leg: the sagittal swing moved onto the lift-off state (the left leg's at t5,
             # mirrored) and the landing state (the right leg's at t3), plus the correction
-            q5, _ = self._boundary(x, "t5")
-            q3, _ = self._boundary(x, "t3")
+            q5, dq5 = self._boundary(x, "t5")
+            q3, dq3 = self._boundary(x, "t3")
             start, landing = mirrored(q5[self.cols["left"]]), q3[self.cols["right"]]
+            start_rate, landing_rate = mirrored(dq5[self.cols["left"]]), dq3[self.cols["right"]]
             sq, sv, sa = (jnp.asarray(arr[self.phase_index["SSP"]]) for arr in self.pitch["right"])
-            gap = jnp.stack([start - sq[0], jnp.zeros(6), landing - sq[-1], jnp.zeros(6)], axis=1)
+            gap = jnp.stack([start - sq[0], start_rate - sv[0], landing - sq[-1], landing_rate - sv[-1]], axis=1)
             C = x[L.swing].reshape(6, L.degree + 1)
             H, B = self.blend["SSP"][:, idx], self.correction[:, idx]
             swing = [
@@ -475,7 +476,7 @@ class FrontalStep:
         L = self.layout
         cols = lambda *blocks: np.concatenate([np.arange(L.size)[b] for b in blocks])  # noqa: E731
         return {
-            "SSP": cols(L.postures, L.ssp, L.swing, L.springs),
+            "SSP": cols(L.postures, L.ssp, L.stance, L.swing, L.springs),
             "DSP1": cols(L.postures, L.dsp1, L.t4, L.springs),
             "DSP2": cols(L.postures, L.t4, L.dsp2, L.springs),
         }
@@ -544,7 +545,7 @@ class FrontalStep:
                 add(row, lower, np.inf)
         if name == "SSP":
             tol = self.options.passive_torque_tolerance_Nm
-            add(out["residual"], -tol, tol)
+            add(out["residual"][:, self.held_swing], -tol, tol)
             inner = self.swing_inner[idx]
             floor = self.clearance * np.sin(np.pi * self.s["SSP"][idx][inner]) ** 2
             add(out["corners_z"][inner] - floor[:, None], 0.0, np.inf)
