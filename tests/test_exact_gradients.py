@@ -114,9 +114,9 @@ def test_a_later_program_in_the_process_is_neither_loaded_nor_traced(step, monke
 
 
 def test_program_key_follows_the_structure_not_the_numbers(config):
-    """program_key changes with the step's structure (its durations, the spring mode), not with a
-    model number (joint damping: an input of the programs) nor with how the optimizer drives it
-    (gradients, screening, scaling)."""
+    """program_key changes with the step's structure (its SSP's duration bucket, the spring mode),
+    not with a model number (joint damping, the durations within a bucket: inputs of the programs)
+    nor with how the optimizer drives it (gradients, screening, scaling)."""
     import dataclasses as dc
 
     from biped_drake.design.batched.exact import program_key
@@ -132,7 +132,8 @@ def test_program_key_follows_the_structure_not_the_numbers(config):
         optimization=dc.replace(o, gradients="exact", row_screening="slack", variable_scaling="cost_curvature"),
     )
     assert key(solver_only) == base, "a solver setting changed the program's key"
-    assert key(config, (1.0, 0.5, 0.5)) != base, "the SSP's duration did not change the program's key"
+    assert key(config, (1.0, 0.5, 0.5)) != base, "an SSP of another bucket did not change the program's key"
+    assert key(config, (0.3, 0.2, 0.6)) == base, "a timing of the same SSP bucket (numbers) changed the program's key"
     assert key(config, mode="composite") != base, "the spring mode did not change the program's key"
     damped = dc.replace(config, robot=dc.replace(config.robot, joint_damping_Nms_per_rad=0.1))
     assert key(damped) == base, "the joint damping (a number, an input of the programs) changed the key"
@@ -275,3 +276,80 @@ def test_baseline_b_prime_cost_is_a_number_of_the_same_program(step, config):
         assert abs(J_phases.sum() - J) <= 1e-11 * J, f"{label}: exact J {J_phases.sum()} against numpy {J}"
     J_own, J_b = st.outputs(x[None])[0][0], st_b.outputs(x[None])[0][0]
     assert abs(J_b - J_own) > 1e-3 * J_own, f"the two costs agree ({J_own} and {J_b}): the weight is not read"
+
+
+def test_the_ssp_knots_are_fixed_fractions_of_its_bucket(config):
+    """The SSP's knots (`steplayout.ssp_fractions`): an SSP of a bucket's own duration D = 0.5 s x
+    2^k has exactly `ssp_grid(D, h)`'s instants (the paper's 0.5 s step keeps its grid); every SSP
+    in (D/2, D] has the same knot count, the same fractions, and no step longer than h; an SSP
+    just past D takes the next bucket's."""
+    from biped_drake.design.optimizer.steplayout import ssp_bucket, ssp_fractions, ssp_grid
+
+    h = config.optimization.integration_step_s
+    for D in (0.25, 0.5, 1.0, 2.0):
+        assert ssp_bucket(D) == D, f"an SSP of {D} s is not its own bucket"
+        assert ssp_bucket(D * (1 + 1e-9)) == 2 * D, f"an SSP just past {D} s stays in its bucket"
+        assert ssp_bucket(D / 2 * (1 + 1e-9)) == D, f"an SSP just past {D / 2} s is not in bucket {D}"
+        assert np.array_equal(ssp_fractions(D, h) * D, ssp_grid(D, h)), f"SSP {D} s: not ssp_grid's instants"
+        for T in np.linspace(D / 2 * (1 + 1e-6), D, 7):
+            f = ssp_fractions(T, h)
+            assert np.array_equal(f, ssp_fractions(D, h)), f"SSP {T:.4f} s: other fractions than its bucket's"
+            steps = np.diff(f * T)
+            assert np.all(steps > 0) and steps.max() <= h * (1 + 1e-12), f"SSP {T:.4f} s: a step of {steps.max()} s"
+    models = StepModels(config)
+    st = models.shooting(models.springs("linear"), (0.5, 0.5, 0.5), free_rest_angles=True)
+    assert np.array_equal(st.t_ssp, ssp_grid(0.5, h)), "the paper's 0.5 s SSP does not keep ssp_grid's instants"
+
+
+# t3 - t1, t4 - t3, t5 - t4 (s): SSPs over (0.25, 0.5], one bucket, and DSP shares from 0.2 to 0.6 s
+TIMINGS = [(0.5, 0.5, 0.5), (0.45, 0.3, 0.6), (0.4, 0.4, 0.4), (0.35, 0.6, 0.25), (0.3, 0.2, 0.5), (0.3, 0.45, 0.3)]
+
+
+def test_a_timing_sweep_compiles_once(step):
+    """Six timings of the step's structure (SSP 0.3 to 0.5 s, DSPs 0.2 to 0.6 s: `TIMINGS`) trace at
+    most once in all and share one jitted program, their durations an input (`numbers()`): J and
+    every constraint equal the numpy model's at the same timing within 1e-11 of each row's scale,
+    and each timing's constraints differ from the others' (a program that ignored the durations
+    would fail)."""
+    from biped_drake.design.batched import exact
+
+    base_st, x = step
+    models = StepModels(base_st.config)
+    springs = models.springs("linear")
+    traces, programs, seen = exact.traces, set(), []
+    for durations in TIMINGS:
+        st = models.shooting(springs, durations, free_rest_angles=True)
+        J, G, _, _, names = st.outputs(x[None])
+        program = st.exact_step()
+        J_phases, g, _, _ = program(x)
+        programs.add(id(program._outputs))
+        what = f"durations {durations} s"
+        assert abs(J_phases.sum() - J[0]) <= 1e-11 * J[0], f"{what}: J exact {J_phases.sum()} against numpy {J[0]}"
+        err = np.abs(g - G[0]) / (1.0 + np.abs(G[0]))
+        i = int(np.argmax(err))
+        assert err[i] < 1e-11, f"{what}: '{names[i]}' (row {i}) exact {g[i]} against numpy {G[0, i]}"
+        for other, g_other in seen:
+            assert np.max(np.abs(g - g_other)) > 1e-6, f"{what}: the constraints equal those at {other} s"
+        seen.append((durations, g))
+    assert exact.traces - traces <= 1, f"{exact.traces - traces} traces for a sweep of six timings"
+    assert len(programs) == 1, f"{len(programs)} jitted programs for six timings of one SSP bucket"
+
+
+def test_the_jacobian_at_another_timing_is_the_numpy_models(step):
+    """At a timing off the paper's (SSP 0.35 s, DSPs 0.6 and 0.25 s: its grid the 0.5 s one's
+    scaled by 0.7), dJ/dx and dg/dx of the program equal central differences (step 1e-5) of the
+    numpy model within 1e-7 of each row's scale (1 + the row's largest central difference), as at
+    the paper's timing (tests/test_fast_equals_reference.py)."""
+    base_st, x = step
+    models = StepModels(base_st.config)
+    st = models.shooting(models.springs("linear"), (0.35, 0.6, 0.25), free_rest_angles=True)
+    names = st.outputs(x[None])[4]
+    _, _, dJ, dG = st.exact_step()(x)
+    fast = np.vstack([dJ.sum(axis=0), dG])
+    n, h = x.size, 1e-5
+    J, G, *_ = st.outputs(np.vstack([x + h * np.eye(n), x - h * np.eye(n)]))
+    central = np.vstack([(J[:n] - J[n:]) / (2 * h), ((G[:n] - G[n:]) / (2 * h)).T])
+    err = np.abs(fast - central) / (1.0 + np.max(np.abs(central), axis=1, keepdims=True))
+    i, k = np.unravel_index(int(np.argmax(err)), err.shape)
+    row = "J" if i == 0 else f"'{names[i - 1]}' (row {i - 1})"
+    assert err[i, k] <= 1e-7, f"d {row} / dx[{k}]: exact {fast[i, k]} against central {central[i, k]}, {err[i, k]:.1e}"

@@ -127,9 +127,11 @@ def einsum(spec: str, a, b):
 
 
 def trapezoid(e, t):
-    """The trapezoid rule's integral of e (..., n) over the instants t (n,), along the last axis."""
-    dt = np.diff(t)
-    return xp_of(e).sum(0.5 * (e[..., 1:] + e[..., :-1]) * dt, axis=-1)
+    """The trapezoid rule's integral of e (..., n) over the instants t (n,), along the last axis
+    (t numpy or JAX: a traced program's durations are its inputs)."""
+    xp = xp_of(e, t)
+    dt = xp.diff(t)
+    return xp.sum(0.5 * (e[..., 1:] + e[..., :-1]) * dt, axis=-1)
 
 
 def in_chunks(fn, args, *, size: int = 11):

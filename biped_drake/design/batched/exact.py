@@ -4,9 +4,10 @@
 over `model.arrays`, so the same source runs on numpy arrays (the batched model) and on JAX
 tracers. Here they are traced once per StepShooting, differentiated in forward mode and compiled
 by XLA: J per phase, every constraint and their exact Jacobians (`ExactStep`). The model's
-numbers (`StepShooting.numbers`: masses, lengths, damping, postures, motor figures, ...) are an
-input of the programs, not constants in them, so one program serves every model of a step
-structure (`program_key`). The swing leg's
+numbers (`StepShooting.numbers`: masses, lengths, damping, postures, motor figures, the three
+phases' durations, ...) are an input of the programs, not constants in them, so one program serves
+every model and timing of a step structure (`program_key`; the SSP's knots sit at fixed fractions
+of it, the same for every SSP of a duration bucket: `steplayout.ssp_fractions`). The swing leg's
 rollout is the numba kernel's scheme as a `lax.scan` with its own derivative rule
 (`stepmodel._traced_rollout`), and the grid runs in chunks (`model.arrays.in_chunks`).
 Tests hold the values to the numpy model's and the Jacobian to central differences.
@@ -39,7 +40,8 @@ from biped_drake.config import PITCH_JOINTS
 from biped_drake.io import write_atomic
 from biped_drake.model.arrays import trapezoid
 
-# PhaseArrays' arrays, which the passes compute; the rest (name, grid, motors on) is static.
+# PhaseArrays' arrays, which the passes compute; the rest (name, motors on) is static, and the
+# grid's instants the traced shooting's (`StepShooting.times`: the durations are numbers)
 # Spelled out: importing design.optimizer.shooting here would close an import cycle (it builds ExactStep)
 FIELDS = ("q", "v", "a", "f_left", "f_right", "tau", "reach", "spring_tau")
 
@@ -231,7 +233,10 @@ class ExactStep:
         passes = (ssp_arrays, dsp1_arrays, dsp2_arrays)
 
         def outputs(arrays):
-            phases = [dc.replace(self._empty[name], **dict(zip(FIELDS, a))) for name, a in zip(self.columns, arrays)]
+            phases = [
+                dc.replace(self._empty[name], time=st.times[name], **dict(zip(FIELDS, a)))
+                for name, a in zip(self.columns, arrays)
+            ]
             J = jnp.stack([trapezoid(st.cost_rate(ph), ph.time)[0] for ph in phases])
             return jnp.concatenate([J, st.constraints_from_phases(phases)[1][0]])
 
@@ -282,7 +287,7 @@ def _traced_source() -> bytes:
 
 def structure(shooting) -> tuple:
     """What a step's programs are made of besides its numbers, as plain values: the springs' mode
-    and sides, the durations, grids and free blocks (`StepShooting._exact_key`), whether the cost is electrical, the CoP
+    and sides, the SSP's duration bucket, grids and free blocks (`StepShooting._exact_key`), whether the cost is electrical, the CoP
     rule and lift-off window, the drive type (with the electrical cost), the motors on, the planar model's topology and the
     numbers' names and shapes."""
     st = shooting

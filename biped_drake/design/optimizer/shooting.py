@@ -38,14 +38,14 @@ from biped_drake.design.batched.stepmodel import (
     swing_joints,
     wrench_rows,
 )
-from biped_drake.design.optimizer.steplayout import Layout, PhaseArrays, distinct_rows, ssp_grid
+from biped_drake.design.optimizer.steplayout import Layout, PhaseArrays, distinct_rows, ssp_bucket, ssp_fractions
 from biped_drake.model.arrays import as_number, einsum, in_chunks, is_jax, set_at, solve, trapezoid, xp_of
 from biped_drake.model.motor import smooth_supply_power
 from biped_drake.model.springs import SpringSet
 
 # the shooting's own numbers and the motor figures of the electrical cost (`StepShooting.numbers`)
 NUMBERS = ("q1", "q3", "q5", "spacing", "weight", "mu", "effort", "clearance", "back_emf_damping")
-NUMBERS += ("added_powered_damping", "min_fz", "powered_cost_weight")
+NUMBERS += ("added_powered_damping", "min_fz", "powered_cost_weight", "durations")
 MOTOR_NUMBERS = ("torque_constant_Nm_per_A", "gear_ratio", "gearbox_efficiency", "winding_resistance_ohm")
 MOTOR_NUMBERS += ("supply_voltage_V",)
 ANKLE_TORQUE_BASIS = [0, 2, 4, 5, 6, 7]  # poly_basis columns: the end values and the four bumps (steplayout)
@@ -85,7 +85,6 @@ class StepShooting:
         )
         self.postures = postures
         self.springs = springs
-        self.durations = tuple(float(d) for d in durations)
         if (free_k_prime or free_activation) and springs.mode != "composite":
             raise ValueError("free k' or activation angles need composite springs")
         self.dsp_ankle_powered = o.dsp_passive_ankle == "powered"
@@ -99,12 +98,16 @@ class StepShooting:
             "right": np.array([p, p, a, True, True, True]),
         }
         h = integration_step or o.integration_step_s
-        self.t_ssp = ssp_grid(self.durations[0], h)
-        self.n_ssp = len(self.t_ssp) - 1
-        self.h = np.diff(self.t_ssp)
+        # the SSP's knots at fixed fractions of it, the same for every SSP of its bucket (structure);
+        # the durations themselves are numbers of the programs (`set_durations`)
+        durations = tuple(float(d) for d in durations)
+        self.ssp_bucket = ssp_bucket(durations[0])  # s
+        self.ssp_fractions = ssp_fractions(durations[0], h)
+        self.n_ssp = len(self.ssp_fractions) - 1
         self.n_dsp = dsp_samples or o.dsp_samples
-        self.basis_ssp = poly_basis(self.t_ssp / self.durations[0])
-        self.basis_dsp = poly_basis(np.linspace(0, 1, self.n_dsp))
+        self.basis_ssp = poly_basis(self.ssp_fractions)
+        self.dsp_fractions = np.linspace(0, 1, self.n_dsp)  # each DSP's instants, as fractions of it
+        self.basis_dsp = poly_basis(self.dsp_fractions)
         self.basis_ankle = self.basis_dsp[0][:, ANKLE_TORQUE_BASIS]  # (n_dsp, 6)
         self.q1, self.q3, self.q5 = (postures.q_sagittal(i) for i in (1, 3, 5))
         self.spacing = config.timing.ankle_separation_m  # m, ankle to ankle in DSP
@@ -123,10 +126,12 @@ class StepShooting:
         self.added_powered_damping = added_powered_damping(config)
         self.min_fz = o.min_normal_force_fraction * self.weight
         self.zmp_margin = o.zmp_margin_m
-        self.times = self._times()
-        # SSP path constraints: every instant of the fine lift-off steps, then about every 20 ms
-        stride = max(1, int(round(0.02 / float(np.max(self.h)))))
-        fine = np.flatnonzero(self.t_ssp < 0.1)
+        self.set_durations(durations)
+        # SSP path constraints: every instant of the fine lift-off steps, then about every 20 ms,
+        # both read on the bucket's grid (s), so the rows are fixed fractions of the SSP too
+        bucket_grid = self.ssp_fractions * self.ssp_bucket
+        stride = max(1, int(round(0.02 / float(np.max(np.diff(bucket_grid))))))
+        fine = np.flatnonzero(bucket_grid < 0.1)
         self.ssp_rows = np.unique(np.r_[fine, np.arange(fine[-1], self.n_ssp + 1, stride), self.n_ssp])
         self.ssp_stride = stride
         self._exact_steps = {} if exact_steps is None else exact_steps
@@ -134,7 +139,7 @@ class StepShooting:
             springs.mode,
             self.spring_base.side.tolist(),
             sorted(springs.appended) if springs.mode == "composite" else [],
-            self.durations,
+            self.ssp_bucket,  # the knots' fractions with h; the durations are numbers
             free_rest_angles,
             free_k_prime,
             free_activation,
@@ -188,7 +193,10 @@ class StepShooting:
             self.spring_base, **{k: as_number(v)[None] for k, v in parts.get("springs", {}).items()}
         )
         for k, v in parts.get("", {}).items():
-            setattr(st, k, as_number(v))
+            if k != "durations":
+                setattr(st, k, as_number(v))
+        if "durations" in parts.get("", {}):
+            st.set_durations(as_number(parts[""]["durations"]))
         return st
 
     # --- parameters ---------------------------------------------------------------------------
@@ -235,12 +243,28 @@ class StepShooting:
                 s.appended[j] = dc.replace(s.appended[j], activation_rad=float(x[self.layout.activation][i]))
         return s
 
-    def _times(self):
-        d1, d2, d3 = self.durations
-        return {
+    def set_durations(self, durations) -> None:
+        """The phases' durations (SSP, DSP1, DSP2; s): floats, or JAX values in a traced program
+        (`numbers()['durations']`), and the grids they scale: the SSP's instants at
+        `ssp_fractions` of it (`t_ssp`, its steps `h`), each DSP's `n_dsp` instants at
+        `dsp_fractions` of it (`times`). An SSP outside its bucket (`ssp_bucket`) has other knots: a new shooting."""
+        if not is_jax(durations) and not any(is_jax(d) for d in durations):
+            durations = tuple(float(d) for d in np.ravel(durations))
+            if len(durations) != 3 or min(durations) <= 0:
+                raise ValueError(f"durations {durations}: three positive phase durations (s)")
+            if not self.ssp_bucket / 2 < durations[0] <= self.ssp_bucket:
+                raise ValueError(
+                    f"SSP {durations[0]} s outside this shooting's bucket ({self.ssp_bucket / 2}, {self.ssp_bucket}] s"
+                )
+        self.durations = durations
+        d1, d2, d3 = durations[0], durations[1], durations[2]
+        xp = xp_of(d1, d2, d3)
+        self.t_ssp = self.ssp_fractions * d1
+        self.h = xp.diff(self.t_ssp)
+        self.times = {
             "SSP": self.t_ssp,
-            "DSP1": d1 + np.linspace(0, d2, self.n_dsp),
-            "DSP2": d1 + d2 + np.linspace(0, d3, self.n_dsp),
+            "DSP1": d1 + d2 * self.dsp_fractions,
+            "DSP2": d1 + d2 + d3 * self.dsp_fractions,
         }
 
     # --- the three phases ---------------------------------------------------------------------
@@ -479,7 +503,7 @@ class StepShooting:
             add("DSP2: torque continuous at t4", phases[2].tau[:, 0, on] - phases[1].tau[:, -1, on], 0.0, 0.0)
         alpha, origins, _ = self.model.pb.frames(ssp.q)
         foot = self.model.foot["right"]
-        s = ssp.time / ssp.time[-1]
+        s = self.ssp_fractions / self.ssp_fractions[-1]  # fixed fractions: the SSP's t / (t3 - t1)
         if self.model.passive_swing_ankle:  # the foot pitches: its heel and toe, each (m)
             pitch, ankle = alpha[..., foot], origins[..., foot, 1]
             corners = [

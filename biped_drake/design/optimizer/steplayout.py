@@ -1,4 +1,5 @@
-"""The step problem's layout: where each block of the parameter vector lives, the phases' arrays, the SSP's time grid."""
+"""The step problem's layout: where each block of the parameter vector lives, the phases' arrays, the SSP's time grid
+(its knots at fixed fractions of the SSP within a bucket of durations: `ssp_fractions`)."""
 
 from __future__ import annotations
 
@@ -83,6 +84,34 @@ def ssp_grid(duration: float, h_max: float, h0: float = 5e-4, growth: float = 1.
     n = max(1, int(math.ceil(rest / h_max - 1e-9)))
     steps.extend([rest / n] * n)
     return np.concatenate([[0.0], np.cumsum(steps)])
+
+
+SSP_BUCKET_BASE_S = 0.5  # s, the smallest SSP bucket at or above 0.5 s is the paper's SSP itself
+
+
+def ssp_bucket(duration: float) -> float:
+    """The SSP's bucket duration D (s): the smallest 0.5 s x 2^k (k any integer) at or above
+    `duration`. Every SSP in (D/2, D] shares the knot count of `ssp_grid(D, h)` (its fractions,
+    `ssp_fractions`), so one compiled program serves it; D = duration on the paper's 0.5 s (and on
+    1 s, 2 s, ...), whose grid is `ssp_grid(duration, h)` itself."""
+    if not duration > 0:
+        raise ValueError(f"an SSP of {duration} s")
+    D = SSP_BUCKET_BASE_S
+    while D < duration:
+        D *= 2.0
+    while D / 2.0 >= duration:
+        D /= 2.0
+    return D
+
+
+def ssp_fractions(duration: float, h_max: float) -> np.ndarray:
+    """The SSP's knots as fractions of its duration (n + 1,), from 0 to 1: those of
+    `ssp_grid(D, h_max)` for the bucket D of `duration` (`ssp_bucket`). Scaled by the duration
+    (s), its steps are (duration / D) <= 1 times the bucket's: the lift-off start from
+    h0 (duration / D), never longer than h_max; dividing and scaling by D, a power of two
+    times 0.5 s, is exact, so an SSP of D seconds has exactly `ssp_grid(D, h_max)`'s instants."""
+    D = ssp_bucket(duration)
+    return ssp_grid(D, h_max) / D
 
 
 def distinct_rows(X, cols):
