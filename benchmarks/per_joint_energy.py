@@ -2,9 +2,12 @@
 3D and in the sagittal plane, semi-active and powered, as `compare` walks it; prints, per dim, a
 Markdown table of each joint's supply energy, copper loss and positive mechanical work in both
 modes (J, over the walk and its rest, as the walk's totals), the totals, and in 3D the roll joints'
-share; then the designed 3D step's own figures per joint (J per step, `gait3d_step_energy`).
+share; then the designed 3D step's own figures per joint (J per step, `gait3d_step_energy`). The
+3D gait as the config's `frontal.design` makes it, or --design's: `optimized` (footnote 1) or
+`sway` (the earlier builder, the figures before the frontal design).
 
   python benchmarks/per_joint_energy.py [--steps 10] [--dim sagittal|3d] [--config controller.yaml]
+      [--design optimized|sway]
 """
 
 import argparse
@@ -13,7 +16,7 @@ from simulate import walking_gait
 
 from biped_drake.analysis.report import PER_JOINT_COLUMNS, per_joint_lines
 from biped_drake.analysis.walk import run_walking
-from biped_drake.choices import DIMS, MODES, joint_kind
+from biped_drake.choices import DIMS, FRONTAL_DESIGNS, MODES, joint_kind
 from biped_drake.config import load_config
 from biped_drake.design.checks.energy import gait3d_step_energy
 from biped_drake.design.frontal.builder import walking_gait_3d
@@ -56,11 +59,19 @@ def main():
     parser.add_argument("--steps", type=int, default=10)
     parser.add_argument("--dim", choices=DIMS, default=None, help="one dimension only (default both, 3D first)")
     parser.add_argument("--config", default=None, help="YAML config (default: configs/paper.yaml)")
+    parser.add_argument("--design", choices=FRONTAL_DESIGNS, default=None, help="the 3D gait (default the config's)")
     args = parser.parse_args()
     config = load_config(args.config)
     gait = walking_gait(config)
     dims = (args.dim,) if args.dim else tuple(reversed(DIMS))
-    gait3d = walking_gait_3d(gait, config) if "3d" in dims else None
+    gait3d = None
+    if "3d" in dims:
+        if (args.design or config.frontal.design) == "optimized":
+            from biped_drake.design.frontal.optimize3d import design_frontal, frontal_gait_3d
+
+            gait3d = frontal_gait_3d(*design_frontal(gait, config))
+        else:
+            gait3d = walking_gait_3d(gait, config)
     for dim in dims:
         walks = {
             mode: run_walking(

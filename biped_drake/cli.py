@@ -14,6 +14,7 @@ import sys
 from biped_drake.choices import (
     COMMAND_LINE_COSTS,
     DIMS,
+    FRONTAL_DESIGNS,
     FRONTAL_SPRING_CHOICES,
     GRADIENTS,
     METHODS,
@@ -285,37 +286,48 @@ def _add_frontal(sub) -> None:
             CONFIG,
             GAIT,
             _flag(
+                "--design",
+                choices=FRONTAL_DESIGNS,
+                default=None,
+                help="the frontal plane: optimized as the sagittal step is (footnote 1: the rolls, the passive swing "
+                "and the frontal springs one program; design.frontal.optimize3d), or the sway builder (IK on a "
+                "lateral sway, springs fitted after); default the config's frontal.design",
+            ),
+            _flag(
                 "--sway",
                 type=_sway,
                 default=None,
-                help="pelvis sway over the stance foot, m (default 0.04, design.frontal.builder.SWAY_AMPLITUDE_M), or 'optimal': the least-effort "
+                help="--design sway: pelvis sway over the stance foot, m (default 0.04, design.frontal.builder.SWAY_AMPLITUDE_M), or 'optimal': the least-effort "
                 "sway in [0.02, 0.06] m that passes the 3D evaluator with the configured ZMP margin",
             ),
             _flag(
                 "--frontal-springs",
                 choices=FRONTAL_SPRING_CHOICES,
-                default="optimized",
-                help="roll and yaw springs: their stiffness from springs.frontal_stiffness_grid_Nm_per_rad and rest "
+                default=None,
+                help="--design sway: roll and yaw springs: their stiffness from springs.frontal_stiffness_grid_Nm_per_rad and rest "
                 "angles designed on the 3D motion (optimized, the default), the rest angles alone at the config's "
                 "stiffness (designed), or the config's",
             ),
             _flag(
                 "--passive-swing",
                 choices=PASSIVE_SWING_CHOICES,
-                default=PASSIVE_SWING_CHOICES[0],
-                help="the swing leg's unpowered joints in SSP: relaxed onto their springs and the dynamics, the "
+                default=None,
+                help="--design sway: the swing leg's unpowered joints in SSP: relaxed onto their springs and the dynamics, the "
                 "passive leg's frontal springs designed with them (dynamics, the default; design.frontal.swing), or "
                 "the IK path (kinematics)",
             ),
             _flag("--out", default="results", help="folder for gait3d.npz / gait3d.yaml (default results)"),
             _json("summary"),
         ],
-        help="the 3D gait of a Gait: lateral sway, 3D feedforward, frontal springs, checked",
-        description="Build the 3D gait of a sagittal Gait (lateral sway over the stance foot, the pose "
-        "by IK on the 12-DOF plant with the feet square, torques and foot wrenches by a QP "
-        "per sample, the roll and yaw springs designed on it), check it with the 3D "
-        "evaluator (friction, ZMP, clearance, periodicity) and save it (.npz + .yaml, "
-        "atomic). Exit 3 if a mode fails the evaluator (the file is still written, marked).",
+        help="the 3D gait of a Gait: the frontal plane designed, 3D feedforward, frontal springs, checked",
+        description="Make the 3D gait of a sagittal Gait: by default the frontal plane optimized as "
+        "footnote 1 says (the active leg's rolls as polynomials per phase, the passive swing on its "
+        "springs, the frontal springs, each loaded foot's wrench one a flat foot can make, exact "
+        "gradients); with --design sway, a lateral sway over the stance foot, the pose by IK, the "
+        "springs fitted after. Check it with the 3D evaluator (friction, ZMP, clearance, "
+        "periodicity), print its energy per joint and mode (the designed step, through the drive "
+        "model) and save it (.npz + .yaml, atomic). Exit 3 if the design finds no step or a mode "
+        "fails the evaluator (the file is then still written, marked).",
     )
 
 

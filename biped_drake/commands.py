@@ -185,6 +185,7 @@ def _frontal_headline(g3, evaluation: dict, sway: float, npz) -> list[str]:
 
 def frontal_command(args) -> int:
     """`biped-drake frontal`: the 3D gait of a sagittal Gait (sway, feedforward, frontal springs), checked and saved."""
+    from biped_drake.design.checks.energy import gait3d_step_energy
     from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
     from biped_drake.design.frontal.builder import (
         SWAY_AMPLITUDE_M,
@@ -199,16 +200,36 @@ def frontal_command(args) -> int:
     config = read_config(args.config)
     gait = _load_gait(args.gait, config)
     writable_folder(args.out)
+    design = args.design or config.frontal.design
     sway = args.sway if args.sway is not None else SWAY_AMPLITUDE_M
+    frontal_springs = args.frontal_springs or "optimized"
+    passive_swing = args.passive_swing or "dynamics"
     kw = dict(
         swing_powered=gait.passive_motors(0),
         passive_powered=tuple(config.controller.passive_powered_3d),
-        frontal_springs=args.frontal_springs,
-        passive_swing=args.passive_swing,
+        frontal_springs=frontal_springs,
+        passive_swing=passive_swing,
     )
     tries = None
+    if design == "optimized":
+        given = [
+            f
+            for f, v in (
+                ("--sway", args.sway),
+                ("--frontal-springs", args.frontal_springs),
+                ("--passive-swing", args.passive_swing),
+            )
+            if v is not None
+        ]
+        if given:
+            raise CliError(
+                f"{given[0]} applies to --design sway; the optimized design makes the sway and the springs itself"
+            )
     try:
-        if sway == "optimal":
+        if design == "optimized":
+            g3 = _designed_gait_3d(gait, config)
+            sway, frontal_springs, passive_swing = g3.sway_amplitude_m, "designed with the step", "dynamics"
+        elif sway == "optimal":
             sway, g3, tries = optimize_sway(gait, config, progress=True, **kw)  # the bar is on stderr
         else:
             g3 = build_gait_3d(gait, config, amplitude_m=sway, progress=True, **kw)
@@ -223,25 +244,38 @@ def frontal_command(args) -> int:
     g3.info["rolls_vs_table_ii"] = rolls = posture_rolls_vs_table_ii(gait, g3, config)
     npz, _ = g3.save(Path(args.out) / "gait3d", gait, {m: r.to_json() for m, r in evaluation.items()})
     k, rest = g3.springs.stiffness, g3.springs.rest_rad
+    energy = {mode_key(m): gait3d_step_energy(gait, g3, config, m) for m in MODES}
     summary = {
         "gait3d_file": str(npz),
+        "design": design,
         "sway_amplitude_m": sway,
-        "frontal_springs": args.frontal_springs,
+        "frontal_springs": frontal_springs,
         "springs_Nm_per_rad": {j: k[j] for j in ("hip_roll", "ankle_roll", "hip_yaw")},
         "spring_rest_angles_deg": {j: math.degrees(rest[j]) for j in ("hip_roll", "ankle_roll", "hip_yaw")},
         "passive_powered": list(g3.passive_powered()),
         "J": g3.info["J"],
         "J_without_frontal_springs": g3.info.get("J_without_frontal_springs"),
-        "passive_swing": g3.info.get("passive_swing", args.passive_swing),
+        "passive_swing": g3.info.get("passive_swing", passive_swing),
         "rolls_vs_table_ii": rolls,
         "evaluation": {m: r.to_json() for m, r in evaluation.items()},
+        "motors_on_per_phase": _motors_on_per_phase(gait, g3),
+        "design_energy": {m: e.to_json() for m, e in energy.items()},
     }
+    if design == "optimized":
+        summary["frontal_design"] = {
+            k: g3.info[k] for k in ("design_J_phases", "solver", "solver_result", "evaluations", "wall_s", "compile_s")
+        }
     if tries is not None:
         summary["sway_tries"] = g3.info["sway_tries"]
     if args.json:
         print(json.dumps(to_plain(summary)))
     else:
         print("\n".join(_frontal_headline(g3, evaluation, sway, npz)))
+        print(
+            f"  motors on per phase (semi-active, SSP/DSP1/DSP2): {'/'.join(map(str, summary['motors_on_per_phase'].values()))}"
+        )
+        for e in energy.values():
+            print("\n".join("  " + line for line in e.lines()))
     failing = [m for m, r in evaluation.items() if not r.feasible]
     for mode in failing:
         print(
@@ -252,18 +286,43 @@ def frontal_command(args) -> int:
     return EXIT_INFEASIBLE if failing else 0
 
 
+def _designed_gait_3d(gait, config):
+    """The Gait3D of the frontal design (`design.frontal.optimize3d`), its bar on stderr;
+    FrontalError when it finds no step."""
+    from biped_drake.design.frontal.optimize3d import design_frontal, frontal_gait_3d
+    from biped_drake.progress import between_bars
+
+    fs, design = design_frontal(
+        gait, config, progress=True, log=between_bars(lambda line: print(line, file=sys.stderr))
+    )
+    return frontal_gait_3d(fs, design)
+
+
+def _motors_on_per_phase(gait, g3) -> dict[str, int]:
+    """The most semi-active motors on at once in SSP, DSP1 and DSP2 of the designed 3D step."""
+    import numpy as np
+
+    from biped_drake.choices import STEP_PHASES
+
+    on = np.asarray(g3.powered["semi-active"], bool).sum(axis=1)
+    return {name: int(on[gait.phase == p].max()) for p, name in enumerate(STEP_PHASES)}
+
+
 def _gait3d(args, gait, config):
     """With --dim 3d: the 3D gait file named by --gait3d (checked against the Gait), else the Gait3D
-    built from the Gait at the default sway; None in the sagittal plane."""
+    made from the Gait as `frontal.design` says (designed, or built at the default sway); None in
+    the sagittal plane."""
     if not getattr(args, "gait3d", None):
         if getattr(args, "dim", "sagittal") != "3d":
             return None
         from biped_drake.design.frontal.builder import FrontalError, walking_gait_3d
 
+        optimized = config.frontal.design == "optimized"
         try:
-            return walking_gait_3d(gait, config)
+            return _designed_gait_3d(gait, config) if optimized else walking_gait_3d(gait, config)
         except FrontalError as e:
-            raise CliError(f"--dim 3d: the Gait's 3D gait cannot be built: {e}") from None
+            code = EXIT_INFEASIBLE if optimized else EXIT_BAD_INPUT
+            raise CliError(f"--dim 3d: the Gait's 3D gait cannot be built: {e}", code) from None
     if args.dim != "3d":
         raise CliError("--gait3d needs --dim 3d")
     from biped_drake.gait import GaitFileError

@@ -18,6 +18,7 @@ import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from biped_drake.choices import (
+    COMMAND_LINE_COSTS,
     COSTS,
     CROSS_ROWS,
     DRIVES,
@@ -358,6 +359,9 @@ class FrontalParams:
     """The 3D step's frontal plane (footnote 1 of the paper), on the sagittal step."""
 
     design: str = "optimized"  # optimized (footnote 1) | sway (IK on a lateral sway, the earlier reading)
+    solver: str = "ipopt"  # ipopt | snopt; SNOPT's minor iterations are slow on the design's ~6000 rows
+    max_iterations: int = 1000  # the solver's major iterations; assumption
+    cost: str = "torque_squared"  # torque_squared (eq. 15 over the motors on) | electrical (their supply energy)
     correction_degree: int = 8  # the swing joints' correction polynomials' degree; assumption
     stance_pitch_correction_degree: int = (
         3  # SSP stance pitch corrections' degree (-1: the sagittal step's motion); assumption
@@ -791,6 +795,12 @@ def _check_frontal(config: BipedConfig, check: _RangeCheck) -> None:
     f = config.frontal
     if f.design not in FRONTAL_DESIGNS:
         check.fail("frontal.design", f.design, must_be_one_of(FRONTAL_DESIGNS))
+    if f.solver not in SOLVERS:
+        check.fail("frontal.solver", f.solver, must_be_one_of(SOLVERS))
+    if f.cost not in COMMAND_LINE_COSTS:
+        check.fail("frontal.cost", f.cost, must_be_one_of(COMMAND_LINE_COSTS))
+    if f.max_iterations < 1:
+        check.fail("frontal.max_iterations", f.max_iterations, "must be >= 1")
     if not 1 <= f.correction_degree <= 12:
         check.fail("frontal.correction_degree", f.correction_degree, "must be within [1, 12]")
     if not -1 <= f.stance_pitch_correction_degree <= 12:

@@ -7,7 +7,7 @@ import dataclasses as dc
 
 import numpy as np
 
-from biped_drake.choices import FRONTAL_JOINTS, MODES, mode_key
+from biped_drake.choices import FRONTAL_JOINTS, MODES, PITCH_JOINTS, mode_key
 from biped_drake.gait import Gait
 from biped_drake.model.springs import SpringSet
 
@@ -42,6 +42,14 @@ class Gait3D:
         names = list(self.joint_names)
         on = self.powered["semi-active"][0]  # t1: SSP, the right leg passive
         return tuple(k for k in ROLL_YAW if on[names.index(f"right_{k}")])
+
+    def swing_powered(self) -> tuple[str, ...]:
+        """The pitch joint kinds whose motors the semi-active gait keeps on at the swing leg in
+        SSP (the right one at t1): the sagittal Gait's choice, or none when the 3D design makes
+        the swing leg wholly passive."""
+        names = list(self.joint_names)
+        on = self.powered["semi-active"][0]
+        return tuple(k for k in PITCH_JOINTS if on[names.index(f"right_{k}")])
 
     # --- files -------------------------------------------------------------------------------
     def save(self, stem, gait: Gait, evaluation: dict | None = None):

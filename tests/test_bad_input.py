@@ -113,6 +113,7 @@ def _cases(files):
         ["stand", "--duration", "-1"],
         ["optimize", "--starts", "0", "--out", out],
         ["frontal", "--gait", good, "--sway", "abc", "--out", out],
+        ["frontal", "--gait", good, "--sway", "0.03", "--out", out],  # a sway given to the optimized design
         ["energy", "--steps", "0", "--out", out],
         ["optimize", "--method", "collocation", "--out", out],
         ["compare", "--gait", good, "--dim", "4d", "--out", out],
@@ -155,7 +156,17 @@ def test_every_command_refuses_bad_input_in_one_line(files):
 
 
 def test_an_unreachable_sway_is_refused(files):
-    args = ["frontal", "--gait", str(files["good"]), "--sway", "0.5", "--out", str(files["dir"] / "sway_out")]
+    args = [
+        "frontal",
+        "--gait",
+        str(files["good"]),
+        "--design",
+        "sway",
+        "--sway",
+        "0.5",
+        "--out",
+        str(files["dir"] / "sway_out"),
+    ]
     _check(_run(args, files["dir"]), args, files["dir"] / "sway_out")
 
 

@@ -33,6 +33,8 @@ def test_joint_kind_is_the_name_without_the_leg():
         ("optimization.swing_ankle", choices.MOTOR_STATES),
         ("optimization.zmp_rule", choices.ZMP_RULES),
         ("frontal.design", choices.FRONTAL_DESIGNS),
+        ("frontal.solver", choices.SOLVERS),
+        ("frontal.cost", choices.COMMAND_LINE_COSTS),
         ("springs.rest_angle_rule", choices.REST_ANGLE_RULES),
         ("optimization.paper_procedure.ssp_solve", choices.PAPER_SSP_SOLVES),
         ("optimization.paper_procedure.cross_rows", choices.CROSS_ROWS),

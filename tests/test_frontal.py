@@ -414,7 +414,7 @@ def test_cli_frontal_writes_the_3d_gait_and_simulate_uses_it(gait, tmp_path):
     run = lambda *a: subprocess.run(
         [sys.executable, "-m", "biped_drake", *a], capture_output=True, text=True, timeout=600
     )  # noqa: E731
-    out = run("frontal", "--gait", str(sag), "--out", str(tmp_path), "--json")
+    out = run("frontal", "--gait", str(sag), "--design", "sway", "--out", str(tmp_path), "--json")
     assert out.returncode == 0, out.stderr
     summary = json.loads(out.stdout)
     assert set(summary) >= {"gait3d_file", "springs_Nm_per_rad", "J", "evaluation", "rolls_vs_table_ii"}
@@ -428,7 +428,7 @@ def test_cli_frontal_writes_the_3d_gait_and_simulate_uses_it(gait, tmp_path):
     assert json.loads(walk.stdout)["dim"] == "3d"
     bad = run("simulate", "--gait", str(sag), "--gait3d", g3, "--steps", "1")
     assert bad.returncode == 2 and bad.stderr.strip() == "error: --gait3d needs --dim 3d", bad.stderr
-    far = run("frontal", "--gait", str(sag), "--out", str(tmp_path / "far"), "--sway", "0.3")
+    far = run("frontal", "--gait", str(sag), "--design", "sway", "--out", str(tmp_path / "far"), "--sway", "0.3")
     lines = far.stderr.strip().splitlines()
     assert far.returncode == 2 and len(lines) == 1 and lines[0].startswith("error: --sway = 0.3 m:"), far.stderr
     assert not (tmp_path / "far").exists(), "no file may be written for an unreachable sway"
@@ -495,3 +495,17 @@ def test_optimize_frontal_springs_takes_the_least_effort_grid_point_that_passes(
     assert min(row["J"] for row in table if row["feasible"]) == effort(best)
     never, _ = optimize_frontal_springs(start, ("hip_roll",), grid, design, lambda s: (effort(s), False, "CoP"))
     assert never.stiffness == start.stiffness, "nothing passes: the start stands"
+
+
+def test_the_sway_gait_keeps_the_sagittal_gaits_swing_motor_and_the_walk_reads_it(default_gait3d, warm_gait):
+    """The sway builder's Gait3D powers the swing motors the sagittal Gait does in SSP (its ankle
+    pitch), and `Gait3D.swing_powered` reads them back, so a 3D walk with no swing_powered given
+    keeps them on; a Gait3D with none on reads none."""
+    import dataclasses as dc
+
+    assert default_gait3d.swing_powered() == warm_gait.passive_motors(0) == ("ankle_pitch",)
+    names = list(default_gait3d.joint_names)
+    semi = default_gait3d.powered["semi-active"].copy()
+    semi[:, names.index("right_ankle_pitch")] = False
+    off = dc.replace(default_gait3d, powered={**default_gait3d.powered, "semi-active": semi})
+    assert off.swing_powered() == ()

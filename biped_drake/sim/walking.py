@@ -340,7 +340,8 @@ def simulate_walking(
 
     dim "3d": the gait with lateral sway (a Gait3D, from design.frontal) on the
     free-floating 12-DOF plant, the passive leg's motors off but those of the config's
-    `controller.passive_powered_3d` (none by default);
+    `controller.passive_powered_3d` (none by default), the swing leg's in SSP those the Gait3D
+    powers (`Gait3D.swing_powered`; sagittal, the Gait's `passive_motors(0)`);
     `gait3d` (required for 3D): the Gait3D of `gait`, which holds both modes' torques.
     feedforward "open_chain" (powered, sagittal): `open_chain_feedforward`, in place of the Gait's
     closed-chain torques less the springs'.
@@ -353,7 +354,9 @@ def simulate_walking(
     ff_table = open_chain_feedforward(gait, config) if feedforward == "open_chain" else None
     timing = gait_timing(gait, config.timing.step_length_m)
     duration = steps * timing.step_duration_s + rest_s
-    swing_powered = tuple(swing_powered) if swing_powered is not None else gait.passive_motors(0)
+    if swing_powered is None:
+        swing_powered = gait3d.swing_powered() if dim == "3d" else gait.passive_motors(0)
+    swing_powered = tuple(swing_powered)
     dsp_powered = tuple(sorted(set(gait.passive_motors(1)) | set(gait.passive_motors(2))))
     if dim == "3d":
         passive_powered = tuple(passive_powered) if passive_powered is not None else gait3d.passive_powered()

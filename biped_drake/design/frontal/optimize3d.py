@@ -169,6 +169,10 @@ class FrontalDesign:
         return float(sum(self.J_phases.values()))
 
 
+COST_UNITS = {"torque_squared": "N^2*m^2*s", "electrical": "J"}
+# (config hash, Gait fingerprint) -> its FrontalProgram, compiled in this process: a later design of
+# the same step compiles nothing
+_PROGRAMS: dict = {}
 FEASIBLE = 1e-5  # largest row shortfall accepted from the solver (N, N*m, rad, m); the 3D evaluator then checks
 
 
@@ -182,28 +186,36 @@ def design_frontal(
 
     from tqdm import tqdm
 
-    fs = FrontalStep(config, gait)
-    program = FrontalProgram(fs)
+    from biped_drake.gait3d import gait_fingerprint
+
+    key = (config.hash(), gait_fingerprint(gait))
+    program = _PROGRAMS.get(key)
+    fs = program.fs if program is not None else FrontalStep(config, gait)
     x0 = fs.initial_parameters() if x0 is None else np.asarray(x0, float)
     bar = tqdm(desc="frontal design: compiling", unit=" evaluations", file=sys.stderr, disable=not progress)
     start = time.perf_counter()
-    program.compile(x0)
+    if program is None:
+        program = FrontalProgram(fs)
+        program.compile(x0)
+        _PROGRAMS[key] = program
+    program.evaluations = 0
     compile_s = time.perf_counter() - start
     bar.set_description("frontal design: solving")
+    unit = COST_UNITS[config.frontal.cost]
 
     def tick(J):
         bar.update()
-        bar.set_postfix_str(f"SSP J {J:.4f} N^2*m^2*s", refresh=False)
+        bar.set_postfix_str(f"SSP cost {J:.4f} {unit}", refresh=False)
 
     program.on_evaluation = tick
     lb, ub = program.lower_upper()
     x_lo, x_hi = parameter_bounds(fs)
     x0 = np.clip(x0, x_lo, x_hi)
 
-    solver = solver or config.optimization.solver
+    solver = solver or config.frontal.solver
     start = time.perf_counter()
     try:
-        x, result_name = _solve(program, x0, x_lo, x_hi, solver)
+        x, result_name = _solve(program, x0, x_lo, x_hi, solver, config.frontal.max_iterations)
     finally:
         bar.close()
     wall = time.perf_counter() - start
@@ -222,7 +234,7 @@ def design_frontal(
         compile_s=compile_s,
     )
     log(
-        f"frontal design: J {design.J:.4f} N^2*m^2*s ({', '.join(f'{k} {v:.4f}' for k, v in design.J_phases.items())}), "
+        f"frontal design: J {design.J:.4f} {COST_UNITS[config.frontal.cost]} ({', '.join(f'{k} {v:.4f}' for k, v in design.J_phases.items())}), "
         f"{solver} {design.solver_result}, worst row {design.worst} short by {design.violation:.2e}, "
         f"{design.evaluations} evaluations, {wall:.1f} s (compile {compile_s:.1f} s)"
     )
@@ -235,7 +247,7 @@ def design_frontal(
     return fs, design
 
 
-def _solve(program: FrontalProgram, x0, x_lo, x_hi, solver: str) -> tuple[np.ndarray, str]:
+def _solve(program: FrontalProgram, x0, x_lo, x_hi, solver: str, max_iterations: int) -> tuple[np.ndarray, str]:
     """(The solver's answer from x0, its verdict): each phase's cost and constraint rows bound to
     only the columns it depends on, so the solver sees the Jacobian's sparsity."""
     from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
@@ -269,7 +281,8 @@ def _solve(program: FrontalProgram, x0, x_lo, x_hi, solver: str) -> tuple[np.nda
     if not s.available():
         raise RuntimeError(f"solver {solver} is not available in this drake build")
     options = SolverOptions()
-    for k, v in SOLVER_OPTIONS[solver].items():
+    limit = {"snopt": "Major iterations limit", "ipopt": "max_iter"}[solver]
+    for k, v in {**SOLVER_OPTIONS[solver], limit: max_iterations}.items():
         options.SetOption(s.solver_id(), k, v)
     result = s.Solve(prog, np.clip(base, x_lo, x_hi), options)
     return result.GetSolution(x), str(result.get_solution_result())

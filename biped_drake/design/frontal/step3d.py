@@ -160,8 +160,7 @@ class FrontalStep:
         self.min_fz = o.min_normal_force_fraction * self.weight
         self.margin = o.zmp_margin_m
         self.clearance = o.swing_clearance_m
-        self.window = o.liftoff_zmp_window_s
-        self.cost = o.cost
+        self.cost = options.cost
         self.motor = config.motor
         self.effort = np.asarray(handles.effort_limits(), float)
         self.back_emf = config.motor.back_emf_damping_Nms_per_rad
@@ -177,7 +176,6 @@ class FrontalStep:
         self.held_swing = np.array([i for i, k in enumerate(rigid.LEG_JOINTS) if k not in options.switched_off_swing])
         self.rows_dsp = {p: np.arange(0, len(self.phase_index[p]), options.dsp_row_stride) for p in ("DSP1", "DSP2")}
         self.swing_inner = (self.s["SSP"] > 0) & (self.s["SSP"] < 1)
-        self.stance_cop_free = (gait.time[self.phase_index["SSP"]] - t1) < self.window
 
     # --- the fixed sagittal step --------------------------------------------------------------
     def _sagittal_pitch(self) -> dict:
@@ -537,12 +535,9 @@ class FrontalStep:
         add(out["u"], -lim, lim)
         add(out["q"], self.q_lo, self.q_hi)
         wrenches = [out["F_active"]] + ([] if name == "SSP" else [out["F_passive"]])
-        for F in wrenches:
-            for r, row in enumerate(self._wrench_rows(F)):
-                lower = 0.0
-                if name == "SSP" and 1 <= r <= 4:  # after lift-off the stance CoP is reported only
-                    lower = np.where(self.stance_cop_free[idx], -np.inf, 0.0)
-                add(row, lower, np.inf)
+        for F in wrenches:  # the per-foot rule at every instant, lift-off included, as the 3D evaluator's
+            for row in self._wrench_rows(F):
+                add(row, 0.0, np.inf)
         if name == "SSP":
             tol = self.options.passive_torque_tolerance_Nm
             add(out["residual"][:, self.held_swing], -tol, tol)
