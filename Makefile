@@ -17,12 +17,13 @@ $(STAMP): pyproject.toml requirements.lock
 
 # the main job on the default config: the optimal step from the default guess at the paper's
 # timing (SSP/DSP1/DSP2 0.5 s each), then 10 steps semi-active and powered, the report in
-# results/compare/; the 3D gait of that step (results/gait3d.npz) and its 10 steps in 3D, the
+# results/compare/; the 3D gait of that step, its frontal plane designed from the committed
+# start (results/gait3d.npz), and its 10 steps in 3D, the
 # report in results/compare3d/; each walk's Meshcat replay beside its report (--html)
 demo: $(STAMP)
 	$(BIN)/biped-drake optimize --out results
 	$(BIN)/biped-drake compare --gait results/gait_simultaneous_linear.npz --steps 10 --out results/compare --html
-	$(BIN)/biped-drake frontal --gait results/gait_simultaneous_linear.npz --out results
+	$(BIN)/biped-drake frontal --gait results/gait_simultaneous_linear.npz --warm-start configs/warm_starts/frontal_paper.yaml --out results
 	$(BIN)/biped-drake compare --dim 3d --gait results/gait_simultaneous_linear.npz --gait3d results/gait3d.npz \
 		--steps 10 --out results/compare3d --html
 	@echo "reports: results/compare/report.md (sagittal), results/compare3d/report.md (3D); report.html, metrics.json, PNG figures"

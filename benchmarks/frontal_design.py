@@ -12,7 +12,10 @@ Prints:
   energy, C_et, motors on per phase, fall; the ratios 3D / sagittal (semi-active) and semi-active
   / powered (3D). --json: one JSON line of the figures on stdout, the tables on stderr.
 
-  python benchmarks/frontal_design.py [--config CONFIG] [--repeats 3] [--steps 10] [--json]
+Every run starts from --warm-start (default configs/warm_starts/frontal_paper.yaml, as make demo's
+`frontal`); `--warm-start none`: from the design's own start.
+
+  python benchmarks/frontal_design.py [--config CONFIG] [--repeats 3] [--steps 10] [--warm-start FILE|none] [--json]
 """
 
 import argparse
@@ -21,7 +24,9 @@ import math
 import statistics
 import sys
 import time
+from pathlib import Path
 
+import yaml
 from simulate import walking_gait
 
 from biped_drake.analysis.walk import run_walking
@@ -32,14 +37,16 @@ from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
 from biped_drake.design.frontal.builder import posture_rolls_vs_table_ii
 from biped_drake.design.frontal.optimize3d import design_frontal, frontal_gait_3d
 
+WARM_START = Path(__file__).resolve().parent.parent / "configs" / "warm_starts" / "frontal_paper.yaml"
 
-def timed_designs(gait, config, repeats: int, say):
+
+def timed_designs(gait, config, repeats: int, say, x0=None):
     """(the step problem, its design, [wall s of each run]): the first run, then `repeats` more on
-    the programs it compiled."""
+    the programs it compiled, each from x0 (None: the design's own start)."""
     walls = []
     for run in range(1 + repeats):
         start = time.perf_counter()
-        fs, design = design_frontal(gait, config, log=say)
+        fs, design = design_frontal(gait, config, x0=x0, log=say)
         walls.append(time.perf_counter() - start)
         say(f"run {run + 1}: {walls[-1]:.1f} s (compile {design.compile_s:.1f} s, {design.evaluations} evaluations)")
     return fs, design, walls
@@ -71,6 +78,7 @@ def main():
     parser.add_argument("--repeats", type=int, default=3, help="runs after the first, on compiled programs")
     parser.add_argument("--steps", type=int, default=10, help="steps walked per dim and mode (0: no walks)")
     parser.add_argument("--json", action="store_true", help="one JSON line on stdout, the tables on stderr")
+    parser.add_argument("--warm-start", default=str(WARM_START), help="parameters to start from, or none")
     args = parser.parse_args()
     out = sys.stderr if args.json else sys.stdout
 
@@ -79,7 +87,8 @@ def main():
 
     config = load_config(args.config)
     gait = walking_gait(config)
-    fs, design, walls = timed_designs(gait, config, args.repeats, say)
+    x0 = None if args.warm_start == "none" else yaml.safe_load(Path(args.warm_start).read_text())["parameters"]
+    fs, design, walls = timed_designs(gait, config, args.repeats, say, x0)
     g3 = frontal_gait_3d(fs, design)
     figures = {
         "first_run_s": walls[0],

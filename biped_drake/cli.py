@@ -294,6 +294,12 @@ def _add_frontal(sub) -> None:
                 "lateral sway, springs fitted after); default the config's frontal.design",
             ),
             _flag(
+                "--warm-start",
+                default=None,
+                help="--design optimized: start from the parameters in this YAML file (`parameters:`, as "
+                "configs/warm_starts/frontal_paper.yaml or a gait3d.yaml `frontal` wrote); default the design's own start",
+            ),
+            _flag(
                 "--sway",
                 type=_sway,
                 default=None,

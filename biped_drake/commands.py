@@ -211,6 +211,7 @@ def frontal_command(args) -> int:
         passive_swing=passive_swing,
     )
     tries = None
+    x0 = None
     if design == "optimized":
         given = [
             f
@@ -225,9 +226,13 @@ def frontal_command(args) -> int:
             raise CliError(
                 f"{given[0]} applies to --design sway; the optimized design makes the sway and the springs itself"
             )
+        if args.warm_start:
+            x0 = _frontal_warm_start(args.warm_start)
+    elif args.warm_start:
+        raise CliError("--warm-start applies to --design optimized")
     try:
         if design == "optimized":
-            g3 = _designed_gait_3d(gait, config)
+            g3 = _designed_gait_3d(gait, config, x0)
             sway, frontal_springs, passive_swing = g3.sway_amplitude_m, "designed with the step", "dynamics"
         elif sway == "optimal":
             sway, g3, tries = optimize_sway(gait, config, progress=True, **kw)  # the bar is on stderr
@@ -286,16 +291,32 @@ def frontal_command(args) -> int:
     return EXIT_INFEASIBLE if failing else 0
 
 
-def _designed_gait_3d(gait, config):
-    """The Gait3D of the frontal design (`design.frontal.optimize3d`), its bar on stderr;
-    FrontalError when it finds no step."""
-    from biped_drake.design.frontal.optimize3d import design_frontal, frontal_gait_3d
+def _designed_gait_3d(gait, config, x0=None):
+    """The Gait3D of the frontal design (`design.frontal.optimize3d`) from x0 (default its own
+    start), its bar on stderr; FrontalError when it finds no step, CliError when x0 does not fit."""
+    from biped_drake.design.frontal.optimize3d import FrontalStartError, design_frontal, frontal_gait_3d
     from biped_drake.progress import between_bars
 
-    fs, design = design_frontal(
-        gait, config, progress=True, log=between_bars(lambda line: print(line, file=sys.stderr))
-    )
+    say = between_bars(lambda line: print(line, file=sys.stderr))
+    try:
+        fs, design = design_frontal(gait, config, x0=x0, progress=True, log=say)
+    except FrontalStartError as e:
+        raise CliError(f"--warm-start: {e}") from None
     return frontal_gait_3d(fs, design)
+
+
+def _frontal_warm_start(path):
+    """The `parameters` list of a YAML file (the frontal design's start), as floats."""
+    import yaml
+
+    try:
+        record = yaml.safe_load(Path(path).read_text())
+        values = [float(v) for v in record["parameters"]]
+    except OSError as e:
+        raise CliError(f"--warm-start {path}: cannot read it ({e.strerror})") from None
+    except (yaml.YAMLError, TypeError, KeyError, ValueError):
+        raise CliError(f"--warm-start {path}: not a YAML file with a list of numbers under 'parameters'") from None
+    return values
 
 
 def _motors_on_per_phase(gait, g3) -> dict[str, int]:

@@ -168,7 +168,7 @@ frontal:                        # the 3D step's frontal plane, footnote 1 (docs/
   design: optimized             # optimized (footnote 1) | sway (IK on a searched sway, the earlier reading)
   solver: ipopt                 # ipopt | snopt: SNOPT's minor iterations are slow on the design's ~6000 rows
   max_iterations: 1000          # the solver's major iterations; assumption
-  cost: torque_squared          # torque_squared (eq. 15 over the motors on) | electrical (their supply energy)
+  cost: electrical              # electrical (the motors' supply energy, the figure compared) | torque_squared (eq. 15)
   correction_degree: 8          # the swing joints' correction polynomials; assumption
   stance_pitch_correction_degree: 3  # SSP stance pitch joints corrected (a joint design; -1: the sagittal step's); assumption
   passive_torque_tolerance_Nm: 0.003  # N*m, most an unpowered swing joint may still need (eq. 5); assumption

@@ -114,6 +114,9 @@ def _cases(files):
         ["optimize", "--starts", "0", "--out", out],
         ["frontal", "--gait", good, "--sway", "abc", "--out", out],
         ["frontal", "--gait", good, "--sway", "0.03", "--out", out],  # a sway given to the optimized design
+        ["frontal", "--gait", good, "--warm-start", str(d / "garbage.npz"), "--out", out],
+        ["frontal", "--gait", good, "--warm-start", str(ROOT / "configs" / "paper.yaml"), "--out", out],
+        ["frontal", "--gait", good, "--warm-start", str(d / "missing.yaml"), "--out", out],
         ["energy", "--steps", "0", "--out", out],
         ["optimize", "--method", "collocation", "--out", out],
         ["compare", "--gait", good, "--dim", "4d", "--out", out],

@@ -17,6 +17,10 @@ from biped_drake.design.frontal.wrench import FrontalError
 from biped_drake.gait import Gait
 
 
+class FrontalStartError(ValueError):
+    """A start that does not fit the design's parameter layout."""
+
+
 class FrontalDesignError(FrontalError):
     """The frontal program has no feasible answer: the solver's verdict and the worst row; the
     solver's last point as `design`."""
@@ -192,6 +196,8 @@ def design_frontal(
     program = _PROGRAMS.get(key)
     fs = program.fs if program is not None else FrontalStep(config, gait)
     x0 = fs.initial_parameters() if x0 is None else np.asarray(x0, float)
+    if x0.shape != (fs.layout.size,) or not np.all(np.isfinite(x0)):
+        raise FrontalStartError(f"{x0.size} parameters given, the design takes {fs.layout.size} finite numbers")
     bar = tqdm(desc="frontal design: compiling", unit=" evaluations", file=sys.stderr, disable=not progress)
     start = time.perf_counter()
     if program is None:
