@@ -360,7 +360,7 @@ class FrontalParams:
 
     design: str = "optimized"  # optimized (footnote 1) | sway (IK on a lateral sway, the earlier reading)
     solver: str = "ipopt"  # ipopt | snopt; SNOPT's minor iterations are slow on the design's ~6000 rows
-    max_iterations: int = 1000  # the solver's major iterations; assumption
+    max_iterations: int = 300  # the solver's iterations; from a warm start it is feasible well within; assumption
     cost: str = "electrical"  # electrical (the motors' supply energy, the figure compared) | torque_squared (eq. 15)
     correction_degree: int = 8  # the swing joints' correction polynomials' degree; assumption
     stance_pitch_correction_degree: int = (

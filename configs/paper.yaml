@@ -167,7 +167,7 @@ optimization:
 frontal:                        # the 3D step's frontal plane, footnote 1 (docs/design.md)
   design: optimized             # optimized (footnote 1) | sway (IK on a searched sway, the earlier reading)
   solver: ipopt                 # ipopt | snopt: SNOPT's minor iterations are slow on the design's ~6000 rows
-  max_iterations: 1000          # the solver's major iterations; assumption
+  max_iterations: 300           # the solver's iterations; from a warm start it is feasible well within; assumption
   cost: electrical              # electrical (the motors' supply energy, the figure compared) | torque_squared (eq. 15)
   correction_degree: 8          # the swing joints' correction polynomials; assumption
   stance_pitch_correction_degree: 3  # SSP stance pitch joints corrected (a joint design; -1: the sagittal step's); assumption

@@ -173,6 +173,8 @@ class FrontalDesign:
         return float(sum(self.J_phases.values()))
 
 
+# a warm start: Ipopt's barrier starts small and leaves the start where it is
+IPOPT_WARM_START = {"warm_start_init_point": "yes", "mu_init": 1e-6, "bound_push": 1e-9, "bound_frac": 1e-9}
 COST_UNITS = {"torque_squared": "N^2*m^2*s", "electrical": "J"}
 # (config hash, Gait fingerprint) -> its FrontalProgram, compiled in this process: a later design of
 # the same step compiles nothing
@@ -195,6 +197,7 @@ def design_frontal(
     key = (config.hash(), gait_fingerprint(gait))
     program = _PROGRAMS.get(key)
     fs = program.fs if program is not None else FrontalStep(config, gait)
+    warm = x0 is not None
     x0 = fs.initial_parameters() if x0 is None else np.asarray(x0, float)
     if x0.shape != (fs.layout.size,) or not np.all(np.isfinite(x0)):
         raise FrontalStartError(f"{x0.size} parameters given, the design takes {fs.layout.size} finite numbers")
@@ -221,7 +224,7 @@ def design_frontal(
     solver = solver or config.frontal.solver
     start = time.perf_counter()
     try:
-        x, result_name = _solve(program, x0, x_lo, x_hi, solver, config.frontal.max_iterations)
+        x, result_name = _solve(program, x0, x_lo, x_hi, solver, config.frontal.max_iterations, warm)
     finally:
         bar.close()
     wall = time.perf_counter() - start
@@ -253,9 +256,12 @@ def design_frontal(
     return fs, design
 
 
-def _solve(program: FrontalProgram, x0, x_lo, x_hi, solver: str, max_iterations: int) -> tuple[np.ndarray, str]:
+def _solve(
+    program: FrontalProgram, x0, x_lo, x_hi, solver: str, max_iterations: int, warm: bool = False
+) -> tuple[np.ndarray, str]:
     """(The solver's answer from x0, its verdict): each phase's cost and constraint rows bound to
-    only the columns it depends on, so the solver sees the Jacobian's sparsity."""
+    only the columns it depends on, so the solver sees the Jacobian's sparsity. `warm`: x0 is a
+    designed answer; Ipopt keeps it rather than pushing it off its bounds (IPOPT_WARM_START)."""
     from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
     from pydrake.solvers import IpoptSolver, MathematicalProgram, SnoptSolver, SolverOptions
 
@@ -288,7 +294,8 @@ def _solve(program: FrontalProgram, x0, x_lo, x_hi, solver: str, max_iterations:
         raise RuntimeError(f"solver {solver} is not available in this drake build")
     options = SolverOptions()
     limit = {"snopt": "Major iterations limit", "ipopt": "max_iter"}[solver]
-    for k, v in {**SOLVER_OPTIONS[solver], limit: max_iterations}.items():
+    extra = IPOPT_WARM_START if (warm and solver == "ipopt") else {}
+    for k, v in {**SOLVER_OPTIONS[solver], limit: max_iterations, **extra}.items():
         options.SetOption(s.solver_id(), k, v)
     result = s.Solve(prog, np.clip(base, x_lo, x_hi), options)
     return result.GetSolution(x), str(result.get_solution_result())
