@@ -362,7 +362,6 @@ def frontal_gait_3d(fs: FrontalStep, design: FrontalDesign):
     info = {
         "frontal_design": "optimized",
         "frontal_springs": "designed with the step",
-        "passive_swing": "dynamics",
         "J": {mode: float(np.trapezoid(np.sum(taus[mode] ** 2, axis=1), fs.gait.time)) for mode in MODES_3D},
         "design_J_phases": design.J_phases,
         "solver": design.solver,
