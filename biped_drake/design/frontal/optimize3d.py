@@ -338,8 +338,8 @@ def _phase_row_names(fs: FrontalStep, phase: str, count: int) -> list[str]:
 def frontal_gait_3d(fs: FrontalStep, design: FrontalDesign):
     """The Gait3D of a solved design on the Gait's whole grid: the motion, the semi-active
     robot's springs, and both modes' torques and foot wrenches from the 3D plant
-    (`wrench.joint_torques_3d`: semi-active with the swing leg's motors off in SSP, powered with
-    every motor on and no springs)."""
+    (`wrench.joint_torques_3d`: semi-active with the swing leg's motors off in SSP; powered with
+    every motor on, no springs and the semi-active robot's foot wrenches, a split it can make)."""
     import jax
     import jax.numpy as jnp
 
@@ -353,9 +353,20 @@ def frontal_gait_3d(fs: FrontalStep, design: FrontalDesign):
     jq = fs.handles.actuated_position_indices()
     jv = np.array([plant.GetJointByName(n, fs.handles.model).velocity_start() for n in fs.names])
     taus, residuals, wrenches, on = {}, {}, {}, {}
-    for mode in MODES_3D:
+    for mode in ("semi-active", "powered"):  # the powered robot on the semi-active one's foot wrenches
+        given = wrenches["semi-active"] if mode == "powered" else None
         taus[mode], needed, wrenches[mode], on[mode] = joint_torques_3d(
-            fs.handles, fs.config, fs.gait, Q, V, A, mode=mode, springs=springs, swing_powered=(), passive_powered=()
+            fs.handles,
+            fs.config,
+            fs.gait,
+            Q,
+            V,
+            A,
+            mode=mode,
+            springs=springs,
+            swing_powered=(),
+            passive_powered=(),
+            wrenches=given,
         )
         residuals[mode] = np.max(np.abs(needed), axis=1)
     a1, h1, a3, h3 = (float(v) for v in fs.posture_rolls(design.x))

@@ -140,6 +140,7 @@ def joint_torques_3d(
     swing_powered,
     passive_powered,
     springs: SpringSet | None = None,
+    wrenches=None,
 ):
     """Eq. (2) in 3D per sample: M a + C v - tau_g + damping - springs = B u + sum J_i^T F_i over
     the feet on the floor, u on that mode's powered motors, solved by `_wrench_qp`: the least
@@ -147,6 +148,8 @@ def joint_torques_3d(
     little sideways load, inside its friction cone and with its CoP in its sole. In single
     support the motion fixes everything; in double support the split between the feet is free.
     springs: the semi-active robot's (default the Gait's); the powered robot has none.
+    wrenches (N, 2, 6): the foot wrenches given (another mode's), the torques then u = the joint
+    rows of eq. (2) less sum J_i^T F_i; FrontalError if they do not balance the floating base.
     Returns (torques (N, 12), the torque the motion needs at each unpowered joint beyond its spring
     (N, 12; N*m, zero at a powered one), foot wrenches (N, 2, 6), powered motors (N, 12) bool)."""
     plant = handles.plant
@@ -196,6 +199,17 @@ def joint_torques_3d(
         rows = np.setdiff1d(np.arange(len(b)), jv[free])
         P = np.zeros((len(b), int(held.sum())))
         P[jv[held], np.arange(held.sum())] = 1.0
+        if wrenches is not None:
+            r = b - sum(J.T @ wrenches[i, LEGS.index(leg)] for J, leg in zip(Js, support))
+            if np.max(np.abs(r[:6])) > 1e-6:
+                raise FrontalError(
+                    f"3D torques: the wrenches given leave the base {np.max(np.abs(r[:6])):.2e} out of balance "
+                    f"at t = {gait.time[i]:.3f} s ({STEP_PHASES[p]})"
+                )
+            out[i, on], powered[i] = r[jv][on], on
+            needed[i] = np.where(on, 0.0, r[jv])
+            wrench[i] = wrenches[i]
+            continue
         M = np.hstack([B[:, on], P] + [J.T for J in Js])
         design = [np.zeros(6) for _ in support]
         for d, leg in zip(design, support):
