@@ -353,8 +353,9 @@ def frontal_gait_3d(fs: FrontalStep, design: FrontalDesign):
     jq = fs.handles.actuated_position_indices()
     jv = np.array([plant.GetJointByName(n, fs.handles.model).velocity_start() for n in fs.names])
     taus, residuals, wrenches, on = {}, {}, {}, {}
-    for mode in ("semi-active", "powered"):  # the powered robot on the semi-active one's foot wrenches
-        given = wrenches["semi-active"] if mode == "powered" else None
+    semi, powered = MODES_3D
+    for mode in MODES_3D:  # semi-active first: the powered robot walks on its foot wrenches
+        given = wrenches[semi] if mode == powered else None
         taus[mode], needed, wrenches[mode], on[mode] = joint_torques_3d(
             fs.handles,
             fs.config,
