@@ -116,16 +116,20 @@ def check_page(context, path: Path, scene=SCENE, wait_ms: int = 10_000) -> PageC
 
 
 @pytest.fixture(scope="module")
-def reports(browser, warm_gait, tmp_path_factory):
-    """Report folders of a 1-step `compare --html`, sagittal and 3D, both run at once (the browser
+def reports(browser, warm_gait, default_gait3d, tmp_path_factory):
+    """Report folders of a 1-step `compare --html`, sagittal and 3D (the sway builder's 3D gait:
+    the reports are under test here, not the frontal design), both run at once (the browser
     first: without it nothing is built)."""
     root = tmp_path_factory.mktemp("reports")
     gait, _ = warm_gait.save(root / "gait")
+    gait3d, _ = default_gait3d.save(root / "gait3d", warm_gait)
     runs = {}
     for dim in ("sagittal", "3d"):
+        given = ["--gait3d", str(gait3d)] if dim == "3d" else []
         with open(root / f"{dim}.stderr", "w") as stderr:  # a file: the bar's lines never fill a pipe
             runs[dim] = subprocess.Popen(
                 [sys.executable, "-m", "biped_drake", "compare", "--gait", str(gait), "--dim", dim, "--steps", "1"]
+                + given
                 + ["--out", str(root / dim), "--html", "--json"],
                 stdout=subprocess.PIPE,
                 stderr=stderr,
