@@ -31,9 +31,8 @@ class FrontalDesignError(FrontalError):
 
 
 class FrontalProgram:
-    """x -> (J, dJ/dx, g, dg/dx) of a FrontalStep, compiled: one program per phase, which returns
-    its values and their derivatives in the columns it depends on (`FrontalStep.phase_columns`),
-    forward mode."""
+    """A FrontalStep compiled: one program per phase, which returns its cost and rows and their
+    derivatives in the columns it depends on (`FrontalStep.phase_columns`), forward mode."""
 
     def __init__(self, fs: FrontalStep):
         import jax
@@ -70,7 +69,6 @@ class FrontalProgram:
         with ThreadPoolExecutor(len(PHASE_NAMES)) as pool:
             compiled = pool.map(lambda name: self._program[name].lower(xj).compile(), PHASE_NAMES)
             self._program = dict(zip(PHASE_NAMES, compiled))
-        self(x)
 
     def phase(self, name, xs, base):
         """(y, dy/dxs) of phase `name`: y = [J, g...] at the full x `base` with its columns
@@ -105,24 +103,6 @@ class FrontalProgram:
             np.concatenate([self.bounds[n][0] for n in PHASE_NAMES]),
             np.concatenate([self.bounds[n][1] for n in PHASE_NAMES]),
         )
-
-    def __call__(self, x):
-        """(J, dJ/dx (n,), g (m,), dg/dx (m, n)) at x."""
-        self.evaluations += 1
-        n = len(x)
-        parts = self._phases(x)
-        J, dJ, g, dg = 0.0, np.zeros(n), [], []
-        for name in PHASE_NAMES:
-            jac, y = parts[name]
-            full = np.zeros((jac.shape[0], n))
-            full[:, self.columns[name]] = jac
-            J += float(y[0])
-            dJ += full[0]
-            g.append(y[1:])
-            dg.append(full[1:])
-        if self.on_evaluation is not None:
-            self.on_evaluation(J)
-        return J, dJ, np.concatenate(g), np.vstack(dg)
 
 
 def parameter_bounds(fs: FrontalStep) -> tuple[np.ndarray, np.ndarray]:

@@ -119,8 +119,8 @@ def mirrored(q6):
 
 
 class FrontalStep:
-    """The 3D step problem on one sagittal Gait (module docstring). `outputs(x)` evaluates it;
-    `program()` is a JAX function of (x, numbers) for the exact derivatives."""
+    """The 3D step problem on one sagittal Gait (module docstring): `phase_rows(x, name)` gives a
+    phase's cost and constraint rows as JAX functions of the parameters x."""
 
     def __init__(self, config: BipedConfig, gait: Gait):
         from biped_drake.model.plant import make_biped_plant
@@ -174,7 +174,6 @@ class FrontalStep:
         }
         # the swing joints held to their passive dynamics (eq. 5), as positions in LEG_JOINTS
         self.held_swing = np.array([i for i, k in enumerate(rigid.LEG_JOINTS) if k not in options.switched_off_swing])
-        self.rows_dsp = {p: np.arange(0, len(self.phase_index[p]), options.dsp_row_stride) for p in ("DSP1", "DSP2")}
         self.swing_inner = (self.s["SSP"] > 0) & (self.s["SSP"] < 1)
 
     # --- the fixed sagittal step --------------------------------------------------------------
@@ -548,19 +547,6 @@ class FrontalStep:
         else:
             add(out["stretch"], 0.0, 0.995)
         return J, jnp.concatenate(g), np.concatenate(lo), np.concatenate(hi)
-
-    def evaluate(self, x):
-        """(J per phase (3,), constraints g (m,), lower (m,), upper (m,)), the phases' rows one
-        after another."""
-        import jax.numpy as jnp
-
-        parts = [self.phase_rows(x, name) for name in PHASE_NAMES]
-        return (
-            jnp.stack([p[0] for p in parts]),
-            jnp.concatenate([p[1] for p in parts]),
-            np.concatenate([p[2] for p in parts]),
-            np.concatenate([p[3] for p in parts]),
-        )
 
     # --- the 3D plant's coordinates -------------------------------------------------------------
     def plant_motion(self, phases) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
