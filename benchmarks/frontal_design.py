@@ -30,7 +30,7 @@ import yaml
 from simulate import walking_gait
 
 from biped_drake.analysis.walk import run_walking
-from biped_drake.choices import MODES, STEP_PHASES
+from biped_drake.choices import MODES
 from biped_drake.config import load_config
 from biped_drake.design.checks.energy import gait3d_step_energy
 from biped_drake.design.checks.evaluate_3d import evaluate_gait_3d
@@ -123,8 +123,7 @@ def main():
         energy = gait3d_step_energy(gait, g3, config, mode)
         figures["design_energy"][mode] = energy.to_json()
         say("\n".join("  " + line for line in energy.lines()))
-    on = g3.powered["semi-active"].sum(axis=1)
-    figures["design_motors_on_per_phase"] = {p: int(on[gait.phase == i].max()) for i, p in enumerate(STEP_PHASES)}
+    figures["design_motors_on_per_phase"] = g3.motors_on_per_phase(gait)
     say(f"  designed step, motors on per phase (semi-active): {figures['design_motors_on_per_phase']}")
     if args.steps:
         walks = walk_figures(gait, config, g3, args.steps)

@@ -263,7 +263,7 @@ def frontal_command(args) -> int:
         "passive_swing": g3.info.get("passive_swing", passive_swing),
         "rolls_vs_table_ii": rolls,
         "evaluation": {m: r.to_json() for m, r in evaluation.items()},
-        "motors_on_per_phase": _motors_on_per_phase(gait, g3),
+        "motors_on_per_phase": g3.motors_on_per_phase(gait),
         "design_energy": {m: e.to_json() for m, e in energy.items()},
     }
     if design == "optimized":
@@ -317,16 +317,6 @@ def _frontal_warm_start(path):
     except (yaml.YAMLError, TypeError, KeyError, ValueError):
         raise CliError(f"--warm-start {path}: not a YAML file with a list of numbers under 'parameters'") from None
     return values
-
-
-def _motors_on_per_phase(gait, g3) -> dict[str, int]:
-    """The most semi-active motors on at once in SSP, DSP1 and DSP2 of the designed 3D step."""
-    import numpy as np
-
-    from biped_drake.choices import STEP_PHASES
-
-    on = np.asarray(g3.powered["semi-active"], bool).sum(axis=1)
-    return {name: int(on[gait.phase == p].max()) for p, name in enumerate(STEP_PHASES)}
 
 
 def _gait3d(args, gait, config):

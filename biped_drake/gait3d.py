@@ -7,7 +7,7 @@ import dataclasses as dc
 
 import numpy as np
 
-from biped_drake.choices import FRONTAL_JOINTS, MODES, PITCH_JOINTS, mode_key
+from biped_drake.choices import FRONTAL_JOINTS, MODES, PITCH_JOINTS, STEP_PHASES, mode_key
 from biped_drake.gait import Gait
 from biped_drake.model.springs import SpringSet
 
@@ -50,6 +50,11 @@ class Gait3D:
         names = list(self.joint_names)
         on = self.powered["semi-active"][0]
         return tuple(k for k in PITCH_JOINTS if on[names.index(f"right_{k}")])
+
+    def motors_on_per_phase(self, gait: Gait, mode: str = "semi-active") -> dict[str, int]:
+        """{SSP, DSP1, DSP2: the most of `mode`'s motors on at once in that phase of the step}."""
+        on = np.asarray(self.powered[mode], bool).sum(axis=1)
+        return {name: int(on[gait.phase == p].max()) for p, name in enumerate(STEP_PHASES)}
 
     # --- files -------------------------------------------------------------------------------
     def save(self, stem, gait: Gait, evaluation: dict | None = None):
