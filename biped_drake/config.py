@@ -542,6 +542,10 @@ class _RangeCheck:
     def fail(self, field: str, value: typing.Any, rule: str) -> typing.NoReturn:
         raise ConfigError(f"{self.source}: {field} = {value!r}: {rule}")
 
+    def one_of(self, field: str, value: typing.Any, allowed) -> None:
+        if value not in allowed:
+            self.fail(field, value, must_be_one_of(allowed))
+
     def positive(self, field: str, value: float) -> None:
         if not value > 0:
             self.fail(field, value, "must be > 0")
@@ -628,13 +632,11 @@ def _check_postures(config: BipedConfig, check: _RangeCheck) -> None:
 def _check_springs(config: BipedConfig, check: _RangeCheck) -> None:
     """The `springs` section: the spring model, its stiffness bounds and grids, the composite springs."""
     s = config.springs
-    if s.mode not in SPRING_MODES:
-        check.fail("springs.mode", s.mode, must_be_one_of(SPRING_MODES))
+    check.one_of("springs.mode", s.mode, SPRING_MODES)
     for joint, k in s.stiffness_Nm_per_rad.as_dict().items():
         if k < 0:
             check.fail(f"springs.stiffness_Nm_per_rad.{joint}", k, "stiffness must be >= 0")
-    if s.rest_angle_rule not in REST_ANGLE_RULES:
-        check.fail("springs.rest_angle_rule", s.rest_angle_rule, must_be_one_of(REST_ANGLE_RULES))
+    check.one_of("springs.rest_angle_rule", s.rest_angle_rule, REST_ANGLE_RULES)
     lo_hi = s.stiffness_bounds_Nm_per_rad
     if len(lo_hi) != 2 or not (0 <= lo_hi[0] < lo_hi[1]):
         check.fail("springs.stiffness_bounds_Nm_per_rad", lo_hi, "must be [low, high] with 0 <= low < high")
@@ -679,10 +681,8 @@ def _check_motor(config: BipedConfig, check: _RangeCheck) -> None:
         check.fail("motor.no_load_current_A", m.no_load_current_A, "must be >= 0")
     if not np.isfinite(m.standby_current_A) or m.standby_current_A < 0:
         check.fail("motor.standby_current_A", m.standby_current_A, "must be >= 0")
-    if m.off_state not in OFF_STATES:
-        check.fail("motor.off_state", m.off_state, must_be_one_of(OFF_STATES))
-    if m.drive not in DRIVES:
-        check.fail("motor.drive", m.drive, must_be_one_of(DRIVES))
+    check.one_of("motor.off_state", m.off_state, OFF_STATES)
+    check.one_of("motor.drive", m.drive, DRIVES)
 
 
 def _check_controller(config: BipedConfig, check: _RangeCheck) -> None:
@@ -704,8 +704,7 @@ def _check_controller(config: BipedConfig, check: _RangeCheck) -> None:
             ctrl.handover_fraction_of_cycle,
             "hand-over window must fit inside the double support phase",
         )
-    if ctrl.first_active_leg not in LEGS:
-        check.fail("controller.first_active_leg", ctrl.first_active_leg, must_be_one_of(LEGS))
+    check.one_of("controller.first_active_leg", ctrl.first_active_leg, LEGS)
     if any(k not in FRONTAL_JOINTS for k in ctrl.passive_powered_3d) or len(set(ctrl.passive_powered_3d)) < len(
         ctrl.passive_powered_3d
     ):
@@ -752,10 +751,8 @@ def _check_optimization(config: BipedConfig, check: _RangeCheck) -> None:
         check.fail("optimization.min_normal_force_fraction", o.min_normal_force_fraction, "must be within [0, 0.5)")
     if not 0.0 <= o.zmp_margin_m < 0.5 * config.foot.length_m:
         check.fail("optimization.zmp_margin_m", o.zmp_margin_m, "must be >= 0 and less than half the foot length")
-    if o.zmp_rule not in ZMP_RULES:
-        check.fail("optimization.zmp_rule", o.zmp_rule, must_be_one_of(ZMP_RULES))
-    if o.cost not in COSTS:
-        check.fail("optimization.cost", o.cost, must_be_one_of(COSTS))
+    check.one_of("optimization.zmp_rule", o.zmp_rule, ZMP_RULES)
+    check.one_of("optimization.cost", o.cost, COSTS)
     for field in ("swing", "swing_ankle", "dsp_passive_ankle"):
         if getattr(o, field) not in MOTOR_STATES:
             check.fail(f"optimization.{field}", getattr(o, field), must_be_one_of(MOTOR_STATES))
@@ -771,34 +768,25 @@ def _check_optimization(config: BipedConfig, check: _RangeCheck) -> None:
         check.fail("optimization.dsp_samples", o.dsp_samples, "must be >= 5")
     if o.liftoff_zmp_window_s < 0:
         check.fail("optimization.liftoff_zmp_window_s", o.liftoff_zmp_window_s, "must be >= 0")
-    if o.row_screening not in ROW_SCREENINGS:
-        check.fail("optimization.row_screening", o.row_screening, must_be_one_of(ROW_SCREENINGS))
-    if o.variable_scaling not in VARIABLE_SCALINGS:
-        check.fail("optimization.variable_scaling", o.variable_scaling, must_be_one_of(VARIABLE_SCALINGS))
-    if o.gradients not in GRADIENTS:
-        check.fail("optimization.gradients", o.gradients, must_be_one_of(GRADIENTS))
-    if o.solver not in SOLVERS:
-        check.fail("optimization.solver", o.solver, must_be_one_of(SOLVERS))
+    check.one_of("optimization.row_screening", o.row_screening, ROW_SCREENINGS)
+    check.one_of("optimization.variable_scaling", o.variable_scaling, VARIABLE_SCALINGS)
+    check.one_of("optimization.gradients", o.gradients, GRADIENTS)
+    check.one_of("optimization.solver", o.solver, SOLVERS)
     pp = o.paper_procedure
-    if pp.ssp_solve not in PAPER_SSP_SOLVES:
-        check.fail("optimization.paper_procedure.ssp_solve", pp.ssp_solve, must_be_one_of(PAPER_SSP_SOLVES))
+    check.one_of("optimization.paper_procedure.ssp_solve", pp.ssp_solve, PAPER_SSP_SOLVES)
     if not pp.cross_tolerance_rad > 0:
         check.fail("optimization.paper_procedure.cross_tolerance_rad", pp.cross_tolerance_rad, "must be > 0")
     if pp.cross_rounds < 1:
         check.fail("optimization.paper_procedure.cross_rounds", pp.cross_rounds, "must be >= 1")
-    if pp.cross_rows not in CROSS_ROWS:
-        check.fail("optimization.paper_procedure.cross_rows", pp.cross_rows, must_be_one_of(CROSS_ROWS))
+    check.one_of("optimization.paper_procedure.cross_rows", pp.cross_rows, CROSS_ROWS)
 
 
 def _check_frontal(config: BipedConfig, check: _RangeCheck) -> None:
     """The `frontal` section: the 3D step's frontal design."""
     f = config.frontal
-    if f.design not in FRONTAL_DESIGNS:
-        check.fail("frontal.design", f.design, must_be_one_of(FRONTAL_DESIGNS))
-    if f.solver not in SOLVERS:
-        check.fail("frontal.solver", f.solver, must_be_one_of(SOLVERS))
-    if f.cost not in COMMAND_LINE_COSTS:
-        check.fail("frontal.cost", f.cost, must_be_one_of(COMMAND_LINE_COSTS))
+    check.one_of("frontal.design", f.design, FRONTAL_DESIGNS)
+    check.one_of("frontal.solver", f.solver, SOLVERS)
+    check.one_of("frontal.cost", f.cost, COMMAND_LINE_COSTS)
     if f.max_iterations < 1:
         check.fail("frontal.max_iterations", f.max_iterations, "must be >= 1")
     if not 1 <= f.correction_degree <= 12:
