@@ -139,6 +139,20 @@ def test_program_key_follows_the_structure_not_the_numbers(config):
     assert key(damped) == base, "the joint damping (a number, an input of the programs) changed the key"
 
 
+def _exact_equals_numpy(st, x, programs: set, what: str):
+    """The exact program's J and rows at x equal the numpy model's (1e-11, relative); the program's
+    identity added to `programs`; its rows returned."""
+    J, G, _, _, names = st.outputs(x[None])
+    program = st.exact_step()
+    J_phases, g, _, _ = program(x)
+    programs.add(id(program._outputs))
+    assert abs(J_phases.sum() - J[0]) <= 1e-11 * J[0], f"{what}: J exact {J_phases.sum()} against numpy {J[0]}"
+    err = np.abs(g - G[0]) / (1.0 + np.abs(G[0]))
+    i = int(np.argmax(err))
+    assert err[i] < 1e-11, f"{what}: '{names[i]}' (row {i}) exact {g[i]} against numpy {G[0, i]}"
+    return g
+
+
 def test_models_of_one_structure_share_one_program(config, step):
     """Eight models of the step's structure (joint damping x two spring stiffnesses x the
     groups' masses and inertias scaled through `with_numbers`) trace at most once in all and
@@ -166,15 +180,8 @@ def test_models_of_one_structure_share_one_program(config, step):
                 st = st0.with_numbers(
                     {"planar.mass": scale * n["planar.mass"], "planar.inertia": scale * n["planar.inertia"]}
                 )
-                J, G, _, _, names = st.outputs(xk[None])
-                program = st.exact_step()
-                J_phases, g, _, _ = program(xk)
-                programs.add(id(program._outputs))
                 what = f"damping {damping}, K {k}, masses x {scale}"
-                assert abs(J_phases.sum() - J[0]) <= 1e-11 * J[0], f"{what}: J exact {J_phases.sum()} against {J[0]}"
-                err = np.abs(g - G[0]) / (1.0 + np.abs(G[0]))
-                i = int(np.argmax(err))
-                assert err[i] < 1e-11, f"{what}: '{names[i]}' (row {i}) exact {g[i]} against numpy {G[0, i]}"
+                g = _exact_equals_numpy(st, xk, programs, what)
                 if base_g is None:
                     base_g = g
                 elif k is None and (damping != config.robot.joint_damping_Nms_per_rad or scale != 1.0):
@@ -319,15 +326,8 @@ def test_a_timing_sweep_compiles_once(step):
     traces, programs, seen = exact.traces, set(), []
     for durations in TIMINGS:
         st = models.shooting(springs, durations, free_rest_angles=True)
-        J, G, _, _, names = st.outputs(x[None])
-        program = st.exact_step()
-        J_phases, g, _, _ = program(x)
-        programs.add(id(program._outputs))
         what = f"durations {durations} s"
-        assert abs(J_phases.sum() - J[0]) <= 1e-11 * J[0], f"{what}: J exact {J_phases.sum()} against numpy {J[0]}"
-        err = np.abs(g - G[0]) / (1.0 + np.abs(G[0]))
-        i = int(np.argmax(err))
-        assert err[i] < 1e-11, f"{what}: '{names[i]}' (row {i}) exact {g[i]} against numpy {G[0, i]}"
+        g = _exact_equals_numpy(st, x, programs, what)
         for other, g_other in seen:
             assert np.max(np.abs(g - g_other)) > 1e-6, f"{what}: the constraints equal those at {other} s"
         seen.append((durations, g))
